@@ -1,0 +1,182 @@
+//! The editor window (eframe, wgpu renderer). For now: the scene's frame in the central panel,
+//! rendered offscreen at the panel's pixel size (so resizing never stretches it) and shown as a
+//! native egui texture, with an orbit / pan / zoom camera. The full editor builds on this.
+
+mod orbit;
+
+use eframe::egui;
+use eframe::egui_wgpu;
+
+use crate::cli::{CliError, LoadedScene, SceneSource};
+use crate::render::present_pass::PresentPass;
+use crate::render::{Gpu, Renderer};
+use orbit::Orbit;
+
+/// What egui shows: a linear 8-bit texture holding sRGB-encoded values.
+const UI_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+
+pub struct ToonApp {
+    renderer: Renderer,
+    orbit: Orbit,
+    present: PresentPass,
+    /// The frame re-encoded for egui (`Rgba8Unorm` holding sRGB values), its view and egui id.
+    shown: Option<(wgpu::Texture, wgpu::TextureView, egui::TextureId)>,
+    frames: u64,
+    exit_after_frames: Option<u64>,
+    warnings: Vec<String>,
+}
+
+impl ToonApp {
+    fn new(
+        cc: &eframe::CreationContext<'_>,
+        loaded: LoadedScene,
+        exit_after_frames: Option<u64>,
+    ) -> Result<ToonApp, String> {
+        let rs = cc
+            .wgpu_render_state
+            .as_ref()
+            .ok_or("eframe started without its wgpu renderer")?;
+        let gpu = Gpu::from_parts(rs.device.clone(), rs.queue.clone(), rs.adapter.get_info());
+        log::info!("editor on {} ({:?})", gpu.info.name, gpu.info.backend);
+        let renderer = Renderer::new(&gpu, &loaded.scene, &loaded.assets, &loaded.project, 64, 64);
+        let camera = loaded
+            .scene
+            .camera(None)
+            .cloned()
+            .ok_or("the scene has no camera")?;
+        let mut warnings = loaded.assets.warnings.clone();
+        warnings.extend(renderer.warnings.iter().cloned());
+        let present = PresentPass::new(&gpu.device, UI_FORMAT, true);
+        Ok(ToonApp {
+            renderer,
+            orbit: Orbit::from_camera(&camera),
+            present,
+            shown: None,
+            frames: 0,
+            exit_after_frames,
+            warnings,
+        })
+    }
+
+    /// Renders at `size` pixels and makes sure egui's texture id points at the current frame.
+    fn render_viewport(
+        &mut self,
+        frame: &eframe::Frame,
+        size: (u32, u32),
+    ) -> Option<egui::TextureId> {
+        let rs = frame.wgpu_render_state()?;
+        self.renderer.resize(size.0, size.1);
+        let camera = self.orbit.camera();
+        self.renderer.render(&camera);
+        let targets = &self.renderer.targets;
+        let stale = self
+            .shown
+            .as_ref()
+            .is_none_or(|(t, _, _)| (t.width(), t.height()) != (targets.width, targets.height));
+        if stale {
+            let texture = rs.device.create_texture(&wgpu::TextureDescriptor {
+                label: Some("ToonApp::shown"),
+                size: wgpu::Extent3d {
+                    width: targets.width,
+                    height: targets.height,
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: UI_FORMAT,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+                    | wgpu::TextureUsages::TEXTURE_BINDING,
+                view_formats: &[],
+            });
+            let view = texture.create_view(&Default::default());
+            let mut egui_renderer = rs.renderer.write();
+            let id = match self.shown.take() {
+                Some((_, _, id)) => {
+                    egui_renderer.update_egui_texture_from_wgpu_texture(
+                        &rs.device,
+                        &view,
+                        wgpu::FilterMode::Nearest,
+                        id,
+                    );
+                    id
+                }
+                None => egui_renderer.register_native_texture(
+                    &rs.device,
+                    &view,
+                    wgpu::FilterMode::Nearest,
+                ),
+            };
+            self.shown = Some((texture, view, id));
+        }
+        let (_, view, id) = self.shown.as_ref()?;
+        let mut encoder = rs
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("ToonApp::present"),
+            });
+        self.present
+            .record(&rs.device, &mut encoder, &targets.color_view, view);
+        rs.queue.submit([encoder.finish()]);
+        Some(*id)
+    }
+}
+
+impl eframe::App for ToonApp {
+    fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
+        if !self.warnings.is_empty() {
+            egui::Panel::bottom("warnings").show(ui, |ui| {
+                for w in &self.warnings {
+                    ui.colored_label(egui::Color32::from_rgb(230, 180, 60), w);
+                }
+            });
+        }
+        egui::CentralPanel::default()
+            .frame(egui::Frame::NONE)
+            .show(ui, |ui| {
+                let size = ui.available_size();
+                let ppp = ui.ctx().pixels_per_point();
+                let pixels = (
+                    (size.x * ppp).round().max(1.0) as u32,
+                    (size.y * ppp).round().max(1.0) as u32,
+                );
+                let (rect, response) = ui.allocate_exact_size(size, egui::Sense::click_and_drag());
+                self.orbit.handle(ui, &response);
+                if let Some(id) = self.render_viewport(frame, pixels) {
+                    let uv = egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0));
+                    ui.painter().image(id, rect, uv, egui::Color32::WHITE);
+                }
+            });
+        self.frames += 1;
+        if let Some(n) = self.exit_after_frames {
+            if self.frames >= n {
+                ui.ctx().send_viewport_cmd(egui::ViewportCommand::Close);
+            } else {
+                ui.ctx().request_repaint();
+            }
+        }
+    }
+}
+
+/// Opens the editor window on `source` (blocks until it closes).
+pub fn run(source: SceneSource, exit_after_frames: Option<u64>) -> Result<(), CliError> {
+    let loaded = source.load()?;
+    let options = eframe::NativeOptions {
+        viewport: egui::ViewportBuilder::default()
+            .with_inner_size([1024.0, 640.0])
+            .with_title("toonbox"),
+        renderer: eframe::Renderer::Wgpu,
+        wgpu_options: egui_wgpu::WgpuConfiguration::default(),
+        ..Default::default()
+    };
+    let mut loaded = Some(loaded);
+    eframe::run_native(
+        "toonbox",
+        options,
+        Box::new(move |cc| {
+            let loaded = loaded.take().ok_or("the editor was started twice")?;
+            Ok(Box::new(ToonApp::new(cc, loaded, exit_after_frames)?))
+        }),
+    )
+    .map_err(|e| CliError::NoGpu(format!("the editor window could not start: {e}")))
+}

@@ -1,0 +1,368 @@
+//! What the command-line subcommands do (`main.rs` only parses arguments and calls these).
+//!
+//! Errors are split by who can fix them: `CliError::User` (a bad path, file or option: exit 1, one
+//! line, no backtrace) and `CliError::NoGpu` (exit 2: no adapter on this machine).
+
+use std::path::{Path, PathBuf};
+
+use glam::Vec3;
+use thiserror::Error;
+
+use crate::render::{Background, Gpu, GpuError, RenderSettings, Renderer, View};
+use crate::scene::assets::{self, SceneAssets};
+use crate::scene::project::{BUILTIN_FILES, DEFAULT_SCENE};
+use crate::scene::{
+    Albedo, Ambient, Attenuation, Camera, Directional, Lights, Material, Object, Point, Project,
+    Ramp, Scene, Spot,
+};
+
+#[derive(Debug, Error)]
+pub enum CliError {
+    #[error("{0}")]
+    User(String),
+    #[error("{0}")]
+    NoGpu(String),
+}
+
+impl CliError {
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            CliError::User(_) => 1,
+            CliError::NoGpu(_) => 2,
+        }
+    }
+}
+
+impl From<GpuError> for CliError {
+    fn from(e: GpuError) -> Self {
+        match e {
+            GpuError::NoAdapter(_) => CliError::NoGpu(e.to_string()),
+            GpuError::Device(_) => CliError::NoGpu(e.to_string()),
+        }
+    }
+}
+
+fn user(e: impl ToString) -> CliError {
+    CliError::User(e.to_string())
+}
+
+/// Parses `WxH`.
+pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let err = || format!("`{s}` is not a size; expected WIDTHxHEIGHT, e.g. 1280x720");
+    let (w, h) = s.split_once(['x', 'X']).ok_or_else(err)?;
+    let (w, h): (u32, u32) = (w.parse().map_err(|_| err())?, h.parse().map_err(|_| err())?);
+    if w == 0 || h == 0 || w > 16384 || h > 16384 {
+        return Err(format!(
+            "`{s}`: width and height must be between 1 and 16384"
+        ));
+    }
+    Ok((w, h))
+}
+
+/// Where a frame's scene comes from.
+#[derive(Debug, Clone, Default)]
+pub struct SceneSource {
+    /// A scene file; none = the built-in islands.
+    pub scene: Option<PathBuf>,
+    /// Render this OBJ alone, framed, with the default light rig (overrides `scene`).
+    pub mesh: Option<PathBuf>,
+    /// Let the scene read files outside its project folder.
+    pub allow_outside: bool,
+}
+
+/// A scene, its project, and its assets (with warnings for anything substituted).
+pub struct LoadedScene {
+    pub scene: Scene,
+    pub project: Project,
+    pub assets: SceneAssets,
+}
+
+impl SceneSource {
+    pub fn load(&self) -> Result<LoadedScene, CliError> {
+        if let Some(mesh) = &self.mesh {
+            return load_mesh_scene(mesh);
+        }
+        let (scene, project) = match &self.scene {
+            Some(path) => (
+                Scene::load(path).map_err(user)?,
+                Project::for_file(path).allow_outside(self.allow_outside),
+            ),
+            None => (Scene::builtin(), Project::builtin()),
+        };
+        let assets = assets::load(&scene, &project);
+        Ok(LoadedScene {
+            scene,
+            project,
+            assets,
+        })
+    }
+}
+
+/// A camera that frames an axis-aligned box, looking from the front-right, slightly above.
+pub fn framing_camera(min: Vec3, max: Vec3) -> Camera {
+    let centre = (min + max) * 0.5;
+    let radius = ((max - min).length() * 0.5).max(1e-3);
+    let fov_y_deg: f32 = 35.0;
+    let distance = radius / (fov_y_deg.to_radians() * 0.5).sin() * 1.05;
+    let eye = centre + Vec3::new(0.55, 0.35, 1.0).normalize() * distance;
+    Camera {
+        name: "framed".into(),
+        eye,
+        target: centre,
+        fov_y_deg,
+        near: (distance - radius * 1.5).max(distance * 0.01),
+        far: distance + radius * 2.0,
+    }
+}
+
+/// The scene `--mesh` renders: the OBJ alone, toon-shaded, framed, with a default light rig.
+fn load_mesh_scene(mesh: &Path) -> Result<LoadedScene, CliError> {
+    let dir = mesh
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let name = mesh
+        .file_name()
+        .map(|n| n.to_string_lossy().to_string())
+        .ok_or_else(|| user(format!("{}: not a file", mesh.display())))?;
+    let project = Project::at(dir);
+    let loaded = assets::load_mesh(&project, &name).map_err(user)?;
+    let (min, max) = (loaded.mesh.min, loaded.mesh.max);
+    let camera = framing_camera(min, max);
+    let size = (max - min).length().max(1e-3);
+    let centre = (min + max) * 0.5;
+    let albedo = loaded.diffuse.unwrap_or([0.95, 0.62, 0.35]);
+    let scene = Scene {
+        cameras: vec![camera.clone()],
+        lights: Lights {
+            ambient: Ambient {
+                color: [0.55, 0.6, 0.8],
+                intensity: 0.35,
+            },
+            directional: vec![Directional {
+                direction: Vec3::new(-0.5, -0.8, -0.6),
+                color: [1.0, 0.97, 0.9],
+                intensity: 0.9,
+            }],
+            point: vec![Point {
+                position: camera.eye + Vec3::new(-size, 0.2 * size, 0.0),
+                color: [0.6, 0.7, 1.0],
+                intensity: 0.3,
+                attenuation: Attenuation::default(),
+            }],
+            spot: vec![Spot {
+                position: centre + Vec3::new(0.0, size, -size),
+                direction: Vec3::new(0.0, -1.0, 1.0),
+                color: [1.0, 0.9, 0.8],
+                intensity: 0.3,
+                attenuation: Attenuation::default(),
+                exponent: 4.0,
+                cone_deg: 40.0,
+            }],
+            attenuation_ramp: None,
+        },
+        ramps: [
+            ("toon".to_string(), Ramp::bands(&[0.15, 0.55, 1.0])),
+            ("highlight".to_string(), Ramp::bands(&[0.0, 0.0, 1.0])),
+        ]
+        .into(),
+        materials: [(
+            "model".to_string(),
+            Material {
+                albedo: Albedo::Color(albedo),
+                normal_map: None,
+                normal_mapping: false,
+                ka: 1.0,
+                kd: 1.0,
+                ks: 0.4,
+                shininess: 24.0,
+                ramp: "toon".into(),
+                specular_ramp: Some("highlight".into()),
+            },
+        )]
+        .into(),
+        objects: vec![Object {
+            name: name.clone(),
+            mesh: name.clone(),
+            material: "model".into(),
+            position: Vec3::ZERO,
+            rotation_deg: Vec3::ZERO,
+            scale: Vec3::ONE,
+        }],
+        sky: None,
+    };
+    let mut assets = assets::load(&scene, &project);
+    assets
+        .warnings
+        .retain(|w| !w.contains("no texture coordinates"));
+    assets.warnings.extend(loaded.warnings);
+    Ok(LoadedScene {
+        scene,
+        project,
+        assets,
+    })
+}
+
+pub struct RenderArgs {
+    pub source: SceneSource,
+    pub output: PathBuf,
+    pub size: (u32, u32),
+    pub camera: Option<String>,
+    pub settings: RenderSettings,
+}
+
+/// Renders one image from a loaded scene (the library entry the CLI and the tests share).
+pub fn render_image(
+    gpu: &Gpu,
+    loaded: &LoadedScene,
+    camera: Option<&str>,
+    size: (u32, u32),
+    settings: RenderSettings,
+) -> Result<image::RgbaImage, CliError> {
+    let camera = loaded.scene.camera(camera).ok_or_else(|| {
+        let names: Vec<&str> = loaded
+            .scene
+            .cameras
+            .iter()
+            .map(|c| c.name.as_str())
+            .collect();
+        user(format!(
+            "no camera named `{}`; the scene has: {}",
+            camera.unwrap_or_default(),
+            names.join(", ")
+        ))
+    })?;
+    let mut renderer = Renderer::new(
+        gpu,
+        &loaded.scene,
+        &loaded.assets,
+        &loaded.project,
+        size.0,
+        size.1,
+    );
+    for w in &renderer.warnings {
+        log::warn!("{w}");
+    }
+    renderer.settings = settings;
+    let image = renderer.render_rgba(camera).map_err(user)?;
+    let errors = gpu.errors.lock().map(|e| e.clone()).unwrap_or_default();
+    if let Some(first) = errors.first() {
+        return Err(user(format!(
+            "the GPU reported {} error(s); the first: {}",
+            errors.len(),
+            first.lines().collect::<Vec<_>>().join(" ")
+        )));
+    }
+    Ok(image)
+}
+
+pub fn render(args: RenderArgs) -> Result<(), CliError> {
+    let loaded = args.source.load()?;
+    for w in &loaded.assets.warnings {
+        log::warn!("{w}");
+    }
+    let gpu = Gpu::headless()?;
+    let mut image = render_image(
+        &gpu,
+        &loaded,
+        args.camera.as_deref(),
+        args.size,
+        args.settings,
+    )?;
+    if args.settings.effective_background() != Background::Transparent {
+        image.pixels_mut().for_each(|p| p.0[3] = 255);
+    }
+    image
+        .save_with_format(&args.output, image::ImageFormat::Png)
+        .map_err(|e| {
+            user(format!(
+                "{}: cannot write the PNG: {e}",
+                args.output.display()
+            ))
+        })?;
+    Ok(())
+}
+
+/// `toonbox init DIR`: writes the built-in project; refuses to overwrite unless `force`.
+pub fn init(dir: &Path, force: bool) -> Result<Vec<PathBuf>, CliError> {
+    let targets: Vec<(PathBuf, &[u8])> = BUILTIN_FILES
+        .iter()
+        .map(|(p, b)| (dir.join(p), *b))
+        .collect();
+    if !force {
+        let existing: Vec<String> = targets
+            .iter()
+            .filter(|(p, _)| p.exists())
+            .map(|(p, _)| p.display().to_string())
+            .collect();
+        if !existing.is_empty() {
+            return Err(user(format!(
+                "{} file(s) already exist (e.g. {}); nothing was written. Pass --force to overwrite them",
+                existing.len(),
+                existing[0]
+            )));
+        }
+    }
+    for (path, bytes) in &targets {
+        if let Some(parent) = path.parent() {
+            std::fs::create_dir_all(parent)
+                .map_err(|e| user(format!("{}: {e}", parent.display())))?;
+        }
+        std::fs::write(path, bytes).map_err(|e| user(format!("{}: {e}", path.display())))?;
+    }
+    for sub in [
+        "shaders/common",
+        "shaders/post",
+        "shaders/debug",
+        "assets/ramps",
+    ] {
+        let _ = std::fs::create_dir_all(dir.join(sub));
+    }
+    Ok(targets.into_iter().map(|(p, _)| p).collect())
+}
+
+/// `toonbox check [PATH...]`: naga parse + validate; no paths = every built-in shader.
+pub fn check(paths: &[PathBuf]) -> Result<usize, CliError> {
+    let mut sources: Vec<(String, String)> = Vec::new();
+    if paths.is_empty() {
+        for (p, bytes) in BUILTIN_FILES.iter().filter(|(p, _)| p.ends_with(".wgsl")) {
+            sources.push((p.to_string(), String::from_utf8_lossy(bytes).to_string()));
+        }
+    }
+    for p in paths {
+        let text = std::fs::read(p).map_err(|e| user(format!("{}: {e}", p.display())))?;
+        sources.push((
+            p.display().to_string(),
+            String::from_utf8_lossy(&text).to_string(),
+        ));
+    }
+    let mut errors = 0;
+    for (path, src) in &sources {
+        if let Err(e) = crate::shader::validate(src, path) {
+            errors += 1;
+            eprintln!("{e}");
+        }
+    }
+    if errors > 0 {
+        return Err(user(format!(
+            "{errors} of {} shader(s) failed to validate",
+            sources.len()
+        )));
+    }
+    Ok(sources.len())
+}
+
+/// The default scene's path, for messages.
+pub fn default_scene_name() -> &'static str {
+    DEFAULT_SCENE
+}
+
+/// Parses a view name (for clap).
+pub fn parse_view(s: &str) -> Result<View, String> {
+    s.parse()
+}
+
+/// Parses a background (for clap).
+pub fn parse_background(s: &str) -> Result<Background, String> {
+    s.parse()
+}

@@ -1,0 +1,20 @@
+//! toonbox: a playground for cartoon (cel-shaded, non-photorealistic) real-time rendering.
+//!
+//! Data flow (see `DESIGN.md`):
+//!
+//! ```text
+//! scenes/*.ron ─► scene::Scene ─────────────┐
+//! assets/ (OBJ via tobj, PNG via image) ────┤
+//! shaders/**/*.wgsl ─► shader ──────────────┼─► render::Renderer ─► Frame (GPU textures)
+//!                                           │        │                    │
+//!                                           │   per-stage timings  egui viewport / PNG / bench
+//! ```
+//!
+//! One renderer, three hosts: the editor (`app`, eframe), the command line (`cli`), and the tests.
+//! `render` and `shader` never depend on egui.
+
+pub mod app;
+pub mod cli;
+pub mod render;
+pub mod scene;
+pub mod shader;

@@ -1,0 +1,186 @@
+//! The `toonbox` command line: argument parsing only; the work is in `toonbox::cli` and `toonbox::app`.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Args, Parser, Subcommand};
+use toonbox::cli::{self, CliError, RenderArgs, SceneSource};
+use toonbox::render::{Background, RenderSettings, View};
+
+#[derive(Parser)]
+#[command(
+    name = "toonbox",
+    version,
+    about = "A playground for cartoon (cel-shaded) real-time rendering"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+    #[command(flatten)]
+    editor: EditorArgs,
+}
+
+#[derive(Args)]
+struct EditorArgs {
+    /// Scene file to open (default: the built-in islands scene).
+    scene: Option<PathBuf>,
+    /// Let the scene read files outside its project folder.
+    #[arg(long)]
+    allow_outside: bool,
+    /// Close the window after this many frames (for smoke tests).
+    #[arg(long, value_name = "N")]
+    exit_after_frames: Option<u64>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Render a scene (or one OBJ) to a PNG file.
+    Render {
+        /// Scene file (default: the built-in islands scene).
+        scene: Option<PathBuf>,
+        /// The PNG to write.
+        #[arg(short, long)]
+        output: PathBuf,
+        /// Image size, WIDTHxHEIGHT.
+        #[arg(long, default_value = "1280x720", value_parser = cli::parse_size)]
+        size: (u32, u32),
+        /// final, lit, ambient, directional, point, spot, albedo, normals or depth.
+        #[arg(long, default_value = "final", value_parser = cli::parse_view)]
+        view: View,
+        /// A camera of the scene by name (default: its first).
+        #[arg(long)]
+        camera: Option<String>,
+        /// Switch normal mapping on or off globally.
+        #[arg(long, default_value = "on", value_parser = ["on", "off"])]
+        normal_maps: String,
+        /// sky, transparent (PNG with alpha) or #RRGGBB.
+        #[arg(long, value_parser = cli::parse_background)]
+        background: Option<Background>,
+        /// Render this OBJ toon-shaded, framed, with a default light rig.
+        #[arg(long, value_name = "FILE.obj", conflicts_with = "scene")]
+        mesh: Option<PathBuf>,
+        /// Let the scene read files outside its project folder.
+        #[arg(long)]
+        allow_outside: bool,
+    },
+    /// Validate shaders with naga and print their errors (no paths: every built-in shader).
+    Check { paths: Vec<PathBuf> },
+    /// Per-stage timings beside measured floors.
+    Bench {
+        scene: Option<PathBuf>,
+        #[arg(long, default_value = "1280x720", value_parser = cli::parse_size)]
+        size: (u32, u32),
+        /// Frames to time per stage.
+        #[arg(long, default_value_t = 30)]
+        frames: usize,
+    },
+    /// Write the built-in project (scene, shaders, assets) into DIR for editing.
+    Init {
+        dir: PathBuf,
+        /// Overwrite files that already exist.
+        #[arg(long)]
+        force: bool,
+    },
+    /// Print the GPU adapter, backend, driver and features.
+    Info,
+    /// Regenerate the built-in assets into DIR (a project folder; default: the current one).
+    #[command(hide = true)]
+    GenerateAssets { dir: Option<PathBuf> },
+}
+
+fn run(cli: Cli) -> Result<(), CliError> {
+    match cli.command {
+        None => {
+            let source = SceneSource {
+                scene: cli.editor.scene,
+                mesh: None,
+                allow_outside: cli.editor.allow_outside,
+            };
+            toonbox::app::run(source, cli.editor.exit_after_frames)
+        }
+        Some(Command::Render {
+            scene,
+            output,
+            size,
+            view,
+            camera,
+            normal_maps,
+            background,
+            mesh,
+            allow_outside,
+        }) => cli::render(RenderArgs {
+            source: SceneSource {
+                scene,
+                mesh,
+                allow_outside,
+            },
+            output,
+            size,
+            camera,
+            settings: RenderSettings {
+                view,
+                normal_maps: normal_maps == "on",
+                background,
+            },
+        }),
+        Some(Command::Check { paths }) => {
+            let n = cli::check(&paths)?;
+            println!("{n} shader(s) ok");
+            Ok(())
+        }
+        Some(Command::Bench {
+            scene,
+            size,
+            frames,
+        }) => {
+            let report = toonbox::render::bench::run(
+                &SceneSource {
+                    scene,
+                    mesh: None,
+                    allow_outside: false,
+                },
+                size,
+                frames,
+            )?;
+            println!("{report}");
+            Ok(())
+        }
+        Some(Command::Init { dir, force }) => {
+            let written = cli::init(&dir, force)?;
+            println!(
+                "wrote {} files to {}; open it with: toonbox {}",
+                written.len(),
+                dir.display(),
+                dir.join(cli::default_scene_name()).display()
+            );
+            Ok(())
+        }
+        Some(Command::Info) => {
+            let gpu = toonbox::render::Gpu::headless()?;
+            println!("{}", gpu.describe());
+            Ok(())
+        }
+        Some(Command::GenerateAssets { dir }) => {
+            let dir = dir.unwrap_or_else(|| PathBuf::from("."));
+            let written = toonbox::scene::generate::write_all(&dir)
+                .map_err(|e| CliError::User(format!("{}: {e}", dir.display())))?;
+            println!("wrote {} assets to {}", written.len(), dir.display());
+            Ok(())
+        }
+    }
+}
+
+fn main() -> ExitCode {
+    env_logger::Builder::from_env(
+        env_logger::Env::default()
+            .default_filter_or("warn,wgpu_core=error,wgpu_hal=error,naga=warn"),
+    )
+    .init();
+    match run(Cli::parse()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("toonbox: {e}");
+            ExitCode::from(e.exit_code())
+        }
+    }
+}

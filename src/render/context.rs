@@ -1,0 +1,102 @@
+//! The GPU context: instance, adapter, device and queue, headless or borrowed from eframe.
+//!
+//! Works on hardware GPUs and on Mesa's software adapters (lavapipe for Vulkan, llvmpipe for GL);
+//! `WGPU_BACKEND` picks the backend. wgpu's default uncaptured-error handler panics: every device
+//! gets a handler that logs the error once and keeps it for whoever asks, so no wgpu error can take
+//! the program down.
+
+use std::sync::{Arc, Mutex};
+
+use thiserror::Error;
+
+#[derive(Debug, Error)]
+pub enum GpuError {
+    #[error(
+        "no GPU adapter found ({0}); install a driver, or Mesa's software rasterisers (mesa-vulkan-drivers for lavapipe)"
+    )]
+    NoAdapter(String),
+    #[error("the GPU adapter refused to create a device: {0}")]
+    Device(String),
+}
+
+/// A device and queue, plus what the adapter is.
+#[derive(Clone)]
+pub struct Gpu {
+    pub device: wgpu::Device,
+    pub queue: wgpu::Queue,
+    pub info: wgpu::AdapterInfo,
+    /// Errors that reached the uncaptured-error handler, oldest first (bounded).
+    pub errors: Arc<Mutex<Vec<String>>>,
+}
+
+impl Gpu {
+    /// A headless context on the adapter `WGPU_BACKEND` (or the default order) gives.
+    pub fn headless() -> Result<Gpu, GpuError> {
+        let instance =
+            wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+        let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+            power_preference: wgpu::PowerPreference::HighPerformance,
+            ..Default::default()
+        }))
+        .map_err(|e| GpuError::NoAdapter(e.to_string()))?;
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("Gpu::device"),
+            required_features: wgpu::Features::empty(),
+            required_limits: wgpu::Limits::downlevel_defaults().using_resolution(adapter.limits()),
+            ..Default::default()
+        }))
+        .map_err(|e| GpuError::Device(e.to_string()))?;
+        Ok(Gpu::from_parts(device, queue, adapter.get_info()))
+    }
+
+    /// Wraps a device someone else created (eframe) and installs the error handler on it.
+    pub fn from_parts(device: wgpu::Device, queue: wgpu::Queue, info: wgpu::AdapterInfo) -> Gpu {
+        let errors: Arc<Mutex<Vec<String>>> = Arc::default();
+        let sink = errors.clone();
+        device.on_uncaptured_error(Arc::new(move |error: wgpu::Error| {
+            let text = error.to_string();
+            if let Ok(mut list) = sink.lock() {
+                if !list.contains(&text) {
+                    log::error!("wgpu: {text}");
+                    if list.len() >= 64 {
+                        list.remove(0);
+                    }
+                    list.push(text);
+                }
+            }
+        }));
+        Gpu {
+            device,
+            queue,
+            info,
+            errors,
+        }
+    }
+
+    /// Waits until the GPU has finished all submitted work.
+    pub fn wait(&self) {
+        let _ = self.device.poll(wgpu::PollType::wait_indefinitely());
+    }
+
+    /// Adapter, backend, driver and features, as `toonbox info` prints them.
+    pub fn describe(&self) -> String {
+        let i = &self.info;
+        format!(
+            "adapter:  {} ({:?})\nbackend:  {:?}\ndriver:   {} {}\nfeatures: {:?}\nlimits:   max texture {}px, max uniform buffer {} bytes",
+            i.name,
+            i.device_type,
+            i.backend,
+            i.driver,
+            i.driver_info,
+            self.device.features(),
+            self.device.limits().max_texture_dimension_2d,
+            self.device.limits().max_uniform_buffer_binding_size,
+        )
+    }
+
+    pub fn is_software(&self) -> bool {
+        self.info.device_type == wgpu::DeviceType::Cpu
+            || self.info.name.contains("llvmpipe")
+            || self.info.name.contains("lavapipe")
+    }
+}

@@ -1,0 +1,377 @@
+//! The scene on the GPU: mesh buffers, material bind groups (albedo, normal map, parameters),
+//! the per-object uniform buffer, the ramp atlas, and the frame and light uniforms.
+//! Built once per scene load from `SceneAssets`; per frame only the frame uniform changes.
+
+use std::collections::BTreeMap;
+
+use glam::{Mat4, Vec3};
+
+use super::context::Gpu;
+use super::scene_pass::{ScenePass, buffer};
+use super::uniforms::{
+    FrameUniforms, LightsUniform, MaterialUniform, NO_RAMP, OBJECT_STRIDE, ObjectUniform,
+};
+use crate::scene::assets::{Image, SceneAssets};
+use crate::scene::ramp::RAMP_WIDTH;
+use crate::scene::{Albedo, Scene, srgb_to_linear};
+
+pub struct GpuMesh {
+    pub vertices: wgpu::Buffer,
+    pub indices: wgpu::Buffer,
+    pub index_count: u32,
+    pub has_tangents: bool,
+    pub min: Vec3,
+    pub max: Vec3,
+}
+
+pub struct GpuMaterial {
+    pub bind_group: wgpu::BindGroup,
+    /// The material asks for normal mapping and has a normal map.
+    pub normal_mapping: bool,
+}
+
+pub struct GpuObject {
+    pub mesh: usize,
+    pub material: usize,
+    pub model: Mat4,
+    pub world_min: Vec3,
+    pub world_max: Vec3,
+    pub normal_mapping: bool,
+}
+
+pub struct GpuScene {
+    pub meshes: Vec<GpuMesh>,
+    pub materials: Vec<GpuMaterial>,
+    pub objects: Vec<GpuObject>,
+    pub object_buffer: wgpu::Buffer,
+    pub object_bind_group: wgpu::BindGroup,
+    pub frame_buffer: wgpu::Buffer,
+    pub frame_bind_group: wgpu::BindGroup,
+    pub light_counts: [u32; 3],
+    pub attenuation_row: u32,
+    pub ramp_rows: u32,
+    pub triangles: u64,
+}
+
+/// Uploads an RGBA8 image with a CPU-built mip chain (so minified bricks don't shimmer).
+pub fn upload_image(
+    gpu: &Gpu,
+    label: &str,
+    image: &Image,
+    format: wgpu::TextureFormat,
+    mips: bool,
+) -> wgpu::TextureView {
+    let levels = if mips {
+        32 - image.width.max(image.height).max(1).leading_zeros()
+    } else {
+        1
+    };
+    let texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
+        label: Some(label),
+        size: wgpu::Extent3d {
+            width: image.width,
+            height: image.height,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: levels,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format,
+        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+        view_formats: &[],
+    });
+    let mut level = image::RgbaImage::from_raw(image.width, image.height, image.rgba.clone());
+    for mip in 0..levels {
+        let Some(img) = &level else { break };
+        gpu.queue.write_texture(
+            wgpu::TexelCopyTextureInfo {
+                texture: &texture,
+                mip_level: mip,
+                origin: wgpu::Origin3d::ZERO,
+                aspect: wgpu::TextureAspect::All,
+            },
+            img.as_raw(),
+            wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(4 * img.width()),
+                rows_per_image: Some(img.height()),
+            },
+            wgpu::Extent3d {
+                width: img.width(),
+                height: img.height(),
+                depth_or_array_layers: 1,
+            },
+        );
+        let (w, h) = ((img.width() / 2).max(1), (img.height() / 2).max(1));
+        level = Some(image::imageops::resize(
+            img,
+            w,
+            h,
+            image::imageops::FilterType::Triangle,
+        ));
+    }
+    texture.create_view(&Default::default())
+}
+
+impl GpuScene {
+    pub fn new(gpu: &Gpu, pass: &ScenePass, scene: &Scene, assets: &SceneAssets) -> GpuScene {
+        let device = &gpu.device;
+        let usage = wgpu::BufferUsages::COPY_DST;
+        let mut mesh_index = BTreeMap::new();
+        let mut meshes = Vec::new();
+        let mut triangles = 0;
+        for (path, data) in &assets.meshes {
+            mesh_index.insert(path.as_str(), meshes.len());
+            triangles += data.indices.len() as u64 / 3;
+            meshes.push(GpuMesh {
+                vertices: buffer(
+                    device,
+                    "GpuMesh::vertices",
+                    bytemuck::cast_slice(&data.vertices),
+                    usage | wgpu::BufferUsages::VERTEX,
+                ),
+                indices: buffer(
+                    device,
+                    "GpuMesh::indices",
+                    bytemuck::cast_slice(&data.indices),
+                    usage | wgpu::BufferUsages::INDEX,
+                ),
+                index_count: data.indices.len() as u32,
+                has_tangents: data.has_tangents,
+                min: data.min,
+                max: data.max,
+            });
+        }
+
+        let linear_repeat = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("GpuScene::material_sampler"),
+            address_mode_u: wgpu::AddressMode::Repeat,
+            address_mode_v: wgpu::AddressMode::Repeat,
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            mipmap_filter: wgpu::MipmapFilterMode::Linear,
+            ..Default::default()
+        });
+        // Ramps: nearest, clamp to edge, no mips (mips would average the bands).
+        let ramp_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("GpuScene::ramp_sampler"),
+            ..Default::default()
+        });
+        let ramp_rows = assets.ramp_rows.len().max(1) as u32;
+        let atlas = Image {
+            width: RAMP_WIDTH,
+            height: ramp_rows,
+            rgba: assets.ramp_atlas.iter().flatten().copied().collect(),
+        };
+        let ramp_view = upload_image(
+            gpu,
+            "GpuScene::ramp_atlas",
+            &atlas,
+            wgpu::TextureFormat::Rgba8Unorm,
+            false,
+        );
+
+        let white = upload_image(
+            gpu,
+            "GpuScene::white",
+            &Image::solid([255; 4]),
+            wgpu::TextureFormat::Rgba8UnormSrgb,
+            false,
+        );
+        let flat = upload_image(
+            gpu,
+            "GpuScene::flat_normal",
+            &Image::solid([128, 128, 255, 255]),
+            wgpu::TextureFormat::Rgba8Unorm,
+            false,
+        );
+        let mut views: BTreeMap<(String, bool), wgpu::TextureView> = BTreeMap::new();
+        let mut view_of = |path: &str, srgb: bool| -> wgpu::TextureView {
+            let key = (path.to_string(), srgb);
+            if let Some(v) = views.get(&key) {
+                return v.clone();
+            }
+            let image = assets
+                .images
+                .get(path)
+                .cloned()
+                .unwrap_or_else(Image::checker);
+            let format = if srgb {
+                wgpu::TextureFormat::Rgba8UnormSrgb
+            } else {
+                wgpu::TextureFormat::Rgba8Unorm
+            };
+            let v = upload_image(gpu, "GpuScene::texture", &image, format, true);
+            views.insert(key, v.clone());
+            v
+        };
+
+        let mut material_index = BTreeMap::new();
+        let mut materials = Vec::new();
+        for (name, m) in &scene.materials {
+            material_index.insert(name.as_str(), materials.len());
+            let (color, albedo_view) = match &m.albedo {
+                Albedo::Color(c) => (srgb_to_linear(*c), white.clone()),
+                Albedo::Texture(p) => ([1.0; 3], view_of(p, true)),
+            };
+            let normal_view = m
+                .normal_map
+                .as_deref()
+                .map_or(flat.clone(), |p| view_of(p, false));
+            let uniform = MaterialUniform {
+                albedo: [
+                    color[0],
+                    color[1],
+                    color[2],
+                    matches!(m.albedo, Albedo::Texture(_)) as u32 as f32,
+                ],
+                coeffs: [m.ka, m.kd, m.ks, m.shininess.max(0.0)],
+                ramps: [
+                    assets.ramp_row(&m.ramp),
+                    m.specular_ramp
+                        .as_deref()
+                        .map_or(NO_RAMP, |r| assets.ramp_row(r)),
+                    0,
+                    0,
+                ],
+            };
+            let ubuf = buffer(
+                device,
+                "GpuMaterial::uniform",
+                bytemuck::bytes_of(&uniform),
+                wgpu::BufferUsages::UNIFORM,
+            );
+            let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("GpuMaterial::bind_group"),
+                layout: &pass.material_layout,
+                entries: &[
+                    wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: ubuf.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 1,
+                        resource: wgpu::BindingResource::TextureView(&albedo_view),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 2,
+                        resource: wgpu::BindingResource::TextureView(&normal_view),
+                    },
+                ],
+            });
+            materials.push(GpuMaterial {
+                bind_group,
+                normal_mapping: m.normal_mapping && m.normal_map.is_some(),
+            });
+        }
+
+        let mut objects = Vec::new();
+        for o in &scene.objects {
+            let (Some(&mesh), Some(&material)) = (
+                mesh_index.get(o.mesh.as_str()),
+                material_index.get(o.material.as_str()),
+            ) else {
+                continue;
+            };
+            let model = o.transform();
+            let (world_min, world_max) =
+                super::cull::transform_aabb(model, meshes[mesh].min, meshes[mesh].max);
+            let normal_mapping = materials[material].normal_mapping && meshes[mesh].has_tangents;
+            objects.push(GpuObject {
+                mesh,
+                material,
+                model,
+                world_min,
+                world_max,
+                normal_mapping,
+            });
+        }
+        let object_data: Vec<ObjectUniform> = objects
+            .iter()
+            .enumerate()
+            .map(|(i, o)| ObjectUniform::new(o.model, o.normal_mapping, i as u32 + 1))
+            .collect();
+        let object_bytes: &[u8] = if object_data.is_empty() {
+            &[0; OBJECT_STRIDE as usize]
+        } else {
+            bytemuck::cast_slice(&object_data)
+        };
+        let object_buffer = buffer(
+            device,
+            "GpuScene::objects",
+            object_bytes,
+            wgpu::BufferUsages::UNIFORM | usage,
+        );
+        let object_bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("GpuScene::object_bind_group"),
+            layout: &pass.object_layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                    buffer: &object_buffer,
+                    offset: 0,
+                    size: wgpu::BufferSize::new(OBJECT_STRIDE),
+                }),
+            }],
+        });
+
+        let (lights, light_counts) = LightsUniform::from_lights(&scene.lights);
+        let lights_buffer = buffer(
+            device,
+            "GpuScene::lights",
+            bytemuck::bytes_of(&lights),
+            wgpu::BufferUsages::UNIFORM | usage,
+        );
+        let frame = FrameUniforms::new(Mat4::IDENTITY, Mat4::IDENTITY, Vec3::ZERO, 0.1, 1.0);
+        let frame_buffer = buffer(
+            device,
+            "GpuScene::frame",
+            bytemuck::bytes_of(&frame),
+            wgpu::BufferUsages::UNIFORM | usage,
+        );
+        let frame_bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("GpuScene::frame_bind_group"),
+            layout: &pass.frame_layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: frame_buffer.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: lights_buffer.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: wgpu::BindingResource::TextureView(&ramp_view),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 3,
+                    resource: wgpu::BindingResource::Sampler(&ramp_sampler),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 4,
+                    resource: wgpu::BindingResource::Sampler(&linear_repeat),
+                },
+            ],
+        });
+        let attenuation_row = scene
+            .lights
+            .attenuation_ramp
+            .as_deref()
+            .map_or(NO_RAMP, |r| assets.ramp_row(r));
+        GpuScene {
+            meshes,
+            materials,
+            objects,
+            object_buffer,
+            object_bind_group,
+            frame_buffer,
+            frame_bind_group,
+            light_counts,
+            attenuation_row,
+            ramp_rows,
+            triangles,
+        }
+    }
+}

@@ -1,0 +1,19 @@
+//! The renderer: GPU context, targets, culling, one file per pass, readback, timings.
+//! Never depends on egui: the editor, the CLI and the tests all drive the same `Renderer`.
+
+pub mod bench;
+pub mod context;
+pub mod cull;
+pub mod gpu_scene;
+pub mod present_pass;
+pub mod readback;
+mod renderer;
+pub mod scene_pass;
+pub mod sky_pass;
+pub mod targets;
+pub mod uniforms;
+pub mod view;
+
+pub use context::{Gpu, GpuError};
+pub use renderer::{FrameStats, RenderError, Renderer};
+pub use view::{Background, RenderSettings, View};

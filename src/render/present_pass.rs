@@ -1,0 +1,115 @@
+//! The present pass (`shaders/scene/present.wgsl`): a full-screen copy of a texture into a target.
+//! The editor uses the sRGB-encoding variant to hand egui an `Rgba8Unorm` copy of the frame (GL has
+//! no view formats, so the sRGB target can't simply be viewed as linear); the benchmark uses the
+//! plain copy as its fullscreen floor.
+
+use super::scene_pass::{sampler, texture};
+
+pub struct PresentPass {
+    layout: wgpu::BindGroupLayout,
+    pipeline: wgpu::RenderPipeline,
+    sampler: wgpu::Sampler,
+}
+
+impl PresentPass {
+    /// `encode_srgb`: write sRGB-encoded values (for a linear 8-bit target egui will show).
+    pub fn new(
+        device: &wgpu::Device,
+        target: wgpu::TextureFormat,
+        encode_srgb: bool,
+    ) -> PresentPass {
+        let source = String::from_utf8_lossy(
+            crate::scene::project::builtin("shaders/scene/present.wgsl").unwrap_or_default(),
+        )
+        .to_string();
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("PresentPass::module"),
+            source: wgpu::ShaderSource::Wgsl(source.into()),
+        });
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("PresentPass::layout"),
+            entries: &[texture(0, wgpu::TextureViewDimension::D2), sampler(1)],
+        });
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("PresentPass::pipeline_layout"),
+            bind_group_layouts: &[Some(&layout)],
+            immediate_size: 0,
+        });
+        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("PresentPass::pipeline"),
+            layout: Some(&pipeline_layout),
+            vertex: wgpu::VertexState {
+                module: &module,
+                entry_point: Some("vs_main"),
+                compilation_options: Default::default(),
+                buffers: &[],
+            },
+            primitive: Default::default(),
+            depth_stencil: None,
+            multisample: Default::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &module,
+                entry_point: Some(if encode_srgb {
+                    "fs_encode_srgb"
+                } else {
+                    "fs_copy"
+                }),
+                compilation_options: Default::default(),
+                targets: &[Some(target.into())],
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("PresentPass::sampler"),
+            ..Default::default()
+        });
+        PresentPass {
+            layout,
+            pipeline,
+            sampler,
+        }
+    }
+
+    pub fn record(
+        &self,
+        device: &wgpu::Device,
+        encoder: &mut wgpu::CommandEncoder,
+        source: &wgpu::TextureView,
+        target: &wgpu::TextureView,
+    ) {
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("PresentPass::bind_group"),
+            layout: &self.layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::TextureView(source),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::Sampler(&self.sampler),
+                },
+            ],
+        });
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("PresentPass::record"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: target,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            depth_stencil_attachment: None,
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_pipeline(&self.pipeline);
+        pass.set_bind_group(0, &bind_group, &[]);
+        pass.draw(0..3, 0..1);
+    }
+}

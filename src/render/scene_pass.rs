@@ -1,0 +1,228 @@
+//! The scene pass (`shaders/scene/toon.wgsl`): draws every visible object with the reference's
+//! ramp lighting into the colour and normal targets, with depth. Owns the pipeline and the three
+//! bind group layouts (frame, material, object) that `GpuScene` builds its bind groups against.
+
+use wgpu::util::DeviceExt;
+
+use super::gpu_scene::GpuScene;
+use super::targets::{COLOR_FORMAT, DEPTH_FORMAT, NORMAL_FORMAT, Targets};
+use super::uniforms::OBJECT_STRIDE;
+use crate::scene::mesh::MeshVertex;
+
+pub struct ScenePass {
+    pub frame_layout: wgpu::BindGroupLayout,
+    pub material_layout: wgpu::BindGroupLayout,
+    pub object_layout: wgpu::BindGroupLayout,
+    pipeline: wgpu::RenderPipeline,
+    depth_only: wgpu::RenderPipeline,
+}
+
+fn uniform(
+    binding: u32,
+    visibility: wgpu::ShaderStages,
+    dynamic: bool,
+) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Uniform,
+            has_dynamic_offset: dynamic,
+            min_binding_size: None,
+        },
+        count: None,
+    }
+}
+
+pub(crate) fn texture(
+    binding: u32,
+    dimension: wgpu::TextureViewDimension,
+) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::FRAGMENT,
+        ty: wgpu::BindingType::Texture {
+            sample_type: wgpu::TextureSampleType::Float { filterable: true },
+            view_dimension: dimension,
+            multisampled: false,
+        },
+        count: None,
+    }
+}
+
+pub(crate) fn sampler(binding: u32) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::FRAGMENT,
+        ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+        count: None,
+    }
+}
+
+impl ScenePass {
+    pub fn new(device: &wgpu::Device, shader_source: &str) -> ScenePass {
+        let vf = wgpu::ShaderStages::VERTEX_FRAGMENT;
+        let d2 = wgpu::TextureViewDimension::D2;
+        let frame_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("ScenePass::frame_layout"),
+            entries: &[
+                uniform(0, vf, false),
+                uniform(1, vf, false),
+                texture(2, d2),
+                sampler(3),
+                sampler(4),
+            ],
+        });
+        let material_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("ScenePass::material_layout"),
+            entries: &[uniform(0, vf, false), texture(1, d2), texture(2, d2)],
+        });
+        let object_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("ScenePass::object_layout"),
+            entries: &[uniform(0, vf, true)],
+        });
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("ScenePass::layout"),
+            bind_group_layouts: &[
+                Some(&frame_layout),
+                Some(&material_layout),
+                Some(&object_layout),
+            ],
+            immediate_size: 0,
+        });
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("ScenePass::module"),
+            source: wgpu::ShaderSource::Wgsl(shader_source.into()),
+        });
+        let vertex_layout = wgpu::VertexBufferLayout {
+            array_stride: std::mem::size_of::<MeshVertex>() as u64,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x2, 3 => Float32x4],
+        };
+        let make = |label, color: bool| {
+            let targets = [
+                Some(wgpu::ColorTargetState::from(COLOR_FORMAT)),
+                Some(wgpu::ColorTargetState::from(NORMAL_FORMAT)),
+            ];
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some(label),
+                layout: Some(&layout),
+                vertex: wgpu::VertexState {
+                    module: &module,
+                    entry_point: Some("vs_main"),
+                    compilation_options: Default::default(),
+                    buffers: &[Some(vertex_layout.clone())],
+                },
+                // No culling: open meshes (a teapot's rim, suzanne's eyes) show their insides,
+                // lit with the flipped normal.
+                primitive: wgpu::PrimitiveState::default(),
+                depth_stencil: Some(wgpu::DepthStencilState {
+                    format: DEPTH_FORMAT,
+                    depth_write_enabled: Some(true),
+                    depth_compare: Some(wgpu::CompareFunction::Less),
+                    stencil: Default::default(),
+                    bias: Default::default(),
+                }),
+                multisample: Default::default(),
+                fragment: color.then(|| wgpu::FragmentState {
+                    module: &module,
+                    entry_point: Some("fs_main"),
+                    compilation_options: Default::default(),
+                    targets: &targets,
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+        };
+        ScenePass {
+            pipeline: make("ScenePass::pipeline", true),
+            depth_only: make("ScenePass::depth_only", false),
+            frame_layout,
+            material_layout,
+            object_layout,
+        }
+    }
+
+    /// Draws the visible objects (`visible[i]` for object i). `depth_only` draws the same geometry
+    /// with no fragment shader: the benchmark's floor.
+    pub fn record(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        targets: &Targets,
+        scene: &GpuScene,
+        clear: wgpu::Color,
+        visible: &[bool],
+        depth_only: bool,
+    ) {
+        let color_ops = wgpu::Operations {
+            load: wgpu::LoadOp::Clear(clear),
+            store: wgpu::StoreOp::Store,
+        };
+        let normal_ops = wgpu::Operations {
+            load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+            store: wgpu::StoreOp::Store,
+        };
+        let attachment = |view, ops| {
+            Some(wgpu::RenderPassColorAttachment {
+                view,
+                depth_slice: None,
+                resolve_target: None,
+                ops,
+            })
+        };
+        let colors = [
+            attachment(&targets.color_view, color_ops),
+            attachment(&targets.normal_view, normal_ops),
+        ];
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("ScenePass::record"),
+            color_attachments: if depth_only { &[] } else { &colors },
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &targets.depth_view,
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(1.0),
+                    store: wgpu::StoreOp::Store,
+                }),
+                stencil_ops: None,
+            }),
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_pipeline(if depth_only {
+            &self.depth_only
+        } else {
+            &self.pipeline
+        });
+        pass.set_bind_group(0, &scene.frame_bind_group, &[]);
+        for (i, object) in scene.objects.iter().enumerate() {
+            if !visible.get(i).copied().unwrap_or(false) {
+                continue;
+            }
+            let mesh = &scene.meshes[object.mesh];
+            pass.set_bind_group(1, &scene.materials[object.material].bind_group, &[]);
+            pass.set_bind_group(
+                2,
+                &scene.object_bind_group,
+                &[(i as u64 * OBJECT_STRIDE) as u32],
+            );
+            pass.set_vertex_buffer(0, mesh.vertices.slice(..));
+            pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
+            pass.draw_indexed(0..mesh.index_count, 0, 0..1);
+        }
+    }
+}
+
+/// Uploads a buffer with contents (a small helper the passes share).
+pub(crate) fn buffer(
+    device: &wgpu::Device,
+    label: &str,
+    contents: &[u8],
+    usage: wgpu::BufferUsages,
+) -> wgpu::Buffer {
+    device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some(label),
+        contents,
+        usage,
+    })
+}

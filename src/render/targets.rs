@@ -1,0 +1,52 @@
+//! The frame's render targets: lit colour (sRGB), view-space normal (16-bit float) and depth.
+
+pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+pub const NORMAL_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
+pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+
+pub struct Targets {
+    pub width: u32,
+    pub height: u32,
+    pub color: wgpu::Texture,
+    pub color_view: wgpu::TextureView,
+    pub normal_view: wgpu::TextureView,
+    pub depth_view: wgpu::TextureView,
+}
+
+impl Targets {
+    pub fn new(device: &wgpu::Device, width: u32, height: u32) -> Targets {
+        let (width, height) = (width.max(1), height.max(1));
+        let make = |label, format, usage| {
+            device.create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
+                size: wgpu::Extent3d {
+                    width,
+                    height,
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage,
+                view_formats: &[],
+            })
+        };
+        let attach = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING;
+        let color = make(
+            "Targets::color",
+            COLOR_FORMAT,
+            attach | wgpu::TextureUsages::COPY_SRC,
+        );
+        let normal = make("Targets::normal", NORMAL_FORMAT, attach);
+        let depth = make("Targets::depth", DEPTH_FORMAT, attach);
+        Targets {
+            width,
+            height,
+            color_view: color.create_view(&Default::default()),
+            normal_view: normal.create_view(&Default::default()),
+            depth_view: depth.create_view(&Default::default()),
+            color,
+        }
+    }
+}

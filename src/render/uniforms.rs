@@ -1,0 +1,171 @@
+//! GPU-side uniform structs shared by the scene and sky passes.
+//! Mirror: `shaders/scene/toon.wgsl` (`Frame`, `Lights`, `Material`, `Object`) and
+//! `shaders/scene/sky.wgsl` (`Frame`). Every field is a vec4 or mat4, so the Rust and WGSL layouts
+//! agree without padding rules; the size assertions catch drift.
+
+use bytemuck::{Pod, Zeroable};
+use glam::{Mat4, Vec3};
+
+use crate::scene::{Lights, Scene, srgb_to_linear};
+
+pub const MAX_DIRECTIONAL: usize = 8;
+pub const MAX_POINT: usize = 16;
+pub const MAX_SPOT: usize = 16;
+/// `ramp(row, u)` with this row is the identity.
+pub const NO_RAMP: u32 = u32::MAX;
+
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable)]
+pub struct FrameUniforms {
+    pub view: [[f32; 4]; 4],
+    pub proj: [[f32; 4]; 4],
+    pub view_proj: [[f32; 4]; 4],
+    pub sky_inv_view_proj: [[f32; 4]; 4],
+    pub eye: [f32; 4],
+    /// view mode, normal maps on, attenuation ramp row, ramp rows
+    pub mode: [u32; 4],
+    pub counts: [u32; 4],
+    pub depth_range: [f32; 4],
+}
+const _: () = assert!(std::mem::size_of::<FrameUniforms>() == 320);
+
+impl FrameUniforms {
+    pub fn new(view: Mat4, proj: Mat4, eye: Vec3, near: f32, far: f32) -> Self {
+        let rotation_only = Mat4::from_mat3(glam::Mat3::from_mat4(view));
+        FrameUniforms {
+            view: view.to_cols_array_2d(),
+            proj: proj.to_cols_array_2d(),
+            view_proj: (proj * view).to_cols_array_2d(),
+            sky_inv_view_proj: (proj * rotation_only).inverse().to_cols_array_2d(),
+            eye: eye.extend(1.0).to_array(),
+            mode: [0; 4],
+            counts: [0; 4],
+            depth_range: [near, far, 0.0, 0.0],
+        }
+    }
+}
+
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable, Default)]
+pub struct DirLightGpu {
+    pub direction: [f32; 4],
+    pub color: [f32; 4],
+}
+
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable, Default)]
+pub struct PointLightGpu {
+    pub position: [f32; 4],
+    pub color: [f32; 4],
+    pub atten: [f32; 4],
+}
+
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable, Default)]
+pub struct SpotLightGpu {
+    pub position: [f32; 4],
+    pub direction: [f32; 4],
+    pub color: [f32; 4],
+    pub atten: [f32; 4],
+}
+
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable)]
+pub struct LightsUniform {
+    pub ambient: [f32; 4],
+    pub directional: [DirLightGpu; MAX_DIRECTIONAL],
+    pub point: [PointLightGpu; MAX_POINT],
+    pub spot: [SpotLightGpu; MAX_SPOT],
+}
+const _: () = assert!(std::mem::size_of::<LightsUniform>() == 16 + 32 * 8 + 48 * 16 + 64 * 16);
+
+fn light_color(c: [f32; 3], intensity: f32) -> [f32; 4] {
+    let l = srgb_to_linear(c);
+    [l[0] * intensity, l[1] * intensity, l[2] * intensity, 1.0]
+}
+
+impl LightsUniform {
+    /// The scene's lights (beyond the per-type maximum they are dropped; `counts` says how many).
+    pub fn from_lights(lights: &Lights) -> (Self, [u32; 3]) {
+        let mut u = LightsUniform::zeroed();
+        u.ambient = light_color(lights.ambient.color, lights.ambient.intensity);
+        for (dst, l) in u.directional.iter_mut().zip(&lights.directional) {
+            *dst = DirLightGpu {
+                direction: l.direction.normalize_or(Vec3::NEG_Y).extend(0.0).to_array(),
+                color: light_color(l.color, l.intensity),
+            };
+        }
+        let atten = |a: crate::scene::Attenuation, w: f32| [a.kc, a.kl, a.kq, w];
+        for (dst, l) in u.point.iter_mut().zip(&lights.point) {
+            *dst = PointLightGpu {
+                position: l.position.extend(1.0).to_array(),
+                color: light_color(l.color, l.intensity),
+                atten: atten(l.attenuation, 0.0),
+            };
+        }
+        for (dst, l) in u.spot.iter_mut().zip(&lights.spot) {
+            let dir = l.direction.normalize_or(Vec3::NEG_Y);
+            *dst = SpotLightGpu {
+                position: l.position.extend(1.0).to_array(),
+                direction: dir.extend(l.cone_deg.to_radians().cos()).to_array(),
+                color: light_color(l.color, l.intensity),
+                atten: atten(l.attenuation, l.exponent),
+            };
+        }
+        let counts = [
+            lights.directional.len().min(MAX_DIRECTIONAL) as u32,
+            lights.point.len().min(MAX_POINT) as u32,
+            lights.spot.len().min(MAX_SPOT) as u32,
+        ];
+        (u, counts)
+    }
+
+    /// Warnings for lights beyond what the uniform holds.
+    pub fn overflow_warnings(scene: &Scene) -> Vec<String> {
+        let l = &scene.lights;
+        [
+            ("directional", l.directional.len(), MAX_DIRECTIONAL),
+            ("point", l.point.len(), MAX_POINT),
+            ("spot", l.spot.len(), MAX_SPOT),
+        ]
+        .iter()
+        .filter(|(_, n, max)| n > max)
+        .map(|(kind, n, max)| {
+            format!("{n} {kind} lights, but at most {max} are drawn; the rest are ignored")
+        })
+        .collect()
+    }
+}
+
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable)]
+pub struct MaterialUniform {
+    pub albedo: [f32; 4],
+    pub coeffs: [f32; 4],
+    pub ramps: [u32; 4],
+}
+const _: () = assert!(std::mem::size_of::<MaterialUniform>() == 48);
+
+/// Objects live in one buffer at this stride (the dynamic-offset alignment every adapter accepts).
+pub const OBJECT_STRIDE: u64 = 256;
+
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable)]
+pub struct ObjectUniform {
+    pub model: [[f32; 4]; 4],
+    pub normal_matrix: [[f32; 4]; 4],
+    pub flags: [u32; 4],
+    pub _pad: [u32; 28],
+}
+const _: () = assert!(std::mem::size_of::<ObjectUniform>() == OBJECT_STRIDE as usize);
+
+impl ObjectUniform {
+    pub fn new(model: Mat4, normal_mapping: bool, id: u32) -> Self {
+        ObjectUniform {
+            model: model.to_cols_array_2d(),
+            normal_matrix: model.inverse().transpose().to_cols_array_2d(),
+            flags: [normal_mapping as u32, id, 0, 0],
+            _pad: [0; 28],
+        }
+    }
+}

@@ -1,0 +1,210 @@
+//! Loading what a scene refers to — meshes, textures, sky faces, ramps — with placeholders.
+//!
+//! Nothing a scene names can stop it from loading: a missing or broken mesh becomes a unit cube, a
+//! missing or broken texture a magenta checker, and each such substitution is reported as a warning
+//! naming the path and the reason. Paths outside the project are refused by `Project`.
+
+use std::collections::BTreeMap;
+
+use super::Scene;
+use super::mesh::{self, LoadedObj, MeshData, MeshOptions};
+use super::project::{AssetError, Project};
+use super::ramp::RAMP_WIDTH;
+
+/// A decoded RGBA8 image.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Image {
+    pub width: u32,
+    pub height: u32,
+    pub rgba: Vec<u8>,
+}
+
+impl Image {
+    /// The placeholder for a texture that could not be loaded: an unmistakable magenta checker.
+    pub fn checker() -> Image {
+        let n = 64;
+        let rgba = (0..n * n)
+            .flat_map(|i| {
+                if ((i % n) / 8 + (i / n) / 8) % 2 == 0 {
+                    [255, 0, 255, 255]
+                } else {
+                    [40, 40, 40, 255]
+                }
+            })
+            .collect();
+        Image {
+            width: n,
+            height: n,
+            rgba,
+        }
+    }
+
+    pub fn solid(rgba: [u8; 4]) -> Image {
+        Image {
+            width: 1,
+            height: 1,
+            rgba: rgba.to_vec(),
+        }
+    }
+
+    pub fn decode(bytes: &[u8]) -> Result<Image, String> {
+        let img = image::load_from_memory(bytes)
+            .map_err(|e| e.to_string())?
+            .to_rgba8();
+        Ok(Image {
+            width: img.width(),
+            height: img.height(),
+            rgba: img.into_raw(),
+        })
+    }
+
+    fn resized(self, size: u32) -> Image {
+        if self.width == size && self.height == size {
+            return self;
+        }
+        let Some(img) = image::RgbaImage::from_raw(self.width, self.height, self.rgba) else {
+            return Image::checker().resized(size);
+        };
+        let out = image::imageops::resize(&img, size, size, image::imageops::FilterType::Triangle);
+        Image {
+            width: size,
+            height: size,
+            rgba: out.into_raw(),
+        }
+    }
+}
+
+/// Everything a scene needs on the CPU side, ready for upload.
+#[derive(Debug, Clone, Default)]
+pub struct SceneAssets {
+    /// Meshes by the path the scene names them with.
+    pub meshes: BTreeMap<String, MeshData>,
+    /// Images by path (albedo textures are sRGB, normal maps linear: the renderer decides).
+    pub images: BTreeMap<String, Image>,
+    /// Six square faces, or none when the scene has no sky.
+    pub sky: Option<[Image; 6]>,
+    /// The ramp atlas: one `RAMP_WIDTH` row per ramp, in the order of `ramp_rows`.
+    pub ramp_atlas: Vec<[u8; 4]>,
+    pub ramp_rows: Vec<String>,
+    /// What was substituted or switched off, and why.
+    pub warnings: Vec<String>,
+}
+
+impl SceneAssets {
+    pub fn ramp_row(&self, name: &str) -> u32 {
+        self.ramp_rows.iter().position(|r| r == name).unwrap_or(0) as u32
+    }
+}
+
+/// The placeholder mesh: a unit cube.
+pub fn unit_cube() -> MeshData {
+    const CUBE: &str = "v -0.5 -0.5 -0.5\nv 0.5 -0.5 -0.5\nv 0.5 0.5 -0.5\nv -0.5 0.5 -0.5\n\
+        v -0.5 -0.5 0.5\nv 0.5 -0.5 0.5\nv 0.5 0.5 0.5\nv -0.5 0.5 0.5\n\
+        vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\n\
+        f 5/1 6/2 7/3 8/4\nf 2/1 1/2 4/3 3/4\nf 6/1 2/2 3/3 7/4\nf 1/1 5/2 8/3 4/4\nf 8/1 7/2 3/3 4/4\nf 1/1 2/2 6/3 5/4\n";
+    mesh::load_obj(CUBE, "<unit cube>", MeshOptions::default(), |_| {
+        Err(String::new())
+    })
+    .map(|l| l.mesh)
+    .unwrap_or_default()
+}
+
+/// Loads one OBJ through the project (MTL libraries resolve beside it, inside the project).
+pub fn load_mesh(project: &Project, path: &str) -> Result<LoadedObj, String> {
+    let bytes = project.read(path).map_err(|e| e.to_string())?;
+    let text = String::from_utf8_lossy(&bytes);
+    let dir = std::path::Path::new(path)
+        .parent()
+        .map(|p| p.to_string_lossy().to_string())
+        .unwrap_or_default();
+    mesh::load_obj(&text, path, MeshOptions::default(), |mtl| {
+        let joined = if dir.is_empty() {
+            mtl.to_string()
+        } else {
+            format!("{dir}/{mtl}")
+        };
+        let bytes = project
+            .read(&joined)
+            .map_err(|e: AssetError| e.to_string())?;
+        String::from_utf8(bytes).map_err(|_| "not UTF-8 text".to_string())
+    })
+    .map_err(|e| e.to_string())
+}
+
+pub fn load(scene: &Scene, project: &Project) -> SceneAssets {
+    let mut assets = SceneAssets::default();
+    for object in &scene.objects {
+        if assets.meshes.contains_key(&object.mesh) {
+            continue;
+        }
+        let mesh = match load_mesh(project, &object.mesh) {
+            Ok(loaded) => {
+                assets.warnings.extend(loaded.warnings);
+                loaded.mesh
+            }
+            Err(why) => {
+                assets
+                    .warnings
+                    .push(format!("{why} (showing a unit cube instead)"));
+                unit_cube()
+            }
+        };
+        assets.meshes.insert(object.mesh.clone(), mesh);
+    }
+    let load_image = |assets: &mut SceneAssets, path: &str| -> Image {
+        match project.read(path).map_err(|e| e.to_string()).and_then(|b| {
+            Image::decode(&b).map_err(|e| format!("{path}: not a readable image: {e}"))
+        }) {
+            Ok(img) => img,
+            Err(why) => {
+                assets
+                    .warnings
+                    .push(format!("{why} (showing a checker instead)"));
+                Image::checker()
+            }
+        }
+    };
+    for material in scene.materials.values() {
+        let paths = [
+            if let super::Albedo::Texture(p) = &material.albedo {
+                Some(p)
+            } else {
+                None
+            },
+            material.normal_map.as_ref(),
+        ];
+        for path in paths.into_iter().flatten() {
+            if !assets.images.contains_key(path) {
+                let img = load_image(&mut assets, path);
+                assets.images.insert(path.clone(), img);
+            }
+        }
+    }
+    if let Some(sky) = &scene.sky {
+        let faces: Vec<Image> = sky
+            .faces()
+            .iter()
+            .map(|p| load_image(&mut assets, p))
+            .collect();
+        let size = faces
+            .iter()
+            .map(|f| f.width.max(f.height))
+            .max()
+            .unwrap_or(1);
+        let mut it = faces.into_iter().map(|f| f.resized(size));
+        assets.sky = Some(std::array::from_fn(|_| {
+            it.next().unwrap_or_else(Image::checker)
+        }));
+    }
+    assets.ramp_rows = scene.ramps.keys().cloned().collect();
+    for ramp in scene.ramps.values() {
+        assets.ramp_atlas.extend(ramp.bake());
+    }
+    if assets.ramp_atlas.is_empty() {
+        assets.ramp_rows.push(String::new());
+        assets
+            .ramp_atlas
+            .extend(std::iter::repeat_n([255u8; 4], RAMP_WIDTH as usize));
+    }
+    assets
+}

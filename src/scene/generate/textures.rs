@@ -1,0 +1,136 @@
+//! Procedural textures of the default scene: brick albedo and its normal map, and the six faces of a
+//! seamless toon sky (each texel is a function of its direction, so the cube has no seams).
+
+use glam::Vec3;
+use image::{Rgba, RgbaImage};
+
+use super::hash;
+
+const BRICK_SIZE: u32 = 256;
+const BRICK_ROWS: u32 = 8;
+const BRICK_COLS: u32 = 4;
+const MORTAR: f32 = 0.07;
+const SKY_SIZE: u32 = 128;
+
+/// Height of the brick wall at texel (x, y): 1 on a brick, 0 in the mortar, bevelled between.
+/// Also returns the brick's (column, row) so its colour can vary. Wraps, so the texture tiles.
+fn brick_at(x: i32, y: i32) -> (f32, i32, i32) {
+    let n = BRICK_SIZE as i32;
+    let (x, y) = (x.rem_euclid(n), y.rem_euclid(n));
+    let row_h = BRICK_SIZE as f32 / BRICK_ROWS as f32;
+    let col_w = BRICK_SIZE as f32 / BRICK_COLS as f32;
+    let row = (y as f32 / row_h).floor();
+    let shift = if row as i32 % 2 == 1 {
+        col_w * 0.5
+    } else {
+        0.0
+    };
+    let xs = (x as f32 + 0.5 + shift).rem_euclid(BRICK_SIZE as f32);
+    let col = (xs / col_w).floor();
+    let fx = xs / col_w - col;
+    let fy = (y as f32 + 0.5) / row_h - row;
+    // Distance to the nearest mortar line, in units of the brick's height.
+    let edge = (fx.min(1.0 - fx) * col_w / row_h).min(fy.min(1.0 - fy));
+    let height = ((edge - MORTAR) / 0.08).clamp(0.0, 1.0);
+    (height, col as i32 % BRICK_COLS as i32, row as i32)
+}
+
+fn brick_albedo() -> RgbaImage {
+    RgbaImage::from_fn(BRICK_SIZE, BRICK_SIZE, |x, y| {
+        let (h, col, row) = brick_at(x as i32, y as i32);
+        let tint = 0.85 + 0.3 * hash(col, row, 5);
+        let grain = 0.92 + 0.08 * hash(x as i32, y as i32, 9);
+        let brick = [0.70 * tint, 0.36 * tint, 0.26 * tint];
+        let mortar = [0.78, 0.75, 0.68];
+        let mix = |b: f32, m: f32| {
+            ((m + (b - m) * h) * grain * 255.0)
+                .round()
+                .clamp(0.0, 255.0) as u8
+        };
+        Rgba([
+            mix(brick[0], mortar[0]),
+            mix(brick[1], mortar[1]),
+            mix(brick[2], mortar[2]),
+            255,
+        ])
+    })
+}
+
+/// Tangent-space normals from the brick height map by central differences. Texture rows run down,
+/// and the loader's tangent frame has B along increasing v (rows), so green encodes −∂h/∂row.
+fn brick_normal() -> RgbaImage {
+    let strength = 3.0;
+    RgbaImage::from_fn(BRICK_SIZE, BRICK_SIZE, |x, y| {
+        let h = |dx: i32, dy: i32| brick_at(x as i32 + dx, y as i32 + dy).0;
+        let du = (h(1, 0) - h(-1, 0)) * 0.5 * strength;
+        let dv = (h(0, 1) - h(0, -1)) * 0.5 * strength;
+        let n = Vec3::new(-du, -dv, 1.0).normalize();
+        let q = |v: f32| ((v * 0.5 + 0.5) * 255.0).round() as u8;
+        Rgba([q(n.x), q(n.y), q(n.z), 255])
+    })
+}
+
+/// The direction through texel (s, t) in -1..1 of cube face `face` (wgpu/Vulkan layer order
+/// +X, −X, +Y, −Y, +Z, −Z).
+pub fn cube_direction(face: usize, s: f32, t: f32) -> Vec3 {
+    match face {
+        0 => Vec3::new(1.0, -t, -s),
+        1 => Vec3::new(-1.0, -t, s),
+        2 => Vec3::new(s, 1.0, t),
+        3 => Vec3::new(s, -1.0, -t),
+        4 => Vec3::new(s, -t, 1.0),
+        _ => Vec3::new(-s, -t, -1.0),
+    }
+    .normalize()
+}
+
+/// The toon sky in a direction: banded gradient, a hard-edged sun, a darker band below the horizon.
+pub fn sky_color(d: Vec3) -> [f32; 3] {
+    let sun = Vec3::new(0.8, 0.5, 0.25).normalize();
+    if d.dot(sun) > 0.9985 {
+        return [1.0, 0.97, 0.82];
+    }
+    if d.dot(sun) > 0.997 {
+        return [1.0, 0.9, 0.6];
+    }
+    let bands = [
+        (-1.0, [0.23, 0.53, 0.80]),
+        (0.0, [0.80, 0.90, 0.98]),
+        (0.08, [0.62, 0.80, 0.97]),
+        (0.25, [0.45, 0.68, 0.94]),
+        (0.5, [0.33, 0.56, 0.90]),
+    ];
+    bands
+        .iter()
+        .rev()
+        .find(|(from, _)| d.y >= *from)
+        .map_or(bands[0].1, |b| b.1)
+}
+
+fn sky_face(face: usize) -> RgbaImage {
+    RgbaImage::from_fn(SKY_SIZE, SKY_SIZE, |x, y| {
+        let s = 2.0 * (x as f32 + 0.5) / SKY_SIZE as f32 - 1.0;
+        let t = 2.0 * (y as f32 + 0.5) / SKY_SIZE as f32 - 1.0;
+        let c = sky_color(cube_direction(face, s, t));
+        let q = |v: f32| (v * 255.0).round() as u8;
+        Rgba([q(c[0]), q(c[1]), q(c[2]), 255])
+    })
+}
+
+/// Every generated texture by project-relative path.
+pub fn all() -> Vec<(String, RgbaImage)> {
+    let mut out = vec![
+        (
+            "assets/textures/brick_albedo.png".to_string(),
+            brick_albedo(),
+        ),
+        (
+            "assets/textures/brick_normal.png".to_string(),
+            brick_normal(),
+        ),
+    ];
+    for (i, name) in ["px", "nx", "py", "ny", "pz", "nz"].iter().enumerate() {
+        out.push((format!("assets/sky/{name}.png"), sky_face(i)));
+    }
+    out
+}

@@ -1,0 +1,381 @@
+//! OBJ meshes: loading with tobj, validation with line numbers, normals, tangents, bounds.
+//!
+//! tobj does the parsing and triangulation (fan, so quads and n-gons work). Before it, a line scan
+//! rejects what tobj would silently accept or report without a position: NaN/inf coordinates and
+//! out-of-range face indices, each named with its line. After it: degenerate triangles are dropped;
+//! if the file has no normals, angle-weighted smooth normals are computed and split where the faces
+//! around a vertex differ by more than the crease angle; if it has UVs, MikkTSpace tangents
+//! (bevy_mikktspace) are generated, otherwise normal mapping is off for the mesh, with a note.
+//! Finally identical corners are welded into an indexed vertex buffer.
+
+use std::collections::HashMap;
+use std::io::BufReader;
+
+use bytemuck::{Pod, Zeroable};
+use glam::Vec3;
+use thiserror::Error;
+
+/// One vertex of the scene pass's fixed layout (mirrors `VertexInput` in `shaders/scene/toon.wgsl`).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+pub struct MeshVertex {
+    pub position: [f32; 3],
+    pub normal: [f32; 3],
+    pub uv: [f32; 2],
+    /// Tangent xyz and handedness w (bitangent = w · cross(N, T)).
+    pub tangent: [f32; 4],
+}
+const _: () = assert!(std::mem::size_of::<MeshVertex>() == 48);
+
+#[derive(Debug, Clone, Default)]
+pub struct MeshData {
+    pub vertices: Vec<MeshVertex>,
+    pub indices: Vec<u32>,
+    /// Tangent space exists (the file had UVs), so normal maps can apply.
+    pub has_tangents: bool,
+    pub min: Vec3,
+    pub max: Vec3,
+}
+
+/// A loaded OBJ: the mesh, the first material's diffuse colour if an MTL gave one, and warnings.
+#[derive(Debug, Clone, Default)]
+pub struct LoadedObj {
+    pub mesh: MeshData,
+    pub diffuse: Option<[f32; 3]>,
+    pub warnings: Vec<String>,
+}
+
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum MeshError {
+    #[error("{path}:{line}: {message}")]
+    AtLine {
+        path: String,
+        line: usize,
+        message: String,
+    },
+    #[error("{path}: {message}")]
+    File { path: String, message: String },
+}
+
+#[derive(Debug, Clone, Copy)]
+pub struct MeshOptions {
+    /// Faces meeting at more than this angle get split normals (when normals are computed).
+    pub crease_angle_deg: f32,
+}
+
+impl Default for MeshOptions {
+    fn default() -> Self {
+        MeshOptions {
+            crease_angle_deg: 50.0,
+        }
+    }
+}
+
+/// Loads OBJ text. `read_mtl` returns an MTL library's text by the name the file gives, or an error.
+pub fn load_obj(
+    text: &str,
+    path: &str,
+    options: MeshOptions,
+    read_mtl: impl Fn(&str) -> Result<String, String>,
+) -> Result<LoadedObj, MeshError> {
+    scan_lines(text, path)?;
+    let load_options = tobj::LoadOptions {
+        triangulate: true,
+        single_index: false,
+        ignore_points: true,
+        ignore_lines: true,
+        ..Default::default()
+    };
+    let mtl_errors = std::cell::RefCell::new(Vec::new());
+    let (models, materials) =
+        tobj::load_obj_buf(&mut BufReader::new(text.as_bytes()), &load_options, |p| {
+            let name = p.to_string_lossy().to_string();
+            match read_mtl(&name) {
+                Ok(mtl) => tobj::load_mtl_buf(&mut BufReader::new(mtl.as_bytes())),
+                Err(why) => {
+                    mtl_errors.borrow_mut().push(format!("{name}: {why}"));
+                    Err(tobj::LoadError::OpenFileFailed)
+                }
+            }
+        })
+        .map_err(|e| MeshError::File {
+            path: path.into(),
+            message: format!("not a valid OBJ file: {e}"),
+        })?;
+
+    let mut loaded = LoadedObj::default();
+    for e in mtl_errors.into_inner() {
+        loaded.warnings.push(format!(
+            "{path}: material library {e}; using the default material"
+        ));
+    }
+    match materials {
+        Ok(mats) => loaded.diffuse = mats.first().and_then(|m| m.diffuse),
+        Err(e)
+            if text.lines().any(|l| l.trim_start().starts_with("mtllib"))
+                && loaded.warnings.is_empty() =>
+        {
+            loaded.warnings.push(format!(
+                "{path}: broken material library ({e}); using the default material"
+            ))
+        }
+        Err(_) => {}
+    }
+
+    let corners = collect_corners(&models);
+    if corners.is_empty() {
+        return Err(MeshError::File {
+            path: path.into(),
+            message: "no faces: expected at least one `f` line with three vertices".into(),
+        });
+    }
+    let has_normals = corners.iter().all(|c| c.normal.is_some());
+    let has_uvs = corners.iter().all(|c| c.uv.is_some());
+    let mut triangles: Vec<[Corner; 3]> = corners
+        .chunks_exact(3)
+        .map(|t| [t[0], t[1], t[2]])
+        .filter(|t| !degenerate(t))
+        .collect();
+    let dropped = corners.len() / 3 - triangles.len();
+    if dropped > 0 {
+        loaded
+            .warnings
+            .push(format!("{path}: dropped {dropped} degenerate face(s)"));
+    }
+    if triangles.is_empty() {
+        return Err(MeshError::File {
+            path: path.into(),
+            message: "every face is degenerate (zero area)".into(),
+        });
+    }
+    if !has_normals {
+        smooth_normals(&mut triangles, options.crease_angle_deg);
+    }
+    let mut flat: Vec<MeshVertex> = triangles
+        .iter()
+        .flatten()
+        .map(|c| MeshVertex {
+            position: c.position.to_array(),
+            normal: c.normal.unwrap_or(Vec3::Y).normalize_or(Vec3::Y).to_array(),
+            uv: c.uv.unwrap_or([0.0, 0.0]),
+            tangent: [1.0, 0.0, 0.0, 1.0],
+        })
+        .collect();
+    if has_uvs {
+        super::tangents::generate(&mut flat);
+    } else {
+        loaded.warnings.push(format!("{path}: no texture coordinates, so no tangent space: normal mapping is off for this mesh"));
+    }
+    loaded.mesh = weld(flat, has_uvs);
+    Ok(loaded)
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Corner {
+    position: Vec3,
+    normal: Option<Vec3>,
+    uv: Option<[f32; 2]>,
+}
+
+fn collect_corners(models: &[tobj::Model]) -> Vec<Corner> {
+    let mut out = Vec::new();
+    for model in models {
+        let m = &model.mesh;
+        let get3 = |v: &[f32], i: u32| Vec3::from_slice(&v[3 * i as usize..3 * i as usize + 3]);
+        for (k, &i) in m.indices.iter().enumerate() {
+            out.push(Corner {
+                position: get3(&m.positions, i),
+                normal: m
+                    .normal_indices
+                    .get(k)
+                    .filter(|_| !m.normals.is_empty())
+                    .map(|&n| get3(&m.normals, n)),
+                uv: m
+                    .texcoord_indices
+                    .get(k)
+                    .filter(|_| !m.texcoords.is_empty())
+                    .map(|&t| {
+                        let t = 2 * t as usize;
+                        // OBJ's v runs up; textures' rows run down.
+                        [m.texcoords[t], 1.0 - m.texcoords[t + 1]]
+                    }),
+            });
+        }
+    }
+    out
+}
+
+fn degenerate(t: &[Corner; 3]) -> bool {
+    let n = (t[1].position - t[0].position).cross(t[2].position - t[0].position);
+    !(n.length_squared() > 1e-20)
+}
+
+/// Angle-weighted vertex normals over welded positions, split at creases.
+fn smooth_normals(triangles: &mut [[Corner; 3]], crease_angle_deg: f32) {
+    let key = |p: Vec3| p.to_array().map(f32::to_bits);
+    let face_normals: Vec<Vec3> = triangles
+        .iter()
+        .map(|t| {
+            (t[1].position - t[0].position)
+                .cross(t[2].position - t[0].position)
+                .normalize_or_zero()
+        })
+        .collect();
+    // For every welded position: the faces around it and the corner angle each has there.
+    let mut around: HashMap<[u32; 3], Vec<(usize, f32)>> = HashMap::new();
+    for (f, t) in triangles.iter().enumerate() {
+        for c in 0..3 {
+            let p = t[c].position;
+            let a = (t[(c + 1) % 3].position - p).normalize_or_zero();
+            let b = (t[(c + 2) % 3].position - p).normalize_or_zero();
+            around
+                .entry(key(p))
+                .or_default()
+                .push((f, a.dot(b).clamp(-1.0, 1.0).acos()));
+        }
+    }
+    let cos_crease = crease_angle_deg.to_radians().cos();
+    for (f, t) in triangles.iter_mut().enumerate() {
+        let own = face_normals[f];
+        for corner in t.iter_mut() {
+            let n: Vec3 = around[&key(corner.position)]
+                .iter()
+                .filter(|(g, _)| face_normals[*g].dot(own) >= cos_crease)
+                .map(|&(g, angle)| face_normals[g] * angle)
+                .sum();
+            corner.normal = Some(n.normalize_or(own));
+        }
+    }
+}
+
+/// Merges bit-identical corners into an indexed mesh and computes its bounds.
+fn weld(flat: Vec<MeshVertex>, has_tangents: bool) -> MeshData {
+    let mut index_of: HashMap<[u32; 12], u32> = HashMap::new();
+    let mut mesh = MeshData {
+        has_tangents,
+        min: Vec3::splat(f32::MAX),
+        max: Vec3::splat(f32::MIN),
+        ..Default::default()
+    };
+    for v in flat {
+        let bits: [u32; 12] = bytemuck::cast(v);
+        let next = mesh.vertices.len() as u32;
+        let i = *index_of.entry(bits).or_insert_with(|| {
+            mesh.vertices.push(v);
+            next
+        });
+        mesh.indices.push(i);
+        let p = Vec3::from(v.position);
+        mesh.min = mesh.min.min(p);
+        mesh.max = mesh.max.max(p);
+    }
+    mesh
+}
+
+/// Rejects non-finite coordinates and out-of-range face indices, naming the line.
+fn scan_lines(text: &str, path: &str) -> Result<(), MeshError> {
+    let at = |line: usize, message: String| MeshError::AtLine {
+        path: path.into(),
+        line,
+        message,
+    };
+    let (mut nv, mut nt, mut nn) = (0i64, 0i64, 0i64);
+    let mut faces = Vec::new();
+    for (i, line) in text.lines().enumerate() {
+        let line_no = i + 1;
+        let mut words = line.split_whitespace();
+        match words.next() {
+            Some(kind @ ("v" | "vt" | "vn")) => {
+                for w in words {
+                    match w.parse::<f32>() {
+                        Ok(x) if !x.is_finite() => {
+                            return Err(at(
+                                line_no,
+                                format!("coordinate `{w}` is not a finite number"),
+                            ));
+                        }
+                        Ok(_) => {}
+                        Err(_) => {
+                            return Err(at(line_no, format!("expected a number, found `{w}`")));
+                        }
+                    }
+                }
+                match kind {
+                    "v" => nv += 1,
+                    "vt" => nt += 1,
+                    _ => nn += 1,
+                }
+            }
+            Some("f") => faces.push((line_no, line.to_string(), nv, nt, nn)),
+            _ => {}
+        }
+    }
+    let totals = [nv, nt, nn];
+    for (line_no, line, sv, st, sn) in faces {
+        let seen = [sv, st, sn];
+        for corner in line.split_whitespace().skip(1) {
+            for (slot, part) in corner.split('/').enumerate().take(3) {
+                if part.is_empty() {
+                    continue;
+                }
+                let what = ["vertex", "texture coordinate", "normal"][slot];
+                let Ok(idx) = part.parse::<i64>() else {
+                    return Err(at(
+                        line_no,
+                        format!("expected a {what} index, found `{part}`"),
+                    ));
+                };
+                // Negative indices count back from the last element defined so far.
+                let resolved = if idx < 0 { seen[slot] + idx + 1 } else { idx };
+                if resolved < 1 || resolved > totals[slot] {
+                    return Err(at(
+                        line_no,
+                        format!(
+                            "{what} index {idx} is out of range (the file has {} {what}s)",
+                            totals[slot]
+                        ),
+                    ));
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// A UV sphere (for tests and the banding check): `rings` × `segments`, with UVs and normals.
+pub fn uv_sphere(radius: f32, rings: u32, segments: u32) -> MeshData {
+    let mut flat = Vec::new();
+    let point = |r: u32, s: u32| {
+        let theta = std::f32::consts::PI * r as f32 / rings as f32;
+        let phi = std::f32::consts::TAU * s as f32 / segments as f32;
+        let n = Vec3::new(
+            theta.sin() * phi.cos(),
+            theta.cos(),
+            theta.sin() * phi.sin(),
+        );
+        MeshVertex {
+            position: (n * radius).to_array(),
+            normal: n.to_array(),
+            uv: [s as f32 / segments as f32, r as f32 / rings as f32],
+            tangent: [1.0, 0.0, 0.0, 1.0],
+        }
+    };
+    for r in 0..rings {
+        for s in 0..segments {
+            let (a, b, c, d) = (
+                point(r, s),
+                point(r + 1, s),
+                point(r + 1, s + 1),
+                point(r, s + 1),
+            );
+            if r != 0 {
+                flat.extend([a, c, d]);
+            }
+            if r + 1 != rings {
+                flat.extend([a, b, c]);
+            }
+        }
+    }
+    super::tangents::generate(&mut flat);
+    weld(flat, true)
+}

@@ -1,0 +1,392 @@
+//! The scene model: what `scenes/*.ron` files hold, and loading them with precise errors.
+//!
+//! A scene is plain data (serde + RON): named cameras, the lights of the reference (one ambient, any
+//! number of directional, point and spot lights), shade ramps as colour stops, materials, objects
+//! (mesh path + transform + material) and the sky's six cube faces. Colours are written as sRGB, as
+//! colour pickers show them; ramps are linear multipliers (see `ramp`). Asset paths are relative to
+//! the scene's project folder (see `project`). Loading the assets themselves (and their placeholders)
+//! is `assets`' job; this module only parses and checks the description.
+
+pub mod assets;
+pub mod generate;
+pub mod mesh;
+pub mod project;
+pub mod ramp;
+mod tangents;
+
+use std::collections::BTreeMap;
+
+use glam::{EulerRot, Mat4, Quat, Vec3};
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+pub use project::Project;
+pub use ramp::{Ramp, RampMode, Stop};
+
+/// An sRGB colour as written in scene files, components 0..1.
+pub type Srgb = [f32; 3];
+
+/// Converts an sRGB colour to linear RGB.
+pub fn srgb_to_linear(c: Srgb) -> [f32; 3] {
+    c.map(|v| {
+        if v <= 0.04045 {
+            v / 12.92
+        } else {
+            ((v + 0.055) / 1.055).powf(2.4)
+        }
+    })
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Camera {
+    pub name: String,
+    pub eye: Vec3,
+    pub target: Vec3,
+    #[serde(default = "default_fov")]
+    pub fov_y_deg: f32,
+    #[serde(default = "default_near")]
+    pub near: f32,
+    #[serde(default = "default_far")]
+    pub far: f32,
+}
+
+fn default_fov() -> f32 {
+    45.0
+}
+fn default_near() -> f32 {
+    0.1
+}
+fn default_far() -> f32 {
+    500.0
+}
+fn one() -> f32 {
+    1.0
+}
+fn white() -> Srgb {
+    [1.0; 3]
+}
+
+impl Camera {
+    pub fn view(&self) -> Mat4 {
+        Mat4::look_at_rh(self.eye, self.target, Vec3::Y)
+    }
+    /// Perspective projection with wgpu's 0..1 depth range.
+    pub fn projection(&self, aspect: f32) -> Mat4 {
+        Mat4::perspective_rh(self.fov_y_deg.to_radians(), aspect, self.near, self.far)
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Ambient {
+    #[serde(default = "white")]
+    pub color: Srgb,
+    #[serde(default = "one")]
+    pub intensity: f32,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Directional {
+    /// The direction the light travels (from the light toward the scene).
+    pub direction: Vec3,
+    #[serde(default = "white")]
+    pub color: Srgb,
+    #[serde(default = "one")]
+    pub intensity: f32,
+}
+
+/// Attenuation `1 / (kc + kl·d + kq·d²)`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Attenuation {
+    pub kc: f32,
+    pub kl: f32,
+    pub kq: f32,
+}
+
+impl Default for Attenuation {
+    fn default() -> Self {
+        Attenuation {
+            kc: 1.0,
+            kl: 0.0,
+            kq: 0.0,
+        }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Point {
+    pub position: Vec3,
+    #[serde(default = "white")]
+    pub color: Srgb,
+    #[serde(default = "one")]
+    pub intensity: f32,
+    #[serde(default)]
+    pub attenuation: Attenuation,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Spot {
+    pub position: Vec3,
+    /// The direction the spot points (S).
+    pub direction: Vec3,
+    #[serde(default = "white")]
+    pub color: Srgb,
+    #[serde(default = "one")]
+    pub intensity: f32,
+    #[serde(default)]
+    pub attenuation: Attenuation,
+    /// Spot exponent p in `max(−S·L, 0)^p`.
+    #[serde(default = "one")]
+    pub exponent: f32,
+    /// Half-angle of the cone in degrees; outside it the spot gives nothing.
+    #[serde(default = "default_cone")]
+    pub cone_deg: f32,
+}
+
+fn default_cone() -> f32 {
+    30.0
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Lights {
+    pub ambient: Ambient,
+    #[serde(default)]
+    pub directional: Vec<Directional>,
+    #[serde(default)]
+    pub point: Vec<Point>,
+    #[serde(default)]
+    pub spot: Vec<Spot>,
+    /// The ramp point and spot attenuation goes through (`ramp(clamp(a))`); none = identity.
+    #[serde(default)]
+    pub attenuation_ramp: Option<String>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum Albedo {
+    Color(Srgb),
+    /// An sRGB PNG, path relative to the project.
+    Texture(String),
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Material {
+    pub albedo: Albedo,
+    /// A tangent-space normal map (PNG, linear), path relative to the project.
+    #[serde(default)]
+    pub normal_map: Option<String>,
+    /// Switches this material's normal map on or off without removing it.
+    #[serde(default = "yes")]
+    pub normal_mapping: bool,
+    #[serde(default = "default_ka")]
+    pub ka: f32,
+    #[serde(default = "one")]
+    pub kd: f32,
+    #[serde(default)]
+    pub ks: f32,
+    #[serde(default = "default_shininess")]
+    pub shininess: f32,
+    /// The ramp the diffuse term goes through.
+    pub ramp: String,
+    /// The ramp the specular term goes through; defaults to `ramp`.
+    #[serde(default)]
+    pub specular_ramp: Option<String>,
+}
+
+fn yes() -> bool {
+    true
+}
+fn default_ka() -> f32 {
+    1.0
+}
+fn default_shininess() -> f32 {
+    32.0
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Object {
+    pub name: String,
+    /// An OBJ file, path relative to the project.
+    pub mesh: String,
+    pub material: String,
+    #[serde(default)]
+    pub position: Vec3,
+    /// Euler angles in degrees, applied Y, then X, then Z.
+    #[serde(default)]
+    pub rotation_deg: Vec3,
+    #[serde(default = "unit_scale")]
+    pub scale: Vec3,
+}
+
+fn unit_scale() -> Vec3 {
+    Vec3::ONE
+}
+
+impl Object {
+    pub fn transform(&self) -> Mat4 {
+        let r = self.rotation_deg;
+        let rotation = Quat::from_euler(
+            EulerRot::YXZ,
+            r.y.to_radians(),
+            r.x.to_radians(),
+            r.z.to_radians(),
+        );
+        Mat4::from_scale_rotation_translation(self.scale, rotation, self.position)
+    }
+}
+
+/// The six faces of the sky cube map, in wgpu's layer order.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Sky {
+    pub px: String,
+    pub nx: String,
+    pub py: String,
+    pub ny: String,
+    pub pz: String,
+    pub nz: String,
+}
+
+impl Sky {
+    pub fn faces(&self) -> [&str; 6] {
+        [&self.px, &self.nx, &self.py, &self.ny, &self.pz, &self.nz]
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Scene {
+    pub cameras: Vec<Camera>,
+    pub lights: Lights,
+    pub ramps: BTreeMap<String, Ramp>,
+    pub materials: BTreeMap<String, Material>,
+    pub objects: Vec<Object>,
+    #[serde(default)]
+    pub sky: Option<Sky>,
+}
+
+/// A scene file that could not be used, with where and why.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum SceneError {
+    #[error("{path}:{line}:{column}: {message}")]
+    Syntax {
+        path: String,
+        line: usize,
+        column: usize,
+        message: String,
+    },
+    #[error("{path}: {message}")]
+    Invalid { path: String, message: String },
+}
+
+impl Scene {
+    /// The built-in islands scene.
+    pub fn builtin() -> Scene {
+        let text = project::builtin(project::DEFAULT_SCENE).unwrap_or_default();
+        // The embedded scene is checked by the tests; failing here is a build defect, not user input.
+        Scene::parse(&String::from_utf8_lossy(text), project::DEFAULT_SCENE)
+            .expect("the built-in scene parses (tested)")
+    }
+
+    /// Parses and checks a scene; `path` is only used in messages.
+    pub fn parse(text: &str, path: &str) -> Result<Scene, SceneError> {
+        let scene: Scene = ron::Options::default()
+            .with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
+            .from_str(text)
+            .map_err(|e| SceneError::Syntax {
+                path: path.into(),
+                line: e.position.line,
+                column: e.position.col,
+                message: e.code.to_string(),
+            })?;
+        scene.check(path)?;
+        Ok(scene)
+    }
+
+    /// Reads and parses a scene file from disk.
+    pub fn load(path: &std::path::Path) -> Result<Scene, SceneError> {
+        let shown = path.display().to_string();
+        let bytes = std::fs::read(path).map_err(|e| SceneError::Invalid {
+            path: shown.clone(),
+            message: format!("cannot read: {e}"),
+        })?;
+        let text = String::from_utf8(bytes).map_err(|e| SceneError::Invalid {
+            path: shown.clone(),
+            message: format!("not UTF-8 text (byte {})", e.utf8_error().valid_up_to()),
+        })?;
+        Scene::parse(&text, &shown)
+    }
+
+    pub fn to_ron(&self) -> String {
+        ron::ser::to_string_pretty(self, ron::ser::PrettyConfig::default().struct_names(true))
+            .unwrap_or_default()
+    }
+
+    pub fn camera(&self, name: Option<&str>) -> Option<&Camera> {
+        match name {
+            Some(n) => self.cameras.iter().find(|c| c.name == n),
+            None => self.cameras.first(),
+        }
+    }
+
+    /// Cross-references: materials name existing ramps, objects existing materials, numbers are sane.
+    fn check(&self, path: &str) -> Result<(), SceneError> {
+        let invalid = |message: String| SceneError::Invalid {
+            path: path.into(),
+            message,
+        };
+        if self.cameras.is_empty() {
+            return Err(invalid(
+                "the scene has no camera: add one to `cameras`".into(),
+            ));
+        }
+        let ramp_exists = |r: &str, who: String| {
+            if self.ramps.contains_key(r) {
+                Ok(())
+            } else {
+                let known: Vec<&str> = self.ramps.keys().map(String::as_str).collect();
+                Err(invalid(format!(
+                    "{who} uses ramp \"{r}\", which is not in `ramps` (have: {})",
+                    known.join(", ")
+                )))
+            }
+        };
+        for (name, m) in &self.materials {
+            ramp_exists(&m.ramp, format!("material \"{name}\""))?;
+            if let Some(s) = &m.specular_ramp {
+                ramp_exists(s, format!("material \"{name}\""))?;
+            }
+        }
+        if let Some(r) = &self.lights.attenuation_ramp {
+            ramp_exists(r, "lights.attenuation_ramp".into())?;
+        }
+        for o in &self.objects {
+            if !self.materials.contains_key(&o.material) {
+                return Err(invalid(format!(
+                    "object \"{}\" uses material \"{}\", which is not in `materials`",
+                    o.name, o.material
+                )));
+            }
+            let finite = [o.position, o.rotation_deg, o.scale]
+                .iter()
+                .all(|v| v.is_finite());
+            if !finite {
+                return Err(invalid(format!(
+                    "object \"{}\" has a non-finite transform",
+                    o.name
+                )));
+            }
+        }
+        for c in &self.cameras {
+            if !(c.near > 0.0 && c.far > c.near && c.fov_y_deg > 0.0 && c.fov_y_deg < 180.0) {
+                return Err(invalid(format!(
+                    "camera \"{}\": expected 0 < near < far and 0 < fov_y_deg < 180",
+                    c.name
+                )));
+            }
+            if (c.eye - c.target).length_squared() == 0.0 {
+                return Err(invalid(format!(
+                    "camera \"{}\": eye and target coincide",
+                    c.name
+                )));
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,239 @@
+//! Where a scene's files come from: a project folder on disk, falling back to the built-in copy.
+//!
+//! A *project* is a folder holding `scenes/`, `shaders/` and `assets/`. A scene file belongs to the
+//! nearest ancestor folder that holds `shaders/` (else to its own folder). Paths inside a scene are
+//! relative to that root. A path that leads outside it — absolute, `..` past the root, or a symlink
+//! out — is refused unless the user allowed it (`--allow-outside`), so a shared scene file cannot read
+//! arbitrary files. What a project lacks falls back to the built-in files embedded in the binary.
+
+use std::path::{Component, Path, PathBuf};
+
+use thiserror::Error;
+
+macro_rules! builtin_files {
+    ($($path:literal),* $(,)?) => {
+        &[$(($path, include_bytes!(concat!(env!("CARGO_MANIFEST_DIR"), "/", $path)) as &[u8])),*]
+    };
+}
+
+/// Every file of the built-in project, embedded so toonbox runs from any directory.
+/// `tests/builtin.rs` checks this table against the files in the repository.
+pub const BUILTIN_FILES: &[(&str, &[u8])] = builtin_files![
+    "scenes/islands.ron",
+    "shaders/scene/toon.wgsl",
+    "shaders/scene/sky.wgsl",
+    "shaders/scene/present.wgsl",
+    "assets/meshes/island_top.obj",
+    "assets/meshes/island_rock.obj",
+    "assets/meshes/sea.obj",
+    "assets/meshes/tree_trunk.obj",
+    "assets/meshes/tree_crown.obj",
+    "assets/meshes/castle.obj",
+    "assets/textures/brick_albedo.png",
+    "assets/textures/brick_normal.png",
+    "assets/sky/px.png",
+    "assets/sky/nx.png",
+    "assets/sky/py.png",
+    "assets/sky/ny.png",
+    "assets/sky/pz.png",
+    "assets/sky/nz.png",
+];
+
+/// The built-in default scene's path inside the built-in project.
+pub const DEFAULT_SCENE: &str = "scenes/islands.ron";
+
+/// Looks up a built-in file by its project-relative path.
+pub fn builtin(path: &str) -> Option<&'static [u8]> {
+    let wanted = normalise(Path::new(path))?;
+    BUILTIN_FILES
+        .iter()
+        .find(|(p, _)| Path::new(p) == wanted)
+        .map(|(_, bytes)| *bytes)
+}
+
+#[derive(Debug, Error)]
+pub enum AssetError {
+    #[error(
+        "{path}: refused, the path leads outside the project folder {root} (pass --allow-outside to permit it)"
+    )]
+    OutsideProject { path: String, root: String },
+    #[error("{path}: file not found (looked in {looked})")]
+    Missing { path: String, looked: String },
+    #[error("{path}: cannot read: {source}")]
+    Io {
+        path: String,
+        source: std::io::Error,
+    },
+}
+
+/// A project root (or none: the built-in project) and the user's permission to leave it.
+#[derive(Debug, Clone, Default)]
+pub struct Project {
+    root: Option<PathBuf>,
+    allow_outside: bool,
+}
+
+impl Project {
+    /// The built-in project: every path is looked up in the embedded table.
+    pub fn builtin() -> Self {
+        Project::default()
+    }
+
+    /// A project rooted at `root` on disk.
+    pub fn at(root: impl Into<PathBuf>) -> Self {
+        Project {
+            root: Some(root.into()),
+            allow_outside: false,
+        }
+    }
+
+    /// The project a scene file on disk belongs to: the nearest ancestor holding `shaders/`.
+    pub fn for_file(file: &Path) -> Self {
+        let dir = file.parent().map(Path::to_path_buf).unwrap_or_default();
+        let dir = if dir.as_os_str().is_empty() {
+            PathBuf::from(".")
+        } else {
+            dir
+        };
+        let root = dir
+            .ancestors()
+            .find(|a| a.join("shaders").is_dir())
+            .map(Path::to_path_buf)
+            .unwrap_or(dir);
+        Project::at(root)
+    }
+
+    pub fn allow_outside(mut self, allow: bool) -> Self {
+        self.allow_outside = allow;
+        self
+    }
+
+    pub fn root(&self) -> Option<&Path> {
+        self.root.as_deref()
+    }
+
+    /// Where `path` would be read from on disk, after the outside-the-project check.
+    pub fn resolve(&self, path: &str) -> Result<Option<PathBuf>, AssetError> {
+        let Some(root) = &self.root else {
+            return Ok(None);
+        };
+        let p = Path::new(path);
+        let inside = normalise(p).filter(|_| !p.is_absolute());
+        let full = match inside {
+            Some(rel) => root.join(rel),
+            None if self.allow_outside => root.join(p),
+            None => return Err(self.outside(path)),
+        };
+        // A symlink inside the project may still point out of it.
+        if !self.allow_outside
+            && let (Ok(real), Ok(real_root)) = (full.canonicalize(), root.canonicalize())
+            && !real.starts_with(&real_root)
+        {
+            return Err(self.outside(path));
+        }
+        Ok(Some(full))
+    }
+
+    /// Reads a project file: from disk if the project has it, else the built-in copy.
+    pub fn read(&self, path: &str) -> Result<Vec<u8>, AssetError> {
+        let disk = self.resolve(path)?;
+        if let Some(full) = &disk {
+            match std::fs::read(full) {
+                Ok(bytes) => return Ok(bytes),
+                Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+                Err(source) => {
+                    return Err(AssetError::Io {
+                        path: path.into(),
+                        source,
+                    });
+                }
+            }
+        }
+        builtin(path)
+            .map(<[u8]>::to_vec)
+            .ok_or_else(|| AssetError::Missing {
+                path: path.into(),
+                looked: match disk {
+                    Some(full) => format!("{} and the built-in files", full.display()),
+                    None => "the built-in files".into(),
+                },
+            })
+    }
+
+    fn outside(&self, path: &str) -> AssetError {
+        AssetError::OutsideProject {
+            path: path.into(),
+            root: self
+                .root
+                .as_deref()
+                .unwrap_or(Path::new("<built-in>"))
+                .display()
+                .to_string(),
+        }
+    }
+}
+
+/// Lexically normalises a relative path; `None` if it climbs above its start or is absolute.
+fn normalise(path: &Path) -> Option<PathBuf> {
+    let mut out = PathBuf::new();
+    for c in path.components() {
+        match c {
+            Component::Normal(part) => out.push(part),
+            Component::CurDir => {}
+            Component::ParentDir => {
+                if !out.pop() {
+                    return None;
+                }
+            }
+            Component::RootDir | Component::Prefix(_) => return None,
+        }
+    }
+    Some(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paths_that_leave_the_project_are_refused() {
+        let dir = std::env::temp_dir().join(format!("toonbox-project-{}", std::process::id()));
+        std::fs::create_dir_all(dir.join("assets")).unwrap();
+        let project = Project::at(&dir);
+        for bad in ["../secret.txt", "assets/../../etc/passwd", "/etc/passwd"] {
+            let err = project.read(bad).unwrap_err();
+            assert!(
+                matches!(err, AssetError::OutsideProject { .. }),
+                "{bad}: {err}"
+            );
+            assert!(err.to_string().contains("--allow-outside"));
+        }
+        // Inside paths that climb and come back are fine.
+        std::fs::write(dir.join("assets/a.txt"), b"hi").unwrap();
+        assert_eq!(project.read("assets/../assets/./a.txt").unwrap(), b"hi");
+        // With permission, outside paths are read.
+        std::fs::write(dir.join("../toonbox-outside.txt"), b"out").unwrap();
+        let allowed = Project::at(&dir).allow_outside(true);
+        assert_eq!(allowed.read("../toonbox-outside.txt").unwrap(), b"out");
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_symlink_out_of_the_project_is_refused() {
+        let dir = std::env::temp_dir().join(format!("toonbox-symlink-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let link = dir.join("passwd");
+        let _ = std::fs::remove_file(&link);
+        std::os::unix::fs::symlink("/etc/passwd", &link).unwrap();
+        let err = Project::at(&dir).read("passwd").unwrap_err();
+        assert!(matches!(err, AssetError::OutsideProject { .. }), "{err}");
+    }
+
+    #[test]
+    fn missing_files_fall_back_to_builtin_then_name_the_path() {
+        let project = Project::at(std::env::temp_dir().join("toonbox-empty-project"));
+        assert!(project.read(DEFAULT_SCENE).is_ok());
+        let err = project.read("assets/nope.png").unwrap_err();
+        assert!(err.to_string().contains("assets/nope.png"), "{err}");
+    }
+}
