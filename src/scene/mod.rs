@@ -38,6 +38,7 @@ pub fn srgb_to_linear(c: Srgb) -> [f32; 3] {
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Camera {
     pub name: String,
     pub eye: Vec3,
@@ -77,6 +78,7 @@ impl Camera {
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Ambient {
     #[serde(default = "white")]
     pub color: Srgb,
@@ -85,6 +87,7 @@ pub struct Ambient {
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Directional {
     /// The direction the light travels (from the light toward the scene).
     pub direction: Vec3,
@@ -96,6 +99,7 @@ pub struct Directional {
 
 /// Attenuation `1 / (kc + kl·d + kq·d²)`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Attenuation {
     pub kc: f32,
     pub kl: f32,
@@ -113,6 +117,7 @@ impl Default for Attenuation {
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Point {
     pub position: Vec3,
     #[serde(default = "white")]
@@ -124,6 +129,7 @@ pub struct Point {
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Spot {
     pub position: Vec3,
     /// The direction the spot points (S).
@@ -147,6 +153,7 @@ fn default_cone() -> f32 {
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Lights {
     pub ambient: Ambient,
     #[serde(default)]
@@ -168,6 +175,7 @@ pub enum Albedo {
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Material {
     pub albedo: Albedo,
     /// A tangent-space normal map (PNG, linear), path relative to the project.
@@ -202,6 +210,7 @@ fn default_shininess() -> f32 {
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Object {
     pub name: String,
     /// An OBJ file, path relative to the project.
@@ -235,6 +244,7 @@ impl Object {
 
 /// The six faces of the sky cube map, in wgpu's layer order.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Sky {
     pub px: String,
     pub nx: String,
@@ -251,6 +261,7 @@ impl Sky {
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Scene {
     pub cameras: Vec<Camera>,
     pub lights: Lights,

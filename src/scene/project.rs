@@ -20,6 +20,7 @@ macro_rules! builtin_files {
 /// `tests/builtin.rs` checks this table against the files in the repository.
 pub const BUILTIN_FILES: &[(&str, &[u8])] = builtin_files![
     "scenes/islands.ron",
+    "scenes/banding.ron",
     "shaders/scene/toon.wgsl",
     "shaders/scene/sky.wgsl",
     "shaders/scene/present.wgsl",
@@ -29,6 +30,7 @@ pub const BUILTIN_FILES: &[(&str, &[u8])] = builtin_files![
     "assets/meshes/tree_trunk.obj",
     "assets/meshes/tree_crown.obj",
     "assets/meshes/castle.obj",
+    "assets/meshes/sphere.obj",
     "assets/textures/brick_albedo.png",
     "assets/textures/brick_normal.png",
     "assets/sky/px.png",

@@ -22,12 +22,14 @@ pub enum RampMode {
 
 /// One stop: at coordinate `at` (0..1) the ramp takes `value` (linear RGB multiplier).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Stop {
     pub at: f32,
     pub value: [f32; 3],
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Ramp {
     #[serde(default)]
     pub mode: RampMode,

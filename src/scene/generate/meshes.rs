@@ -122,7 +122,7 @@ impl Obj {
         uv_scale: f32,
     ) {
         let ring = |i: usize, y: f32| {
-            let a = TAU * i as f32 / segments as f32;
+            let a = TAU * (i % segments) as f32 / segments as f32;
             centre + Vec3::new(radius * a.cos(), y, -radius * a.sin())
         };
         let circumference = TAU * radius;
@@ -153,7 +153,7 @@ fn island_top() -> Obj {
     let (rings, segs) = (8, 32);
     let mut obj = Obj::default();
     let point = |r: usize, s: usize| {
-        let a = TAU * s as f32 / segs as f32;
+        let a = TAU * (s % segs) as f32 / segs as f32;
         let rad = r as f32 / rings as f32;
         let (x, z) = (rad * a.cos(), -rad * a.sin());
         Vec3::new(x, island_height(x, z), z)
@@ -261,7 +261,7 @@ fn tree_crown() -> Obj {
     let segs = 10;
     for (base, height, radius) in [(0.35, 0.55, 0.34), (0.7, 0.5, 0.25)] {
         let ring = |i: usize| {
-            let a = TAU * i as f32 / segs as f32;
+            let a = TAU * (i % segs) as f32 / segs as f32;
             Vec3::new(radius * a.cos(), base, -radius * a.sin())
         };
         let tip = Vec3::new(0.0, base + height, 0.0);
@@ -316,6 +316,37 @@ fn castle() -> Obj {
     obj
 }
 
+/// A UV sphere of radius 1 (the banding test's subject).
+fn sphere() -> Obj {
+    let (rings, segs) = (24, 48);
+    let mut obj = Obj::default();
+    let point = |r: usize, s: usize| {
+        let theta = std::f32::consts::PI * r as f32 / rings as f32;
+        let phi = TAU * (s % segs) as f32 / segs as f32;
+        Vec3::new(
+            theta.sin() * phi.cos(),
+            theta.cos(),
+            -theta.sin() * phi.sin(),
+        )
+    };
+    for r in 0..rings {
+        for s in 0..segs {
+            let uv = |r: usize, s: usize| {
+                Vec2::new(s as f32 / segs as f32, 1.0 - r as f32 / rings as f32)
+            };
+            let corners = [(r, s), (r + 1, s), (r + 1, s + 1), (r, s + 1)];
+            // Skip the zero-length edge at each pole: triangles there.
+            let ids = corners
+                .iter()
+                .filter(|&&(cr, cs)| !((cr == 0 && cs == s + 1) || (cr == rings && cs == s + 1)))
+                .map(|&(cr, cs)| obj.vertex(point(cr, cs), uv(cr, cs)))
+                .collect();
+            obj.faces.push(ids);
+        }
+    }
+    obj
+}
+
 /// Every generated mesh by file stem.
 pub fn all() -> Vec<(&'static str, String)> {
     vec![
@@ -331,5 +362,6 @@ pub fn all() -> Vec<(&'static str, String)> {
         ("tree_trunk", tree_trunk().to_text("tree trunk")),
         ("tree_crown", tree_crown().to_text("tree crown")),
         ("castle", castle().to_text("castle, UV-mapped for bricks")),
+        ("sphere", sphere().to_text("UV sphere, radius 1")),
     ]
 }

@@ -1,0 +1,215 @@
+//! The `toonbox` binary as a user runs it: exit codes, one-line errors, `init`, `check`, `render`.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn toonbox() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_toonbox"));
+    c.env("RUST_LOG", "error");
+    c
+}
+
+fn temp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("toonbox-cli-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+#[test]
+fn malformed_scene_exits_1_with_one_line_naming_the_position() {
+    let dir = temp("bad-scene");
+    let scene = dir.join("bad.ron");
+    std::fs::write(
+        &scene,
+        "Scene(\n  cameras: [\n    Camera(name: \"a\" eye: (0, 0, 1)),\n  ],\n)",
+    )
+    .unwrap();
+    let out = toonbox()
+        .args(["render"])
+        .arg(&scene)
+        .args(["-o"])
+        .arg(dir.join("x.png"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(
+        stderr.trim().lines().count(),
+        1,
+        "one line, no backtrace: {stderr}"
+    );
+    assert!(stderr.contains("bad.ron:3:"), "{stderr}");
+    assert!(!dir.join("x.png").exists());
+}
+
+#[test]
+fn bad_options_exit_nonzero_with_what_was_expected() {
+    let out = toonbox()
+        .args(["render", "-o", "/tmp/x.png", "--size", "12by5"])
+        .output()
+        .unwrap();
+    assert_ne!(out.status.code(), Some(0));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("WIDTHxHEIGHT"));
+    let out = toonbox()
+        .args(["render", "-o", "/tmp/x.png", "--view", "sparkles"])
+        .output()
+        .unwrap();
+    assert!(String::from_utf8_lossy(&out.stderr).contains("final, lit, ambient"));
+}
+
+#[test]
+fn no_adapter_exits_2() {
+    // Metal and DX12 do not exist on Linux: asking for only them leaves no adapter.
+    let dir = temp("no-gpu");
+    let out = toonbox()
+        .env("WGPU_BACKEND", "metal")
+        .args(["render", "-o"])
+        .arg(dir.join("x.png"))
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(String::from_utf8_lossy(&out.stderr).contains("no GPU adapter"));
+}
+
+#[test]
+fn render_writes_a_png_of_the_requested_size() {
+    let dir = temp("render");
+    let png = dir.join("shot.png");
+    let out = toonbox()
+        .args(["render", "--size", "128x64", "--view", "albedo", "-o"])
+        .arg(&png)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let img = image::open(&png).unwrap();
+    assert_eq!((img.width(), img.height()), (128, 64));
+}
+
+#[test]
+fn render_mesh_with_transparent_background_writes_alpha() {
+    let dir = temp("mesh");
+    let png = dir.join("cow.png");
+    let cow = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/models/cow.obj");
+    let out = toonbox()
+        .args([
+            "render",
+            "--size",
+            "128x128",
+            "--background",
+            "transparent",
+            "--mesh",
+        ])
+        .arg(&cow)
+        .arg("-o")
+        .arg(&png)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let img = image::open(&png).unwrap().to_rgba8();
+    assert_eq!(img.get_pixel(0, 0).0[3], 0);
+    assert!(img.pixels().any(|p| p.0[3] == 255));
+}
+
+#[test]
+fn init_writes_the_project_and_refuses_to_overwrite() {
+    let dir = temp("init");
+    let out = toonbox().arg("init").arg(&dir).output().unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(dir.join("scenes/islands.ron").is_file());
+    assert!(dir.join("shaders/scene/toon.wgsl").is_file());
+    assert!(dir.join("assets/textures/brick_normal.png").is_file());
+
+    std::fs::write(dir.join("scenes/islands.ron"), "// my edits").unwrap();
+    let out = toonbox().arg("init").arg(&dir).output().unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--force"));
+    assert_eq!(
+        std::fs::read_to_string(dir.join("scenes/islands.ron")).unwrap(),
+        "// my edits",
+        "must not overwrite"
+    );
+
+    let out = toonbox()
+        .arg("init")
+        .arg(&dir)
+        .arg("--force")
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    assert_ne!(
+        std::fs::read_to_string(dir.join("scenes/islands.ron")).unwrap(),
+        "// my edits"
+    );
+}
+
+#[test]
+fn a_project_from_init_renders_its_own_edited_shader() {
+    let dir = temp("project-shader");
+    assert!(toonbox().arg("init").arg(&dir).status().unwrap().success());
+    // The user's toon shader paints everything pure red.
+    let toon = dir.join("shaders/scene/toon.wgsl");
+    let src = std::fs::read_to_string(&toon).unwrap();
+    let edited = src.replace(
+        "out.color = vec4<f32>(color, 1.0);",
+        "out.color = vec4<f32>(1.0, 0.0, 0.0, 1.0);",
+    );
+    assert_ne!(src, edited);
+    std::fs::write(&toon, edited).unwrap();
+    let png = dir.join("red.png");
+    let out = toonbox()
+        .arg("render")
+        .arg(dir.join("scenes/islands.ron"))
+        .args(["--size", "64x64", "--view", "lit", "-o"])
+        .arg(&png)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let img = image::open(&png).unwrap().to_rgba8();
+    assert_eq!(
+        img.get_pixel(32, 40).0,
+        [255, 0, 0, 255],
+        "the project's shader was not used"
+    );
+}
+
+#[test]
+fn check_validates_shaders_and_exits_1_on_errors() {
+    let out = toonbox().arg("check").output().unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let dir = temp("check");
+    let bad = dir.join("bad.wgsl");
+    std::fs::write(&bad, "fn f() -> f32 {\n  return 1.0 +;\n}\n").unwrap();
+    let out = toonbox().arg("check").arg(&bad).output().unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("bad.wgsl:2:"),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}

@@ -1,0 +1,124 @@
+//! Shared helpers for the GPU tests: one software-adapter context per test binary, and golden-image
+//! comparison with tolerances.
+//!
+//! Goldens live in `tests/golden/NAME.png`. A comparison computes, per pixel, the largest channel
+//! difference (0..1, alpha included); it passes when the mean and the 99th percentile of that error
+//! are under the thresholds. On failure the actual image and an amplified difference image are written
+//! to `tests/output/`. Goldens are only (re)written when `TOONBOX_UPDATE_GOLDEN=1` is set, and every
+//! new golden must be looked at before it is committed. A missing golden is a failure, never a skip.
+
+#![allow(dead_code)]
+
+use std::path::PathBuf;
+use std::sync::OnceLock;
+
+use image::RgbaImage;
+use toonbox::render::Gpu;
+
+/// The one GPU context of this test binary. With no adapter the tests fail, loudly.
+pub fn gpu() -> &'static Gpu {
+    static GPU: OnceLock<Gpu> = OnceLock::new();
+    GPU.get_or_init(|| match Gpu::headless() {
+        Ok(gpu) => {
+            eprintln!("GPU tests on: {} ({:?})", gpu.info.name, gpu.info.backend);
+            gpu
+        }
+        Err(e) => panic!(
+            "GPU tests need an adapter and none was found: {e}. On a machine without a GPU install \
+             mesa-vulkan-drivers (lavapipe) or use WGPU_BACKEND=gl (llvmpipe)."
+        ),
+    })
+}
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+pub struct Difference {
+    pub mean: f32,
+    pub p99: f32,
+    pub max: f32,
+    pub image: RgbaImage,
+}
+
+/// Per-pixel error = the largest channel difference, 0..1.
+pub fn difference(a: &RgbaImage, b: &RgbaImage) -> Difference {
+    assert_eq!(a.dimensions(), b.dimensions(), "images differ in size");
+    let mut errors: Vec<f32> = Vec::with_capacity((a.width() * a.height()) as usize);
+    let mut image = RgbaImage::new(a.width(), a.height());
+    for ((pa, pb), out) in a.pixels().zip(b.pixels()).zip(image.pixels_mut()) {
+        let e = (0..4).map(|c| pa.0[c].abs_diff(pb.0[c])).max().unwrap_or(0);
+        errors.push(e as f32 / 255.0);
+        let v = (e as u32 * 4).min(255) as u8;
+        *out = image::Rgba([v, v, v, 255]);
+    }
+    let mean = errors.iter().sum::<f32>() / errors.len().max(1) as f32;
+    let mut sorted = errors.clone();
+    sorted.sort_by(f32::total_cmp);
+    let p99 = sorted[((sorted.len() as f32 * 0.99) as usize).min(sorted.len() - 1)];
+    let max = sorted.last().copied().unwrap_or(0.0);
+    Difference {
+        mean,
+        p99,
+        max,
+        image,
+    }
+}
+
+/// Tolerances: mean error ≤ 1%, 99th percentile ≤ 10% (rasterisers differ on edge pixels).
+pub const MEAN_TOLERANCE: f32 = 0.01;
+pub const P99_TOLERANCE: f32 = 0.10;
+
+/// Compares `actual` with `tests/golden/NAME.png` (see the module docs).
+pub fn assert_golden(name: &str, actual: &RgbaImage) {
+    let golden_path = root().join("tests/golden").join(format!("{name}.png"));
+    let out_dir = root().join("tests/output");
+    if std::env::var("TOONBOX_UPDATE_GOLDEN").as_deref() == Ok("1") {
+        actual.save(&golden_path).expect("write golden");
+        eprintln!(
+            "updated {} — look at it before committing",
+            golden_path.display()
+        );
+        return;
+    }
+    let _ = std::fs::create_dir_all(&out_dir);
+    let actual_path = out_dir.join(format!("{name}.actual.png"));
+    let golden = match image::open(&golden_path) {
+        Ok(g) => g.to_rgba8(),
+        Err(e) => {
+            let _ = actual.save(&actual_path);
+            panic!(
+                "golden {} is missing or unreadable ({e}); the actual image is at {}. Look at it, then \
+                 run with TOONBOX_UPDATE_GOLDEN=1 to accept it",
+                golden_path.display(),
+                actual_path.display()
+            );
+        }
+    };
+    let d = difference(&golden, actual);
+    if d.mean > MEAN_TOLERANCE || d.p99 > P99_TOLERANCE {
+        let diff_path = out_dir.join(format!("{name}.diff.png"));
+        let _ = actual.save(&actual_path);
+        let _ = d.image.save(&diff_path);
+        panic!(
+            "{name}: differs from its golden: mean error {:.4} (limit {MEAN_TOLERANCE}), p99 {:.4} (limit \
+             {P99_TOLERANCE}), max {:.3}. Actual: {}, difference: {}",
+            d.mean,
+            d.p99,
+            d.max,
+            actual_path.display(),
+            diff_path.display()
+        );
+    }
+}
+
+/// Fraction of pixels whose largest channel difference exceeds `threshold` (0..1).
+pub fn fraction_differing(a: &RgbaImage, b: &RgbaImage, threshold: f32) -> f32 {
+    let limit = (threshold * 255.0) as u8;
+    let n = a
+        .pixels()
+        .zip(b.pixels())
+        .filter(|(pa, pb)| (0..4).any(|c| pa.0[c].abs_diff(pb.0[c]) > limit))
+        .count();
+    n as f32 / (a.width() * a.height()) as f32
+}

@@ -1,0 +1,237 @@
+//! GPU golden-image tests on the software adapter (lavapipe or llvmpipe, see `.ci/run`), one per
+//! figure of the reference: each light type alone, all lights, normal mapping off vs on, and every
+//! shared model through `--mesh`. Plus the banding check and a transparent background.
+
+mod common;
+
+use std::collections::BTreeSet;
+use std::path::PathBuf;
+use std::sync::OnceLock;
+
+use common::{assert_golden, fraction_differing, gpu};
+use image::RgbaImage;
+use toonbox::cli::{LoadedScene, SceneSource, render_image};
+use toonbox::render::{Background, RenderSettings, View};
+
+const SIZE: (u32, u32) = (320, 192);
+
+fn islands() -> &'static LoadedScene {
+    static SCENE: OnceLock<LoadedScene> = OnceLock::new();
+    SCENE.get_or_init(|| {
+        SceneSource::default()
+            .load()
+            .expect("the built-in scene loads")
+    })
+}
+
+fn render(loaded: &LoadedScene, camera: Option<&str>, settings: RenderSettings) -> RgbaImage {
+    render_image(gpu(), loaded, camera, SIZE, settings).expect("render")
+}
+
+fn view(view: View) -> RenderSettings {
+    RenderSettings {
+        view,
+        ..Default::default()
+    }
+}
+
+#[test]
+fn builtin_scene_has_no_warnings() {
+    assert!(
+        islands().assets.warnings.is_empty(),
+        "{:?}",
+        islands().assets.warnings
+    );
+}
+
+#[test]
+fn ambient_only() {
+    assert_golden(
+        "islands_ambient",
+        &render(islands(), None, view(View::Ambient)),
+    );
+}
+
+#[test]
+fn directional_only() {
+    assert_golden(
+        "islands_directional",
+        &render(islands(), None, view(View::Directional)),
+    );
+}
+
+#[test]
+fn point_only() {
+    assert_golden(
+        "islands_point",
+        &render(islands(), Some("castle"), view(View::Point)),
+    );
+}
+
+#[test]
+fn spot_only() {
+    assert_golden("islands_spot", &render(islands(), None, view(View::Spot)));
+}
+
+#[test]
+fn all_lights() {
+    assert_golden("islands_lit", &render(islands(), None, view(View::Lit)));
+}
+
+#[test]
+fn final_view_with_sky() {
+    assert_golden("islands_final", &render(islands(), None, view(View::Final)));
+}
+
+#[test]
+fn albedo_normals_depth_views() {
+    for v in [View::Albedo, View::Normals, View::Depth] {
+        assert_golden(
+            &format!("islands_{}", v.name()),
+            &render(islands(), Some("castle"), view(v)),
+        );
+    }
+}
+
+#[test]
+fn normal_mapping_visibly_changes_the_castle() {
+    let on = render(
+        islands(),
+        Some("castle"),
+        RenderSettings {
+            view: View::Lit,
+            normal_maps: true,
+            background: None,
+        },
+    );
+    let off = render(
+        islands(),
+        Some("castle"),
+        RenderSettings {
+            view: View::Lit,
+            normal_maps: false,
+            background: None,
+        },
+    );
+    assert_golden("castle_normal_maps_on", &on);
+    assert_golden("castle_normal_maps_off", &off);
+    // The castle fills the middle of the frame: there the bricks' bevels must change the shading.
+    let crop = |img: &RgbaImage| image::imageops::crop_imm(img, 100, 40, 120, 120).to_image();
+    let changed = fraction_differing(&crop(&on), &crop(&off), 0.03);
+    assert!(
+        changed > 0.05,
+        "normal mapping changed only {:.1}% of the castle's pixels",
+        changed * 100.0
+    );
+    // ... and nothing else: the grass and sea have no normal map.
+    let corner = |img: &RgbaImage| image::imageops::crop_imm(img, 0, 160, 60, 32).to_image();
+    assert_eq!(
+        fraction_differing(&corner(&on), &corner(&off), 0.0),
+        0.0,
+        "normal maps leaked onto grass"
+    );
+}
+
+fn shared_model(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../shared/models")
+        .join(name)
+}
+
+#[test]
+fn every_shared_model_renders_through_mesh() {
+    for model in ["suzanne", "teapot", "spot", "cow", "fandisk"] {
+        let source = SceneSource {
+            mesh: Some(shared_model(&format!("{model}.obj"))),
+            ..Default::default()
+        };
+        let loaded = source.load().unwrap_or_else(|e| panic!("{model}: {e}"));
+        let image = render(&loaded, None, view(View::Final));
+        // The framing camera puts the model in view: a good share of the frame is covered.
+        let covered = image.pixels().filter(|p| p.0 != [0, 0, 0, 255]).count() as f32
+            / (SIZE.0 * SIZE.1) as f32;
+        assert!(
+            covered > 0.08,
+            "{model}: only {:.1}% of the frame shows the model",
+            covered * 100.0
+        );
+        assert_golden(&format!("mesh_{model}"), &image);
+    }
+}
+
+#[test]
+fn three_band_ramp_gives_exactly_three_colours() {
+    let scene = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes/banding.ron");
+    let loaded = SceneSource {
+        scene: Some(scene),
+        ..Default::default()
+    }
+    .load()
+    .expect("banding scene");
+    let image = render(
+        &loaded,
+        None,
+        RenderSettings {
+            view: View::Lit,
+            normal_maps: false,
+            background: Some(Background::Color([0.0; 3])),
+        },
+    );
+    let (w, h) = image.dimensions();
+    let background = [0u8, 0, 0, 255];
+    let mut colours = BTreeSet::new();
+    for y in 1..h - 1 {
+        for x in 1..w - 1 {
+            // Interior pixels only: the pixel and its 8 neighbours are all on the sphere.
+            let interior =
+                (0..9).all(|i| image.get_pixel(x + i % 3 - 1, y + i / 3 - 1).0 != background);
+            if interior {
+                colours.insert(image.get_pixel(x, y).0);
+            }
+        }
+    }
+    assert_eq!(
+        colours.len(),
+        3,
+        "expected exactly 3 band colours, found {}: {colours:?}",
+        colours.len()
+    );
+    assert_golden("banded_sphere", &image);
+}
+
+#[test]
+fn transparent_background_has_alpha() {
+    let image = render(
+        islands(),
+        None,
+        RenderSettings {
+            view: View::Final,
+            normal_maps: true,
+            background: Some(Background::Transparent),
+        },
+    );
+    assert_eq!(
+        image.get_pixel(2, 2).0[3],
+        0,
+        "the sky corner should be transparent"
+    );
+    assert_eq!(
+        image.get_pixel(160, 110).0[3],
+        255,
+        "the island should be opaque"
+    );
+}
+
+#[test]
+fn solid_background_colour() {
+    let image = render(
+        islands(),
+        None,
+        RenderSettings {
+            view: View::Final,
+            normal_maps: true,
+            background: Some(Background::Color([1.0, 0.0, 1.0])),
+        },
+    );
+    assert_eq!(image.get_pixel(2, 2).0, [255, 0, 255, 255]);
+}
