@@ -213,3 +213,31 @@ fn check_validates_shaders_and_exits_1_on_errors() {
         String::from_utf8_lossy(&out.stderr)
     );
 }
+
+#[test]
+fn a_broken_project_shader_falls_back_to_the_builtin_with_a_warning() {
+    let dir = temp("broken-shader");
+    assert!(toonbox().arg("init").arg(&dir).status().unwrap().success());
+    std::fs::write(
+        dir.join("shaders/scene/toon.wgsl"),
+        "// oops\nfn fs_main( {\n",
+    )
+    .unwrap();
+    let png = dir.join("out.png");
+    let out = toonbox()
+        .env("RUST_LOG", "warn")
+        .arg("render")
+        .arg(dir.join("scenes/islands.ron"))
+        .args(["--size", "64x64", "-o"])
+        .arg(&png)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("shaders/scene/toon.wgsl:2:"),
+        "the warning names the file and line: {stderr}"
+    );
+    assert!(stderr.contains("using the built-in"), "{stderr}");
+    assert!(png.is_file());
+}

@@ -72,12 +72,18 @@ struct VertexInput {
     @location(3) tangent: vec4<f32>,
 };
 
+// Control values for the fragment shader's branches and loops, passed as flat varyings rather than
+// read from uniforms: lavapipe specialises (re-JITs) shaders on uniform values that steer control
+// flow, which cost seconds per frame and leaked memory. x: view mode, y: normal mapping on,
+// z/w: point and spot light counts (the directional count rides in the mode's high bits).
 struct VertexOutput {
-    @builtin(position) clip: vec4<f32>,
+    // Invariant: the depth pre-pass and the shading pass must compute bit-identical depth.
+    @builtin(position) @invariant clip: vec4<f32>,
     @location(0) world: vec3<f32>,
     @location(1) normal: vec3<f32>,
     @location(2) uv: vec2<f32>,
     @location(3) tangent: vec4<f32>,
+    @location(4) @interpolate(flat) control: vec4<u32>,
 };
 
 struct FragmentOutput {
@@ -94,17 +100,17 @@ fn vs_main(in: VertexInput) -> VertexOutput {
     out.normal = (object.normal_matrix * vec4<f32>(in.normal, 0.0)).xyz;
     out.uv = in.uv;
     out.tangent = vec4<f32>((object.model * vec4<f32>(in.tangent.xyz, 0.0)).xyz, in.tangent.w);
+    let normal_mapping = u32((object.flags.x != 0u) & (frame.mode.y != 0u));
+    out.control = vec4<u32>(frame.mode.x | (frame.counts.x << 8u), normal_mapping, frame.counts.y, frame.counts.z);
     return out;
 }
 
 // ramp(u): the row's texel at u, clamped; NO_RAMP is the identity.
 fn ramp(row: u32, u: f32) -> vec3<f32> {
     let t = clamp(u, 0.0, 1.0);
-    if row == NO_RAMP {
-        return vec3<f32>(t);
-    }
     let v = (f32(row) + 0.5) / f32(frame.mode.w);
-    return textureSampleLevel(ramp_atlas, ramp_sampler, vec2<f32>(t, v), 0.0).rgb;
+    let texel = textureSampleLevel(ramp_atlas, ramp_sampler, vec2<f32>(t, v), 0.0).rgb;
+    return select(texel, vec3<f32>(t), row == NO_RAMP);
 }
 
 // One light's Phong terms through the ramps: ramp(clamp(N·L))·Kd·Ic + ramp(clamp((R·V)^n))·Ks·Ic.
@@ -126,22 +132,19 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front: bool) -> FragmentOutp
     // Sample in uniform control flow, decide afterwards.
     let albedo_texel = textureSample(albedo_map, material_sampler, in.uv).rgb;
     let normal_texel = textureSample(normal_map, material_sampler, in.uv).xyz;
-    var albedo = material.albedo.rgb;
-    if material.albedo.w > 0.5 {
-        albedo = albedo * albedo_texel;
-    }
+    let albedo = material.albedo.rgb * select(vec3<f32>(1.0), albedo_texel, material.albedo.w > 0.5);
     var n = normalize(in.normal);
     if !front {
         n = -n;
     }
-    if object.flags.x != 0u && frame.mode.y != 0u {
+    if in.control.y != 0u {
         let t = normalize(in.tangent.xyz - n * dot(n, in.tangent.xyz));
         let b = in.tangent.w * cross(n, t);
         let m = normal_texel * 2.0 - 1.0;
         n = normalize(m.x * t + m.y * b + m.z * n);
     }
     let v = normalize(frame.eye.xyz - in.world);
-    let mode = frame.mode.x;
+    let mode = in.control.x & 0xffu;
     let kd = albedo * material.coeffs.y;
 
     var color = vec3<f32>(0.0);
@@ -149,13 +152,13 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front: bool) -> FragmentOutp
         color += lights.ambient.rgb * material.coeffs.x * albedo;
     }
     if mode == MODE_ALL || mode == MODE_DIRECTIONAL {
-        for (var i = 0u; i < frame.counts.x; i++) {
+        for (var i = 0u; i < (in.control.x >> 8u); i++) {
             let light = lights.directional[i];
             color += shade(n, normalize(-light.direction.xyz), v, light.color.rgb, kd);
         }
     }
     if mode == MODE_ALL || mode == MODE_POINT {
-        for (var i = 0u; i < frame.counts.y; i++) {
+        for (var i = 0u; i < in.control.z; i++) {
             let light = lights.point[i];
             let to_light = light.position.xyz - in.world;
             let d = length(to_light);
@@ -164,16 +167,14 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front: bool) -> FragmentOutp
         }
     }
     if mode == MODE_ALL || mode == MODE_SPOT {
-        for (var i = 0u; i < frame.counts.z; i++) {
+        for (var i = 0u; i < in.control.w; i++) {
             let light = lights.spot[i];
             let to_light = light.position.xyz - in.world;
             let d = length(to_light);
             let l = to_light / max(d, 1e-6);
             let facing = dot(-normalize(light.direction.xyz), l);
-            var a = pow(max(facing, 0.0), light.atten.w) * attenuation(light.atten, d);
-            if facing < light.direction.w {
-                a = 0.0;
-            }
+            let inside = facing >= light.direction.w;
+            let a = select(0.0, pow(max(facing, 0.0), light.atten.w) * attenuation(light.atten, d), inside);
             let ic = ramp(frame.mode.z, a) * light.color.rgb;
             color += shade(n, l, v, ic, kd);
         }

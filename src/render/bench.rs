@@ -1,7 +1,225 @@
 //! `toonbox bench`: per-stage frame times beside floors measured in the same run.
+//!
+//! Each stage is recorded, submitted and waited for on its own, and timed on the CPU around that
+//! (the software adapters have no useful timestamp resolution, and this is what a user waits for).
+//! The floors are the cheapest work of the same shape at the same size: a clear-only pass, a
+//! full-screen copy, and a depth-only draw of the same geometry. Medians over `frames` runs.
 
+use std::fmt::Write;
+use std::time::{Duration, Instant};
+
+use super::present_pass::PresentPass;
+use super::targets::COLOR_FORMAT;
+use super::{Gpu, Renderer};
 use crate::cli::{CliError, SceneSource};
 
-pub fn run(_source: &SceneSource, _size: (u32, u32), _frames: usize) -> Result<String, CliError> {
-    Err(CliError::User("bench: not built yet".into()))
+fn median(mut samples: Vec<Duration>) -> f64 {
+    samples.sort();
+    samples
+        .get(samples.len() / 2)
+        .map_or(0.0, |d| d.as_secs_f64() * 1000.0)
+}
+
+/// Peak resident memory of this process in MB (Linux: VmHWM), if the platform tells.
+fn peak_rss_mb() -> Option<f64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb / 1024.0)
+}
+
+fn time_gpu(gpu: &Gpu, frames: usize, mut record: impl FnMut(&mut wgpu::CommandEncoder)) -> f64 {
+    let mut samples = Vec::with_capacity(frames);
+    for i in 0..frames + 2 {
+        let start = Instant::now();
+        let mut encoder = gpu
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("bench::stage"),
+            });
+        record(&mut encoder);
+        gpu.queue.submit([encoder.finish()]);
+        gpu.wait();
+        // The first two runs warm up pipelines and caches.
+        if i >= 2 {
+            samples.push(start.elapsed());
+        }
+    }
+    median(samples)
+}
+
+fn clear_only(renderer: &Renderer, encoder: &mut wgpu::CommandEncoder) {
+    let t = &renderer.targets;
+    let clear = |view| {
+        Some(wgpu::RenderPassColorAttachment {
+            view,
+            depth_slice: None,
+            resolve_target: None,
+            ops: wgpu::Operations {
+                load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                store: wgpu::StoreOp::Store,
+            },
+        })
+    };
+    let _pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some("bench::clear_only"),
+        color_attachments: &[clear(&t.color_view), clear(&t.normal_view)],
+        depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+            view: &t.depth_view,
+            depth_ops: Some(wgpu::Operations {
+                load: wgpu::LoadOp::Clear(1.0),
+                store: wgpu::StoreOp::Store,
+            }),
+            stencil_ops: None,
+        }),
+        timestamp_writes: None,
+        occlusion_query_set: None,
+        multiview_mask: None,
+    });
+}
+
+pub fn run(source: &SceneSource, size: (u32, u32), frames: usize) -> Result<String, CliError> {
+    let started = Instant::now();
+    let frames = frames.max(1);
+    let loaded = source.load()?;
+    let gpu = Gpu::headless()?;
+    let camera = loaded
+        .scene
+        .camera(None)
+        .cloned()
+        .ok_or_else(|| CliError::User("the scene has no camera".into()))?;
+    let renderer = Renderer::new(
+        &gpu,
+        &loaded.scene,
+        &loaded.assets,
+        &loaded.project,
+        size.0,
+        size.1,
+    );
+    renderer
+        .render_rgba(&camera)
+        .map_err(|e| CliError::User(e.to_string()))?;
+    let startup = started.elapsed().as_secs_f64();
+
+    let mut cull = Vec::new();
+    let mut visible = Vec::new();
+    let mut stats = Default::default();
+    for _ in 0..frames {
+        let t = Instant::now();
+        (visible, stats) = renderer.prepare(&camera);
+        cull.push(t.elapsed());
+    }
+    let cull_ms = median(cull);
+    let scene_ms = time_gpu(&gpu, frames, |e| renderer.record_scene(e, &visible, false));
+    let sky_ms = time_gpu(&gpu, frames, |e| renderer.record_sky(e));
+    let mut readback = Vec::new();
+    for _ in 0..frames {
+        let t = Instant::now();
+        super::readback::read_rgba8(&gpu, &renderer.targets.color).map_err(CliError::User)?;
+        readback.push(t.elapsed());
+    }
+    let readback_ms = median(readback);
+
+    let clear_ms = time_gpu(&gpu, frames, |e| clear_only(&renderer, e));
+    let copy = PresentPass::new(&gpu.device, COLOR_FORMAT, false);
+    let copy_target = super::targets::Targets::new(&gpu.device, size.0, size.1);
+    let copy_ms = time_gpu(&gpu, frames, |e| {
+        copy.record(
+            &gpu.device,
+            e,
+            &renderer.targets.color_view,
+            &copy_target.color_view,
+        )
+    });
+    let depth_ms = time_gpu(&gpu, frames, |e| renderer.record_scene(e, &visible, true));
+    let peak = peak_rss_mb();
+
+    let errors = gpu.errors.lock().map(|e| e.len()).unwrap_or(0);
+    if errors > 0 {
+        return Err(CliError::User(format!(
+            "the GPU reported {errors} error(s) during the benchmark; timings are not valid"
+        )));
+    }
+
+    let scene_name = source
+        .scene
+        .as_ref()
+        .map_or("islands (built-in)".to_string(), |p| {
+            p.display().to_string()
+        });
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "toonbox bench: {scene_name}, {}x{}, median of {frames} frames per stage",
+        size.0, size.1
+    );
+    let _ = writeln!(
+        out,
+        "adapter: {} ({:?}, {})",
+        gpu.info.name, gpu.info.backend, gpu.info.driver_info
+    );
+    let _ = writeln!(
+        out,
+        "scene: {} objects, {} triangles; drawn {}, culled {}\n",
+        renderer.scene.objects.len(),
+        renderer.triangles(),
+        stats.drawn,
+        stats.culled
+    );
+    let _ = writeln!(out, "| stage | median ms | floor | floor ms | ratio |");
+    let _ = writeln!(out, "|---|---:|---|---:|---:|");
+    let row = |out: &mut String, stage: &str, ms: f64, floor: Option<(&str, f64)>| {
+        let _ = match floor {
+            Some((name, f)) => writeln!(
+                out,
+                "| {stage} | {ms:.3} | {name} | {f:.3} | {:.2}x |",
+                ms / f.max(1e-6)
+            ),
+            None => writeln!(out, "| {stage} | {ms:.3} | (CPU, no floor) | | |"),
+        };
+    };
+    row(&mut out, "cull (CPU)", cull_ms, None);
+    row(
+        &mut out,
+        "scene pass",
+        scene_ms,
+        Some(("depth-only draw", depth_ms)),
+    );
+    row(&mut out, "sky", sky_ms, Some(("fullscreen copy", copy_ms)));
+    row(
+        &mut out,
+        "readback",
+        readback_ms,
+        Some(("clear-only pass", clear_ms)),
+    );
+    let _ = writeln!(out, "| floor: clear-only pass | {clear_ms:.3} | | | |");
+    let _ = writeln!(out, "| floor: fullscreen copy | {copy_ms:.3} | | | |");
+    let _ = writeln!(out, "| floor: depth-only draw | {depth_ms:.3} | | | |");
+    let verdict = |ok: bool| if ok { "met" } else { "MISSED" };
+    let ratio = scene_ms / depth_ms.max(1e-6);
+    let _ = writeln!(out, "\nstartup to first frame: {startup:.3} s");
+    match peak {
+        Some(mb) => writeln!(out, "peak RSS: {mb:.0} MB"),
+        None => writeln!(out, "peak RSS: not available on this platform"),
+    }
+    .ok();
+    let _ = writeln!(out, "\ngoals:");
+    let _ = writeln!(
+        out,
+        "  scene pass <= 3x depth-only floor: {ratio:.2}x, {}",
+        verdict(ratio <= 3.0)
+    );
+    let _ = writeln!(
+        out,
+        "  startup to first frame <= 1.5 s: {startup:.3} s, {}",
+        verdict(startup <= 1.5)
+    );
+    if let Some(mb) = peak {
+        let _ = writeln!(
+            out,
+            "  peak RSS <= 400 MB: {mb:.0} MB, {}",
+            verdict(mb <= 400.0)
+        );
+    }
+    Ok(out)
 }

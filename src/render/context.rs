@@ -55,14 +55,14 @@ impl Gpu {
         let sink = errors.clone();
         device.on_uncaptured_error(Arc::new(move |error: wgpu::Error| {
             let text = error.to_string();
-            if let Ok(mut list) = sink.lock() {
-                if !list.contains(&text) {
-                    log::error!("wgpu: {text}");
-                    if list.len() >= 64 {
-                        list.remove(0);
-                    }
-                    list.push(text);
+            if let Ok(mut list) = sink.lock()
+                && !list.contains(&text)
+            {
+                log::error!("wgpu: {text}");
+                if list.len() >= 64 {
+                    list.remove(0);
                 }
+                list.push(text);
             }
         }));
         Gpu {

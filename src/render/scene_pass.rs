@@ -13,7 +13,8 @@ pub struct ScenePass {
     pub frame_layout: wgpu::BindGroupLayout,
     pub material_layout: wgpu::BindGroupLayout,
     pub object_layout: wgpu::BindGroupLayout,
-    pipeline: wgpu::RenderPipeline,
+    /// Shades each pixel once: depth was laid down by `depth_only`, this pass tests Equal.
+    shade: wgpu::RenderPipeline,
     depth_only: wgpu::RenderPipeline,
 }
 
@@ -99,7 +100,7 @@ impl ScenePass {
             step_mode: wgpu::VertexStepMode::Vertex,
             attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x2, 3 => Float32x4],
         };
-        let make = |label, color: bool| {
+        let make = |label, color: bool, compare, write| {
             let targets = [
                 Some(wgpu::ColorTargetState::from(COLOR_FORMAT)),
                 Some(wgpu::ColorTargetState::from(NORMAL_FORMAT)),
@@ -118,8 +119,8 @@ impl ScenePass {
                 primitive: wgpu::PrimitiveState::default(),
                 depth_stencil: Some(wgpu::DepthStencilState {
                     format: DEPTH_FORMAT,
-                    depth_write_enabled: Some(true),
-                    depth_compare: Some(wgpu::CompareFunction::Less),
+                    depth_write_enabled: Some(write),
+                    depth_compare: Some(compare),
                     stencil: Default::default(),
                     bias: Default::default(),
                 }),
@@ -135,16 +136,28 @@ impl ScenePass {
             })
         };
         ScenePass {
-            pipeline: make("ScenePass::pipeline", true),
-            depth_only: make("ScenePass::depth_only", false),
+            shade: make(
+                "ScenePass::shade",
+                true,
+                wgpu::CompareFunction::Equal,
+                false,
+            ),
+            depth_only: make(
+                "ScenePass::depth_only",
+                false,
+                wgpu::CompareFunction::Less,
+                true,
+            ),
             frame_layout,
             material_layout,
             object_layout,
         }
     }
 
-    /// Draws the visible objects (`visible[i]` for object i). `depth_only` draws the same geometry
-    /// with no fragment shader: the benchmark's floor.
+    /// Draws the visible objects (`visible[i]` for object i) in two passes: a depth pre-pass, then
+    /// the shading pass with an Equal depth test, so each pixel runs the toon shader once whatever
+    /// the overdraw (fragment work dominates on software rasterisers). `depth_only` stops after the
+    /// first pass: the benchmark's floor.
     pub fn record(
         &self,
         encoder: &mut wgpu::CommandEncoder,
@@ -154,46 +167,63 @@ impl ScenePass {
         visible: &[bool],
         depth_only: bool,
     ) {
-        let color_ops = wgpu::Operations {
-            load: wgpu::LoadOp::Clear(clear),
-            store: wgpu::StoreOp::Store,
+        let depth = |load| {
+            Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &targets.depth_view,
+                depth_ops: Some(wgpu::Operations {
+                    load,
+                    store: wgpu::StoreOp::Store,
+                }),
+                stencil_ops: None,
+            })
         };
-        let normal_ops = wgpu::Operations {
-            load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
-            store: wgpu::StoreOp::Store,
-        };
-        let attachment = |view, ops| {
+        {
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("ScenePass::depth_prepass"),
+                color_attachments: &[],
+                depth_stencil_attachment: depth(wgpu::LoadOp::Clear(1.0)),
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            self.draw_objects(&mut pass, &self.depth_only, scene, visible);
+        }
+        if depth_only {
+            return;
+        }
+        let attachment = |view, clear| {
             Some(wgpu::RenderPassColorAttachment {
                 view,
                 depth_slice: None,
                 resolve_target: None,
-                ops,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(clear),
+                    store: wgpu::StoreOp::Store,
+                },
             })
         };
-        let colors = [
-            attachment(&targets.color_view, color_ops),
-            attachment(&targets.normal_view, normal_ops),
-        ];
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("ScenePass::record"),
-            color_attachments: if depth_only { &[] } else { &colors },
-            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                view: &targets.depth_view,
-                depth_ops: Some(wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(1.0),
-                    store: wgpu::StoreOp::Store,
-                }),
-                stencil_ops: None,
-            }),
+            label: Some("ScenePass::shade"),
+            color_attachments: &[
+                attachment(&targets.color_view, clear),
+                attachment(&targets.normal_view, wgpu::Color::TRANSPARENT),
+            ],
+            depth_stencil_attachment: depth(wgpu::LoadOp::Load),
             timestamp_writes: None,
             occlusion_query_set: None,
             multiview_mask: None,
         });
-        pass.set_pipeline(if depth_only {
-            &self.depth_only
-        } else {
-            &self.pipeline
-        });
+        self.draw_objects(&mut pass, &self.shade, scene, visible);
+    }
+
+    fn draw_objects(
+        &self,
+        pass: &mut wgpu::RenderPass<'_>,
+        pipeline: &wgpu::RenderPipeline,
+        scene: &GpuScene,
+        visible: &[bool],
+    ) {
+        pass.set_pipeline(pipeline);
         pass.set_bind_group(0, &scene.frame_bind_group, &[]);
         for (i, object) in scene.objects.iter().enumerate() {
             if !visible.get(i).copied().unwrap_or(false) {

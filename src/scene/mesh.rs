@@ -84,7 +84,6 @@ pub fn load_obj(
         single_index: false,
         ignore_points: true,
         ignore_lines: true,
-        ..Default::default()
     };
     let mtl_errors = std::cell::RefCell::new(Vec::new());
     let (models, materials) =
@@ -207,7 +206,7 @@ fn collect_corners(models: &[tobj::Model]) -> Vec<Corner> {
 
 fn degenerate(t: &[Corner; 3]) -> bool {
     let n = (t[1].position - t[0].position).cross(t[2].position - t[0].position);
-    !(n.length_squared() > 1e-20)
+    n.length_squared() <= 1e-20 || n.is_nan()
 }
 
 /// Angle-weighted vertex normals over welded positions, split at creases.

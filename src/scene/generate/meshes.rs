@@ -335,10 +335,11 @@ fn sphere() -> Obj {
                 Vec2::new(s as f32 / segs as f32, 1.0 - r as f32 / rings as f32)
             };
             let corners = [(r, s), (r + 1, s), (r + 1, s + 1), (r, s + 1)];
-            // Skip the zero-length edge at each pole: triangles there.
+            // At each pole the corner (pole, s + 1) repeats (pole, s): skip it, triangles there.
+            let repeats_pole = |cr: usize, cs: usize| (cr == 0 || cr == rings) && cs == s + 1;
             let ids = corners
                 .iter()
-                .filter(|&&(cr, cs)| !((cr == 0 && cs == s + 1) || (cr == rings && cs == s + 1)))
+                .filter(|&&(cr, cs)| !repeats_pole(cr, cs))
                 .map(|&(cr, cs)| obj.vertex(point(cr, cs), uv(cr, cs)))
                 .collect();
             obj.faces.push(ids);
