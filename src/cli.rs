@@ -184,6 +184,7 @@ fn load_mesh_scene(mesh: &Path) -> Result<LoadedScene, CliError> {
         objects: vec![Object {
             name: name.clone(),
             mesh: name.clone(),
+            // (the mesh itself is already loaded: see `preloaded` below)
             material: "model".into(),
             position: Vec3::ZERO,
             rotation_deg: Vec3::ZERO,

@@ -132,7 +132,11 @@ pub fn load_mesh(project: &Project, path: &str) -> Result<LoadedObj, String> {
 }
 
 pub fn load(scene: &Scene, project: &Project) -> SceneAssets {
-    let mut assets = SceneAssets::default();
+    load_with(scene, project, SceneAssets::default())
+}
+
+/// Like `load`, starting from assets already loaded (e.g. a mesh read to frame its camera).
+pub fn load_with(scene: &Scene, project: &Project, mut assets: SceneAssets) -> SceneAssets {
     for object in &scene.objects {
         if assets.meshes.contains_key(&object.mesh) {
             continue;

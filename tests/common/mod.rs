@@ -65,9 +65,12 @@ pub fn difference(a: &RgbaImage, b: &RgbaImage) -> Difference {
     }
 }
 
-/// Tolerances: mean error ≤ 1%, 99th percentile ≤ 10% (rasterisers differ on edge pixels).
+/// Tolerances: mean error ≤ 1%, 99th percentile ≤ 10% (rasterisers differ on edge pixels), and at
+/// most 0.3% of the pixels off by more than 10% (so a change confined to a small region still fails).
+/// Measured between lavapipe and llvmpipe-GL on Mesa 22.3.6: 0 pixels off by more than 10%.
 pub const MEAN_TOLERANCE: f32 = 0.01;
 pub const P99_TOLERANCE: f32 = 0.10;
+pub const OUTLIER_FRACTION: f32 = 0.003;
 
 /// Compares `actual` with `tests/golden/NAME.png` (see the module docs).
 pub fn assert_golden(name: &str, actual: &RgbaImage) {
@@ -96,15 +99,18 @@ pub fn assert_golden(name: &str, actual: &RgbaImage) {
         }
     };
     let d = difference(&golden, actual);
-    if d.mean > MEAN_TOLERANCE || d.p99 > P99_TOLERANCE {
+    let outliers = fraction_differing(&golden, actual, 0.10);
+    if d.mean > MEAN_TOLERANCE || d.p99 > P99_TOLERANCE || outliers > OUTLIER_FRACTION {
         let diff_path = out_dir.join(format!("{name}.diff.png"));
         let _ = actual.save(&actual_path);
         let _ = d.image.save(&diff_path);
         panic!(
             "{name}: differs from its golden: mean error {:.4} (limit {MEAN_TOLERANCE}), p99 {:.4} (limit \
-             {P99_TOLERANCE}), max {:.3}. Actual: {}, difference: {}",
+             {P99_TOLERANCE}), {:.2}% of pixels off by >10% (limit {:.1}%), max {:.3}. Actual: {}, difference: {}",
             d.mean,
             d.p99,
+            outliers * 100.0,
+            OUTLIER_FRACTION * 100.0,
             d.max,
             actual_path.display(),
             diff_path.display()
