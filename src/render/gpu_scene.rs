@@ -50,6 +50,7 @@ pub struct GpuScene {
     pub light_counts: [u32; 3],
     pub attenuation_row: u32,
     pub ramp_rows: u32,
+    /// Triangles drawn when every object is visible.
     pub triangles: u64,
 }
 
@@ -119,10 +120,8 @@ impl GpuScene {
         let usage = wgpu::BufferUsages::COPY_DST;
         let mut mesh_index = BTreeMap::new();
         let mut meshes = Vec::new();
-        let mut triangles = 0;
         for (path, data) in &assets.meshes {
             mesh_index.insert(path.as_str(), meshes.len());
-            triangles += data.indices.len() as u64 / 3;
             meshes.push(GpuMesh {
                 vertices: buffer(
                     device,
