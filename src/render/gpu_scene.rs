@@ -354,6 +354,10 @@ impl GpuScene {
                 },
             ],
         });
+        let triangles = objects
+            .iter()
+            .map(|o| meshes[o.mesh].index_count as u64 / 3)
+            .sum();
         let attenuation_row = scene
             .lights
             .attenuation_ramp
