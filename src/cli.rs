@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 use glam::Vec3;
 use thiserror::Error;
 
+use crate::diagnostic::{Diagnostic, Severity};
 use crate::render::{Background, Gpu, GpuError, RenderSettings, Renderer, View};
 use crate::scene::assets::{self, SceneAssets};
 use crate::scene::project::{BUILTIN_FILES, DEFAULT_SCENE};
@@ -15,6 +16,8 @@ use crate::scene::{
     Albedo, Ambient, Attenuation, Camera, Directional, Lights, Material, Object, Point, Project,
     Ramp, Scene, Spot,
 };
+use crate::shader::Library;
+use crate::shader::contract::{self, Contract};
 
 #[derive(Debug, Error)]
 pub enum CliError {
@@ -237,12 +240,12 @@ pub fn render_image(
         gpu,
         &loaded.scene,
         &loaded.assets,
-        &loaded.project,
+        &Library::new(loaded.project.clone()),
         size.0,
         size.1,
     );
-    for w in &renderer.warnings {
-        log::warn!("{w}");
+    for d in &renderer.diagnostics {
+        log::warn!("{d}");
     }
     renderer.settings = settings;
     let image = renderer.render_rgba(camera).map_err(user)?;
@@ -322,35 +325,100 @@ pub fn init(dir: &Path, force: bool) -> Result<Vec<PathBuf>, CliError> {
     Ok(targets.into_iter().map(|(p, _)| p).collect())
 }
 
-/// `toonbox check [PATH...]`: naga parse + validate; no paths = every built-in shader.
-pub fn check(paths: &[PathBuf]) -> Result<usize, CliError> {
-    let mut sources: Vec<(String, String)> = Vec::new();
+/// `toonbox check [PATH...]`: compiles shaders the way live reload does — imports, naga, the pass
+/// contract for files that are passes (plain WGSL/GLSL otherwise) and, unless `no_gpu`, the
+/// pipelines. No paths: every pass shader of the project in the current folder (or the built-in
+/// one). Prints every diagnostic; `Ok(n)` when all `n` are clean.
+pub fn check(paths: &[PathBuf], no_gpu: bool) -> Result<usize, CliError> {
+    // (project, project-relative path, contract, the path as the user named it)
+    let mut jobs: Vec<(Project, String, Option<&'static Contract>, String)> = Vec::new();
     if paths.is_empty() {
-        for (p, bytes) in BUILTIN_FILES.iter().filter(|(p, _)| p.ends_with(".wgsl")) {
-            sources.push((p.to_string(), String::from_utf8_lossy(bytes).to_string()));
+        let here = Path::new(".");
+        let project = if here.join("shaders").is_dir() {
+            Project::at(here)
+        } else {
+            Project::builtin()
+        };
+        let library = Library::new(project.clone());
+        let mut shaders: Vec<String> = crate::render::PASS_SHADERS
+            .iter()
+            .map(|(p, _)| p.to_string())
+            .collect();
+        shaders.extend(library.list("shaders/post"));
+        for path in shaders {
+            let contract = contract::for_path(&path);
+            jobs.push((project.clone(), path.clone(), contract, path));
         }
     }
-    for p in paths {
-        let text = std::fs::read(p).map_err(|e| user(format!("{}: {e}", p.display())))?;
-        sources.push((
-            p.display().to_string(),
-            String::from_utf8_lossy(&text).to_string(),
-        ));
-    }
-    let mut errors = 0;
-    for (path, src) in &sources {
-        if let Err(e) = crate::shader::validate(src, path) {
-            errors += 1;
-            eprintln!("{e}");
+    for path in paths {
+        // A file inside a project is checked as that project's pass (with its imports).
+        let project = Project::for_file(path);
+        let root = project.root().map(Path::to_path_buf).unwrap_or_default();
+        let canonical = |p: &Path| p.canonicalize().unwrap_or_else(|_| p.to_path_buf());
+        let relative = canonical(path)
+            .strip_prefix(canonical(&root))
+            .map(|r| r.to_string_lossy().replace('\\', "/"))
+            .ok();
+        let shown = path.display().to_string();
+        match relative {
+            Some(rel) if rel.starts_with("shaders/") => {
+                let contract = contract::for_path(&rel);
+                jobs.push((project, rel, contract, shown));
+            }
+            _ => {
+                let dir = path
+                    .parent()
+                    .filter(|p| !p.as_os_str().is_empty())
+                    .unwrap_or(Path::new("."));
+                let name = path
+                    .file_name()
+                    .map(|n| n.to_string_lossy().to_string())
+                    .unwrap_or_default();
+                jobs.push((Project::at(dir), name, None, shown));
+            }
         }
     }
-    if errors > 0 {
+    let gpu = if no_gpu { None } else { Some(Gpu::headless()?) };
+    let mut failed = 0;
+    for (project, path, contract, shown) in &jobs {
+        let result = crate::shader::compile(&Library::new(project.clone()), path, *contract)
+            .and_then(|compiled| match &gpu {
+                Some(gpu) => crate::render::pipeline_check::check(gpu, &compiled, *contract)
+                    .map_err(|e| {
+                        vec![Diagnostic::file(
+                            path,
+                            Severity::Error,
+                            format!("the GPU refused the shader: {e}"),
+                            vec![],
+                        )]
+                    }),
+                None => Ok(()),
+            });
+        match result {
+            Ok(()) => println!(
+                "ok: {shown}{}",
+                contract.map_or(" (plain WGSL)".to_string(), |c| format!(" ({})", c.pass))
+            ),
+            Err(diagnostics) => {
+                failed += 1;
+                for d in diagnostics {
+                    eprint!(
+                        "{}",
+                        d.rendered
+                            .replacen(&format!("--> {path}"), &format!("--> {shown}"), 1)
+                    );
+                    eprintln!();
+                }
+            }
+        }
+    }
+    if failed > 0 {
         return Err(user(format!(
-            "{errors} of {} shader(s) failed to validate",
-            sources.len()
+            "{failed} of {} shader(s) have errors",
+            jobs.len()
         )));
     }
-    Ok(sources.len())
+    Ok(jobs.len())
 }
 
 /// The default scene's path, for messages.

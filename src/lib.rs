@@ -15,6 +15,7 @@
 
 pub mod app;
 pub mod cli;
+pub mod diagnostic;
 pub mod render;
 pub mod scene;
 pub mod shader;

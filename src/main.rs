@@ -63,8 +63,15 @@ enum Command {
         #[arg(long)]
         allow_outside: bool,
     },
-    /// Validate shaders with naga and print their errors (no paths: every built-in shader).
-    Check { paths: Vec<PathBuf> },
+    /// Check shaders as live reload compiles them (imports, naga, pass contracts, pipelines) and
+    /// print rustc-style diagnostics; exit 1 on errors. No paths: every pass shader of the project
+    /// in the current folder (or the built-in project).
+    Check {
+        paths: Vec<PathBuf>,
+        /// naga only: do not create pipelines on a GPU.
+        #[arg(long)]
+        no_gpu: bool,
+    },
     /// Per-stage timings beside measured floors.
     Bench {
         scene: Option<PathBuf>,
@@ -123,8 +130,8 @@ fn run(cli: Cli) -> Result<(), CliError> {
                 background,
             },
         }),
-        Some(Command::Check { paths }) => {
-            let n = cli::check(&paths)?;
+        Some(Command::Check { paths, no_gpu }) => {
+            let n = cli::check(&paths, no_gpu)?;
             println!("{n} shader(s) ok");
             Ok(())
         }

@@ -72,33 +72,25 @@ fn committed_assets_are_what_the_generator_makes() {
 }
 
 #[test]
-fn every_builtin_shader_validates() {
-    let shaders: Vec<_> = BUILTIN_FILES
+fn every_builtin_shader_compiles_against_its_contract() {
+    let library = toonbox::shader::Library::default();
+    let passes: Vec<&str> = BUILTIN_FILES
         .iter()
-        .filter(|(p, _)| p.ends_with(".wgsl"))
+        .map(|(p, _)| *p)
+        .filter(|p| p.ends_with(".wgsl") && !p.starts_with("shaders/common/"))
         .collect();
-    assert!(shaders.len() >= 3);
-    for (path, bytes) in shaders {
-        let src = std::str::from_utf8(bytes).unwrap();
-        if let Err(e) = toonbox::shader::validate(src, path) {
-            panic!("{e}");
+    assert!(passes.len() >= 3);
+    for path in passes {
+        let contract = toonbox::shader::contract::for_path(path);
+        assert!(contract.is_some(), "{path} has no pass contract");
+        if let Err(diagnostics) = toonbox::shader::compile(&library, path, contract) {
+            panic!(
+                "{}",
+                diagnostics
+                    .iter()
+                    .map(|d| d.rendered.clone())
+                    .collect::<String>()
+            );
         }
-    }
-}
-
-#[test]
-fn a_broken_shader_is_reported_at_its_line_and_column() {
-    let src = "@fragment\nfn fs_main() -> @location(0) vec4<f32> {\n    return vec4<f32>(1.0, 0.0, 0.0 1.0);\n}\n";
-    match toonbox::shader::validate(src, "broken.wgsl") {
-        Err(toonbox::shader::ShaderError::Invalid {
-            line,
-            column,
-            rendered,
-            ..
-        }) => {
-            assert_eq!((line, column), (3, 36), "{rendered}");
-            assert!(rendered.contains("broken.wgsl"), "{rendered}");
-        }
-        other => panic!("expected a diagnostic, got {other:?}"),
     }
 }

@@ -6,22 +6,15 @@
 @group(0) @binding(0) var source: texture_2d<f32>;
 @group(0) @binding(1) var source_sampler: sampler;
 
-struct VertexOutput {
-    @builtin(position) clip: vec4<f32>,
-    @location(0) uv: vec2<f32>,
-};
+#import toonbox::fullscreen::{FullscreenVertex, fullscreen_vertex}
 
 @vertex
-fn vs_main(@builtin(vertex_index) index: u32) -> VertexOutput {
-    let uv = vec2<f32>(f32((index << 1u) & 2u), f32(index & 2u));
-    var out: VertexOutput;
-    out.clip = vec4<f32>(uv * 2.0 - 1.0, 0.0, 1.0);
-    out.uv = vec2<f32>(uv.x, 1.0 - uv.y);
-    return out;
+fn vs_main(@builtin(vertex_index) index: u32) -> FullscreenVertex {
+    return fullscreen_vertex(index);
 }
 
 @fragment
-fn fs_copy(in: VertexOutput) -> @location(0) vec4<f32> {
+fn fs_copy(in: FullscreenVertex) -> @location(0) vec4<f32> {
     return textureSampleLevel(source, source_sampler, in.uv, 0.0);
 }
 
@@ -32,7 +25,7 @@ fn encode(c: vec3<f32>) -> vec3<f32> {
 }
 
 @fragment
-fn fs_encode_srgb(in: VertexOutput) -> @location(0) vec4<f32> {
+fn fs_encode_srgb(in: FullscreenVertex) -> @location(0) vec4<f32> {
     let c = textureSampleLevel(source, source_sampler, in.uv, 0.0);
     return vec4<f32>(encode(clamp(c.rgb, vec3<f32>(0.0), vec3<f32>(1.0))), c.a);
 }

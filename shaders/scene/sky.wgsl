@@ -1,18 +1,9 @@
 // The skybox: a full-screen triangle at depth 1 (drawn after opaque geometry with LessEqual and no
 // depth write) whose per-pixel direction comes from the inverse of the rotation-only
 // view-projection, so the sky follows the camera and cannot be escaped.
-// Mirrors: src/render/sky_pass.rs (the Frame uniform is the scene pass's, shared).
+// Mirrors: src/render/sky_pass.rs; the Frame uniform comes from shaders/common/frame.wgsl.
 
-struct Frame {
-    view: mat4x4<f32>,
-    proj: mat4x4<f32>,
-    view_proj: mat4x4<f32>,
-    sky_inv_view_proj: mat4x4<f32>,
-    eye: vec4<f32>,
-    mode: vec4<u32>,
-    counts: vec4<u32>,
-    depth_range: vec4<f32>,
-};
+#import toonbox::frame::Frame
 
 @group(0) @binding(0) var<uniform> frame: Frame;
 @group(0) @binding(1) var sky: texture_cube<f32>;

@@ -1,21 +1,10 @@
 // The scene pass: the reference's ramp lighting (ambient + directional + point + spot, each clamped
 // and looked up in a 1D shade ramp, then summed), normal mapping, and the debug views.
 // Writes lit colour to target 0 and the view-space normal to target 1.
-// Mirrors: src/render/scene_pass.rs (FrameUniforms, LightsUniform, MaterialUniform, ObjectUniform).
+// Mirrors: src/render/uniforms.rs (FrameUniforms, LightsUniform, MaterialUniform, ObjectUniform).
 
-struct Frame {
-    view: mat4x4<f32>,
-    proj: mat4x4<f32>,
-    view_proj: mat4x4<f32>,
-    sky_inv_view_proj: mat4x4<f32>,
-    eye: vec4<f32>,
-    // x: view mode, y: normal maps on (global), z: attenuation ramp row, w: ramp rows in the atlas
-    mode: vec4<u32>,
-    // directional, point, spot light counts
-    counts: vec4<u32>,
-    // near, far
-    depth_range: vec4<f32>,
-};
+#import toonbox::frame::Frame
+
 
 struct DirLight { direction: vec4<f32>, color: vec4<f32> };
 struct PointLight { position: vec4<f32>, color: vec4<f32>, atten: vec4<f32> };

@@ -38,14 +38,21 @@ impl ToonApp {
             .ok_or("eframe started without its wgpu renderer")?;
         let gpu = Gpu::from_parts(rs.device.clone(), rs.queue.clone(), rs.adapter.get_info());
         log::info!("editor on {} ({:?})", gpu.info.name, gpu.info.backend);
-        let renderer = Renderer::new(&gpu, &loaded.scene, &loaded.assets, &loaded.project, 64, 64);
+        let renderer = Renderer::new(
+            &gpu,
+            &loaded.scene,
+            &loaded.assets,
+            &crate::shader::Library::new(loaded.project.clone()),
+            64,
+            64,
+        );
         let camera = loaded
             .scene
             .camera(None)
             .cloned()
             .ok_or("the scene has no camera")?;
         let mut warnings = loaded.assets.warnings.clone();
-        warnings.extend(renderer.warnings.iter().cloned());
+        warnings.extend(renderer.diagnostics.iter().map(|d| d.rendered.clone()));
         let present = PresentPass::new(&gpu.device, UI_FORMAT, true);
         Ok(ToonApp {
             renderer,

@@ -92,7 +92,7 @@ pub fn run(source: &SceneSource, size: (u32, u32), frames: usize) -> Result<Stri
         &gpu,
         &loaded.scene,
         &loaded.assets,
-        &loaded.project,
+        &crate::shader::Library::new(loaded.project.clone()),
         size.0,
         size.1,
     );

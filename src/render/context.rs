@@ -73,6 +73,21 @@ impl Gpu {
         }
     }
 
+    /// Runs `create` inside Validation and Internal error scopes (pipeline failures from the driver
+    /// arrive as Internal): any error comes back as `Err` instead of reaching the uncaptured handler.
+    /// Scopes are per thread: call this on the thread that owns the device's work.
+    pub fn scoped<T>(&self, create: impl FnOnce(&wgpu::Device) -> T) -> Result<T, String> {
+        let validation = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let internal = self.device.push_error_scope(wgpu::ErrorFilter::Internal);
+        let value = create(&self.device);
+        let internal_error = pollster::block_on(internal.pop());
+        let validation_error = pollster::block_on(validation.pop());
+        match internal_error.or(validation_error) {
+            Some(e) => Err(e.to_string()),
+            None => Ok(value),
+        }
+    }
+
     /// Waits until the GPU has finished all submitted work.
     pub fn wait(&self) {
         let _ = self.device.poll(wgpu::PollType::wait_indefinitely());

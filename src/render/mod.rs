@@ -5,6 +5,7 @@ pub mod bench;
 pub mod context;
 pub mod cull;
 pub mod gpu_scene;
+pub mod pipeline_check;
 pub mod present_pass;
 pub mod readback;
 mod renderer;
@@ -15,5 +16,5 @@ pub mod uniforms;
 pub mod view;
 
 pub use context::{Gpu, GpuError};
-pub use renderer::{FrameStats, RenderError, Renderer};
+pub use renderer::{FrameStats, PASS_SHADERS, RenderError, Renderer};
 pub use view::{Background, RenderSettings, View};

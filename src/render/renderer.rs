@@ -11,9 +11,13 @@ use super::sky_pass::SkyPass;
 use super::targets::Targets;
 use super::uniforms::{FrameUniforms, LightsUniform};
 use super::view::{Background, RenderSettings};
+use std::collections::BTreeMap;
+
+use crate::diagnostic::{Diagnostic, Severity};
 use crate::scene::assets::SceneAssets;
-use crate::scene::project::builtin;
-use crate::scene::{Camera, Project, Scene, srgb_to_linear};
+use crate::scene::{Camera, Scene, srgb_to_linear};
+use crate::shader::contract::{self, Contract};
+use crate::shader::{Compiled, Library};
 
 #[derive(Debug, Error)]
 pub enum RenderError {
@@ -32,33 +36,45 @@ pub struct Renderer {
     pub gpu: Gpu,
     pub targets: Targets,
     pub settings: RenderSettings,
-    /// Substitutions made while building (a project shader that failed validation, too many lights).
-    pub warnings: Vec<String>,
+    /// Problems found while building: a project shader that failed (the built-in one draws
+    /// instead), too many lights.
+    pub diagnostics: Vec<Diagnostic>,
     pub(crate) scene_pass: ScenePass,
     sky_pass: SkyPass,
     pub(crate) scene: GpuScene,
     has_sky: bool,
+    /// The shaders now drawing, by path (what a reload compares against).
+    shaders: BTreeMap<String, Compiled>,
 }
 
-/// A pass's WGSL: the project's copy if it validates, else the built-in one (with a warning).
-fn shader_source(project: &Project, name: &str, warnings: &mut Vec<String>) -> String {
-    let builtin_src = || {
-        String::from_utf8_lossy(builtin(&format!("shaders/{name}.wgsl")).unwrap_or_default())
-            .to_string()
-    };
-    match crate::shader::source(project, name) {
-        Ok(src) => match crate::shader::validate(&src, &format!("shaders/{name}.wgsl")) {
-            Ok(_) => src,
-            Err(e) => {
-                warnings.push(format!("{e}\n(using the built-in shaders/{name}.wgsl)"));
-                builtin_src()
-            }
-        },
-        Err(e) => {
-            warnings.push(e.to_string());
-            builtin_src()
+/// The passes whose shaders a project may replace, with their contracts.
+pub const PASS_SHADERS: [(&str, &Contract); 2] = [(TOON, &contract::SCENE), (SKY, &contract::SKY)];
+const TOON: &str = "shaders/scene/toon.wgsl";
+const SKY: &str = "shaders/scene/sky.wgsl";
+
+/// A pass's shader from the project; if it fails, the built-in one and the project's diagnostics.
+fn initial_shader(
+    library: &Library,
+    path: &str,
+    contract: &Contract,
+    diagnostics: &mut Vec<Diagnostic>,
+) -> Compiled {
+    match crate::shader::compile(library, path, Some(contract)) {
+        Ok(c) => c,
+        Err(found) => {
+            diagnostics.extend(
+                found
+                    .into_iter()
+                    .map(|d| d.with_note("using the built-in shader until this is fixed")),
+            );
+            builtin_shader(path, contract)
         }
     }
+}
+
+fn builtin_shader(path: &str, contract: &Contract) -> Compiled {
+    crate::shader::compile(&Library::default(), path, Some(contract))
+        .unwrap_or_else(|d| panic!("the built-in {path} is tested to compile: {d:?}"))
 }
 
 impl Renderer {
@@ -66,32 +82,124 @@ impl Renderer {
         gpu: &Gpu,
         scene: &Scene,
         assets: &SceneAssets,
-        project: &Project,
+        library: &Library,
         width: u32,
         height: u32,
     ) -> Renderer {
-        let mut warnings = LightsUniform::overflow_warnings(scene);
-        let scene_pass = ScenePass::new(
-            &gpu.device,
-            &shader_source(project, "scene/toon", &mut warnings),
-        );
+        let mut diagnostics: Vec<Diagnostic> = LightsUniform::overflow_warnings(scene)
+            .into_iter()
+            .map(|w| Diagnostic::file("scene", Severity::Warning, w, vec![]))
+            .collect();
+        let toon = initial_shader(library, TOON, &contract::SCENE, &mut diagnostics);
+        let sky = initial_shader(library, SKY, &contract::SKY, &mut diagnostics);
+        // A project shader that validated but that wgpu refused: fall back to the built-in one.
+        let refused = |path: &str, e: String| {
+            Diagnostic::file(
+                path,
+                Severity::Error,
+                format!("the GPU refused the shader: {e}"),
+                vec!["using the built-in shader".into()],
+            )
+        };
+        let (scene_pass, toon) = match ScenePass::new(gpu, &toon) {
+            Ok(pass) => (pass, toon),
+            Err(e) => {
+                diagnostics.push(refused(TOON, e));
+                let fallback = builtin_shader(TOON, &contract::SCENE);
+                (
+                    ScenePass::new(gpu, &fallback)
+                        .unwrap_or_else(|e| panic!("built-in {TOON}: {e}")),
+                    fallback,
+                )
+            }
+        };
         let gpu_scene = GpuScene::new(gpu, &scene_pass, scene, assets);
-        let sky_pass = SkyPass::new(
-            gpu,
-            &shader_source(project, "scene/sky", &mut warnings),
-            &gpu_scene,
-            assets.sky.as_ref(),
-        );
+        let (sky_pass, sky) = match SkyPass::new(gpu, &sky, &gpu_scene, assets.sky.as_ref()) {
+            Ok(pass) => (pass, sky),
+            Err(e) => {
+                diagnostics.push(refused(SKY, e));
+                let fallback = builtin_shader(SKY, &contract::SKY);
+                let pass = SkyPass::new(gpu, &fallback, &gpu_scene, assets.sky.as_ref())
+                    .unwrap_or_else(|e| panic!("built-in {SKY}: {e}"));
+                (pass, fallback)
+            }
+        };
         Renderer {
             gpu: gpu.clone(),
             targets: Targets::new(&gpu.device, width, height),
             settings: RenderSettings::default(),
-            warnings,
+            diagnostics,
             scene_pass,
             sky_pass,
             scene: gpu_scene,
             has_sky: assets.sky.is_some(),
+            shaders: [(TOON.to_string(), toon), (SKY.to_string(), sky)].into(),
         }
+    }
+
+    /// Recompiles one pass shader from `library` and swaps it in if everything comes back clean.
+    /// `Ok(false)`: the inputs are unchanged (or `path` is not a pass), nothing was rebuilt.
+    /// `Err`: the diagnostics; the last good pipeline keeps drawing.
+    pub fn reload_shader(
+        &mut self,
+        library: &Library,
+        path: &str,
+    ) -> Result<bool, Vec<Diagnostic>> {
+        let Some((_, contract)) = PASS_SHADERS.iter().find(|(p, _)| *p == path) else {
+            return Ok(false);
+        };
+        let compiled = crate::shader::compile(library, path, Some(contract))?;
+        if self
+            .shaders
+            .get(path)
+            .is_some_and(|c| c.inputs_hash == compiled.inputs_hash)
+        {
+            return Ok(false);
+        }
+        let built = if path == TOON {
+            self.scene_pass.rebuild(&self.gpu, &compiled)
+        } else {
+            self.sky_pass.rebuild(&self.gpu, &compiled)
+        };
+        built.map_err(|e| {
+            vec![Diagnostic::file(
+                path,
+                Severity::Error,
+                format!("the GPU refused the shader: {e}"),
+                vec![],
+            )]
+        })?;
+        self.shaders.insert(path.to_string(), compiled);
+        Ok(true)
+    }
+
+    /// For each pass shader now drawing: the files it is made of (itself and its imports).
+    pub fn shader_inputs(&self) -> BTreeMap<String, Vec<String>> {
+        self.shaders
+            .iter()
+            .map(|(p, c)| {
+                (
+                    p.clone(),
+                    std::iter::once(p.clone())
+                        .chain(c.imports.iter().cloned())
+                        .collect(),
+                )
+            })
+            .collect()
+    }
+
+    /// Replaces the scene (after a scene file or an asset changed), keeping the shaders.
+    pub fn set_scene(&mut self, scene: &Scene, assets: &SceneAssets) {
+        self.scene = GpuScene::new(&self.gpu, &self.scene_pass, scene, assets);
+        if let Ok(pass) = SkyPass::new(
+            &self.gpu,
+            &self.shaders[SKY],
+            &self.scene,
+            assets.sky.as_ref(),
+        ) {
+            self.sky_pass = pass;
+        }
+        self.has_sky = assets.sky.is_some();
     }
 
     pub fn resize(&mut self, width: u32, height: u32) {

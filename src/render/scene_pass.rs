@@ -4,18 +4,38 @@
 
 use wgpu::util::DeviceExt;
 
+use super::context::Gpu;
 use super::gpu_scene::GpuScene;
 use super::targets::{COLOR_FORMAT, DEPTH_FORMAT, NORMAL_FORMAT, Targets};
 use super::uniforms::OBJECT_STRIDE;
 use crate::scene::mesh::MeshVertex;
+use crate::shader::Compiled;
 
 pub struct ScenePass {
     pub frame_layout: wgpu::BindGroupLayout,
     pub material_layout: wgpu::BindGroupLayout,
     pub object_layout: wgpu::BindGroupLayout,
+    layout: wgpu::PipelineLayout,
+    pipelines: Pipelines,
+}
+
+/// Built together from one shader; replaced together only when both built cleanly.
+struct Pipelines {
     /// Shades each pixel once: depth was laid down by `depth_only`, this pass tests Equal.
     shade: wgpu::RenderPipeline,
     depth_only: wgpu::RenderPipeline,
+}
+
+/// A wgpu shader module from a compiled (already validated) naga module.
+pub(crate) fn shader_module(
+    device: &wgpu::Device,
+    label: &str,
+    shader: &Compiled,
+) -> wgpu::ShaderModule {
+    device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some(label),
+        source: wgpu::ShaderSource::Naga(std::borrow::Cow::Owned(shader.module.clone())),
+    })
 }
 
 fn uniform(
@@ -61,7 +81,9 @@ pub(crate) fn sampler(binding: u32) -> wgpu::BindGroupLayoutEntry {
 }
 
 impl ScenePass {
-    pub fn new(device: &wgpu::Device, shader_source: &str) -> ScenePass {
+    /// Builds the layouts and the pipelines; fails (with wgpu's message) if the shader does.
+    pub fn new(gpu: &Gpu, shader: &Compiled) -> Result<ScenePass, String> {
+        let device = &gpu.device;
         let vf = wgpu::ShaderStages::VERTEX_FRAGMENT;
         let d2 = wgpu::TextureViewDimension::D2;
         let frame_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
@@ -91,10 +113,37 @@ impl ScenePass {
             ],
             immediate_size: 0,
         });
-        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("ScenePass::module"),
-            source: wgpu::ShaderSource::Wgsl(shader_source.into()),
-        });
+        let pipelines = Self::build(gpu, &layout, shader)?;
+        Ok(ScenePass {
+            frame_layout,
+            material_layout,
+            object_layout,
+            layout,
+            pipelines,
+        })
+    }
+
+    /// Swaps in pipelines built from `shader` — only if they build without any wgpu error; otherwise
+    /// the last good pipelines keep drawing and the error comes back.
+    pub fn rebuild(&mut self, gpu: &Gpu, shader: &Compiled) -> Result<(), String> {
+        self.pipelines = Self::build(gpu, &self.layout, shader)?;
+        Ok(())
+    }
+
+    fn build(
+        gpu: &Gpu,
+        layout: &wgpu::PipelineLayout,
+        shader: &Compiled,
+    ) -> Result<Pipelines, String> {
+        gpu.scoped(|device| Self::create_pipelines(device, layout, shader))
+    }
+
+    fn create_pipelines(
+        device: &wgpu::Device,
+        layout: &wgpu::PipelineLayout,
+        shader: &Compiled,
+    ) -> Pipelines {
+        let module = shader_module(device, "ScenePass::module", shader);
         let vertex_layout = wgpu::VertexBufferLayout {
             array_stride: std::mem::size_of::<MeshVertex>() as u64,
             step_mode: wgpu::VertexStepMode::Vertex,
@@ -107,7 +156,7 @@ impl ScenePass {
             ];
             device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some(label),
-                layout: Some(&layout),
+                layout: Some(layout),
                 vertex: wgpu::VertexState {
                     module: &module,
                     entry_point: Some("vs_main"),
@@ -135,7 +184,7 @@ impl ScenePass {
                 cache: None,
             })
         };
-        ScenePass {
+        Pipelines {
             shade: make(
                 "ScenePass::shade",
                 true,
@@ -148,9 +197,6 @@ impl ScenePass {
                 wgpu::CompareFunction::Less,
                 true,
             ),
-            frame_layout,
-            material_layout,
-            object_layout,
         }
     }
 
@@ -186,7 +232,7 @@ impl ScenePass {
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
-            self.draw_objects(&mut pass, &self.depth_only, scene, visible);
+            self.draw_objects(&mut pass, &self.pipelines.depth_only, scene, visible);
         }
         if depth_only {
             return;
@@ -213,7 +259,7 @@ impl ScenePass {
             occlusion_query_set: None,
             multiview_mask: None,
         });
-        self.draw_objects(&mut pass, &self.shade, scene, visible);
+        self.draw_objects(&mut pass, &self.pipelines.shade, scene, visible);
     }
 
     fn draw_objects(

@@ -6,9 +6,11 @@ use super::gpu_scene::GpuScene;
 use super::scene_pass::{sampler, texture};
 use super::targets::{COLOR_FORMAT, DEPTH_FORMAT, Targets};
 use crate::scene::assets::Image;
+use crate::shader::Compiled;
 
 pub struct SkyPass {
     pipeline: wgpu::RenderPipeline,
+    pipeline_layout: wgpu::PipelineLayout,
     bind_group: wgpu::BindGroup,
 }
 
@@ -16,10 +18,10 @@ impl SkyPass {
     /// `faces`: six square images in +X, −X, +Y, −Y, +Z, −Z order (the placeholder checker if none).
     pub fn new(
         gpu: &Gpu,
-        shader_source: &str,
+        shader: &Compiled,
         scene: &GpuScene,
         faces: Option<&[Image; 6]>,
-    ) -> SkyPass {
+    ) -> Result<SkyPass, String> {
         let device = &gpu.device;
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("SkyPass::layout"),
@@ -120,13 +122,31 @@ impl SkyPass {
             bind_group_layouts: &[Some(&layout)],
             immediate_size: 0,
         });
-        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("SkyPass::module"),
-            source: wgpu::ShaderSource::Wgsl(shader_source.into()),
-        });
-        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        let pipeline =
+            gpu.scoped(|device| Self::create_pipeline(device, &pipeline_layout, shader))?;
+        Ok(SkyPass {
+            pipeline,
+            pipeline_layout,
+            bind_group,
+        })
+    }
+
+    /// Swaps in a pipeline built from `shader` only if it builds cleanly (see `ScenePass::rebuild`).
+    pub fn rebuild(&mut self, gpu: &Gpu, shader: &Compiled) -> Result<(), String> {
+        self.pipeline =
+            gpu.scoped(|device| Self::create_pipeline(device, &self.pipeline_layout, shader))?;
+        Ok(())
+    }
+
+    fn create_pipeline(
+        device: &wgpu::Device,
+        layout: &wgpu::PipelineLayout,
+        shader: &Compiled,
+    ) -> wgpu::RenderPipeline {
+        let module = super::scene_pass::shader_module(device, "SkyPass::module", shader);
+        device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some("SkyPass::pipeline"),
-            layout: Some(&pipeline_layout),
+            layout: Some(layout),
             vertex: wgpu::VertexState {
                 module: &module,
                 entry_point: Some("vs_main"),
@@ -150,11 +170,7 @@ impl SkyPass {
             }),
             multiview_mask: None,
             cache: None,
-        });
-        SkyPass {
-            pipeline,
-            bind_group,
-        }
+        })
     }
 
     pub fn record(&self, encoder: &mut wgpu::CommandEncoder, targets: &Targets) {

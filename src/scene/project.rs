@@ -21,6 +21,8 @@ macro_rules! builtin_files {
 pub const BUILTIN_FILES: &[(&str, &[u8])] = builtin_files![
     "scenes/islands.ron",
     "scenes/banding.ron",
+    "shaders/common/frame.wgsl",
+    "shaders/common/fullscreen.wgsl",
     "shaders/scene/toon.wgsl",
     "shaders/scene/sky.wgsl",
     "shaders/scene/present.wgsl",
@@ -97,6 +99,8 @@ impl Project {
         } else {
             dir
         };
+        // Absolute, so that the search can climb above the current directory.
+        let dir = dir.canonicalize().unwrap_or(dir);
         let root = dir
             .ancestors()
             .find(|a| a.join("shaders").is_dir())

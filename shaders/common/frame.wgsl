@@ -1,0 +1,17 @@
+// Per-frame uniforms shared by every pass: camera matrices, eye, view mode, light counts, time.
+// Include with `#import toonbox::frame::Frame`. Mirrors: src/render/uniforms.rs (FrameUniforms).
+#define_import_path toonbox::frame
+
+struct Frame {
+    view: mat4x4<f32>,
+    proj: mat4x4<f32>,
+    view_proj: mat4x4<f32>,
+    sky_inv_view_proj: mat4x4<f32>,
+    eye: vec4<f32>,
+    // x: view mode, y: normal maps on (global), z: attenuation ramp row, w: ramp rows in the atlas
+    mode: vec4<u32>,
+    // directional, point, spot light counts
+    counts: vec4<u32>,
+    // x: near, y: far, z: time in seconds (the clock; reloads do not move it), w: unused
+    depth_range: vec4<f32>,
+};

@@ -1,0 +1,141 @@
+//! Building a shader's pipelines against its pass contract without drawing anything: what
+//! `toonbox check` does with a GPU (naga can't see everything a driver refuses). The layouts come
+//! from the contract's slots, so this is also the generic layout builder for contract-shaped passes.
+
+use super::context::Gpu;
+use super::scene_pass::shader_module;
+use super::targets::{COLOR_FORMAT, DEPTH_FORMAT, NORMAL_FORMAT};
+use crate::scene::mesh::MeshVertex;
+use crate::shader::Compiled;
+use crate::shader::contract::{Contract, POST, Resource};
+
+fn binding_type(resource: Resource) -> wgpu::BindingType {
+    let texture = |sample_type, view_dimension| wgpu::BindingType::Texture {
+        sample_type,
+        view_dimension,
+        multisampled: false,
+    };
+    match resource {
+        Resource::Uniform { .. } => wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Uniform,
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+        Resource::Texture2d => texture(
+            wgpu::TextureSampleType::Float { filterable: true },
+            wgpu::TextureViewDimension::D2,
+        ),
+        Resource::Texture2dUint => texture(
+            wgpu::TextureSampleType::Uint,
+            wgpu::TextureViewDimension::D2,
+        ),
+        Resource::TextureCube => texture(
+            wgpu::TextureSampleType::Float { filterable: true },
+            wgpu::TextureViewDimension::Cube,
+        ),
+        Resource::TextureDepth2d => texture(
+            wgpu::TextureSampleType::Depth,
+            wgpu::TextureViewDimension::D2,
+        ),
+        Resource::Sampler => wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+    }
+}
+
+/// One bind group layout per group the contract names, in group order.
+pub fn bind_group_layouts(
+    device: &wgpu::Device,
+    contract: &Contract,
+) -> Vec<wgpu::BindGroupLayout> {
+    let groups = contract
+        .slots
+        .iter()
+        .map(|s| s.group)
+        .max()
+        .map_or(0, |g| g + 1);
+    (0..groups)
+        .map(|group| {
+            let entries: Vec<wgpu::BindGroupLayoutEntry> = contract
+                .slots
+                .iter()
+                .filter(|s| s.group == group)
+                .map(|s| wgpu::BindGroupLayoutEntry {
+                    binding: s.binding,
+                    visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+                    ty: binding_type(s.resource),
+                    count: None,
+                })
+                .collect();
+            device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some("pipeline_check::layout"),
+                entries: &entries,
+            })
+        })
+        .collect()
+}
+
+/// Creates every pipeline `contract` implies for `shader`, inside error scopes. Without a contract,
+/// only the shader module is created.
+pub fn check(gpu: &Gpu, shader: &Compiled, contract: Option<&Contract>) -> Result<(), String> {
+    let Some(contract) = contract else {
+        return gpu.scoped(|device| drop(shader_module(device, "pipeline_check::module", shader)));
+    };
+    // Post passes draw after the shared full-screen vertex shader (the present pass's).
+    let post_vertex = if std::ptr::eq(contract, &POST) {
+        let library = crate::shader::Library::default();
+        let present = crate::shader::compile(
+            &library,
+            "shaders/scene/present.wgsl",
+            Some(&crate::shader::contract::PRESENT),
+        )
+        .map_err(|d| format!("the built-in full-screen vertex shader: {d:?}"))?;
+        Some(present)
+    } else {
+        None
+    };
+    gpu.scoped(|device| {
+        let layouts = bind_group_layouts(device, contract);
+        let refs: Vec<Option<&wgpu::BindGroupLayout>> = layouts.iter().map(Some).collect();
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("pipeline_check::pipeline_layout"),
+            bind_group_layouts: &refs,
+            immediate_size: 0,
+        });
+        let module = shader_module(device, "pipeline_check::module", shader);
+        let vertex_module = post_vertex.as_ref().map(|p| shader_module(device, "pipeline_check::vertex", p));
+        let (vs_module, vs_entry) = match &vertex_module {
+            Some(m) => (m, "vs_main"),
+            None => (&module, contract.entry_points.iter().find(|e| e.stage == naga::ShaderStage::Vertex).map_or("vs_main", |e| e.name)),
+        };
+        let vertex_layout = wgpu::VertexBufferLayout {
+            array_stride: std::mem::size_of::<MeshVertex>() as u64,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x2, 3 => Float32x4],
+        };
+        let buffers = if contract.vertex_inputs.is_empty() { vec![] } else { vec![Some(vertex_layout)] };
+        for entry in contract.entry_points.iter().filter(|e| e.stage == naga::ShaderStage::Fragment) {
+            let targets: Vec<Option<wgpu::ColorTargetState>> = entry
+                .color_outputs
+                .iter()
+                .map(|&l| Some(if l == 0 { COLOR_FORMAT } else { NORMAL_FORMAT }.into()))
+                .collect();
+            let depth = (vertex_module.is_none() && contract.slots.iter().all(|s| s.name != "source")).then(|| wgpu::DepthStencilState {
+                format: DEPTH_FORMAT,
+                depth_write_enabled: Some(true),
+                depth_compare: Some(wgpu::CompareFunction::LessEqual),
+                stencil: Default::default(),
+                bias: Default::default(),
+            });
+            let _pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some("pipeline_check::pipeline"),
+                layout: Some(&layout),
+                vertex: wgpu::VertexState { module: vs_module, entry_point: Some(vs_entry), compilation_options: Default::default(), buffers: &buffers },
+                primitive: Default::default(),
+                depth_stencil: depth,
+                multisample: Default::default(),
+                fragment: Some(wgpu::FragmentState { module: &module, entry_point: Some(entry.name), compilation_options: Default::default(), targets: &targets }),
+                multiview_mask: None,
+                cache: None,
+            });
+        }
+    })
+}

@@ -1,0 +1,620 @@
+//! The guarded compile path: read → compose imports (naga_oil) → parse + validate (naga) → pass
+//! contract → unbounded-loop check. Parsing and validation run on a worker thread with a large
+//! stack under `catch_unwind`: naga still has panics and deep-recursion failures on hostile input,
+//! and nothing a user writes may take toonbox down. Every failure is a `Diagnostic` pointing at the
+//! file and line the user wrote, through imports. GLSL 450 fragment shaders (`.frag`) go through
+//! naga's GLSL front end with the same diagnostics (no imports).
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::hash::{Hash, Hasher};
+use std::panic::AssertUnwindSafe;
+
+use naga_oil::compose::{
+    ComposableModuleDescriptor, Composer, ComposerError, ComposerErrorInner, ErrSource,
+    NagaModuleDescriptor,
+};
+
+use super::contract::{self, Contract};
+use super::library::Library;
+use crate::diagnostic::{Diagnostic, Severity};
+
+/// A shader that passed every check, ready for pipeline creation.
+#[derive(Debug, Clone)]
+pub struct Compiled {
+    pub path: String,
+    pub module: naga::Module,
+    pub info: naga::valid::ModuleInfo,
+    /// The user's file as read (for reflection annotations and diagnostics).
+    pub source: String,
+    /// Hash of the file and everything it imports: unchanged inputs need no recompile.
+    pub inputs_hash: u64,
+    /// Project-relative paths of the imported files (transitively).
+    pub imports: Vec<String>,
+}
+
+/// Stack for the compile thread: deep nesting in user input must not overflow it.
+const COMPILE_STACK: usize = 256 << 20;
+
+/// Runs `f` on a fresh thread with a large stack; a panic becomes `Err(message)`.
+pub fn guarded<T: Send + 'static>(f: impl FnOnce() -> T + Send + 'static) -> Result<T, String> {
+    let handle = std::thread::Builder::new()
+        .name("toonbox-shader-compile".into())
+        .stack_size(COMPILE_STACK)
+        .spawn(move || std::panic::catch_unwind(AssertUnwindSafe(f)))
+        .map_err(|e| format!("could not start the compile thread: {e}"))?;
+    match handle.join() {
+        Ok(Ok(value)) => Ok(value),
+        Ok(Err(panic)) | Err(panic) => Err(panic
+            .downcast_ref::<String>()
+            .cloned()
+            .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
+            .unwrap_or_else(|| "unknown panic".into())),
+    }
+}
+
+/// A composable module of `shaders/common/`.
+#[derive(Debug, Clone)]
+struct CommonModule {
+    path: String,
+    source: String,
+    name: String,
+    imports: Vec<String>,
+}
+
+fn import_names(source: &str) -> Vec<String> {
+    naga_oil::compose::get_preprocessor_data(source)
+        .1
+        .into_iter()
+        .map(|i| i.import)
+        .collect()
+}
+
+/// Byte offset of the `#import` line naming `module` in `source`.
+fn import_position(source: &str, module: &str) -> usize {
+    let mut offset = 0;
+    for line in source.split_inclusive('\n') {
+        if line.trim_start().starts_with("#import") && line.contains(module) {
+            return offset + line.find("#import").unwrap_or(0);
+        }
+        offset += line.len();
+    }
+    0
+}
+
+/// The import's module name as written (`toonbox::frame::Frame` → the module `toonbox::frame`).
+fn resolve<'a>(
+    import: &str,
+    modules: &'a BTreeMap<String, CommonModule>,
+) -> Option<&'a CommonModule> {
+    let mut name = import.to_string();
+    loop {
+        if let Some(m) = modules.get(&name) {
+            return Some(m);
+        }
+        let (head, _) = name.rsplit_once("::")?;
+        name = head.to_string();
+    }
+}
+
+/// Compiles a project shader. `contract`: the pass layout it must fit (none = plain WGSL/GLSL).
+pub fn compile(
+    library: &Library,
+    path: &str,
+    contract: Option<&Contract>,
+) -> Result<Compiled, Vec<Diagnostic>> {
+    let source = library.read(path).map_err(|d| vec![d])?;
+    if path.ends_with(".frag") {
+        return compile_glsl(path, source, contract);
+    }
+    // Every common module, by its #define_import_path name.
+    let mut modules = BTreeMap::new();
+    for common in library.list("shaders/common") {
+        let Ok(text) = library.read(&common) else {
+            continue;
+        };
+        let (name, imports, _) = naga_oil::compose::get_preprocessor_data(&text);
+        if let Some(name) = name {
+            let imports = imports.into_iter().map(|i| i.import).collect();
+            modules.insert(
+                name.clone(),
+                CommonModule {
+                    path: common,
+                    source: text,
+                    name,
+                    imports,
+                },
+            );
+        }
+    }
+    // The imports the file needs, in dependency order; a missing module or a cycle is a diagnostic
+    // at the `#import` line (naga_oil would recurse into a cycle).
+    let mut order: Vec<CommonModule> = Vec::new();
+    let mut visiting = Vec::new();
+    visit(
+        path,
+        &source,
+        &import_names(&source),
+        &modules,
+        &mut visiting,
+        &mut order,
+    )?;
+
+    let mut hasher = std::collections::hash_map::DefaultHasher::new();
+    source.hash(&mut hasher);
+    for m in &order {
+        m.source.hash(&mut hasher);
+    }
+    let inputs_hash = hasher.finish();
+
+    let (main_path, main_source, deps) = (path.to_string(), source.clone(), order.clone());
+    let result = guarded(move || compose_and_validate(&main_path, &main_source, &deps)).map_err(
+        |panic| {
+            vec![Diagnostic::file(
+                path,
+                Severity::Error,
+                format!("the shader compiler crashed on this file: {panic}"),
+                vec!["this is a bug in naga; toonbox kept the last good shader".into()],
+            )]
+        },
+    )?;
+    let (module, info) = result?;
+    finish(
+        path,
+        source,
+        module,
+        info,
+        contract,
+        inputs_hash,
+        order.into_iter().map(|m| m.path).collect(),
+    )
+}
+
+fn visit(
+    from_path: &str,
+    from_source: &str,
+    imports: &[String],
+    modules: &BTreeMap<String, CommonModule>,
+    visiting: &mut Vec<String>,
+    order: &mut Vec<CommonModule>,
+) -> Result<(), Vec<Diagnostic>> {
+    for import in imports {
+        let at = import_position(from_source, import);
+        let Some(module) = resolve(import, modules) else {
+            let known: Vec<&str> = modules.keys().map(String::as_str).collect();
+            return Err(vec![Diagnostic::at(
+                from_path,
+                from_source,
+                at..at + "#import".len(),
+                Severity::Error,
+                format!("import `{import}` not found"),
+                "no module by that name",
+                vec![format!("shaders/common/ provides: {}", known.join(", "))],
+            )]);
+        };
+        if visiting.contains(&module.name) {
+            let mut chain = visiting.clone();
+            chain.push(module.name.clone());
+            return Err(vec![Diagnostic::at(
+                from_path,
+                from_source,
+                at..at + "#import".len(),
+                Severity::Error,
+                format!("import cycle: {}", chain.join(" → ")),
+                "this import closes the cycle",
+                vec![],
+            )]);
+        }
+        if order.iter().any(|m| m.name == module.name) {
+            continue;
+        }
+        visiting.push(module.name.clone());
+        visit(
+            &module.path,
+            &module.source,
+            &module.imports,
+            modules,
+            visiting,
+            order,
+        )?;
+        visiting.pop();
+        order.push(module.clone());
+    }
+    Ok(())
+}
+
+fn compose_and_validate(
+    path: &str,
+    source: &str,
+    deps: &[CommonModule],
+) -> Result<(naga::Module, naga::valid::ModuleInfo), Vec<Diagnostic>> {
+    let mut composer = Composer::default();
+    for m in deps {
+        let added = composer
+            .add_composable_module(ComposableModuleDescriptor {
+                source: &m.source,
+                file_path: &m.path,
+                ..Default::default()
+            })
+            .map(|_| ());
+        if let Err(e) = added {
+            return Err(vec![composer_diagnostic(&composer, &e, path, source, deps)]);
+        }
+    }
+    let module = composer
+        .make_naga_module(NagaModuleDescriptor {
+            source,
+            file_path: path,
+            ..Default::default()
+        })
+        .map_err(|e| vec![composer_diagnostic(&composer, &e, path, source, deps)])?;
+    let info = naga::valid::Validator::new(
+        naga::valid::ValidationFlags::all(),
+        naga::valid::Capabilities::default(),
+    )
+    .validate(&module)
+    .map_err(|e| {
+        vec![Diagnostic::file(
+            path,
+            Severity::Error,
+            e.as_inner().to_string(),
+            vec![],
+        )]
+    })?;
+    Ok((module, info))
+}
+
+/// Maps a naga_oil error to the file the user wrote: the module it arose in (an import) or the
+/// file itself, at the span naga reported.
+fn composer_diagnostic(
+    composer: &Composer,
+    e: &ComposerError,
+    path: &str,
+    source: &str,
+    deps: &[CommonModule],
+) -> Diagnostic {
+    let (file, raw, composed, offset) = match &e.source {
+        ErrSource::Module { name, offset, .. } => {
+            let m = deps.iter().find(|m| m.name == *name);
+            let raw = m.map_or(String::new(), |m| m.source.clone());
+            (
+                m.map_or(name.clone(), |m| m.path.clone()),
+                raw.clone(),
+                e.source.source(composer).to_string(),
+                *offset,
+            )
+        }
+        ErrSource::Constructing {
+            source: composed,
+            offset,
+            ..
+        } => (
+            path.to_string(),
+            source.to_string(),
+            composed.clone(),
+            *offset,
+        ),
+    };
+    let mask = |x: usize| (x & ((1 << 20) - 1)).saturating_sub(offset);
+    let (span, message, notes): (Option<std::ops::Range<usize>>, String, Vec<String>) = match &e
+        .inner
+    {
+        ComposerErrorInner::WgslParseError(p) => {
+            let span = p.labels().next().and_then(|(s, _)| s.to_range());
+            let notes = p
+                .labels()
+                .filter_map(|(_, l)| (!l.is_empty()).then(|| l.to_string()))
+                .collect();
+            (
+                span.map(|r| mask(r.start)..mask(r.end)),
+                p.message().to_string(),
+                notes,
+            )
+        }
+        ComposerErrorInner::ShaderValidationError(v)
+        | ComposerErrorInner::HeaderValidationError(v) => {
+            let span = v.spans().next().and_then(|(s, _)| s.to_range());
+            let mut notes: Vec<String> = v
+                .spans()
+                .map(|(_, l)| l.to_string())
+                .filter(|l| !l.is_empty())
+                .collect();
+            let mut cause: Option<&dyn std::error::Error> = std::error::Error::source(v.as_inner());
+            while let Some(c) = cause {
+                notes.push(c.to_string());
+                cause = c.source();
+            }
+            (
+                span.map(|r| mask(r.start)..mask(r.end)),
+                v.as_inner().to_string(),
+                notes,
+            )
+        }
+        ComposerErrorInner::ImportNotFound(name, pos) => (
+            Some(*pos..*pos),
+            format!("import `{name}` not found"),
+            vec![],
+        ),
+        other => (None, other.to_string(), vec![]),
+    };
+    let Some(span) = span else {
+        return Diagnostic::file(&file, Severity::Error, message, notes);
+    };
+    // Positions are in the composer's preprocessed text, which keeps the lines of the file: take
+    // the line and column there, and show them on the file as written.
+    let composed_span = span.start.min(composed.len())..span.end.min(composed.len());
+    let probe = Diagnostic::at(
+        &file,
+        &composed,
+        composed_span.clone(),
+        Severity::Error,
+        "",
+        "",
+        vec![],
+    );
+    let mut d = Diagnostic::at_line(&file, &raw, probe.line, probe.column, Severity::Error, "");
+    let label = notes.first().cloned().unwrap_or_default();
+    let start = byte_offset(&raw, d.line, d.column);
+    let end = start + composed[composed_span].len();
+    d = Diagnostic::at(
+        &file,
+        &raw,
+        start..end,
+        Severity::Error,
+        message,
+        &label,
+        notes.into_iter().skip(1).collect(),
+    );
+    d
+}
+
+fn byte_offset(source: &str, line: u32, column: u32) -> usize {
+    let line_start: usize = source
+        .split_inclusive('\n')
+        .take(line.saturating_sub(1) as usize)
+        .map(str::len)
+        .sum();
+    let rest = &source[line_start.min(source.len())..];
+    line_start
+        + rest
+            .chars()
+            .take(column.saturating_sub(1) as usize)
+            .map(char::len_utf8)
+            .sum::<usize>()
+}
+
+fn compile_glsl(
+    path: &str,
+    source: String,
+    contract: Option<&Contract>,
+) -> Result<Compiled, Vec<Diagnostic>> {
+    let (p, src) = (path.to_string(), source.clone());
+    let parsed = guarded(
+        move || -> Result<(naga::Module, naga::valid::ModuleInfo), Vec<Diagnostic>> {
+            let options = naga::front::glsl::Options::from(naga::ShaderStage::Fragment);
+            let module = naga::front::glsl::Frontend::default()
+                .parse(&options, &src)
+                .map_err(|e| {
+                    e.errors
+                        .iter()
+                        .map(|err| {
+                            let r = err.meta.to_range().unwrap_or(0..0);
+                            Diagnostic::at(
+                                &p,
+                                &src,
+                                r,
+                                Severity::Error,
+                                err.kind.to_string(),
+                                "",
+                                vec![],
+                            )
+                        })
+                        .collect::<Vec<_>>()
+                })?;
+            let info = naga::valid::Validator::new(
+                naga::valid::ValidationFlags::all(),
+                naga::valid::Capabilities::default(),
+            )
+            .validate(&module)
+            .map_err(|e| {
+                let r = e
+                    .spans()
+                    .next()
+                    .and_then(|(s, _)| s.to_range())
+                    .unwrap_or(0..0);
+                vec![Diagnostic::at(
+                    &p,
+                    &src,
+                    r,
+                    Severity::Error,
+                    e.as_inner().to_string(),
+                    "",
+                    vec![],
+                )]
+            })?;
+            Ok((module, info))
+        },
+    )
+    .map_err(|panic| {
+        vec![Diagnostic::file(
+            path,
+            Severity::Error,
+            format!("the GLSL compiler crashed on this file: {panic}"),
+            vec![],
+        )]
+    })?;
+    let (mut module, info): (naga::Module, _) = parsed?;
+    // naga names a GLSL fragment shader's entry point `main`; the post contract calls it `fs_main`.
+    for e in module.entry_points.iter_mut() {
+        if e.name == "main" && e.stage == naga::ShaderStage::Fragment {
+            e.name = "fs_main".into();
+        }
+    }
+    let mut hasher = std::collections::hash_map::DefaultHasher::new();
+    source.hash(&mut hasher);
+    finish(
+        path,
+        source,
+        module,
+        info,
+        contract,
+        hasher.finish(),
+        vec![],
+    )
+}
+
+fn finish(
+    path: &str,
+    source: String,
+    module: naga::Module,
+    info: naga::valid::ModuleInfo,
+    contract: Option<&Contract>,
+    inputs_hash: u64,
+    imports: Vec<String>,
+) -> Result<Compiled, Vec<Diagnostic>> {
+    let mut diagnostics = Vec::new();
+    if let Some(contract) = contract {
+        diagnostics.extend(contract::check(contract, &module, &source, path));
+    }
+    diagnostics.extend(unbounded_loops(&module, &source, path));
+    if diagnostics.is_empty() {
+        Ok(Compiled {
+            path: path.into(),
+            module,
+            info,
+            source,
+            inputs_hash,
+            imports,
+        })
+    } else {
+        Err(diagnostics)
+    }
+}
+
+/// Loops with no `break`, `break if`, `return` or `discard` anywhere in them never end: on a
+/// software rasteriser that hangs the program, so they are refused. Reported at the loop keyword.
+fn unbounded_loops(module: &naga::Module, source: &str, path: &str) -> Vec<Diagnostic> {
+    let mut loops = Vec::new();
+    let functions = module
+        .functions
+        .iter()
+        .map(|(_, f)| f)
+        .chain(module.entry_points.iter().map(|e| &e.function));
+    for f in functions {
+        if f.name
+            .as_deref()
+            .is_some_and(|n| n.contains("X_naga_oil_mod_X"))
+        {
+            continue;
+        }
+        collect_loops(&f.body, &mut loops);
+    }
+    let keywords = loop_keywords(source);
+    let mut out = Vec::new();
+    for (i, ends) in loops.iter().enumerate() {
+        if !ends {
+            let at = keywords.get(i).copied().unwrap_or(0);
+            out.push(Diagnostic::at(
+                path,
+                source,
+                at..at + 4,
+                Severity::Error,
+                "this loop can never end (it has no break, return or discard)",
+                "unbounded loop",
+                vec![
+                    "an endless loop would hang the GPU; add a `break` (or `break if`) condition"
+                        .into(),
+                ],
+            ));
+        }
+    }
+    out
+}
+
+/// For every loop in `block`, in source order: whether it has a way out.
+fn collect_loops(block: &naga::Block, out: &mut Vec<bool>) {
+    for statement in block.iter() {
+        match statement {
+            naga::Statement::Loop {
+                body,
+                continuing,
+                break_if,
+            } => {
+                let index = out.len();
+                out.push(false);
+                collect_loops(body, out);
+                collect_loops(continuing, out);
+                out[index] = break_if.is_some() || exits(body) || exits(continuing);
+            }
+            naga::Statement::Block(b) => collect_loops(b, out),
+            naga::Statement::If { accept, reject, .. } => {
+                collect_loops(accept, out);
+                collect_loops(reject, out);
+            }
+            naga::Statement::Switch { cases, .. } => {
+                cases.iter().for_each(|c| collect_loops(&c.body, out))
+            }
+            _ => {}
+        }
+    }
+}
+
+/// Whether `block` can leave the innermost enclosing loop (break / return / discard).
+fn exits(block: &naga::Block) -> bool {
+    block.iter().any(|s| match s {
+        naga::Statement::Break | naga::Statement::Return { .. } | naga::Statement::Kill => true,
+        naga::Statement::Block(b) => exits(b),
+        naga::Statement::If { accept, reject, .. } => exits(accept) || exits(reject),
+        // `break` in a switch leaves the switch, but a return still leaves the loop.
+        naga::Statement::Switch { cases, .. } => cases.iter().any(|c| returns(&c.body)),
+        naga::Statement::Loop {
+            body, continuing, ..
+        } => returns(body) || returns(continuing),
+        _ => false,
+    })
+}
+
+fn returns(block: &naga::Block) -> bool {
+    block.iter().any(|s| match s {
+        naga::Statement::Return { .. } | naga::Statement::Kill => true,
+        naga::Statement::Block(b) => returns(b),
+        naga::Statement::If { accept, reject, .. } => returns(accept) || returns(reject),
+        naga::Statement::Switch { cases, .. } => cases.iter().any(|c| returns(&c.body)),
+        naga::Statement::Loop {
+            body, continuing, ..
+        } => returns(body) || returns(continuing),
+        _ => false,
+    })
+}
+
+/// Byte offsets of `loop`, `for` and `while` keywords outside comments, in order.
+fn loop_keywords(source: &str) -> Vec<usize> {
+    let mut out = Vec::new();
+    let mut offset = 0;
+    for line in source.split_inclusive('\n') {
+        let code = line.split("//").next().unwrap_or("");
+        let bytes = code.as_bytes();
+        for kw in ["loop", "for", "while"] {
+            for (i, _) in code.match_indices(kw) {
+                let before = i.checked_sub(1).map(|j| bytes[j]);
+                let after = bytes.get(i + kw.len()).copied();
+                let ident =
+                    |c: Option<u8>| c.is_some_and(|c| c.is_ascii_alphanumeric() || c == b'_');
+                if !ident(before) && !ident(after) {
+                    out.push(offset + i);
+                }
+            }
+        }
+        offset += line.len();
+    }
+    out.sort();
+    out
+}
+
+/// Every shader file a pass depends on: itself and its imports (for the watcher).
+pub fn dependencies(library: &Library, path: &str) -> BTreeSet<String> {
+    let mut out = BTreeSet::from([path.to_string()]);
+    if let Ok(c) = compile(library, path, None) {
+        out.extend(c.imports);
+    }
+    out
+}

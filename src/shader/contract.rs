@@ -1,0 +1,485 @@
+//! Pass contracts: what a pass's shader must provide so its pipeline can be built against the
+//! pass's fixed layouts: entry points (name, stage, outputs) and the group/binding declarations.
+//! A mismatch is reported with the binding and the expected type, before wgpu ever sees it.
+
+use naga::{AddressSpace, ImageClass, ImageDimension, Module, ScalarKind, ShaderStage, TypeInner};
+
+use crate::diagnostic::{Diagnostic, Severity};
+
+/// What a binding must be.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Resource {
+    /// A uniform buffer of at most this many bytes (the pass uploads that much).
+    Uniform {
+        max_size: u32,
+    },
+    /// A sampled 2D texture of floats.
+    Texture2d,
+    /// A sampled 2D texture of unsigned integers.
+    Texture2dUint,
+    TextureCube,
+    TextureDepth2d,
+    Sampler,
+}
+
+impl Resource {
+    fn describe(self) -> String {
+        match self {
+            Resource::Uniform { max_size } => {
+                format!("var<uniform> of a struct of at most {max_size} bytes")
+            }
+            Resource::Texture2d => "texture_2d<f32>".into(),
+            Resource::Texture2dUint => "texture_2d<u32>".into(),
+            Resource::TextureCube => "texture_cube<f32>".into(),
+            Resource::TextureDepth2d => "texture_depth_2d".into(),
+            Resource::Sampler => "sampler".into(),
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy)]
+pub struct Slot {
+    pub group: u32,
+    pub binding: u32,
+    pub name: &'static str,
+    pub resource: Resource,
+}
+
+#[derive(Debug, Clone, Copy)]
+pub struct EntryPoint {
+    pub name: &'static str,
+    pub stage: ShaderStage,
+    /// Fragment colour outputs (vec4<f32> at these locations); ignored for vertex shaders.
+    pub color_outputs: &'static [u32],
+}
+
+/// A vertex input the pass's vertex buffer provides: location and vector width (f32 components).
+pub type VertexInput = (u32, u32);
+
+#[derive(Debug, Clone, Copy)]
+pub struct Contract {
+    pub pass: &'static str,
+    pub entry_points: &'static [EntryPoint],
+    pub slots: &'static [Slot],
+    pub vertex_inputs: &'static [VertexInput],
+}
+
+const fn slot(group: u32, binding: u32, name: &'static str, resource: Resource) -> Slot {
+    Slot {
+        group,
+        binding,
+        name,
+        resource,
+    }
+}
+
+const FRAME: Resource = Resource::Uniform { max_size: 320 };
+
+pub const SCENE: Contract = Contract {
+    pass: "scene pass (shaders/scene/toon.wgsl)",
+    entry_points: &[
+        EntryPoint {
+            name: "vs_main",
+            stage: ShaderStage::Vertex,
+            color_outputs: &[],
+        },
+        EntryPoint {
+            name: "fs_main",
+            stage: ShaderStage::Fragment,
+            color_outputs: &[0, 1],
+        },
+    ],
+    slots: &[
+        slot(0, 0, "frame", FRAME),
+        slot(0, 1, "lights", Resource::Uniform { max_size: 2064 }),
+        slot(0, 2, "ramp_atlas", Resource::Texture2d),
+        slot(0, 3, "ramp_sampler", Resource::Sampler),
+        slot(0, 4, "material_sampler", Resource::Sampler),
+        slot(1, 0, "material", Resource::Uniform { max_size: 48 }),
+        slot(1, 1, "albedo_map", Resource::Texture2d),
+        slot(1, 2, "normal_map", Resource::Texture2d),
+        slot(2, 0, "object", Resource::Uniform { max_size: 256 }),
+    ],
+    vertex_inputs: &[(0, 3), (1, 3), (2, 2), (3, 4)],
+};
+
+pub const SKY: Contract = Contract {
+    pass: "sky pass (shaders/scene/sky.wgsl)",
+    entry_points: &[
+        EntryPoint {
+            name: "vs_main",
+            stage: ShaderStage::Vertex,
+            color_outputs: &[],
+        },
+        EntryPoint {
+            name: "fs_main",
+            stage: ShaderStage::Fragment,
+            color_outputs: &[0],
+        },
+    ],
+    slots: &[
+        slot(0, 0, "frame", FRAME),
+        slot(0, 1, "sky", Resource::TextureCube),
+        slot(0, 2, "sky_sampler", Resource::Sampler),
+    ],
+    vertex_inputs: &[],
+};
+
+pub const PRESENT: Contract = Contract {
+    pass: "present pass (shaders/scene/present.wgsl)",
+    entry_points: &[
+        EntryPoint {
+            name: "vs_main",
+            stage: ShaderStage::Vertex,
+            color_outputs: &[],
+        },
+        EntryPoint {
+            name: "fs_copy",
+            stage: ShaderStage::Fragment,
+            color_outputs: &[0],
+        },
+        EntryPoint {
+            name: "fs_encode_srgb",
+            stage: ShaderStage::Fragment,
+            color_outputs: &[0],
+        },
+    ],
+    slots: &[
+        slot(0, 0, "source", Resource::Texture2d),
+        slot(0, 1, "source_sampler", Resource::Sampler),
+    ],
+    vertex_inputs: &[],
+};
+
+/// A post-processing pass: `fs_main` after the shared full-screen vertex shader; group 0 is fixed,
+/// group 1 binding 0 is the pass's own optional `Params` uniform.
+pub const POST: Contract = Contract {
+    pass: "post pass (shaders/post/*)",
+    entry_points: &[EntryPoint {
+        name: "fs_main",
+        stage: ShaderStage::Fragment,
+        color_outputs: &[0],
+    }],
+    slots: &[
+        slot(0, 0, "frame", FRAME),
+        slot(0, 1, "previous", Resource::Texture2d),
+        slot(0, 2, "scene_color", Resource::Texture2d),
+        slot(0, 3, "scene_depth", Resource::TextureDepth2d),
+        slot(0, 4, "scene_normal", Resource::Texture2d),
+        slot(0, 5, "scene_id", Resource::Texture2dUint),
+        slot(0, 6, "post_sampler", Resource::Sampler),
+        slot(1, 0, "params", Resource::Uniform { max_size: 16384 }),
+    ],
+    vertex_inputs: &[],
+};
+
+/// The contract of a project-relative shader path, or none (checked as plain WGSL).
+pub fn for_path(path: &str) -> Option<&'static Contract> {
+    let path = path.trim_start_matches("./");
+    match path {
+        "shaders/scene/toon.wgsl" => Some(&SCENE),
+        "shaders/scene/sky.wgsl" => Some(&SKY),
+        "shaders/scene/present.wgsl" => Some(&PRESENT),
+        p if p.starts_with("shaders/post/") && crate::shader::library::is_shader(p) => Some(&POST),
+        _ => None,
+    }
+}
+
+/// Byte offset of the first `needle` in `source` outside `//` comments, if any.
+pub(crate) fn find_code(source: &str, needle: &str) -> Option<usize> {
+    let mut offset = 0;
+    for line in source.split_inclusive('\n') {
+        let code = line.split("//").next().unwrap_or("");
+        if let Some(i) = code.find(needle) {
+            return Some(offset + i);
+        }
+        offset += line.len();
+    }
+    None
+}
+
+/// Checks `module` (compiled from `source`, the user's file `path`) against `contract`.
+pub fn check(contract: &Contract, module: &Module, source: &str, path: &str) -> Vec<Diagnostic> {
+    let mut out = Vec::new();
+    let error_at = |at: Option<usize>, message: String, label: &str, notes: Vec<String>| {
+        let at = at.unwrap_or(0);
+        Diagnostic::at(path, source, at..at, Severity::Error, message, label, notes)
+    };
+    for expected in contract.entry_points {
+        let found = module.entry_points.iter().find(|e| e.name == expected.name);
+        let Some(entry) = found else {
+            let same_stage: Vec<&str> = module
+                .entry_points
+                .iter()
+                .filter(|e| e.stage == expected.stage)
+                .map(|e| e.name.as_str())
+                .collect();
+            let at = same_stage
+                .first()
+                .and_then(|n| find_code(source, &format!("fn {n}")));
+            let mut notes = vec![format!(
+                "the {} needs a {:?} entry point named `{}`",
+                contract.pass, expected.stage, expected.name
+            )];
+            if !same_stage.is_empty() {
+                notes.push(format!(
+                    "found {:?} entry point(s): {}",
+                    expected.stage,
+                    same_stage.join(", ")
+                ));
+            }
+            out.push(error_at(
+                at,
+                format!("missing entry point `{}`", expected.name),
+                "",
+                notes,
+            ));
+            continue;
+        };
+        let at = find_code(source, &format!("fn {}", expected.name));
+        if entry.stage != expected.stage {
+            out.push(error_at(
+                at,
+                format!(
+                    "`{}` must be a {:?} entry point, but it is declared {:?}",
+                    expected.name, expected.stage, entry.stage
+                ),
+                "wrong stage",
+                vec![],
+            ));
+            continue;
+        }
+        if expected.stage == ShaderStage::Fragment {
+            let locations = fragment_outputs(module, &entry.function);
+            let wanted: Vec<(u32, String)> = expected
+                .color_outputs
+                .iter()
+                .map(|&l| (l, "vec4<f32>".to_string()))
+                .collect();
+            if locations != wanted {
+                let show = |v: &[(u32, String)]| {
+                    if v.is_empty() {
+                        "nothing".to_string()
+                    } else {
+                        v.iter()
+                            .map(|(l, t)| format!("@location({l}) {t}"))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    }
+                };
+                out.push(error_at(
+                    at,
+                    format!(
+                        "`{}` must return {}, but returns {}",
+                        expected.name,
+                        show(&wanted),
+                        show(&locations)
+                    ),
+                    "wrong output type",
+                    vec![format!("the {} renders into those targets", contract.pass)],
+                ));
+            }
+        }
+        if expected.stage == ShaderStage::Vertex {
+            for arg in &entry.function.arguments {
+                if let Some(naga::Binding::Location { location, .. }) = arg.binding {
+                    let width = vector_width(&module.types[arg.ty].inner);
+                    let provided = contract.vertex_inputs.iter().find(|(l, _)| *l == location);
+                    let ok = provided.is_some_and(|(_, w)| Some(*w) == width);
+                    if !ok {
+                        let expected_text = provided.map_or(
+                            "no input (the vertex buffer has locations 0..=3)".to_string(),
+                            |(_, w)| {
+                                if *w == 1 {
+                                    "f32".into()
+                                } else {
+                                    format!("vec{w}<f32>")
+                                }
+                            },
+                        );
+                        out.push(error_at(at, format!("vertex input @location({location}) must be {expected_text}"), "", vec![
+                            "the vertex layout is position: vec3, normal: vec3, uv: vec2, tangent: vec4 at locations 0..=3".into(),
+                        ]));
+                    }
+                }
+            }
+        }
+    }
+    for (_, var) in module.global_variables.iter() {
+        let Some(binding) = &var.binding else {
+            continue;
+        };
+        let at = binding_position(source, binding.group, binding.binding);
+        let Some(slot) = contract
+            .slots
+            .iter()
+            .find(|s| s.group == binding.group && s.binding == binding.binding)
+        else {
+            let slots: Vec<String> = contract
+                .slots
+                .iter()
+                .map(|s| format!("@group({}) @binding({}) {}", s.group, s.binding, s.name))
+                .collect();
+            out.push(error_at(
+                at,
+                format!(
+                    "@group({}) @binding({}) is not part of the {} layout",
+                    binding.group, binding.binding, contract.pass
+                ),
+                "unknown binding",
+                vec![format!("the layout has: {}", slots.join(", "))],
+            ));
+            continue;
+        };
+        if let Err(found) = matches(slot.resource, module, var) {
+            out.push(error_at(
+                at,
+                format!(
+                    "@group({}) @binding({}) (`{}`) must be {}, found {found}",
+                    slot.group,
+                    slot.binding,
+                    slot.name,
+                    slot.resource.describe()
+                ),
+                "binding does not match the pass layout",
+                vec![],
+            ));
+        }
+    }
+    out
+}
+
+/// Byte offset of the declaration carrying `@group(g) @binding(b)` (on one line, either order).
+fn binding_position(source: &str, group: u32, binding: u32) -> Option<usize> {
+    let (g, b) = (format!("@group({group})"), format!("@binding({binding})"));
+    let mut offset = 0;
+    for line in source.split_inclusive('\n') {
+        let code = line.split("//").next().unwrap_or("");
+        if code.contains(&g) && code.contains(&b) {
+            return Some(offset + code.find('@').unwrap_or(0));
+        }
+        offset += line.len();
+    }
+    None
+}
+
+fn vector_width(inner: &TypeInner) -> Option<u32> {
+    match inner {
+        TypeInner::Scalar(s) if s.kind == ScalarKind::Float => Some(1),
+        TypeInner::Vector { size, scalar } if scalar.kind == ScalarKind::Float => {
+            Some(*size as u32)
+        }
+        _ => None,
+    }
+}
+
+fn type_name(module: &Module, ty: naga::Handle<naga::Type>) -> String {
+    let t = &module.types[ty];
+    match &t.inner {
+        TypeInner::Vector { size, scalar } => {
+            format!("vec{}<{}>", *size as u32, scalar_name(scalar))
+        }
+        TypeInner::Scalar(s) => scalar_name(s),
+        other => t.name.clone().unwrap_or_else(|| format!("{other:?}")),
+    }
+}
+
+fn scalar_name(s: &naga::Scalar) -> String {
+    match s.kind {
+        ScalarKind::Float => format!("f{}", s.width * 8),
+        ScalarKind::Sint => format!("i{}", s.width * 8),
+        ScalarKind::Uint => format!("u{}", s.width * 8),
+        ScalarKind::Bool => "bool".into(),
+        _ => format!("{:?}", s.kind),
+    }
+}
+
+/// The (location, type) of each value a fragment entry point returns.
+fn fragment_outputs(module: &Module, function: &naga::Function) -> Vec<(u32, String)> {
+    let Some(result) = &function.result else {
+        return vec![];
+    };
+    let mut out = Vec::new();
+    match (&result.binding, &module.types[result.ty].inner) {
+        (Some(naga::Binding::Location { location, .. }), _) => {
+            out.push((*location, type_name(module, result.ty)))
+        }
+        (None, TypeInner::Struct { members, .. }) => {
+            for m in members {
+                if let Some(naga::Binding::Location { location, .. }) = m.binding {
+                    out.push((location, type_name(module, m.ty)));
+                }
+            }
+        }
+        _ => {}
+    }
+    out.sort();
+    out
+}
+
+fn matches(resource: Resource, module: &Module, var: &naga::GlobalVariable) -> Result<(), String> {
+    let inner = &module.types[var.ty].inner;
+    let describe = || match (var.space, inner) {
+        (AddressSpace::Uniform, _) => format!("var<uniform> {}", type_name(module, var.ty)),
+        (AddressSpace::Storage { .. }, _) => format!("var<storage> {}", type_name(module, var.ty)),
+        (_, TypeInner::Image { dim, class, .. }) => format!("a {dim:?} {class:?} texture"),
+        (_, TypeInner::Sampler { comparison: true }) => "sampler_comparison".into(),
+        (_, TypeInner::Sampler { .. }) => "sampler".into(),
+        _ => type_name(module, var.ty),
+    };
+    let ok = match resource {
+        Resource::Uniform { max_size } => {
+            var.space == AddressSpace::Uniform && inner.size(module.to_ctx()) <= max_size
+        }
+        Resource::Texture2d => is_image(inner, ImageDimension::D2, |c| {
+            matches!(
+                c,
+                ImageClass::Sampled {
+                    kind: ScalarKind::Float,
+                    multi: false
+                }
+            )
+        }),
+        Resource::Texture2dUint => is_image(inner, ImageDimension::D2, |c| {
+            matches!(
+                c,
+                ImageClass::Sampled {
+                    kind: ScalarKind::Uint,
+                    multi: false
+                }
+            )
+        }),
+        Resource::TextureCube => is_image(inner, ImageDimension::Cube, |c| {
+            matches!(
+                c,
+                ImageClass::Sampled {
+                    kind: ScalarKind::Float,
+                    multi: false
+                }
+            )
+        }),
+        Resource::TextureDepth2d => is_image(inner, ImageDimension::D2, |c| {
+            matches!(c, ImageClass::Depth { multi: false })
+        }),
+        Resource::Sampler => matches!(inner, TypeInner::Sampler { comparison: false }),
+    };
+    if ok {
+        Ok(())
+    } else if let (Resource::Uniform { .. }, AddressSpace::Uniform) = (resource, var.space) {
+        Err(format!(
+            "{} of {} bytes",
+            describe(),
+            inner.size(module.to_ctx())
+        ))
+    } else {
+        Err(describe())
+    }
+}
+
+fn is_image(
+    inner: &TypeInner,
+    dim: ImageDimension,
+    class_ok: impl Fn(&ImageClass) -> bool,
+) -> bool {
+    matches!(inner, TypeInner::Image { dim: d, arrayed: false, class } if *d == dim && class_ok(class))
+}

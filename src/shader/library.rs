@@ -1,0 +1,77 @@
+//! Where shader sources come from: a project's `shaders/` on disk first, the built-in copies
+//! embedded in the binary otherwise (`scene::project::BUILTIN_FILES`).
+
+use std::collections::BTreeSet;
+
+use crate::diagnostic::{Diagnostic, Severity};
+use crate::scene::Project;
+use crate::scene::project::{AssetError, BUILTIN_FILES};
+
+#[derive(Debug, Clone, Default)]
+pub struct Library {
+    project: Project,
+}
+
+impl Library {
+    pub fn new(project: Project) -> Library {
+        Library { project }
+    }
+
+    pub fn project(&self) -> &Project {
+        &self.project
+    }
+
+    /// A shader's text by project-relative path. Non-UTF-8 bytes are a diagnostic at their position.
+    pub fn read(&self, path: &str) -> Result<String, Diagnostic> {
+        let bytes = self.project.read(path).map_err(|e| {
+            let message = match &e {
+                AssetError::Missing { .. } => "shader file not found".to_string(),
+                other => other.to_string(),
+            };
+            Diagnostic::file(path, Severity::Error, message, vec![])
+        })?;
+        String::from_utf8(bytes).map_err(|e| {
+            let good = &e.as_bytes()[..e.utf8_error().valid_up_to()];
+            let text = String::from_utf8_lossy(good);
+            let at = text.len();
+            Diagnostic::at(
+                path,
+                &text,
+                at..at,
+                Severity::Error,
+                "the file is not valid UTF-8 text",
+                "invalid byte here",
+                vec!["save the shader as UTF-8".into()],
+            )
+        })
+    }
+
+    /// Shader files directly in `dir` (e.g. `shaders/post`), on disk or built in, sorted.
+    pub fn list(&self, dir: &str) -> Vec<String> {
+        let dir = dir.trim_end_matches('/');
+        let mut out: BTreeSet<String> = BUILTIN_FILES
+            .iter()
+            .map(|(p, _)| *p)
+            .filter(|p| p.rsplit_once('/').is_some_and(|(d, _)| d == dir))
+            .filter(|p| is_shader(p))
+            .map(String::from)
+            .collect();
+        if let Some(root) = self.project.root()
+            && let Ok(entries) = std::fs::read_dir(root.join(dir))
+        {
+            for entry in entries.flatten() {
+                let name = entry.file_name().to_string_lossy().to_string();
+                if is_shader(&name) && entry.path().is_file() {
+                    out.insert(format!("{dir}/{name}"));
+                }
+            }
+        }
+        out.into_iter().collect()
+    }
+}
+
+/// WGSL or GLSL fragment shaders; editor swap and backup files are not.
+pub fn is_shader(path: &str) -> bool {
+    let name = path.rsplit('/').next().unwrap_or(path);
+    !name.starts_with('.') && (name.ends_with(".wgsl") || name.ends_with(".frag"))
+}
