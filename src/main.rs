@@ -180,7 +180,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
 fn main() -> ExitCode {
     env_logger::Builder::from_env(
         env_logger::Env::default()
-            .default_filter_or("warn,wgpu_core=error,wgpu_hal=error,naga=warn"),
+            .default_filter_or("warn,wgpu_core=error,wgpu_hal=error,naga=off,naga_oil=off"),
     )
     .init();
     match run(Cli::parse()) {

@@ -146,17 +146,30 @@ pub fn compile(
     }
     let inputs_hash = hasher.finish();
 
+    if let Some(d) =
+        too_deep(path, &source).or_else(|| order.iter().find_map(|m| too_deep(&m.path, &m.source)))
+    {
+        return Err(vec![d]);
+    }
     let (main_path, main_source, deps) = (path.to_string(), source.clone(), order.clone());
-    let result = guarded(move || compose_and_validate(&main_path, &main_source, &deps)).map_err(
-        |panic| {
-            vec![Diagnostic::file(
-                path,
-                Severity::Error,
-                format!("the shader compiler crashed on this file: {panic}"),
-                vec!["this is a bug in naga; toonbox kept the last good shader".into()],
-            )]
-        },
-    )?;
+    // Without imports, naga parses the file directly: exact spans, and no size limit (naga_oil's
+    // spans cover 2 MB per module).
+    let direct = order.is_empty() || source.len() >= NAGA_OIL_MAX_SOURCE;
+    let result = guarded(move || {
+        if direct {
+            parse_and_validate(&main_path, &main_source)
+        } else {
+            compose_and_validate(&main_path, &main_source, &deps)
+        }
+    })
+    .map_err(|panic| {
+        vec![Diagnostic::file(
+            path,
+            Severity::Error,
+            format!("the shader compiler crashed on this file: {panic}"),
+            vec!["this is a bug in naga; toonbox kept the last good shader".into()],
+        )]
+    })?;
     let (module, info) = result?;
     finish(
         path,
@@ -222,6 +235,127 @@ fn visit(
     Ok(())
 }
 
+/// naga_oil encodes a module's spans in 21 bits.
+const NAGA_OIL_MAX_SOURCE: usize = 1 << 21;
+
+/// Bracket nesting beyond this is refused before naga sees it (naga recurses per level).
+pub const MAX_NESTING: usize = 256;
+
+/// A diagnostic at the first bracket nested deeper than `MAX_NESTING`, if any.
+fn too_deep(path: &str, source: &str) -> Option<Diagnostic> {
+    let mut depth = 0usize;
+    let mut offset = 0;
+    for line in source.split_inclusive('\n') {
+        let code = line.split("//").next().unwrap_or("");
+        for (i, c) in code.char_indices() {
+            match c {
+                '(' | '[' | '{' => {
+                    depth += 1;
+                    if depth > MAX_NESTING {
+                        let at = offset + i;
+                        return Some(Diagnostic::at(
+                            path,
+                            source,
+                            at..at + 1,
+                            Severity::Error,
+                            format!("brackets nested more than {MAX_NESTING} deep"),
+                            "too deep",
+                            vec!["split the expression with `let` bindings".into()],
+                        ));
+                    }
+                }
+                ')' | ']' | '}' => depth = depth.saturating_sub(1),
+                _ => {}
+            }
+        }
+        offset += line.len();
+    }
+    None
+}
+
+fn validator() -> naga::valid::Validator {
+    naga::valid::Validator::new(
+        naga::valid::ValidationFlags::all(),
+        naga::valid::Capabilities::default(),
+    )
+}
+
+/// A validation error's message (the outer error and its innermost cause: "Entry point fs_main is
+/// invalid: the type of … doesn't match …") and its notes (every cause, and span labels that are
+/// not naga's internal handle names).
+fn validation_text(e: &naga::WithSpan<naga::valid::ValidationError>) -> (String, Vec<String>) {
+    let mut notes: Vec<String> = e
+        .spans()
+        .map(|(_, l)| l.to_string())
+        .filter(|l| !l.is_empty() && !l.starts_with("naga::"))
+        .collect();
+    let mut cause: Option<&dyn std::error::Error> = std::error::Error::source(e.as_inner());
+    let mut innermost = None;
+    while let Some(c) = cause {
+        notes.push(c.to_string());
+        innermost = Some(c.to_string());
+        cause = c.source();
+    }
+    let message = match innermost {
+        Some(inner) => format!("{}: {inner}", e.as_inner()),
+        None => e.as_inner().to_string(),
+    };
+    (message, notes)
+}
+
+/// A naga validation error as a diagnostic at its first span.
+fn validation_diagnostic(
+    path: &str,
+    source: &str,
+    e: &naga::WithSpan<naga::valid::ValidationError>,
+) -> Diagnostic {
+    let (message, notes) = validation_text(e);
+    match e.spans().next().and_then(|(s, _)| s.to_range()) {
+        Some(r) => Diagnostic::at(path, source, r, Severity::Error, message, "", notes),
+        None => Diagnostic::file(path, Severity::Error, message, notes),
+    }
+}
+
+fn parse_and_validate(
+    path: &str,
+    source: &str,
+) -> Result<(naga::Module, naga::valid::ModuleInfo), Vec<Diagnostic>> {
+    let module = naga::front::wgsl::parse_str(source).map_err(|e| {
+        let mut labels = e.labels();
+        let (span, label) = labels.next().map_or((None, String::new()), |(s, l)| {
+            (s.to_range(), l.to_string())
+        });
+        let notes = labels
+            .map(|(_, l)| l.to_string())
+            .filter(|l| !l.is_empty())
+            .collect();
+        vec![match span {
+            Some(r) => Diagnostic::at(path, source, r, Severity::Error, e.message(), &label, notes),
+            None => Diagnostic::file(path, Severity::Error, e.message(), notes),
+        }]
+    })?;
+    let info = validator()
+        .validate(&module)
+        .map_err(|e| vec![validation_diagnostic(path, source, &e)])?;
+    Ok((module, info))
+}
+
+/// naga_oil renames imported items `NAMEX_naga_oil_mod_X<base32 module>X`: show `module::NAME`.
+fn undecorate(text: &str, deps: &[CommonModule]) -> String {
+    let mut out = text.to_string();
+    for m in deps {
+        let suffix = Composer::decorated_name(Some(&m.name), "");
+        while let Some(at) = out.find(&suffix) {
+            let start = out[..at]
+                .rfind(|c: char| !(c.is_alphanumeric() || c == '_'))
+                .map_or(0, |i| i + 1);
+            let item = out[start..at].to_string();
+            out.replace_range(start..at + suffix.len(), &format!("{}::{item}", m.name));
+        }
+    }
+    out
+}
+
 fn compose_and_validate(
     path: &str,
     source: &str,
@@ -247,12 +381,7 @@ fn compose_and_validate(
             ..Default::default()
         })
         .map_err(|e| vec![composer_diagnostic(&composer, &e, path, source, deps)])?;
-    let info = naga::valid::Validator::new(
-        naga::valid::ValidationFlags::all(),
-        naga::valid::Capabilities::default(),
-    )
-    .validate(&module)
-    .map_err(|e| {
+    let info = validator().validate(&module).map_err(|e| {
         vec![Diagnostic::file(
             path,
             Severity::Error,
@@ -295,47 +424,36 @@ fn composer_diagnostic(
         ),
     };
     let mask = |x: usize| (x & ((1 << 20) - 1)).saturating_sub(offset);
-    let (span, message, notes): (Option<std::ops::Range<usize>>, String, Vec<String>) = match &e
-        .inner
-    {
-        ComposerErrorInner::WgslParseError(p) => {
-            let span = p.labels().next().and_then(|(s, _)| s.to_range());
-            let notes = p
-                .labels()
-                .filter_map(|(_, l)| (!l.is_empty()).then(|| l.to_string()))
-                .collect();
-            (
-                span.map(|r| mask(r.start)..mask(r.end)),
-                p.message().to_string(),
-                notes,
-            )
-        }
-        ComposerErrorInner::ShaderValidationError(v)
-        | ComposerErrorInner::HeaderValidationError(v) => {
-            let span = v.spans().next().and_then(|(s, _)| s.to_range());
-            let mut notes: Vec<String> = v
-                .spans()
-                .map(|(_, l)| l.to_string())
-                .filter(|l| !l.is_empty())
-                .collect();
-            let mut cause: Option<&dyn std::error::Error> = std::error::Error::source(v.as_inner());
-            while let Some(c) = cause {
-                notes.push(c.to_string());
-                cause = c.source();
+    let (span, message, notes): (Option<std::ops::Range<usize>>, String, Vec<String>) =
+        match &e.inner {
+            ComposerErrorInner::WgslParseError(p) => {
+                let span = p.labels().next().and_then(|(s, _)| s.to_range());
+                let notes = p
+                    .labels()
+                    .filter(|(_, l)| !l.is_empty())
+                    .map(|(_, l)| l.to_string())
+                    .collect();
+                (
+                    span.map(|r| mask(r.start)..mask(r.end)),
+                    p.message().to_string(),
+                    notes,
+                )
             }
-            (
-                span.map(|r| mask(r.start)..mask(r.end)),
-                v.as_inner().to_string(),
-                notes,
-            )
-        }
-        ComposerErrorInner::ImportNotFound(name, pos) => (
-            Some(*pos..*pos),
-            format!("import `{name}` not found"),
-            vec![],
-        ),
-        other => (None, other.to_string(), vec![]),
-    };
+            ComposerErrorInner::ShaderValidationError(v)
+            | ComposerErrorInner::HeaderValidationError(v) => {
+                let span = v.spans().next().and_then(|(s, _)| s.to_range());
+                let (message, notes) = validation_text(v);
+                (span.map(|r| mask(r.start)..mask(r.end)), message, notes)
+            }
+            ComposerErrorInner::ImportNotFound(name, pos) => (
+                Some(*pos..*pos),
+                format!("import `{name}` not found"),
+                vec![],
+            ),
+            other => (None, other.to_string(), vec![]),
+        };
+    let message = undecorate(&message, deps);
+    let notes: Vec<String> = notes.iter().map(|n| undecorate(n, deps)).collect();
     let Some(span) = span else {
         return Diagnostic::file(&file, Severity::Error, message, notes);
     };
@@ -410,27 +528,9 @@ fn compile_glsl(
                         })
                         .collect::<Vec<_>>()
                 })?;
-            let info = naga::valid::Validator::new(
-                naga::valid::ValidationFlags::all(),
-                naga::valid::Capabilities::default(),
-            )
-            .validate(&module)
-            .map_err(|e| {
-                let r = e
-                    .spans()
-                    .next()
-                    .and_then(|(s, _)| s.to_range())
-                    .unwrap_or(0..0);
-                vec![Diagnostic::at(
-                    &p,
-                    &src,
-                    r,
-                    Severity::Error,
-                    e.as_inner().to_string(),
-                    "",
-                    vec![],
-                )]
-            })?;
+            let info = validator()
+                .validate(&module)
+                .map_err(|e| vec![validation_diagnostic(&p, &src, &e)])?;
             Ok((module, info))
         },
     )
@@ -617,4 +717,17 @@ pub fn dependencies(library: &Library, path: &str) -> BTreeSet<String> {
         out.extend(c.imports);
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn preprocessor_reports_imports() {
+        // naga_oil reports the imports a file uses (unused ones are never loaded).
+        let src = "#import toonbox::cycle_a::value_a\n#import toonbox::frame::Frame\nfn f(x: Frame) -> f32 { return value_a(); }\n";
+        let names = import_names(src);
+        assert_eq!(names.len(), 2, "{names:?}");
+    }
 }

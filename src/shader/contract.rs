@@ -214,9 +214,7 @@ pub fn check(contract: &Contract, module: &Module, source: &str, path: &str) -> 
                 .filter(|e| e.stage == expected.stage)
                 .map(|e| e.name.as_str())
                 .collect();
-            let at = same_stage
-                .first()
-                .and_then(|n| find_code(source, &format!("fn {n}")));
+            let at = same_stage.first().and_then(|n| find_function(source, n));
             let mut notes = vec![format!(
                 "the {} needs a {:?} entry point named `{}`",
                 contract.pass, expected.stage, expected.name
@@ -236,7 +234,7 @@ pub fn check(contract: &Contract, module: &Module, source: &str, path: &str) -> 
             ));
             continue;
         };
-        let at = find_code(source, &format!("fn {}", expected.name));
+        let at = find_function(source, expected.name);
         if entry.stage != expected.stage {
             out.push(error_at(
                 at,
@@ -281,26 +279,40 @@ pub fn check(contract: &Contract, module: &Module, source: &str, path: &str) -> 
             }
         }
         if expected.stage == ShaderStage::Vertex {
+            // Inputs are arguments or members of struct arguments.
+            let mut inputs = Vec::new();
             for arg in &entry.function.arguments {
-                if let Some(naga::Binding::Location { location, .. }) = arg.binding {
-                    let width = vector_width(&module.types[arg.ty].inner);
-                    let provided = contract.vertex_inputs.iter().find(|(l, _)| *l == location);
-                    let ok = provided.is_some_and(|(_, w)| Some(*w) == width);
-                    if !ok {
-                        let expected_text = provided.map_or(
-                            "no input (the vertex buffer has locations 0..=3)".to_string(),
-                            |(_, w)| {
-                                if *w == 1 {
-                                    "f32".into()
-                                } else {
-                                    format!("vec{w}<f32>")
-                                }
-                            },
-                        );
-                        out.push(error_at(at, format!("vertex input @location({location}) must be {expected_text}"), "", vec![
-                            "the vertex layout is position: vec3, normal: vec3, uv: vec2, tangent: vec4 at locations 0..=3".into(),
-                        ]));
-                    }
+                match (&arg.binding, &module.types[arg.ty].inner) {
+                    (Some(b), _) => inputs.push((b.clone(), arg.ty)),
+                    (None, TypeInner::Struct { members, .. }) => inputs.extend(
+                        members
+                            .iter()
+                            .filter_map(|m| m.binding.clone().map(|b| (b, m.ty))),
+                    ),
+                    _ => {}
+                }
+            }
+            for (binding, ty) in inputs {
+                let naga::Binding::Location { location, .. } = binding else {
+                    continue;
+                };
+                let width = vector_width(&module.types[ty].inner);
+                let provided = contract.vertex_inputs.iter().find(|(l, _)| *l == location);
+                // WebGPU fills missing components, so any float width reads the buffer.
+                if provided.is_none() || width.is_none() {
+                    let expected_text = provided.map_or(
+                        "absent: the vertex buffer has locations 0..=3".to_string(),
+                        |(_, w)| {
+                            format!(
+                                "f32 or a vector of f32 (the buffer holds vec{w}<f32>), not {}",
+                                type_name(module, ty)
+                            )
+                        },
+                    );
+                    let at = find_code(source, &format!("@location({location})")).or(at);
+                    out.push(error_at(at, format!("vertex input @location({location}) is {expected_text}"), "", vec![
+                        "the vertex layout is position: vec3, normal: vec3, uv: vec2, tangent: vec4 at locations 0..=3".into(),
+                    ]));
                 }
             }
         }
@@ -347,6 +359,27 @@ pub fn check(contract: &Contract, module: &Module, source: &str, path: &str) -> 
         }
     }
     out
+}
+
+/// Byte offset of the name in `fn name`, outside comments.
+fn find_function(source: &str, name: &str) -> Option<usize> {
+    let mut offset = 0;
+    for line in source.split_inclusive('\n') {
+        let code = line.split("//").next().unwrap_or("");
+        for (i, _) in code.match_indices("fn ") {
+            let rest = code[i + 3..].trim_start();
+            let name_at = i + 3 + (code[i + 3..].len() - rest.len());
+            let ident: String = rest
+                .chars()
+                .take_while(|c| c.is_alphanumeric() || *c == '_')
+                .collect();
+            if ident == name && (i == 0 || !code.as_bytes()[i - 1].is_ascii_alphanumeric()) {
+                return Some(offset + name_at);
+            }
+        }
+        offset += line.len();
+    }
+    None
 }
 
 /// Byte offset of the declaration carrying `@group(g) @binding(b)` (on one line, either order).

@@ -1,0 +1,1 @@
+// expect: shaders/scene/toon.wgsl:1:1 missing entry point

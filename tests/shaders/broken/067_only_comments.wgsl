@@ -1,0 +1,3 @@
+// expect: shaders/scene/toon.wgsl:1:1 missing entry point
+// just a comment
+// and another
