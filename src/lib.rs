@@ -16,6 +16,7 @@
 pub mod app;
 pub mod cli;
 pub mod diagnostic;
+pub mod live;
 pub mod render;
 pub mod scene;
 pub mod shader;

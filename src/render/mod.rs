@@ -2,6 +2,7 @@
 //! Never depends on egui: the editor, the CLI and the tests all drive the same `Renderer`.
 
 pub mod bench;
+pub mod clock;
 pub mod context;
 pub mod cull;
 pub mod gpu_scene;

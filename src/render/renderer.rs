@@ -36,6 +36,8 @@ pub struct Renderer {
     pub gpu: Gpu,
     pub targets: Targets,
     pub settings: RenderSettings,
+    /// Scene time in seconds, as the host's `Clock` says (reloads never touch it).
+    pub time: f32,
     /// Problems found while building: a project shader that failed (the built-in one draws
     /// instead), too many lights.
     pub diagnostics: Vec<Diagnostic>,
@@ -128,6 +130,7 @@ impl Renderer {
             gpu: gpu.clone(),
             targets: Targets::new(&gpu.device, width, height),
             settings: RenderSettings::default(),
+            time: 0.0,
             diagnostics,
             scene_pass,
             sky_pass,
@@ -225,6 +228,7 @@ impl Renderer {
             s.ramp_rows,
         ];
         frame.counts = [s.light_counts[0], s.light_counts[1], s.light_counts[2], 0];
+        frame.depth_range[2] = self.time;
         self.gpu
             .queue
             .write_buffer(&s.frame_buffer, 0, bytemuck::bytes_of(&frame));

@@ -1,0 +1,233 @@
+//! Live reload: a project on disk, watched, feeding a `Renderer`.
+//!
+//! `Live::update` runs once per frame. It drains the watcher, re-reads each changed path (retrying
+//! briefly while an editor's save has it missing), and drops the event when the content hash is
+//! unchanged. A changed shader recompiles every pass that uses it (directly or through imports);
+//! a changed scene file is re-parsed; a changed asset reloads the scene's assets. Whatever fails
+//! keeps the last good state drawing and is published in `diagnostics` until it is fixed. Nothing
+//! here touches the clock: a reload never moves time.
+
+use std::collections::{BTreeMap, BTreeSet, HashMap};
+use std::hash::{Hash, Hasher};
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use crate::diagnostic::{Diagnostic, Severity};
+use crate::render::{PASS_SHADERS, Renderer};
+use crate::scene::assets::{self, SceneAssets};
+use crate::scene::{Project, Scene, SceneError};
+use crate::shader::Library;
+use crate::shader::watcher::Watcher;
+
+/// What one `update` did.
+#[derive(Debug, Default, Clone, PartialEq)]
+pub struct Reloaded {
+    /// Pass shaders rebuilt and swapped in.
+    pub shaders: Vec<String>,
+    pub scene: bool,
+    /// Paths whose events were dropped because their content had not changed.
+    pub unchanged: Vec<String>,
+}
+
+impl Reloaded {
+    pub fn anything(&self) -> bool {
+        !self.shaders.is_empty() || self.scene
+    }
+}
+
+pub struct Live {
+    pub library: Library,
+    watcher: Watcher,
+    /// The scene file, project-relative.
+    scene_path: String,
+    scene_file: PathBuf,
+    pub scene: Scene,
+    pub assets: SceneAssets,
+    hashes: HashMap<String, u64>,
+    /// Current problems by the file they concern (empty when all is well).
+    pub diagnostics: BTreeMap<String, Vec<Diagnostic>>,
+}
+
+fn content_hash(bytes: &[u8]) -> u64 {
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    bytes.hash(&mut h);
+    h.finish()
+}
+
+/// Reads a file that an editor may be in the middle of replacing: retries briefly while missing.
+fn read_settled(path: &Path) -> Option<Vec<u8>> {
+    let deadline = Instant::now() + Duration::from_millis(150);
+    loop {
+        match std::fs::read(path) {
+            Ok(bytes) => return Some(bytes),
+            Err(_) if Instant::now() < deadline => std::thread::sleep(Duration::from_millis(10)),
+            Err(_) => return None,
+        }
+    }
+}
+
+pub fn scene_diagnostic(e: &SceneError, text: &str) -> Diagnostic {
+    match e {
+        SceneError::Syntax {
+            path,
+            line,
+            column,
+            message,
+        } => Diagnostic::at_line(
+            path,
+            text,
+            *line as u32,
+            *column as u32,
+            Severity::Error,
+            message.clone(),
+        ),
+        SceneError::Invalid { path, message } => {
+            Diagnostic::file(path, Severity::Error, message.clone(), vec![])
+        }
+    }
+}
+
+impl Live {
+    /// Opens a scene file on disk and watches its project. `wake` runs when files change.
+    pub fn open(
+        scene_file: &Path,
+        allow_outside: bool,
+        wake: impl Fn() + Send + 'static,
+    ) -> Result<Live, String> {
+        let project = Project::for_file(scene_file).allow_outside(allow_outside);
+        let root = project.root().map(Path::to_path_buf).unwrap_or_default();
+        let scene_file = scene_file
+            .canonicalize()
+            .map_err(|e| format!("{}: {e}", scene_file.display()))?;
+        let scene_path = scene_file
+            .strip_prefix(&root)
+            .unwrap_or(&scene_file)
+            .to_string_lossy()
+            .replace('\\', "/");
+        let scene = Scene::load(&scene_file).map_err(|e| e.to_string())?;
+        let assets = assets::load(&scene, &project);
+        let extra = scene_file
+            .parent()
+            .map(|p| vec![p.to_path_buf()])
+            .unwrap_or_default();
+        let watcher = Watcher::new(&root, &extra, wake)?;
+        Ok(Live {
+            library: Library::new(project),
+            watcher,
+            scene_path,
+            scene_file,
+            scene,
+            assets,
+            hashes: HashMap::new(),
+            diagnostics: BTreeMap::new(),
+        })
+    }
+
+    pub fn project(&self) -> &Project {
+        self.library.project()
+    }
+
+    /// Every current diagnostic, files in order.
+    pub fn all_diagnostics(&self) -> Vec<&Diagnostic> {
+        self.diagnostics.values().flatten().collect()
+    }
+
+    /// Records what `renderer` found at start-up (a project shader that failed to build).
+    pub fn adopt(&mut self, renderer: &Renderer) {
+        for d in &renderer.diagnostics {
+            self.diagnostics
+                .entry(d.path.clone())
+                .or_default()
+                .push(d.clone());
+        }
+    }
+
+    /// Applies every change since the last call to `renderer`.
+    pub fn update(&mut self, renderer: &mut Renderer) -> Reloaded {
+        let mut done = Reloaded::default();
+        let root = self
+            .project()
+            .root()
+            .map(Path::to_path_buf)
+            .unwrap_or_default();
+        let mut changed = BTreeSet::new();
+        for path in self.watcher.drain() {
+            let bytes = read_settled(&root.join(&path));
+            let hash = bytes.as_deref().map_or(0, content_hash);
+            if self.hashes.get(&path) == Some(&hash) {
+                done.unchanged.push(path);
+                continue;
+            }
+            self.hashes.insert(path.clone(), hash);
+            changed.insert(path);
+        }
+        if changed.is_empty() {
+            return done;
+        }
+        // Shaders: each pass whose inputs changed, or that is currently failing (its new inputs
+        // are unknown until it compiles).
+        let inputs = renderer.shader_inputs();
+        for (pass, _) in PASS_SHADERS {
+            let uses_changed = inputs
+                .get(pass)
+                .is_some_and(|files| files.iter().any(|f| changed.contains(f)));
+            let failing = self.diagnostics.contains_key(pass)
+                && changed.iter().any(|c| c.starts_with("shaders/"));
+            if !(uses_changed || failing) {
+                continue;
+            }
+            match renderer.reload_shader(&self.library, pass) {
+                Ok(rebuilt) => {
+                    self.diagnostics.remove(pass);
+                    if rebuilt {
+                        done.shaders.push(pass.to_string());
+                    }
+                }
+                Err(found) => {
+                    self.diagnostics.remove(pass);
+                    for d in found {
+                        // Keyed by the pass, so fixing an imported file clears it too.
+                        self.diagnostics
+                            .entry(pass.to_string())
+                            .or_default()
+                            .push(d);
+                    }
+                }
+            }
+        }
+        // The scene file and the assets it uses.
+        let scene_changed = changed.contains(&self.scene_path);
+        let assets_changed = changed.iter().any(|c| c.starts_with("assets/"));
+        if scene_changed {
+            let text = std::fs::read_to_string(&self.scene_file).unwrap_or_default();
+            match Scene::parse(&text, &self.scene_path) {
+                Ok(scene) => {
+                    self.scene = scene;
+                    self.diagnostics.remove(&self.scene_path);
+                }
+                Err(e) => {
+                    self.diagnostics
+                        .insert(self.scene_path.clone(), vec![scene_diagnostic(&e, &text)]);
+                    return done;
+                }
+            }
+        }
+        if scene_changed || assets_changed {
+            self.assets = assets::load(&self.scene, self.library.project());
+            let warnings: Vec<Diagnostic> = self
+                .assets
+                .warnings
+                .iter()
+                .map(|w| Diagnostic::file("assets", Severity::Warning, w.clone(), vec![]))
+                .collect();
+            if warnings.is_empty() {
+                self.diagnostics.remove("assets");
+            } else {
+                self.diagnostics.insert("assets".into(), warnings);
+            }
+            renderer.set_scene(&self.scene, &self.assets);
+            done.scene = true;
+        }
+        done
+    }
+}

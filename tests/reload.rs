@@ -1,0 +1,323 @@
+//! Live reload with real files and the real watcher: one test per way editors save, plus imports,
+//! scene and texture changes, unchanged content, broken-then-fixed, and paused time. Each waits (at
+//! most `WAIT`) for the first frame that shows the new content, a distinct colour at the centre.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use toonbox::live::Live;
+use toonbox::render::clock::Clock;
+use toonbox::render::{Renderer, View};
+use toonbox::scene::Camera;
+
+const WAIT: Duration = Duration::from_secs(10);
+const TOON: &str = "shaders/scene/toon.wgsl";
+const COLOR_LINE: &str = "out.color = vec4<f32>(color, 1.0);";
+
+struct Fixture {
+    dir: PathBuf,
+    live: Live,
+    renderer: Renderer,
+    camera: Camera,
+    original: String,
+}
+
+fn fixture(name: &str, prepare: impl FnOnce(&Path)) -> Fixture {
+    let dir = std::env::temp_dir().join(format!("toonbox-reload-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    toonbox::cli::init(&dir, false).unwrap();
+    let original = std::fs::read_to_string(dir.join(TOON)).unwrap();
+    assert!(original.contains(COLOR_LINE));
+    prepare(&dir);
+    let live = Live::open(&dir.join("scenes/islands.ron"), false, || {}).unwrap();
+    let mut renderer = Renderer::new(
+        common::gpu(),
+        &live.scene,
+        &live.assets,
+        &live.library,
+        32,
+        32,
+    );
+    renderer.settings.view = View::Lit;
+    let camera = live.scene.camera(Some("castle")).unwrap().clone();
+    Fixture {
+        dir,
+        live,
+        renderer,
+        camera,
+        original,
+    }
+}
+
+/// The toon shader painting every object one flat colour (linear; 0 and 1 stay exact in sRGB).
+fn flat(original: &str, rgb: [u8; 3]) -> String {
+    let c = rgb.map(|v| v as f32 / 255.0);
+    original.replace(
+        COLOR_LINE,
+        &format!(
+            "out.color = vec4<f32>({:.1}, {:.1}, {:.1}, 1.0);",
+            c[0], c[1], c[2]
+        ),
+    )
+}
+
+impl Fixture {
+    fn path(&self, rel: &str) -> PathBuf {
+        self.dir.join(rel)
+    }
+
+    fn centre(&mut self) -> [u8; 4] {
+        let image = self.renderer.render_rgba(&self.camera).unwrap();
+        image.get_pixel(16, 16).0
+    }
+
+    /// Updates and renders until the centre pixel satisfies `want`; returns the time it took.
+    fn wait_until(&mut self, what: &str, want: impl Fn([u8; 4]) -> bool) -> Duration {
+        let start = Instant::now();
+        loop {
+            self.live.update(&mut self.renderer);
+            let pixel = self.centre();
+            if want(pixel) {
+                return start.elapsed();
+            }
+            assert!(
+                start.elapsed() < WAIT,
+                "{what}: still {pixel:?} after {WAIT:?}; diagnostics: {:?}",
+                self.live.all_diagnostics()
+            );
+            std::thread::sleep(Duration::from_millis(20));
+        }
+    }
+
+    fn wait_for(&mut self, rgb: [u8; 3]) -> Duration {
+        self.wait_until(&format!("waiting for {rgb:?}"), |p| p[..3] == rgb)
+    }
+}
+
+const RED: [u8; 3] = [255, 0, 0];
+const GREEN: [u8; 3] = [0, 255, 0];
+const BLUE: [u8; 3] = [0, 0, 255];
+
+#[test]
+fn save_in_place() {
+    let mut fx = fixture("in-place", |_| {});
+    std::fs::write(fx.path(TOON), flat(&fx.original, RED)).unwrap();
+    fx.wait_for(RED);
+}
+
+#[test]
+fn save_atomically_with_a_temp_file_and_rename() {
+    let mut fx = fixture("atomic", |_| {});
+    let temp = fx.path("shaders/scene/.toon.wgsl.tmp4711");
+    std::fs::write(&temp, flat(&fx.original, GREEN)).unwrap();
+    std::fs::rename(&temp, fx.path(TOON)).unwrap();
+    fx.wait_for(GREEN);
+}
+
+#[test]
+fn save_like_vim_backup_remove_create() {
+    let mut fx = fixture("vim", |_| {});
+    let probe = fx.path("shaders/scene/4913");
+    std::fs::write(&probe, "").unwrap();
+    std::fs::remove_file(&probe).unwrap();
+    let backup = fx.path("shaders/scene/toon.wgsl~");
+    std::fs::rename(fx.path(TOON), &backup).unwrap();
+    std::fs::write(fx.path(TOON), flat(&fx.original, BLUE)).unwrap();
+    std::fs::remove_file(&backup).unwrap();
+    fx.wait_for(BLUE);
+}
+
+#[test]
+fn delete_then_recreate() {
+    let mut fx = fixture("recreate", |_| {});
+    std::fs::remove_file(fx.path(TOON)).unwrap();
+    std::thread::sleep(Duration::from_millis(300));
+    fx.live.update(&mut fx.renderer);
+    std::fs::write(fx.path(TOON), flat(&fx.original, RED)).unwrap();
+    fx.wait_for(RED);
+}
+
+#[test]
+fn rename_into_place_from_another_folder() {
+    let mut fx = fixture("rename-in", |_| {});
+    let elsewhere = fx.dir.join("drafts");
+    std::fs::create_dir_all(&elsewhere).unwrap();
+    std::fs::write(elsewhere.join("toon.wgsl"), flat(&fx.original, GREEN)).unwrap();
+    std::fs::rename(elsewhere.join("toon.wgsl"), fx.path(TOON)).unwrap();
+    fx.wait_for(GREEN);
+}
+
+#[test]
+fn a_burst_of_saves_ends_with_the_last_one() {
+    let mut fx = fixture("burst", |_| {});
+    for i in 0..30u8 {
+        std::fs::write(fx.path(TOON), flat(&fx.original, [i * 8, 255 - i * 8, 0])).unwrap();
+    }
+    std::fs::write(fx.path(TOON), flat(&fx.original, BLUE)).unwrap();
+    fx.wait_for(BLUE);
+    // ... and stays there once the watcher has settled.
+    std::thread::sleep(Duration::from_millis(300));
+    fx.live.update(&mut fx.renderer);
+    assert_eq!(fx.centre()[..3], BLUE);
+}
+
+#[test]
+fn editing_an_imported_file_recompiles_its_dependents() {
+    let tint = |rgb: &str| {
+        format!(
+            "#define_import_path toonbox::tint\n\nfn tint() -> vec3<f32> {{\n    return vec3<f32>({rgb});\n}}\n"
+        )
+    };
+    let mut fx = fixture("import", |dir| {
+        std::fs::write(dir.join("shaders/common/tint.wgsl"), tint("1.0, 0.0, 0.0")).unwrap();
+        let toon = std::fs::read_to_string(dir.join(TOON)).unwrap();
+        let toon = toon.replace(
+            "#import toonbox::frame::Frame",
+            "#import toonbox::frame::Frame\n#import toonbox::tint::tint",
+        );
+        std::fs::write(
+            dir.join(TOON),
+            toon.replace(COLOR_LINE, "out.color = vec4<f32>(tint(), 1.0);"),
+        )
+        .unwrap();
+    });
+    assert!(
+        fx.renderer.diagnostics.is_empty(),
+        "{:?}",
+        fx.renderer.diagnostics
+    );
+    fx.wait_for(RED);
+    std::fs::write(fx.path("shaders/common/tint.wgsl"), tint("0.0, 1.0, 0.0")).unwrap();
+    fx.wait_for(GREEN);
+}
+
+#[test]
+fn a_scene_file_change_reloads_the_scene() {
+    let mut fx = fixture("scene", |_| {});
+    let before = fx.centre();
+    let scene = fx.path("scenes/islands.ron");
+    let text = std::fs::read_to_string(&scene).unwrap();
+    let edited = text.replacen("material: \"brick\"", "material: \"grass\"", 1);
+    assert_ne!(text, edited);
+    std::fs::write(&scene, edited).unwrap();
+    let took = fx.wait_until("castle turns to grass", |p| {
+        p != before && p[1] > p[0] && p[1] > p[2]
+    });
+    assert!(took < WAIT);
+    // A broken scene file keeps the last good scene and says where it is broken.
+    std::fs::write(
+        &scene,
+        text.replacen("Camera(name: \"main\",", "Camera(name: \"main\"", 1),
+    )
+    .unwrap();
+    let start = Instant::now();
+    while !fx.live.diagnostics.contains_key("scenes/islands.ron") {
+        fx.live.update(&mut fx.renderer);
+        assert!(start.elapsed() < WAIT, "no diagnostic for the broken scene");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let d = &fx.live.diagnostics["scenes/islands.ron"][0];
+    assert_eq!(
+        d.line as usize,
+        text.lines()
+            .position(|l| l.contains("Camera(name: \"main\""))
+            .unwrap()
+            + 1,
+        "{d}"
+    );
+    let pixel = fx.centre();
+    assert!(pixel[1] > pixel[0], "the last good scene keeps drawing");
+}
+
+#[test]
+fn a_texture_change_reloads_it() {
+    let mut fx = fixture("texture", |_| {});
+    let before = fx.centre();
+    assert!(before[0] > before[2], "bricks are red: {before:?}");
+    let blue = image::RgbaImage::from_pixel(8, 8, image::Rgba([0, 0, 255, 255]));
+    // Written next to it and renamed over, as image editors do.
+    let temp = fx.path("assets/textures/brick_albedo.tmp.png");
+    blue.save(&temp).unwrap();
+    std::fs::rename(&temp, fx.path("assets/textures/brick_albedo.png")).unwrap();
+    fx.wait_until("bricks turn blue", |p| p[2] > p[0]);
+}
+
+#[test]
+fn unchanged_content_and_swap_files_do_not_recompile() {
+    let mut fx = fixture("unchanged", |_| {});
+    std::fs::write(fx.path("shaders/scene/.toon.wgsl.swp"), "swap").unwrap();
+    std::fs::write(fx.path(TOON), &fx.original).unwrap();
+    std::thread::sleep(Duration::from_millis(300));
+    let mut rebuilt = Vec::new();
+    let start = Instant::now();
+    while start.elapsed() < Duration::from_millis(600) {
+        let r = fx.live.update(&mut fx.renderer);
+        rebuilt.extend(r.shaders);
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    assert!(
+        rebuilt.is_empty(),
+        "rebuilt {rebuilt:?} for unchanged content"
+    );
+}
+
+#[test]
+fn a_broken_save_shows_its_diagnostic_until_fixed() {
+    let mut fx = fixture("broken", |_| {});
+    let before = fx.centre();
+    let broken = fx
+        .original
+        .replacen(COLOR_LINE, "out.color = vec4<f32>(color, 1.0) +;", 1);
+    let line = broken.lines().position(|l| l.contains("1.0) +;")).unwrap() as u32 + 1;
+    std::fs::write(fx.path(TOON), &broken).unwrap();
+    let start = Instant::now();
+    while !fx.live.diagnostics.contains_key(TOON) {
+        fx.live.update(&mut fx.renderer);
+        assert!(start.elapsed() < WAIT, "no diagnostic appeared");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let d = &fx.live.diagnostics[TOON][0];
+    assert_eq!((d.path.as_str(), d.line), (TOON, line), "{d}");
+    assert_eq!(fx.centre(), before, "the last good pipeline keeps drawing");
+    std::fs::write(fx.path(TOON), flat(&fx.original, GREEN)).unwrap();
+    fx.wait_for(GREEN);
+    assert!(fx.live.diagnostics.is_empty(), "{:?}", fx.live.diagnostics);
+}
+
+#[test]
+fn a_reload_while_paused_stays_paused() {
+    let timed = |original: &str, blue: &str| {
+        original.replace(
+            COLOR_LINE,
+            &format!("out.color = vec4<f32>(fract(frame.depth_range.z), 0.0, {blue}, 1.0);"),
+        )
+    };
+    let mut fx = fixture("paused", |dir| {
+        let toon = std::fs::read_to_string(dir.join(TOON)).unwrap();
+        std::fs::write(dir.join(TOON), timed(&toon, "0.0")).unwrap();
+    });
+    let mut clock = Clock::paused_at(0.5);
+    fx.renderer.time = clock.tick();
+    let red_at_half = fx.centre()[0];
+    assert!(
+        (185..=190).contains(&red_at_half),
+        "sRGB of 0.5 is 188, got {red_at_half}"
+    );
+    std::fs::write(fx.path(TOON), timed(&fx.original, "1.0")).unwrap();
+    let start = Instant::now();
+    loop {
+        fx.renderer.time = clock.tick();
+        fx.live.update(&mut fx.renderer);
+        let p = fx.centre();
+        if p[2] == 255 {
+            assert_eq!(p[0], red_at_half, "time moved during the reload");
+            break;
+        }
+        assert!(start.elapsed() < WAIT);
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    assert!(clock.is_paused());
+    assert_eq!(clock.seconds(), 0.5);
+}
