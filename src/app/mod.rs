@@ -1,6 +1,8 @@
 //! The editor window (eframe, wgpu renderer). For now: the scene's frame in the central panel,
 //! rendered offscreen at the panel's pixel size (so resizing never stretches it) and shown as a
-//! native egui texture, with an orbit / pan / zoom camera. The full editor builds on this.
+//! native egui texture, with an orbit / pan / zoom camera; live reload of the scene's project (the
+//! watcher wakes the UI), its diagnostics in a bottom panel, and play/pause of scene time. The full
+//! editor builds on this.
 
 mod orbit;
 
@@ -8,9 +10,15 @@ use eframe::egui;
 use eframe::egui_wgpu;
 
 use crate::cli::{CliError, LoadedScene, SceneSource};
+use crate::live::Live;
+use crate::render::clock::Clock;
 use crate::render::present_pass::PresentPass;
 use crate::render::{Gpu, Renderer};
 use orbit::Orbit;
+
+/// Where the window's GPU error list ends up, so `run` can report it after the window closes.
+type GpuErrors =
+    std::sync::Arc<std::sync::Mutex<Option<std::sync::Arc<std::sync::Mutex<Vec<String>>>>>>;
 
 /// What egui shows: a linear 8-bit texture holding sRGB-encoded values.
 const UI_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
@@ -23,20 +31,27 @@ pub struct ToonApp {
     shown: Option<(wgpu::Texture, wgpu::TextureView, egui::TextureId)>,
     frames: u64,
     exit_after_frames: Option<u64>,
+    /// Problems found when the scene was loaded (the built-in scene, which is not watched).
     warnings: Vec<String>,
+    /// The watched project, when a scene file was opened.
+    live: Option<Live>,
+    clock: Clock,
 }
 
 impl ToonApp {
     fn new(
         cc: &eframe::CreationContext<'_>,
         loaded: LoadedScene,
+        scene_file: Option<std::path::PathBuf>,
         exit_after_frames: Option<u64>,
+        errors_out: &GpuErrors,
     ) -> Result<ToonApp, String> {
         let rs = cc
             .wgpu_render_state
             .as_ref()
             .ok_or("eframe started without its wgpu renderer")?;
         let gpu = Gpu::from_parts(rs.device.clone(), rs.queue.clone(), rs.adapter.get_info());
+        *errors_out.lock().map_err(|_| "poisoned")? = Some(gpu.errors.clone());
         log::info!("editor on {} ({:?})", gpu.info.name, gpu.info.backend);
         let renderer = Renderer::new(
             &gpu,
@@ -52,7 +67,22 @@ impl ToonApp {
             .cloned()
             .ok_or("the scene has no camera")?;
         let mut warnings = loaded.assets.warnings.clone();
-        warnings.extend(renderer.diagnostics.iter().map(|d| d.rendered.clone()));
+        let mut live = None;
+        if let Some(path) = scene_file {
+            let ctx = cc.egui_ctx.clone();
+            match Live::open(&path, loaded.project.allows_outside(), move || {
+                ctx.request_repaint()
+            }) {
+                Ok(mut l) => {
+                    l.adopt(&renderer);
+                    live = Some(l);
+                }
+                Err(e) => warnings.push(format!("live reload is off: {e}")),
+            }
+        }
+        if live.is_none() {
+            warnings.extend(renderer.diagnostics.iter().map(|d| d.rendered.clone()));
+        }
         let present = PresentPass::new(&gpu.device, UI_FORMAT, true);
         Ok(ToonApp {
             renderer,
@@ -62,6 +92,8 @@ impl ToonApp {
             frames: 0,
             exit_after_frames,
             warnings,
+            live,
+            clock: Clock::paused_at(0.0),
         })
     }
 
@@ -131,11 +163,43 @@ impl ToonApp {
 
 impl eframe::App for ToonApp {
     fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
-        if !self.warnings.is_empty() {
-            egui::Panel::bottom("warnings").show(ui, |ui| {
-                for w in &self.warnings {
-                    ui.colored_label(egui::Color32::from_rgb(230, 180, 60), w);
+        if let Some(live) = &mut self.live {
+            live.update(&mut self.renderer);
+        }
+        self.renderer.time = self.clock.tick();
+        egui::Panel::top("time").show(ui, |ui| {
+            ui.horizontal(|ui| {
+                let playing = !self.clock.is_paused();
+                if ui.button(if playing { "Pause" } else { "Play" }).clicked() {
+                    if playing {
+                        self.clock.pause()
+                    } else {
+                        self.clock.play()
+                    }
                 }
+                ui.label(format!("t = {:.2} s", self.clock.seconds()));
+                if self.live.is_some() {
+                    ui.label("· live reload on");
+                }
+            });
+        });
+        let mut problems: Vec<String> = self.warnings.clone();
+        if let Some(live) = &self.live {
+            problems.extend(live.all_diagnostics().iter().map(|d| d.rendered.clone()));
+        }
+        if !problems.is_empty() {
+            egui::Panel::bottom("problems").show(ui, |ui| {
+                egui::ScrollArea::vertical()
+                    .max_height(200.0)
+                    .show(ui, |ui| {
+                        for p in &problems {
+                            ui.label(
+                                egui::RichText::new(p)
+                                    .monospace()
+                                    .color(egui::Color32::from_rgb(240, 170, 80)),
+                            );
+                        }
+                    });
             });
         }
         egui::CentralPanel::default()
@@ -155,12 +219,11 @@ impl eframe::App for ToonApp {
                 }
             });
         self.frames += 1;
-        if let Some(n) = self.exit_after_frames {
-            if self.frames >= n {
-                ui.ctx().send_viewport_cmd(egui::ViewportCommand::Close);
-            } else {
-                ui.ctx().request_repaint();
-            }
+        let exiting = self.exit_after_frames.is_some_and(|n| self.frames >= n);
+        if exiting {
+            ui.ctx().send_viewport_cmd(egui::ViewportCommand::Close);
+        } else if self.exit_after_frames.is_some() || !self.clock.is_paused() {
+            ui.ctx().request_repaint();
         }
     }
 }
@@ -168,6 +231,9 @@ impl eframe::App for ToonApp {
 /// Opens the editor window on `source` (blocks until it closes).
 pub fn run(source: SceneSource, exit_after_frames: Option<u64>) -> Result<(), CliError> {
     let loaded = source.load()?;
+    let scene_file = source.scene.clone();
+    let errors: GpuErrors = Default::default();
+    let errors_out = errors.clone();
     let options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
             .with_inner_size([1024.0, 640.0])
@@ -182,8 +248,30 @@ pub fn run(source: SceneSource, exit_after_frames: Option<u64>) -> Result<(), Cl
         options,
         Box::new(move |cc| {
             let loaded = loaded.take().ok_or("the editor was started twice")?;
-            Ok(Box::new(ToonApp::new(cc, loaded, exit_after_frames)?))
+            Ok(Box::new(ToonApp::new(
+                cc,
+                loaded,
+                scene_file.clone(),
+                exit_after_frames,
+                &errors_out,
+            )?))
         }),
     )
-    .map_err(|e| CliError::NoGpu(format!("the editor window could not start: {e}")))
+    .map_err(|e| CliError::NoGpu(format!("the editor window could not start: {e}")))?;
+    // A GPU error while the window ran (caught by the handler, so nothing crashed) still means
+    // something was drawn wrong: say so, and fail the smoke test.
+    let list = errors
+        .lock()
+        .ok()
+        .and_then(|e| e.clone())
+        .and_then(|e| e.lock().ok().map(|l| l.clone()))
+        .unwrap_or_default();
+    match list.first() {
+        Some(first) => Err(CliError::User(format!(
+            "the GPU reported {} error(s) while the window ran; the first: {}",
+            list.len(),
+            first.lines().collect::<Vec<_>>().join(" ")
+        ))),
+        None => Ok(()),
+    }
 }

@@ -13,19 +13,20 @@ pub struct PresentPass {
 
 impl PresentPass {
     /// `encode_srgb`: write sRGB-encoded values (for a linear 8-bit target egui will show).
+    /// Uses the built-in `shaders/scene/present.wgsl` (tested to compile; not user-replaceable).
     pub fn new(
         device: &wgpu::Device,
         target: wgpu::TextureFormat,
         encode_srgb: bool,
     ) -> PresentPass {
-        let source = String::from_utf8_lossy(
-            crate::scene::project::builtin("shaders/scene/present.wgsl").unwrap_or_default(),
+        let path = "shaders/scene/present.wgsl";
+        let compiled = crate::shader::compile(
+            &crate::shader::Library::default(),
+            path,
+            Some(&crate::shader::contract::PRESENT),
         )
-        .to_string();
-        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("PresentPass::module"),
-            source: wgpu::ShaderSource::Wgsl(source.into()),
-        });
+        .unwrap_or_else(|d| panic!("the built-in {path} is tested to compile: {d:?}"));
+        let module = super::scene_pass::shader_module(device, "PresentPass::module", &compiled);
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("PresentPass::layout"),
             entries: &[texture(0, wgpu::TextureViewDimension::D2), sampler(1)],

@@ -114,6 +114,10 @@ impl Project {
         self
     }
 
+    pub fn allows_outside(&self) -> bool {
+        self.allow_outside
+    }
+
     pub fn root(&self) -> Option<&Path> {
         self.root.as_deref()
     }
