@@ -194,6 +194,7 @@ fn load_mesh_scene(mesh: &Path) -> Result<LoadedScene, CliError> {
             scale: Vec3::ONE,
         }],
         sky: None,
+        post: vec![],
     };
     let mut assets = assets::load(&scene, &project);
     assets

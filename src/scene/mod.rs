@@ -260,6 +260,32 @@ impl Sky {
     }
 }
 
+/// A post pass's parameter value as the scene file stores it (see `shader::reflect`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum ParamValue {
+    F32(f32),
+    I32(i32),
+    U32(u32),
+    Bool(bool),
+    Vec2([f32; 2]),
+    Vec3([f32; 3]),
+    Vec4([f32; 4]),
+    Color3([f32; 3]),
+    Color4([f32; 4]),
+}
+
+/// One entry of the post-processing chain: a shader under `shaders/post/`, whether it runs, and
+/// the values of its reflected parameters by field name.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PostPass {
+    pub shader: String,
+    #[serde(default = "yes")]
+    pub enabled: bool,
+    #[serde(default)]
+    pub params: BTreeMap<String, ParamValue>,
+}
+
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Scene {
@@ -270,6 +296,9 @@ pub struct Scene {
     pub objects: Vec<Object>,
     #[serde(default)]
     pub sky: Option<Sky>,
+    /// The post-processing chain, in order.
+    #[serde(default)]
+    pub post: Vec<PostPass>,
 }
 
 /// A scene file that could not be used, with where and why.

@@ -8,6 +8,7 @@
 pub mod compile;
 pub mod contract;
 pub mod library;
+pub mod reflect;
 pub mod watcher;
 
 pub use compile::{Compiled, compile};
