@@ -77,9 +77,12 @@ enum Command {
         scene: Option<PathBuf>,
         #[arg(long, default_value = "1280x720", value_parser = cli::parse_size)]
         size: (u32, u32),
-        /// Frames to time per stage.
+        /// Frames to time per stage (with --reload: reloads to time).
         #[arg(long, default_value_t = 30)]
         frames: usize,
+        /// Measure live reload instead: from writing a changed shader to the first frame using it.
+        #[arg(long)]
+        reload: bool,
     },
     /// Write the built-in project (scene, shaders, assets) into DIR for editing.
     Init {
@@ -136,9 +139,19 @@ fn run(cli: Cli) -> Result<(), CliError> {
             Ok(())
         }
         Some(Command::Bench {
+            reload: true,
+            size,
+            frames,
+            ..
+        }) => {
+            println!("{}", toonbox::render::bench::run_reload(size, frames)?);
+            Ok(())
+        }
+        Some(Command::Bench {
             scene,
             size,
             frames,
+            ..
         }) => {
             let report = toonbox::render::bench::run(
                 &SceneSource {

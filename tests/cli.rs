@@ -241,3 +241,52 @@ fn a_broken_project_shader_falls_back_to_the_builtin_with_a_warning() {
     assert!(stderr.contains("using the built-in"), "{stderr}");
     assert!(png.is_file());
 }
+
+#[test]
+fn check_applies_pass_contracts_and_no_gpu_skips_pipelines() {
+    let dir = temp("check-contract");
+    assert!(toonbox().arg("init").arg(&dir).status().unwrap().success());
+    let toon = dir.join("shaders/scene/toon.wgsl");
+    let src = std::fs::read_to_string(&toon).unwrap();
+    std::fs::write(&toon, src.replace("fn fs_main(", "fn fs_mian(")).unwrap();
+    let out = toonbox()
+        .arg("check")
+        .arg("--no-gpu")
+        .arg(&toon)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("missing entry point `fs_main`"), "{stderr}");
+    let line = src.lines().position(|l| l.contains("fn fs_main(")).unwrap() + 1;
+    assert!(
+        stderr.contains(&format!("shaders/scene/toon.wgsl:{line}:4")),
+        "{stderr}"
+    );
+    assert!(stderr.contains("^"), "a caret under the span: {stderr}");
+    // The same file outside any project is plain WGSL: no contract, so it is fine.
+    let loose = temp("check-loose").join("toon.wgsl");
+    std::fs::write(
+        &loose,
+        src.replace(
+            "#import toonbox::frame::Frame",
+            &std::fs::read_to_string(dir.join("shaders/common/frame.wgsl"))
+                .unwrap()
+                .replace("#define_import_path toonbox::frame", ""),
+        )
+        .replace("fn fs_main(", "fn fs_mian("),
+    )
+    .unwrap();
+    let out = toonbox()
+        .arg("check")
+        .arg("--no-gpu")
+        .arg(&loose)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(String::from_utf8_lossy(&out.stdout).contains("plain WGSL"));
+}

@@ -223,3 +223,119 @@ pub fn run(source: &SceneSource, size: (u32, u32), frames: usize) -> Result<Stri
     }
     Ok(out)
 }
+
+/// `toonbox bench --reload`: the time from writing a changed shader file to the first completed
+/// frame that uses it, through the real watcher, on a fresh project written to a temp folder.
+/// Each sample paints the castle a new flat colour and checks the frame shows it.
+pub fn run_reload(size: (u32, u32), samples: usize) -> Result<String, CliError> {
+    let user = |e: String| CliError::User(e);
+    let dir = std::env::temp_dir().join(format!("toonbox-bench-reload-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    crate::cli::init(&dir, false)?;
+    let toon = dir.join("shaders/scene/toon.wgsl");
+    let original = std::fs::read_to_string(&toon).map_err(|e| user(e.to_string()))?;
+    let color_line = "out.color = vec4<f32>(color, 1.0);";
+    let gpu = Gpu::headless()?;
+    let mut live =
+        crate::live::Live::open(&dir.join("scenes/islands.ron"), false, || {}).map_err(user)?;
+    let mut renderer = Renderer::new(
+        &gpu,
+        &live.scene,
+        &live.assets,
+        &live.library,
+        size.0,
+        size.1,
+    );
+    renderer.settings.view = super::View::Lit;
+    let camera = live
+        .scene
+        .camera(Some("castle"))
+        .cloned()
+        .ok_or_else(|| user("no castle camera".into()))?;
+    renderer.render(&camera);
+    gpu.wait();
+    let (mut total, mut waiting, mut compiling, mut drawing) =
+        (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    for i in 0..samples.max(1) {
+        let level = (i % 2) as f32;
+        let shader = original.replace(
+            color_line,
+            &format!(
+                "out.color = vec4<f32>({level:.1}, {:.1}, 1.0, 1.0);",
+                1.0 - level
+            ),
+        );
+        let written = Instant::now();
+        std::fs::write(&toon, shader).map_err(|e| user(e.to_string()))?;
+        loop {
+            let before = Instant::now();
+            let reloaded = live.update(&mut renderer);
+            if reloaded
+                .shaders
+                .iter()
+                .any(|s| s == "shaders/scene/toon.wgsl")
+            {
+                let compiled = Instant::now();
+                renderer.render(&camera);
+                gpu.wait();
+                let done = Instant::now();
+                total.push(done - written);
+                waiting.push(before - written);
+                compiling.push(compiled - before);
+                drawing.push(done - compiled);
+                break;
+            }
+            if written.elapsed() > Duration::from_secs(10) {
+                return Err(user(format!(
+                    "sample {i}: no reload within 10 s; diagnostics: {:?}",
+                    live.all_diagnostics()
+                )));
+            }
+            std::thread::sleep(Duration::from_millis(1));
+        }
+        // The frame really uses the new shader.
+        let image = renderer
+            .render_rgba(&camera)
+            .map_err(|e| user(e.to_string()))?;
+        let centre = image.get_pixel(size.0 / 2, size.1 / 2).0;
+        let want = [(level * 255.0) as u8, ((1.0 - level) * 255.0) as u8, 255];
+        if centre[..3] != want {
+            return Err(user(format!(
+                "sample {i}: the frame shows {centre:?}, expected {want:?}"
+            )));
+        }
+    }
+    let stats = |v: &[Duration]| {
+        let mut ms: Vec<f64> = v.iter().map(|d| d.as_secs_f64() * 1000.0).collect();
+        ms.sort_by(f64::total_cmp);
+        (ms[ms.len() / 2], ms[0], ms[ms.len() - 1])
+    };
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "toonbox bench --reload: {} samples, {}x{}, adapter {} ({:?})",
+        total.len(),
+        size.0,
+        size.1,
+        gpu.info.name,
+        gpu.info.backend
+    );
+    let _ = writeln!(
+        out,
+        "watcher debounce: {} ms\n",
+        crate::shader::watcher::DEBOUNCE.as_millis()
+    );
+    let _ = writeln!(out, "| step | median ms | min ms | max ms |");
+    let _ = writeln!(out, "|---|---:|---:|---:|");
+    for (name, v) in [
+        ("write -> watcher event drained", &waiting),
+        ("read + compile + pipeline swap", &compiling),
+        ("first frame with the new shader", &drawing),
+        ("total: write -> frame completed", &total),
+    ] {
+        let (median, min, max) = stats(v);
+        let _ = writeln!(out, "| {name} | {median:.1} | {min:.1} | {max:.1} |");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    Ok(out)
+}
