@@ -129,7 +129,8 @@ fn load_mesh_scene(mesh: &Path) -> Result<LoadedScene, CliError> {
         .map(|n| n.to_string_lossy().to_string())
         .ok_or_else(|| user(format!("{}: not a file", mesh.display())))?;
     let project = Project::at(dir);
-    let loaded = assets::load_mesh(&project, &name).map_err(user)?;
+    let loaded =
+        assets::load_mesh(&project, &name).map_err(|d| user(d.location() + ": " + &d.message))?;
     let (min, max) = (loaded.mesh.min, loaded.mesh.max);
     let camera = framing_camera(min, max);
     let size = (max - min).length().max(1e-3);
@@ -196,11 +197,18 @@ fn load_mesh_scene(mesh: &Path) -> Result<LoadedScene, CliError> {
         sky: None,
         post: vec![],
     };
-    let mut assets = assets::load(&scene, &project);
-    assets
-        .warnings
-        .retain(|w| !w.contains("no texture coordinates"));
-    assets.warnings.extend(loaded.warnings);
+    // The mesh is already loaded (its bounds framed the camera): hand it over instead of
+    // reading and processing the file a second time.
+    let preloaded = SceneAssets {
+        warnings: loaded
+            .warnings
+            .iter()
+            .map(|w| assets::mesh_warning(&name, w))
+            .collect(),
+        meshes: [(name.clone(), loaded.mesh)].into(),
+        ..Default::default()
+    };
+    let assets = assets::load_with(&scene, &project, preloaded);
     Ok(LoadedScene {
         scene,
         project,

@@ -214,12 +214,7 @@ impl Live {
         }
         if scene_changed || assets_changed {
             self.assets = assets::load(&self.scene, self.library.project());
-            let warnings: Vec<Diagnostic> = self
-                .assets
-                .warnings
-                .iter()
-                .map(|w| Diagnostic::file("assets", Severity::Warning, w.clone(), vec![]))
-                .collect();
+            let warnings = self.assets.warnings.clone();
             if warnings.is_empty() {
                 self.diagnostics.remove("assets");
             } else {

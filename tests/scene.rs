@@ -118,7 +118,12 @@ fn missing_assets_become_placeholders_with_warnings_naming_the_path() {
     }
     .load()
     .expect("loads anyway");
-    let warnings = loaded.assets.warnings.join("\n");
+    let warnings: String = loaded
+        .assets
+        .warnings
+        .iter()
+        .map(|d| d.rendered.clone())
+        .collect();
     assert!(
         warnings.contains("assets/meshes/no_such_castle.obj") && warnings.contains("unit cube"),
         "{warnings}"
@@ -154,9 +159,15 @@ fn unreadable_image_is_a_placeholder_too() {
     }
     .load()
     .unwrap();
-    let warnings = loaded.assets.warnings.join("\n");
+    let warnings: String = loaded
+        .assets
+        .warnings
+        .iter()
+        .map(|d| d.rendered.clone())
+        .collect();
     assert!(
-        warnings.contains("brick_albedo.png: not a readable image"),
+        warnings.contains("--> assets/textures/brick_albedo.png")
+            && warnings.contains("not a readable image"),
         "{warnings}"
     );
 }
@@ -177,7 +188,12 @@ fn scene_paths_outside_the_project_are_refused_unless_allowed() {
         ..Default::default()
     };
     let loaded = source.load().unwrap();
-    let warnings = loaded.assets.warnings.join("\n");
+    let warnings: String = loaded
+        .assets
+        .warnings
+        .iter()
+        .map(|d| d.rendered.clone())
+        .collect();
     assert!(
         warnings.contains(&rel) && warnings.contains("outside the project"),
         "{warnings}"
@@ -198,5 +214,40 @@ fn scene_paths_outside_the_project_are_refused_unless_allowed() {
         allowed.assets.meshes[&rel].indices.len(),
         3,
         "allowed: the real file"
+    );
+}
+
+#[test]
+fn a_broken_mesh_is_a_placeholder_with_its_line() {
+    let dir = temp_project("broken-mesh");
+    std::fs::create_dir_all(dir.join("assets/meshes")).unwrap();
+    std::fs::write(
+        dir.join("assets/meshes/castle.obj"),
+        "v 0 0 0\nv 1 0 0\nv 0 nan 0\nf 1 2 3\n",
+    )
+    .unwrap();
+    std::fs::write(dir.join("scenes/s.ron"), BUILTIN).unwrap();
+    let loaded = SceneSource {
+        scene: Some(dir.join("scenes/s.ron")),
+        ..Default::default()
+    }
+    .load()
+    .unwrap();
+    let d = loaded
+        .assets
+        .warnings
+        .iter()
+        .find(|d| d.path == "assets/meshes/castle.obj")
+        .expect("a diagnostic on the mesh");
+    assert_eq!(d.line, 3, "{d}");
+    assert!(
+        d.message.contains("not a finite number") && d.rendered.contains("unit cube"),
+        "{d}"
+    );
+    assert_eq!(
+        loaded.assets.meshes["assets/meshes/castle.obj"]
+            .indices
+            .len(),
+        36
     );
 }

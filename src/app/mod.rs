@@ -66,7 +66,12 @@ impl ToonApp {
             .camera(None)
             .cloned()
             .ok_or("the scene has no camera")?;
-        let mut warnings = loaded.assets.warnings.clone();
+        let mut warnings: Vec<String> = loaded
+            .assets
+            .warnings
+            .iter()
+            .map(|d| d.rendered.clone())
+            .collect();
         let mut live = None;
         if let Some(path) = scene_file {
             let ctx = cc.egui_ctx.clone();

@@ -7,9 +7,10 @@
 use std::collections::BTreeMap;
 
 use super::Scene;
-use super::mesh::{self, LoadedObj, MeshData, MeshOptions};
+use super::mesh::{self, LoadedObj, MeshData, MeshError, MeshOptions};
 use super::project::{AssetError, Project};
 use super::ramp::RAMP_WIDTH;
+use crate::diagnostic::{Diagnostic, Severity};
 
 /// A decoded RGBA8 image.
 #[derive(Debug, Clone, PartialEq)]
@@ -86,8 +87,8 @@ pub struct SceneAssets {
     /// The ramp atlas: one `RAMP_WIDTH` row per ramp, in the order of `ramp_rows`.
     pub ramp_atlas: Vec<[u8; 4]>,
     pub ramp_rows: Vec<String>,
-    /// What was substituted or switched off, and why.
-    pub warnings: Vec<String>,
+    /// What was substituted or switched off, and why (each naming its file, and line if known).
+    pub warnings: Vec<Diagnostic>,
 }
 
 impl SceneAssets {
@@ -110,8 +111,10 @@ pub fn unit_cube() -> MeshData {
 }
 
 /// Loads one OBJ through the project (MTL libraries resolve beside it, inside the project).
-pub fn load_mesh(project: &Project, path: &str) -> Result<LoadedObj, String> {
-    let bytes = project.read(path).map_err(|e| e.to_string())?;
+pub fn load_mesh(project: &Project, path: &str) -> Result<LoadedObj, Diagnostic> {
+    let bytes = project
+        .read(path)
+        .map_err(|e| Diagnostic::file(path, Severity::Error, e.to_string(), vec![]))?;
     let text = String::from_utf8_lossy(&bytes);
     let dir = std::path::Path::new(path)
         .parent()
@@ -128,7 +131,20 @@ pub fn load_mesh(project: &Project, path: &str) -> Result<LoadedObj, String> {
             .map_err(|e: AssetError| e.to_string())?;
         String::from_utf8(bytes).map_err(|_| "not UTF-8 text".to_string())
     })
-    .map_err(|e| e.to_string())
+    .map_err(|e| match e {
+        MeshError::AtLine { line, message, .. } => {
+            Diagnostic::at_line(path, &text, line as u32, 1, Severity::Error, message)
+        }
+        MeshError::File { message, .. } => Diagnostic::file(path, Severity::Error, message, vec![]),
+    })
+}
+
+/// A mesh loader's warning (they start with the path) as a diagnostic on that file.
+pub fn mesh_warning(path: &str, warning: &str) -> Diagnostic {
+    let message = warning
+        .strip_prefix(&format!("{path}: "))
+        .unwrap_or(warning);
+    Diagnostic::file(path, Severity::Warning, message, vec![])
 }
 
 pub fn load(scene: &Scene, project: &Project) -> SceneAssets {
@@ -143,27 +159,44 @@ pub fn load_with(scene: &Scene, project: &Project, mut assets: SceneAssets) -> S
         }
         let mesh = match load_mesh(project, &object.mesh) {
             Ok(loaded) => {
-                assets.warnings.extend(loaded.warnings);
+                assets.warnings.extend(
+                    loaded
+                        .warnings
+                        .iter()
+                        .map(|w| mesh_warning(&object.mesh, w)),
+                );
                 loaded.mesh
             }
             Err(why) => {
-                assets
-                    .warnings
-                    .push(format!("{why} (showing a unit cube instead)"));
+                assets.warnings.push(
+                    Diagnostic {
+                        severity: Severity::Warning,
+                        ..why
+                    }
+                    .with_note("showing a unit cube instead"),
+                );
                 unit_cube()
             }
         };
         assets.meshes.insert(object.mesh.clone(), mesh);
     }
     let load_image = |assets: &mut SceneAssets, path: &str| -> Image {
-        match project.read(path).map_err(|e| e.to_string()).and_then(|b| {
+        let decoded = project.read(path).map_err(|e| e.to_string()).and_then(|b| {
             Image::decode(&b).map_err(|e| format!("{path}: not a readable image: {e}"))
-        }) {
+        });
+        match decoded {
             Ok(img) => img,
             Err(why) => {
-                assets
-                    .warnings
-                    .push(format!("{why} (showing a checker instead)"));
+                let message = why
+                    .strip_prefix(&format!("{path}: "))
+                    .unwrap_or(&why)
+                    .to_string();
+                assets.warnings.push(Diagnostic::file(
+                    path,
+                    Severity::Warning,
+                    message,
+                    vec!["showing a checker instead".into()],
+                ));
                 Image::checker()
             }
         }
