@@ -5,7 +5,7 @@
 //! file and line the user wrote, through imports. GLSL 450 fragment shaders (`.frag`) go through
 //! naga's GLSL front end with the same diagnostics (no imports).
 
-use std::collections::{BTreeMap, BTreeSet};
+use std::collections::BTreeMap;
 use std::hash::{Hash, Hasher};
 use std::panic::AssertUnwindSafe;
 
@@ -707,15 +707,6 @@ fn loop_keywords(source: &str) -> Vec<usize> {
         offset += line.len();
     }
     out.sort();
-    out
-}
-
-/// Every shader file a pass depends on: itself and its imports (for the watcher).
-pub fn dependencies(library: &Library, path: &str) -> BTreeSet<String> {
-    let mut out = BTreeSet::from([path.to_string()]);
-    if let Ok(c) = compile(library, path, None) {
-        out.extend(c.imports);
-    }
     out
 }
 

@@ -13,16 +13,3 @@ pub mod watcher;
 
 pub use compile::{Compiled, compile};
 pub use library::Library;
-
-use crate::diagnostic::Diagnostic;
-use crate::scene::Project;
-
-/// Compiles `path` from `project` as plain WGSL (no contract), e.g. for `toonbox check` of a file
-/// that is not one of the passes.
-pub fn validate_file(project: &Project, path: &str) -> Result<Compiled, Vec<Diagnostic>> {
-    compile(
-        &Library::new(project.clone()),
-        path,
-        contract::for_path(path),
-    )
-}
