@@ -78,6 +78,8 @@ struct VertexOutput {
 struct FragmentOutput {
     @location(0) color: vec4<f32>,
     @location(1) normal: vec4<f32>,
+    // The object's id (1-based; 0 is the background), for outlines between objects.
+    @location(2) id: u32,
 };
 
 @vertex
@@ -184,5 +186,6 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front: bool) -> FragmentOutp
     var out: FragmentOutput;
     out.color = vec4<f32>(color, 1.0);
     out.normal = vec4<f32>(view_normal, 1.0);
+    out.id = object.flags.y;
     return out;
 }

@@ -4,7 +4,7 @@
 
 use super::context::Gpu;
 use super::scene_pass::shader_module;
-use super::targets::{COLOR_FORMAT, DEPTH_FORMAT, NORMAL_FORMAT};
+use super::targets::DEPTH_FORMAT;
 use crate::scene::mesh::MeshVertex;
 use crate::shader::Compiled;
 use crate::shader::contract::{Contract, POST, Resource};
@@ -114,9 +114,7 @@ pub fn check(gpu: &Gpu, shader: &Compiled, contract: Option<&Contract>) -> Resul
         let buffers = if contract.vertex_inputs.is_empty() { vec![] } else { vec![Some(vertex_layout)] };
         for entry in contract.entry_points.iter().filter(|e| e.stage == naga::ShaderStage::Fragment) {
             let targets: Vec<Option<wgpu::ColorTargetState>> = entry
-                .color_outputs
-                .iter()
-                .map(|&l| Some(if l == 0 { COLOR_FORMAT } else { NORMAL_FORMAT }.into()))
+                .outputs.iter().map(|&(l, _)| Some(super::targets::format_at(l).into()))
                 .collect();
             let depth = (vertex_module.is_none() && contract.slots.iter().all(|s| s.name != "source")).then(|| wgpu::DepthStencilState {
                 format: DEPTH_FORMAT,

@@ -6,7 +6,7 @@ use wgpu::util::DeviceExt;
 
 use super::context::Gpu;
 use super::gpu_scene::GpuScene;
-use super::targets::{COLOR_FORMAT, DEPTH_FORMAT, NORMAL_FORMAT, Targets};
+use super::targets::{COLOR_FORMAT, DEPTH_FORMAT, ID_FORMAT, NORMAL_FORMAT, Targets};
 use super::uniforms::OBJECT_STRIDE;
 use crate::scene::mesh::MeshVertex;
 use crate::shader::Compiled;
@@ -153,6 +153,7 @@ impl ScenePass {
             let targets = [
                 Some(wgpu::ColorTargetState::from(COLOR_FORMAT)),
                 Some(wgpu::ColorTargetState::from(NORMAL_FORMAT)),
+                Some(wgpu::ColorTargetState::from(ID_FORMAT)),
             ];
             device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some(label),
@@ -253,6 +254,7 @@ impl ScenePass {
             color_attachments: &[
                 attachment(&targets.color_view, clear),
                 attachment(&targets.normal_view, wgpu::Color::TRANSPARENT),
+                attachment(&targets.id_view, wgpu::Color::TRANSPARENT),
             ],
             depth_stencil_attachment: depth(wgpu::LoadOp::Load),
             timestamp_writes: None,

@@ -3,6 +3,17 @@
 pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 pub const NORMAL_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+/// Object ids (0 = background), for outlines between objects and the `ids` view.
+pub const ID_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
+
+/// The format of the scene pass's colour target at `location` (colour, normal, id).
+pub fn format_at(location: u32) -> wgpu::TextureFormat {
+    match location {
+        0 => COLOR_FORMAT,
+        1 => NORMAL_FORMAT,
+        _ => ID_FORMAT,
+    }
+}
 
 pub struct Targets {
     pub width: u32,
@@ -10,6 +21,7 @@ pub struct Targets {
     pub color: wgpu::Texture,
     pub color_view: wgpu::TextureView,
     pub normal_view: wgpu::TextureView,
+    pub id_view: wgpu::TextureView,
     pub depth_view: wgpu::TextureView,
 }
 
@@ -40,12 +52,14 @@ impl Targets {
         );
         let normal = make("Targets::normal", NORMAL_FORMAT, attach);
         let depth = make("Targets::depth", DEPTH_FORMAT, attach);
+        let id = make("Targets::id", ID_FORMAT, attach);
         Targets {
             width,
             height,
             color_view: color.create_view(&Default::default()),
             normal_view: normal.create_view(&Default::default()),
             depth_view: depth.create_view(&Default::default()),
+            id_view: id.create_view(&Default::default()),
             color,
         }
     }

@@ -49,8 +49,8 @@ pub struct Slot {
 pub struct EntryPoint {
     pub name: &'static str,
     pub stage: ShaderStage,
-    /// Fragment colour outputs (vec4<f32> at these locations); ignored for vertex shaders.
-    pub color_outputs: &'static [u32],
+    /// Fragment outputs: (location, WGSL type); ignored for vertex shaders.
+    pub outputs: &'static [(u32, &'static str)],
 }
 
 /// A vertex input the pass's vertex buffer provides: location and vector width (f32 components).
@@ -81,12 +81,12 @@ pub const SCENE: Contract = Contract {
         EntryPoint {
             name: "vs_main",
             stage: ShaderStage::Vertex,
-            color_outputs: &[],
+            outputs: &[],
         },
         EntryPoint {
             name: "fs_main",
             stage: ShaderStage::Fragment,
-            color_outputs: &[0, 1],
+            outputs: &[(0, "vec4<f32>"), (1, "vec4<f32>"), (2, "u32")],
         },
     ],
     slots: &[
@@ -109,12 +109,12 @@ pub const SKY: Contract = Contract {
         EntryPoint {
             name: "vs_main",
             stage: ShaderStage::Vertex,
-            color_outputs: &[],
+            outputs: &[],
         },
         EntryPoint {
             name: "fs_main",
             stage: ShaderStage::Fragment,
-            color_outputs: &[0],
+            outputs: &[(0, "vec4<f32>")],
         },
     ],
     slots: &[
@@ -131,17 +131,17 @@ pub const PRESENT: Contract = Contract {
         EntryPoint {
             name: "vs_main",
             stage: ShaderStage::Vertex,
-            color_outputs: &[],
+            outputs: &[],
         },
         EntryPoint {
             name: "fs_copy",
             stage: ShaderStage::Fragment,
-            color_outputs: &[0],
+            outputs: &[(0, "vec4<f32>")],
         },
         EntryPoint {
             name: "fs_encode_srgb",
             stage: ShaderStage::Fragment,
-            color_outputs: &[0],
+            outputs: &[(0, "vec4<f32>")],
         },
     ],
     slots: &[
@@ -158,7 +158,7 @@ pub const POST: Contract = Contract {
     entry_points: &[EntryPoint {
         name: "fs_main",
         stage: ShaderStage::Fragment,
-        color_outputs: &[0],
+        outputs: &[(0, "vec4<f32>")],
     }],
     slots: &[
         slot(0, 0, "frame", FRAME),
@@ -249,11 +249,7 @@ pub fn check(contract: &Contract, module: &Module, source: &str, path: &str) -> 
         }
         if expected.stage == ShaderStage::Fragment {
             let locations = fragment_outputs(module, &entry.function);
-            let wanted: Vec<(u32, String)> = expected
-                .color_outputs
-                .iter()
-                .map(|&l| (l, "vec4<f32>".to_string()))
-                .collect();
+            let wanted: Vec<(u32, String)> = expected.outputs.iter().map(|&(l, t)| (l, t.to_string())).collect();
             if locations != wanted {
                 let show = |v: &[(u32, String)]| {
                     if v.is_empty() {

@@ -1,4 +1,4 @@
-// expect: shaders/scene/toon.wgsl:27:2 unknown attribute
+// expect: shaders/scene/toon.wgsl:28:2 unknown attribute
 #import toonbox::frame::Frame
 
 struct Object {
@@ -23,6 +23,7 @@ struct VsOut {
 struct FsOut {
     @location(0) color: vec4<f32>,
     @location(1) normal: vec4<f32>,
+    @location(2) id: u32,
 };
 
 @vertx

@@ -1,4 +1,4 @@
-// expect: shaders/scene/toon.wgsl:38:17 expects 4 components
+// expect: shaders/scene/toon.wgsl:39:17 expects 4 components
 #import toonbox::frame::Frame
 
 struct Object {
@@ -23,6 +23,7 @@ struct VsOut {
 struct FsOut {
     @location(0) color: vec4<f32>,
     @location(1) normal: vec4<f32>,
+    @location(2) id: u32,
 };
 
 @vertex

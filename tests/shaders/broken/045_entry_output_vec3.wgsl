@@ -1,4 +1,4 @@
-// expect: shaders/scene/toon.wgsl:36:4 must return
+// expect: shaders/scene/toon.wgsl:37:4 must return
 #import toonbox::frame::Frame
 
 struct Object {
@@ -23,6 +23,7 @@ struct VsOut {
 struct FsOut {
     @location(0) color: vec3<f32>,
     @location(1) normal: vec4<f32>,
+    @location(2) id: u32,
 };
 
 @vertex

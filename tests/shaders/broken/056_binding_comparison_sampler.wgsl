@@ -1,4 +1,4 @@
-// expect: shaders/scene/toon.wgsl:26:1 must be sampler
+// expect: shaders/scene/toon.wgsl:27:1 must be sampler
 #import toonbox::frame::Frame
 
 struct Object {
@@ -23,6 +23,7 @@ struct VsOut {
 struct FsOut {
     @location(0) color: vec4<f32>,
     @location(1) normal: vec4<f32>,
+    @location(2) id: u32,
 };
 @group(0) @binding(4) var material_sampler: sampler_comparison;
 
