@@ -220,7 +220,7 @@ impl Live {
             } else {
                 self.diagnostics.insert("assets".into(), warnings);
             }
-            renderer.set_scene(&self.scene, &self.assets);
+            renderer.set_scene(&self.scene, &self.assets, &self.library);
             done.scene = true;
         }
         done

@@ -160,7 +160,7 @@ impl ToonApp {
                 label: Some("ToonApp::present"),
             });
         self.present
-            .record(&rs.device, &mut encoder, &targets.color_view, view);
+            .record(&rs.device, &mut encoder, self.renderer.output_view(), view);
         rs.queue.submit([encoder.finish()]);
         Some(*id)
     }

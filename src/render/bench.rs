@@ -88,7 +88,7 @@ pub fn run(source: &SceneSource, size: (u32, u32), frames: usize) -> Result<Stri
         .camera(None)
         .cloned()
         .ok_or_else(|| CliError::User("the scene has no camera".into()))?;
-    let renderer = Renderer::new(
+    let mut renderer = Renderer::new(
         &gpu,
         &loaded.scene,
         &loaded.assets,

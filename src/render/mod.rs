@@ -7,6 +7,7 @@ pub mod context;
 pub mod cull;
 pub mod gpu_scene;
 pub mod pipeline_check;
+pub mod post_chain;
 pub mod present_pass;
 pub mod readback;
 mod renderer;

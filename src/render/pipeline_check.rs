@@ -7,7 +7,7 @@ use super::scene_pass::shader_module;
 use super::targets::DEPTH_FORMAT;
 use crate::scene::mesh::MeshVertex;
 use crate::shader::Compiled;
-use crate::shader::contract::{Contract, POST, Resource};
+use crate::shader::contract::{Contract, Resource};
 
 fn binding_type(resource: Resource) -> wgpu::BindingType {
     let texture = |sample_type, view_dimension| wgpu::BindingType::Texture {
@@ -33,8 +33,8 @@ fn binding_type(resource: Resource) -> wgpu::BindingType {
             wgpu::TextureSampleType::Float { filterable: true },
             wgpu::TextureViewDimension::Cube,
         ),
-        Resource::TextureDepth2d => texture(
-            wgpu::TextureSampleType::Depth,
+        Resource::DepthAsFloat => texture(
+            wgpu::TextureSampleType::Float { filterable: false },
             wgpu::TextureViewDimension::D2,
         ),
         Resource::Sampler => wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
@@ -80,7 +80,7 @@ pub fn check(gpu: &Gpu, shader: &Compiled, contract: Option<&Contract>) -> Resul
         return gpu.scoped(|device| drop(shader_module(device, "pipeline_check::module", shader)));
     };
     // Post passes draw after the shared full-screen vertex shader (the present pass's).
-    let post_vertex = if std::ptr::eq(contract, &POST) {
+    let post_vertex = if contract.shared_vertex {
         let library = crate::shader::Library::default();
         let present = crate::shader::compile(
             &library,

@@ -6,11 +6,12 @@ use thiserror::Error;
 use super::context::Gpu;
 use super::cull::Frustum;
 use super::gpu_scene::GpuScene;
+use super::post_chain::{Output, PostChain};
 use super::scene_pass::ScenePass;
 use super::sky_pass::SkyPass;
 use super::targets::Targets;
 use super::uniforms::{FrameUniforms, LightsUniform};
-use super::view::{Background, RenderSettings};
+use super::view::{Background, RenderSettings, View};
 use std::collections::BTreeMap;
 
 use crate::diagnostic::{Diagnostic, Severity};
@@ -47,6 +48,9 @@ pub struct Renderer {
     has_sky: bool,
     /// The shaders now drawing, by path (what a reload compares against).
     shaders: BTreeMap<String, Compiled>,
+    pub post: PostChain,
+    /// Where the last frame's result is.
+    output: Output,
 }
 
 /// The passes whose shaders a project may replace, with their contracts.
@@ -116,6 +120,13 @@ impl Renderer {
             }
         };
         let gpu_scene = GpuScene::new(gpu, &scene_pass, scene, assets);
+        let mut post = PostChain::new(gpu);
+        post.set_entries(gpu, library, &scene.post);
+        diagnostics.extend(
+            post.nodes
+                .iter()
+                .flat_map(|n| n.diagnostics.iter().cloned()),
+        );
         let (sky_pass, sky) = match SkyPass::new(gpu, &sky, &gpu_scene, assets.sky.as_ref()) {
             Ok(pass) => (pass, sky),
             Err(e) => {
@@ -137,6 +148,8 @@ impl Renderer {
             scene: gpu_scene,
             has_sky: assets.sky.is_some(),
             shaders: [(TOON.to_string(), toon), (SKY.to_string(), sky)].into(),
+            post,
+            output: Output::Scene,
         }
     }
 
@@ -148,6 +161,15 @@ impl Renderer {
         library: &Library,
         path: &str,
     ) -> Result<bool, Vec<Diagnostic>> {
+        if path.starts_with("shaders/post/") {
+            let rebuilt = self.post.reload(&self.gpu, library, path)?;
+            if rebuilt {
+                // Re-merge the stored values against the new parameter layout.
+                let entries = self.post.entries();
+                self.post.set_entries(&self.gpu, library, &entries);
+            }
+            return Ok(rebuilt);
+        }
         let Some((_, contract)) = PASS_SHADERS.iter().find(|(p, _)| *p == path) else {
             return Ok(false);
         };
@@ -178,6 +200,12 @@ impl Renderer {
 
     /// For each pass shader now drawing: the files it is made of (itself and its imports).
     pub fn shader_inputs(&self) -> BTreeMap<String, Vec<String>> {
+        let mut inputs = self.post.inputs();
+        inputs.extend(self.pass_inputs());
+        inputs
+    }
+
+    fn pass_inputs(&self) -> BTreeMap<String, Vec<String>> {
         self.shaders
             .iter()
             .map(|(p, c)| {
@@ -192,8 +220,9 @@ impl Renderer {
     }
 
     /// Replaces the scene (after a scene file or an asset changed), keeping the shaders.
-    pub fn set_scene(&mut self, scene: &Scene, assets: &SceneAssets) {
+    pub fn set_scene(&mut self, scene: &Scene, assets: &SceneAssets, library: &Library) {
         self.scene = GpuScene::new(&self.gpu, &self.scene_pass, scene, assets);
+        self.post.set_entries(&self.gpu, library, &scene.post);
         if let Ok(pass) = SkyPass::new(
             &self.gpu,
             &self.shaders[SKY],
@@ -283,8 +312,53 @@ impl Renderer {
         }
     }
 
+    /// Stage 4: the post chain (the final view), or the edge passes alone (the edges view).
+    pub fn record_post(&mut self, encoder: &mut wgpu::CommandEncoder) {
+        let edges_only = |shader: &str| {
+            shader
+                .rsplit('/')
+                .next()
+                .is_some_and(|n| n.starts_with("edges"))
+        };
+        self.output = match self.settings.view {
+            View::Final => self.post.record(
+                &self.gpu,
+                encoder,
+                &self.targets,
+                &self.scene.frame_buffer,
+                None,
+            ),
+            View::Edges => self.post.record(
+                &self.gpu,
+                encoder,
+                &self.targets,
+                &self.scene.frame_buffer,
+                Some(&edges_only),
+            ),
+            _ => Output::Scene,
+        };
+    }
+
+    /// The texture holding the last frame's result (after the post chain, when it ran).
+    pub fn output_texture(&self) -> &wgpu::Texture {
+        self.post.output_texture(self.output, &self.targets)
+    }
+
+    pub fn output_view(&self) -> &wgpu::TextureView {
+        self.post.output_view(self.output, &self.targets)
+    }
+
+    /// Diagnostics of the post chain's entries (broken shaders, dropped parameter values).
+    pub fn post_diagnostics(&self) -> Vec<Diagnostic> {
+        self.post
+            .nodes
+            .iter()
+            .flat_map(|n| n.diagnostics.iter().cloned())
+            .collect()
+    }
+
     /// Renders one frame into `targets` and submits it.
-    pub fn render(&self, camera: &Camera) -> FrameStats {
+    pub fn render(&mut self, camera: &Camera) -> FrameStats {
         let (visible, stats) = self.prepare(camera);
         let mut encoder = self
             .gpu
@@ -294,14 +368,15 @@ impl Renderer {
             });
         self.record_scene(&mut encoder, &visible, false);
         self.record_sky(&mut encoder);
+        self.record_post(&mut encoder);
         self.gpu.queue.submit([encoder.finish()]);
         stats
     }
 
     /// Renders one frame and reads it back as tightly packed sRGB RGBA8 rows.
-    pub fn render_rgba(&self, camera: &Camera) -> Result<image::RgbaImage, RenderError> {
+    pub fn render_rgba(&mut self, camera: &Camera) -> Result<image::RgbaImage, RenderError> {
         self.render(camera);
-        let rgba = super::readback::read_rgba8(&self.gpu, &self.targets.color)
+        let rgba = super::readback::read_rgba8(&self.gpu, self.output_texture())
             .map_err(RenderError::Readback)?;
         image::RgbaImage::from_raw(self.targets.width, self.targets.height, rgba)
             .ok_or_else(|| RenderError::Readback("the readback has the wrong size".into()))

@@ -18,10 +18,12 @@ pub enum View {
     Albedo,
     Normals,
     Depth,
+    /// Just the outlines: the chain's edge passes applied to white (Figure 7 of the reference).
+    Edges,
 }
 
 impl View {
-    pub const ALL: [View; 9] = [
+    pub const ALL: [View; 10] = [
         View::Final,
         View::Lit,
         View::Ambient,
@@ -31,6 +33,7 @@ impl View {
         View::Albedo,
         View::Normals,
         View::Depth,
+        View::Edges,
     ];
 
     pub fn name(self) -> &'static str {
@@ -44,13 +47,14 @@ impl View {
             View::Albedo => "albedo",
             View::Normals => "normals",
             View::Depth => "depth",
+            View::Edges => "edges",
         }
     }
 
     /// The scene shader's `frame.mode.x` for this view (see `shaders/scene/toon.wgsl`).
     pub fn shader_mode(self) -> u32 {
         match self {
-            View::Final | View::Lit => 0,
+            View::Final | View::Lit | View::Edges => 0,
             View::Ambient => 1,
             View::Directional => 2,
             View::Point => 3,

@@ -18,7 +18,9 @@ pub enum Resource {
     /// A sampled 2D texture of unsigned integers.
     Texture2dUint,
     TextureCube,
-    TextureDepth2d,
+    /// The depth buffer read as a 2D float texture with `textureLoad` (unfilterable: GL cannot
+    /// load from a `texture_depth_2d`).
+    DepthAsFloat,
     Sampler,
 }
 
@@ -31,7 +33,9 @@ impl Resource {
             Resource::Texture2d => "texture_2d<f32>".into(),
             Resource::Texture2dUint => "texture_2d<u32>".into(),
             Resource::TextureCube => "texture_cube<f32>".into(),
-            Resource::TextureDepth2d => "texture_depth_2d".into(),
+            Resource::DepthAsFloat => {
+                "texture_2d<f32> (the depth buffer; read it with textureLoad)".into()
+            }
             Resource::Sampler => "sampler".into(),
         }
     }
@@ -62,6 +66,8 @@ pub struct Contract {
     pub entry_points: &'static [EntryPoint],
     pub slots: &'static [Slot],
     pub vertex_inputs: &'static [VertexInput],
+    /// The pass draws after the shared full-screen vertex shader (its file has no vertex stage).
+    pub shared_vertex: bool,
 }
 
 const fn slot(group: u32, binding: u32, name: &'static str, resource: Resource) -> Slot {
@@ -101,6 +107,7 @@ pub const SCENE: Contract = Contract {
         slot(2, 0, "object", Resource::Uniform { max_size: 256 }),
     ],
     vertex_inputs: &[(0, 3), (1, 3), (2, 2), (3, 4)],
+    shared_vertex: false,
 };
 
 pub const SKY: Contract = Contract {
@@ -123,6 +130,7 @@ pub const SKY: Contract = Contract {
         slot(0, 2, "sky_sampler", Resource::Sampler),
     ],
     vertex_inputs: &[],
+    shared_vertex: false,
 };
 
 pub const PRESENT: Contract = Contract {
@@ -149,6 +157,7 @@ pub const PRESENT: Contract = Contract {
         slot(0, 1, "source_sampler", Resource::Sampler),
     ],
     vertex_inputs: &[],
+    shared_vertex: false,
 };
 
 /// A post-processing pass: `fs_main` after the shared full-screen vertex shader; group 0 is fixed,
@@ -164,13 +173,14 @@ pub const POST: Contract = Contract {
         slot(0, 0, "frame", FRAME),
         slot(0, 1, "previous", Resource::Texture2d),
         slot(0, 2, "scene_color", Resource::Texture2d),
-        slot(0, 3, "scene_depth", Resource::TextureDepth2d),
+        slot(0, 3, "scene_depth", Resource::DepthAsFloat),
         slot(0, 4, "scene_normal", Resource::Texture2d),
         slot(0, 5, "scene_id", Resource::Texture2dUint),
         slot(0, 6, "post_sampler", Resource::Sampler),
         slot(1, 0, "params", Resource::Uniform { max_size: 16384 }),
     ],
     vertex_inputs: &[],
+    shared_vertex: true,
 };
 
 /// The contract of a project-relative shader path, or none (checked as plain WGSL).
@@ -249,7 +259,11 @@ pub fn check(contract: &Contract, module: &Module, source: &str, path: &str) -> 
         }
         if expected.stage == ShaderStage::Fragment {
             let locations = fragment_outputs(module, &entry.function);
-            let wanted: Vec<(u32, String)> = expected.outputs.iter().map(|&(l, t)| (l, t.to_string())).collect();
+            let wanted: Vec<(u32, String)> = expected
+                .outputs
+                .iter()
+                .map(|&(l, t)| (l, t.to_string()))
+                .collect();
             if locations != wanted {
                 let show = |v: &[(u32, String)]| {
                     if v.is_empty() {
@@ -487,8 +501,14 @@ fn matches(resource: Resource, module: &Module, var: &naga::GlobalVariable) -> R
                 }
             )
         }),
-        Resource::TextureDepth2d => is_image(inner, ImageDimension::D2, |c| {
-            matches!(c, ImageClass::Depth { multi: false })
+        Resource::DepthAsFloat => is_image(inner, ImageDimension::D2, |c| {
+            matches!(
+                c,
+                ImageClass::Sampled {
+                    kind: ScalarKind::Float,
+                    multi: false
+                }
+            )
         }),
         Resource::Sampler => matches!(inner, TypeInner::Sampler { comparison: false }),
     };
