@@ -29,6 +29,12 @@ fn clamp_pixel(p: vec2<f32>) -> vec2<i32> {
     return clamp(vec2<i32>(floor(p)), vec2<i32>(0), vec2<i32>(target_size()) - 1);
 }
 
+// The previous output at this fragment's own pixel (`in.clip.xy`): one unclamped load, the
+// cheapest read for single-tap passes.
+fn previous_here(frag: vec2<f32>) -> vec4<f32> {
+    return textureLoad(previous, vec2<i32>(frag), 0);
+}
+
 // Colours and scene buffers at a pixel position (in pixels, clamped to the image).
 fn load_previous(p: vec2<f32>) -> vec4<f32> {
     return textureLoad(previous, clamp_pixel(p), 0);

@@ -1,6 +1,6 @@
 // Colour adjustment: multiply and add RGB as the reference does, then brightness, contrast and
 // saturation (around mid-grey and the pixel's luma).
-#import toonbox::post::{previous, post_sampler, luma}
+#import toonbox::post::{previous_here, luma}
 #import toonbox::fullscreen::FullscreenVertex
 
 struct Params {
@@ -19,7 +19,7 @@ struct Params {
 
 @fragment
 fn fs_main(in: FullscreenVertex) -> @location(0) vec4<f32> {
-    let c = textureSampleLevel(previous, post_sampler, in.uv, 0.0);
+    let c = previous_here(in.clip.xy);
     var rgb = c.rgb * params.multiply + params.add;
     rgb = (rgb - 0.5) * params.contrast + 0.5 + params.brightness;
     rgb = mix(vec3<f32>(luma(rgb)), rgb, params.saturation);

@@ -1,7 +1,7 @@
 // Outlines from the scene's buffers: Roberts cross on linear depth, normals and object ids, with
 // taps `width` pixels apart (so the line width does not depend on the resolution) and a depth
 // threshold that grows at grazing angles (where depth changes fast on a flat surface).
-#import toonbox::post::{previous, post_sampler, load_normal, load_id, linear_depth}
+#import toonbox::post::{load_previous, load_normal, load_id, linear_depth}
 #import toonbox::fullscreen::FullscreenVertex
 
 struct Params {
@@ -45,14 +45,15 @@ fn edge(p: vec2<f32>) -> f32 {
     let on_geometry = min(min(na.w, nb.w), min(nc.w, nd.w));
     let normal_edge = step(params.normal_threshold, dn) * on_geometry;
 
-    let ids_differ = load_id(a) != load_id(b) || load_id(c) != load_id(d);
-    let id_edge = select(0.0, 1.0, ids_differ && params.object_edges != 0u);
+    // `|` and `&`, not `||` and `&&`: no branch on a uniform (see shared/notes/platform.md).
+    let ids_differ = (load_id(a) != load_id(b)) | (load_id(c) != load_id(d));
+    let id_edge = select(0.0, 1.0, ids_differ & (params.object_edges != 0u));
     return max(max(depth_edge, normal_edge), id_edge);
 }
 
 @fragment
 fn fs_main(in: FullscreenVertex) -> @location(0) vec4<f32> {
-    let color = textureSampleLevel(previous, post_sampler, in.uv, 0.0);
+    let color = load_previous(in.clip.xy);
     let e = edge(in.clip.xy);
     return vec4<f32>(mix(color.rgb, params.line_color, e), max(color.a, e));
 }

@@ -1,5 +1,6 @@
-// Posterize: quantises each channel to `levels` steps, in sRGB space (where steps look even).
-#import toonbox::post::{previous, post_sampler}
+// Posterize: quantises each channel to `levels` steps in a gamma-2 space (close to sRGB, where
+// steps look even; sqrt and a square are much cheaper than pow on a software GPU).
+#import toonbox::post::previous_here
 #import toonbox::fullscreen::FullscreenVertex
 
 struct Params {
@@ -10,9 +11,9 @@ struct Params {
 
 @fragment
 fn fs_main(in: FullscreenVertex) -> @location(0) vec4<f32> {
-    let c = textureSampleLevel(previous, post_sampler, in.uv, 0.0);
+    let c = previous_here(in.clip.xy);
     let steps = max(params.levels - 1.0, 1.0);
-    let encoded = pow(clamp(c.rgb, vec3<f32>(0.0), vec3<f32>(1.0)), vec3<f32>(1.0 / 2.2));
+    let encoded = sqrt(clamp(c.rgb, vec3<f32>(0.0), vec3<f32>(1.0)));
     let quantised = round(encoded * steps) / steps;
-    return vec4<f32>(pow(quantised, vec3<f32>(2.2)), c.a);
+    return vec4<f32>(quantised * quantised, c.a);
 }

@@ -132,6 +132,22 @@ pub fn run(source: &SceneSource, size: (u32, u32), frames: usize) -> Result<Stri
         )
     });
     let depth_ms = time_gpu(&gpu, frames, |e| renderer.record_scene(e, &visible, true));
+    // Each post pass alone, beside the fullscreen copy floor.
+    let mut post_ms = Vec::new();
+    for i in 0..renderer.post.nodes.len() {
+        let name = renderer.post.nodes[i].shader.clone();
+        let (post, targets, frame) = (
+            &mut renderer.post,
+            &renderer.targets,
+            &renderer.scene.frame_buffer,
+        );
+        post_ms.push((
+            name,
+            time_gpu(&gpu, frames, |e| {
+                post.record_one(&gpu, e, targets, frame, i)
+            }),
+        ));
+    }
     let peak = peak_rss_mb();
 
     let errors = gpu.errors.lock().map(|e| e.len()).unwrap_or(0);
@@ -192,6 +208,14 @@ pub fn run(source: &SceneSource, size: (u32, u32), frames: usize) -> Result<Stri
         readback_ms,
         Some(("clear-only pass", clear_ms)),
     );
+    for (name, ms) in &post_ms {
+        row(
+            &mut out,
+            &format!("post: {name}"),
+            *ms,
+            Some(("fullscreen copy", copy_ms)),
+        );
+    }
     let _ = writeln!(out, "| floor: clear-only pass | {clear_ms:.3} | | | |");
     let _ = writeln!(out, "| floor: fullscreen copy | {copy_ms:.3} | | | |");
     let _ = writeln!(out, "| floor: depth-only draw | {depth_ms:.3} | | | |");

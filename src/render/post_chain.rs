@@ -320,93 +320,114 @@ impl PostChain {
         only: Option<&dyn Fn(&str) -> bool>,
     ) -> Output {
         self.ensure_outputs(&gpu.device, targets.width, targets.height);
+        let runnable: Vec<usize> = (0..self.nodes.len())
+            .filter(|&i| {
+                let n = &self.nodes[i];
+                n.enabled && self.built.contains_key(&n.shader) && only.is_none_or(|f| f(&n.shader))
+            })
+            .collect();
         let mut input = if only.is_some() {
             None
         } else {
             Some(Output::Scene)
         };
         let mut next = 0;
-        let mut result = Output::Scene;
-        for node in &self.nodes {
-            let selected = only.is_none_or(|f| f(&node.shader));
-            let Some(built) = self
-                .built
-                .get(&node.shader)
-                .filter(|_| node.enabled && selected)
-            else {
-                continue;
-            };
+        for i in runnable {
             let previous = match input {
                 Some(o) => self.output_view(o, targets),
                 None => &self.white,
             };
-            let frame_group = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("PostChain::frame_group"),
-                layout: &self.frame_layout,
-                entries: &[
-                    wgpu::BindGroupEntry {
-                        binding: 0,
-                        resource: frame.as_entire_binding(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 1,
-                        resource: wgpu::BindingResource::TextureView(previous),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 2,
-                        resource: wgpu::BindingResource::TextureView(&targets.color_view),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 3,
-                        resource: wgpu::BindingResource::TextureView(&targets.depth_view),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 4,
-                        resource: wgpu::BindingResource::TextureView(&targets.normal_view),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 5,
-                        resource: wgpu::BindingResource::TextureView(&targets.id_view),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 6,
-                        resource: wgpu::BindingResource::Sampler(&self.sampler),
-                    },
-                ],
-            });
-            let params_group = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("PostChain::params_group"),
-                layout: &self.params_layout,
-                entries: &[wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: node.params_buffer.as_entire_binding(),
-                }],
-            });
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("PostChain::pass"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: &self.outputs[next].1,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                depth_stencil_attachment: None,
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
-            pass.set_pipeline(&built.pipeline);
-            pass.set_bind_group(0, &frame_group, &[]);
-            pass.set_bind_group(1, &params_group, &[]);
-            pass.draw(0..3, 0..1);
-            drop(pass);
-            result = Output::Ping(next);
-            input = Some(result);
+            self.draw_node(gpu, encoder, targets, frame, i, previous, next);
+            input = Some(Output::Ping(next));
             next = 1 - next;
         }
-        result
+        input.unwrap_or(Output::Scene)
+    }
+
+    /// Records node `index` alone on a white input, enabled or not (for the benchmark).
+    pub fn record_one(
+        &mut self,
+        gpu: &Gpu,
+        encoder: &mut wgpu::CommandEncoder,
+        targets: &Targets,
+        frame: &wgpu::Buffer,
+        index: usize,
+    ) {
+        self.ensure_outputs(&gpu.device, targets.width, targets.height);
+        if self
+            .nodes
+            .get(index)
+            .is_some_and(|n| self.built.contains_key(&n.shader))
+        {
+            self.draw_node(gpu, encoder, targets, frame, index, &self.white, 0);
+        }
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn draw_node(
+        &self,
+        gpu: &Gpu,
+        encoder: &mut wgpu::CommandEncoder,
+        targets: &Targets,
+        frame: &wgpu::Buffer,
+        index: usize,
+        previous: &wgpu::TextureView,
+        output: usize,
+    ) {
+        let node = &self.nodes[index];
+        let Some(built) = self.built.get(&node.shader) else {
+            return;
+        };
+        let view = |binding, view| wgpu::BindGroupEntry {
+            binding,
+            resource: wgpu::BindingResource::TextureView(view),
+        };
+        let frame_group = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("PostChain::frame_group"),
+            layout: &self.frame_layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: frame.as_entire_binding(),
+                },
+                view(1, previous),
+                view(2, &targets.color_view),
+                view(3, &targets.depth_view),
+                view(4, &targets.normal_view),
+                view(5, &targets.id_view),
+                wgpu::BindGroupEntry {
+                    binding: 6,
+                    resource: wgpu::BindingResource::Sampler(&self.sampler),
+                },
+            ],
+        });
+        let params_group = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("PostChain::params_group"),
+            layout: &self.params_layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: node.params_buffer.as_entire_binding(),
+            }],
+        });
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("PostChain::pass"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: &self.outputs[output].1,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            depth_stencil_attachment: None,
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_pipeline(&built.pipeline);
+        pass.set_bind_group(0, &frame_group, &[]);
+        pass.set_bind_group(1, &params_group, &[]);
+        pass.draw(0..3, 0..1);
     }
 }
