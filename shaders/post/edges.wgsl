@@ -1,7 +1,7 @@
 // Outlines from the scene's buffers: Roberts cross on linear depth, normals and object ids, with
 // taps `width` pixels apart (so the line width does not depend on the resolution) and a depth
 // threshold that grows at grazing angles (where depth changes fast on a flat surface).
-#import toonbox::post::{load_previous, load_normal, load_id, linear_depth}
+#import toonbox::post::{previous, post_sampler, load_normal, load_id, linear_depth}
 #import toonbox::fullscreen::FullscreenVertex
 
 struct Params {
@@ -53,7 +53,8 @@ fn edge(p: vec2<f32>) -> f32 {
 
 @fragment
 fn fs_main(in: FullscreenVertex) -> @location(0) vec4<f32> {
-    let color = load_previous(in.clip.xy);
+    // Sampled by uv, not loaded: in the edges view `previous` is a 1×1 white texture.
+    let color = textureSampleLevel(previous, post_sampler, in.uv, 0.0);
     let e = edge(in.clip.xy);
     return vec4<f32>(mix(color.rgb, params.line_color, e), max(color.a, e));
 }
