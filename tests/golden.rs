@@ -94,6 +94,23 @@ fn albedo_normals_depth_views() {
 }
 
 #[test]
+fn ids_and_ramp_coordinate_views() {
+    let ids = render(islands(), None, view(View::Ids));
+    // Every object gets its own colour: at least a dozen distinct ones.
+    let distinct: BTreeSet<[u8; 4]> = ids.pixels().map(|p| p.0).collect();
+    assert!(
+        distinct.len() >= 12,
+        "only {} colours in the ids view",
+        distinct.len()
+    );
+    assert_golden("islands_ids", &ids);
+    assert_golden(
+        "islands_ramp_coords",
+        &render(islands(), None, view(View::RampCoords)),
+    );
+}
+
+#[test]
 fn normal_mapping_visibly_changes_the_castle() {
     let on = render(
         islands(),

@@ -53,6 +53,15 @@ const MODE_SPOT: u32 = 4u;
 const MODE_ALBEDO: u32 = 5u;
 const MODE_NORMALS: u32 = 6u;
 const MODE_DEPTH: u32 = 7u;
+const MODE_IDS: u32 = 8u;
+const MODE_RAMP_COORDS: u32 = 9u;
+
+// A distinct colour per object id (a hash of the id), in linear RGB.
+fn id_color(id: u32) -> vec3<f32> {
+    let h = id * 2654435761u;
+    let c = vec3<f32>(f32(h & 255u), f32((h >> 8u) & 255u), f32((h >> 16u) & 255u)) / 255.0;
+    return pow(0.25 + 0.75 * c, vec3<f32>(2.2));
+}
 
 struct VertexInput {
     @location(0) position: vec3<f32>,
@@ -182,6 +191,27 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front: bool) -> FragmentOutp
         let far = frame.depth_range.y;
         let d = clamp(log(max(dist, near) / near) / log(far / near), 0.0, 1.0);
         color = vec3<f32>(pow(d, 2.2));
+    } else if mode == MODE_IDS {
+        color = id_color(object.flags.y);
+    } else if mode == MODE_RAMP_COORDS {
+        // Each light type's ramp coordinate for its first light: red = directional clamp(N·L),
+        // green = point attenuation, blue = spot attenuation (as the ramps see them).
+        var coords = vec3<f32>(0.0);
+        if (in.control.x >> 8u) > 0u {
+            coords.x = clamp(dot(n, normalize(-lights.directional[0].direction.xyz)), 0.0, 1.0);
+        }
+        if in.control.z > 0u {
+            let d = length(lights.point[0].position.xyz - in.world);
+            coords.y = clamp(attenuation(lights.point[0].atten, d), 0.0, 1.0);
+        }
+        if in.control.w > 0u {
+            let light = lights.spot[0];
+            let to_light = light.position.xyz - in.world;
+            let facing = dot(-normalize(light.direction.xyz), normalize(to_light));
+            let a = pow(max(facing, 0.0), light.atten.w) * attenuation(light.atten, length(to_light));
+            coords.z = clamp(select(0.0, a, facing >= light.direction.w), 0.0, 1.0);
+        }
+        color = pow(coords, vec3<f32>(2.2));
     }
     var out: FragmentOutput;
     out.color = vec4<f32>(color, 1.0);

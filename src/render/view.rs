@@ -18,12 +18,16 @@ pub enum View {
     Albedo,
     Normals,
     Depth,
+    /// A false colour per object.
+    Ids,
+    /// False colour of each light type's ramp coordinate (r: directional, g: point, b: spot).
+    RampCoords,
     /// Just the outlines: the chain's edge passes applied to white (Figure 7 of the reference).
     Edges,
 }
 
 impl View {
-    pub const ALL: [View; 10] = [
+    pub const ALL: [View; 12] = [
         View::Final,
         View::Lit,
         View::Ambient,
@@ -33,6 +37,8 @@ impl View {
         View::Albedo,
         View::Normals,
         View::Depth,
+        View::Ids,
+        View::RampCoords,
         View::Edges,
     ];
 
@@ -48,6 +54,8 @@ impl View {
             View::Normals => "normals",
             View::Depth => "depth",
             View::Edges => "edges",
+            View::Ids => "ids",
+            View::RampCoords => "ramp-coords",
         }
     }
 
@@ -62,6 +70,8 @@ impl View {
             View::Albedo => 5,
             View::Normals => 6,
             View::Depth => 7,
+            View::Ids => 8,
+            View::RampCoords => 9,
         }
     }
 
