@@ -36,6 +36,8 @@ pub struct ToonApp {
     /// The watched project, when a scene file was opened.
     live: Option<Live>,
     clock: Clock,
+    /// What the last frame drew.
+    stats: crate::render::FrameStats,
 }
 
 impl ToonApp {
@@ -99,6 +101,7 @@ impl ToonApp {
             warnings,
             live,
             clock: Clock::paused_at(0.0),
+            stats: Default::default(),
         })
     }
 
@@ -111,7 +114,7 @@ impl ToonApp {
         let rs = frame.wgpu_render_state()?;
         self.renderer.resize(size.0, size.1);
         let camera = self.orbit.camera();
-        self.renderer.render(&camera);
+        self.stats = self.renderer.render(&camera);
         let targets = &self.renderer.targets;
         let stale = self
             .shown
@@ -183,6 +186,10 @@ impl eframe::App for ToonApp {
                     }
                 }
                 ui.label(format!("t = {:.2} s", self.clock.seconds()));
+                ui.label(format!(
+                    "· {} drawn, {} culled",
+                    self.stats.drawn, self.stats.culled
+                ));
                 if self.live.is_some() {
                     ui.label("· live reload on");
                 }

@@ -111,6 +111,11 @@ pub fn run(source: &SceneSource, size: (u32, u32), frames: usize) -> Result<Stri
     }
     let cull_ms = median(cull);
     let scene_ms = time_gpu(&gpu, frames, |e| renderer.record_scene(e, &visible, false));
+    // The same frame with culling off: every object drawn.
+    let everything = vec![true; visible.len()];
+    let unculled_ms = time_gpu(&gpu, frames, |e| {
+        renderer.record_scene(e, &everything, false)
+    });
     let sky_ms = time_gpu(&gpu, frames, |e| renderer.record_sky(e));
     let mut readback = Vec::new();
     for _ in 0..frames {
@@ -201,6 +206,12 @@ pub fn run(source: &SceneSource, size: (u32, u32), frames: usize) -> Result<Stri
         scene_ms,
         Some(("depth-only draw", depth_ms)),
     );
+    row(
+        &mut out,
+        "scene pass, culling off",
+        unculled_ms,
+        Some(("depth-only draw", depth_ms)),
+    );
     row(&mut out, "sky", sky_ms, Some(("fullscreen copy", copy_ms)));
     row(
         &mut out,
@@ -232,6 +243,14 @@ pub fn run(source: &SceneSource, size: (u32, u32), frames: usize) -> Result<Stri
         out,
         "  scene pass <= 3x depth-only floor: {ratio:.2}x, {}",
         verdict(ratio <= 3.0)
+    );
+    let culled_ratio = scene_ms / unculled_ms.max(1e-6);
+    let _ = writeln!(
+        out,
+        "  culled frame <= 0.25x unculled (meaningful when most objects are culled): {culled_ratio:.2}x with {} of {} objects drawn, {}",
+        stats.drawn,
+        visible.len(),
+        verdict(culled_ratio <= 0.25)
     );
     let _ = writeln!(
         out,

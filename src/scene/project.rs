@@ -21,6 +21,7 @@ macro_rules! builtin_files {
 pub const BUILTIN_FILES: &[(&str, &[u8])] = builtin_files![
     "scenes/islands.ron",
     "scenes/banding.ron",
+    "scenes/forest.ron",
     "shaders/common/frame.wgsl",
     "shaders/common/fullscreen.wgsl",
     "shaders/common/post.wgsl",

@@ -5,6 +5,7 @@
 //! seed always gives the same files; `tests/builtin.rs` regenerates them and compares with the
 //! committed copies, so the generator and the assets cannot drift apart.
 
+mod forest;
 mod meshes;
 mod textures;
 
@@ -19,6 +20,7 @@ pub fn files() -> Vec<(String, Vec<u8>)> {
     for (path, image) in textures::all() {
         out.push((path, encode_png(&image)));
     }
+    out.push(("scenes/forest.ron".into(), forest::scene().into_bytes()));
     out
 }
 
