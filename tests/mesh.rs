@@ -262,3 +262,46 @@ fn mikktspace_tangents_are_unit_orthogonal_and_follow_u() {
         );
     }
 }
+
+#[test]
+fn edge_adjacency_of_the_shared_models() {
+    use toonbox::scene::edges::{EdgeMesh, NO_VERTEX};
+    // (file, boundary edges at least, non-manifold edges at least)
+    for (file, boundary, non_manifold) in [
+        ("teapot.obj", 1000, 0),
+        ("suzanne.obj", 1, 1),
+        ("cow.obj", 0, 0),
+        ("fandisk.obj", 0, 0),
+    ] {
+        let mesh = load(&shared(file)).unwrap().mesh;
+        let e = EdgeMesh::build(&mesh);
+        assert!(
+            e.boundary_edges >= boundary,
+            "{file}: {} boundary edges",
+            e.boundary_edges
+        );
+        assert!(
+            e.non_manifold_edges >= non_manifold,
+            "{file}: {} non-manifold edges",
+            e.non_manifold_edges
+        );
+        if boundary == 0 && non_manifold == 0 {
+            assert_eq!(
+                e.boundary_edges + e.non_manifold_edges,
+                0,
+                "{file} is closed"
+            );
+        }
+        let n = e.positions.len() as u32;
+        for edge in &e.edges {
+            assert!(
+                edge.v0 < n && edge.v1 < n && edge.opposite0 < n,
+                "{file}: {edge:?}"
+            );
+            assert!(
+                edge.opposite1 == NO_VERTEX || edge.opposite1 < n,
+                "{file}: {edge:?}"
+            );
+        }
+    }
+}

@@ -211,7 +211,8 @@ fn degenerate(t: &[Corner; 3]) -> bool {
 
 /// Angle-weighted vertex normals over welded positions, split at creases.
 fn smooth_normals(triangles: &mut [[Corner; 3]], crease_angle_deg: f32) {
-    let key = |p: Vec3| p.to_array().map(f32::to_bits);
+    // `+ 0.0` turns −0.0 into 0.0, so both weld together.
+    let key = |p: Vec3| p.to_array().map(|x| (x + 0.0).to_bits());
     let face_normals: Vec<Vec3> = triangles
         .iter()
         .map(|t| {
@@ -346,12 +347,15 @@ pub fn uv_sphere(radius: f32, rings: u32, segments: u32) -> MeshData {
     let mut flat = Vec::new();
     let point = |r: u32, s: u32| {
         let theta = std::f32::consts::PI * r as f32 / rings as f32;
-        let phi = std::f32::consts::TAU * s as f32 / segments as f32;
-        let n = Vec3::new(
-            theta.sin() * phi.cos(),
-            theta.cos(),
-            theta.sin() * phi.sin(),
-        );
+        // The seam (s = segments) reuses s = 0's position exactly, so the sphere is closed.
+        let phi = std::f32::consts::TAU * (s % segments) as f32 / segments as f32;
+        // Poles exactly on the axis (sin π is not 0 in f32).
+        let ring = if r == 0 || r == rings {
+            0.0
+        } else {
+            theta.sin()
+        };
+        let n = Vec3::new(ring * phi.cos(), theta.cos(), ring * phi.sin());
         MeshVertex {
             position: (n * radius).to_array(),
             normal: n.to_array(),
@@ -367,11 +371,12 @@ pub fn uv_sphere(radius: f32, rings: u32, segments: u32) -> MeshData {
                 point(r + 1, s + 1),
                 point(r, s + 1),
             );
+            // Counter-clockwise seen from outside.
             if r != 0 {
-                flat.extend([a, c, d]);
+                flat.extend([a, d, c]);
             }
             if r + 1 != rings {
-                flat.extend([a, b, c]);
+                flat.extend([a, c, b]);
             }
         }
     }

@@ -8,6 +8,7 @@
 //! is `assets`' job; this module only parses and checks the description.
 
 pub mod assets;
+pub mod edges;
 pub mod generate;
 pub mod mesh;
 pub mod project;
