@@ -266,9 +266,10 @@ fn mikktspace_tangents_are_unit_orthogonal_and_follow_u() {
 #[test]
 fn edge_adjacency_of_the_shared_models() {
     use toonbox::scene::edges::{EdgeMesh, NO_VERTEX};
-    // (file, boundary edges at least, non-manifold edges at least)
+    // (file, boundary edges at least, non-manifold edges at least). The teapot's 1,036 open edges
+    // of the raw file are mostly seams between duplicated vertices: welded, 160 remain.
     for (file, boundary, non_manifold) in [
-        ("teapot.obj", 1000, 0),
+        ("teapot.obj", 100, 0),
         ("suzanne.obj", 1, 1),
         ("cow.obj", 0, 0),
         ("fandisk.obj", 0, 0),
