@@ -196,6 +196,7 @@ fn load_mesh_scene(mesh: &Path) -> Result<LoadedScene, CliError> {
         }],
         sky: None,
         post: vec![],
+        silhouettes: Default::default(),
     };
     // The mesh is already loaded (its bounds framed the camera): hand it over instead of
     // reading and processing the file a second time.

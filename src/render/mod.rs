@@ -12,6 +12,7 @@ pub mod present_pass;
 pub mod readback;
 mod renderer;
 pub mod scene_pass;
+pub mod silhouette_pass;
 pub mod sky_pass;
 pub mod targets;
 pub mod uniforms;

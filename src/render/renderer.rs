@@ -8,6 +8,7 @@ use super::cull::Frustum;
 use super::gpu_scene::GpuScene;
 use super::post_chain::{Output, PostChain};
 use super::scene_pass::ScenePass;
+use super::silhouette_pass::SilhouettePass;
 use super::sky_pass::SkyPass;
 use super::targets::Targets;
 use super::uniforms::{FrameUniforms, LightsUniform};
@@ -49,6 +50,8 @@ pub struct Renderer {
     /// The shaders now drawing, by path (what a reload compares against).
     shaders: BTreeMap<String, Compiled>,
     pub post: PostChain,
+    /// Strokes from the geometry's edges (none if the adapter cannot run the compute pass).
+    silhouettes: Option<SilhouettePass>,
     /// Where the last frame's result is.
     output: Output,
 }
@@ -81,6 +84,29 @@ fn initial_shader(
 fn builtin_shader(path: &str, contract: &Contract) -> Compiled {
     crate::shader::compile(&Library::default(), path, Some(contract))
         .unwrap_or_else(|d| panic!("the built-in {path} is tested to compile: {d:?}"))
+}
+
+/// The silhouette pass for a scene; if the adapter cannot build it, a warning and none.
+fn build_silhouettes(
+    gpu: &Gpu,
+    gpu_scene: &GpuScene,
+    scene: &Scene,
+    assets: &SceneAssets,
+    diagnostics: &mut Vec<Diagnostic>,
+) -> Option<SilhouettePass> {
+    let meshes: Vec<&crate::scene::mesh::MeshData> = assets.meshes.values().collect();
+    match SilhouettePass::new(gpu, gpu_scene, &meshes, scene.silhouettes.clone()) {
+        Ok(pass) => Some(pass),
+        Err(e) => {
+            diagnostics.push(Diagnostic::file(
+                "shaders/scene/silhouette_extract.wgsl",
+                Severity::Warning,
+                format!("silhouette strokes are unavailable on this adapter: {e}"),
+                vec![],
+            ));
+            None
+        }
+    }
 }
 
 impl Renderer {
@@ -120,6 +146,7 @@ impl Renderer {
             }
         };
         let gpu_scene = GpuScene::new(gpu, &scene_pass, scene, assets);
+        let silhouettes = build_silhouettes(gpu, &gpu_scene, scene, assets, &mut diagnostics);
         let mut post = PostChain::new(gpu);
         post.set_entries(gpu, library, &scene.post);
         diagnostics.extend(
@@ -149,6 +176,7 @@ impl Renderer {
             has_sky: assets.sky.is_some(),
             shaders: [(TOON.to_string(), toon), (SKY.to_string(), sky)].into(),
             post,
+            silhouettes,
             output: Output::Scene,
         }
     }
@@ -222,6 +250,8 @@ impl Renderer {
     /// Replaces the scene (after a scene file or an asset changed), keeping the shaders.
     pub fn set_scene(&mut self, scene: &Scene, assets: &SceneAssets, library: &Library) {
         self.scene = GpuScene::new(&self.gpu, &self.scene_pass, scene, assets);
+        let mut ignored = Vec::new();
+        self.silhouettes = build_silhouettes(&self.gpu, &self.scene, scene, assets, &mut ignored);
         self.post.set_entries(&self.gpu, library, &scene.post);
         if let Ok(pass) = SkyPass::new(
             &self.gpu,
@@ -312,6 +342,46 @@ impl Renderer {
         }
     }
 
+    /// Silhouette strokes, for the silhouette views and, when the scene enables them, the final one.
+    pub fn record_silhouettes(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        visible: &[bool],
+        eye: glam::Vec3,
+    ) {
+        let Some(pass) = &self.silhouettes else {
+            return;
+        };
+        let wanted = match self.settings.view {
+            View::Silhouettes | View::SilhouetteWireframe => true,
+            View::Final => pass.settings.enabled,
+            _ => false,
+        };
+        if !wanted {
+            return;
+        }
+        if self.settings.view == View::SilhouetteWireframe {
+            // Strokes alone on white, still hidden behind the surfaces in front of them.
+            let _clear = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("Renderer::white"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &self.targets.color_view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color::WHITE),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: None,
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+        }
+        pass.record(&self.gpu, encoder, &self.targets, visible, eye);
+    }
+
     /// Stage 4: the post chain (the final view), or the edge passes alone (the edges view).
     pub fn record_post(&mut self, encoder: &mut wgpu::CommandEncoder) {
         let edges_only = |shader: &str| {
@@ -368,6 +438,7 @@ impl Renderer {
             });
         self.record_scene(&mut encoder, &visible, false);
         self.record_sky(&mut encoder);
+        self.record_silhouettes(&mut encoder, &visible, camera.eye);
         self.record_post(&mut encoder);
         self.gpu.queue.submit([encoder.finish()]);
         stats

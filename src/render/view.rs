@@ -22,12 +22,16 @@ pub enum View {
     Ids,
     /// False colour of each light type's ramp coordinate (r: directional, g: point, b: spot).
     RampCoords,
+    /// The lit scene with silhouette and crease strokes from the geometry (Figure 9).
+    Silhouettes,
+    /// Only the strokes, on white (Figure 10).
+    SilhouetteWireframe,
     /// Just the outlines: the chain's edge passes applied to white (Figure 7 of the reference).
     Edges,
 }
 
 impl View {
-    pub const ALL: [View; 12] = [
+    pub const ALL: [View; 14] = [
         View::Final,
         View::Lit,
         View::Ambient,
@@ -40,6 +44,8 @@ impl View {
         View::Ids,
         View::RampCoords,
         View::Edges,
+        View::Silhouettes,
+        View::SilhouetteWireframe,
     ];
 
     pub fn name(self) -> &'static str {
@@ -54,6 +60,8 @@ impl View {
             View::Normals => "normals",
             View::Depth => "depth",
             View::Edges => "edges",
+            View::Silhouettes => "silhouettes",
+            View::SilhouetteWireframe => "silhouette-wireframe",
             View::Ids => "ids",
             View::RampCoords => "ramp-coords",
         }
@@ -62,7 +70,11 @@ impl View {
     /// The scene shader's `frame.mode.x` for this view (see `shaders/scene/toon.wgsl`).
     pub fn shader_mode(self) -> u32 {
         match self {
-            View::Final | View::Lit | View::Edges => 0,
+            View::Final
+            | View::Lit
+            | View::Edges
+            | View::Silhouettes
+            | View::SilhouetteWireframe => 0,
             View::Ambient => 1,
             View::Directional => 2,
             View::Point => 3,

@@ -261,6 +261,53 @@ impl Sky {
     }
 }
 
+/// Silhouette and crease strokes drawn from the meshes' edges (see `render::silhouette_pass`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Silhouettes {
+    /// Drawn in the final view (the `silhouettes` views always draw them).
+    #[serde(default)]
+    pub enabled: bool,
+    #[serde(default = "default_stroke_width")]
+    pub width_px: f32,
+    /// Creases: edges whose faces meet at more than this angle.
+    #[serde(default = "default_crease")]
+    pub crease_deg: f32,
+    #[serde(default = "yes")]
+    pub creases: bool,
+    #[serde(default = "default_stroke_color")]
+    pub color: Srgb,
+    /// Clip-space depth bias toward the camera, so strokes are not eaten by their own surface.
+    #[serde(default = "default_stroke_bias")]
+    pub depth_bias: f32,
+}
+
+fn default_stroke_width() -> f32 {
+    2.0
+}
+fn default_crease() -> f32 {
+    40.0
+}
+fn default_stroke_color() -> Srgb {
+    [0.08, 0.06, 0.1]
+}
+fn default_stroke_bias() -> f32 {
+    0.0005
+}
+
+impl Default for Silhouettes {
+    fn default() -> Self {
+        Silhouettes {
+            enabled: false,
+            width_px: default_stroke_width(),
+            crease_deg: default_crease(),
+            creases: true,
+            color: default_stroke_color(),
+            depth_bias: default_stroke_bias(),
+        }
+    }
+}
+
 /// A post pass's parameter value as the scene file stores it (see `shader::reflect`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub enum ParamValue {
@@ -300,6 +347,8 @@ pub struct Scene {
     /// The post-processing chain, in order.
     #[serde(default)]
     pub post: Vec<PostPass>,
+    #[serde(default)]
+    pub silhouettes: Silhouettes,
 }
 
 /// A scene file that could not be used, with where and why.

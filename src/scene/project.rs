@@ -34,6 +34,8 @@ pub const BUILTIN_FILES: &[(&str, &[u8])] = builtin_files![
     "shaders/scene/toon.wgsl",
     "shaders/scene/sky.wgsl",
     "shaders/scene/present.wgsl",
+    "shaders/scene/silhouette_extract.wgsl",
+    "shaders/scene/silhouette_draw.wgsl",
     "assets/meshes/island_top.obj",
     "assets/meshes/island_rock.obj",
     "assets/meshes/sea.obj",

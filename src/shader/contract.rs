@@ -190,6 +190,8 @@ pub fn for_path(path: &str) -> Option<&'static Contract> {
         "shaders/scene/toon.wgsl" => Some(&SCENE),
         "shaders/scene/sky.wgsl" => Some(&SKY),
         "shaders/scene/present.wgsl" => Some(&PRESENT),
+        // Internal passes with their own fixed layouts, checked as plain WGSL.
+        "shaders/scene/silhouette_extract.wgsl" | "shaders/scene/silhouette_draw.wgsl" => None,
         p if p.starts_with("shaders/post/") && crate::shader::library::is_shader(p) => Some(&POST),
         _ => None,
     }
