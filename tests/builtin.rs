@@ -83,7 +83,10 @@ fn every_builtin_shader_compiles_against_its_contract() {
     for path in passes {
         let contract = toonbox::shader::contract::for_path(path);
         let internal = path.contains("silhouette_");
-        assert!(contract.is_some() || internal, "{path} has no pass contract");
+        assert!(
+            contract.is_some() || internal,
+            "{path} has no pass contract"
+        );
         if let Err(diagnostics) = toonbox::shader::compile(&library, path, contract) {
             panic!(
                 "{}",

@@ -1,0 +1,205 @@
+//! Silhouettes by geometry. On a sphere: the strokes form a closed ring (every angular bin around the
+//! centre has stroke pixels), lie outside or on the rim of the filled disc, and are as wide as asked
+//! within a pixel. On every shared model: the strokes cover the outer contour of the model's mask.
+
+mod common;
+
+use std::collections::VecDeque;
+use std::path::PathBuf;
+
+use common::{assert_golden, gpu};
+use image::RgbaImage;
+use toonbox::cli::SceneSource;
+use toonbox::render::{Background, Renderer, View};
+use toonbox::shader::Library;
+
+const SIZE: (u32, u32) = (320, 192);
+
+fn render(source: SceneSource, width_px: f32, view: View) -> RgbaImage {
+    let mut loaded = source.load().unwrap();
+    loaded.scene.silhouettes.width_px = width_px;
+    let mut renderer = Renderer::new(
+        gpu(),
+        &loaded.scene,
+        &loaded.assets,
+        &Library::new(loaded.project.clone()),
+        SIZE.0,
+        SIZE.1,
+    );
+    assert!(
+        renderer.diagnostics.is_empty(),
+        "{:?}",
+        renderer.diagnostics
+    );
+    renderer.settings.view = view;
+    renderer.settings.background = Some(Background::Color([0.0; 3]));
+    let camera = loaded.scene.camera(None).unwrap().clone();
+    renderer.render_rgba(&camera).unwrap()
+}
+
+fn sphere() -> SceneSource {
+    SceneSource {
+        scene: Some(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes/banding.ron")),
+        ..Default::default()
+    }
+}
+
+fn is_stroke(p: &image::Rgba<u8>) -> bool {
+    p.0[0] < 128
+}
+
+#[test]
+fn sphere_strokes_form_a_closed_ring_outside_the_disc_at_the_set_width() {
+    let width = 3.0;
+    let mask_img = render(sphere(), width, View::Albedo);
+    let strokes = render(sphere(), width, View::SilhouetteWireframe);
+    assert_golden("sphere_silhouette", &strokes);
+    let (w, h) = SIZE;
+    let inside = |x: i32, y: i32| {
+        x >= 0
+            && y >= 0
+            && x < w as i32
+            && y < h as i32
+            && mask_img.get_pixel(x as u32, y as u32).0[0] > 128
+    };
+    let (mut cx, mut cy, mut n) = (0.0f64, 0.0f64, 0.0f64);
+    for y in 0..h as i32 {
+        for x in 0..w as i32 {
+            if inside(x, y) {
+                cx += x as f64 + 0.5;
+                cy += y as f64 + 0.5;
+                n += 1.0;
+            }
+        }
+    }
+    assert!(n > 1000.0, "the sphere covers only {n} pixels");
+    let (cx, cy) = (cx / n, cy / n);
+    let radius = (n / std::f64::consts::PI).sqrt();
+
+    // Every stroke pixel lies outside the disc or on its rim (a disc pixel touching the outside).
+    let mut bins = [0u32; 72];
+    let mut misplaced = Vec::new();
+    for (x, y, p) in strokes.enumerate_pixels() {
+        if !is_stroke(p) {
+            continue;
+        }
+        let (x, y) = (x as i32, y as i32);
+        let on_rim = (-1..=1).any(|dy| (-1..=1).any(|dx| !inside(x + dx, y + dy)));
+        if inside(x, y) && !on_rim {
+            misplaced.push((x, y));
+        }
+        let angle = (y as f64 + 0.5 - cy).atan2(x as f64 + 0.5 - cx);
+        let bin = (((angle + std::f64::consts::PI) / std::f64::consts::TAU) * 72.0) as usize % 72;
+        bins[bin] += 1;
+    }
+    assert!(
+        misplaced.is_empty(),
+        "{} stroke pixels inside the disc, e.g. {:?}",
+        misplaced.len(),
+        &misplaced[..misplaced.len().min(5)]
+    );
+    let empty: Vec<usize> = (0..72).filter(|&b| bins[b] == 0).collect();
+    assert!(
+        empty.is_empty(),
+        "the ring has gaps at angular bins {empty:?}"
+    );
+
+    // Width: along 72 rays from the centre, the run of stroke pixels just outside the rim.
+    let mut widths = Vec::new();
+    for k in 0..72 {
+        let a = k as f64 / 72.0 * std::f64::consts::TAU;
+        let (dx, dy) = (a.cos(), a.sin());
+        let mut run = 0;
+        let mut t = radius - 3.0;
+        while t < radius + width as f64 + 6.0 {
+            let (x, y) = ((cx + dx * t).floor() as i32, (cy + dy * t).floor() as i32);
+            if x >= 0
+                && y >= 0
+                && x < w as i32
+                && y < h as i32
+                && is_stroke(strokes.get_pixel(x as u32, y as u32))
+                && !inside(x, y)
+            {
+                run += 1;
+            }
+            t += 1.0;
+        }
+        widths.push(run);
+    }
+    widths.sort();
+    let median = widths[widths.len() / 2] as f32;
+    assert!(
+        (median - width).abs() <= 1.0,
+        "stroke width {median} px, asked for {width} (all: {widths:?})"
+    );
+}
+
+#[test]
+fn strokes_cover_the_outer_contour_of_every_shared_model() {
+    for model in ["suzanne", "teapot", "spot", "cow", "fandisk"] {
+        let path =
+            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("../shared/models/{model}.obj"));
+        let source = || SceneSource {
+            mesh: Some(path.clone()),
+            ..Default::default()
+        };
+        let mask_img = render(source(), 2.0, View::Albedo);
+        let strokes = render(source(), 2.0, View::SilhouetteWireframe);
+        assert_golden(&format!("silhouette_{model}"), &strokes);
+        let (w, h) = (SIZE.0 as i32, SIZE.1 as i32);
+        let covered = |x: i32, y: i32| mask_img.get_pixel(x as u32, y as u32).0[..3] != [0, 0, 0];
+        // The outside: background reachable from the image border.
+        let mut outside = vec![false; (w * h) as usize];
+        let mut queue: VecDeque<(i32, i32)> = VecDeque::new();
+        for x in 0..w {
+            queue.extend([(x, 0), (x, h - 1)]);
+        }
+        for y in 0..h {
+            queue.extend([(0, y), (w - 1, y)]);
+        }
+        while let Some((x, y)) = queue.pop_front() {
+            if x < 0 || y < 0 || x >= w || y >= h || outside[(y * w + x) as usize] || covered(x, y)
+            {
+                continue;
+            }
+            outside[(y * w + x) as usize] = true;
+            queue.extend([(x + 1, y), (x - 1, y), (x, y + 1), (x, y - 1)]);
+        }
+        let is_outside =
+            |x: i32, y: i32| x < 0 || y < 0 || x >= w || y >= h || outside[(y * w + x) as usize];
+        let (mut contour, mut missed) = (0, Vec::new());
+        for y in 0..h {
+            for x in 0..w {
+                let on_contour = covered(x, y)
+                    && [(1, 0), (-1, 0), (0, 1), (0, -1)]
+                        .iter()
+                        .any(|(dx, dy)| is_outside(x + dx, y + dy));
+                if !on_contour {
+                    continue;
+                }
+                contour += 1;
+                let near_stroke = (-1..=1).any(|dy| {
+                    (-1..=1).any(|dx| {
+                        let (sx, sy) = (x + dx, y + dy);
+                        sx >= 0
+                            && sy >= 0
+                            && sx < w
+                            && sy < h
+                            && is_stroke(strokes.get_pixel(sx as u32, sy as u32))
+                    })
+                });
+                if !near_stroke {
+                    missed.push((x, y));
+                }
+            }
+        }
+        assert!(contour > 100, "{model}: contour of only {contour} pixels");
+        let share = missed.len() as f32 / contour as f32;
+        assert!(
+            share <= 0.01,
+            "{model}: {} of {contour} contour pixels have no stroke next to them, e.g. {:?}",
+            missed.len(),
+            &missed[..missed.len().min(5)]
+        );
+    }
+}
