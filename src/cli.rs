@@ -131,6 +131,16 @@ fn load_mesh_scene(mesh: &Path) -> Result<LoadedScene, CliError> {
     let project = Project::at(dir);
     let loaded =
         assets::load_mesh(&project, &name).map_err(|d| user(d.location() + ": " + &d.message))?;
+    Ok(scene_for_mesh(project, name, loaded))
+}
+
+/// A scene showing one already-loaded mesh, framed, with the default light rig (what `--mesh`
+/// renders; the benchmark uses it for generated meshes).
+pub fn scene_for_mesh(
+    project: Project,
+    name: String,
+    loaded: crate::scene::mesh::LoadedObj,
+) -> LoadedScene {
     let (min, max) = (loaded.mesh.min, loaded.mesh.max);
     let camera = framing_camera(min, max);
     let size = (max - min).length().max(1e-3);
@@ -210,11 +220,11 @@ fn load_mesh_scene(mesh: &Path) -> Result<LoadedScene, CliError> {
         ..Default::default()
     };
     let assets = assets::load_with(&scene, &project, preloaded);
-    Ok(LoadedScene {
+    LoadedScene {
         scene,
         project,
         assets,
-    })
+    }
 }
 
 pub struct RenderArgs {

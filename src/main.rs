@@ -83,6 +83,9 @@ enum Command {
         /// Measure live reload instead: from writing a changed shader to the first frame using it.
         #[arg(long)]
         reload: bool,
+        /// Measure silhouette extraction + strokes on a generated 100k-triangle mesh instead.
+        #[arg(long, conflicts_with = "reload")]
+        silhouettes: bool,
     },
     /// Write the built-in project (scene, shaders, assets) into DIR for editing.
     Init {
@@ -136,6 +139,15 @@ fn run(cli: Cli) -> Result<(), CliError> {
         Some(Command::Check { paths, no_gpu }) => {
             let n = cli::check(&paths, no_gpu)?;
             println!("{n} shader(s) ok");
+            Ok(())
+        }
+        Some(Command::Bench {
+            silhouettes: true,
+            size,
+            frames,
+            ..
+        }) => {
+            println!("{}", toonbox::render::bench::run_silhouettes(size, frames)?);
             Ok(())
         }
         Some(Command::Bench {

@@ -382,3 +382,67 @@ pub fn run_reload(size: (u32, u32), samples: usize) -> Result<String, CliError> 
     let _ = std::fs::remove_dir_all(&dir);
     Ok(out)
 }
+
+/// `toonbox bench --silhouettes`: silhouette extraction + strokes on a generated mesh of over 100k
+/// triangles (a UV sphere), beside that mesh's scene pass, at `size`.
+pub fn run_silhouettes(size: (u32, u32), frames: usize) -> Result<String, CliError> {
+    let frames = frames.max(1);
+    let mesh = crate::scene::mesh::uv_sphere(1.0, 230, 230);
+    let triangles = mesh.indices.len() / 3;
+    let loaded = crate::scene::mesh::LoadedObj {
+        mesh,
+        ..Default::default()
+    };
+    let loaded = crate::cli::scene_for_mesh(
+        crate::scene::Project::builtin(),
+        "generated sphere".into(),
+        loaded,
+    );
+    let gpu = Gpu::headless()?;
+    let mut renderer = Renderer::new(
+        &gpu,
+        &loaded.scene,
+        &loaded.assets,
+        &crate::shader::Library::default(),
+        size.0,
+        size.1,
+    );
+    renderer.settings.view = super::View::Silhouettes;
+    let camera = loaded
+        .scene
+        .camera(None)
+        .cloned()
+        .ok_or_else(|| CliError::User("no camera".into()))?;
+    renderer.render(&camera);
+    gpu.wait();
+    let (visible, _) = renderer.prepare(&camera);
+    let scene_ms = time_gpu(&gpu, frames, |e| renderer.record_scene(e, &visible, false));
+    let strokes_ms = time_gpu(&gpu, frames, |e| {
+        renderer.record_silhouettes(e, &visible, camera.eye)
+    });
+    let errors = gpu.errors.lock().map(|e| e.len()).unwrap_or(0);
+    if errors > 0 {
+        return Err(CliError::User(format!(
+            "the GPU reported {errors} error(s); timings are not valid"
+        )));
+    }
+    let ratio = strokes_ms / scene_ms.max(1e-6);
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "toonbox bench --silhouettes: a {triangles}-triangle sphere, {}x{}, median of {frames} frames",
+        size.0, size.1
+    );
+    let _ = writeln!(out, "adapter: {} ({:?})\n", gpu.info.name, gpu.info.backend);
+    let _ = writeln!(out, "| stage | median ms |");
+    let _ = writeln!(out, "|---|---:|");
+    let _ = writeln!(out, "| scene pass (this mesh) | {scene_ms:.3} |");
+    let _ = writeln!(out, "| silhouette extraction + strokes | {strokes_ms:.3} |");
+    let _ = writeln!(
+        out,
+        "\ngoal: strokes <= 25% of the scene pass: {:.0}%, {}",
+        ratio * 100.0,
+        if ratio <= 0.25 { "met" } else { "MISSED" }
+    );
+    Ok(out)
+}
