@@ -32,6 +32,9 @@ pub struct Edge {
     pub opposite1: u32,
 }
 
+/// One triangle's view of an edge: (from, to, opposite vertex), in the triangle's winding.
+type Side = (u32, u32, u32);
+
 #[derive(Debug, Clone, Default)]
 pub struct EdgeMesh {
     /// Welded positions (xyz, w = 1).
@@ -63,7 +66,7 @@ impl EdgeMesh {
             .collect();
         let mut normals = vec![Vec3::ZERO; positions.len()];
         // For each undirected edge: (v0, v1, opposite) per triangle, in triangle order.
-        let mut sides: HashMap<(u32, u32), Vec<(u32, u32, u32)>> = HashMap::new();
+        let mut sides: HashMap<(u32, u32), Vec<Side>> = HashMap::new();
         for t in welded.chunks_exact(3) {
             let (a, b, c) = (t[0], t[1], t[2]);
             if a == b || b == c || a == c {
