@@ -82,7 +82,7 @@ fn every_builtin_shader_compiles_against_its_contract() {
     assert!(passes.len() >= 3);
     for path in passes {
         let contract = toonbox::shader::contract::for_path(path);
-        let internal = path.contains("silhouette_");
+        let internal = path.contains("silhouette_") || path.starts_with("shaders/debug/");
         assert!(
             contract.is_some() || internal,
             "{path} has no pass contract"

@@ -111,6 +111,35 @@ fn ids_and_ramp_coordinate_views() {
 }
 
 #[test]
+fn wireframe_and_normal_line_views() {
+    let lit = render(islands(), Some("castle"), view(View::Lit));
+    let wire = render(islands(), Some("castle"), view(View::Wireframe));
+    let lines = render(islands(), Some("castle"), view(View::NormalLines));
+    let both = render(islands(), Some("castle"), view(View::WireframeNormals));
+    let count =
+        |img: &RgbaImage, f: &dyn Fn(&[u8; 4]) -> bool| img.pixels().filter(|p| f(&p.0)).count();
+    let dark = |p: &[u8; 4]| p[0] < 20 && p[1] < 20 && p[2] < 30;
+    // The normal lines' colour, linear (0.2, 0.5, 1.0) in sRGB.
+    let blue = |p: &[u8; 4]| p[0].abs_diff(124) < 8 && p[1].abs_diff(188) < 8 && p[2] > 248;
+    assert!(
+        count(&wire, &dark) > count(&lit, &dark) + 2000,
+        "the wireframe drew few lines"
+    );
+    let (lit_blue, line_blue) = (count(&lit, &blue), count(&lines, &blue));
+    assert!(
+        line_blue > lit_blue + 100,
+        "few normal lines: {line_blue} line-coloured pixels, {lit_blue} in the lit view"
+    );
+    assert!(
+        count(&both, &dark) > 2000 && count(&both, &blue) > 100,
+        "both overlays expected"
+    );
+    assert_golden("castle_wireframe", &wire);
+    common::assert_golden_lines("castle_normal_lines", &lines);
+    common::assert_golden_lines("castle_wireframe_normals", &both);
+}
+
+#[test]
 fn normal_mapping_visibly_changes_the_castle() {
     let on = render(
         islands(),

@@ -5,6 +5,7 @@ pub mod bench;
 pub mod clock;
 pub mod context;
 pub mod cull;
+pub mod debug_pass;
 pub mod gpu_scene;
 pub mod pipeline_check;
 pub mod post_chain;

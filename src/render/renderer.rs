@@ -5,6 +5,7 @@ use thiserror::Error;
 
 use super::context::Gpu;
 use super::cull::Frustum;
+use super::debug_pass::DebugPass;
 use super::gpu_scene::GpuScene;
 use super::post_chain::{Output, PostChain};
 use super::scene_pass::ScenePass;
@@ -52,6 +53,8 @@ pub struct Renderer {
     pub post: PostChain,
     /// Strokes from the geometry's edges (none if the adapter cannot run the compute pass).
     silhouettes: Option<SilhouettePass>,
+    /// Wireframe and normal-line overlays (none if the adapter lacks vertex storage buffers).
+    debug: Option<DebugPass>,
     /// Where the last frame's result is.
     output: Output,
 }
@@ -109,6 +112,24 @@ fn build_silhouettes(
     }
 }
 
+fn build_debug(
+    gpu: &Gpu,
+    scene_pass: &ScenePass,
+    gpu_scene: &GpuScene,
+    diagnostics: &mut Vec<Diagnostic>,
+) -> Option<DebugPass> {
+    DebugPass::new(gpu, scene_pass, gpu_scene)
+        .map_err(|e| {
+            diagnostics.push(Diagnostic::file(
+                "shaders/debug/wireframe.wgsl",
+                Severity::Warning,
+                format!("the wireframe and normal-line views are unavailable on this adapter: {e}"),
+                vec![],
+            ));
+        })
+        .ok()
+}
+
 impl Renderer {
     pub fn new(
         gpu: &Gpu,
@@ -147,6 +168,7 @@ impl Renderer {
         };
         let gpu_scene = GpuScene::new(gpu, &scene_pass, scene, assets);
         let silhouettes = build_silhouettes(gpu, &gpu_scene, scene, assets, &mut diagnostics);
+        let debug = build_debug(gpu, &scene_pass, &gpu_scene, &mut diagnostics);
         let mut post = PostChain::new(gpu);
         post.set_entries(gpu, library, &scene.post);
         diagnostics.extend(
@@ -177,6 +199,7 @@ impl Renderer {
             shaders: [(TOON.to_string(), toon), (SKY.to_string(), sky)].into(),
             post,
             silhouettes,
+            debug,
             output: Output::Scene,
         }
     }
@@ -252,6 +275,7 @@ impl Renderer {
         self.scene = GpuScene::new(&self.gpu, &self.scene_pass, scene, assets);
         let mut ignored = Vec::new();
         self.silhouettes = build_silhouettes(&self.gpu, &self.scene, scene, assets, &mut ignored);
+        self.debug = build_debug(&self.gpu, &self.scene_pass, &self.scene, &mut ignored);
         self.post.set_entries(&self.gpu, library, &scene.post);
         if let Ok(pass) = SkyPass::new(
             &self.gpu,
@@ -382,6 +406,19 @@ impl Renderer {
         pass.record(&self.gpu, encoder, &self.targets, visible, eye);
     }
 
+    /// Debug overlays for the wireframe and normal-line views.
+    pub fn record_debug(&self, encoder: &mut wgpu::CommandEncoder, visible: &[bool]) {
+        let (wire, normals) = match self.settings.view {
+            View::Wireframe => (true, false),
+            View::NormalLines => (false, true),
+            View::WireframeNormals => (true, true),
+            _ => return,
+        };
+        if let Some(debug) = &self.debug {
+            debug.record(encoder, &self.targets, &self.scene, visible, wire, normals);
+        }
+    }
+
     /// Stage 4: the post chain (the final view), or the edge passes alone (the edges view).
     pub fn record_post(&mut self, encoder: &mut wgpu::CommandEncoder) {
         let edges_only = |shader: &str| {
@@ -439,6 +476,7 @@ impl Renderer {
         self.record_scene(&mut encoder, &visible, false);
         self.record_sky(&mut encoder);
         self.record_silhouettes(&mut encoder, &visible, camera.eye);
+        self.record_debug(&mut encoder, &visible);
         self.record_post(&mut encoder);
         self.gpu.queue.submit([encoder.finish()]);
         stats

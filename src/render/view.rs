@@ -26,12 +26,18 @@ pub enum View {
     Silhouettes,
     /// Only the strokes, on white (Figure 10).
     SilhouetteWireframe,
+    /// The lit scene with its triangles' edges (barycentric, by vertex pulling).
+    Wireframe,
+    /// The lit scene with a line along each vertex normal.
+    NormalLines,
+    /// Both overlays (Figure 12).
+    WireframeNormals,
     /// Just the outlines: the chain's edge passes applied to white (Figure 7 of the reference).
     Edges,
 }
 
 impl View {
-    pub const ALL: [View; 14] = [
+    pub const ALL: [View; 17] = [
         View::Final,
         View::Lit,
         View::Ambient,
@@ -46,6 +52,9 @@ impl View {
         View::Edges,
         View::Silhouettes,
         View::SilhouetteWireframe,
+        View::Wireframe,
+        View::NormalLines,
+        View::WireframeNormals,
     ];
 
     pub fn name(self) -> &'static str {
@@ -61,6 +70,9 @@ impl View {
             View::Depth => "depth",
             View::Edges => "edges",
             View::Silhouettes => "silhouettes",
+            View::Wireframe => "wireframe",
+            View::NormalLines => "normal-lines",
+            View::WireframeNormals => "wireframe-normals",
             View::SilhouetteWireframe => "silhouette-wireframe",
             View::Ids => "ids",
             View::RampCoords => "ramp-coords",
@@ -74,7 +86,10 @@ impl View {
             | View::Lit
             | View::Edges
             | View::Silhouettes
-            | View::SilhouetteWireframe => 0,
+            | View::SilhouetteWireframe
+            | View::Wireframe
+            | View::NormalLines
+            | View::WireframeNormals => 0,
             View::Ambient => 1,
             View::Directional => 2,
             View::Point => 3,

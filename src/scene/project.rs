@@ -36,6 +36,8 @@ pub const BUILTIN_FILES: &[(&str, &[u8])] = builtin_files![
     "shaders/scene/present.wgsl",
     "shaders/scene/silhouette_extract.wgsl",
     "shaders/scene/silhouette_draw.wgsl",
+    "shaders/debug/wireframe.wgsl",
+    "shaders/debug/normals.wgsl",
     "assets/meshes/island_top.obj",
     "assets/meshes/island_rock.obj",
     "assets/meshes/sea.obj",

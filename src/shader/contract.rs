@@ -192,6 +192,7 @@ pub fn for_path(path: &str) -> Option<&'static Contract> {
         "shaders/scene/present.wgsl" => Some(&PRESENT),
         // Internal passes with their own fixed layouts, checked as plain WGSL.
         "shaders/scene/silhouette_extract.wgsl" | "shaders/scene/silhouette_draw.wgsl" => None,
+        p if p.starts_with("shaders/debug/") => None,
         p if p.starts_with("shaders/post/") && crate::shader::library::is_shader(p) => Some(&POST),
         _ => None,
     }

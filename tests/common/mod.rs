@@ -74,6 +74,16 @@ pub const OUTLIER_FRACTION: f32 = 0.003;
 
 /// Compares `actual` with `tests/golden/NAME.png` (see the module docs).
 pub fn assert_golden(name: &str, actual: &RgbaImage) {
+    assert_golden_within(name, actual, OUTLIER_FRACTION);
+}
+
+/// For images of 1-pixel lines (`LineList`), which GL and Vulkan rasterise by different rules:
+/// up to 2% of the pixels may differ by more than 10%.
+pub fn assert_golden_lines(name: &str, actual: &RgbaImage) {
+    assert_golden_within(name, actual, 0.02);
+}
+
+fn assert_golden_within(name: &str, actual: &RgbaImage, outlier_limit: f32) {
     let golden_path = root().join("tests/golden").join(format!("{name}.png"));
     let out_dir = root().join("tests/output");
     if std::env::var("TOONBOX_UPDATE_GOLDEN").as_deref() == Ok("1") {
@@ -100,7 +110,7 @@ pub fn assert_golden(name: &str, actual: &RgbaImage) {
     };
     let d = difference(&golden, actual);
     let outliers = fraction_differing(&golden, actual, 0.10);
-    if d.mean > MEAN_TOLERANCE || d.p99 > P99_TOLERANCE || outliers > OUTLIER_FRACTION {
+    if d.mean > MEAN_TOLERANCE || d.p99 > P99_TOLERANCE || outliers > outlier_limit {
         let diff_path = out_dir.join(format!("{name}.diff.png"));
         let _ = actual.save(&actual_path);
         let _ = d.image.save(&diff_path);
@@ -110,7 +120,7 @@ pub fn assert_golden(name: &str, actual: &RgbaImage) {
             d.mean,
             d.p99,
             outliers * 100.0,
-            OUTLIER_FRACTION * 100.0,
+            outlier_limit * 100.0,
             d.max,
             actual_path.display(),
             diff_path.display()

@@ -1,0 +1,242 @@
+//! Debug overlays without geometry shaders (`shaders/debug/wireframe.wgsl`, `normals.wgsl`): a
+//! barycentric wireframe drawn by vertex pulling, and normal lines from the vertex buffer read as
+//! storage. Both draw over the lit scene, depth-tested against it with a small bias.
+
+use bytemuck::{Pod, Zeroable};
+
+use super::context::Gpu;
+use super::gpu_scene::GpuScene;
+use super::scene_pass::{ScenePass, buffer, shader_module};
+use super::targets::{COLOR_FORMAT, DEPTH_FORMAT, Targets};
+use super::uniforms::OBJECT_STRIDE;
+use crate::shader::{Library, compile};
+
+/// Mirrors `Overlay` in both debug shaders.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable)]
+struct OverlayUniform {
+    color: [f32; 4],
+    params: [f32; 4],
+}
+
+pub struct DebugPass {
+    wireframe: wgpu::RenderPipeline,
+    normals: wgpu::RenderPipeline,
+    overlay_group: wgpu::BindGroup,
+    wire_overlay: wgpu::Buffer,
+    normal_overlay: wgpu::Buffer,
+    normal_group: wgpu::BindGroup,
+    mesh_groups: Vec<wgpu::BindGroup>,
+}
+
+impl DebugPass {
+    pub fn new(gpu: &Gpu, scene_pass: &ScenePass, scene: &GpuScene) -> Result<DebugPass, String> {
+        gpu.scoped(|_| Self::create(gpu, scene_pass, scene))
+            .and_then(|inner| inner)
+    }
+
+    fn create(gpu: &Gpu, scene_pass: &ScenePass, scene: &GpuScene) -> Result<DebugPass, String> {
+        let device = &gpu.device;
+        let library = Library::default();
+        let compiled =
+            |path: &str| compile(&library, path, None).map_err(|d| format!("{path}: {}", d[0]));
+        let (wire_shader, normal_shader) = (
+            compiled("shaders/debug/wireframe.wgsl")?,
+            compiled("shaders/debug/normals.wgsl")?,
+        );
+        let vf = wgpu::ShaderStages::VERTEX_FRAGMENT;
+        let uniform = |binding| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: vf,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Uniform,
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        };
+        let storage = |binding| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::VERTEX,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Storage { read_only: true },
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        };
+        let overlay_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("DebugPass::overlay_layout"),
+            entries: &[uniform(0), uniform(1)],
+        });
+        let mesh_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("DebugPass::mesh_layout"),
+            entries: &[storage(0), storage(1)],
+        });
+        let overlay = |color: [f32; 4], params: [f32; 4]| {
+            buffer(
+                device,
+                "DebugPass::overlay",
+                bytemuck::bytes_of(&OverlayUniform { color, params }),
+                wgpu::BufferUsages::UNIFORM,
+            )
+        };
+        // Dark wires 1 px wide; light-blue normals a tenth of a unit long.
+        let wire_overlay = overlay([0.02, 0.02, 0.04, 1.0], [1.0, 0.0002, 0.0, 0.0]);
+        let normal_overlay = overlay([0.2, 0.5, 1.0, 1.0], [1.0, 0.0002, 0.12, 0.0]);
+        let group = |uniform_buffer: &wgpu::Buffer| {
+            device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("DebugPass::overlay_group"),
+                layout: &overlay_layout,
+                entries: &[
+                    wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: scene.frame_buffer.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 1,
+                        resource: uniform_buffer.as_entire_binding(),
+                    },
+                ],
+            })
+        };
+        let (overlay_group, normal_group) = (group(&wire_overlay), group(&normal_overlay));
+        let mesh_groups = scene
+            .meshes
+            .iter()
+            .map(|m| {
+                device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("DebugPass::mesh_group"),
+                    layout: &mesh_layout,
+                    entries: &[
+                        wgpu::BindGroupEntry {
+                            binding: 0,
+                            resource: m.vertices.as_entire_binding(),
+                        },
+                        wgpu::BindGroupEntry {
+                            binding: 1,
+                            resource: m.indices.as_entire_binding(),
+                        },
+                    ],
+                })
+            })
+            .collect();
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("DebugPass::layout"),
+            bind_group_layouts: &[
+                Some(&overlay_layout),
+                Some(&mesh_layout),
+                Some(&scene_pass.object_layout),
+            ],
+            immediate_size: 0,
+        });
+        let pipeline = |shader, topology| {
+            let module = shader_module(device, "DebugPass::module", shader);
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some("DebugPass::pipeline"),
+                layout: Some(&layout),
+                vertex: wgpu::VertexState {
+                    module: &module,
+                    entry_point: Some("vs_main"),
+                    compilation_options: Default::default(),
+                    buffers: &[],
+                },
+                primitive: wgpu::PrimitiveState {
+                    topology,
+                    ..Default::default()
+                },
+                depth_stencil: Some(wgpu::DepthStencilState {
+                    format: DEPTH_FORMAT,
+                    depth_write_enabled: Some(false),
+                    depth_compare: Some(wgpu::CompareFunction::LessEqual),
+                    stencil: Default::default(),
+                    bias: Default::default(),
+                }),
+                multisample: Default::default(),
+                fragment: Some(wgpu::FragmentState {
+                    module: &module,
+                    entry_point: Some("fs_main"),
+                    compilation_options: Default::default(),
+                    targets: &[Some(COLOR_FORMAT.into())],
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+        };
+        let wireframe = pipeline(&wire_shader, wgpu::PrimitiveTopology::TriangleList);
+        let normals = pipeline(&normal_shader, wgpu::PrimitiveTopology::LineList);
+        Ok(DebugPass {
+            wireframe,
+            normals,
+            overlay_group,
+            wire_overlay,
+            normal_overlay,
+            normal_group,
+            mesh_groups,
+        })
+    }
+
+    /// Draws the wireframe and/or the normal lines of the visible objects over `targets`.
+    pub fn record(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        targets: &Targets,
+        scene: &GpuScene,
+        visible: &[bool],
+        wireframe: bool,
+        normals: bool,
+    ) {
+        let _ = (&self.wire_overlay, &self.normal_overlay);
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("DebugPass::record"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: &targets.color_view,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Load,
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &targets.depth_view,
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Load,
+                    store: wgpu::StoreOp::Store,
+                }),
+                stencil_ops: None,
+            }),
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        for (pipeline, group, on) in [
+            (&self.wireframe, &self.overlay_group, wireframe),
+            (&self.normals, &self.normal_group, normals),
+        ] {
+            if !on {
+                continue;
+            }
+            pass.set_pipeline(pipeline);
+            pass.set_bind_group(0, group, &[]);
+            for (i, object) in scene.objects.iter().enumerate() {
+                if !visible.get(i).copied().unwrap_or(false) {
+                    continue;
+                }
+                let mesh = &scene.meshes[object.mesh];
+                pass.set_bind_group(1, &self.mesh_groups[object.mesh], &[]);
+                pass.set_bind_group(
+                    2,
+                    &scene.object_bind_group,
+                    &[(i as u64 * OBJECT_STRIDE) as u32],
+                );
+                let count = if std::ptr::eq(pipeline, &self.wireframe) {
+                    mesh.index_count
+                } else {
+                    mesh.vertex_count * 2
+                };
+                pass.draw(0..count, 0..1);
+            }
+        }
+    }
+}
