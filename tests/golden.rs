@@ -169,8 +169,8 @@ fn normal_mapping_visibly_changes_the_castle() {
         "normal mapping changed only {:.1}% of the castle's pixels",
         changed * 100.0
     );
-    // ... and nothing else: the grass and sea have no normal map.
-    let corner = |img: &RgbaImage| image::imageops::crop_imm(img, 0, 160, 60, 32).to_image();
+    // ... and nothing without a normal map: the sky and the sea in the top corner.
+    let corner = |img: &RgbaImage| image::imageops::crop_imm(img, 260, 0, 60, 20).to_image();
     assert_eq!(
         fraction_differing(&corner(&on), &corner(&off), 0.0),
         0.0,

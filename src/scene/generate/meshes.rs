@@ -348,6 +348,63 @@ fn sphere() -> Obj {
     obj
 }
 
+/// A low-poly cartoon cloud: five overlapping lumpy spheres with a flattened underside.
+fn cloud() -> Obj {
+    let mut obj = Obj::default();
+    let (rings, segs) = (7, 12);
+    for (k, (cx, cy, cz, r)) in [
+        (0.0, 0.1, 0.0, 0.75),
+        (0.75, 0.0, 0.1, 0.55),
+        (-0.75, -0.05, -0.05, 0.55),
+        (0.3, 0.35, -0.25, 0.5),
+        (-0.3, 0.3, 0.3, 0.45),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let centre = Vec3::new(cx, cy, cz);
+        let point = |ring: usize, s: usize| {
+            let theta = std::f32::consts::PI * ring as f32 / rings as f32;
+            let phi = TAU * (s % segs) as f32 / segs as f32;
+            let sin = if ring == 0 || ring == rings {
+                0.0
+            } else {
+                theta.sin()
+            };
+            let dir = Vec3::new(sin * phi.cos(), theta.cos(), -sin * phi.sin());
+            let bump = 1.0
+                + 0.12
+                    * (value_noise(dir.x * 3.0 + k as f32 * 5.0, dir.z * 3.0 + dir.y * 2.0, 41)
+                        - 0.5);
+            let mut p = centre + dir * r * bump;
+            // Flat-bottomed, like cartoon cumulus.
+            p.y = p.y.max(-0.25);
+            p
+        };
+        let uv = |p: Vec3| Vec2::new(p.x + p.z, p.y);
+        for ring in 0..rings {
+            for s in 0..segs {
+                if ring == 0 {
+                    obj.face(&[point(0, 0), point(1, s + 1), point(1, s)], uv);
+                } else if ring + 1 == rings {
+                    obj.face(&[point(ring, s), point(ring, s + 1), point(rings, 0)], uv);
+                } else {
+                    obj.face(
+                        &[
+                            point(ring, s),
+                            point(ring, s + 1),
+                            point(ring + 1, s + 1),
+                            point(ring + 1, s),
+                        ],
+                        uv,
+                    );
+                }
+            }
+        }
+    }
+    obj
+}
+
 /// Every generated mesh by file stem.
 pub fn all() -> Vec<(&'static str, String)> {
     vec![
@@ -364,5 +421,9 @@ pub fn all() -> Vec<(&'static str, String)> {
         ("tree_crown", tree_crown().to_text("tree crown")),
         ("castle", castle().to_text("castle, UV-mapped for bricks")),
         ("sphere", sphere().to_text("UV sphere, radius 1")),
+        (
+            "cloud",
+            cloud().to_text("cartoon cloud, five lumps with a flat underside"),
+        ),
     ]
 }

@@ -117,6 +117,41 @@ fn sky_face(face: usize) -> RgbaImage {
     })
 }
 
+/// Tileable value noise (period `p` cells) for the grass.
+fn tiled_noise(x: f32, y: f32, p: i32, seed: u32) -> f32 {
+    let (xi, yi) = (x.floor() as i32, y.floor() as i32);
+    let (fx, fy) = (x - x.floor(), y - y.floor());
+    let s = |t: f32| t * t * (3.0 - 2.0 * t);
+    let h = |a: i32, b: i32| hash(a.rem_euclid(p), b.rem_euclid(p), seed);
+    let lerp = |a: f32, b: f32, t: f32| a + (b - a) * t;
+    lerp(
+        lerp(h(xi, yi), h(xi + 1, yi), s(fx)),
+        lerp(h(xi, yi + 1), h(xi + 1, yi + 1), s(fx)),
+        s(fy),
+    )
+}
+
+/// A tiling normal map of soft grass tufts: three octaves of value noise as height.
+fn grass_normal() -> RgbaImage {
+    const SIZE: u32 = 128;
+    let height = |x: i32, y: i32| {
+        let (u, v) = (x as f32 / SIZE as f32, y as f32 / SIZE as f32);
+        [(8, 0.6), (16, 0.3), (32, 0.1)]
+            .iter()
+            .map(|&(p, w)| w * tiled_noise(u * p as f32, v * p as f32, p, 31 + p as u32))
+            .sum::<f32>()
+    };
+    let strength = 3.5;
+    RgbaImage::from_fn(SIZE, SIZE, |x, y| {
+        let (x, y) = (x as i32, y as i32);
+        let du = (height(x + 1, y) - height(x - 1, y)) * 0.5 * strength;
+        let dv = (height(x, y + 1) - height(x, y - 1)) * 0.5 * strength;
+        let n = Vec3::new(-du, -dv, 1.0).normalize();
+        let q = |v: f32| ((v * 0.5 + 0.5) * 255.0).round() as u8;
+        Rgba([q(n.x), q(n.y), q(n.z), 255])
+    })
+}
+
 /// Every generated texture by project-relative path.
 pub fn all() -> Vec<(String, RgbaImage)> {
     let mut out = vec![
@@ -127,6 +162,10 @@ pub fn all() -> Vec<(String, RgbaImage)> {
         (
             "assets/textures/brick_normal.png".to_string(),
             brick_normal(),
+        ),
+        (
+            "assets/textures/grass_normal.png".to_string(),
+            grass_normal(),
         ),
     ];
     for (i, name) in ["px", "nx", "py", "ny", "pz", "nz"].iter().enumerate() {
