@@ -167,7 +167,16 @@ impl Live {
         // Shaders: each pass whose inputs changed, or that is currently failing (its new inputs
         // are unknown until it compiles).
         let inputs = renderer.shader_inputs();
-        for (pass, _) in PASS_SHADERS {
+        // The scene's passes and every post pass of the chain.
+        let passes: Vec<String> = PASS_SHADERS
+            .iter()
+            .map(|(p, _)| p.to_string())
+            .chain(inputs.keys().cloned())
+            .collect::<std::collections::BTreeSet<_>>()
+            .into_iter()
+            .collect();
+        for pass in &passes {
+            let pass = pass.as_str();
             let uses_changed = inputs
                 .get(pass)
                 .is_some_and(|files| files.iter().any(|f| changed.contains(f)));

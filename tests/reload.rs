@@ -321,3 +321,46 @@ fn a_reload_while_paused_stays_paused() {
     assert!(clock.is_paused());
     assert_eq!(clock.seconds(), 0.5);
 }
+
+#[test]
+fn editing_a_post_pass_reloads_the_chain() {
+    let mut fx = fixture("post", |_| {});
+    fx.renderer.settings.view = View::Final;
+    let adjust = fx.path("shaders/post/color_adjust.wgsl");
+    let original = std::fs::read_to_string(&adjust).unwrap();
+    let edited = original.replace(
+        "return vec4<f32>(max(rgb, vec3<f32>(0.0)), c.a);",
+        "return vec4<f32>(1.0, 0.0, 1.0, 1.0);",
+    );
+    assert_ne!(original, edited);
+    std::fs::write(&adjust, edited).unwrap();
+    // Everything after color_adjust (fxaa) keeps a flat magenta flat.
+    fx.wait_for([255, 0, 255]);
+    // A broken post pass keeps its last good pipeline and reports where it broke.
+    std::fs::write(
+        &adjust,
+        original.replace(
+            "let c = previous_here(in.clip.xy);",
+            "let c = previous_here(in.clip.xy)",
+        ),
+    )
+    .unwrap();
+    let start = Instant::now();
+    while !fx
+        .live
+        .diagnostics
+        .contains_key("shaders/post/color_adjust.wgsl")
+    {
+        fx.live.update(&mut fx.renderer);
+        assert!(
+            start.elapsed() < WAIT,
+            "no diagnostic for the broken post pass"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    assert_eq!(
+        fx.centre()[..3],
+        [255, 0, 255],
+        "the last good post pipeline keeps drawing"
+    );
+}

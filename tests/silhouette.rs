@@ -203,3 +203,29 @@ fn strokes_cover_the_outer_contour_of_every_shared_model() {
         );
     }
 }
+
+#[test]
+fn silhouettes_view_of_the_castle() {
+    let loaded = SceneSource::default().load().unwrap();
+    let mut renderer = Renderer::new(
+        gpu(),
+        &loaded.scene,
+        &loaded.assets,
+        &Library::default(),
+        SIZE.0,
+        SIZE.1,
+    );
+    renderer.settings.view = View::Silhouettes;
+    let camera = loaded.scene.camera(Some("castle")).unwrap().clone();
+    let with = renderer.render_rgba(&camera).unwrap();
+    renderer.settings.view = View::Lit;
+    renderer.settings.background = Some(Background::Color([0.0; 3]));
+    let without = renderer.render_rgba(&camera).unwrap();
+    let changed = common::fraction_differing(&with, &without, 0.1);
+    assert!(
+        changed > 0.02,
+        "strokes changed only {:.1}% of the pixels",
+        changed * 100.0
+    );
+    assert_golden("castle_silhouettes", &with);
+}
