@@ -240,6 +240,21 @@ impl eframe::App for ToonApp {
     }
 }
 
+/// eframe asks a GL adapter for WebGL2's limits, which have no compute and no storage buffers:
+/// ask for what the adapter offers instead, so the silhouette and debug passes run in the window too.
+fn wgpu_options() -> egui_wgpu::WgpuConfiguration {
+    let mut setup = egui_wgpu::WgpuSetupCreateNew::without_display_handle();
+    setup.device_descriptor = std::sync::Arc::new(|adapter| wgpu::DeviceDescriptor {
+        label: Some("toonbox editor device"),
+        required_limits: adapter.limits(),
+        ..Default::default()
+    });
+    egui_wgpu::WgpuConfiguration {
+        wgpu_setup: egui_wgpu::WgpuSetup::CreateNew(setup),
+        ..Default::default()
+    }
+}
+
 /// Opens the editor window on `source` (blocks until it closes).
 pub fn run(source: SceneSource, exit_after_frames: Option<u64>) -> Result<(), CliError> {
     let loaded = source.load()?;
@@ -251,7 +266,7 @@ pub fn run(source: SceneSource, exit_after_frames: Option<u64>) -> Result<(), Cl
             .with_inner_size([1024.0, 640.0])
             .with_title("toonbox"),
         renderer: eframe::Renderer::Wgpu,
-        wgpu_options: egui_wgpu::WgpuConfiguration::default(),
+        wgpu_options: wgpu_options(),
         ..Default::default()
     };
     let mut loaded = Some(loaded);
