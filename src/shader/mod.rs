@@ -7,6 +7,7 @@
 
 pub mod compile;
 pub mod contract;
+mod guards;
 pub mod library;
 pub mod reflect;
 pub mod watcher;
