@@ -1,79 +1,74 @@
-//! The editor window (eframe, wgpu renderer). For now: the scene's frame in the central panel,
-//! rendered offscreen at the panel's pixel size (so resizing never stretches it) and shown as a
-//! native egui texture, with an orbit / pan / zoom camera; live reload of the scene's project (the
-//! watcher wakes the UI), its diagnostics in a bottom panel, and play/pause of scene time. The full
-//! editor builds on this.
+//! The editor window (eframe, wgpu renderer): the scene's frame in the central viewport with an
+//! orbit / pan / zoom camera; the post chain as a node list with reflected parameters; a view
+//! selector; play/pause/step of scene time; live reload of the scene's project (the watcher wakes
+//! the UI) with an error overlay over the last good frame. The editor owns no GPU objects beyond
+//! what showing the frame needs (`viewport`).
 
+mod chain_panel;
 mod orbit;
+mod overlay;
+mod viewport;
+
+use std::path::PathBuf;
 
 use eframe::egui;
 use eframe::egui_wgpu;
 
 use crate::cli::{CliError, LoadedScene, SceneSource};
+use crate::diagnostic::Diagnostic;
 use crate::live::Live;
 use crate::render::clock::Clock;
-use crate::render::present_pass::PresentPass;
-use crate::render::{Gpu, Renderer};
+use crate::render::{FrameStats, Gpu, Renderer, View};
+use crate::scene::Scene;
+use crate::shader::Library;
 use orbit::Orbit;
+use viewport::Viewport;
 
 /// Where the window's GPU error list ends up, so `run` can report it after the window closes.
 type GpuErrors =
     std::sync::Arc<std::sync::Mutex<Option<std::sync::Arc<std::sync::Mutex<Vec<String>>>>>>;
 
-/// What egui shows: a linear 8-bit texture holding sRGB-encoded values.
-const UI_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
-
 pub struct ToonApp {
-    renderer: Renderer,
+    pub renderer: Renderer,
     orbit: Orbit,
-    present: PresentPass,
-    /// The frame re-encoded for egui (`Rgba8Unorm` holding sRGB values), its view and egui id.
-    shown: Option<(wgpu::Texture, wgpu::TextureView, egui::TextureId)>,
+    viewport: Viewport,
     frames: u64,
     exit_after_frames: Option<u64>,
     /// Problems found when the scene was loaded (the built-in scene, which is not watched).
-    warnings: Vec<String>,
-    /// The watched project, when a scene file was opened.
+    warnings: Vec<Diagnostic>,
+    /// The watched project, when a scene file was opened; it then owns the scene.
     live: Option<Live>,
-    clock: Clock,
-    /// What the last frame drew.
-    stats: crate::render::FrameStats,
+    /// The scene when there is no live project (the built-in one).
+    scene: Scene,
+    library: Library,
+    pub clock: Clock,
+    stats: FrameStats,
+    /// The post pass shown alone, if any.
+    solo: Option<usize>,
 }
 
 impl ToonApp {
-    fn new(
+    /// Builds the editor on eframe's (or the test harness's) wgpu device. `scene_file`: the file
+    /// to watch for live reload.
+    pub fn new(
         cc: &eframe::CreationContext<'_>,
         loaded: LoadedScene,
-        scene_file: Option<std::path::PathBuf>,
-        exit_after_frames: Option<u64>,
-        errors_out: &GpuErrors,
+        scene_file: Option<PathBuf>,
     ) -> Result<ToonApp, String> {
         let rs = cc
             .wgpu_render_state
             .as_ref()
             .ok_or("eframe started without its wgpu renderer")?;
         let gpu = Gpu::from_parts(rs.device.clone(), rs.queue.clone(), rs.adapter.get_info());
-        *errors_out.lock().map_err(|_| "poisoned")? = Some(gpu.errors.clone());
         log::info!("editor on {} ({:?})", gpu.info.name, gpu.info.backend);
-        let renderer = Renderer::new(
-            &gpu,
-            &loaded.scene,
-            &loaded.assets,
-            &crate::shader::Library::new(loaded.project.clone()),
-            64,
-            64,
-        );
+        let library = Library::new(loaded.project.clone());
+        let renderer = Renderer::new(&gpu, &loaded.scene, &loaded.assets, &library, 64, 64);
         let camera = loaded
             .scene
             .camera(None)
             .cloned()
             .ok_or("the scene has no camera")?;
-        let mut warnings: Vec<String> = loaded
-            .assets
-            .warnings
-            .iter()
-            .map(|d| d.rendered.clone())
-            .collect();
+        let mut warnings: Vec<Diagnostic> = loaded.assets.warnings.clone();
         let mut live = None;
         if let Some(path) = scene_file {
             let ctx = cc.egui_ctx.clone();
@@ -82,90 +77,121 @@ impl ToonApp {
             }) {
                 Ok(mut l) => {
                     l.adopt(&renderer);
+                    warnings.clear();
                     live = Some(l);
                 }
-                Err(e) => warnings.push(format!("live reload is off: {e}")),
+                Err(e) => warnings.push(Diagnostic::file(
+                    &path.display().to_string(),
+                    crate::diagnostic::Severity::Warning,
+                    format!("live reload is off: {e}"),
+                    vec![],
+                )),
             }
         }
         if live.is_none() {
-            warnings.extend(renderer.diagnostics.iter().map(|d| d.rendered.clone()));
+            warnings.extend(renderer.diagnostics.iter().cloned());
         }
-        let present = PresentPass::new(&gpu.device, UI_FORMAT, true);
         Ok(ToonApp {
+            viewport: Viewport::new(&gpu.device),
             renderer,
             orbit: Orbit::from_camera(&camera),
-            present,
-            shown: None,
             frames: 0,
-            exit_after_frames,
+            exit_after_frames: None,
             warnings,
             live,
+            scene: loaded.scene,
+            library,
             clock: Clock::paused_at(0.0),
             stats: Default::default(),
+            solo: None,
         })
     }
 
-    /// Renders at `size` pixels and makes sure egui's texture id points at the current frame.
-    fn render_viewport(
-        &mut self,
-        frame: &eframe::Frame,
-        size: (u32, u32),
-    ) -> Option<egui::TextureId> {
-        let rs = frame.wgpu_render_state()?;
-        self.renderer.resize(size.0, size.1);
-        let camera = self.orbit.camera();
-        self.stats = self.renderer.render(&camera);
-        let targets = &self.renderer.targets;
-        let stale = self
-            .shown
-            .as_ref()
-            .is_none_or(|(t, _, _)| (t.width(), t.height()) != (targets.width, targets.height));
-        if stale {
-            let texture = rs.device.create_texture(&wgpu::TextureDescriptor {
-                label: Some("ToonApp::shown"),
-                size: wgpu::Extent3d {
-                    width: targets.width,
-                    height: targets.height,
-                    depth_or_array_layers: 1,
-                },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format: UI_FORMAT,
-                usage: wgpu::TextureUsages::RENDER_ATTACHMENT
-                    | wgpu::TextureUsages::TEXTURE_BINDING,
-                view_formats: &[],
-            });
-            let view = texture.create_view(&Default::default());
-            let mut egui_renderer = rs.renderer.write();
-            let id = match self.shown.take() {
-                Some((_, _, id)) => {
-                    egui_renderer.update_egui_texture_from_wgpu_texture(
-                        &rs.device,
-                        &view,
-                        wgpu::FilterMode::Nearest,
-                        id,
-                    );
-                    id
-                }
-                None => egui_renderer.register_native_texture(
-                    &rs.device,
-                    &view,
-                    wgpu::FilterMode::Nearest,
-                ),
-            };
-            self.shown = Some((texture, view, id));
+    /// Close the window after `n` frames (the smoke test's `--exit-after-frames`).
+    pub fn exit_after(mut self, n: Option<u64>) -> Self {
+        self.exit_after_frames = n;
+        self
+    }
+
+    /// The scene being edited (the live project's, or the built-in one).
+    pub fn scene(&self) -> &Scene {
+        self.live.as_ref().map_or(&self.scene, |l| &l.scene)
+    }
+
+    fn scene_mut(&mut self) -> &mut Scene {
+        match &mut self.live {
+            Some(l) => &mut l.scene,
+            None => &mut self.scene,
         }
-        let (_, view, id) = self.shown.as_ref()?;
-        let mut encoder = rs
-            .device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                label: Some("ToonApp::present"),
-            });
-        self.present
-            .record(&rs.device, &mut encoder, self.renderer.output_view(), view);
-        rs.queue.submit([encoder.finish()]);
-        Some(*id)
+    }
+
+    fn library(&self) -> &Library {
+        self.live.as_ref().map_or(&self.library, |l| &l.library)
+    }
+
+    /// Every current problem, for the overlay.
+    pub fn diagnostics(&self) -> Vec<&Diagnostic> {
+        let mut out: Vec<&Diagnostic> = self.warnings.iter().collect();
+        if let Some(live) = &self.live {
+            out.extend(live.all_diagnostics());
+        }
+        out
+    }
+
+    fn top_bar(&mut self, ui: &mut egui::Ui) {
+        ui.horizontal(|ui| {
+            let playing = !self.clock.is_paused();
+            if ui.button(if playing { "Pause" } else { "Play" }).clicked() {
+                if playing {
+                    self.clock.pause()
+                } else {
+                    self.clock.play()
+                }
+            }
+            if ui.button("Step").on_hover_text("advance 1/30 s").clicked() {
+                self.clock.step(1.0 / 30.0);
+            }
+            ui.add(
+                egui::DragValue::new(&mut self.clock.speed)
+                    .speed(0.05)
+                    .range(0.0..=8.0)
+                    .prefix("speed "),
+            );
+            ui.label(format!("t = {:.2} s", self.clock.seconds()));
+            ui.separator();
+            let mut view = self.renderer.settings.view;
+            egui::ComboBox::from_label("view")
+                .selected_text(view.name())
+                .show_ui(ui, |ui| {
+                    for v in View::ALL {
+                        ui.selectable_value(&mut view, v, v.name());
+                    }
+                });
+            self.renderer.settings.view = view;
+            ui.separator();
+            ui.label(format!(
+                "{} drawn, {} culled",
+                self.stats.drawn, self.stats.culled
+            ));
+            if self.live.is_some() {
+                ui.label("· live reload on");
+            }
+        });
+    }
+
+    fn chain_panel(&mut self, ui: &mut egui::Ui) {
+        let available = self.library().list("shaders/post");
+        let mut entries = self.scene().post.clone();
+        let mut solo = self.solo;
+        let changed =
+            chain_panel::show(ui, &mut entries, &self.renderer.post, &available, &mut solo);
+        if changed {
+            self.scene_mut().post = entries.clone();
+            let library = self.library().clone();
+            self.renderer.set_post_entries(&library, &entries);
+            self.solo = solo;
+            self.renderer.solo = solo;
+        }
     }
 }
 
@@ -175,45 +201,13 @@ impl eframe::App for ToonApp {
             live.update(&mut self.renderer);
         }
         self.renderer.time = self.clock.tick();
-        egui::Panel::top("time").show(ui, |ui| {
-            ui.horizontal(|ui| {
-                let playing = !self.clock.is_paused();
-                if ui.button(if playing { "Pause" } else { "Play" }).clicked() {
-                    if playing {
-                        self.clock.pause()
-                    } else {
-                        self.clock.play()
-                    }
-                }
-                ui.label(format!("t = {:.2} s", self.clock.seconds()));
-                ui.label(format!(
-                    "· {} drawn, {} culled",
-                    self.stats.drawn, self.stats.culled
-                ));
-                if self.live.is_some() {
-                    ui.label("· live reload on");
-                }
+        egui::Panel::top("top_bar").show(ui, |ui| self.top_bar(ui));
+        egui::Panel::right("chain")
+            .resizable(true)
+            .default_size(280.0)
+            .show(ui, |ui| {
+                egui::ScrollArea::vertical().show(ui, |ui| self.chain_panel(ui));
             });
-        });
-        let mut problems: Vec<String> = self.warnings.clone();
-        if let Some(live) = &self.live {
-            problems.extend(live.all_diagnostics().iter().map(|d| d.rendered.clone()));
-        }
-        if !problems.is_empty() {
-            egui::Panel::bottom("problems").show(ui, |ui| {
-                egui::ScrollArea::vertical()
-                    .max_height(200.0)
-                    .show(ui, |ui| {
-                        for p in &problems {
-                            ui.label(
-                                egui::RichText::new(p)
-                                    .monospace()
-                                    .color(egui::Color32::from_rgb(240, 170, 80)),
-                            );
-                        }
-                    });
-            });
-        }
         egui::CentralPanel::default()
             .frame(egui::Frame::NONE)
             .show(ui, |ui| {
@@ -225,10 +219,15 @@ impl eframe::App for ToonApp {
                 );
                 let (rect, response) = ui.allocate_exact_size(size, egui::Sense::click_and_drag());
                 self.orbit.handle(ui, &response);
-                if let Some(id) = self.render_viewport(frame, pixels) {
+                self.renderer.resize(pixels.0, pixels.1);
+                let camera = self.orbit.camera();
+                self.stats = self.renderer.render(&camera);
+                if let Some(rs) = frame.wgpu_render_state() {
+                    let id = self.viewport.texture(rs, &self.renderer);
                     let uv = egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0));
                     ui.painter().image(id, rect, uv, egui::Color32::WHITE);
                 }
+                overlay::show(ui, rect, &self.diagnostics());
             });
         self.frames += 1;
         let exiting = self.exit_after_frames.is_some_and(|n| self.frames >= n);
@@ -242,7 +241,7 @@ impl eframe::App for ToonApp {
 
 /// eframe asks a GL adapter for WebGL2's limits, which have no compute and no storage buffers:
 /// ask for what the adapter offers instead, so the silhouette and debug passes run in the window too.
-fn wgpu_options() -> egui_wgpu::WgpuConfiguration {
+pub fn wgpu_options() -> egui_wgpu::WgpuConfiguration {
     let mut setup = egui_wgpu::WgpuSetupCreateNew::without_display_handle();
     setup.device_descriptor = std::sync::Arc::new(|adapter| wgpu::DeviceDescriptor {
         label: Some("toonbox editor device"),
@@ -253,6 +252,11 @@ fn wgpu_options() -> egui_wgpu::WgpuConfiguration {
         wgpu_setup: egui_wgpu::WgpuSetup::CreateNew(setup),
         ..Default::default()
     }
+}
+
+/// The wgpu setup the editor asks for (also what its tests use).
+pub fn wgpu_setup() -> egui_wgpu::WgpuSetup {
+    wgpu_options().wgpu_setup
 }
 
 /// Opens the editor window on `source` (blocks until it closes).
@@ -275,13 +279,9 @@ pub fn run(source: SceneSource, exit_after_frames: Option<u64>) -> Result<(), Cl
         options,
         Box::new(move |cc| {
             let loaded = loaded.take().ok_or("the editor was started twice")?;
-            Ok(Box::new(ToonApp::new(
-                cc,
-                loaded,
-                scene_file.clone(),
-                exit_after_frames,
-                &errors_out,
-            )?))
+            let app = ToonApp::new(cc, loaded, scene_file.clone())?.exit_after(exit_after_frames);
+            *errors_out.lock().map_err(|_| "poisoned")? = Some(app.renderer.gpu.errors.clone());
+            Ok(Box::new(app))
         }),
     )
     .map_err(|e| CliError::NoGpu(format!("the editor window could not start: {e}")))?;

@@ -251,6 +251,11 @@ impl PostChain {
             .collect()
     }
 
+    /// The reflected parameters of a pass's shader, once it has built.
+    pub fn params_layout(&self, path: &str) -> Option<&ParamsLayout> {
+        self.built.get(path).and_then(|b| b.params.as_ref())
+    }
+
     pub fn is_built(&self, path: &str) -> bool {
         self.built.contains_key(path)
     }
@@ -342,6 +347,27 @@ impl PostChain {
             next = 1 - next;
         }
         input.unwrap_or(Output::Scene)
+    }
+
+    /// Records node `index` alone on the scene colour (the editor's solo view).
+    pub fn record_solo(
+        &mut self,
+        gpu: &Gpu,
+        encoder: &mut wgpu::CommandEncoder,
+        targets: &Targets,
+        frame: &wgpu::Buffer,
+        index: usize,
+    ) -> Output {
+        self.ensure_outputs(&gpu.device, targets.width, targets.height);
+        if !self
+            .nodes
+            .get(index)
+            .is_some_and(|n| self.built.contains_key(&n.shader))
+        {
+            return Output::Scene;
+        }
+        self.draw_node(gpu, encoder, targets, frame, index, &targets.color_view, 0);
+        Output::Ping(0)
     }
 
     /// Records node `index` alone on a white input, enabled or not (for the benchmark).

@@ -41,6 +41,8 @@ pub struct Renderer {
     pub settings: RenderSettings,
     /// Scene time in seconds, as the host's `Clock` says (reloads never touch it).
     pub time: f32,
+    /// Show only this post pass's output (on the scene colour) in the final view.
+    pub solo: Option<usize>,
     /// Problems found while building: a project shader that failed (the built-in one draws
     /// instead), too many lights.
     pub diagnostics: Vec<Diagnostic>,
@@ -191,6 +193,7 @@ impl Renderer {
             targets: Targets::new(&gpu.device, width, height),
             settings: RenderSettings::default(),
             time: 0.0,
+            solo: None,
             diagnostics,
             scene_pass,
             sky_pass,
@@ -427,15 +430,22 @@ impl Renderer {
                 .next()
                 .is_some_and(|n| n.starts_with("edges"))
         };
-        self.output = match self.settings.view {
-            View::Final => self.post.record(
+        self.output = match (self.settings.view, self.solo) {
+            (View::Final, Some(i)) => self.post.record_solo(
+                &self.gpu,
+                encoder,
+                &self.targets,
+                &self.scene.frame_buffer,
+                i,
+            ),
+            (View::Final, None) => self.post.record(
                 &self.gpu,
                 encoder,
                 &self.targets,
                 &self.scene.frame_buffer,
                 None,
             ),
-            View::Edges => self.post.record(
+            (View::Edges, _) => self.post.record(
                 &self.gpu,
                 encoder,
                 &self.targets,
@@ -453,6 +463,12 @@ impl Renderer {
 
     pub fn output_view(&self) -> &wgpu::TextureView {
         self.post.output_view(self.output, &self.targets)
+    }
+
+    /// Replaces the post chain's entries (order, enabled flags, parameter values): compiles only
+    /// shaders not seen before; the next frame shows the change.
+    pub fn set_post_entries(&mut self, library: &Library, entries: &[crate::scene::PostPass]) {
+        self.post.set_entries(&self.gpu, library, entries);
     }
 
     /// Diagnostics of the post chain's entries (broken shaders, dropped parameter values).

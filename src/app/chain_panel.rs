@@ -1,0 +1,172 @@
+//! The post chain as a list of nodes: enable, solo, reorder (drag a row, or the up/down buttons),
+//! remove, add any shader of `shaders/post/`, and each pass's reflected parameters as widgets.
+//! Returns whether the chain changed, so the caller applies it on the next frame.
+
+use eframe::egui;
+
+use crate::render::post_chain::PostChain;
+use crate::scene::{ParamValue, PostPass};
+use crate::shader::reflect::{Param, Widget};
+
+fn stem(path: &str) -> String {
+    path.rsplit('/')
+        .next()
+        .unwrap_or(path)
+        .trim_end_matches(".wgsl")
+        .trim_end_matches(".frag")
+        .to_string()
+}
+
+/// One parameter's widget; true when the value changed.
+fn param_widget(ui: &mut egui::Ui, p: &Param, value: &mut ParamValue) -> bool {
+    let label = p.label.clone();
+    let mut changed = false;
+    ui.horizontal(|ui| {
+        ui.label(&label);
+        let range = p.range.unwrap_or((-1000.0, 1000.0));
+        let speed = p.step.unwrap_or(0.01);
+        changed = match value {
+            ParamValue::F32(v) if p.widget == Widget::Slider => {
+                ui.add(egui::Slider::new(v, range.0..=range.1)).changed()
+            }
+            ParamValue::F32(v) => ui.add(egui::DragValue::new(v).speed(speed)).changed(),
+            ParamValue::I32(v) => ui.add(egui::DragValue::new(v)).changed(),
+            ParamValue::U32(v) => ui.add(egui::DragValue::new(v)).changed(),
+            ParamValue::Bool(v) => ui.checkbox(v, "").changed(),
+            ParamValue::Vec2(v) => v.iter_mut().fold(false, |c, x| {
+                ui.add(egui::DragValue::new(x).speed(speed)).changed() | c
+            }),
+            ParamValue::Vec3(v) => v.iter_mut().fold(false, |c, x| {
+                ui.add(egui::DragValue::new(x).speed(speed)).changed() | c
+            }),
+            ParamValue::Vec4(v) => v.iter_mut().fold(false, |c, x| {
+                ui.add(egui::DragValue::new(x).speed(speed)).changed() | c
+            }),
+            ParamValue::Color3(v) => ui.color_edit_button_rgb(v).changed(),
+            ParamValue::Color4(v) => ui.color_edit_button_rgba_unmultiplied(v).changed(),
+        };
+    });
+    changed
+}
+
+/// Draws the chain editor for `entries`; `solo` is the index shown alone, if any.
+pub fn show(
+    ui: &mut egui::Ui,
+    entries: &mut Vec<PostPass>,
+    chain: &PostChain,
+    available: &[String],
+    solo: &mut Option<usize>,
+) -> bool {
+    let mut changed = false;
+    let mut swap: Option<(usize, usize)> = None;
+    let mut remove: Option<usize> = None;
+    ui.heading("Post chain");
+    let count = entries.len();
+    for (i, entry) in entries.iter_mut().enumerate() {
+        let name = stem(&entry.shader);
+        let row = ui.group(|ui| {
+            ui.horizontal(|ui| {
+                changed |= ui.checkbox(&mut entry.enabled, &name).changed();
+                let is_solo = *solo == Some(i);
+                if ui
+                    .selectable_label(is_solo, "solo")
+                    .on_hover_text("view only this pass's output")
+                    .clicked()
+                {
+                    *solo = if is_solo { None } else { Some(i) };
+                    changed = true;
+                }
+                if ui.add_enabled(i > 0, egui::Button::new("up")).clicked() {
+                    swap = Some((i - 1, i));
+                }
+                if ui
+                    .add_enabled(i + 1 < count, egui::Button::new("down"))
+                    .clicked()
+                {
+                    swap = Some((i, i + 1));
+                }
+                if ui.button("remove").clicked() {
+                    remove = Some(i);
+                }
+            });
+            if let Some(node) = chain.nodes.get(i).filter(|n| n.shader == entry.shader) {
+                for d in node.diagnostics.iter().filter(|d| d.is_error()) {
+                    ui.colored_label(
+                        egui::Color32::from_rgb(240, 120, 80),
+                        format!("{}: {}", d.location(), d.message),
+                    );
+                }
+            }
+            if let Some(layout) = chain.params_layout(&entry.shader) {
+                egui::CollapsingHeader::new("parameters")
+                    .id_salt(("params", i, &entry.shader))
+                    .show(ui, |ui| {
+                        for p in &layout.params {
+                            let current = chain
+                                .nodes
+                                .get(i)
+                                .and_then(|n| n.values.get(&p.name))
+                                .cloned()
+                                .unwrap_or_else(|| p.default.clone());
+                            let mut value = entry
+                                .params
+                                .get(&p.name)
+                                .cloned()
+                                .filter(|v| {
+                                    std::mem::discriminant(v) == std::mem::discriminant(&current)
+                                })
+                                .unwrap_or(current);
+                            if param_widget(ui, p, &mut value) {
+                                entry.params.insert(p.name.clone(), value);
+                                changed = true;
+                            }
+                        }
+                    });
+            }
+        });
+        // Dragging a row onto its neighbour moves it.
+        let response = row.response.interact(egui::Sense::drag());
+        if response.dragged() {
+            let dy = response.drag_delta().y;
+            if dy > 12.0 && i + 1 < count {
+                swap = Some((i, i + 1));
+            } else if dy < -12.0 && i > 0 {
+                swap = Some((i - 1, i));
+            }
+        }
+    }
+    if let Some((a, b)) = swap {
+        entries.swap(a, b);
+        *solo = solo.map(|s| {
+            if s == a {
+                b
+            } else if s == b {
+                a
+            } else {
+                s
+            }
+        });
+        changed = true;
+    }
+    if let Some(i) = remove {
+        entries.remove(i);
+        *solo = solo
+            .filter(|&s| s != i)
+            .map(|s| if s > i { s - 1 } else { s });
+        changed = true;
+    }
+    ui.menu_button("add pass", |ui| {
+        for shader in available {
+            if ui.button(stem(shader)).clicked() {
+                entries.push(PostPass {
+                    shader: shader.clone(),
+                    enabled: true,
+                    params: Default::default(),
+                });
+                changed = true;
+                ui.close();
+            }
+        }
+    });
+    changed
+}

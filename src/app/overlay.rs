@@ -1,0 +1,49 @@
+//! The error overlay: whenever a shader, the scene file or an asset has diagnostics, a translucent
+//! panel over the last good image lists them (file:line:col, message, the source line with the span
+//! marked). It disappears when the problems are fixed.
+
+use eframe::egui;
+
+use crate::diagnostic::Diagnostic;
+
+pub fn show(ui: &mut egui::Ui, viewport: egui::Rect, diagnostics: &[&Diagnostic]) {
+    if diagnostics.is_empty() {
+        return;
+    }
+    let frame = egui::Frame::new()
+        .fill(egui::Color32::from_black_alpha(200))
+        .inner_margin(8.0)
+        .corner_radius(4.0);
+    egui::Area::new(egui::Id::unique("error_overlay"))
+        .fixed_pos(viewport.left_top() + egui::vec2(12.0, 12.0))
+        .show(ui.ctx(), |ui| {
+            frame.show(ui, |ui| {
+                ui.set_max_width(viewport.width() - 40.0);
+                ui.label(
+                    egui::RichText::new(format!(
+                        "{} problem(s) — the last good frame keeps drawing",
+                        diagnostics.len()
+                    ))
+                    .strong()
+                    .color(egui::Color32::from_rgb(255, 190, 90)),
+                );
+                egui::ScrollArea::vertical()
+                    .max_height(viewport.height() * 0.6)
+                    .show(ui, |ui| {
+                        for d in diagnostics {
+                            ui.separator();
+                            ui.label(
+                                egui::RichText::new(format!("{}  {}", d.location(), d.message))
+                                    .color(egui::Color32::from_rgb(255, 150, 120)),
+                            );
+                            ui.label(
+                                egui::RichText::new(&d.rendered)
+                                    .monospace()
+                                    .size(11.0)
+                                    .color(egui::Color32::from_gray(220)),
+                            );
+                        }
+                    });
+            });
+        });
+}
