@@ -64,8 +64,20 @@ pub fn show(
     let count = entries.len();
     for (i, entry) in entries.iter_mut().enumerate() {
         let name = stem(&entry.shader);
-        let row = ui.group(|ui| {
+        ui.group(|ui| {
             ui.horizontal(|ui| {
+                // A drag handle: dragging it onto the neighbouring row moves the pass.
+                let handle = ui
+                    .add(egui::Label::new("::").sense(egui::Sense::drag()))
+                    .on_hover_text("drag to reorder");
+                if handle.dragged() {
+                    let dy = handle.drag_delta().y;
+                    if dy > 12.0 && i + 1 < count {
+                        swap = Some((i, i + 1));
+                    } else if dy < -12.0 && i > 0 {
+                        swap = Some((i - 1, i));
+                    }
+                }
                 changed |= ui.checkbox(&mut entry.enabled, &name).changed();
                 let is_solo = *solo == Some(i);
                 if ui
@@ -124,16 +136,6 @@ pub fn show(
                     });
             }
         });
-        // Dragging a row onto its neighbour moves it.
-        let response = row.response.interact(egui::Sense::drag());
-        if response.dragged() {
-            let dy = response.drag_delta().y;
-            if dy > 12.0 && i + 1 < count {
-                swap = Some((i, i + 1));
-            } else if dy < -12.0 && i > 0 {
-                swap = Some((i - 1, i));
-            }
-        }
     }
     if let Some((a, b)) = swap {
         entries.swap(a, b);

@@ -129,6 +129,14 @@ impl ToonApp {
         self.live.as_ref().map_or(&self.library, |l| &l.library)
     }
 
+    /// Renders the current view from the viewport camera and reads it back (for tests and export).
+    pub fn frame_image(&mut self) -> Result<image::RgbaImage, String> {
+        let camera = self.orbit.camera();
+        self.renderer
+            .render_rgba(&camera)
+            .map_err(|e| e.to_string())
+    }
+
     /// Every current problem, for the overlay.
     pub fn diagnostics(&self) -> Vec<&Diagnostic> {
         let mut out: Vec<&Diagnostic> = self.warnings.iter().collect();

@@ -1,0 +1,142 @@
+//! The editor driven through its UI with egui_kittest on the software adapter: toggling and
+//! reordering post passes (the chain and the rendered image change, and swapping back restores it),
+//! and the error overlay appearing for a broken shader on disk and vanishing when it is fixed.
+
+mod common;
+
+use std::time::{Duration, Instant};
+
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
+use toonbox::app::ToonApp;
+use toonbox::cli::SceneSource;
+
+fn harness(scene_file: Option<std::path::PathBuf>) -> Harness<'static, ToonApp> {
+    // Fail loudly, with the reason, when there is no adapter.
+    let _ = common::gpu();
+    let source = SceneSource {
+        scene: scene_file.clone(),
+        ..Default::default()
+    };
+    let loaded = source.load().expect("scene loads");
+    let mut h = Harness::builder()
+        .with_size(eframe::egui::Vec2::new(900.0, 540.0))
+        .wgpu_setup(toonbox::app::wgpu_setup())
+        .build_eframe(move |cc| ToonApp::new(cc, loaded, scene_file).expect("the editor starts"));
+    h.run();
+    h
+}
+
+fn stems(app: &ToonApp) -> Vec<(String, bool)> {
+    app.scene()
+        .post
+        .iter()
+        .map(|p| (p.shader.rsplit('/').next().unwrap().to_string(), p.enabled))
+        .collect()
+}
+
+#[test]
+fn toggling_a_pass_in_the_node_list_changes_the_chain_and_the_image() {
+    let mut h = harness(None);
+    let before = h.state_mut().frame_image().unwrap();
+    assert!(stems(h.state())[0] == ("edges.wgsl".to_string(), true));
+    h.get_by_label("edges").click();
+    h.run();
+    assert!(
+        !h.state().scene().post[0].enabled,
+        "the checkbox did not disable the pass"
+    );
+    let after = h.state_mut().frame_image().unwrap();
+    assert!(
+        common::fraction_differing(&before, &after, 0.1) > 0.01,
+        "disabling the outlines changed nothing"
+    );
+    h.get_by_label("edges").click();
+    h.run();
+    assert!(
+        h.state_mut().frame_image().unwrap() == before,
+        "re-enabling must restore the image"
+    );
+}
+
+#[test]
+fn reordering_passes_in_the_node_list_changes_the_image_and_back() {
+    let mut h = harness(None);
+    // Make the order matter: enable posterize (last) and move it above color_adjust.
+    h.get_by_label("posterize").click();
+    h.run();
+    let original_order = stems(h.state());
+    let before = h.state_mut().frame_image().unwrap();
+    // posterize is row 5 (0-based): its "up" button is the sixth.
+    for _ in 0..4 {
+        let ups: Vec<_> = h.get_all_by_label("up").collect();
+        let row = stems(h.state())
+            .iter()
+            .position(|(s, _)| s == "posterize.wgsl")
+            .unwrap();
+        ups[row].click();
+        h.run();
+    }
+    let moved = stems(h.state());
+    assert_eq!(moved[1].0, "posterize.wgsl", "{moved:?}");
+    let after = h.state_mut().frame_image().unwrap();
+    assert!(
+        common::fraction_differing(&before, &after, 0.02) > 0.01,
+        "reordering changed nothing"
+    );
+    for _ in 0..4 {
+        let downs: Vec<_> = h.get_all_by_label("down").collect();
+        let row = stems(h.state())
+            .iter()
+            .position(|(s, _)| s == "posterize.wgsl")
+            .unwrap();
+        downs[row].click();
+        h.run();
+    }
+    assert_eq!(stems(h.state()), original_order);
+    assert!(
+        h.state_mut().frame_image().unwrap() == before,
+        "swapping back must restore the image"
+    );
+}
+
+#[test]
+fn a_broken_shader_on_disk_shows_in_the_overlay_until_fixed() {
+    let dir = std::env::temp_dir().join(format!("toonbox-editor-overlay-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    toonbox::cli::init(&dir, false).unwrap();
+    let mut h = harness(Some(dir.join("scenes/islands.ron")));
+    assert!(
+        h.query_all_by_label_contains("problem(s)").next().is_none(),
+        "no overlay while all is well"
+    );
+    let toon = dir.join("shaders/scene/toon.wgsl");
+    let good = std::fs::read_to_string(&toon).unwrap();
+    let broken = good.replacen(
+        "out.color = vec4<f32>(color, 1.0);",
+        "out.color = vec4<f32>(color, 1.0) +;",
+        1,
+    );
+    let line = broken.lines().position(|l| l.contains("1.0) +;")).unwrap() + 1;
+    std::fs::write(&toon, &broken).unwrap();
+    let wanted = format!("shaders/scene/toon.wgsl:{line}:");
+    let start = Instant::now();
+    while h.query_all_by_label_contains(&wanted).next().is_none() {
+        assert!(
+            start.elapsed() < Duration::from_secs(10),
+            "no overlay entry naming {wanted}"
+        );
+        std::thread::sleep(Duration::from_millis(30));
+        h.step();
+    }
+    std::fs::write(&toon, &good).unwrap();
+    let start = Instant::now();
+    while h.query_all_by_label_contains("problem(s)").next().is_some() {
+        assert!(
+            start.elapsed() < Duration::from_secs(10),
+            "the overlay did not vanish after the fix"
+        );
+        std::thread::sleep(Duration::from_millis(30));
+        h.step();
+    }
+}
