@@ -230,9 +230,12 @@ pub fn scene_for_mesh(
 pub struct RenderArgs {
     pub source: SceneSource,
     pub output: PathBuf,
-    pub size: (u32, u32),
+    /// None: 1280×720 (or a screenshot's own size with `from_png`).
+    pub size: Option<(u32, u32)>,
     pub camera: Option<String>,
     pub settings: RenderSettings,
+    /// Reproduce this toonbox screenshot: its scene, chain, camera and view.
+    pub from_png: Option<PathBuf>,
 }
 
 /// Renders one image from a loaded scene (the library entry the CLI and the tests share).
@@ -256,6 +259,17 @@ pub fn render_image(
             names.join(", ")
         ))
     })?;
+    render_from(gpu, loaded, camera, size, settings)
+}
+
+/// Renders one image of a loaded scene from `camera`.
+pub fn render_from(
+    gpu: &Gpu,
+    loaded: &LoadedScene,
+    camera: &Camera,
+    size: (u32, u32),
+    settings: RenderSettings,
+) -> Result<image::RgbaImage, CliError> {
     let mut renderer = Renderer::new(
         gpu,
         &loaded.scene,
@@ -281,18 +295,44 @@ pub fn render_image(
 }
 
 pub fn render(args: RenderArgs) -> Result<(), CliError> {
-    let loaded = args.source.load()?;
-    for w in &loaded.assets.warnings {
-        log::warn!("{w}");
-    }
-    let gpu = Gpu::headless()?;
-    let mut image = render_image(
-        &gpu,
-        &loaded,
-        args.camera.as_deref(),
-        args.size,
-        args.settings,
-    )?;
+    let mut settings = args.settings;
+    let mut image = if let Some(shot_path) = &args.from_png {
+        let (shot, shot_size) = crate::screenshot::read(shot_path).map_err(user)?;
+        let project = shot
+            .project
+            .as_ref()
+            .filter(|p| p.is_dir())
+            .map_or_else(Project::builtin, Project::at);
+        let assets = assets::load(&shot.scene, &project);
+        let loaded = LoadedScene {
+            scene: shot.scene,
+            project,
+            assets,
+        };
+        settings.view = shot.view;
+        let gpu = Gpu::headless()?;
+        render_from(
+            &gpu,
+            &loaded,
+            &shot.camera,
+            args.size.unwrap_or(shot_size),
+            settings,
+        )?
+    } else {
+        let loaded = args.source.load()?;
+        for w in &loaded.assets.warnings {
+            log::warn!("{w}");
+        }
+        let gpu = Gpu::headless()?;
+        render_image(
+            &gpu,
+            &loaded,
+            args.camera.as_deref(),
+            args.size.unwrap_or((1280, 720)),
+            settings,
+        )?
+    };
+    let args = RenderArgs { settings, ..args };
     if args.settings.effective_background() != Background::Transparent {
         image.pixels_mut().for_each(|p| p.0[3] = 255);
     }

@@ -19,4 +19,5 @@ pub mod diagnostic;
 pub mod live;
 pub mod render;
 pub mod scene;
+pub mod screenshot;
 pub mod shader;

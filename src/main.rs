@@ -41,10 +41,15 @@ enum Command {
         /// The PNG to write.
         #[arg(short, long)]
         output: PathBuf,
-        /// Image size, WIDTHxHEIGHT.
-        #[arg(long, default_value = "1280x720", value_parser = cli::parse_size)]
-        size: (u32, u32),
-        /// final, lit, ambient, directional, point, spot, albedo, normals or depth.
+        /// Image size, WIDTHxHEIGHT (default 1280x720, or the screenshot's with --from-png).
+        #[arg(long, value_parser = cli::parse_size)]
+        size: Option<(u32, u32)>,
+        /// Reproduce a toonbox screenshot from the scene, chain, camera and view embedded in it.
+        #[arg(long, value_name = "SHOT.png", conflicts_with_all = ["scene", "mesh"])]
+        from_png: Option<PathBuf>,
+        /// The view: final, lit, ambient, directional, point, spot, albedo, normals, depth, ids,
+        /// ramp-coords, edges, silhouettes, silhouette-wireframe, wireframe, normal-lines,
+        /// wireframe-normals.
         #[arg(long, default_value = "final", value_parser = cli::parse_view)]
         view: View,
         /// A camera of the scene by name (default: its first).
@@ -121,6 +126,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
             background,
             mesh,
             allow_outside,
+            from_png,
         }) => cli::render(RenderArgs {
             source: SceneSource {
                 scene,
@@ -135,6 +141,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
                 normal_maps: normal_maps == "on",
                 background,
             },
+            from_png,
         }),
         Some(Command::Check { paths, no_gpu }) => {
             let n = cli::check(&paths, no_gpu)?;

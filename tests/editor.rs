@@ -140,3 +140,57 @@ fn a_broken_shader_on_disk_shows_in_the_overlay_until_fixed() {
         h.step();
     }
 }
+
+#[test]
+fn a_screenshot_embeds_the_scene_and_from_png_reproduces_it() {
+    let dir = std::env::temp_dir().join(format!("toonbox-editor-shot-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    toonbox::cli::init(&dir, false).unwrap();
+    let mut h = harness(Some(dir.join("scenes/islands.ron")));
+    // Change the chain first: the shot must carry the edited chain, not the file's.
+    h.get_by_label("posterize").click();
+    h.run();
+    h.get_by_label("Screenshot").click();
+    h.run();
+    let path = match &h.state().last_shot {
+        Some(Ok(p)) => p.clone(),
+        other => panic!("no screenshot: {other:?}"),
+    };
+    assert!(path.starts_with(&dir), "{}", path.display());
+    let shot = image::open(&path).unwrap().to_rgba8();
+    let (meta, size) = toonbox::screenshot::read(&path).unwrap();
+    assert_eq!(size, shot.dimensions());
+    assert!(
+        meta.scene
+            .post
+            .iter()
+            .any(|p| p.shader.ends_with("posterize.wgsl") && p.enabled),
+        "the edited chain is embedded"
+    );
+    let again = dir.join("again.png");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_toonbox"))
+        .args(["render", "--from-png"])
+        .arg(&path)
+        .arg("-o")
+        .arg(&again)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let again = image::open(&again).unwrap().to_rgba8();
+    assert_eq!(again.dimensions(), shot.dimensions());
+    let differing = common::fraction_differing(&shot, &again, 0.05);
+    assert!(
+        differing < 0.002,
+        "--from-png differs from the shot in {:.2}% of pixels",
+        differing * 100.0
+    );
+    // A second shot never overwrites the first.
+    h.get_by_label("Screenshot").click();
+    h.run();
+    let second = h.state().last_shot.clone().unwrap().unwrap();
+    assert_ne!(second, path);
+}

@@ -9,7 +9,7 @@ mod orbit;
 mod overlay;
 mod viewport;
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use eframe::egui;
 use eframe::egui_wgpu;
@@ -45,6 +45,10 @@ pub struct ToonApp {
     stats: FrameStats,
     /// The post pass shown alone, if any.
     solo: Option<usize>,
+    /// Screenshot size: none = the viewport's.
+    shot_size: Option<(u32, u32)>,
+    /// The last screenshot written, or why it failed.
+    pub last_shot: Option<Result<PathBuf, String>>,
 }
 
 impl ToonApp {
@@ -104,6 +108,8 @@ impl ToonApp {
             clock: Clock::paused_at(0.0),
             stats: Default::default(),
             solo: None,
+            shot_size: None,
+            last_shot: None,
         })
     }
 
@@ -135,6 +141,42 @@ impl ToonApp {
         self.renderer
             .render_rgba(&camera)
             .map_err(|e| e.to_string())
+    }
+
+    /// Writes a screenshot of the current view (at `size`, or the viewport's) with the scene, chain,
+    /// camera and view embedded, under the project's `screenshots/` (the current folder's for the
+    /// built-in scene), never over an existing file.
+    pub fn export_screenshot(&mut self, size: Option<(u32, u32)>) -> Result<PathBuf, String> {
+        let root = self
+            .library()
+            .project()
+            .root()
+            .map(Path::to_path_buf)
+            .unwrap_or_else(|| PathBuf::from("."));
+        let dir = root.join("screenshots");
+        let path = (1..100_000)
+            .map(|n| dir.join(format!("shot-{n:04}.png")))
+            .find(|p| !p.exists())
+            .ok_or("no free file name in screenshots/")?;
+        let viewport = (self.renderer.targets.width, self.renderer.targets.height);
+        let (width, height) = size.unwrap_or(viewport);
+        self.renderer.resize(width, height);
+        let image = self.frame_image();
+        self.renderer.resize(viewport.0, viewport.1);
+        let mut image = image?;
+        image.pixels_mut().for_each(|p| p.0[3] = 255);
+        let shot = crate::screenshot::Shot {
+            scene: self.scene().clone(),
+            camera: self.orbit.camera(),
+            view: self.renderer.settings.view,
+            project: self
+                .library()
+                .project()
+                .root()
+                .map(|r| r.canonicalize().unwrap_or_else(|_| r.to_path_buf())),
+        };
+        crate::screenshot::save(&path, &image, &shot, false)?;
+        Ok(path)
     }
 
     /// Every current problem, for the overlay.
@@ -176,6 +218,37 @@ impl ToonApp {
                     }
                 });
             self.renderer.settings.view = view;
+            ui.separator();
+            let sizes = [
+                (None, "viewport size"),
+                (Some((1920, 1080)), "1920x1080"),
+                (Some((3840, 2160)), "3840x2160 (4K)"),
+            ];
+            let current = sizes
+                .iter()
+                .find(|(s, _)| *s == self.shot_size)
+                .map_or("viewport size", |(_, n)| n);
+            egui::ComboBox::from_label("shot size")
+                .selected_text(current)
+                .show_ui(ui, |ui| {
+                    for (s, name) in sizes {
+                        ui.selectable_value(&mut self.shot_size, s, name);
+                    }
+                });
+            if ui
+                .button("Screenshot")
+                .on_hover_text(
+                    "PNG with the scene embedded; `toonbox render --from-png` reproduces it",
+                )
+                .clicked()
+            {
+                self.last_shot = Some(self.export_screenshot(self.shot_size));
+            }
+            match &self.last_shot {
+                Some(Ok(p)) => ui.label(format!("saved {}", p.display())),
+                Some(Err(e)) => ui.colored_label(egui::Color32::from_rgb(240, 120, 80), e),
+                None => ui.label(""),
+            };
             ui.separator();
             ui.label(format!(
                 "{} drawn, {} culled",

@@ -197,6 +197,25 @@ impl Project {
     }
 }
 
+/// Writes a file atomically: the bytes go to a temp file beside it, which is then renamed over the
+/// target, so a crash never leaves a half-written file behind.
+pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    std::fs::create_dir_all(dir)?;
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().to_string())
+        .unwrap_or_default();
+    let temp = dir.join(format!(".{name}.toonbox-tmp-{}", std::process::id()));
+    std::fs::write(&temp, bytes)?;
+    std::fs::rename(&temp, path).inspect_err(|_| {
+        let _ = std::fs::remove_file(&temp);
+    })
+}
+
 /// Lexically normalises a relative path; `None` if it climbs above its start or is absolute.
 fn normalise(path: &Path) -> Option<PathBuf> {
     let mut out = PathBuf::new();
