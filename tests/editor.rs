@@ -194,3 +194,46 @@ fn a_screenshot_embeds_the_scene_and_from_png_reproduces_it() {
     let second = h.state().last_shot.clone().unwrap().unwrap();
     assert_ne!(second, path);
 }
+
+#[test]
+fn autosave_survives_a_crash_and_is_offered_back() {
+    let dir = std::env::temp_dir().join(format!("toonbox-editor-autosave-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    toonbox::cli::init(&dir, false).unwrap();
+    let scene_file = dir.join("scenes/islands.ron");
+    let original = std::fs::read_to_string(&scene_file).unwrap();
+    {
+        let mut h = harness(Some(scene_file.clone()));
+        h.get_by_label("posterize").click();
+        h.run();
+        assert!(h.state().dirty);
+        h.state_mut().autosave_now().unwrap();
+        // The session ends here without saving: a crash.
+    }
+    assert_eq!(
+        std::fs::read_to_string(&scene_file).unwrap(),
+        original,
+        "the user's file must not be touched"
+    );
+    assert!(toonbox::app::autosave_path(&scene_file).is_file());
+    let mut h = harness(Some(scene_file.clone()));
+    assert!(h.state().restore_offer.is_some(), "no restore offered");
+    h.get_by_label("Restore autosave").click();
+    h.run();
+    let post = &h.state().scene().post;
+    assert!(
+        post.iter()
+            .any(|p| p.shader.ends_with("posterize.wgsl") && p.enabled),
+        "the autosaved edit was not restored"
+    );
+    // Saving writes the file (atomically) and clears the autosave.
+    h.state_mut().save().unwrap();
+    let saved = toonbox::scene::Scene::load(&scene_file).unwrap();
+    assert!(
+        saved
+            .post
+            .iter()
+            .any(|p| p.shader.ends_with("posterize.wgsl") && p.enabled)
+    );
+    assert!(!toonbox::app::autosave_path(&scene_file).exists());
+}

@@ -49,6 +49,35 @@ pub struct ToonApp {
     shot_size: Option<(u32, u32)>,
     /// The last screenshot written, or why it failed.
     pub last_shot: Option<Result<PathBuf, String>>,
+    /// The scene file being edited (none: the built-in scene, which is never written).
+    scene_file: Option<PathBuf>,
+    /// Edits not yet saved to the scene file.
+    pub dirty: bool,
+    last_autosave: std::time::Instant,
+    /// An autosave newer than the scene file, found at start: offered for restoring.
+    pub restore_offer: Option<Scene>,
+    /// The window was asked to close with unsaved edits.
+    confirm_close: bool,
+    /// The last save, or why it failed.
+    pub last_save: Option<Result<(), String>>,
+}
+
+/// How often unsaved edits are written to the autosave file.
+const AUTOSAVE_EVERY: std::time::Duration = std::time::Duration::from_secs(5);
+
+/// Where a scene file's autosave lives: `<project>/.toonbox/autosave/<file name>` (never the
+/// user's own file).
+pub fn autosave_path(scene_file: &Path) -> PathBuf {
+    let project = crate::scene::Project::for_file(scene_file);
+    let root = project
+        .root()
+        .map(Path::to_path_buf)
+        .unwrap_or_else(|| PathBuf::from("."));
+    let name = scene_file
+        .file_name()
+        .map(|n| n.to_string_lossy().to_string())
+        .unwrap_or_else(|| "scene.ron".into());
+    root.join(".toonbox").join("autosave").join(name)
 }
 
 impl ToonApp {
@@ -74,7 +103,7 @@ impl ToonApp {
             .ok_or("the scene has no camera")?;
         let mut warnings: Vec<Diagnostic> = loaded.assets.warnings.clone();
         let mut live = None;
-        if let Some(path) = scene_file {
+        if let Some(path) = scene_file.clone() {
             let ctx = cc.egui_ctx.clone();
             match Live::open(&path, loaded.project.allows_outside(), move || {
                 ctx.request_repaint()
@@ -95,6 +124,9 @@ impl ToonApp {
         if live.is_none() {
             warnings.extend(renderer.diagnostics.iter().cloned());
         }
+        let restore_offer = scene_file
+            .as_deref()
+            .and_then(|f| restorable(f, &loaded.scene));
         Ok(ToonApp {
             viewport: Viewport::new(&gpu.device),
             renderer,
@@ -110,6 +142,12 @@ impl ToonApp {
             solo: None,
             shot_size: None,
             last_shot: None,
+            restore_offer,
+            scene_file,
+            dirty: false,
+            last_autosave: std::time::Instant::now(),
+            confirm_close: false,
+            last_save: None,
         })
     }
 
@@ -177,6 +215,104 @@ impl ToonApp {
         };
         crate::screenshot::save(&path, &image, &shot, false)?;
         Ok(path)
+    }
+
+    /// Writes the scene (with every edit) to its file, atomically; clears the autosave.
+    pub fn save(&mut self) -> Result<(), String> {
+        let Some(file) = self.scene_file.clone() else {
+            return Err(
+                "the built-in scene cannot be saved: `toonbox init DIR` makes an editable copy"
+                    .into(),
+            );
+        };
+        let text = self.scene().to_ron();
+        crate::scene::project::write_atomically(&file, text.as_bytes())
+            .map_err(|e| format!("{}: {e}", file.display()))?;
+        let _ = std::fs::remove_file(autosave_path(&file));
+        self.dirty = false;
+        Ok(())
+    }
+
+    /// Writes unsaved edits to the autosave file (atomically), if there are any.
+    pub fn autosave_now(&mut self) -> Result<(), String> {
+        self.last_autosave = std::time::Instant::now();
+        let (Some(file), true) = (self.scene_file.clone(), self.dirty) else {
+            return Ok(());
+        };
+        let path = autosave_path(&file);
+        crate::scene::project::write_atomically(&path, self.scene().to_ron().as_bytes())
+            .map_err(|e| format!("{}: {e}", path.display()))
+    }
+
+    /// Replaces the scene with the autosaved one offered at start.
+    pub fn restore_autosave(&mut self) {
+        if let Some(scene) = self.restore_offer.take() {
+            let library = self.library().clone();
+            let assets = crate::scene::assets::load(&scene, library.project());
+            self.renderer.set_scene(&scene, &assets, &library);
+            if let Some(live) = &mut self.live {
+                live.assets = assets;
+            }
+            *self.scene_mut() = scene;
+            self.dirty = true;
+        }
+    }
+
+    fn discard_autosave(&mut self) {
+        self.restore_offer = None;
+        if let Some(file) = &self.scene_file {
+            let _ = std::fs::remove_file(autosave_path(file));
+        }
+    }
+
+    fn dialogs(&mut self, ui: &mut egui::Ui) {
+        if self.restore_offer.is_some() {
+            egui::Window::new("Restore autosave?").collapsible(false).resizable(false).show(ui.ctx(), |ui| {
+                ui.label("toonbox found unsaved edits from an earlier session that did not close cleanly.");
+                ui.horizontal(|ui| {
+                    if ui.button("Restore autosave").clicked() {
+                        self.restore_autosave();
+                    }
+                    if ui.button("Discard autosave").clicked() {
+                        self.discard_autosave();
+                    }
+                });
+            });
+        }
+        if ui.ctx().input(|i| i.viewport().close_requested())
+            && self.dirty
+            && self.scene_file.is_some()
+            && !self.confirm_close
+        {
+            ui.ctx()
+                .send_viewport_cmd(egui::ViewportCommand::CancelClose);
+            self.confirm_close = true;
+        }
+        if self.confirm_close {
+            egui::Window::new("Unsaved changes")
+                .collapsible(false)
+                .resizable(false)
+                .show(ui.ctx(), |ui| {
+                    ui.label("The scene has edits that are not saved.");
+                    ui.horizontal(|ui| {
+                        if ui.button("Save and close").clicked() {
+                            self.last_save = Some(self.save());
+                            if self.last_save == Some(Ok(())) {
+                                ui.ctx().send_viewport_cmd(egui::ViewportCommand::Close);
+                            }
+                            self.confirm_close = false;
+                        }
+                        if ui.button("Close without saving").clicked() {
+                            self.dirty = false;
+                            self.confirm_close = false;
+                            ui.ctx().send_viewport_cmd(egui::ViewportCommand::Close);
+                        }
+                        if ui.button("Cancel").clicked() {
+                            self.confirm_close = false;
+                        }
+                    });
+                });
+        }
     }
 
     /// Every current problem, for the overlay.
@@ -257,6 +393,20 @@ impl ToonApp {
             if self.live.is_some() {
                 ui.label("· live reload on");
             }
+            if self.scene_file.is_some() {
+                ui.separator();
+                let label = if self.dirty { "Save*" } else { "Save" };
+                if ui
+                    .button(label)
+                    .on_hover_text("write the scene file (Ctrl+S)")
+                    .clicked()
+                {
+                    self.last_save = Some(self.save());
+                }
+                if let Some(Err(e)) = &self.last_save {
+                    ui.colored_label(egui::Color32::from_rgb(240, 120, 80), e);
+                }
+            }
         });
     }
 
@@ -267,6 +417,7 @@ impl ToonApp {
         let changed =
             chain_panel::show(ui, &mut entries, &self.renderer.post, &available, &mut solo);
         if changed {
+            self.dirty = true;
             self.scene_mut().post = entries.clone();
             let library = self.library().clone();
             self.renderer.set_post_entries(&library, &entries);
@@ -276,12 +427,33 @@ impl ToonApp {
     }
 }
 
+/// The autosaved scene for `scene_file`, if one exists, parses, and differs from `current`.
+fn restorable(scene_file: &Path, current: &Scene) -> Option<Scene> {
+    let text = std::fs::read_to_string(autosave_path(scene_file)).ok()?;
+    let scene = Scene::parse(&text, "autosave").ok()?;
+    (scene != *current).then_some(scene)
+}
+
 impl eframe::App for ToonApp {
     fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
         if let Some(live) = &mut self.live {
             live.update(&mut self.renderer);
         }
         self.renderer.time = self.clock.tick();
+        if ui.ctx().input_mut(|i| {
+            i.consume_shortcut(&egui::KeyboardShortcut::new(
+                egui::Modifiers::COMMAND,
+                egui::Key::S,
+            ))
+        }) {
+            self.last_save = Some(self.save());
+        }
+        if self.dirty && self.last_autosave.elapsed() >= AUTOSAVE_EVERY {
+            if let Err(e) = self.autosave_now() {
+                log::warn!("autosave: {e}");
+            }
+        }
+        self.dialogs(ui);
         egui::Panel::top("top_bar").show(ui, |ui| self.top_bar(ui));
         egui::Panel::right("chain")
             .resizable(true)
