@@ -448,10 +448,11 @@ impl eframe::App for ToonApp {
         }) {
             self.last_save = Some(self.save());
         }
-        if self.dirty && self.last_autosave.elapsed() >= AUTOSAVE_EVERY {
-            if let Err(e) = self.autosave_now() {
-                log::warn!("autosave: {e}");
-            }
+        if self.dirty
+            && self.last_autosave.elapsed() >= AUTOSAVE_EVERY
+            && let Err(e) = self.autosave_now()
+        {
+            log::warn!("autosave: {e}");
         }
         self.dialogs(ui);
         egui::Panel::top("top_bar").show(ui, |ui| self.top_bar(ui));
