@@ -203,6 +203,7 @@ pub fn scene_for_mesh(
             position: Vec3::ZERO,
             rotation_deg: Vec3::ZERO,
             scale: Vec3::ONE,
+            visible: true,
         }],
         sky: None,
         post: vec![],

@@ -237,3 +237,37 @@ fn autosave_survives_a_crash_and_is_offered_back() {
     );
     assert!(!toonbox::app::autosave_path(&scene_file).exists());
 }
+
+#[test]
+fn the_scene_panels_hide_objects_and_remove_lights() {
+    let mut h = harness(None);
+    let before = h.state_mut().frame_image().unwrap();
+    h.get_by_label("Objects").click();
+    h.run();
+    h.get_by_label("castle").click();
+    h.run();
+    let castle = h
+        .state()
+        .scene()
+        .objects
+        .iter()
+        .find(|o| o.name == "castle")
+        .unwrap();
+    assert!(!castle.visible);
+    let hidden = h.state_mut().frame_image().unwrap();
+    assert!(
+        common::fraction_differing(&before, &hidden, 0.1) > 0.02,
+        "hiding the castle changed little"
+    );
+    h.get_by_label("Lights").click();
+    h.run();
+    let removes: Vec<_> = h.get_all_by_label("remove light").collect();
+    assert_eq!(removes.len(), 3, "one button per light");
+    removes[2].click();
+    h.run();
+    assert!(
+        h.state().scene().lights.spot.is_empty(),
+        "the spot light was not removed"
+    );
+    assert!(h.state().dirty);
+}

@@ -22,25 +22,38 @@ fn param_widget(ui: &mut egui::Ui, p: &Param, value: &mut ParamValue) -> bool {
     let label = p.label.clone();
     let mut changed = false;
     ui.horizontal(|ui| {
-        ui.label(&label);
+        let name = ui.label(&label).id;
         let range = p.range.unwrap_or((-1000.0, 1000.0));
         let speed = p.step.unwrap_or(0.01);
         changed = match value {
-            ParamValue::F32(v) if p.widget == Widget::Slider => {
-                ui.add(egui::Slider::new(v, range.0..=range.1)).changed()
-            }
-            ParamValue::F32(v) => ui.add(egui::DragValue::new(v).speed(speed)).changed(),
-            ParamValue::I32(v) => ui.add(egui::DragValue::new(v)).changed(),
-            ParamValue::U32(v) => ui.add(egui::DragValue::new(v)).changed(),
-            ParamValue::Bool(v) => ui.checkbox(v, "").changed(),
+            ParamValue::F32(v) if p.widget == Widget::Slider => ui
+                .add(egui::Slider::new(v, range.0..=range.1))
+                .labelled_by(name)
+                .changed(),
+            ParamValue::F32(v) => ui
+                .add(egui::DragValue::new(v).speed(speed))
+                .labelled_by(name)
+                .changed(),
+            ParamValue::I32(v) => ui.add(egui::DragValue::new(v)).labelled_by(name).changed(),
+            ParamValue::U32(v) => ui.add(egui::DragValue::new(v)).labelled_by(name).changed(),
+            ParamValue::Bool(v) => ui.checkbox(v, "").labelled_by(name).changed(),
             ParamValue::Vec2(v) => v.iter_mut().fold(false, |c, x| {
-                ui.add(egui::DragValue::new(x).speed(speed)).changed() | c
+                ui.add(egui::DragValue::new(x).speed(speed))
+                    .labelled_by(name)
+                    .changed()
+                    | c
             }),
             ParamValue::Vec3(v) => v.iter_mut().fold(false, |c, x| {
-                ui.add(egui::DragValue::new(x).speed(speed)).changed() | c
+                ui.add(egui::DragValue::new(x).speed(speed))
+                    .labelled_by(name)
+                    .changed()
+                    | c
             }),
             ParamValue::Vec4(v) => v.iter_mut().fold(false, |c, x| {
-                ui.add(egui::DragValue::new(x).speed(speed)).changed() | c
+                ui.add(egui::DragValue::new(x).speed(speed))
+                    .labelled_by(name)
+                    .changed()
+                    | c
             }),
             ParamValue::Color3(v) => ui.color_edit_button_rgb(v).changed(),
             ParamValue::Color4(v) => ui.color_edit_button_rgba_unmultiplied(v).changed(),

@@ -7,6 +7,7 @@
 mod chain_panel;
 mod orbit;
 mod overlay;
+mod scene_panel;
 mod viewport;
 
 use std::path::{Path, PathBuf};
@@ -38,8 +39,9 @@ pub struct ToonApp {
     warnings: Vec<Diagnostic>,
     /// The watched project, when a scene file was opened; it then owns the scene.
     live: Option<Live>,
-    /// The scene when there is no live project (the built-in one).
+    /// The scene when there is no live project (the built-in one), and its loaded assets.
     scene: Scene,
+    assets: crate::scene::assets::SceneAssets,
     library: Library,
     pub clock: Clock,
     stats: FrameStats,
@@ -60,6 +62,9 @@ pub struct ToonApp {
     confirm_close: bool,
     /// The last save, or why it failed.
     pub last_save: Option<Result<(), String>>,
+    /// Milliseconds of the last frames (for the stats plot).
+    frame_ms: std::collections::VecDeque<f32>,
+    last_frame: std::time::Instant,
 }
 
 /// How often unsaved edits are written to the autosave file.
@@ -136,6 +141,7 @@ impl ToonApp {
             warnings,
             live,
             scene: loaded.scene,
+            assets: loaded.assets,
             library,
             clock: Clock::paused_at(0.0),
             stats: Default::default(),
@@ -148,6 +154,8 @@ impl ToonApp {
             last_autosave: std::time::Instant::now(),
             confirm_close: false,
             last_save: None,
+            frame_ms: Default::default(),
+            last_frame: std::time::Instant::now(),
         })
     }
 
@@ -410,6 +418,18 @@ impl ToonApp {
         });
     }
 
+    fn scene_panel(&mut self, ui: &mut egui::Ui) {
+        let mut scene = self.scene().clone();
+        if scene_panel::show(ui, &mut scene, &self.frame_ms, self.stats) {
+            let library = self.library().clone();
+            // Objects, lights and materials changed, not the files: the loaded assets still hold.
+            let assets = self.live.as_ref().map_or(&self.assets, |l| &l.assets);
+            self.renderer.set_scene(&scene, assets, &library);
+            *self.scene_mut() = scene;
+            self.dirty = true;
+        }
+    }
+
     fn chain_panel(&mut self, ui: &mut egui::Ui) {
         let available = self.library().list("shaders/post");
         let mut entries = self.scene().post.clone();
@@ -456,6 +476,19 @@ impl eframe::App for ToonApp {
         }
         self.dialogs(ui);
         egui::Panel::top("top_bar").show(ui, |ui| self.top_bar(ui));
+        let now = std::time::Instant::now();
+        self.frame_ms
+            .push_back(now.duration_since(self.last_frame).as_secs_f32() * 1000.0);
+        self.last_frame = now;
+        if self.frame_ms.len() > 120 {
+            self.frame_ms.pop_front();
+        }
+        egui::Panel::left("scene")
+            .resizable(true)
+            .default_size(260.0)
+            .show(ui, |ui| {
+                egui::ScrollArea::vertical().show(ui, |ui| self.scene_panel(ui));
+            });
         egui::Panel::right("chain")
             .resizable(true)
             .default_size(280.0)

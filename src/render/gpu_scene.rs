@@ -38,6 +38,8 @@ pub struct GpuObject {
     pub world_min: Vec3,
     pub world_max: Vec3,
     pub normal_mapping: bool,
+    /// The scene hides it (drawn never, culled or not).
+    pub hidden: bool,
 }
 
 pub struct GpuScene {
@@ -285,6 +287,7 @@ impl GpuScene {
                 world_min,
                 world_max,
                 normal_mapping,
+                hidden: !o.visible,
             });
         }
         let object_data: Vec<ObjectUniform> = objects

@@ -322,7 +322,7 @@ impl Renderer {
         let visible: Vec<bool> = s
             .objects
             .iter()
-            .map(|o| frustum.intersects_aabb(o.world_min, o.world_max))
+            .map(|o| !o.hidden && frustum.intersects_aabb(o.world_min, o.world_max))
             .collect();
         let drawn = visible.iter().filter(|v| **v).count();
         let culled = visible.len() - drawn;

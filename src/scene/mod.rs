@@ -224,6 +224,9 @@ pub struct Object {
     pub rotation_deg: Vec3,
     #[serde(default = "unit_scale")]
     pub scale: Vec3,
+    /// Hidden objects are kept in the scene but not drawn.
+    #[serde(default = "yes")]
+    pub visible: bool,
 }
 
 fn unit_scale() -> Vec3 {

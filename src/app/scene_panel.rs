@@ -1,0 +1,231 @@
+//! The scene panels: lights (add, remove and edit every type), materials (ramp, normal mapping,
+//! ka/kd/ks/n), objects (visibility) and frame statistics (fps, a plot of frame time, drawn and
+//! culled counts). Returns whether the scene changed.
+
+use std::collections::VecDeque;
+
+use eframe::egui;
+use glam::Vec3;
+
+use crate::render::FrameStats;
+use crate::scene::{Attenuation, Directional, Point, Scene, Spot};
+
+fn vec3(ui: &mut egui::Ui, label: &str, v: &mut Vec3) -> bool {
+    ui.horizontal(|ui| {
+        let name = ui.label(label).id;
+        let mut changed = false;
+        for c in [&mut v.x, &mut v.y, &mut v.z] {
+            changed |= ui
+                .add(egui::DragValue::new(c).speed(0.05))
+                .labelled_by(name)
+                .changed();
+        }
+        changed
+    })
+    .inner
+}
+
+fn number(
+    ui: &mut egui::Ui,
+    label: &str,
+    v: &mut f32,
+    range: std::ops::RangeInclusive<f32>,
+) -> bool {
+    ui.horizontal(|ui| {
+        let name = ui.label(label).id;
+        ui.add(egui::DragValue::new(v).speed(0.01).range(range))
+            .labelled_by(name)
+            .changed()
+    })
+    .inner
+}
+
+fn attenuation(ui: &mut egui::Ui, a: &mut Attenuation) -> bool {
+    number(ui, "kc", &mut a.kc, 0.0..=10.0)
+        | number(ui, "kl", &mut a.kl, 0.0..=10.0)
+        | number(ui, "kq", &mut a.kq, 0.0..=10.0)
+}
+
+fn lights(ui: &mut egui::Ui, scene: &mut Scene) -> bool {
+    let l = &mut scene.lights;
+    let mut changed = false;
+    ui.label("ambient");
+    changed |= ui.color_edit_button_rgb(&mut l.ambient.color).changed();
+    changed |= number(ui, "intensity", &mut l.ambient.intensity, 0.0..=10.0);
+    let mut remove = None;
+    for (i, d) in l.directional.iter_mut().enumerate() {
+        ui.separator();
+        ui.horizontal(|ui| {
+            ui.label(format!("directional {}", i + 1));
+            if ui.button("remove light").clicked() {
+                remove = Some(("directional", i));
+            }
+        });
+        changed |= vec3(ui, "direction", &mut d.direction)
+            | ui.color_edit_button_rgb(&mut d.color).changed();
+        changed |= number(ui, "intensity", &mut d.intensity, 0.0..=10.0);
+    }
+    for (i, p) in l.point.iter_mut().enumerate() {
+        ui.separator();
+        ui.horizontal(|ui| {
+            ui.label(format!("point {}", i + 1));
+            if ui.button("remove light").clicked() {
+                remove = Some(("point", i));
+            }
+        });
+        changed |= vec3(ui, "position", &mut p.position)
+            | ui.color_edit_button_rgb(&mut p.color).changed();
+        changed |= number(ui, "intensity", &mut p.intensity, 0.0..=10.0)
+            | attenuation(ui, &mut p.attenuation);
+    }
+    for (i, s) in l.spot.iter_mut().enumerate() {
+        ui.separator();
+        ui.horizontal(|ui| {
+            ui.label(format!("spot {}", i + 1));
+            if ui.button("remove light").clicked() {
+                remove = Some(("spot", i));
+            }
+        });
+        changed |= vec3(ui, "position", &mut s.position) | vec3(ui, "direction", &mut s.direction);
+        changed |= ui.color_edit_button_rgb(&mut s.color).changed()
+            | number(ui, "intensity", &mut s.intensity, 0.0..=10.0);
+        changed |= attenuation(ui, &mut s.attenuation)
+            | number(ui, "exponent p", &mut s.exponent, 0.0..=128.0);
+        changed |= number(ui, "cone (deg)", &mut s.cone_deg, 0.0..=90.0);
+    }
+    match remove {
+        Some(("directional", i)) => drop(l.directional.remove(i)),
+        Some(("point", i)) => drop(l.point.remove(i)),
+        Some((_, i)) => drop(l.spot.remove(i)),
+        None => {}
+    }
+    changed |= remove.is_some();
+    ui.separator();
+    ui.horizontal(|ui| {
+        let target = scene.cameras.first().map_or(Vec3::ZERO, |c| c.target);
+        if ui.button("add directional").clicked() {
+            l.directional.push(Directional {
+                direction: Vec3::new(-0.5, -1.0, -0.3),
+                color: [1.0; 3],
+                intensity: 0.8,
+            });
+            changed = true;
+        }
+        if ui.button("add point").clicked() {
+            l.point.push(Point {
+                position: target + Vec3::Y * 2.0,
+                color: [1.0; 3],
+                intensity: 1.0,
+                attenuation: Attenuation {
+                    kc: 1.0,
+                    kl: 0.2,
+                    kq: 0.1,
+                },
+            });
+            changed = true;
+        }
+        if ui.button("add spot").clicked() {
+            l.spot.push(Spot {
+                position: target + Vec3::Y * 5.0,
+                direction: Vec3::NEG_Y,
+                color: [1.0; 3],
+                intensity: 1.0,
+                attenuation: Attenuation::default(),
+                exponent: 4.0,
+                cone_deg: 25.0,
+            });
+            changed = true;
+        }
+    });
+    changed
+}
+
+fn materials(ui: &mut egui::Ui, scene: &mut Scene) -> bool {
+    let ramps: Vec<String> = scene.ramps.keys().cloned().collect();
+    let mut changed = false;
+    for (name, m) in scene.materials.iter_mut() {
+        egui::CollapsingHeader::new(name.as_str())
+            .id_salt(("material", name.as_str()))
+            .show(ui, |ui| {
+                egui::ComboBox::from_label(format!("ramp of {name}"))
+                    .selected_text(m.ramp.as_str())
+                    .show_ui(ui, |ui| {
+                        for r in &ramps {
+                            changed |= ui.selectable_value(&mut m.ramp, r.clone(), r).changed();
+                        }
+                    });
+                changed |= ui
+                    .checkbox(&mut m.normal_mapping, format!("normal map on {name}"))
+                    .changed();
+                changed |=
+                    number(ui, "ka", &mut m.ka, 0.0..=4.0) | number(ui, "kd", &mut m.kd, 0.0..=4.0);
+                changed |= number(ui, "ks", &mut m.ks, 0.0..=4.0)
+                    | number(ui, "n", &mut m.shininess, 0.0..=512.0);
+            });
+    }
+    changed
+}
+
+fn objects(ui: &mut egui::Ui, scene: &mut Scene) -> bool {
+    let mut changed = false;
+    for o in &mut scene.objects {
+        changed |= ui.checkbox(&mut o.visible, o.name.as_str()).changed();
+    }
+    changed
+}
+
+/// Frame statistics: fps, drawn/culled, and a plot of the last frames' milliseconds.
+fn stats(ui: &mut egui::Ui, history: &VecDeque<f32>, stats: FrameStats) {
+    let last = history.back().copied().unwrap_or(0.0);
+    ui.label(format!(
+        "{:.1} ms a frame ({:.0} fps); {} drawn, {} culled",
+        last,
+        1000.0 / last.max(0.001),
+        stats.drawn,
+        stats.culled
+    ));
+    let (rect, _) =
+        ui.allocate_exact_size(egui::vec2(ui.available_width(), 60.0), egui::Sense::hover());
+    let painter = ui.painter_at(rect);
+    painter.rect_filled(rect, 2.0, egui::Color32::from_gray(30));
+    let max = history.iter().copied().fold(1.0f32, f32::max);
+    let n = history.len().max(2) as f32;
+    let points: Vec<egui::Pos2> = history
+        .iter()
+        .enumerate()
+        .map(|(i, ms)| {
+            egui::pos2(
+                rect.left() + rect.width() * i as f32 / (n - 1.0),
+                rect.bottom() - rect.height() * ms / max,
+            )
+        })
+        .collect();
+    painter.add(egui::Shape::line(
+        points,
+        egui::Stroke::new(1.5, egui::Color32::from_rgb(120, 200, 255)),
+    ));
+    painter.text(
+        rect.left_top(),
+        egui::Align2::LEFT_TOP,
+        format!("{max:.0} ms"),
+        egui::FontId::monospace(10.0),
+        egui::Color32::GRAY,
+    );
+}
+
+/// The panels; true when the scene changed.
+pub fn show(
+    ui: &mut egui::Ui,
+    scene: &mut Scene,
+    history: &VecDeque<f32>,
+    frame: FrameStats,
+) -> bool {
+    let mut changed = false;
+    egui::CollapsingHeader::new("Frame")
+        .default_open(true)
+        .show(ui, |ui| stats(ui, history, frame));
+    egui::CollapsingHeader::new("Lights").show(ui, |ui| changed |= lights(ui, scene));
+    egui::CollapsingHeader::new("Materials").show(ui, |ui| changed |= materials(ui, scene));
+    egui::CollapsingHeader::new("Objects").show(ui, |ui| changed |= objects(ui, scene));
+    changed
+}
