@@ -271,3 +271,61 @@ fn the_scene_panels_hide_objects_and_remove_lights() {
     );
     assert!(h.state().dirty);
 }
+
+#[test]
+fn painting_on_the_ramp_changes_it_live_and_undo_restores_it() {
+    let mut h = harness(None);
+    h.get_by_label("Ramp painter").click();
+    h.run();
+    let name = h
+        .state()
+        .ramps
+        .selected
+        .clone()
+        .expect("a ramp is selected");
+    let ramp_before = h.state().scene().ramps[&name].clone();
+    let image_before = h.state_mut().frame_image().unwrap();
+    // A white hard brush in the middle of the ramp.
+    h.get_by_label("ramp canvas").click();
+    h.run();
+    let ramp_after = h.state().scene().ramps[&name].clone();
+    assert_ne!(
+        ramp_after.bake(),
+        ramp_before.bake(),
+        "painting did not change the ramp's texels"
+    );
+    assert_eq!(
+        ramp_after.evaluate(0.5),
+        [1.0; 3],
+        "the painted texels take the brush value"
+    );
+    let image_after = h.state_mut().frame_image().unwrap();
+    assert!(
+        common::fraction_differing(&image_before, &image_after, 0.02) > 0.005,
+        "the scene did not follow the ramp"
+    );
+    // The histogram saw the frame's ramp coordinates.
+    assert!(
+        h.state().ramps.histogram[0].iter().sum::<u32>() > 0,
+        "no directional coordinates measured"
+    );
+    h.get_by_label("undo").click();
+    h.run();
+    assert_eq!(
+        h.state().scene().ramps[&name].bake(),
+        ramp_before.bake(),
+        "undo did not restore the ramp"
+    );
+    assert!(
+        h.state_mut().frame_image().unwrap() == image_before,
+        "undo did not restore the image"
+    );
+    h.get_by_label("redo").click();
+    h.run();
+    assert_eq!(h.state().scene().ramps[&name].bake(), ramp_after.bake());
+    h.get_by_label("3 bands").click();
+    h.run();
+    let mut distinct = h.state().scene().ramps[&name].bake();
+    distinct.dedup();
+    assert_eq!(distinct.len(), 3, "the 3-band preset");
+}

@@ -7,6 +7,7 @@
 mod chain_panel;
 mod orbit;
 mod overlay;
+pub mod ramp_panel;
 mod scene_panel;
 mod viewport;
 
@@ -62,6 +63,7 @@ pub struct ToonApp {
     confirm_close: bool,
     /// The last save, or why it failed.
     pub last_save: Option<Result<(), String>>,
+    pub ramps: ramp_panel::RampEditor,
     /// Milliseconds of the last frames (for the stats plot).
     frame_ms: std::collections::VecDeque<f32>,
     last_frame: std::time::Instant,
@@ -154,6 +156,7 @@ impl ToonApp {
             last_autosave: std::time::Instant::now(),
             confirm_close: false,
             last_save: None,
+            ramps: Default::default(),
             frame_ms: Default::default(),
             last_frame: std::time::Instant::now(),
         })
@@ -418,6 +421,48 @@ impl ToonApp {
         });
     }
 
+    fn ramp_panel(&mut self, ui: &mut egui::Ui) {
+        let mut scene = self.scene().clone();
+        if self.ramps.show(ui, &mut scene) {
+            let library = self.library().clone();
+            let assets = self.live.as_ref().map_or(&self.assets, |l| &l.assets);
+            self.renderer.update_ramps(&scene, assets, &library);
+            *self.scene_mut() = scene;
+            self.dirty = true;
+        }
+        if let (Some(root), Some(name)) = (
+            self.library().project().root().map(Path::to_path_buf),
+            self.ramps.selected.clone(),
+        ) && ui
+            .button("save ramp as PNG")
+            .on_hover_text("assets/ramps/NAME.png; the stops are saved with the scene")
+            .clicked()
+            && let Some(ramp) = self.scene().ramps.get(&name)
+        {
+            self.last_save = Some(ramp_panel::save_png(&root, &name, ramp).map(|_| ()));
+        }
+        // Every 15 frames, the coordinates the frame uses (a small ramp-coords render).
+        let never_measured = self
+            .ramps
+            .histogram
+            .iter()
+            .all(|b| b.iter().all(|&c| c == 0));
+        if self.frames % 15 == 0 || never_measured {
+            let (w, h, view) = (
+                self.renderer.targets.width,
+                self.renderer.targets.height,
+                self.renderer.settings.view,
+            );
+            self.renderer.resize(160, 90);
+            self.renderer.settings.view = View::RampCoords;
+            if let Ok(image) = self.frame_image() {
+                self.ramps.measure(&image);
+            }
+            self.renderer.settings.view = view;
+            self.renderer.resize(w, h);
+        }
+    }
+
     fn scene_panel(&mut self, ui: &mut egui::Ui) {
         let mut scene = self.scene().clone();
         if scene_panel::show(ui, &mut scene, &self.frame_ms, self.stats) {
@@ -487,7 +532,10 @@ impl eframe::App for ToonApp {
             .resizable(true)
             .default_size(260.0)
             .show(ui, |ui| {
-                egui::ScrollArea::vertical().show(ui, |ui| self.scene_panel(ui));
+                egui::ScrollArea::vertical().show(ui, |ui| {
+                    self.scene_panel(ui);
+                    egui::CollapsingHeader::new("Ramp painter").show(ui, |ui| self.ramp_panel(ui));
+                });
             });
         egui::Panel::right("chain")
             .resizable(true)

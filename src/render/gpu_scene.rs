@@ -53,6 +53,8 @@ pub struct GpuScene {
     pub light_counts: [u32; 3],
     pub attenuation_row: u32,
     pub ramp_rows: u32,
+    /// The ramp atlas (one row per ramp, in the scene's ramp-name order).
+    ramp_atlas: wgpu::TextureView,
     /// Triangles drawn when every object is visible.
     pub triangles: u64,
 }
@@ -118,6 +120,35 @@ pub fn upload_image(
 }
 
 impl GpuScene {
+    /// Rewrites the ramp atlas from the scene's ramps (same ramp names, new stops): the cheap path
+    /// for live ramp painting. False when the set of ramps changed (rebuild the scene instead).
+    pub fn update_ramps(&self, gpu: &Gpu, scene: &Scene) -> bool {
+        if scene.ramps.len() as u32 != self.ramp_rows {
+            return false;
+        }
+        let rgba: Vec<u8> = scene
+            .ramps
+            .values()
+            .flat_map(|r| r.bake())
+            .flatten()
+            .collect();
+        gpu.queue.write_texture(
+            self.ramp_atlas.texture().as_image_copy(),
+            &rgba,
+            wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(4 * RAMP_WIDTH),
+                rows_per_image: Some(self.ramp_rows),
+            },
+            wgpu::Extent3d {
+                width: RAMP_WIDTH,
+                height: self.ramp_rows,
+                depth_or_array_layers: 1,
+            },
+        );
+        true
+    }
+
     pub fn new(gpu: &Gpu, pass: &ScenePass, scene: &Scene, assets: &SceneAssets) -> GpuScene {
         let device = &gpu.device;
         let usage = wgpu::BufferUsages::COPY_DST;
@@ -379,6 +410,7 @@ impl GpuScene {
             light_counts,
             attenuation_row,
             ramp_rows,
+            ramp_atlas: ramp_view.clone(),
             triangles,
         }
     }

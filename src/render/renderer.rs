@@ -465,6 +465,17 @@ impl Renderer {
         self.post.output_view(self.output, &self.targets)
     }
 
+    /// Re-bakes the ramps after their stops changed (live ramp painting); rebuilds the scene when
+    /// the set of ramps itself changed.
+    pub fn update_ramps(&mut self, scene: &Scene, assets: &SceneAssets, library: &Library) {
+        if !self.scene.update_ramps(&self.gpu, scene) {
+            let mut assets = assets.clone();
+            assets.ramp_rows = scene.ramps.keys().cloned().collect();
+            assets.ramp_atlas = scene.ramps.values().flat_map(|r| r.bake()).collect();
+            self.set_scene(scene, &assets, library);
+        }
+    }
+
     /// Replaces the post chain's entries (order, enabled flags, parameter values): compiles only
     /// shaders not seen before; the next frame shows the change.
     pub fn set_post_entries(&mut self, library: &Library, entries: &[crate::scene::PostPass]) {

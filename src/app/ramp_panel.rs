@@ -1,0 +1,373 @@
+//! The ramp painter: the selected shade ramp shown large; paint on it with a brush (colour, size,
+//! hard or soft edge), drag its stops (double-click adds one, right-click removes), presets (2, 3, 4
+//! bands, soft), nearest (Step) or linear sampling, undo and redo. Under it, a histogram of the ramp
+//! coordinates the current frame actually uses, per light type. The scene updates live.
+
+use eframe::egui;
+
+use crate::scene::ramp::RAMP_WIDTH;
+use crate::scene::{Ramp, RampMode, Scene, Stop};
+
+pub struct RampEditor {
+    pub selected: Option<String>,
+    /// Linear value painted (a light multiplier, as ramps hold).
+    pub brush: [f32; 3],
+    /// Brush width in texels.
+    pub size: f32,
+    pub soft: bool,
+    undo: Vec<(String, Ramp)>,
+    redo: Vec<(String, Ramp)>,
+    dragging: Option<usize>,
+    /// Ramp coordinates in use, per light type (directional, point, spot), 32 bins each.
+    pub histogram: [[u32; 32]; 3],
+}
+
+impl Default for RampEditor {
+    fn default() -> Self {
+        RampEditor {
+            selected: None,
+            brush: [1.0; 3],
+            size: 24.0,
+            soft: false,
+            undo: vec![],
+            redo: vec![],
+            dragging: None,
+            histogram: [[0; 32]; 3],
+        }
+    }
+}
+
+fn encode(v: f32) -> u8 {
+    let v = v.clamp(0.0, 1.0);
+    let s = if v <= 0.003_130_8 {
+        v * 12.92
+    } else {
+        1.055 * v.powf(1.0 / 2.4) - 0.055
+    };
+    (s * 255.0).round() as u8
+}
+
+/// Runs of equal texels become Step stops.
+fn from_texels(texels: &[[f32; 3]]) -> Ramp {
+    let mut stops: Vec<Stop> = Vec::new();
+    for (i, t) in texels.iter().enumerate() {
+        if stops.last().is_none_or(|s| s.value != *t) {
+            stops.push(Stop {
+                at: i as f32 / texels.len() as f32,
+                value: *t,
+            });
+        }
+    }
+    Ramp {
+        mode: RampMode::Step,
+        stops,
+    }
+}
+
+impl RampEditor {
+    fn push_undo(&mut self, name: &str, ramp: &Ramp) {
+        self.undo.push((name.to_string(), ramp.clone()));
+        self.redo.clear();
+    }
+
+    /// Paints the brush centred at `u` (0..1) into `ramp`.
+    pub fn paint(&self, ramp: &mut Ramp, u: f32) {
+        let mut texels: Vec<[f32; 3]> = (0..RAMP_WIDTH)
+            .map(|i| ramp.evaluate((i as f32 + 0.5) / RAMP_WIDTH as f32))
+            .collect();
+        let centre = u * RAMP_WIDTH as f32;
+        let half = self.size.max(1.0) * 0.5;
+        for (i, t) in texels.iter_mut().enumerate() {
+            let d = ((i as f32 + 0.5) - centre).abs();
+            if d > half {
+                continue;
+            }
+            let w = if self.soft { 1.0 - d / half } else { 1.0 };
+            // Quantised so a soft stroke makes a few steps, not 256 stops.
+            let w = (w * 8.0).round() / 8.0;
+            *t = std::array::from_fn(|c| t[c] + (self.brush[c] - t[c]) * w);
+        }
+        *ramp = Ramp {
+            mode: ramp.mode,
+            ..from_texels(&texels)
+        };
+    }
+
+    /// Draws the painter; true when the scene's ramps changed.
+    pub fn show(&mut self, ui: &mut egui::Ui, scene: &mut Scene) -> bool {
+        if scene.ramps.is_empty() {
+            ui.label("the scene has no ramps");
+            return false;
+        }
+        let default = scene
+            .materials
+            .values()
+            .next()
+            .map(|m| m.ramp.clone())
+            .unwrap_or_default();
+        let mut name = self
+            .selected
+            .clone()
+            .filter(|n| scene.ramps.contains_key(n))
+            .unwrap_or(default);
+        egui::ComboBox::from_label("ramp")
+            .selected_text(name.as_str())
+            .show_ui(ui, |ui| {
+                for n in scene.ramps.keys() {
+                    ui.selectable_value(&mut name, n.clone(), n);
+                }
+            });
+        self.selected = Some(name.clone());
+        let mut changed = false;
+        let Some(mut ramp) = scene.ramps.get(&name).cloned() else {
+            return false;
+        };
+        let before = ramp.clone();
+
+        // The ramp, large: paint on it.
+        let width = ui.available_width().max(64.0);
+        let (rect, response) =
+            ui.allocate_exact_size(egui::vec2(width, 36.0), egui::Sense::click_and_drag());
+        response.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Canvas, true, "ramp canvas"));
+        let response = response.on_hover_text("paint with the brush");
+        let painter = ui.painter_at(rect);
+        let row = ramp.bake();
+        for (i, t) in row.iter().enumerate() {
+            let x0 = rect.left() + rect.width() * i as f32 / RAMP_WIDTH as f32;
+            let x1 = rect.left() + rect.width() * (i + 1) as f32 / RAMP_WIDTH as f32;
+            let c = |v: u8| encode(v as f32 / 255.0);
+            painter.rect_filled(
+                egui::Rect::from_x_y_ranges(x0..=x1, rect.y_range()),
+                0.0,
+                egui::Color32::from_rgb(c(t[0]), c(t[1]), c(t[2])),
+            );
+        }
+        if let Some(pos) = response
+            .interact_pointer_pos()
+            .filter(|_| response.clicked() || response.dragged())
+        {
+            if response.drag_started() || response.clicked() {
+                self.push_undo(&name, &before);
+            }
+            self.paint(
+                &mut ramp,
+                ((pos.x - rect.left()) / rect.width()).clamp(0.0, 1.0),
+            );
+            changed = true;
+        }
+
+        // Stops: drag to move, double-click to add, right-click to remove.
+        let (lane, lane_response) =
+            ui.allocate_exact_size(egui::vec2(width, 14.0), egui::Sense::click());
+        lane_response
+            .widget_info(|| egui::WidgetInfo::labeled(egui::Role::Canvas, true, "ramp stops"));
+        let lane_response = lane_response.on_hover_text("double-click: add a stop");
+        if lane_response.double_clicked()
+            && let Some(pos) = lane_response.interact_pointer_pos()
+        {
+            self.push_undo(&name, &before);
+            let at = ((pos.x - lane.left()) / lane.width()).clamp(0.0, 1.0);
+            ramp.stops.push(Stop {
+                at,
+                value: ramp.evaluate(at),
+            });
+            changed = true;
+        }
+        let mut remove = None;
+        for (i, stop) in ramp.stops.iter_mut().enumerate() {
+            let x = lane.left() + lane.width() * stop.at;
+            let handle =
+                egui::Rect::from_center_size(egui::pos2(x, lane.center().y), egui::vec2(8.0, 12.0));
+            let r = ui.interact(
+                handle,
+                ui.scope_id().with(("stop", i)),
+                egui::Sense::click_and_drag(),
+            );
+            r.widget_info(|| {
+                egui::WidgetInfo::labeled(egui::Role::Slider, true, format!("stop {}", i + 1))
+            });
+            ui.painter().rect_filled(
+                handle,
+                1.0,
+                if r.hovered() {
+                    egui::Color32::WHITE
+                } else {
+                    egui::Color32::LIGHT_GRAY
+                },
+            );
+            if r.drag_started() {
+                self.dragging = Some(i);
+                self.undo.push((name.clone(), before.clone()));
+                self.redo.clear();
+            }
+            if r.dragged() {
+                stop.at = (stop.at + r.drag_delta().x / lane.width()).clamp(0.0, 1.0);
+                changed = true;
+            }
+            if r.secondary_clicked() {
+                remove = Some(i);
+            }
+        }
+        if let Some(i) = remove.filter(|_| ramp.stops.len() > 1) {
+            self.push_undo(&name, &before);
+            ramp.stops.remove(i);
+            changed = true;
+        }
+
+        ui.horizontal(|ui| {
+            for (label, values) in [
+                ("2 bands", &[0.3, 1.0][..]),
+                ("3 bands", &[0.25, 0.6, 1.0][..]),
+                ("4 bands", &[0.2, 0.45, 0.7, 1.0][..]),
+            ] {
+                if ui.button(label).clicked() {
+                    self.push_undo(&name, &before);
+                    ramp = Ramp::bands(values);
+                    changed = true;
+                }
+            }
+            if ui.button("soft").clicked() {
+                self.push_undo(&name, &before);
+                ramp = Ramp {
+                    mode: RampMode::Linear,
+                    stops: vec![
+                        Stop {
+                            at: 0.0,
+                            value: [0.2; 3],
+                        },
+                        Stop {
+                            at: 1.0,
+                            value: [1.0; 3],
+                        },
+                    ],
+                };
+                changed = true;
+            }
+        });
+        ui.horizontal(|ui| {
+            let mut linear = ramp.mode == RampMode::Linear;
+            if ui.radio_value(&mut linear, false, "nearest").clicked()
+                | ui.radio_value(&mut linear, true, "linear").clicked()
+            {
+                self.push_undo(&name, &before);
+                ramp.mode = if linear {
+                    RampMode::Linear
+                } else {
+                    RampMode::Step
+                };
+                changed = true;
+            }
+        });
+        ui.horizontal(|ui| {
+            ui.label("brush");
+            ui.color_edit_button_rgb(&mut self.brush);
+            let size_label = ui.label("size").id;
+            ui.add(egui::Slider::new(&mut self.size, 1.0..=128.0))
+                .labelled_by(size_label);
+            ui.checkbox(&mut self.soft, "soft edge");
+        });
+        let undo_key = egui::KeyboardShortcut::new(egui::Modifiers::COMMAND, egui::Key::Z);
+        let redo_key = egui::KeyboardShortcut::new(
+            egui::Modifiers::COMMAND | egui::Modifiers::SHIFT,
+            egui::Key::Z,
+        );
+        let redo_now = ui.ctx().input_mut(|i| i.consume_shortcut(&redo_key));
+        let undo_now = ui.ctx().input_mut(|i| i.consume_shortcut(&undo_key));
+        ui.horizontal(|ui| {
+            if (ui
+                .add_enabled(!self.undo.is_empty(), egui::Button::new("undo"))
+                .clicked()
+                || undo_now)
+                && let Some((n, r)) = self.undo.pop()
+            {
+                let current = scene.ramps.get(&n).cloned();
+                if let Some(c) = current {
+                    self.redo.push((n.clone(), c));
+                }
+                scene.ramps.insert(n, r);
+                changed = true;
+            }
+            if (ui
+                .add_enabled(!self.redo.is_empty(), egui::Button::new("redo"))
+                .clicked()
+                || redo_now)
+                && let Some((n, r)) = self.redo.pop()
+            {
+                let current = scene.ramps.get(&n).cloned();
+                if let Some(c) = current {
+                    self.undo.push((n.clone(), c));
+                }
+                scene.ramps.insert(n, r);
+                changed = true;
+            }
+        });
+        if ramp != before && scene.ramps.get(&name) == Some(&before) {
+            scene.ramps.insert(name, ramp);
+        }
+        self.histogram_ui(ui, width);
+        changed
+    }
+
+    fn histogram_ui(&self, ui: &mut egui::Ui, width: f32) {
+        ui.label("ramp coordinates in this frame (directional, point, spot)");
+        let colors = [
+            egui::Color32::from_rgb(230, 90, 80),
+            egui::Color32::from_rgb(90, 200, 90),
+            egui::Color32::from_rgb(90, 140, 240),
+        ];
+        for (kind, bins) in self.histogram.iter().enumerate() {
+            let (rect, _) = ui.allocate_exact_size(egui::vec2(width, 18.0), egui::Sense::hover());
+            let painter = ui.painter_at(rect);
+            painter.rect_filled(rect, 0.0, egui::Color32::from_gray(28));
+            let max = bins.iter().copied().max().unwrap_or(0).max(1) as f32;
+            for (b, &count) in bins.iter().enumerate() {
+                let x0 = rect.left() + rect.width() * b as f32 / 32.0;
+                let h = rect.height() * count as f32 / max;
+                painter.rect_filled(
+                    egui::Rect::from_min_max(
+                        egui::pos2(x0, rect.bottom() - h),
+                        egui::pos2(x0 + rect.width() / 32.0 - 1.0, rect.bottom()),
+                    ),
+                    0.0,
+                    colors[kind],
+                );
+            }
+        }
+    }
+
+    /// Fills the histogram from a frame of the `ramp-coords` view (r, g, b = the three light types).
+    pub fn measure(&mut self, image: &image::RgbaImage) {
+        self.histogram = [[0; 32]; 3];
+        for p in image.pixels() {
+            if p.0[..3] == [0, 0, 0] {
+                continue;
+            }
+            for (kind, bins) in self.histogram.iter_mut().enumerate() {
+                if p.0[kind] > 0 {
+                    bins[(p.0[kind] as usize * 32 / 256).min(31)] += 1;
+                }
+            }
+        }
+    }
+}
+
+/// Writes a ramp as a PNG (256×16) under the project's `assets/ramps/`.
+pub fn save_png(
+    root: &std::path::Path,
+    name: &str,
+    ramp: &Ramp,
+) -> Result<std::path::PathBuf, String> {
+    let row = ramp.bake();
+    let image = image::RgbaImage::from_fn(RAMP_WIDTH, 16, |x, _| image::Rgba(row[x as usize]));
+    let mut bytes = Vec::new();
+    image
+        .write_to(
+            &mut std::io::Cursor::new(&mut bytes),
+            image::ImageFormat::Png,
+        )
+        .map_err(|e| e.to_string())?;
+    let path = root.join("assets/ramps").join(format!("{name}.png"));
+    crate::scene::project::write_atomically(&path, &bytes)
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+    Ok(path)
+}
