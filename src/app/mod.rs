@@ -447,7 +447,7 @@ impl ToonApp {
             .histogram
             .iter()
             .all(|b| b.iter().all(|&c| c == 0));
-        if self.frames % 15 == 0 || never_measured {
+        if self.frames.is_multiple_of(15) || never_measured {
             let (w, h, view) = (
                 self.renderer.targets.width,
                 self.renderer.targets.height,
