@@ -329,3 +329,93 @@ fn painting_on_the_ramp_changes_it_live_and_undo_restores_it() {
     distinct.dedup();
     assert_eq!(distinct.len(), 3, "the 3-band preset");
 }
+
+#[test]
+fn clicking_an_overlay_entry_opens_the_code_editor_there_and_saving_reloads() {
+    let dir = std::env::temp_dir().join(format!("toonbox-editor-code-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    toonbox::cli::init(&dir, false).unwrap();
+    let mut h = harness(Some(dir.join("scenes/islands.ron")));
+    let toon = dir.join("shaders/scene/toon.wgsl");
+    let good = std::fs::read_to_string(&toon).unwrap();
+    let broken = good.replacen(
+        "out.color = vec4<f32>(color, 1.0);",
+        "out.color = vec4<f32>(color, 1.0) +;",
+        1,
+    );
+    let line = broken.lines().position(|l| l.contains("1.0) +;")).unwrap() as u32 + 1;
+    std::fs::write(&toon, &broken).unwrap();
+    let column = broken
+        .lines()
+        .nth(line as usize - 1)
+        .unwrap()
+        .find("+;")
+        .unwrap()
+        + 2;
+    // The entry's own text: "file:line:col  message" (the rendered excerpt below it has "--> ").
+    let wanted = format!("shaders/scene/toon.wgsl:{line}:{column}  ");
+    let start = Instant::now();
+    let entry = loop {
+        if let Some(node) = h.query_by_label_contains(&wanted) {
+            break node;
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(10),
+            "no clickable overlay entry for {wanted}"
+        );
+        std::thread::sleep(Duration::from_millis(30));
+        h.step();
+    };
+    entry.click();
+    h.run();
+    assert_eq!(
+        h.state().code.path.as_deref(),
+        Some("shaders/scene/toon.wgsl")
+    );
+    assert_eq!(
+        h.state().code.cursor_line_shown,
+        Some(line),
+        "the editor shows the diagnostic's line"
+    );
+    assert_eq!(
+        h.state().code.text,
+        broken,
+        "the editor holds the file as on disk"
+    );
+    // Fix it in the editor and save: the file is written and the overlay goes away.
+    h.state_mut().code.text = good.clone();
+    let root = dir.clone();
+    h.state_mut().code.save(Some(&root)).unwrap();
+    assert_eq!(std::fs::read_to_string(&toon).unwrap(), good);
+    let start = Instant::now();
+    while h.query_all_by_label_contains("problem(s)").next().is_some() {
+        assert!(
+            start.elapsed() < Duration::from_secs(10),
+            "saving from the editor did not clear the overlay"
+        );
+        std::thread::sleep(Duration::from_millis(30));
+        h.step();
+    }
+    // An external change reloads a clean buffer; with unsaved edits it asks instead.
+    std::fs::write(
+        &toon,
+        good.replace("// The scene pass", "// The scene pass (edited outside)"),
+    )
+    .unwrap();
+    h.run();
+    assert!(
+        h.state().code.text.contains("edited outside"),
+        "a clean buffer follows the disk"
+    );
+    h.state_mut().code.text.push_str("\n// my unsaved edit\n");
+    std::fs::write(&toon, &good).unwrap();
+    h.run();
+    assert!(
+        h.state().code.conflict,
+        "unsaved edits and an external change must ask"
+    );
+    assert!(
+        h.state().code.text.contains("my unsaved edit"),
+        "unsaved edits are never thrown away silently"
+    );
+}

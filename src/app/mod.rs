@@ -5,6 +5,7 @@
 //! what showing the frame needs (`viewport`).
 
 mod chain_panel;
+pub mod code_editor;
 mod orbit;
 mod overlay;
 pub mod ramp_panel;
@@ -64,6 +65,7 @@ pub struct ToonApp {
     /// The last save, or why it failed.
     pub last_save: Option<Result<(), String>>,
     pub ramps: ramp_panel::RampEditor,
+    pub code: code_editor::CodeEditor,
     /// Milliseconds of the last frames (for the stats plot).
     frame_ms: std::collections::VecDeque<f32>,
     last_frame: std::time::Instant,
@@ -157,6 +159,7 @@ impl ToonApp {
             confirm_close: false,
             last_save: None,
             ramps: Default::default(),
+            code: Default::default(),
             frame_ms: Default::default(),
             last_frame: std::time::Instant::now(),
         })
@@ -324,6 +327,12 @@ impl ToonApp {
                     });
                 });
         }
+    }
+
+    /// Opens a project file in the built-in code editor at `line`.
+    pub fn open_code(&mut self, path: &str, line: Option<u32>) {
+        let root = self.library().project().root().map(Path::to_path_buf);
+        self.code.open(root.as_deref(), path, line);
     }
 
     /// Every current problem, for the overlay.
@@ -511,7 +520,17 @@ impl eframe::App for ToonApp {
                 egui::Key::S,
             ))
         }) {
-            self.last_save = Some(self.save());
+            // Ctrl+S saves the open shader when it has edits, the scene otherwise.
+            if self.code.is_dirty() {
+                let root = self.library().project().root().map(Path::to_path_buf);
+                self.code.status = Some(
+                    self.code
+                        .save(root.as_deref())
+                        .map_or_else(|e| e, |p| format!("saved {}", p.display())),
+                );
+            } else {
+                self.last_save = Some(self.save());
+            }
         }
         if self.dirty
             && self.last_autosave.elapsed() >= AUTOSAVE_EVERY
@@ -543,6 +562,25 @@ impl eframe::App for ToonApp {
             .show(ui, |ui| {
                 egui::ScrollArea::vertical().show(ui, |ui| self.chain_panel(ui));
             });
+        egui::Panel::bottom("code")
+            .resizable(true)
+            .default_size(220.0)
+            .show(ui, |ui| {
+                let root = self.library().project().root().map(Path::to_path_buf);
+                let mut files = Vec::new();
+                for dir in [
+                    "shaders/scene",
+                    "shaders/post",
+                    "shaders/common",
+                    "shaders/debug",
+                ] {
+                    files.extend(self.library().list(dir));
+                }
+                let diagnostics: Vec<Diagnostic> =
+                    self.diagnostics().into_iter().cloned().collect();
+                let refs: Vec<&Diagnostic> = diagnostics.iter().collect();
+                self.code.show(ui, root.as_deref(), &files, &refs);
+            });
         egui::CentralPanel::default()
             .frame(egui::Frame::NONE)
             .show(ui, |ui| {
@@ -562,7 +600,9 @@ impl eframe::App for ToonApp {
                     let uv = egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0));
                     ui.painter().image(id, rect, uv, egui::Color32::WHITE);
                 }
-                overlay::show(ui, rect, &self.diagnostics());
+                if let Some((path, line)) = overlay::show(ui, rect, &self.diagnostics()) {
+                    self.open_code(&path, Some(line));
+                }
             });
         self.frames += 1;
         let exiting = self.exit_after_frames.is_some_and(|n| self.frames >= n);

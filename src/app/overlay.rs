@@ -6,10 +6,16 @@ use eframe::egui;
 
 use crate::diagnostic::Diagnostic;
 
-pub fn show(ui: &mut egui::Ui, viewport: egui::Rect, diagnostics: &[&Diagnostic]) {
+/// Shows the overlay; returns the entry clicked (path and line), to open in the code editor.
+pub fn show(
+    ui: &mut egui::Ui,
+    viewport: egui::Rect,
+    diagnostics: &[&Diagnostic],
+) -> Option<(String, u32)> {
     if diagnostics.is_empty() {
-        return;
+        return None;
     }
+    let mut clicked = None;
     let frame = egui::Frame::new()
         .fill(egui::Color32::from_black_alpha(200))
         .inner_margin(8.0)
@@ -32,10 +38,16 @@ pub fn show(ui: &mut egui::Ui, viewport: egui::Rect, diagnostics: &[&Diagnostic]
                     .show(ui, |ui| {
                         for d in diagnostics {
                             ui.separator();
-                            ui.label(
-                                egui::RichText::new(format!("{}  {}", d.location(), d.message))
-                                    .color(egui::Color32::from_rgb(255, 150, 120)),
+                            let entry = ui.add(
+                                egui::Button::new(
+                                    egui::RichText::new(format!("{}  {}", d.location(), d.message))
+                                        .color(egui::Color32::from_rgb(255, 150, 120)),
+                                )
+                                .frame(false),
                             );
+                            if entry.on_hover_text("open in the code editor").clicked() {
+                                clicked = Some((d.path.clone(), d.line.max(1)));
+                            }
                             ui.label(
                                 egui::RichText::new(&d.rendered)
                                     .monospace()
@@ -46,4 +58,5 @@ pub fn show(ui: &mut egui::Ui, viewport: egui::Rect, diagnostics: &[&Diagnostic]
                     });
             });
         });
+    clicked
 }
