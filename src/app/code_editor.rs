@@ -142,7 +142,7 @@ pub fn highlight(
                 egui::Color32::from_rgb(200, 160, 240)
             } else if KEYWORDS.contains(&word) {
                 egui::Color32::from_rgb(240, 120, 170)
-            } else if TYPES.iter().any(|t| word == *t) {
+            } else if TYPES.contains(&word) {
                 egui::Color32::from_rgb(110, 200, 210)
             } else {
                 plain
