@@ -69,6 +69,8 @@ pub struct ToonApp {
     /// Milliseconds of the last frames (for the stats plot).
     frame_ms: std::collections::VecDeque<f32>,
     last_frame: std::time::Instant,
+    /// When measuring the editor's overhead: (frame interval ms, renderer ms incl. GPU wait).
+    pub timings: Option<Vec<(f32, f32)>>,
 }
 
 /// How often unsaved edits are written to the autosave file.
@@ -162,6 +164,7 @@ impl ToonApp {
             code: Default::default(),
             frame_ms: Default::default(),
             last_frame: std::time::Instant::now(),
+            timings: None,
         })
     }
 
@@ -501,6 +504,24 @@ impl ToonApp {
     }
 }
 
+/// The editor's overhead: median frame interval minus median renderer time (the first 5 frames,
+/// start-up, are skipped).
+fn overhead_report(timings: &[(f32, f32)]) -> Option<String> {
+    let steady = timings.get(5..).filter(|t| !t.is_empty())?;
+    let median = |mut v: Vec<f32>| {
+        v.sort_by(f32::total_cmp);
+        v[v.len() / 2]
+    };
+    let frame = median(steady.iter().map(|t| t.0).collect());
+    let render = median(steady.iter().map(|t| t.1).collect());
+    let overhead = frame - render;
+    Some(format!(
+        "editor frames: {} measured; median frame {frame:.1} ms, renderer {render:.1} ms, editor overhead {overhead:.1} ms ({:.0}% of the renderer; goal <= 10%)",
+        steady.len(),
+        100.0 * overhead / render.max(1e-3)
+    ))
+}
+
 /// The autosaved scene for `scene_file`, if one exists, parses, and differs from `current`.
 fn restorable(scene_file: &Path, current: &Scene) -> Option<Scene> {
     let text = std::fs::read_to_string(autosave_path(scene_file)).ok()?;
@@ -594,7 +615,14 @@ impl eframe::App for ToonApp {
                 self.orbit.handle(ui, &response);
                 self.renderer.resize(pixels.0, pixels.1);
                 let camera = self.orbit.camera();
+                let started = std::time::Instant::now();
                 self.stats = self.renderer.render(&camera);
+                if let Some(t) = &mut self.timings {
+                    // Measuring: wait for the GPU so the renderer's share is its real cost.
+                    self.renderer.gpu.wait();
+                    let interval = self.frame_ms.back().copied().unwrap_or(0.0);
+                    t.push((interval, started.elapsed().as_secs_f32() * 1000.0));
+                }
                 if let Some(rs) = frame.wgpu_render_state() {
                     let id = self.viewport.texture(rs, &self.renderer);
                     let uv = egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0));
@@ -607,6 +635,9 @@ impl eframe::App for ToonApp {
         self.frames += 1;
         let exiting = self.exit_after_frames.is_some_and(|n| self.frames >= n);
         if exiting {
+            if let Some(report) = self.timings.take().and_then(|t| overhead_report(&t)) {
+                println!("{report}");
+            }
             ui.ctx().send_viewport_cmd(egui::ViewportCommand::Close);
         } else if self.exit_after_frames.is_some() || !self.clock.is_paused() {
             ui.ctx().request_repaint();
@@ -642,7 +673,7 @@ pub fn run(source: SceneSource, exit_after_frames: Option<u64>) -> Result<(), Cl
     let errors_out = errors.clone();
     let options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
-            .with_inner_size([1024.0, 640.0])
+            .with_inner_size([1400.0, 860.0])
             .with_title("toonbox"),
         renderer: eframe::Renderer::Wgpu,
         wgpu_options: wgpu_options(),
@@ -654,7 +685,11 @@ pub fn run(source: SceneSource, exit_after_frames: Option<u64>) -> Result<(), Cl
         options,
         Box::new(move |cc| {
             let loaded = loaded.take().ok_or("the editor was started twice")?;
-            let app = ToonApp::new(cc, loaded, scene_file.clone())?.exit_after(exit_after_frames);
+            let mut app =
+                ToonApp::new(cc, loaded, scene_file.clone())?.exit_after(exit_after_frames);
+            if std::env::var_os("TOONBOX_FRAME_TIMES").is_some() {
+                app.timings = Some(Vec::new());
+            }
             *errors_out.lock().map_err(|_| "poisoned")? = Some(app.renderer.gpu.errors.clone());
             Ok(Box::new(app))
         }),

@@ -1,5 +1,6 @@
 //! The viewport camera: orbit (left drag), pan (right or middle drag), zoom (scroll) around a
-//! target, as in Blender and most 3D tools.
+//! target, as in Blender and most 3D tools, and fly with W/A/S/D (forward, left, back, right) and
+//! Q/E (down, up) while the pointer is over the viewport.
 
 use eframe::egui;
 use glam::Vec3;
@@ -56,6 +57,28 @@ impl Orbit {
             self.target += (-right * delta.x + up * delta.y) * scale;
         }
         if response.hovered() {
+            let cam = self.camera();
+            let forward = (cam.target - cam.eye).normalize_or(Vec3::NEG_Z);
+            let right = forward.cross(Vec3::Y).normalize_or(Vec3::X);
+            let step = self.distance * 0.02;
+            let keys = [
+                (egui::Key::W, forward),
+                (egui::Key::S, -forward),
+                (egui::Key::D, right),
+                (egui::Key::A, -right),
+                (egui::Key::E, Vec3::Y),
+                (egui::Key::Q, Vec3::NEG_Y),
+            ];
+            let mut moved = false;
+            for (key, dir) in keys {
+                if ui.input(|i| i.key_down(key)) {
+                    self.target += dir * step;
+                    moved = true;
+                }
+            }
+            if moved {
+                ui.ctx().request_repaint();
+            }
             let scroll = ui.input(|i| i.smooth_scroll_delta.y);
             if scroll != 0.0 {
                 self.distance = (self.distance * (-scroll * 0.002).exp()).clamp(0.05, 5000.0);
