@@ -20,7 +20,7 @@ fn harness(scene_file: Option<std::path::PathBuf>) -> Harness<'static, ToonApp> 
     };
     let loaded = source.load().expect("scene loads");
     let mut h = Harness::builder()
-        .with_size(eframe::egui::Vec2::new(900.0, 540.0))
+        .with_size(eframe::egui::Vec2::new(1280.0, 900.0))
         .wgpu_setup(toonbox::app::wgpu_setup())
         .build_eframe(move |cc| ToonApp::new(cc, loaded, scene_file).expect("the editor starts"));
     h.run();
@@ -418,4 +418,63 @@ fn clicking_an_overlay_entry_opens_the_code_editor_there_and_saving_reloads() {
         h.state().code.text.contains("my unsaved edit"),
         "unsaved edits are never thrown away silently"
     );
+}
+
+#[test]
+fn an_image_sequence_renders_with_progress_and_can_be_cancelled() {
+    let dir = std::env::temp_dir().join(format!("toonbox-editor-seq-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    toonbox::cli::init(&dir, false).unwrap();
+    let mut h = harness(Some(dir.join("scenes/islands.ron")));
+    h.state_mut().sequence.frames = 3;
+    h.get_by_label("Render sequence").click();
+    h.run();
+    let run = h.state().sequence_run.clone().expect("a sequence started");
+    assert_eq!(
+        (run.next, run.total, run.error.clone()),
+        (3, 3, None),
+        "all frames written"
+    );
+    let files: Vec<_> = std::fs::read_dir(&run.dir)
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().to_string())
+        .collect();
+    let mut files = files;
+    files.sort();
+    assert_eq!(
+        files,
+        ["frame-00001.png", "frame-00002.png", "frame-00003.png"]
+    );
+    let first = image::open(run.dir.join("frame-00001.png")).unwrap();
+    assert!(first.width() > 0 && first.height() > 0);
+    assert!(
+        h.state().clock.is_paused(),
+        "rendering a sequence does not move the clock"
+    );
+    // A long one, cancelled after it started.
+    h.state_mut().sequence.frames = 500;
+    h.get_by_label("Render sequence").click();
+    h.step();
+    h.step();
+    h.get_by_label("Cancel").click();
+    h.run();
+    assert!(h.state().sequence_run.is_none(), "cancel stops the run");
+    let second = dir.join("sequences/seq-0002");
+    let written = std::fs::read_dir(&second).map(|d| d.count()).unwrap_or(0);
+    assert!(written < 500, "cancel came too late: {written} frames");
+}
+
+#[test]
+fn main_window_snapshot() {
+    let mut h = harness(None);
+    // Frame timings change from run to run: fold them away.
+    h.get_by_label("Frame").click();
+    h.run();
+    // GL and Vulkan rasterise a few edge pixels differently: tolerate 0.5% of the window.
+    let options = egui_kittest::SnapshotOptions::new()
+        .output_path(std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/snapshots"))
+        .threshold(2.0)
+        .failed_pixel_count_threshold(egui_kittest::OsThreshold::new(2400));
+    h.snapshot_options("main_window", &options);
 }

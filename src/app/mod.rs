@@ -71,6 +71,28 @@ pub struct ToonApp {
     last_frame: std::time::Instant,
     /// When measuring the editor's overhead: (frame interval ms, renderer ms incl. GPU wait).
     pub timings: Option<Vec<(f32, f32)>>,
+    /// Image-sequence export settings and the run in progress.
+    pub sequence: SequenceSettings,
+    pub sequence_run: Option<SequenceRun>,
+}
+
+/// What an image sequence renders: `frames` frames, `fps` apart in scene time.
+#[derive(Debug, Clone)]
+pub struct SequenceSettings {
+    pub frames: u32,
+    pub fps: f32,
+}
+
+/// A sequence being written, one frame per editor frame (so the window stays responsive).
+#[derive(Debug, Clone)]
+pub struct SequenceRun {
+    pub dir: PathBuf,
+    pub next: u32,
+    pub total: u32,
+    pub start_time: f32,
+    pub dt: f32,
+    pub size: (u32, u32),
+    pub error: Option<String>,
 }
 
 /// How often unsaved edits are written to the autosave file.
@@ -165,6 +187,11 @@ impl ToonApp {
             frame_ms: Default::default(),
             last_frame: std::time::Instant::now(),
             timings: None,
+            sequence: SequenceSettings {
+                frames: 48,
+                fps: 24.0,
+            },
+            sequence_run: None,
         })
     }
 
@@ -336,6 +363,113 @@ impl ToonApp {
     pub fn open_code(&mut self, path: &str, line: Option<u32>) {
         let root = self.library().project().root().map(Path::to_path_buf);
         self.code.open(root.as_deref(), path, line);
+    }
+
+    /// Starts writing an image sequence under the project's `sequences/` (a new numbered folder).
+    pub fn start_sequence(&mut self) -> Result<PathBuf, String> {
+        let root = self
+            .library()
+            .project()
+            .root()
+            .map(Path::to_path_buf)
+            .unwrap_or_else(|| PathBuf::from("."));
+        let dir = (1..100_000)
+            .map(|n| root.join("sequences").join(format!("seq-{n:04}")))
+            .find(|p| !p.exists())
+            .ok_or("no free folder name in sequences/")?;
+        std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        let size = self
+            .shot_size
+            .unwrap_or((self.renderer.targets.width, self.renderer.targets.height));
+        self.sequence_run = Some(SequenceRun {
+            dir: dir.clone(),
+            next: 0,
+            total: self.sequence.frames.max(1),
+            start_time: self.clock.seconds(),
+            dt: 1.0 / self.sequence.fps.max(0.001),
+            size,
+            error: None,
+        });
+        Ok(dir)
+    }
+
+    /// Writes the next frame of the running sequence (scene time = start + i·dt; the clock itself
+    /// does not move). Returns false when the sequence is done, cancelled or failed.
+    pub fn sequence_step(&mut self) -> bool {
+        let Some(run) = self.sequence_run.clone() else {
+            return false;
+        };
+        if run.next >= run.total || run.error.is_some() {
+            return false;
+        }
+        let viewport = (self.renderer.targets.width, self.renderer.targets.height);
+        let time = self.renderer.time;
+        self.renderer.resize(run.size.0, run.size.1);
+        self.renderer.time = run.start_time + run.dt * run.next as f32;
+        let image = self.frame_image();
+        self.renderer.time = time;
+        self.renderer.resize(viewport.0, viewport.1);
+        let path = run.dir.join(format!("frame-{:05}.png", run.next + 1));
+        let result = image.and_then(|mut img| {
+            img.pixels_mut().for_each(|p| p.0[3] = 255);
+            let mut bytes = Vec::new();
+            img.write_to(
+                &mut std::io::Cursor::new(&mut bytes),
+                image::ImageFormat::Png,
+            )
+            .map_err(|e| e.to_string())?;
+            crate::scene::project::write_atomically(&path, &bytes)
+                .map_err(|e| format!("{}: {e}", path.display()))
+        });
+        if let Some(r) = &mut self.sequence_run {
+            r.next += 1;
+            if let Err(e) = result {
+                r.error = Some(e);
+            }
+        }
+        self.sequence_run
+            .as_ref()
+            .is_some_and(|r| r.next < r.total && r.error.is_none())
+    }
+
+    fn sequence_ui(&mut self, ui: &mut egui::Ui) {
+        ui.horizontal(|ui| {
+            let frames_label = ui.label("frames").id;
+            ui.add(egui::DragValue::new(&mut self.sequence.frames).range(1..=100_000))
+                .labelled_by(frames_label);
+            let fps_label = ui.label("fps").id;
+            ui.add(egui::DragValue::new(&mut self.sequence.fps).range(1.0..=240.0))
+                .labelled_by(fps_label);
+            let running = self
+                .sequence_run
+                .as_ref()
+                .is_some_and(|r| r.next < r.total && r.error.is_none());
+            if !running
+                && ui.button("Render sequence").clicked()
+                && let Err(e) = self.start_sequence()
+            {
+                self.last_shot = Some(Err(e));
+            }
+            if running && ui.button("Cancel").clicked() {
+                self.sequence_run = None;
+            }
+            if let Some(run) = &self.sequence_run {
+                let progress = run.next as f32 / run.total as f32;
+                ui.add(
+                    egui::ProgressBar::new(progress)
+                        .desired_width(160.0)
+                        .text(format!(
+                            "{}/{} -> {}",
+                            run.next,
+                            run.total,
+                            run.dir.display()
+                        )),
+                );
+                if let Some(e) = &run.error {
+                    ui.colored_label(egui::Color32::from_rgb(240, 120, 80), e);
+                }
+            }
+        });
     }
 
     /// Every current problem, for the overlay.
@@ -560,7 +694,26 @@ impl eframe::App for ToonApp {
             log::warn!("autosave: {e}");
         }
         self.dialogs(ui);
-        egui::Panel::top("top_bar").show(ui, |ui| self.top_bar(ui));
+        if self.sequence_step() {
+            ui.ctx().request_repaint();
+        }
+        // Shortcuts: space plays or pauses, F12 takes a screenshot.
+        if ui.ctx().input(|i| i.key_pressed(egui::Key::Space))
+            && !ui.ctx().egui_wants_keyboard_input()
+        {
+            if self.clock.is_paused() {
+                self.clock.play()
+            } else {
+                self.clock.pause()
+            }
+        }
+        if ui.ctx().input(|i| i.key_pressed(egui::Key::F12)) {
+            self.last_shot = Some(self.export_screenshot(self.shot_size));
+        }
+        egui::Panel::top("top_bar").show(ui, |ui| {
+            self.top_bar(ui);
+            self.sequence_ui(ui);
+        });
         let now = std::time::Instant::now();
         self.frame_ms
             .push_back(now.duration_since(self.last_frame).as_secs_f32() * 1000.0);
