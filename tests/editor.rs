@@ -475,6 +475,6 @@ fn main_window_snapshot() {
     let options = egui_kittest::SnapshotOptions::new()
         .output_path(std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/snapshots"))
         .threshold(2.0)
-        .failed_pixel_count_threshold(egui_kittest::OsThreshold::new(2400));
+        .max_failed_pixels(egui_kittest::OsThreshold::new(2400));
     h.snapshot_options("main_window", &options);
 }
