@@ -478,3 +478,23 @@ fn main_window_snapshot() {
         .max_failed_pixels(egui_kittest::OsThreshold::new(2400));
     h.snapshot_options("main_window", &options);
 }
+
+#[test]
+fn profile_mode_times_every_stage_and_each_post_pass() {
+    let mut h = harness(None);
+    h.get_by_label("profile stages").click();
+    h.run();
+    h.step();
+    assert!(h.state().profile);
+    // The node list shows a time beside each enabled pass.
+    // Frame time, the stage summary, and one per pass row (six rows in the default chain).
+    let timed = h.query_all_by_label_contains(" ms").count();
+    assert!(
+        timed >= 8,
+        "expected a time beside every pass, found {timed} timed labels"
+    );
+    assert!(
+        h.query_by_label_contains("post chain").is_some(),
+        "the stage summary is shown"
+    );
+}

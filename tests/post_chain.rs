@@ -202,3 +202,19 @@ fn parameters_reach_the_shader_and_wrong_types_fall_back_with_a_warning() {
         "a wrong-typed value must fall back to the default"
     );
 }
+
+#[test]
+fn a_profiled_frame_shows_the_same_image() {
+    let mut s = setup(Library::default());
+    let camera = s.scene.camera(Some("castle")).unwrap().clone();
+    let plain = s.renderer.render_rgba(&camera).unwrap();
+    let (_, times) = s.renderer.render_timed(&camera);
+    assert!(
+        times.scene > 0.0 && times.post.len() == s.scene.post.len() + 1,
+        "{times:?}"
+    );
+    let rgba = toonbox::render::readback::read_rgba8(&s.renderer.gpu, s.renderer.output_texture())
+        .unwrap();
+    let profiled = RgbaImage::from_raw(SIZE.0, SIZE.1, rgba).unwrap();
+    assert!(profiled == plain, "profiling changed the image");
+}

@@ -63,12 +63,14 @@ fn param_widget(ui: &mut egui::Ui, p: &Param, value: &mut ParamValue) -> bool {
 }
 
 /// Draws the chain editor for `entries`; `solo` is the index shown alone, if any.
+/// `times`: each pass's measured milliseconds (profile mode), by row.
 pub fn show(
     ui: &mut egui::Ui,
     entries: &mut Vec<PostPass>,
     chain: &PostChain,
     available: &[String],
     solo: &mut Option<usize>,
+    times: Option<&[(String, f32)]>,
 ) -> bool {
     let mut changed = false;
     let mut swap: Option<(usize, usize)> = None;
@@ -112,6 +114,12 @@ pub fn show(
                 }
                 if ui.button("remove").clicked() {
                     remove = Some(i);
+                }
+                if let Some((_, ms)) = times
+                    .and_then(|t| t.get(i))
+                    .filter(|(s, _)| *s == entry.shader)
+                {
+                    ui.label(format!("{ms:.1} ms"));
                 }
             });
             if let Some(node) = chain.nodes.get(i).filter(|n| n.shader == entry.shader) {

@@ -71,6 +71,9 @@ pub struct ToonApp {
     last_frame: std::time::Instant,
     /// When measuring the editor's overhead: (frame interval ms, renderer ms incl. GPU wait).
     pub timings: Option<Vec<(f32, f32)>>,
+    /// Profile mode: every stage timed on its own.
+    pub profile: bool,
+    stage_history: std::collections::VecDeque<crate::render::StageTimes>,
     /// Image-sequence export settings and the run in progress.
     pub sequence: SequenceSettings,
     pub sequence_run: Option<SequenceRun>,
@@ -187,6 +190,8 @@ impl ToonApp {
             frame_ms: Default::default(),
             last_frame: std::time::Instant::now(),
             timings: None,
+            profile: false,
+            stage_history: Default::default(),
             sequence: SequenceSettings {
                 frames: 48,
                 fps: 24.0,
@@ -611,7 +616,14 @@ impl ToonApp {
 
     fn scene_panel(&mut self, ui: &mut egui::Ui) {
         let mut scene = self.scene().clone();
-        if scene_panel::show(ui, &mut scene, &self.frame_ms, self.stats) {
+        if scene_panel::show(
+            ui,
+            &mut scene,
+            &self.frame_ms,
+            self.stats,
+            &mut self.profile,
+            &self.stage_history,
+        ) {
             let library = self.library().clone();
             // Objects, lights and materials changed, not the files: the loaded assets still hold.
             let assets = self.live.as_ref().map_or(&self.assets, |l| &l.assets);
@@ -625,8 +637,19 @@ impl ToonApp {
         let available = self.library().list("shaders/post");
         let mut entries = self.scene().post.clone();
         let mut solo = self.solo;
-        let changed =
-            chain_panel::show(ui, &mut entries, &self.renderer.post, &available, &mut solo);
+        let times = self
+            .stage_history
+            .back()
+            .filter(|_| self.profile)
+            .map(|t| t.post.clone());
+        let changed = chain_panel::show(
+            ui,
+            &mut entries,
+            &self.renderer.post,
+            &available,
+            &mut solo,
+            times.as_deref(),
+        );
         if changed {
             self.dirty = true;
             self.scene_mut().post = entries.clone();
@@ -769,7 +792,16 @@ impl eframe::App for ToonApp {
                 self.renderer.resize(pixels.0, pixels.1);
                 let camera = self.orbit.camera();
                 let started = std::time::Instant::now();
-                self.stats = self.renderer.render(&camera);
+                if self.profile {
+                    let (stats, times) = self.renderer.render_timed(&camera);
+                    self.stats = stats;
+                    self.stage_history.push_back(times);
+                    if self.stage_history.len() > 120 {
+                        self.stage_history.pop_front();
+                    }
+                } else {
+                    self.stats = self.renderer.render(&camera);
+                }
                 if let Some(t) = &mut self.timings {
                     // Measuring: wait for the GPU so the renderer's share is its real cost.
                     self.renderer.gpu.wait();

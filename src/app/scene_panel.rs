@@ -7,7 +7,7 @@ use std::collections::VecDeque;
 use eframe::egui;
 use glam::Vec3;
 
-use crate::render::FrameStats;
+use crate::render::{FrameStats, StageTimes};
 use crate::scene::{Attenuation, Directional, Point, Scene, Spot};
 
 fn vec3(ui: &mut egui::Ui, label: &str, v: &mut Vec3) -> bool {
@@ -213,17 +213,67 @@ fn stats(ui: &mut egui::Ui, history: &VecDeque<f32>, stats: FrameStats) {
     );
 }
 
+/// Milliseconds per stage over the last profiled frames, one line per stage.
+fn stage_plot(ui: &mut egui::Ui, history: &VecDeque<StageTimes>) {
+    let Some(last) = history.back() else { return };
+    let chain = last.post.last().map_or(0.0, |p| p.1);
+    ui.label(format!(
+        "scene {:.1} ms · sky {:.1} · overlays {:.1} · post chain {:.1}",
+        last.scene, last.sky, last.overlays, chain
+    ));
+    let (rect, _) =
+        ui.allocate_exact_size(egui::vec2(ui.available_width(), 60.0), egui::Sense::hover());
+    let painter = ui.painter_at(rect);
+    painter.rect_filled(rect, 2.0, egui::Color32::from_gray(30));
+    let series: [(fn(&StageTimes) -> f32, egui::Color32); 4] = [
+        (|t| t.scene, egui::Color32::from_rgb(240, 140, 90)),
+        (|t| t.sky, egui::Color32::from_rgb(120, 200, 255)),
+        (|t| t.overlays, egui::Color32::from_rgb(200, 200, 120)),
+        (
+            |t| t.post.last().map_or(0.0, |p| p.1),
+            egui::Color32::from_rgb(160, 230, 140),
+        ),
+    ];
+    let max = history
+        .iter()
+        .flat_map(|t| series.iter().map(move |(f, _)| f(t)))
+        .fold(1.0f32, f32::max);
+    let n = history.len().max(2) as f32;
+    for (f, color) in series {
+        let points: Vec<egui::Pos2> = history
+            .iter()
+            .enumerate()
+            .map(|(i, t)| {
+                egui::pos2(
+                    rect.left() + rect.width() * i as f32 / (n - 1.0),
+                    rect.bottom() - rect.height() * f(t) / max,
+                )
+            })
+            .collect();
+        painter.add(egui::Shape::line(points, egui::Stroke::new(1.5, color)));
+    }
+}
+
 /// The panels; true when the scene changed.
 pub fn show(
     ui: &mut egui::Ui,
     scene: &mut Scene,
     history: &VecDeque<f32>,
     frame: FrameStats,
+    profile: &mut bool,
+    stages: &VecDeque<StageTimes>,
 ) -> bool {
     let mut changed = false;
     egui::CollapsingHeader::new("Frame")
         .default_open(true)
-        .show(ui, |ui| stats(ui, history, frame));
+        .show(ui, |ui| {
+            stats(ui, history, frame);
+            ui.checkbox(profile, "profile stages")
+                .on_hover_text("time each stage on its own (slower frames)");
+            if *profile {
+                stage_plot(ui, stages);
+            }
+        });
     egui::CollapsingHeader::new("Lights").show(ui, |ui| changed |= lights(ui, scene));
     egui::CollapsingHeader::new("Materials").show(ui, |ui| changed |= materials(ui, scene));
     egui::CollapsingHeader::new("Objects").show(ui, |ui| changed |= objects(ui, scene));

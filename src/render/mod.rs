@@ -20,5 +20,5 @@ pub mod uniforms;
 pub mod view;
 
 pub use context::{Gpu, GpuError};
-pub use renderer::{FrameStats, PASS_SHADERS, RenderError, Renderer};
+pub use renderer::{FrameStats, PASS_SHADERS, RenderError, Renderer, StageTimes};
 pub use view::{Background, RenderSettings, View};

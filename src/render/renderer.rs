@@ -28,6 +28,17 @@ pub enum RenderError {
     Readback(String),
 }
 
+/// Milliseconds per stage of a profiled frame (see `Renderer::render_timed`).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct StageTimes {
+    pub scene: f32,
+    pub sky: f32,
+    /// Silhouettes and debug overlays.
+    pub overlays: f32,
+    /// Each post pass alone (0 when disabled), then ("chain", the whole chain).
+    pub post: Vec<(String, f32)>,
+}
+
 /// What the last frame drew.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct FrameStats {
@@ -492,6 +503,69 @@ impl Renderer {
     }
 
     /// Renders one frame into `targets` and submits it.
+    /// Renders one frame with each stage submitted and waited for on its own, timing each (the
+    /// editor's profile mode: slower, but it says where the milliseconds go). Post passes are timed
+    /// one by one, so the chain's result is the same as `render`'s.
+    pub fn render_timed(&mut self, camera: &Camera) -> (FrameStats, StageTimes) {
+        let (visible, stats) = self.prepare(camera);
+        let gpu = self.gpu.clone();
+        let timed = |label: &'static str, record: &mut dyn FnMut(&mut wgpu::CommandEncoder)| {
+            let start = std::time::Instant::now();
+            let mut encoder = gpu
+                .device
+                .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some(label) });
+            record(&mut encoder);
+            gpu.queue.submit([encoder.finish()]);
+            gpu.wait();
+            start.elapsed().as_secs_f32() * 1000.0
+        };
+        let mut times = StageTimes {
+            scene: timed("Renderer::scene", &mut |e| {
+                self.record_scene(e, &visible, false)
+            }),
+            sky: timed("Renderer::sky", &mut |e| self.record_sky(e)),
+            overlays: timed("Renderer::overlays", &mut |e| {
+                self.record_silhouettes(e, &visible, camera.eye);
+                self.record_debug(e, &visible);
+            }),
+            post: Vec::new(),
+        };
+        let start = std::time::Instant::now();
+        let mut encoder = gpu
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("Renderer::post"),
+            });
+        self.record_post(&mut encoder);
+        gpu.queue.submit([encoder.finish()]);
+        gpu.wait();
+        let chain_ms = start.elapsed().as_secs_f32() * 1000.0;
+        // Per pass: each alone, for the node list (the chain's own time is the sum's upper bound).
+        for i in 0..self.post.nodes.len() {
+            let name = self.post.nodes[i].shader.clone();
+            let enabled = self.post.nodes[i].enabled;
+            let (post, targets, frame) = (&mut self.post, &self.targets, &self.scene.frame_buffer);
+            let ms = if enabled {
+                timed("Renderer::post_pass", &mut |e| {
+                    post.record_one(&gpu, e, targets, frame, i)
+                })
+            } else {
+                0.0
+            };
+            times.post.push((name, ms));
+        }
+        // Timing passes alone overwrote a ping-pong target: redo the chain for the frame shown.
+        let mut encoder = gpu
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("Renderer::post"),
+            });
+        self.record_post(&mut encoder);
+        gpu.queue.submit([encoder.finish()]);
+        times.post.push(("chain".into(), chain_ms));
+        (stats, times)
+    }
+
     pub fn render(&mut self, camera: &Camera) -> FrameStats {
         let (visible, stats) = self.prepare(camera);
         let mut encoder = self
