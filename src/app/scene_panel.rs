@@ -213,6 +213,9 @@ fn stats(ui: &mut egui::Ui, history: &VecDeque<f32>, stats: FrameStats) {
     );
 }
 
+/// One plotted stage: how to read it from a frame's times, and its colour.
+type Series = (fn(&StageTimes) -> f32, egui::Color32);
+
 /// Milliseconds per stage over the last profiled frames, one line per stage.
 fn stage_plot(ui: &mut egui::Ui, history: &VecDeque<StageTimes>) {
     let Some(last) = history.back() else { return };
@@ -225,7 +228,7 @@ fn stage_plot(ui: &mut egui::Ui, history: &VecDeque<StageTimes>) {
         ui.allocate_exact_size(egui::vec2(ui.available_width(), 60.0), egui::Sense::hover());
     let painter = ui.painter_at(rect);
     painter.rect_filled(rect, 2.0, egui::Color32::from_gray(30));
-    let series: [(fn(&StageTimes) -> f32, egui::Color32); 4] = [
+    let series: [Series; 4] = [
         (|t| t.scene, egui::Color32::from_rgb(240, 140, 90)),
         (|t| t.sky, egui::Color32::from_rgb(120, 200, 255)),
         (|t| t.overlays, egui::Color32::from_rgb(200, 200, 120)),
