@@ -235,6 +235,14 @@ fn autosave_survives_a_crash_and_is_offered_back() {
             .iter()
             .any(|p| p.shader.ends_with("posterize.wgsl") && p.enabled)
     );
+    assert!(
+        saved.cameras.iter().any(|c| c.name == "editor"),
+        "the viewport camera is saved too"
+    );
+    assert!(
+        saved.cameras.iter().any(|c| c.name == "main"),
+        "the scene's own cameras are kept"
+    );
     assert!(!toonbox::app::autosave_path(&scene_file).exists());
 }
 
@@ -497,4 +505,37 @@ fn profile_mode_times_every_stage_and_each_post_pass() {
         h.query_by_label_contains("post chain").is_some(),
         "the stage summary is shown"
     );
+}
+
+#[test]
+fn opening_a_scene_through_the_dialog_interface_and_recent_files() {
+    let dir = std::env::temp_dir().join(format!("toonbox-editor-open-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    toonbox::cli::init(&dir, false).unwrap();
+    let mut h = harness(None);
+    let banding = dir.join("scenes/banding.ron");
+    h.state_mut().dialogs = Box::new(toonbox::app::dialogs::NoDialogs {
+        open: Some(banding.clone()),
+        save: Some(dir.join("exported.png")),
+    });
+    h.get_by_label("Open…").click();
+    h.run();
+    assert_eq!(
+        h.state().scene().objects.len(),
+        1,
+        "the banding scene (one sphere) is open"
+    );
+    assert_eq!(
+        h.state().recent.first(),
+        Some(&banding.canonicalize().unwrap())
+    );
+    h.get_by_label("Export PNG…").click();
+    h.run();
+    assert!(
+        dir.join("exported.png").is_file(),
+        "{:?}",
+        h.state().last_shot
+    );
+    let (shot, _) = toonbox::screenshot::read(&dir.join("exported.png")).unwrap();
+    assert_eq!(shot.scene.objects.len(), 1);
 }

@@ -6,6 +6,7 @@
 
 mod chain_panel;
 pub mod code_editor;
+pub mod dialogs;
 mod orbit;
 mod overlay;
 pub mod ramp_panel;
@@ -74,6 +75,11 @@ pub struct ToonApp {
     /// Profile mode: every stage timed on its own.
     pub profile: bool,
     stage_history: std::collections::VecDeque<crate::render::StageTimes>,
+    /// Where file dialogs come from (native; tests put in `dialogs::NoDialogs`).
+    pub dialogs: Box<dyn dialogs::FileDialogs>,
+    /// Recently opened scene files, newest first (remembered between runs).
+    pub recent: Vec<PathBuf>,
+    ctx: egui::Context,
     /// Image-sequence export settings and the run in progress.
     pub sequence: SequenceSettings,
     pub sequence_run: Option<SequenceRun>,
@@ -97,6 +103,12 @@ pub struct SequenceRun {
     pub size: (u32, u32),
     pub error: Option<String>,
 }
+
+/// The camera the editor saves its viewport as (and starts from, when a scene has one).
+const EDITOR_CAMERA: &str = "editor";
+
+/// The storage key of the recent-files list.
+const RECENT_KEY: &str = "toonbox-recent-files";
 
 /// How often unsaved edits are written to the autosave file.
 const AUTOSAVE_EVERY: std::time::Duration = std::time::Duration::from_secs(5);
@@ -134,7 +146,8 @@ impl ToonApp {
         let renderer = Renderer::new(&gpu, &loaded.scene, &loaded.assets, &library, 64, 64);
         let camera = loaded
             .scene
-            .camera(None)
+            .camera(Some(EDITOR_CAMERA))
+            .or(loaded.scene.camera(None))
             .cloned()
             .ok_or("the scene has no camera")?;
         let mut warnings: Vec<Diagnostic> = loaded.assets.warnings.clone();
@@ -163,6 +176,15 @@ impl ToonApp {
         let restore_offer = scene_file
             .as_deref()
             .and_then(|f| restorable(f, &loaded.scene));
+        let mut recent: Vec<PathBuf> = cc
+            .storage
+            .and_then(|s| eframe::get_value(s, RECENT_KEY))
+            .unwrap_or_default();
+        if let Some(f) = scene_file.as_ref().and_then(|f| f.canonicalize().ok()) {
+            recent.retain(|r| *r != f);
+            recent.insert(0, f);
+            recent.truncate(8);
+        }
         Ok(ToonApp {
             viewport: Viewport::new(&gpu.device),
             renderer,
@@ -190,6 +212,9 @@ impl ToonApp {
             frame_ms: Default::default(),
             last_frame: std::time::Instant::now(),
             timings: None,
+            dialogs: Box::new(dialogs::NativeDialogs),
+            recent,
+            ctx: cc.egui_ctx.clone(),
             profile: false,
             stage_history: Default::default(),
             sequence: SequenceSettings {
@@ -245,6 +270,16 @@ impl ToonApp {
             .map(|n| dir.join(format!("shot-{n:04}.png")))
             .find(|p| !p.exists())
             .ok_or("no free file name in screenshots/")?;
+        self.export_screenshot_to(&path, size)?;
+        Ok(path)
+    }
+
+    /// Writes a screenshot to `path` (the user chose it, so an existing file is replaced).
+    pub fn export_screenshot_to(
+        &mut self,
+        path: &Path,
+        size: Option<(u32, u32)>,
+    ) -> Result<(), String> {
         let viewport = (self.renderer.targets.width, self.renderer.targets.height);
         let (width, height) = size.unwrap_or(viewport);
         self.renderer.resize(width, height);
@@ -262,8 +297,69 @@ impl ToonApp {
                 .root()
                 .map(|r| r.canonicalize().unwrap_or_else(|_| r.to_path_buf())),
         };
-        crate::screenshot::save(&path, &image, &shot, false)?;
-        Ok(path)
+        crate::screenshot::save(path, &image, &shot, true)
+    }
+
+    /// Opens another scene file (its project's shaders and assets, live reload on). Unsaved edits
+    /// of the current scene go to its autosave first, so nothing is lost.
+    pub fn open_scene(&mut self, path: &Path) -> Result<(), String> {
+        if self.dirty {
+            self.autosave_now()?;
+        }
+        let loaded = SceneSource {
+            scene: Some(path.to_path_buf()),
+            ..Default::default()
+        }
+        .load()
+        .map_err(|e| e.to_string())?;
+        let library = Library::new(loaded.project.clone());
+        let renderer = Renderer::new(
+            &self.renderer.gpu,
+            &loaded.scene,
+            &loaded.assets,
+            &library,
+            self.renderer.targets.width,
+            self.renderer.targets.height,
+        );
+        let ctx = self.ctx.clone();
+        let mut live = Live::open(path, false, move || ctx.request_repaint())?;
+        live.adopt(&renderer);
+        let camera = loaded
+            .scene
+            .camera(None)
+            .cloned()
+            .ok_or("the scene has no camera")?;
+        self.renderer = renderer;
+        self.orbit = Orbit::from_camera(&camera);
+        self.restore_offer = restorable(path, &loaded.scene);
+        self.scene = loaded.scene;
+        self.assets = loaded.assets;
+        self.library = library;
+        self.live = Some(live);
+        self.scene_file = Some(path.to_path_buf());
+        self.dirty = false;
+        self.solo = None;
+        self.warnings.clear();
+        let canonical = path.canonicalize().unwrap_or_else(|_| path.to_path_buf());
+        self.recent.retain(|r| *r != canonical);
+        self.recent.insert(0, canonical);
+        self.recent.truncate(8);
+        Ok(())
+    }
+
+    /// The scene as it would be saved: every edit, and the viewport camera as the camera named
+    /// "editor" (the scene's own cameras are left as they are).
+    pub fn scene_to_save(&self) -> Scene {
+        let mut scene = self.scene().clone();
+        let camera = crate::scene::Camera {
+            name: EDITOR_CAMERA.into(),
+            ..self.orbit.camera()
+        };
+        match scene.cameras.iter_mut().find(|c| c.name == EDITOR_CAMERA) {
+            Some(c) => *c = camera,
+            None => scene.cameras.push(camera),
+        }
+        scene
     }
 
     /// Writes the scene (with every edit) to its file, atomically; clears the autosave.
@@ -274,7 +370,7 @@ impl ToonApp {
                     .into(),
             );
         };
-        let text = self.scene().to_ron();
+        let text = self.scene_to_save().to_ron();
         crate::scene::project::write_atomically(&file, text.as_bytes())
             .map_err(|e| format!("{}: {e}", file.display()))?;
         let _ = std::fs::remove_file(autosave_path(&file));
@@ -289,7 +385,7 @@ impl ToonApp {
             return Ok(());
         };
         let path = autosave_path(&file);
-        crate::scene::project::write_atomically(&path, self.scene().to_ron().as_bytes())
+        crate::scene::project::write_atomically(&path, self.scene_to_save().to_ron().as_bytes())
             .map_err(|e| format!("{}: {e}", path.display()))
     }
 
@@ -534,6 +630,43 @@ impl ToonApp {
                     }
                 });
             if ui
+                .button("Open…")
+                .on_hover_text("open a scene file")
+                .clicked()
+                && let Some(path) = self.dialogs.open_scene()
+                && let Err(e) = self.open_scene(&path)
+            {
+                self.last_save = Some(Err(e));
+            }
+            let mut chosen = None;
+            ui.menu_button("Recent", |ui| {
+                if self.recent.is_empty() {
+                    ui.label("no recent scenes");
+                }
+                for r in &self.recent {
+                    if ui.button(r.display().to_string()).clicked() {
+                        chosen = Some(r.clone());
+                        ui.close();
+                    }
+                }
+            });
+            if let Some(path) = chosen
+                && let Err(e) = self.open_scene(&path)
+            {
+                self.last_save = Some(Err(e));
+            }
+            if ui
+                .button("Export PNG…")
+                .on_hover_text("a screenshot, where you choose")
+                .clicked()
+                && let Some(path) = self.dialogs.save_png("shot.png")
+            {
+                self.last_shot = Some(
+                    self.export_screenshot_to(&path, self.shot_size)
+                        .map(|_| path),
+                );
+            }
+            if ui
                 .button("Screenshot")
                 .on_hover_text(
                     "PNG with the scene embedded; `toonbox render --from-png` reproduces it",
@@ -687,6 +820,10 @@ fn restorable(scene_file: &Path, current: &Scene) -> Option<Scene> {
 }
 
 impl eframe::App for ToonApp {
+    fn save(&mut self, storage: &mut dyn eframe::Storage) {
+        eframe::set_value(storage, RECENT_KEY, &self.recent);
+    }
+
     fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
         if let Some(live) = &mut self.live {
             live.update(&mut self.renderer);
