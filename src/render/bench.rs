@@ -29,22 +29,11 @@ fn peak_rss_mb() -> Option<f64> {
 }
 
 fn time_gpu(gpu: &Gpu, frames: usize, mut record: impl FnMut(&mut wgpu::CommandEncoder)) -> f64 {
-    let mut samples = Vec::with_capacity(frames);
-    for i in 0..frames + 2 {
-        let start = Instant::now();
-        let mut encoder = gpu
-            .device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                label: Some("bench::stage"),
-            });
-        record(&mut encoder);
-        gpu.queue.submit([encoder.finish()]);
-        gpu.wait();
-        // The first two runs warm up pipelines and caches.
-        if i >= 2 {
-            samples.push(start.elapsed());
-        }
-    }
+    // The first two runs warm up pipelines and caches.
+    let samples: Vec<Duration> = (0..frames + 2)
+        .map(|_| Duration::from_secs_f64(gpu.submit_timed("bench::stage", &mut record) / 1000.0))
+        .skip(2)
+        .collect();
     median(samples)
 }
 

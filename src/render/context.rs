@@ -88,6 +88,19 @@ impl Gpu {
         }
     }
 
+    /// Records with `record`, submits, waits for the GPU, and returns the milliseconds it all took
+    /// (stage timing for the benchmark and the editor's profile mode).
+    pub fn submit_timed(&self, label: &str, record: impl FnOnce(&mut wgpu::CommandEncoder)) -> f64 {
+        let start = std::time::Instant::now();
+        let mut encoder = self
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some(label) });
+        record(&mut encoder);
+        self.queue.submit([encoder.finish()]);
+        self.wait();
+        start.elapsed().as_secs_f64() * 1000.0
+    }
+
     /// Waits until the GPU has finished all submitted work.
     pub fn wait(&self) {
         let _ = self.device.poll(wgpu::PollType::wait_indefinitely());

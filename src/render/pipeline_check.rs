@@ -81,14 +81,7 @@ pub fn check(gpu: &Gpu, shader: &Compiled, contract: Option<&Contract>) -> Resul
     };
     // Post passes draw after the shared full-screen vertex shader (the present pass's).
     let post_vertex = if contract.shared_vertex {
-        let library = crate::shader::Library::default();
-        let present = crate::shader::compile(
-            &library,
-            "shaders/scene/present.wgsl",
-            Some(&crate::shader::contract::PRESENT),
-        )
-        .map_err(|d| format!("the built-in full-screen vertex shader: {d:?}"))?;
-        Some(present)
+        Some(crate::shader::fullscreen_vertex())
     } else {
         None
     };

@@ -15,7 +15,7 @@ use super::scene_pass::{buffer, shader_module};
 use super::targets::{COLOR_FORMAT, Targets};
 use crate::diagnostic::{Diagnostic, Severity};
 use crate::scene::{ParamValue, PostPass};
-use crate::shader::contract::{POST, PRESENT};
+use crate::shader::contract::POST;
 use crate::shader::reflect::{self, ParamsLayout};
 use crate::shader::{Compiled, Library, compile};
 
@@ -75,14 +75,7 @@ impl PostChain {
             bind_group_layouts: &[Some(&frame_layout), Some(&params_layout)],
             immediate_size: 0,
         });
-        let present = compile(
-            &Library::default(),
-            "shaders/scene/present.wgsl",
-            Some(&PRESENT),
-        )
-        .unwrap_or_else(|d| {
-            panic!("the built-in full-screen vertex shader is tested to compile: {d:?}")
-        });
+        let present = crate::shader::fullscreen_vertex();
         let vertex = shader_module(device, "PostChain::vertex", &present);
         let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
             label: Some("PostChain::sampler"),

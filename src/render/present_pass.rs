@@ -19,13 +19,7 @@ impl PresentPass {
         target: wgpu::TextureFormat,
         encode_srgb: bool,
     ) -> PresentPass {
-        let path = "shaders/scene/present.wgsl";
-        let compiled = crate::shader::compile(
-            &crate::shader::Library::default(),
-            path,
-            Some(&crate::shader::contract::PRESENT),
-        )
-        .unwrap_or_else(|d| panic!("the built-in {path} is tested to compile: {d:?}"));
+        let compiled = crate::shader::fullscreen_vertex();
         let module = super::scene_pass::shader_module(device, "PresentPass::module", &compiled);
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("PresentPass::layout"),

@@ -98,8 +98,7 @@ fn initial_shader(
 }
 
 fn builtin_shader(path: &str, contract: &Contract) -> Compiled {
-    crate::shader::compile(&Library::default(), path, Some(contract))
-        .unwrap_or_else(|d| panic!("the built-in {path} is tested to compile: {d:?}"))
+    crate::shader::builtin(path, Some(contract))
 }
 
 /// The silhouette pass for a scene; if the adapter cannot build it, a warning and none.
@@ -509,59 +508,36 @@ impl Renderer {
     pub fn render_timed(&mut self, camera: &Camera) -> (FrameStats, StageTimes) {
         let (visible, stats) = self.prepare(camera);
         let gpu = self.gpu.clone();
-        let timed = |label: &'static str, record: &mut dyn FnMut(&mut wgpu::CommandEncoder)| {
-            let start = std::time::Instant::now();
-            let mut encoder = gpu
-                .device
-                .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some(label) });
-            record(&mut encoder);
-            gpu.queue.submit([encoder.finish()]);
-            gpu.wait();
-            start.elapsed().as_secs_f32() * 1000.0
+        let ms = |label, record: &mut dyn FnMut(&mut wgpu::CommandEncoder)| {
+            gpu.submit_timed(label, record) as f32
         };
         let mut times = StageTimes {
-            scene: timed("Renderer::scene", &mut |e| {
+            scene: ms("Renderer::scene", &mut |e| {
                 self.record_scene(e, &visible, false)
             }),
-            sky: timed("Renderer::sky", &mut |e| self.record_sky(e)),
-            overlays: timed("Renderer::overlays", &mut |e| {
+            sky: ms("Renderer::sky", &mut |e| self.record_sky(e)),
+            overlays: ms("Renderer::overlays", &mut |e| {
                 self.record_silhouettes(e, &visible, camera.eye);
                 self.record_debug(e, &visible);
             }),
             post: Vec::new(),
         };
-        let start = std::time::Instant::now();
-        let mut encoder = gpu
-            .device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                label: Some("Renderer::post"),
-            });
-        self.record_post(&mut encoder);
-        gpu.queue.submit([encoder.finish()]);
-        gpu.wait();
-        let chain_ms = start.elapsed().as_secs_f32() * 1000.0;
-        // Per pass: each alone, for the node list (the chain's own time is the sum's upper bound).
+        // Each enabled pass alone, for the node list; then the whole chain last, so its result is
+        // the frame shown (timing a pass alone overwrites a ping-pong target).
         for i in 0..self.post.nodes.len() {
             let name = self.post.nodes[i].shader.clone();
             let enabled = self.post.nodes[i].enabled;
             let (post, targets, frame) = (&mut self.post, &self.targets, &self.scene.frame_buffer);
-            let ms = if enabled {
-                timed("Renderer::post_pass", &mut |e| {
+            let pass_ms = if enabled {
+                ms("Renderer::post_pass", &mut |e| {
                     post.record_one(&gpu, e, targets, frame, i)
                 })
             } else {
                 0.0
             };
-            times.post.push((name, ms));
+            times.post.push((name, pass_ms));
         }
-        // Timing passes alone overwrote a ping-pong target: redo the chain for the frame shown.
-        let mut encoder = gpu
-            .device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                label: Some("Renderer::post"),
-            });
-        self.record_post(&mut encoder);
-        gpu.queue.submit([encoder.finish()]);
+        let chain_ms = ms("Renderer::post", &mut |e| self.record_post(e));
         times.post.push(("chain".into(), chain_ms));
         (stats, times)
     }

@@ -14,3 +14,15 @@ pub mod watcher;
 
 pub use compile::{Compiled, compile};
 pub use library::Library;
+
+/// A built-in shader, compiled against `contract`. The built-in shaders are tested to compile
+/// (`tests/builtin.rs`), so a failure here is a defect of the build, never of user input.
+pub fn builtin(path: &str, contract: Option<&contract::Contract>) -> Compiled {
+    compile(&Library::default(), path, contract)
+        .unwrap_or_else(|d| panic!("the built-in {path} is tested to compile: {d:?}"))
+}
+
+/// The full-screen vertex shader every screen-space pass draws with (`vs_main` of the present pass).
+pub fn fullscreen_vertex() -> Compiled {
+    builtin("shaders/scene/present.wgsl", Some(&contract::PRESENT))
+}
