@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use crate::diagnostic::{Diagnostic, Severity};
-use crate::render::{PASS_SHADERS, Renderer};
+use crate::render::Renderer;
 use crate::scene::assets::{self, SceneAssets};
 use crate::scene::{Project, Scene, SceneError};
 use crate::shader::Library;
@@ -167,16 +167,8 @@ impl Live {
         // Shaders: each pass whose inputs changed, or that is currently failing (its new inputs
         // are unknown until it compiles).
         let inputs = renderer.shader_inputs();
-        // The scene's passes and every post pass of the chain.
-        let passes: Vec<String> = PASS_SHADERS
-            .iter()
-            .map(|(p, _)| p.to_string())
-            .chain(inputs.keys().cloned())
-            .collect::<std::collections::BTreeSet<_>>()
-            .into_iter()
-            .collect();
-        for pass in &passes {
-            let pass = pass.as_str();
+        // Every pass drawing now: the scene's own and each post pass of the chain.
+        for pass in inputs.keys().map(String::as_str) {
             let uses_changed = inputs
                 .get(pass)
                 .is_some_and(|files| files.iter().any(|f| changed.contains(f)));

@@ -68,7 +68,7 @@ pub fn show(
     ui: &mut egui::Ui,
     entries: &mut Vec<PostPass>,
     chain: &PostChain,
-    available: &[String],
+    available: &dyn Fn() -> Vec<String>,
     solo: &mut Option<usize>,
     times: Option<&[(String, f32)]>,
 ) -> bool {
@@ -179,7 +179,7 @@ pub fn show(
         changed = true;
     }
     ui.menu_button("add pass", |ui| {
-        for shader in available {
+        for shader in &available() {
             if ui.button(stem(shader)).clicked() {
                 entries.push(PostPass {
                     shader: shader.clone(),

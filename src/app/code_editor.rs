@@ -22,6 +22,8 @@ pub struct CodeEditor {
     /// The file changed on disk while there were unsaved edits.
     pub conflict: bool,
     pub status: Option<String>,
+    /// Size and modification time of the file when last read.
+    disk_stamp: Option<(u64, Option<std::time::SystemTime>)>,
     /// The line the cursor was last placed on by `cursor_line` (for tests and the title).
     pub cursor_line_shown: Option<u32>,
 }
@@ -197,6 +199,7 @@ impl CodeEditor {
         self.cursor_line = line;
         self.conflict = false;
         self.status = None;
+        self.disk_stamp = None;
     }
 
     pub fn is_dirty(&self) -> bool {
@@ -221,10 +224,18 @@ impl CodeEditor {
     }
 
     /// Follows the file on disk: reloads when it changed and nothing is unsaved, else flags a conflict.
+    /// Each frame costs a `stat`; the file is read only when its size or modification time moved.
     pub fn follow_disk(&mut self, root: Option<&Path>) {
         let (Some(root), Some(path)) = (root, &self.path) else {
             return;
         };
+        let stamp = std::fs::metadata(root.join(path))
+            .ok()
+            .map(|m| (m.len(), m.modified().ok()));
+        if stamp.is_some() && stamp == self.disk_stamp {
+            return;
+        }
+        self.disk_stamp = stamp;
         let Ok(bytes) = std::fs::read(root.join(path)) else {
             return;
         };
@@ -246,7 +257,7 @@ impl CodeEditor {
         &mut self,
         ui: &mut egui::Ui,
         root: Option<&Path>,
-        files: &[String],
+        files: &dyn Fn() -> Vec<String>,
         diagnostics: &[&Diagnostic],
     ) {
         ui.horizontal(|ui| {
@@ -255,7 +266,7 @@ impl CodeEditor {
             egui::ComboBox::from_label("file")
                 .selected_text(shown)
                 .show_ui(ui, |ui| {
-                    for f in files {
+                    for f in &files() {
                         if ui
                             .selectable_label(self.path.as_deref() == Some(f), f)
                             .clicked()

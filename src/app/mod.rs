@@ -706,12 +706,16 @@ impl ToonApp {
     }
 
     fn ramp_panel(&mut self, ui: &mut egui::Ui) {
-        let mut scene = self.scene().clone();
-        if self.ramps.show(ui, &mut scene) {
-            let library = self.library().clone();
-            let assets = self.live.as_ref().map_or(&self.assets, |l| &l.assets);
-            self.renderer.update_ramps(&scene, assets, &library);
-            *self.scene_mut() = scene;
+        // Edited in place: cloning the scene every frame would cost a copy of every object.
+        if self
+            .ramps
+            .show(ui, scene_field(&mut self.live, &mut self.scene))
+        {
+            let (scene, assets, library) = match &self.live {
+                Some(l) => (&l.scene, &l.assets, &l.library),
+                None => (&self.scene, &self.assets, &self.library),
+            };
+            self.renderer.update_ramps(scene, assets, library);
             self.dirty = true;
         }
         if let (Some(root), Some(name)) = (
@@ -748,26 +752,29 @@ impl ToonApp {
     }
 
     fn scene_panel(&mut self, ui: &mut egui::Ui) {
-        let mut scene = self.scene().clone();
+        let scene = scene_field(&mut self.live, &mut self.scene);
         if scene_panel::show(
             ui,
-            &mut scene,
+            scene,
             &self.frame_ms,
             self.stats,
             &mut self.profile,
             &self.stage_history,
         ) {
-            let library = self.library().clone();
             // Objects, lights and materials changed, not the files: the loaded assets still hold.
-            let assets = self.live.as_ref().map_or(&self.assets, |l| &l.assets);
-            self.renderer.set_scene(&scene, assets, &library);
-            *self.scene_mut() = scene;
+            let (scene, assets, library) = match &self.live {
+                Some(l) => (&l.scene, &l.assets, &l.library),
+                None => (&self.scene, &self.assets, &self.library),
+            };
+            self.renderer.set_scene(scene, assets, library);
             self.dirty = true;
         }
     }
 
     fn chain_panel(&mut self, ui: &mut egui::Ui) {
-        let available = self.library().list("shaders/post");
+        let library = self.library().clone();
+        // Listed only when the "add pass" menu is open (it reads the project folder).
+        let available = || library.list("shaders/post");
         let mut entries = self.scene().post.clone();
         let mut solo = self.solo;
         let times = self
@@ -785,12 +792,20 @@ impl ToonApp {
         );
         if changed {
             self.dirty = true;
-            self.scene_mut().post = entries.clone();
-            let library = self.library().clone();
             self.renderer.set_post_entries(&library, &entries);
+            self.scene_mut().post = entries;
             self.solo = solo;
             self.renderer.solo = solo;
         }
+    }
+}
+
+/// The scene being edited, borrowed from its owner (the live project, or the editor itself) without
+/// borrowing the rest of the editor.
+fn scene_field<'a>(live: &'a mut Option<Live>, scene: &'a mut Scene) -> &'a mut Scene {
+    match live {
+        Some(l) => &mut l.scene,
+        None => scene,
     }
 }
 
@@ -901,15 +916,19 @@ impl eframe::App for ToonApp {
             .default_size(220.0)
             .show(ui, |ui| {
                 let root = self.library().project().root().map(Path::to_path_buf);
-                let mut files = Vec::new();
-                for dir in [
-                    "shaders/scene",
-                    "shaders/post",
-                    "shaders/common",
-                    "shaders/debug",
-                ] {
-                    files.extend(self.library().list(dir));
-                }
+                let library = self.library().clone();
+                // Listed only while the file menu is open (it reads the project folder).
+                let files = || {
+                    [
+                        "shaders/scene",
+                        "shaders/post",
+                        "shaders/common",
+                        "shaders/debug",
+                    ]
+                    .iter()
+                    .flat_map(|dir| library.list(dir))
+                    .collect::<Vec<_>>()
+                };
                 let diagnostics: Vec<Diagnostic> =
                     self.diagnostics().into_iter().cloned().collect();
                 let refs: Vec<&Diagnostic> = diagnostics.iter().collect();
