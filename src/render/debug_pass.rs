@@ -7,7 +7,7 @@ use bytemuck::{Pod, Zeroable};
 use super::context::Gpu;
 use super::gpu_scene::GpuScene;
 use super::scene_pass::{ScenePass, buffer, shader_module};
-use super::targets::{COLOR_FORMAT, DEPTH_FORMAT, Targets};
+use super::targets::{Targets, overlay_pipeline};
 use super::uniforms::OBJECT_STRIDE;
 use crate::shader::{Library, compile};
 
@@ -132,36 +132,7 @@ impl DebugPass {
         });
         let pipeline = |shader, topology| {
             let module = shader_module(device, "DebugPass::module", shader);
-            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some("DebugPass::pipeline"),
-                layout: Some(&layout),
-                vertex: wgpu::VertexState {
-                    module: &module,
-                    entry_point: Some("vs_main"),
-                    compilation_options: Default::default(),
-                    buffers: &[],
-                },
-                primitive: wgpu::PrimitiveState {
-                    topology,
-                    ..Default::default()
-                },
-                depth_stencil: Some(wgpu::DepthStencilState {
-                    format: DEPTH_FORMAT,
-                    depth_write_enabled: Some(false),
-                    depth_compare: Some(wgpu::CompareFunction::LessEqual),
-                    stencil: Default::default(),
-                    bias: Default::default(),
-                }),
-                multisample: Default::default(),
-                fragment: Some(wgpu::FragmentState {
-                    module: &module,
-                    entry_point: Some("fs_main"),
-                    compilation_options: Default::default(),
-                    targets: &[Some(COLOR_FORMAT.into())],
-                }),
-                multiview_mask: None,
-                cache: None,
-            })
+            overlay_pipeline(device, "DebugPass::pipeline", &layout, &module, topology)
         };
         let wireframe = pipeline(&wire_shader, wgpu::PrimitiveTopology::TriangleList);
         let normals = pipeline(&normal_shader, wgpu::PrimitiveTopology::LineList);

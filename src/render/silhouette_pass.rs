@@ -12,7 +12,7 @@ use glam::{Mat4, Vec3};
 use super::context::Gpu;
 use super::gpu_scene::GpuScene;
 use super::scene_pass::{buffer, shader_module};
-use super::targets::{COLOR_FORMAT, DEPTH_FORMAT, Targets};
+use super::targets::{Targets, overlay_pipeline};
 use crate::scene::edges::EdgeMesh;
 use crate::scene::mesh::MeshData;
 use crate::scene::{Silhouettes, srgb_to_linear};
@@ -291,34 +291,13 @@ impl SilhouettePass {
                 bind_group_layouts: &[Some(&draw_layout)],
                 immediate_size: 0,
             });
-            let draw = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some("SilhouettePass::draw"),
-                layout: Some(&layout),
-                vertex: wgpu::VertexState {
-                    module: &draw_module,
-                    entry_point: Some("vs_main"),
-                    compilation_options: Default::default(),
-                    buffers: &[],
-                },
-                // No culling: quads wind either way depending on the segment's direction.
-                primitive: wgpu::PrimitiveState::default(),
-                depth_stencil: Some(wgpu::DepthStencilState {
-                    format: DEPTH_FORMAT,
-                    depth_write_enabled: Some(false),
-                    depth_compare: Some(wgpu::CompareFunction::LessEqual),
-                    stencil: Default::default(),
-                    bias: Default::default(),
-                }),
-                multisample: Default::default(),
-                fragment: Some(wgpu::FragmentState {
-                    module: &draw_module,
-                    entry_point: Some("fs_main"),
-                    compilation_options: Default::default(),
-                    targets: &[Some(COLOR_FORMAT.into())],
-                }),
-                multiview_mask: None,
-                cache: None,
-            });
+            let draw = overlay_pipeline(
+                device,
+                "SilhouettePass::draw",
+                &layout,
+                &draw_module,
+                wgpu::PrimitiveTopology::TriangleList,
+            );
             (extract, draw)
         })?;
         Ok(SilhouettePass {

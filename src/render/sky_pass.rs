@@ -4,7 +4,7 @@
 use super::context::Gpu;
 use super::gpu_scene::GpuScene;
 use super::scene_pass::{sampler, texture};
-use super::targets::{COLOR_FORMAT, DEPTH_FORMAT, Targets};
+use super::targets::{Targets, overlay_pipeline};
 use crate::scene::assets::Image;
 use crate::shader::Compiled;
 
@@ -144,33 +144,13 @@ impl SkyPass {
         shader: &Compiled,
     ) -> wgpu::RenderPipeline {
         let module = super::scene_pass::shader_module(device, "SkyPass::module", shader);
-        device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("SkyPass::pipeline"),
-            layout: Some(layout),
-            vertex: wgpu::VertexState {
-                module: &module,
-                entry_point: Some("vs_main"),
-                compilation_options: Default::default(),
-                buffers: &[],
-            },
-            primitive: wgpu::PrimitiveState::default(),
-            depth_stencil: Some(wgpu::DepthStencilState {
-                format: DEPTH_FORMAT,
-                depth_write_enabled: Some(false),
-                depth_compare: Some(wgpu::CompareFunction::LessEqual),
-                stencil: Default::default(),
-                bias: Default::default(),
-            }),
-            multisample: Default::default(),
-            fragment: Some(wgpu::FragmentState {
-                module: &module,
-                entry_point: Some("fs_main"),
-                compilation_options: Default::default(),
-                targets: &[Some(COLOR_FORMAT.into())],
-            }),
-            multiview_mask: None,
-            cache: None,
-        })
+        overlay_pipeline(
+            device,
+            "SkyPass::pipeline",
+            layout,
+            &module,
+            wgpu::PrimitiveTopology::TriangleList,
+        )
     }
 
     pub fn record(&self, encoder: &mut wgpu::CommandEncoder, targets: &Targets) {
