@@ -477,42 +477,10 @@ fn matches(resource: Resource, module: &Module, var: &naga::GlobalVariable) -> R
         Resource::Uniform { max_size } => {
             var.space == AddressSpace::Uniform && inner.size(module.to_ctx()) <= max_size
         }
-        Resource::Texture2d => is_image(inner, ImageDimension::D2, |c| {
-            matches!(
-                c,
-                ImageClass::Sampled {
-                    kind: ScalarKind::Float,
-                    multi: false
-                }
-            )
-        }),
-        Resource::Texture2dUint => is_image(inner, ImageDimension::D2, |c| {
-            matches!(
-                c,
-                ImageClass::Sampled {
-                    kind: ScalarKind::Uint,
-                    multi: false
-                }
-            )
-        }),
-        Resource::TextureCube => is_image(inner, ImageDimension::Cube, |c| {
-            matches!(
-                c,
-                ImageClass::Sampled {
-                    kind: ScalarKind::Float,
-                    multi: false
-                }
-            )
-        }),
-        Resource::DepthAsFloat => is_image(inner, ImageDimension::D2, |c| {
-            matches!(
-                c,
-                ImageClass::Sampled {
-                    kind: ScalarKind::Float,
-                    multi: false
-                }
-            )
-        }),
+        Resource::Texture2d => is_sampled_image(inner, ImageDimension::D2, ScalarKind::Float),
+        Resource::Texture2dUint => is_sampled_image(inner, ImageDimension::D2, ScalarKind::Uint),
+        Resource::TextureCube => is_sampled_image(inner, ImageDimension::Cube, ScalarKind::Float),
+        Resource::DepthAsFloat => is_sampled_image(inner, ImageDimension::D2, ScalarKind::Float),
         Resource::Sampler => matches!(inner, TypeInner::Sampler { comparison: false }),
     };
     if ok {
@@ -528,10 +496,11 @@ fn matches(resource: Resource, module: &Module, var: &naga::GlobalVariable) -> R
     }
 }
 
-fn is_image(
-    inner: &TypeInner,
-    dim: ImageDimension,
-    class_ok: impl Fn(&ImageClass) -> bool,
-) -> bool {
-    matches!(inner, TypeInner::Image { dim: d, arrayed: false, class } if *d == dim && class_ok(class))
+/// Whether `inner` is a single-sampled, non-arrayed texture of `dim` holding `kind` values.
+fn is_sampled_image(inner: &TypeInner, dim: ImageDimension, kind: ScalarKind) -> bool {
+    matches!(
+        inner,
+        TypeInner::Image { dim: d, arrayed: false, class: ImageClass::Sampled { kind: k, multi: false } }
+            if *d == dim && *k == kind
+    )
 }
