@@ -113,14 +113,17 @@ const RECENT_KEY: &str = "toonbox-recent-files";
 /// How often unsaved edits are written to the autosave file.
 const AUTOSAVE_EVERY: std::time::Duration = std::time::Duration::from_secs(5);
 
+/// The first numbered path `name(n)` (n = 1, 2, …) that does not exist yet, so toonbox never
+/// writes over a file the user has.
+fn first_free(name: impl Fn(u32) -> PathBuf) -> Option<PathBuf> {
+    (1..100_000).map(name).find(|p| !p.exists())
+}
+
 /// Where a scene file's autosave lives: `<project>/.toonbox/autosave/<file name>` (never the
 /// user's own file).
 pub fn autosave_path(scene_file: &Path) -> PathBuf {
     let project = crate::scene::Project::for_file(scene_file);
-    let root = project
-        .root()
-        .map(Path::to_path_buf)
-        .unwrap_or_else(|| PathBuf::from("."));
+    let root = project.output_root();
     let name = scene_file
         .file_name()
         .map(|n| n.to_string_lossy().to_string())
@@ -259,16 +262,9 @@ impl ToonApp {
     /// camera and view embedded, under the project's `screenshots/` (the current folder's for the
     /// built-in scene), never over an existing file.
     pub fn export_screenshot(&mut self, size: Option<(u32, u32)>) -> Result<PathBuf, String> {
-        let root = self
-            .library()
-            .project()
-            .root()
-            .map(Path::to_path_buf)
-            .unwrap_or_else(|| PathBuf::from("."));
+        let root = self.library().project().output_root();
         let dir = root.join("screenshots");
-        let path = (1..100_000)
-            .map(|n| dir.join(format!("shot-{n:04}.png")))
-            .find(|p| !p.exists())
+        let path = first_free(|n| dir.join(format!("shot-{n:04}.png")))
             .ok_or("no free file name in screenshots/")?;
         self.export_screenshot_to(&path, size)?;
         Ok(path)
@@ -468,15 +464,8 @@ impl ToonApp {
 
     /// Starts writing an image sequence under the project's `sequences/` (a new numbered folder).
     pub fn start_sequence(&mut self) -> Result<PathBuf, String> {
-        let root = self
-            .library()
-            .project()
-            .root()
-            .map(Path::to_path_buf)
-            .unwrap_or_else(|| PathBuf::from("."));
-        let dir = (1..100_000)
-            .map(|n| root.join("sequences").join(format!("seq-{n:04}")))
-            .find(|p| !p.exists())
+        let root = self.library().project().output_root();
+        let dir = first_free(|n| root.join("sequences").join(format!("seq-{n:04}")))
             .ok_or("no free folder name in sequences/")?;
         std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
         let size = self

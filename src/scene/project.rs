@@ -136,6 +136,12 @@ impl Project {
         self.root.as_deref()
     }
 
+    /// Where files toonbox writes for this project go (screenshots, sequences, autosaves): its
+    /// root, or the current folder for the built-in scene.
+    pub fn output_root(&self) -> PathBuf {
+        self.root.clone().unwrap_or_else(|| PathBuf::from("."))
+    }
+
     /// Where `path` would be read from on disk, after the outside-the-project check.
     pub fn resolve(&self, path: &str) -> Result<Option<PathBuf>, AssetError> {
         let Some(root) = &self.root else {
