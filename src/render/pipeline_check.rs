@@ -3,9 +3,8 @@
 //! from the contract's slots, so this is also the generic layout builder for contract-shaped passes.
 
 use super::context::Gpu;
-use super::scene_pass::shader_module;
+use super::scene_pass::{mesh_vertex_layout, shader_module};
 use super::targets::DEPTH_FORMAT;
-use crate::scene::mesh::MeshVertex;
 use crate::shader::Compiled;
 use crate::shader::contract::{Contract, Resource};
 
@@ -94,22 +93,39 @@ pub fn check(gpu: &Gpu, shader: &Compiled, contract: Option<&Contract>) -> Resul
             immediate_size: 0,
         });
         let module = shader_module(device, "pipeline_check::module", shader);
-        let vertex_module = post_vertex.as_ref().map(|p| shader_module(device, "pipeline_check::vertex", p));
+        let vertex_module = post_vertex
+            .as_ref()
+            .map(|p| shader_module(device, "pipeline_check::vertex", p));
         let (vs_module, vs_entry) = match &vertex_module {
             Some(m) => (m, "vs_main"),
-            None => (&module, contract.entry_points.iter().find(|e| e.stage == naga::ShaderStage::Vertex).map_or("vs_main", |e| e.name)),
+            None => (
+                &module,
+                contract
+                    .entry_points
+                    .iter()
+                    .find(|e| e.stage == naga::ShaderStage::Vertex)
+                    .map_or("vs_main", |e| e.name),
+            ),
         };
-        let vertex_layout = wgpu::VertexBufferLayout {
-            array_stride: std::mem::size_of::<MeshVertex>() as u64,
-            step_mode: wgpu::VertexStepMode::Vertex,
-            attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x2, 3 => Float32x4],
+        let vertex_layout = mesh_vertex_layout();
+        let buffers = if contract.vertex_inputs.is_empty() {
+            vec![]
+        } else {
+            vec![Some(vertex_layout)]
         };
-        let buffers = if contract.vertex_inputs.is_empty() { vec![] } else { vec![Some(vertex_layout)] };
-        for entry in contract.entry_points.iter().filter(|e| e.stage == naga::ShaderStage::Fragment) {
+        for entry in contract
+            .entry_points
+            .iter()
+            .filter(|e| e.stage == naga::ShaderStage::Fragment)
+        {
             let targets: Vec<Option<wgpu::ColorTargetState>> = entry
-                .outputs.iter().map(|&(l, _)| Some(super::targets::format_at(l).into()))
+                .outputs
+                .iter()
+                .map(|&(l, _)| Some(super::targets::format_at(l).into()))
                 .collect();
-            let depth = (vertex_module.is_none() && contract.slots.iter().all(|s| s.name != "source")).then(|| wgpu::DepthStencilState {
+            let depth = (vertex_module.is_none()
+                && contract.slots.iter().all(|s| s.name != "source"))
+            .then(|| wgpu::DepthStencilState {
                 format: DEPTH_FORMAT,
                 depth_write_enabled: Some(true),
                 depth_compare: Some(wgpu::CompareFunction::LessEqual),
@@ -119,11 +135,21 @@ pub fn check(gpu: &Gpu, shader: &Compiled, contract: Option<&Contract>) -> Resul
             let _pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some("pipeline_check::pipeline"),
                 layout: Some(&layout),
-                vertex: wgpu::VertexState { module: vs_module, entry_point: Some(vs_entry), compilation_options: Default::default(), buffers: &buffers },
+                vertex: wgpu::VertexState {
+                    module: vs_module,
+                    entry_point: Some(vs_entry),
+                    compilation_options: Default::default(),
+                    buffers: &buffers,
+                },
                 primitive: Default::default(),
                 depth_stencil: depth,
                 multisample: Default::default(),
-                fragment: Some(wgpu::FragmentState { module: &module, entry_point: Some(entry.name), compilation_options: Default::default(), targets: &targets }),
+                fragment: Some(wgpu::FragmentState {
+                    module: &module,
+                    entry_point: Some(entry.name),
+                    compilation_options: Default::default(),
+                    targets: &targets,
+                }),
                 multiview_mask: None,
                 cache: None,
             });

@@ -27,6 +27,20 @@ struct Pipelines {
 }
 
 /// A wgpu shader module from a compiled (already validated) naga module.
+/// Mesh vertex attributes at locations 0–3 (position, normal, uv, tangent), as `MeshVertex` lays
+/// them out.
+const MESH_ATTRIBUTES: [wgpu::VertexAttribute; 4] =
+    wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x2, 3 => Float32x4];
+
+/// The vertex buffer layout of every mesh the scene pass draws (and user vertex shaders get).
+pub(crate) fn mesh_vertex_layout() -> wgpu::VertexBufferLayout<'static> {
+    wgpu::VertexBufferLayout {
+        array_stride: std::mem::size_of::<MeshVertex>() as u64,
+        step_mode: wgpu::VertexStepMode::Vertex,
+        attributes: &MESH_ATTRIBUTES,
+    }
+}
+
 pub(crate) fn shader_module(
     device: &wgpu::Device,
     label: &str,
@@ -144,11 +158,7 @@ impl ScenePass {
         shader: &Compiled,
     ) -> Pipelines {
         let module = shader_module(device, "ScenePass::module", shader);
-        let vertex_layout = wgpu::VertexBufferLayout {
-            array_stride: std::mem::size_of::<MeshVertex>() as u64,
-            step_mode: wgpu::VertexStepMode::Vertex,
-            attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x2, 3 => Float32x4],
-        };
+        let vertex_layout = mesh_vertex_layout();
         let make = |label, color: bool, compare, write| {
             let targets = [
                 Some(wgpu::ColorTargetState::from(COLOR_FORMAT)),
