@@ -113,6 +113,17 @@ const RECENT_KEY: &str = "toonbox-recent-files";
 /// How often unsaved edits are written to the autosave file.
 const AUTOSAVE_EVERY: std::time::Duration = std::time::Duration::from_secs(5);
 
+/// A small fixed window asking the user `message`, with the answers `buttons` adds in a row.
+fn question(ctx: &egui::Context, title: &str, message: &str, buttons: impl FnOnce(&mut egui::Ui)) {
+    egui::Window::new(title)
+        .collapsible(false)
+        .resizable(false)
+        .show(ctx, |ui| {
+            ui.label(message);
+            ui.horizontal(buttons);
+        });
+}
+
 /// The first numbered path `name(n)` (n = 1, 2, …) that does not exist yet, so toonbox never
 /// writes over a file the user has.
 fn first_free(name: impl Fn(u32) -> PathBuf) -> Option<PathBuf> {
@@ -408,16 +419,15 @@ impl ToonApp {
 
     fn dialogs(&mut self, ui: &mut egui::Ui) {
         if self.restore_offer.is_some() {
-            egui::Window::new("Restore autosave?").collapsible(false).resizable(false).show(ui.ctx(), |ui| {
-                ui.label("toonbox found unsaved edits from an earlier session that did not close cleanly.");
-                ui.horizontal(|ui| {
-                    if ui.button("Restore autosave").clicked() {
-                        self.restore_autosave();
-                    }
-                    if ui.button("Discard autosave").clicked() {
-                        self.discard_autosave();
-                    }
-                });
+            let message =
+                "toonbox found unsaved edits from an earlier session that did not close cleanly.";
+            question(ui.ctx(), "Restore autosave?", message, |ui| {
+                if ui.button("Restore autosave").clicked() {
+                    self.restore_autosave();
+                }
+                if ui.button("Discard autosave").clicked() {
+                    self.discard_autosave();
+                }
             });
         }
         if ui.ctx().input(|i| i.viewport().close_requested())
@@ -430,29 +440,24 @@ impl ToonApp {
             self.confirm_close = true;
         }
         if self.confirm_close {
-            egui::Window::new("Unsaved changes")
-                .collapsible(false)
-                .resizable(false)
-                .show(ui.ctx(), |ui| {
-                    ui.label("The scene has edits that are not saved.");
-                    ui.horizontal(|ui| {
-                        if ui.button("Save and close").clicked() {
-                            self.last_save = Some(self.save());
-                            if self.last_save == Some(Ok(())) {
-                                ui.ctx().send_viewport_cmd(egui::ViewportCommand::Close);
-                            }
-                            self.confirm_close = false;
-                        }
-                        if ui.button("Close without saving").clicked() {
-                            self.dirty = false;
-                            self.confirm_close = false;
-                            ui.ctx().send_viewport_cmd(egui::ViewportCommand::Close);
-                        }
-                        if ui.button("Cancel").clicked() {
-                            self.confirm_close = false;
-                        }
-                    });
-                });
+            let message = "The scene has edits that are not saved.";
+            question(ui.ctx(), "Unsaved changes", message, |ui| {
+                if ui.button("Save and close").clicked() {
+                    self.last_save = Some(self.save());
+                    if self.last_save == Some(Ok(())) {
+                        ui.ctx().send_viewport_cmd(egui::ViewportCommand::Close);
+                    }
+                    self.confirm_close = false;
+                }
+                if ui.button("Close without saving").clicked() {
+                    self.dirty = false;
+                    self.confirm_close = false;
+                    ui.ctx().send_viewport_cmd(egui::ViewportCommand::Close);
+                }
+                if ui.button("Cancel").clicked() {
+                    self.confirm_close = false;
+                }
+            });
         }
     }
 
