@@ -274,31 +274,19 @@ impl RampEditor {
         let redo_now = ui.ctx().input_mut(|i| i.consume_shortcut(&redo_key));
         let undo_now = ui.ctx().input_mut(|i| i.consume_shortcut(&undo_key));
         ui.horizontal(|ui| {
-            if (ui
+            if ui
                 .add_enabled(!self.undo.is_empty(), egui::Button::new("undo"))
                 .clicked()
-                || undo_now)
-                && let Some((n, r)) = self.undo.pop()
+                || undo_now
             {
-                let current = scene.ramps.get(&n).cloned();
-                if let Some(c) = current {
-                    self.redo.push((n.clone(), c));
-                }
-                scene.ramps.insert(n, r);
-                changed = true;
+                changed |= swap_in(&mut self.undo, &mut self.redo, scene);
             }
-            if (ui
+            if ui
                 .add_enabled(!self.redo.is_empty(), egui::Button::new("redo"))
                 .clicked()
-                || redo_now)
-                && let Some((n, r)) = self.redo.pop()
+                || redo_now
             {
-                let current = scene.ramps.get(&n).cloned();
-                if let Some(c) = current {
-                    self.undo.push((n.clone(), c));
-                }
-                scene.ramps.insert(n, r);
-                changed = true;
+                changed |= swap_in(&mut self.redo, &mut self.undo, scene);
             }
         });
         if ramp != before && scene.ramps.get(&name) == Some(&before) {
@@ -370,4 +358,20 @@ pub fn save_png(
     crate::scene::project::write_atomically(&path, &bytes)
         .map_err(|e| format!("{}: {e}", path.display()))?;
     Ok(path)
+}
+
+/// Undo or redo one ramp edit: puts the newest ramp of `from` into the scene and keeps the one it
+/// replaces on `to`. Returns whether anything changed.
+fn swap_in(
+    from: &mut Vec<(String, Ramp)>,
+    to: &mut Vec<(String, Ramp)>,
+    scene: &mut Scene,
+) -> bool {
+    let Some((name, ramp)) = from.pop() else {
+        return false;
+    };
+    if let Some(current) = scene.ramps.insert(name.clone(), ramp) {
+        to.push((name, current));
+    }
+    true
 }
