@@ -109,28 +109,23 @@ fn collect_loops(block: &naga::Block, out: &mut Vec<bool>) {
 
 /// Whether `block` can leave the innermost enclosing loop (break / return / discard).
 fn exits(block: &naga::Block) -> bool {
-    block.iter().any(|s| match s {
-        naga::Statement::Break | naga::Statement::Return { .. } | naga::Statement::Kill => true,
-        naga::Statement::Block(b) => exits(b),
-        naga::Statement::If { accept, reject, .. } => exits(accept) || exits(reject),
-        // `break` in a switch leaves the switch, but a return still leaves the loop.
-        naga::Statement::Switch { cases, .. } => cases.iter().any(|c| returns(&c.body)),
-        naga::Statement::Loop {
-            body, continuing, ..
-        } => returns(body) || returns(continuing),
-        _ => false,
-    })
+    leaves(block, true)
 }
 
-fn returns(block: &naga::Block) -> bool {
+/// Whether `block` can leave its loop: by return or discard, or by `break` where `break_leaves`
+/// (a `break` inside a nested switch or loop leaves only that).
+fn leaves(block: &naga::Block, break_leaves: bool) -> bool {
     block.iter().any(|s| match s {
         naga::Statement::Return { .. } | naga::Statement::Kill => true,
-        naga::Statement::Block(b) => returns(b),
-        naga::Statement::If { accept, reject, .. } => returns(accept) || returns(reject),
-        naga::Statement::Switch { cases, .. } => cases.iter().any(|c| returns(&c.body)),
+        naga::Statement::Break => break_leaves,
+        naga::Statement::Block(b) => leaves(b, break_leaves),
+        naga::Statement::If { accept, reject, .. } => {
+            leaves(accept, break_leaves) || leaves(reject, break_leaves)
+        }
+        naga::Statement::Switch { cases, .. } => cases.iter().any(|c| leaves(&c.body, false)),
         naga::Statement::Loop {
             body, continuing, ..
-        } => returns(body) || returns(continuing),
+        } => leaves(body, false) || leaves(continuing, false),
         _ => false,
     })
 }
