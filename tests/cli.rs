@@ -99,7 +99,7 @@ fn render_writes_a_png_of_the_requested_size() {
 fn render_mesh_with_transparent_background_writes_alpha() {
     let dir = temp("mesh");
     let png = dir.join("cow.png");
-    let cow = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/models/cow.obj");
+    let cow = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/models/cow.obj");
     let out = toonbox()
         .args([
             "render",

@@ -180,7 +180,7 @@ fn normal_mapping_visibly_changes_the_castle() {
 
 fn shared_model(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../shared/models")
+        .join("tests/models")
         .join(name)
 }
 

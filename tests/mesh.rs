@@ -14,7 +14,7 @@ fn load(text: &str) -> Result<LoadedObj, MeshError> {
 
 fn shared(name: &str) -> String {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../shared/models")
+        .join("tests/models")
         .join(name);
     std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }

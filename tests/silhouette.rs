@@ -138,7 +138,7 @@ fn sphere_strokes_form_a_closed_ring_outside_the_disc_at_the_set_width() {
 fn strokes_cover_the_outer_contour_of_every_shared_model() {
     for model in ["suzanne", "teapot", "spot", "cow", "fandisk"] {
         let path =
-            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("../shared/models/{model}.obj"));
+            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("tests/models/{model}.obj"));
         let source = || SceneSource {
             mesh: Some(path.clone()),
             ..Default::default()
