@@ -9,6 +9,7 @@ use glam::Vec3;
 use thiserror::Error;
 
 use crate::diagnostic::{Diagnostic, Severity};
+use crate::files;
 use crate::render::{Background, Gpu, GpuError, RenderSettings, Renderer, View};
 use crate::scene::assets::{self, SceneAssets};
 use crate::scene::project::{BUILTIN_FILES, DEFAULT_SCENE};
@@ -18,6 +19,7 @@ use crate::scene::{
 };
 use crate::shader::Library;
 use crate::shader::contract::{self, Contract};
+use crate::shader::library::{is_project_shader, is_shader};
 
 #[derive(Debug, Error)]
 pub enum CliError {
@@ -47,6 +49,14 @@ impl From<GpuError> for CliError {
 
 fn user(e: impl ToString) -> CliError {
     CliError::User(e.to_string())
+}
+
+/// A path argument: anything but the empty string (for clap).
+pub fn parse_path(s: &str) -> Result<PathBuf, String> {
+    if s.is_empty() {
+        return Err("the path is empty: expected a file or folder name".into());
+    }
+    Ok(PathBuf::from(s))
 }
 
 /// Parses `WxH`.
@@ -231,9 +241,14 @@ pub fn scene_for_mesh(
 pub struct RenderArgs {
     pub source: SceneSource,
     pub output: PathBuf,
+    /// None: `final` (or a screenshot's own view with `from_png`).
+    pub view: Option<View>,
+    /// The project to re-render a screenshot in (default: the one around it or the current folder).
+    pub project: Option<PathBuf>,
     /// None: 1280×720 (or a screenshot's own size with `from_png`).
     pub size: Option<(u32, u32)>,
     pub camera: Option<String>,
+    /// Normal maps and background (`view` is above).
     pub settings: RenderSettings,
     /// Reproduce this toonbox screenshot: its scene, chain, camera and view.
     pub from_png: Option<PathBuf>,
@@ -247,19 +262,7 @@ pub fn render_image(
     size: (u32, u32),
     settings: RenderSettings,
 ) -> Result<image::RgbaImage, CliError> {
-    let camera = loaded.scene.camera(camera).ok_or_else(|| {
-        let names: Vec<&str> = loaded
-            .scene
-            .cameras
-            .iter()
-            .map(|c| c.name.as_str())
-            .collect();
-        user(format!(
-            "no camera named `{}`; the scene has: {}",
-            camera.unwrap_or_default(),
-            names.join(", ")
-        ))
-    })?;
+    let camera = find_camera(&loaded.scene, camera)?;
     render_from(gpu, loaded, camera, size, settings)
 }
 
@@ -271,6 +274,14 @@ pub fn render_from(
     size: (u32, u32),
     settings: RenderSettings,
 ) -> Result<image::RgbaImage, CliError> {
+    // A size beyond the device is an error before any work.
+    let max = gpu.device.limits().max_texture_dimension_2d;
+    if size.0 > max || size.1 > max {
+        return Err(user(format!(
+            "--size {}x{}: this GPU renders at most {max}x{max}",
+            size.0, size.1
+        )));
+    }
     let mut renderer = Renderer::new(
         gpu,
         &loaded.scene,
@@ -296,84 +307,188 @@ pub fn render_from(
 }
 
 pub fn render(args: RenderArgs) -> Result<(), CliError> {
-    let mut settings = args.settings;
-    let mut image = if let Some(shot_path) = &args.from_png {
-        let (shot, shot_size) = crate::screenshot::read(shot_path).map_err(user)?;
-        let project = shot
-            .project
-            .as_ref()
-            .filter(|p| p.is_dir())
-            .map_or_else(Project::builtin, Project::at);
-        let assets = assets::load(&shot.scene, &project);
-        let loaded = LoadedScene {
-            scene: shot.scene,
-            project,
-            assets,
-        };
-        settings.view = shot.view;
-        let gpu = Gpu::headless()?;
-        render_from(
-            &gpu,
-            &loaded,
-            &shot.camera,
-            args.size.unwrap_or(shot_size),
-            settings,
-        )?
-    } else {
-        let loaded = args.source.load()?;
-        for w in &loaded.assets.warnings {
-            log::warn!("{w}");
+    let (loaded, camera, settings, size, inputs) = match &args.from_png {
+        Some(shot_path) => {
+            let (shot, shot_size) = crate::screenshot::read(shot_path).map_err(user)?;
+            let project = screenshot_project(shot_path, args.project.as_deref(), shot.project)
+                .allow_outside(args.source.allow_outside);
+            let assets = assets::load(&shot.scene, &project);
+            let loaded = LoadedScene {
+                scene: shot.scene,
+                project,
+                assets,
+            };
+            // The command line overrides what the screenshot says.
+            let camera = match &args.camera {
+                Some(name) => find_camera(&loaded.scene, Some(name))?.clone(),
+                None => shot.camera,
+            };
+            let mut settings = args.settings;
+            settings.view = args.view.unwrap_or(shot.view);
+            let size = args.size.unwrap_or(shot_size);
+            (loaded, camera, settings, size, vec![shot_path.clone()])
         }
-        let gpu = Gpu::headless()?;
-        render_image(
-            &gpu,
-            &loaded,
-            args.camera.as_deref(),
-            args.size.unwrap_or((1280, 720)),
-            settings,
-        )?
+        None => {
+            let loaded = args.source.load()?;
+            let camera = find_camera(&loaded.scene, args.camera.as_deref())?.clone();
+            let mut settings = args.settings;
+            settings.view = args.view.unwrap_or(View::Final);
+            let inputs = [&args.source.scene, &args.source.mesh]
+                .into_iter()
+                .flatten()
+                .cloned()
+                .collect();
+            (
+                loaded,
+                camera,
+                settings,
+                args.size.unwrap_or((1280, 720)),
+                inputs,
+            )
+        }
     };
-    let args = RenderArgs { settings, ..args };
-    if args.settings.effective_background() != Background::Transparent {
+    for w in &loaded.assets.warnings {
+        log::warn!("{w}");
+    }
+    // Refuse before any GPU work, and again before writing (the shaders are read while rendering).
+    let refuse = |inputs: &[PathBuf]| {
+        let read = loaded.project.files_read();
+        files::refuse_overwriting_inputs(
+            &args.output,
+            inputs.iter().chain(read.iter()).map(PathBuf::as_path),
+        )
+        .map_err(user)
+    };
+    refuse(&inputs)?;
+    let gpu = Gpu::headless()?;
+    let mut image = render_from(&gpu, &loaded, &camera, size, settings)?;
+    if settings.effective_background() != Background::Transparent {
         image.pixels_mut().for_each(|p| p.0[3] = 255);
     }
-    image
-        .save_with_format(&args.output, image::ImageFormat::Png)
-        .map_err(|e| {
-            user(format!(
-                "{}: cannot write the PNG: {e}",
-                args.output.display()
-            ))
-        })?;
-    Ok(())
+    let bytes = png_bytes(&image).map_err(user)?;
+    refuse(&inputs)?;
+    files::write_output(&args.output, &bytes).map_err(user)
 }
 
-/// `toonbox init DIR`: writes the built-in project; refuses to overwrite unless `force`.
+/// Encodes an RGBA image as PNG.
+pub fn png_bytes(image: &image::RgbaImage) -> Result<Vec<u8>, String> {
+    let mut bytes = Vec::new();
+    image
+        .write_to(
+            &mut std::io::Cursor::new(&mut bytes),
+            image::ImageFormat::Png,
+        )
+        .map_err(|e| format!("cannot encode the PNG: {e}"))?;
+    Ok(bytes)
+}
+
+/// The project a screenshot is re-rendered in: the one the user names, else the nearest project
+/// folder above the screenshot, else the one around the current folder, else the built-in one.
+/// The folder the screenshot names is only a hint: it never picks a folder by itself.
+fn screenshot_project(shot: &Path, explicit: Option<&Path>, hint: Option<PathBuf>) -> Project {
+    let canonical = |p: &Path| p.canonicalize().ok();
+    let chosen = match explicit {
+        Some(dir) => Some(dir.to_path_buf()),
+        None => shot
+            .parent()
+            .map(|d| {
+                if d.as_os_str().is_empty() {
+                    Path::new(".")
+                } else {
+                    d
+                }
+            })
+            .and_then(Project::enclosing)
+            .or_else(|| Project::enclosing(Path::new("."))),
+    };
+    if let Some(hint) = hint
+        && canonical(&hint).is_none_or(|h| chosen.as_deref().and_then(canonical) != Some(h))
+    {
+        log::warn!(
+            "{}: the screenshot names the project {}; toonbox uses the project folder above the \
+             screenshot or the current folder ({}), or --project DIR",
+            shot.display(),
+            hint.display(),
+            chosen
+                .as_deref()
+                .map_or("none here: the built-in project".into(), |c| c
+                    .display()
+                    .to_string())
+        );
+    }
+    chosen.map_or_else(Project::builtin, Project::at)
+}
+
+fn find_camera<'a>(scene: &'a Scene, name: Option<&str>) -> Result<&'a Camera, CliError> {
+    scene.camera(name).ok_or_else(|| {
+        let names: Vec<&str> = scene.cameras.iter().map(|c| c.name.as_str()).collect();
+        user(format!(
+            "no camera named `{}`; the scene has: {}",
+            name.unwrap_or_default(),
+            names.join(", ")
+        ))
+    })
+}
+
+/// `toonbox init DIR`: writes the built-in project; refuses to overwrite unless `force`. Nothing
+/// is written through a symlink inside DIR (a link in the way is replaced with `force`, a linked
+/// folder refuses), and it is all or nothing: every file is staged beside its target first and
+/// only then renamed into place.
 pub fn init(dir: &Path, force: bool) -> Result<Vec<PathBuf>, CliError> {
+    // Built-in-only shaders are not copied: editing them in a project would change nothing.
     let targets: Vec<(PathBuf, &[u8])> = BUILTIN_FILES
         .iter()
+        .filter(|(p, _)| !is_shader(p) || is_project_shader(p))
         .map(|(p, b)| (dir.join(p), *b))
         .collect();
-    if !force {
-        let existing: Vec<String> = targets
-            .iter()
-            .filter(|(p, _)| p.exists())
-            .map(|(p, _)| p.display().to_string())
-            .collect();
-        if !existing.is_empty() {
-            return Err(user(format!(
-                "{} file(s) already exist (e.g. {}); nothing was written. Pass --force to overwrite them",
-                existing.len(),
-                existing[0]
-            )));
+    let mut existing = Vec::new();
+    for (path, _) in &targets {
+        // Every folder between DIR and the file must be a real folder (or not exist yet).
+        let rel = path.strip_prefix(dir).unwrap_or(path);
+        let mut at = dir.to_path_buf();
+        for part in rel.parent().into_iter().flat_map(Path::components) {
+            at.push(part);
+            match std::fs::symlink_metadata(&at) {
+                Ok(m) if m.is_symlink() => {
+                    return Err(user(format!(
+                        "{}: is a symbolic link; init never writes through links. Nothing was written",
+                        at.display()
+                    )));
+                }
+                Ok(m) if !m.is_dir() => {
+                    return Err(user(format!(
+                        "{}: is a file where init needs a folder. Nothing was written",
+                        at.display()
+                    )));
+                }
+                _ => {}
+            }
+        }
+        match std::fs::symlink_metadata(path) {
+            Ok(m) if m.is_file() || m.is_symlink() => existing.push(path.display().to_string()),
+            Ok(_) => {
+                return Err(user(format!(
+                    "{}: is not a regular file; init replaces only files. Nothing was written",
+                    path.display()
+                )));
+            }
+            Err(_) => {}
         }
     }
+    if !force && !existing.is_empty() {
+        return Err(user(format!(
+            "{} file(s) already exist (e.g. {}); nothing was written. Pass --force to overwrite them",
+            existing.len(),
+            existing[0]
+        )));
+    }
+    let mut staged = Vec::with_capacity(targets.len());
     for (path, bytes) in &targets {
-        if let Some(parent) = path.parent() {
-            std::fs::create_dir_all(parent)
-                .map_err(|e| user(format!("{}: {e}", parent.display())))?;
-        }
-        std::fs::write(path, bytes).map_err(|e| user(format!("{}: {e}", path.display())))?;
+        // On failure the staged files are dropped: no target changes, no temporary stays.
+        staged.push(files::stage(path, bytes).map_err(user)?);
+    }
+    for file in staged {
+        file.commit().map_err(user)?;
     }
     for sub in [
         "shaders/common",

@@ -16,6 +16,7 @@
 pub mod app;
 pub mod cli;
 pub mod diagnostic;
+pub mod files;
 pub mod live;
 pub mod render;
 pub mod scene;

@@ -58,7 +58,8 @@ fn content_hash(bytes: &[u8]) -> u64 {
 fn read_settled(path: &Path) -> Option<Vec<u8>> {
     let deadline = Instant::now() + Duration::from_millis(150);
     loop {
-        match std::fs::read(path) {
+        let kind = crate::files::FileKind::of(&path.to_string_lossy());
+        match crate::files::read(path, kind) {
             Ok(bytes) => return Some(bytes),
             Err(_) if Instant::now() < deadline => std::thread::sleep(Duration::from_millis(10)),
             Err(_) => return None,
@@ -200,8 +201,13 @@ impl Live {
         let scene_changed = changed.contains(&self.scene_path);
         let assets_changed = changed.iter().any(|c| c.starts_with("assets/"));
         if scene_changed {
-            let text = std::fs::read_to_string(&self.scene_file).unwrap_or_default();
-            match Scene::parse(&text, &self.scene_path) {
+            let read = crate::files::read_text(&self.scene_file, crate::files::FileKind::Scene);
+            let parsed = read.map_err(|e| SceneError::Invalid {
+                path: self.scene_path.clone(),
+                message: e.to_string(),
+            });
+            let text = parsed.as_deref().unwrap_or_default().to_string();
+            match parsed.and_then(|text| Scene::parse(&text, &self.scene_path)) {
                 Ok(scene) => {
                     self.scene = scene;
                     self.diagnostics.remove(&self.scene_path);

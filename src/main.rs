@@ -23,6 +23,7 @@ struct Cli {
 #[derive(Args)]
 struct EditorArgs {
     /// Scene file to open (default: the built-in islands scene).
+    #[arg(value_parser = cli::parse_path)]
     scene: Option<PathBuf>,
     /// Let the scene read files outside its project folder.
     #[arg(long)]
@@ -37,21 +38,26 @@ enum Command {
     /// Render a scene (or one OBJ) to a PNG file.
     Render {
         /// Scene file (default: the built-in islands scene).
+        #[arg(value_parser = cli::parse_path)]
         scene: Option<PathBuf>,
-        /// The PNG to write.
-        #[arg(short, long)]
+        /// The PNG to write (atomically; never over a file the render reads).
+        #[arg(short, long, value_parser = cli::parse_path)]
         output: PathBuf,
         /// Image size, WIDTHxHEIGHT (default 1280x720, or the screenshot's with --from-png).
         #[arg(long, value_parser = cli::parse_size)]
         size: Option<(u32, u32)>,
         /// Reproduce a toonbox screenshot from the scene, chain, camera and view embedded in it.
-        #[arg(long, value_name = "SHOT.png", conflicts_with_all = ["scene", "mesh"])]
+        #[arg(long, value_name = "SHOT.png", conflicts_with_all = ["scene", "mesh"], value_parser = cli::parse_path)]
         from_png: Option<PathBuf>,
+        /// With --from-png: the project folder to render in (default: the project folder above
+        /// the screenshot, or the current one). The folder a screenshot names is only a hint.
+        #[arg(long, value_name = "DIR", requires = "from_png", value_parser = cli::parse_path)]
+        project: Option<PathBuf>,
         /// The view: final, lit, ambient, directional, point, spot, albedo, normals, depth, ids,
         /// ramp-coords, edges, silhouettes, silhouette-wireframe, wireframe, normal-lines,
-        /// wireframe-normals.
-        #[arg(long, default_value = "final", value_parser = cli::parse_view)]
-        view: View,
+        /// wireframe-normals (default: final, or the screenshot's with --from-png).
+        #[arg(long, value_parser = cli::parse_view)]
+        view: Option<View>,
         /// A camera of the scene by name (default: its first).
         #[arg(long)]
         camera: Option<String>,
@@ -62,7 +68,7 @@ enum Command {
         #[arg(long, value_parser = cli::parse_background)]
         background: Option<Background>,
         /// Render this OBJ toon-shaded, framed, with a default light rig.
-        #[arg(long, value_name = "FILE.obj", conflicts_with = "scene")]
+        #[arg(long, value_name = "FILE.obj", conflicts_with = "scene", value_parser = cli::parse_path)]
         mesh: Option<PathBuf>,
         /// Let the scene read files outside its project folder.
         #[arg(long)]
@@ -72,6 +78,7 @@ enum Command {
     /// print rustc-style diagnostics; exit 1 on errors. No paths: every pass shader of the project
     /// in the current folder (or the built-in project).
     Check {
+        #[arg(value_parser = cli::parse_path)]
         paths: Vec<PathBuf>,
         /// naga only: do not create pipelines on a GPU.
         #[arg(long)]
@@ -94,6 +101,7 @@ enum Command {
     },
     /// Write the built-in project (scene, shaders, assets) into DIR for editing.
     Init {
+        #[arg(value_parser = cli::parse_path)]
         dir: PathBuf,
         /// Overwrite files that already exist.
         #[arg(long)]
@@ -127,6 +135,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
             mesh,
             allow_outside,
             from_png,
+            project,
         }) => cli::render(RenderArgs {
             source: SceneSource {
                 scene,
@@ -134,12 +143,14 @@ fn run(cli: Cli) -> Result<(), CliError> {
                 allow_outside,
             },
             output,
+            view,
+            project,
             size,
             camera,
             settings: RenderSettings {
-                view,
                 normal_maps: normal_maps == "on",
                 background,
+                ..RenderSettings::default()
             },
             from_png,
         }),
@@ -215,7 +226,15 @@ fn main() -> ExitCode {
             .default_filter_or("warn,wgpu_core=error,wgpu_hal=error,naga=off,naga_oil=off"),
     )
     .init();
-    match run(Cli::parse()) {
+    // Usage errors exit 1 (the README's table): clap's own default, 2, means "no GPU" here.
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            let _ = e.print();
+            return ExitCode::from(if e.use_stderr() { 1 } else { 0 });
+        }
+    };
+    match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("toonbox: {e}");

@@ -1,6 +1,8 @@
 //! Screenshots that remember how they were made: the PNG carries the scene (with its post chain),
 //! the camera, the view and the project folder as iTXt chunks, so `toonbox render --from-png
-//! SHOT.png` renders the same frame again.
+//! SHOT.png` renders the same frame again. What a screenshot says is data, never authority: the
+//! scene and camera are checked as a scene file's are, entries are size-limited before they are
+//! decompressed, and the project folder it names is a hint the user's own folder must match.
 
 use std::path::{Path, PathBuf};
 
@@ -18,7 +20,8 @@ pub struct Shot {
     pub scene: Scene,
     pub camera: Camera,
     pub view: View,
-    /// The project folder its assets and shaders came from (none: the built-in project).
+    /// The project folder its assets and shaders came from (none: the built-in project). Only a
+    /// hint when read back: it never widens what toonbox may read.
     pub project: Option<PathBuf>,
 }
 
@@ -62,39 +65,80 @@ pub fn save(
         return Err(format!("{}: already exists", path.display()));
     }
     let bytes = encode(image, shot)?;
-    crate::scene::project::write_atomically(path, &bytes)
-        .map_err(|e| format!("{}: {e}", path.display()))
+    crate::files::write_atomically(path, &bytes).map_err(|e| e.to_string())
 }
 
-/// Reads what a toonbox screenshot says about how it was made.
+/// The most text one metadata entry may hold once decompressed (a scene is far smaller).
+pub const METADATA_LIMIT: usize = 8 * 1024 * 1024;
+
+/// Reads what a toonbox screenshot says about how it was made. Everything in it is checked as a
+/// scene file's contents are; its project folder is only a hint (see `cli::render`).
 pub fn read(path: &Path) -> Result<(Shot, (u32, u32)), String> {
     let shown = path.display().to_string();
-    let file = std::fs::File::open(path).map_err(|e| format!("{shown}: {e}"))?;
-    let mut decoder = png::Decoder::new(std::io::BufReader::new(file));
+    let bytes =
+        crate::files::read(path, crate::files::FileKind::Screenshot).map_err(|e| e.to_string())?;
+    parse(&bytes, &shown)
+}
+
+/// Parses a screenshot's bytes (`shown` names it in messages).
+pub fn parse(bytes: &[u8], shown: &str) -> Result<(Shot, (u32, u32)), String> {
+    let mut decoder = png::Decoder::new_with_limits(
+        std::io::Cursor::new(bytes),
+        png::Limits {
+            bytes: 4 * METADATA_LIMIT,
+        },
+    );
     decoder.set_ignore_text_chunk(false);
-    let reader = decoder
-        .read_info()
-        .map_err(|e| format!("{shown}: not a readable PNG: {e}"))?;
+    let reader = decoder.read_info().map_err(|e| match e {
+        png::DecodingError::LimitsExceeded => format!(
+            "{shown}: its metadata is larger than toonbox reads ({} MiB per entry)",
+            METADATA_LIMIT / (1024 * 1024)
+        ),
+        e => format!("{shown}: not a readable PNG: {e}"),
+    })?;
     let info = reader.info();
-    let text = |key: &str| -> Option<String> {
-        info.utf8_text
-            .iter()
-            .find(|c| c.keyword == key)
-            .and_then(|c| {
-                let mut c = c.clone();
-                c.decompress_text().ok()?;
-                c.get_text().ok()
-            })
+    let text = |key: &str| -> Result<Option<String>, String> {
+        let Some(chunk) = info.utf8_text.iter().find(|c| c.keyword == key) else {
+            return Ok(None);
+        };
+        let mut chunk = chunk.clone();
+        chunk.decompress_text_with_limit(METADATA_LIMIT).map_err(|_| {
+            format!(
+                "{shown}: the embedded `{key}` decompresses to more than the {} MiB limit (or its compressed data is damaged)",
+                METADATA_LIMIT / (1024 * 1024)
+            )
+        })?;
+        let text = chunk
+            .get_text()
+            .map_err(|e| format!("{shown}: the embedded `{key}` is not readable text: {e}"))?;
+        if text.len() > METADATA_LIMIT {
+            return Err(format!(
+                "{shown}: the embedded `{key}` is larger than the {} MiB limit",
+                METADATA_LIMIT / (1024 * 1024)
+            ));
+        }
+        Ok(Some(text))
     };
     let missing =
         |what: &str| format!("{shown}: not a toonbox screenshot (no {what} in its metadata)");
-    let scene_text = text(SCENE_KEY).ok_or_else(|| missing("scene"))?;
+    let scene_text = text(SCENE_KEY)?.ok_or_else(|| missing("scene"))?;
     let scene = Scene::parse(&scene_text, &format!("{shown} (embedded scene)"))
         .map_err(|e| e.to_string())?;
-    let camera: Camera = ron::from_str(&text(CAMERA_KEY).ok_or_else(|| missing("camera"))?)
-        .map_err(|e| format!("{shown}: embedded camera: {e}"))?;
-    let view: View = text(VIEW_KEY).ok_or_else(|| missing("view"))?.parse()?;
-    let project = text(PROJECT_KEY).map(PathBuf::from);
+    let camera_text = text(CAMERA_KEY)?.ok_or_else(|| missing("camera"))?;
+    let camera: Camera = ron::from_str(crate::files::strip_bom(&camera_text)).map_err(|e| {
+        format!(
+            "{shown} (embedded camera):{}:{}: {}",
+            e.position.line, e.position.col, e.code
+        )
+    })?;
+    camera
+        .check()
+        .map_err(|e| format!("{shown} (embedded camera): {e}"))?;
+    let view: View = text(VIEW_KEY)?
+        .ok_or_else(|| missing("view"))?
+        .parse()
+        .map_err(|e| format!("{shown} (embedded view): {e}"))?;
+    let project = text(PROJECT_KEY)?.map(PathBuf::from);
     Ok((
         Shot {
             scene,

@@ -263,3 +263,18 @@ void main() {
         "{d}"
     );
 }
+
+#[test]
+fn stored_values_outside_their_range_are_clamped_with_a_warning() {
+    let l = layout(
+        "clamp",
+        "struct Params {\n    first: vec4<f32>,\n    // @range(0.0, 4.0)\n    strength: f32,\n};\n",
+    );
+    let stored = [("strength".to_string(), ParamValue::F32(1e30))].into();
+    let (values, warnings) = reflect::merge(&l, &stored, "pass.wgsl");
+    assert_eq!(values["strength"], ParamValue::F32(4.0));
+    assert!(
+        warnings.iter().any(|w| w.contains("clamped")),
+        "{warnings:?}"
+    );
+}

@@ -215,8 +215,7 @@ impl CodeEditor {
             );
         };
         let full = root.join(path);
-        crate::scene::project::write_atomically(&full, self.text.as_bytes())
-            .map_err(|e| format!("{}: {e}", full.display()))?;
+        crate::files::write_atomically(&full, self.text.as_bytes()).map_err(|e| e.to_string())?;
         self.saved = self.text.clone();
         self.disk_hash = hash(self.text.as_bytes());
         self.conflict = false;
@@ -236,7 +235,8 @@ impl CodeEditor {
             return;
         }
         self.disk_stamp = stamp;
-        let Ok(bytes) = std::fs::read(root.join(path)) else {
+        let Ok(bytes) = crate::files::read(&root.join(path), crate::files::FileKind::of(path))
+        else {
             return;
         };
         let h = hash(&bytes);

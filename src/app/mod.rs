@@ -378,8 +378,7 @@ impl ToonApp {
             );
         };
         let text = self.scene_to_save().to_ron();
-        crate::scene::project::write_atomically(&file, text.as_bytes())
-            .map_err(|e| format!("{}: {e}", file.display()))?;
+        crate::files::write_atomically(&file, text.as_bytes()).map_err(|e| e.to_string())?;
         let _ = std::fs::remove_file(autosave_path(&file));
         self.dirty = false;
         Ok(())
@@ -392,8 +391,8 @@ impl ToonApp {
             return Ok(());
         };
         let path = autosave_path(&file);
-        crate::scene::project::write_atomically(&path, self.scene_to_save().to_ron().as_bytes())
-            .map_err(|e| format!("{}: {e}", path.display()))
+        crate::files::write_atomically(&path, self.scene_to_save().to_ron().as_bytes())
+            .map_err(|e| e.to_string())
     }
 
     /// Replaces the scene with the autosaved one offered at start.
@@ -513,8 +512,7 @@ impl ToonApp {
                 image::ImageFormat::Png,
             )
             .map_err(|e| e.to_string())?;
-            crate::scene::project::write_atomically(&path, &bytes)
-                .map_err(|e| format!("{}: {e}", path.display()))
+            crate::files::write_atomically(&path, &bytes).map_err(|e| e.to_string())
         });
         if let Some(r) = &mut self.sequence_run {
             r.next += 1;
@@ -823,7 +821,8 @@ fn overhead_report(timings: &[(f32, f32)]) -> Option<String> {
 
 /// The autosaved scene for `scene_file`, if one exists, parses, and differs from `current`.
 fn restorable(scene_file: &Path, current: &Scene) -> Option<Scene> {
-    let text = std::fs::read_to_string(autosave_path(scene_file)).ok()?;
+    let text =
+        crate::files::read_text(&autosave_path(scene_file), crate::files::FileKind::Scene).ok()?;
     let scene = Scene::parse(&text, "autosave").ok()?;
     (scene != *current).then_some(scene)
 }

@@ -355,8 +355,7 @@ pub fn save_png(
         )
         .map_err(|e| e.to_string())?;
     let path = root.join("assets/ramps").join(format!("{name}.png"));
-    crate::scene::project::write_atomically(&path, &bytes)
-        .map_err(|e| format!("{}: {e}", path.display()))?;
+    crate::files::write_atomically(&path, &bytes).map_err(|e| e.to_string())?;
     Ok(path)
 }
 

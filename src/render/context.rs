@@ -32,6 +32,12 @@ pub struct Gpu {
 impl Gpu {
     /// A headless context on the adapter `WGPU_BACKEND` (or the default order) gives.
     pub fn headless() -> Result<Gpu, GpuError> {
+        Gpu::headless_within(None)
+    }
+
+    /// Like [`Gpu::headless`], on a device that allows textures of at most `max_texture_side`
+    /// (when given): tests reach the device-limit paths with it without allocating gigabytes.
+    pub fn headless_within(max_texture_side: Option<u32>) -> Result<Gpu, GpuError> {
         let instance =
             wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
         let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
@@ -42,7 +48,15 @@ impl Gpu {
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("Gpu::device"),
             required_features: wgpu::Features::empty(),
-            required_limits: wgpu::Limits::downlevel_defaults().using_resolution(adapter.limits()),
+            required_limits: {
+                let mut limits =
+                    wgpu::Limits::downlevel_defaults().using_resolution(adapter.limits());
+                if let Some(max) = max_texture_side {
+                    limits.max_texture_dimension_1d = limits.max_texture_dimension_1d.min(max);
+                    limits.max_texture_dimension_2d = limits.max_texture_dimension_2d.min(max);
+                }
+                limits
+            },
             ..Default::default()
         }))
         .map_err(|e| GpuError::Device(e.to_string()))?;

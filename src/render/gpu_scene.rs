@@ -11,6 +11,7 @@ use super::scene_pass::{ScenePass, buffer};
 use super::uniforms::{
     FrameUniforms, LightsUniform, MaterialUniform, NO_RAMP, OBJECT_STRIDE, ObjectUniform,
 };
+use crate::diagnostic::{Diagnostic, Severity};
 use crate::scene::assets::{Image, SceneAssets};
 use crate::scene::ramp::RAMP_WIDTH;
 use crate::scene::{Albedo, Scene, srgb_to_linear};
@@ -57,6 +58,8 @@ pub struct GpuScene {
     ramp_atlas: wgpu::TextureView,
     /// Triangles drawn when every object is visible.
     pub triangles: u64,
+    /// What the device's limits changed (textures downscaled, ramps beyond the atlas).
+    pub warnings: Vec<Diagnostic>,
 }
 
 /// Uploads an RGBA8 image with a CPU-built mip chain (so minified bricks don't shimmer).
@@ -191,11 +194,37 @@ impl GpuScene {
             label: Some("GpuScene::ramp_sampler"),
             ..Default::default()
         });
-        let ramp_rows = assets.ramp_rows.len().max(1) as u32;
+        // The device's limits, applied before anything is created: a texture over them is
+        // downscaled, ramps beyond the atlas's height use the first row; each with a warning.
+        let max_side = device.limits().max_texture_dimension_2d;
+        let mut warnings = Vec::new();
+        let ramp_rows = (assets.ramp_rows.len().max(1) as u32).min(max_side);
+        if assets.ramp_rows.len() as u32 > max_side {
+            warnings.push(Diagnostic::file(
+                "scene",
+                Severity::Warning,
+                format!(
+                    "the scene has {} ramps; this GPU's ramp atlas holds {max_side}",
+                    assets.ramp_rows.len()
+                ),
+                vec!["materials using the ramps beyond it use the first ramp".into()],
+            ));
+        }
+        let ramp_row = |name: &str| {
+            Some(assets.ramp_row(name))
+                .filter(|r| *r < ramp_rows)
+                .unwrap_or(0)
+        };
         let atlas = Image {
             width: RAMP_WIDTH,
             height: ramp_rows,
-            rgba: assets.ramp_atlas.iter().flatten().copied().collect(),
+            rgba: assets
+                .ramp_atlas
+                .iter()
+                .take((RAMP_WIDTH * ramp_rows) as usize)
+                .flatten()
+                .copied()
+                .collect(),
         };
         let ramp_view = upload_image(
             gpu,
@@ -230,6 +259,13 @@ impl GpuScene {
                 .get(path)
                 .cloned()
                 .unwrap_or_else(Image::checker);
+            let image = match image.fit_within(max_side) {
+                Some(smaller) => {
+                    warnings.push(over_limit(path, &image, &smaller, max_side));
+                    smaller
+                }
+                None => image,
+            };
             let format = if srgb {
                 wgpu::TextureFormat::Rgba8UnormSrgb
             } else {
@@ -261,10 +297,8 @@ impl GpuScene {
                 ],
                 coeffs: [m.ka, m.kd, m.ks, m.shininess.max(0.0)],
                 ramps: [
-                    assets.ramp_row(&m.ramp),
-                    m.specular_ramp
-                        .as_deref()
-                        .map_or(NO_RAMP, |r| assets.ramp_row(r)),
+                    ramp_row(&m.ramp),
+                    m.specular_ramp.as_deref().map_or(NO_RAMP, ramp_row),
                     0,
                     0,
                 ],
@@ -398,7 +432,7 @@ impl GpuScene {
             .lights
             .attenuation_ramp
             .as_deref()
-            .map_or(NO_RAMP, |r| assets.ramp_row(r));
+            .map_or(NO_RAMP, ramp_row);
         GpuScene {
             meshes,
             materials,
@@ -412,6 +446,20 @@ impl GpuScene {
             ramp_rows,
             ramp_atlas: ramp_view.clone(),
             triangles,
+            warnings,
         }
     }
+}
+
+/// The warning for a texture downscaled to fit the device.
+pub fn over_limit(path: &str, image: &Image, smaller: &Image, max_side: u32) -> Diagnostic {
+    Diagnostic::file(
+        path,
+        Severity::Warning,
+        format!(
+            "{}×{} is over this GPU's texture limit ({max_side}); downscaled to {}×{}",
+            image.width, image.height, smaller.width, smaller.height
+        ),
+        vec![],
+    )
 }

@@ -1,53 +1,83 @@
 //! Copying a frame back to the CPU (for PNG export and tests). Rows of a texture-to-buffer copy
-//! must be padded to 256 bytes; the padding is stripped here.
+//! must be padded to 256 bytes; the padding is stripped here. Large frames come back in stripes of
+//! rows, each through a buffer of at most `STRIPE_BYTES`, so every size up to the texture limit
+//! reads back (one buffer for a 16384² frame would be over wgpu's buffer limit).
 
 use super::context::Gpu;
 
+/// The largest readback buffer (per stripe).
+pub const STRIPE_BYTES: u64 = 64 * 1024 * 1024;
+
 /// Reads an RGBA8 texture (mip 0) into tightly packed rows.
 pub fn read_rgba8(gpu: &Gpu, texture: &wgpu::Texture) -> Result<Vec<u8>, String> {
+    let max = STRIPE_BYTES.min(gpu.device.limits().max_buffer_size);
+    read_rgba8_in_stripes(gpu, texture, max)
+}
+
+/// Like [`read_rgba8`], with buffers of at most `max_bytes` (tests pass small ones).
+pub fn read_rgba8_in_stripes(
+    gpu: &Gpu,
+    texture: &wgpu::Texture,
+    max_bytes: u64,
+) -> Result<Vec<u8>, String> {
     let (width, height) = (texture.width(), texture.height());
     let unpadded = width * 4;
     let padded =
         unpadded.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+    let rows_per_stripe = (max_bytes / padded as u64).clamp(1, height as u64) as u32;
     let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("readback::buffer"),
-        size: padded as u64 * height as u64,
+        size: padded as u64 * rows_per_stripe as u64,
         usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
         mapped_at_creation: false,
     });
-    let mut encoder = gpu
-        .device
-        .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-            label: Some("readback::encoder"),
-        });
-    encoder.copy_texture_to_buffer(
-        texture.as_image_copy(),
-        wgpu::TexelCopyBufferInfo {
-            buffer: &buffer,
-            layout: wgpu::TexelCopyBufferLayout {
-                offset: 0,
-                bytes_per_row: Some(padded),
-                rows_per_image: Some(height),
+    let mut out = Vec::with_capacity(unpadded as usize * height as usize);
+    let mut y = 0;
+    while y < height {
+        let rows = rows_per_stripe.min(height - y);
+        let mut encoder = gpu
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("readback::encoder"),
+            });
+        encoder.copy_texture_to_buffer(
+            wgpu::TexelCopyTextureInfo {
+                texture,
+                mip_level: 0,
+                origin: wgpu::Origin3d { x: 0, y, z: 0 },
+                aspect: wgpu::TextureAspect::All,
             },
-        },
-        texture.size(),
-    );
-    gpu.queue.submit([encoder.finish()]);
-    let slice = buffer.slice(..);
-    let (tx, rx) = std::sync::mpsc::channel();
-    slice.map_async(wgpu::MapMode::Read, move |r| {
-        let _ = tx.send(r);
-    });
-    gpu.wait();
-    rx.recv()
-        .map_err(|e| e.to_string())?
-        .map_err(|e| format!("mapping the readback buffer failed: {e}"))?;
-    let data = slice.get_mapped_range().map_err(|e| e.to_string())?;
-    let mut out = Vec::with_capacity((unpadded * height) as usize);
-    for row in data.chunks(padded as usize) {
-        out.extend_from_slice(&row[..unpadded as usize]);
+            wgpu::TexelCopyBufferInfo {
+                buffer: &buffer,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(padded),
+                    rows_per_image: Some(rows),
+                },
+            },
+            wgpu::Extent3d {
+                width,
+                height: rows,
+                depth_or_array_layers: 1,
+            },
+        );
+        gpu.queue.submit([encoder.finish()]);
+        let slice = buffer.slice(..padded as u64 * rows as u64);
+        let (tx, rx) = std::sync::mpsc::channel();
+        slice.map_async(wgpu::MapMode::Read, move |r| {
+            let _ = tx.send(r);
+        });
+        gpu.wait();
+        rx.recv()
+            .map_err(|e| e.to_string())?
+            .map_err(|e| format!("mapping the readback buffer failed: {e}"))?;
+        let data = slice.get_mapped_range().map_err(|e| e.to_string())?;
+        for row in data.chunks(padded as usize) {
+            out.extend_from_slice(&row[..unpadded as usize]);
+        }
+        drop(data);
+        buffer.unmap();
+        y += rows;
     }
-    drop(data);
-    buffer.unmap();
     Ok(out)
 }

@@ -155,6 +155,7 @@ impl Renderer {
             .into_iter()
             .map(|w| Diagnostic::file("scene", Severity::Warning, w, vec![]))
             .collect();
+        diagnostics.extend(library.unused_shaders());
         let toon = initial_shader(library, TOON, &contract::SCENE, &mut diagnostics);
         let sky = initial_shader(library, SKY, &contract::SKY, &mut diagnostics);
         // A project shader that validated but that wgpu refused: fall back to the built-in one.
@@ -179,6 +180,7 @@ impl Renderer {
             }
         };
         let gpu_scene = GpuScene::new(gpu, &scene_pass, scene, assets);
+        diagnostics.extend(gpu_scene.warnings.iter().cloned());
         let silhouettes = build_silhouettes(gpu, &gpu_scene, scene, assets, &mut diagnostics);
         let debug = build_debug(gpu, &scene_pass, &gpu_scene, &mut diagnostics);
         let mut post = PostChain::new(gpu);

@@ -48,6 +48,21 @@ impl SkyPass {
                 &fallback
             }
         };
+        // Faces over the device's limit are downscaled (they are square and of one size: see
+        // `scene::assets`).
+        let max_side = device.limits().max_texture_dimension_2d;
+        let fitted: Option<Vec<Image>> = faces.iter().map(|f| f.fit_within(max_side)).collect();
+        if let Some(fitted) = &fitted {
+            log::warn!(
+                "sky faces of {0}×{0} are over this GPU's texture limit ({max_side}); downscaled to {1}×{1}",
+                faces[0].width,
+                fitted[0].width
+            );
+        }
+        let faces: Vec<&Image> = match &fitted {
+            Some(f) => f.iter().collect(),
+            None => faces.iter().collect(),
+        };
         let size = faces[0].width;
         let cube = device.create_texture(&wgpu::TextureDescriptor {
             label: Some("SkyPass::cube"),

@@ -48,10 +48,36 @@ impl Image {
         }
     }
 
+    /// Decodes a PNG or JPEG within the default [`ImageBudget`].
     pub fn decode(bytes: &[u8]) -> Result<Image, String> {
-        let img = image::load_from_memory(bytes)
-            .map_err(|e| e.to_string())?
-            .to_rgba8();
+        Image::decode_within(bytes, ImageBudget::DEFAULT)
+    }
+
+    /// Decodes an image, refusing from its header alone one whose size is over `budget` (a tiny
+    /// file can claim gigapixels).
+    pub fn decode_within(bytes: &[u8], budget: ImageBudget) -> Result<Image, String> {
+        let reader = || {
+            image::ImageReader::new(std::io::Cursor::new(bytes))
+                .with_guessed_format()
+                .map_err(|e| e.to_string())
+        };
+        let (w, h) = reader()?.into_dimensions().map_err(|e| e.to_string())?;
+        if w > budget.max_side || h > budget.max_side || w as u64 * h as u64 > budget.max_pixels {
+            return Err(format!(
+                "{w}×{h} is larger than toonbox decodes ({0}×{0} at most, {1} Mpixel)",
+                budget.max_side,
+                budget.max_pixels / 1_000_000
+            ));
+        }
+        let mut reader = reader()?;
+        let mut limits = image::Limits::default();
+        limits.max_image_width = Some(budget.max_side);
+        limits.max_image_height = Some(budget.max_side);
+        // The decoder's buffer plus the RGBA8 copy.
+        limits.max_alloc = Some(budget.max_pixels * 8);
+        reader.limits(limits);
+        let img = reader.decode().map_err(|e| e.to_string())?.to_rgba8();
+        debug_assert_eq!((img.width(), img.height()), (w, h));
         Ok(Image {
             width: img.width(),
             height: img.height(),
@@ -59,20 +85,41 @@ impl Image {
         })
     }
 
-    fn resized(self, size: u32) -> Image {
-        if self.width == size && self.height == size {
-            return self;
+    /// A copy no larger than `max` on either side (aspect kept), for textures over the device's
+    /// limit; `None` when it already fits.
+    pub fn fit_within(&self, max: u32) -> Option<Image> {
+        if self.width <= max && self.height <= max {
+            return None;
         }
-        let Some(img) = image::RgbaImage::from_raw(self.width, self.height, self.rgba) else {
-            return Image::checker().resized(size);
-        };
-        let out = image::imageops::resize(&img, size, size, image::imageops::FilterType::Triangle);
-        Image {
-            width: size,
-            height: size,
+        let scale = max as f64 / self.width.max(self.height) as f64;
+        let (w, h) = (
+            ((self.width as f64 * scale) as u32).clamp(1, max),
+            ((self.height as f64 * scale) as u32).clamp(1, max),
+        );
+        let img = image::RgbaImage::from_raw(self.width, self.height, self.rgba.clone())?;
+        let out = image::imageops::resize(&img, w, h, image::imageops::FilterType::Triangle);
+        Some(Image {
+            width: w,
+            height: h,
             rgba: out.into_raw(),
-        }
+        })
     }
+}
+
+/// How large an image toonbox decodes: decided from the header, before any pixel is decoded.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ImageBudget {
+    pub max_side: u32,
+    pub max_pixels: u64,
+}
+
+impl ImageBudget {
+    /// 8192 on a side and 64 Mpixel (256 MiB as RGBA8): beyond what a toon texture needs, and
+    /// bounded in memory and time.
+    pub const DEFAULT: ImageBudget = ImageBudget {
+        max_side: 8192,
+        max_pixels: 8192 * 8192,
+    };
 }
 
 /// Everything a scene needs on the CPU side, ready for upload.
@@ -218,17 +265,33 @@ pub fn load_with(scene: &Scene, project: &Project, mut assets: SceneAssets) -> S
         }
     }
     if let Some(sky) = &scene.sky {
-        let faces: Vec<Image> = sky
+        let mut faces: Vec<Image> = sky
             .faces()
             .iter()
             .map(|p| load_image(&mut assets, p))
             .collect();
-        let size = faces
+        // A cube map's faces are square and of one size: anything else is an error, shown as a
+        // checker sky (never resized: a 16385×2 face would otherwise inflate all six).
+        let first = (faces[0].width, faces[0].height);
+        let odd = sky
+            .faces()
             .iter()
-            .map(|f| f.width.max(f.height))
-            .max()
-            .unwrap_or(1);
-        let mut it = faces.into_iter().map(|f| f.resized(size));
+            .zip(&faces)
+            .find(|(_, f)| f.width != f.height || (f.width, f.height) != first)
+            .map(|(p, f)| (p.to_string(), f.width, f.height));
+        if let Some((path, w, h)) = odd {
+            assets.warnings.push(Diagnostic::file(
+                &path,
+                Severity::Error,
+                format!(
+                    "sky faces must be square and all of one size: this face is {w}×{h}, the first is {}×{}",
+                    first.0, first.1
+                ),
+                vec!["showing a checker sky instead".into()],
+            ));
+            faces = (0..6).map(|_| Image::checker()).collect();
+        }
+        let mut it = faces.into_iter();
         assets.sky = Some(std::array::from_fn(|_| {
             it.next().unwrap_or_else(Image::checker)
         }));

@@ -15,6 +15,8 @@ use bytemuck::{Pod, Zeroable};
 use glam::Vec3;
 use thiserror::Error;
 
+use super::numbers::MAX_COORD;
+
 /// One vertex of the scene pass's fixed layout (mirrors `VertexInput` in `shaders/scene/toon.wgsl`).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
@@ -210,9 +212,24 @@ fn degenerate(t: &[Corner; 3]) -> bool {
 }
 
 /// Angle-weighted vertex normals over welded positions, split at creases.
+///
+/// Corners are grouped across *smooth edges* (two faces sharing an edge whose normals are within
+/// the crease angle); each group shares one normal, the angle-weighted sum of its faces' normals.
+/// One pass over the edges with a union-find, so the cost is linear in the triangles however many
+/// meet at one vertex (a 160k-triangle fan costs what a 160k-triangle grid does).
 fn smooth_normals(triangles: &mut [[Corner; 3]], crease_angle_deg: f32) {
     // `+ 0.0` turns −0.0 into 0.0, so both weld together.
     let key = |p: Vec3| p.to_array().map(|x| (x + 0.0).to_bits());
+    let mut ids: HashMap<[u32; 3], u32> = HashMap::new();
+    let vertex: Vec<[u32; 3]> = triangles
+        .iter()
+        .map(|t| {
+            t.map(|c| {
+                let next = ids.len() as u32;
+                *ids.entry(key(c.position)).or_insert(next)
+            })
+        })
+        .collect();
     let face_normals: Vec<Vec3> = triangles
         .iter()
         .map(|t| {
@@ -221,30 +238,83 @@ fn smooth_normals(triangles: &mut [[Corner; 3]], crease_angle_deg: f32) {
                 .normalize_or_zero()
         })
         .collect();
-    // For every welded position: the faces around it and the corner angle each has there.
-    let mut around: HashMap<[u32; 3], Vec<(usize, f32)>> = HashMap::new();
-    for (f, t) in triangles.iter().enumerate() {
-        for c in 0..3 {
-            let p = t[c].position;
-            let a = (t[(c + 1) % 3].position - p).normalize_or_zero();
-            let b = (t[(c + 2) % 3].position - p).normalize_or_zero();
-            around
-                .entry(key(p))
-                .or_default()
-                .push((f, a.dot(b).clamp(-1.0, 1.0).acos()));
+    let cos_crease = crease_angle_deg.to_radians().cos();
+    // Corner `3 * face + k`; each starts in a group of its own.
+    let mut groups = UnionFind::new(triangles.len() * 3);
+    // The first face seen on each undirected edge, with its corners at the edge's two ends.
+    let mut first_side: HashMap<(u32, u32), (usize, usize, usize)> = HashMap::new();
+    for (f, v) in vertex.iter().enumerate() {
+        for k in 0..3 {
+            let (a, b) = (v[k], v[(k + 1) % 3]);
+            if a == b {
+                continue;
+            }
+            let (ca, cb) = (3 * f + k, 3 * f + (k + 1) % 3);
+            let edge = (a.min(b), a.max(b));
+            let (lo, hi) = if a < b { (ca, cb) } else { (cb, ca) };
+            match first_side.get(&edge) {
+                None => {
+                    first_side.insert(edge, (f, lo, hi));
+                }
+                Some(&(g, g_lo, g_hi)) => {
+                    if face_normals[f].dot(face_normals[g]) >= cos_crease {
+                        groups.union(lo, g_lo);
+                        groups.union(hi, g_hi);
+                    }
+                }
+            }
         }
     }
-    let cos_crease = crease_angle_deg.to_radians().cos();
-    for (f, t) in triangles.iter_mut().enumerate() {
-        let own = face_normals[f];
-        for corner in t.iter_mut() {
-            let n: Vec3 = around[&key(corner.position)]
-                .iter()
-                .filter(|(g, _)| face_normals[*g].dot(own) >= cos_crease)
-                .map(|&(g, angle)| face_normals[g] * angle)
-                .sum();
-            corner.normal = Some(n.normalize_or(own));
+    let mut sums = vec![Vec3::ZERO; triangles.len() * 3];
+    for (f, t) in triangles.iter().enumerate() {
+        for k in 0..3 {
+            let p = t[k].position;
+            let a = (t[(k + 1) % 3].position - p).normalize_or_zero();
+            let b = (t[(k + 2) % 3].position - p).normalize_or_zero();
+            let angle = a.dot(b).clamp(-1.0, 1.0).acos();
+            sums[groups.find(3 * f + k)] += face_normals[f] * angle;
         }
+    }
+    for (f, t) in triangles.iter_mut().enumerate() {
+        for (k, corner) in t.iter_mut().enumerate() {
+            let n = sums[groups.find(3 * f + k)];
+            corner.normal = Some(n.normalize_or(face_normals[f]));
+        }
+    }
+}
+
+/// Disjoint sets of indices (path halving, union by size).
+struct UnionFind {
+    parent: Vec<usize>,
+    size: Vec<u32>,
+}
+
+impl UnionFind {
+    fn new(n: usize) -> UnionFind {
+        UnionFind {
+            parent: (0..n).collect(),
+            size: vec![1; n],
+        }
+    }
+
+    fn find(&mut self, mut i: usize) -> usize {
+        while self.parent[i] != i {
+            self.parent[i] = self.parent[self.parent[i]];
+            i = self.parent[i];
+        }
+        i
+    }
+
+    fn union(&mut self, a: usize, b: usize) {
+        let (mut a, mut b) = (self.find(a), self.find(b));
+        if a == b {
+            return;
+        }
+        if self.size[a] < self.size[b] {
+            std::mem::swap(&mut a, &mut b);
+        }
+        self.parent[b] = a;
+        self.size[a] += self.size[b];
     }
 }
 
@@ -294,6 +364,14 @@ fn scan_lines(text: &str, path: &str) -> Result<(), MeshError> {
                                 format!("coordinate `{w}` is not a finite number"),
                             ));
                         }
+                        Ok(x) if x.abs() > MAX_COORD => {
+                            return Err(at(
+                                line_no,
+                                format!(
+                                    "coordinate `{w}` is out of range: expected a number within ±{MAX_COORD:e}"
+                                ),
+                            ));
+                        }
                         Ok(_) => {}
                         Err(_) => {
                             return Err(at(line_no, format!("expected a number, found `{w}`")));
@@ -319,6 +397,7 @@ fn scan_lines(text: &str, path: &str) -> Result<(), MeshError> {
                     continue;
                 }
                 let what = ["vertex", "texture coordinate", "normal"][slot];
+                let whats = ["vertices", "texture coordinates", "normals"][slot];
                 let Ok(idx) = part.parse::<i64>() else {
                     return Err(at(
                         line_no,
@@ -331,7 +410,7 @@ fn scan_lines(text: &str, path: &str) -> Result<(), MeshError> {
                     return Err(at(
                         line_no,
                         format!(
-                            "{what} index {idx} is out of range (the file has {} {what}s)",
+                            "{what} index {idx} is out of range (the file has {} {whats})",
                             totals[slot]
                         ),
                     ));

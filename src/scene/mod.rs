@@ -11,6 +11,7 @@ pub mod assets;
 pub mod edges;
 pub mod generate;
 pub mod mesh;
+pub mod numbers;
 pub mod project;
 pub mod ramp;
 mod tangents;
@@ -42,13 +43,15 @@ pub fn srgb_to_linear(c: Srgb) -> [f32; 3] {
 #[serde(deny_unknown_fields)]
 pub struct Camera {
     pub name: String,
+    #[serde(deserialize_with = "numbers::vec3")]
     pub eye: Vec3,
+    #[serde(deserialize_with = "numbers::vec3")]
     pub target: Vec3,
-    #[serde(default = "default_fov")]
+    #[serde(default = "default_fov", deserialize_with = "numbers::angle")]
     pub fov_y_deg: f32,
-    #[serde(default = "default_near")]
+    #[serde(default = "default_near", deserialize_with = "numbers::distance")]
     pub near: f32,
-    #[serde(default = "default_far")]
+    #[serde(default = "default_far", deserialize_with = "numbers::distance")]
     pub far: f32,
 }
 
@@ -69,8 +72,30 @@ fn white() -> Srgb {
 }
 
 impl Camera {
+    /// What a camera's numbers must satisfy beyond their own ranges (`numbers`): a scene file's
+    /// cameras and a screenshot's both pass through here.
+    pub fn check(&self) -> Result<(), String> {
+        if self.near >= self.far {
+            return Err(format!(
+                "expected near < far, found near {} and far {}",
+                self.near, self.far
+            ));
+        }
+        if (self.eye - self.target).length() <= 1e-6 * self.eye.abs().max_element().max(1.0) {
+            return Err("eye and target coincide: the camera looks nowhere".into());
+        }
+        Ok(())
+    }
+
     pub fn view(&self) -> Mat4 {
-        Mat4::look_at_rh(self.eye, self.target, Vec3::Y)
+        // Looking straight up or down, Y cannot be "up": use Z there.
+        let forward = (self.target - self.eye).normalize_or_zero();
+        let up = if forward.cross(Vec3::Y).length_squared() < 1e-8 {
+            Vec3::Z
+        } else {
+            Vec3::Y
+        };
+        Mat4::look_at_rh(self.eye, self.target, up)
     }
     /// Perspective projection with wgpu's 0..1 depth range.
     pub fn projection(&self, aspect: f32) -> Mat4 {
@@ -81,9 +106,9 @@ impl Camera {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Ambient {
-    #[serde(default = "white")]
+    #[serde(default = "white", deserialize_with = "numbers::color")]
     pub color: Srgb,
-    #[serde(default = "one")]
+    #[serde(default = "one", deserialize_with = "numbers::non_negative")]
     pub intensity: f32,
 }
 
@@ -91,10 +116,11 @@ pub struct Ambient {
 #[serde(deny_unknown_fields)]
 pub struct Directional {
     /// The direction the light travels (from the light toward the scene).
+    #[serde(deserialize_with = "numbers::direction")]
     pub direction: Vec3,
-    #[serde(default = "white")]
+    #[serde(default = "white", deserialize_with = "numbers::color")]
     pub color: Srgb,
-    #[serde(default = "one")]
+    #[serde(default = "one", deserialize_with = "numbers::non_negative")]
     pub intensity: f32,
 }
 
@@ -102,8 +128,11 @@ pub struct Directional {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Attenuation {
+    #[serde(deserialize_with = "numbers::non_negative")]
     pub kc: f32,
+    #[serde(deserialize_with = "numbers::non_negative")]
     pub kl: f32,
+    #[serde(deserialize_with = "numbers::non_negative")]
     pub kq: f32,
 }
 
@@ -120,10 +149,11 @@ impl Default for Attenuation {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Point {
+    #[serde(deserialize_with = "numbers::vec3")]
     pub position: Vec3,
-    #[serde(default = "white")]
+    #[serde(default = "white", deserialize_with = "numbers::color")]
     pub color: Srgb,
-    #[serde(default = "one")]
+    #[serde(default = "one", deserialize_with = "numbers::non_negative")]
     pub intensity: f32,
     #[serde(default)]
     pub attenuation: Attenuation,
@@ -132,20 +162,22 @@ pub struct Point {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Spot {
+    #[serde(deserialize_with = "numbers::vec3")]
     pub position: Vec3,
     /// The direction the spot points (S).
+    #[serde(deserialize_with = "numbers::direction")]
     pub direction: Vec3,
-    #[serde(default = "white")]
+    #[serde(default = "white", deserialize_with = "numbers::color")]
     pub color: Srgb,
-    #[serde(default = "one")]
+    #[serde(default = "one", deserialize_with = "numbers::non_negative")]
     pub intensity: f32,
     #[serde(default)]
     pub attenuation: Attenuation,
     /// Spot exponent p in `max(−S·L, 0)^p`.
-    #[serde(default = "one")]
+    #[serde(default = "one", deserialize_with = "numbers::non_negative")]
     pub exponent: f32,
     /// Half-angle of the cone in degrees; outside it the spot gives nothing.
-    #[serde(default = "default_cone")]
+    #[serde(default = "default_cone", deserialize_with = "numbers::angle")]
     pub cone_deg: f32,
 }
 
@@ -170,7 +202,7 @@ pub struct Lights {
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub enum Albedo {
-    Color(Srgb),
+    Color(#[serde(deserialize_with = "numbers::color")] Srgb),
     /// An sRGB PNG, path relative to the project.
     Texture(String),
 }
@@ -185,13 +217,16 @@ pub struct Material {
     /// Switches this material's normal map on or off without removing it.
     #[serde(default = "yes")]
     pub normal_mapping: bool,
-    #[serde(default = "default_ka")]
+    #[serde(default = "default_ka", deserialize_with = "numbers::non_negative")]
     pub ka: f32,
-    #[serde(default = "one")]
+    #[serde(default = "one", deserialize_with = "numbers::non_negative")]
     pub kd: f32,
-    #[serde(default)]
+    #[serde(default, deserialize_with = "numbers::non_negative")]
     pub ks: f32,
-    #[serde(default = "default_shininess")]
+    #[serde(
+        default = "default_shininess",
+        deserialize_with = "numbers::non_negative"
+    )]
     pub shininess: f32,
     /// The ramp the diffuse term goes through.
     pub ramp: String,
@@ -217,12 +252,12 @@ pub struct Object {
     /// An OBJ file, path relative to the project.
     pub mesh: String,
     pub material: String,
-    #[serde(default)]
+    #[serde(default, deserialize_with = "numbers::vec3")]
     pub position: Vec3,
     /// Euler angles in degrees, applied Y, then X, then Z.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "numbers::vec3")]
     pub rotation_deg: Vec3,
-    #[serde(default = "unit_scale")]
+    #[serde(default = "unit_scale", deserialize_with = "numbers::vec3")]
     pub scale: Vec3,
     /// Hidden objects are kept in the scene but not drawn.
     #[serde(default = "yes")]
@@ -271,17 +306,20 @@ pub struct Silhouettes {
     /// Drawn in the final view (the `silhouettes` views always draw them).
     #[serde(default)]
     pub enabled: bool,
-    #[serde(default = "default_stroke_width")]
+    #[serde(
+        default = "default_stroke_width",
+        deserialize_with = "numbers::non_negative"
+    )]
     pub width_px: f32,
     /// Creases: edges whose faces meet at more than this angle.
-    #[serde(default = "default_crease")]
+    #[serde(default = "default_crease", deserialize_with = "numbers::crease")]
     pub crease_deg: f32,
     #[serde(default = "yes")]
     pub creases: bool,
-    #[serde(default = "default_stroke_color")]
+    #[serde(default = "default_stroke_color", deserialize_with = "numbers::color")]
     pub color: Srgb,
     /// Clip-space depth bias toward the camera, so strokes are not eaten by their own surface.
-    #[serde(default = "default_stroke_bias")]
+    #[serde(default = "default_stroke_bias", deserialize_with = "numbers::bias")]
     pub depth_bias: f32,
 }
 
@@ -314,15 +352,15 @@ impl Default for Silhouettes {
 /// A post pass's parameter value as the scene file stores it (see `shader::reflect`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub enum ParamValue {
-    F32(f32),
+    F32(#[serde(deserialize_with = "numbers::finite")] f32),
     I32(i32),
     U32(u32),
     Bool(bool),
-    Vec2([f32; 2]),
-    Vec3([f32; 3]),
-    Vec4([f32; 4]),
-    Color3([f32; 3]),
-    Color4([f32; 4]),
+    Vec2(#[serde(deserialize_with = "numbers::finite_array")] [f32; 2]),
+    Vec3(#[serde(deserialize_with = "numbers::finite_array")] [f32; 3]),
+    Vec4(#[serde(deserialize_with = "numbers::finite_array")] [f32; 4]),
+    Color3(#[serde(deserialize_with = "numbers::finite_array")] [f32; 3]),
+    Color4(#[serde(deserialize_with = "numbers::finite_array")] [f32; 4]),
 }
 
 /// One entry of the post-processing chain: a shader under `shaders/post/`, whether it runs, and
@@ -354,6 +392,28 @@ pub struct Scene {
     pub silhouettes: Silhouettes,
 }
 
+/// An error at the first place `needle` occurs in `text` (its line and column), or for the whole
+/// file when it does not occur.
+fn located(text: &str, needle: &str, path: &str, message: String) -> SceneError {
+    match text.find(needle) {
+        Some(at) => {
+            let before = &text[..at];
+            let line = before.matches('\n').count() + 1;
+            let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+            SceneError::Syntax {
+                path: path.into(),
+                line,
+                column,
+                message,
+            }
+        }
+        None => SceneError::Invalid {
+            path: path.into(),
+            message,
+        },
+    }
+}
+
 /// A scene file that could not be used, with where and why.
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum SceneError {
@@ -379,6 +439,7 @@ impl Scene {
 
     /// Parses and checks a scene; `path` is only used in messages.
     pub fn parse(text: &str, path: &str) -> Result<Scene, SceneError> {
+        let text = crate::files::strip_bom(text);
         let scene: Scene = ron::Options::default()
             .with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
             .from_str(text)
@@ -388,20 +449,22 @@ impl Scene {
                 column: e.position.col,
                 message: e.code.to_string(),
             })?;
-        scene.check(path)?;
+        scene.check(path, text)?;
         Ok(scene)
     }
 
     /// Reads and parses a scene file from disk.
     pub fn load(path: &std::path::Path) -> Result<Scene, SceneError> {
         let shown = path.display().to_string();
-        let bytes = std::fs::read(path).map_err(|e| SceneError::Invalid {
-            path: shown.clone(),
-            message: format!("cannot read: {e}"),
-        })?;
-        let text = String::from_utf8(bytes).map_err(|e| SceneError::Invalid {
-            path: shown.clone(),
-            message: format!("not UTF-8 text (byte {})", e.utf8_error().valid_up_to()),
+        let text = crate::files::read_text(path, crate::files::FileKind::Scene).map_err(|e| {
+            SceneError::Invalid {
+                path: shown.clone(),
+                message: e
+                    .to_string()
+                    .strip_prefix(&format!("{shown}: "))
+                    .map(str::to_string)
+                    .unwrap_or_else(|| e.to_string()),
+            }
         })?;
         Scene::parse(&text, &shown)
     }
@@ -419,7 +482,7 @@ impl Scene {
     }
 
     /// Cross-references: materials name existing ramps, objects existing materials, numbers are sane.
-    fn check(&self, path: &str) -> Result<(), SceneError> {
+    fn check(&self, path: &str, text: &str) -> Result<(), SceneError> {
         let invalid = |message: String| SceneError::Invalid {
             path: path.into(),
             message,
@@ -456,29 +519,17 @@ impl Scene {
                     o.name, o.material
                 )));
             }
-            let finite = [o.position, o.rotation_deg, o.scale]
-                .iter()
-                .all(|v| v.is_finite());
-            if !finite {
-                return Err(invalid(format!(
-                    "object \"{}\" has a non-finite transform",
-                    o.name
-                )));
-            }
         }
         for c in &self.cameras {
-            if !(c.near > 0.0 && c.far > c.near && c.fov_y_deg > 0.0 && c.fov_y_deg < 180.0) {
-                return Err(invalid(format!(
-                    "camera \"{}\": expected 0 < near < far and 0 < fov_y_deg < 180",
-                    c.name
-                )));
-            }
-            if (c.eye - c.target).length_squared() == 0.0 {
-                return Err(invalid(format!(
-                    "camera \"{}\": eye and target coincide",
-                    c.name
-                )));
-            }
+            c.check().map_err(|message| {
+                let needle = format!("\"{}\"", c.name);
+                located(
+                    text,
+                    &needle,
+                    path,
+                    format!("camera \"{}\": {message}", c.name),
+                )
+            })?;
         }
         Ok(())
     }

@@ -6,9 +6,13 @@
 //! out — is refused unless the user allowed it (`--allow-outside`), so a shared scene file cannot read
 //! arbitrary files. What a project lacks falls back to the built-in files embedded in the binary.
 
+use std::collections::BTreeSet;
 use std::path::{Component, Path, PathBuf};
+use std::sync::{Arc, Mutex};
 
 use thiserror::Error;
+
+use crate::files::{self, FileError, FileKind};
 
 macro_rules! builtin_files {
     ($($path:literal),* $(,)?) => {
@@ -77,11 +81,8 @@ pub enum AssetError {
     OutsideProject { path: String, root: String },
     #[error("{path}: file not found (looked in {looked})")]
     Missing { path: String, looked: String },
-    #[error("{path}: cannot read: {source}")]
-    Io {
-        path: String,
-        source: std::io::Error,
-    },
+    #[error("{0}")]
+    File(FileError),
 }
 
 /// A project root (or none: the built-in project) and the user's permission to leave it.
@@ -89,6 +90,9 @@ pub enum AssetError {
 pub struct Project {
     root: Option<PathBuf>,
     allow_outside: bool,
+    /// Every file on disk read through this project (shared by its clones), so that an output
+    /// path can be checked against all of them.
+    reads: Arc<Mutex<BTreeSet<PathBuf>>>,
 }
 
 impl Project {
@@ -101,7 +105,7 @@ impl Project {
     pub fn at(root: impl Into<PathBuf>) -> Self {
         Project {
             root: Some(root.into()),
-            allow_outside: false,
+            ..Project::default()
         }
     }
 
@@ -113,14 +117,17 @@ impl Project {
         } else {
             dir
         };
+        let root = Project::enclosing(&dir).unwrap_or_else(|| dir.canonicalize().unwrap_or(dir));
+        Project::at(root)
+    }
+
+    /// The nearest folder at or above `dir` that holds `shaders/` (a project folder), if any.
+    pub fn enclosing(dir: &Path) -> Option<PathBuf> {
         // Absolute, so that the search can climb above the current directory.
-        let dir = dir.canonicalize().unwrap_or(dir);
-        let root = dir
-            .ancestors()
+        let dir = dir.canonicalize().ok()?;
+        dir.ancestors()
             .find(|a| a.join("shaders").is_dir())
             .map(Path::to_path_buf)
-            .unwrap_or(dir);
-        Project::at(root)
     }
 
     pub fn allow_outside(mut self, allow: bool) -> Self {
@@ -168,15 +175,15 @@ impl Project {
     pub fn read(&self, path: &str) -> Result<Vec<u8>, AssetError> {
         let disk = self.resolve(path)?;
         if let Some(full) = &disk {
-            match std::fs::read(full) {
-                Ok(bytes) => return Ok(bytes),
-                Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
-                Err(source) => {
-                    return Err(AssetError::Io {
-                        path: path.into(),
-                        source,
-                    });
+            match files::read(full, FileKind::of(path)) {
+                Ok(bytes) => {
+                    if let Ok(mut reads) = self.reads.lock() {
+                        reads.insert(full.clone());
+                    }
+                    return Ok(bytes);
                 }
+                Err(e) if e.is_not_found() => {}
+                Err(e) => return Err(AssetError::File(e)),
             }
         }
         builtin(path)
@@ -190,6 +197,14 @@ impl Project {
             })
     }
 
+    /// The files on disk this project (and its clones) has read so far.
+    pub fn files_read(&self) -> Vec<PathBuf> {
+        self.reads
+            .lock()
+            .map(|r| r.iter().cloned().collect())
+            .unwrap_or_default()
+    }
+
     fn outside(&self, path: &str) -> AssetError {
         AssetError::OutsideProject {
             path: path.into(),
@@ -201,25 +216,6 @@ impl Project {
                 .to_string(),
         }
     }
-}
-
-/// Writes a file atomically: the bytes go to a temp file beside it, which is then renamed over the
-/// target, so a crash never leaves a half-written file behind.
-pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    std::fs::create_dir_all(dir)?;
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().to_string())
-        .unwrap_or_default();
-    let temp = dir.join(format!(".{name}.toonbox-tmp-{}", std::process::id()));
-    std::fs::write(&temp, bytes)?;
-    std::fs::rename(&temp, path).inspect_err(|_| {
-        let _ = std::fs::remove_file(&temp);
-    })
 }
 
 /// Lexically normalises a relative path; `None` if it climbs above its start or is absolute.

@@ -24,7 +24,9 @@ pub enum RampMode {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Stop {
+    #[serde(deserialize_with = "super::numbers::finite")]
     pub at: f32,
+    #[serde(deserialize_with = "super::numbers::color")]
     pub value: [f32; 3],
 }
 

@@ -36,20 +36,70 @@ pub struct Compiled {
 /// Stack for the compile thread: deep nesting in user input must not overflow it.
 const COMPILE_STACK: usize = 256 << 20;
 
-/// Runs `f` on a fresh thread with a large stack; a panic becomes `Err(message)`.
-pub fn guarded<T: Send + 'static>(f: impl FnOnce() -> T + Send + 'static) -> Result<T, String> {
-    let handle = std::thread::Builder::new()
+/// How long a compile may take before toonbox stops waiting for it (naga is superlinear on some
+/// inputs: a 100k-statement function takes ~20 s). The last good shader keeps drawing.
+pub const COMPILE_BUDGET: std::time::Duration = std::time::Duration::from_secs(10);
+
+/// Why a guarded compile gave no result.
+#[derive(Debug, Clone, PartialEq)]
+pub enum GuardError {
+    Panicked(String),
+    TimedOut(std::time::Duration),
+}
+
+impl GuardError {
+    /// The diagnostic for `path`; `compiler` names the front end ("shader", "GLSL").
+    fn diagnostic(&self, path: &str, compiler: &str) -> Diagnostic {
+        match self {
+            GuardError::Panicked(panic) => Diagnostic::file(
+                path,
+                Severity::Error,
+                format!("the {compiler} compiler crashed on this file: {panic}"),
+                vec!["this is a bug in naga; toonbox kept the last good shader".into()],
+            ),
+            GuardError::TimedOut(budget) => Diagnostic::file(
+                path,
+                Severity::Error,
+                format!(
+                    "compiling this file took longer than {} s, so toonbox stopped waiting",
+                    budget.as_secs()
+                ),
+                vec![
+                    "toonbox kept the last good shader".into(),
+                    "split very long functions, or generate less code".into(),
+                ],
+            ),
+        }
+    }
+}
+
+/// Runs `f` on a fresh thread with a large stack and waits at most `budget` for it; a panic or
+/// a timeout is an error (a timed-out thread is left to finish on its own; its result is dropped).
+pub fn guarded<T: Send + 'static>(
+    budget: std::time::Duration,
+    f: impl FnOnce() -> T + Send + 'static,
+) -> Result<T, GuardError> {
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::Builder::new()
         .name("toonbox-shader-compile".into())
         .stack_size(COMPILE_STACK)
-        .spawn(move || std::panic::catch_unwind(AssertUnwindSafe(f)))
-        .map_err(|e| format!("could not start the compile thread: {e}"))?;
-    match handle.join() {
+        .spawn(move || {
+            let _ = tx.send(std::panic::catch_unwind(AssertUnwindSafe(f)));
+        })
+        .map_err(|e| GuardError::Panicked(format!("could not start the compile thread: {e}")))?;
+    match rx.recv_timeout(budget) {
         Ok(Ok(value)) => Ok(value),
-        Ok(Err(panic)) | Err(panic) => Err(panic
-            .downcast_ref::<String>()
-            .cloned()
-            .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
-            .unwrap_or_else(|| "unknown panic".into())),
+        Ok(Err(panic)) => Err(GuardError::Panicked(
+            panic
+                .downcast_ref::<String>()
+                .cloned()
+                .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
+                .unwrap_or_else(|| "unknown panic".into()),
+        )),
+        Err(std::sync::mpsc::RecvTimeoutError::Timeout) => Err(GuardError::TimedOut(budget)),
+        Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => Err(GuardError::Panicked(
+            "the compile thread ended without a result".into(),
+        )),
     }
 }
 
@@ -156,21 +206,14 @@ pub fn compile(
     // Without imports, naga parses the file directly: exact spans, and no size limit (naga_oil's
     // spans cover 2 MB per module).
     let direct = order.is_empty() || source.len() >= NAGA_OIL_MAX_SOURCE;
-    let result = guarded(move || {
+    let result = guarded(COMPILE_BUDGET, move || {
         if direct {
             parse_and_validate(&main_path, &main_source)
         } else {
             compose_and_validate(&main_path, &main_source, &deps)
         }
     })
-    .map_err(|panic| {
-        vec![Diagnostic::file(
-            path,
-            Severity::Error,
-            format!("the shader compiler crashed on this file: {panic}"),
-            vec!["this is a bug in naga; toonbox kept the last good shader".into()],
-        )]
-    })?;
+    .map_err(|e| vec![e.diagnostic(path, "shader")])?;
     let (module, info) = result?;
     finish(
         path,
@@ -473,6 +516,7 @@ fn compile_glsl(
 ) -> Result<Compiled, Vec<Diagnostic>> {
     let (p, src) = (path.to_string(), source.clone());
     let parsed = guarded(
+        COMPILE_BUDGET,
         move || -> Result<(naga::Module, naga::valid::ModuleInfo), Vec<Diagnostic>> {
             let options = naga::front::glsl::Options::from(naga::ShaderStage::Fragment);
             let module = naga::front::glsl::Frontend::default()
@@ -500,14 +544,7 @@ fn compile_glsl(
             Ok((module, info))
         },
     )
-    .map_err(|panic| {
-        vec![Diagnostic::file(
-            path,
-            Severity::Error,
-            format!("the GLSL compiler crashed on this file: {panic}"),
-            vec![],
-        )]
-    })?;
+    .map_err(|e| vec![e.diagnostic(path, "GLSL")])?;
     let (mut module, info): (naga::Module, _) = parsed?;
     // naga names a GLSL fragment shader's entry point `main`; the post contract calls it `fs_main`.
     for e in module.entry_points.iter_mut() {

@@ -30,20 +30,65 @@ impl Library {
             };
             Diagnostic::file(path, Severity::Error, message, vec![])
         })?;
-        String::from_utf8(bytes).map_err(|e| {
-            let good = &e.as_bytes()[..e.utf8_error().valid_up_to()];
-            let text = String::from_utf8_lossy(good);
-            let at = text.len();
-            Diagnostic::at(
-                path,
-                &text,
-                at..at,
-                Severity::Error,
-                "the file is not valid UTF-8 text",
-                "invalid byte here",
-                vec!["save the shader as UTF-8".into()],
-            )
-        })
+        String::from_utf8(bytes)
+            .map(|text| crate::files::strip_bom(&text).to_string())
+            .map_err(|e| {
+                let good = &e.as_bytes()[..e.utf8_error().valid_up_to()];
+                let text = String::from_utf8_lossy(good);
+                let at = text.len();
+                Diagnostic::at(
+                    path,
+                    &text,
+                    at..at,
+                    Severity::Error,
+                    "the file is not valid UTF-8 text",
+                    "invalid byte here",
+                    vec!["save the shader as UTF-8".into()],
+                )
+            })
+    }
+
+    /// A warning for each shader file in the project's `shaders/` that toonbox never reads, so
+    /// that editing it would silently change nothing.
+    pub fn unused_shaders(&self) -> Vec<Diagnostic> {
+        let Some(root) = self.project.root() else {
+            return Vec::new();
+        };
+        let mut found = Vec::new();
+        let mut dirs = vec![root.join("shaders")];
+        while let Some(dir) = dirs.pop() {
+            let Ok(entries) = std::fs::read_dir(&dir) else {
+                continue;
+            };
+            for entry in entries.flatten() {
+                let path = entry.path();
+                let Ok(kind) = entry.file_type() else {
+                    continue;
+                };
+                if kind.is_dir() && found.len() < 1000 {
+                    dirs.push(path);
+                } else if let Ok(rel) = path.strip_prefix(root) {
+                    let rel = rel.to_string_lossy().replace('\\', "/");
+                    if is_shader(&rel) && !is_project_shader(&rel) {
+                        found.push(rel);
+                    }
+                }
+            }
+        }
+        found.sort();
+        found
+            .into_iter()
+            .map(|rel| {
+                Diagnostic::file(
+                    &rel,
+                    Severity::Warning,
+                    "toonbox does not read this shader from a project, so editing it changes nothing",
+                    vec![
+                        "project shaders are shaders/scene/toon.wgsl, shaders/scene/sky.wgsl, shaders/post/*.wgsl and shaders/common/*.wgsl; the present, silhouette and debug passes are built in".into(),
+                    ],
+                )
+            })
+            .collect()
     }
 
     /// Shader files directly in `dir` (e.g. `shaders/post`), on disk or built in, sorted.
@@ -68,6 +113,18 @@ impl Library {
         }
         out.into_iter().collect()
     }
+}
+
+/// Whether a project's copy of this shader is what toonbox compiles: the scene and sky passes,
+/// post passes and the importable `shaders/common/` modules. Every other built-in shader (the
+/// present, silhouette and debug passes) is built in only, so `init` does not copy it and a copy
+/// in a project is reported (`Library::unused_shaders`).
+pub fn is_project_shader(path: &str) -> bool {
+    ["shaders/scene/toon.wgsl", "shaders/scene/sky.wgsl"].contains(&path)
+        || ["shaders/post/", "shaders/common/"].iter().any(|dir| {
+            path.strip_prefix(dir)
+                .is_some_and(|rest| !rest.contains('/'))
+        })
 }
 
 /// WGSL or GLSL fragment shaders; editor swap and backup files are not.

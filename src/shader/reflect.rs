@@ -301,9 +301,37 @@ pub fn merge(
             },
             None => p.default.clone(),
         };
+        let value = match p.range.and_then(|(lo, hi)| clamped(&value, lo, hi)) {
+            Some(inside) => {
+                let (lo, hi) = p.range.unwrap_or_default();
+                warnings.push(format!(
+                    "{pass}: the stored value of `{}` ({value:?}) is outside its @range({lo}, {hi}); clamped to {inside:?}",
+                    p.name
+                ));
+                inside
+            }
+            None => value,
+        };
         values.insert(p.name.clone(), value);
     }
     (values, warnings)
+}
+
+/// `value` clamped into `[lo, hi]` (every component), or `None` when it is already inside.
+fn clamped(value: &ParamValue, lo: f32, hi: f32) -> Option<ParamValue> {
+    let f = |x: f32| x.clamp(lo.min(hi), hi.max(lo));
+    let out = match *value {
+        ParamValue::F32(x) => ParamValue::F32(f(x)),
+        ParamValue::I32(x) => ParamValue::I32(f(x as f32).round() as i32),
+        ParamValue::U32(x) => ParamValue::U32(f(x as f32).max(0.0).round() as u32),
+        ParamValue::Bool(_) => return None,
+        ParamValue::Vec2(v) => ParamValue::Vec2(v.map(f)),
+        ParamValue::Vec3(v) => ParamValue::Vec3(v.map(f)),
+        ParamValue::Vec4(v) => ParamValue::Vec4(v.map(f)),
+        ParamValue::Color3(v) => ParamValue::Color3(v.map(f)),
+        ParamValue::Color4(v) => ParamValue::Color4(v.map(f)),
+    };
+    (out != *value).then_some(out)
 }
 
 /// Updates the stored map with `values`, keeping entries of fields the shader no longer has.

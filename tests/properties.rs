@@ -1,0 +1,189 @@
+//! Property tests for the three parsers that take whatever a stranger sends: scene files, OBJ
+//! meshes and screenshot metadata. Arbitrary and mutated input never panics, and every case
+//! finishes within a time bound. A few thousand cases per parser run in CI.
+
+use std::time::{Duration, Instant};
+
+use proptest::prelude::*;
+use proptest::sample::Index;
+use toonbox::render::View;
+use toonbox::scene::Scene;
+use toonbox::scene::mesh::{MeshOptions, load_obj};
+use toonbox::screenshot::{self, Shot};
+
+const CASES: u32 = 2000;
+const BOUND: Duration = Duration::from_secs(2);
+
+/// Runs `f`, failing the case if it takes longer than `BOUND`.
+fn bounded(what: &str, f: impl FnOnce()) -> Result<(), TestCaseError> {
+    let started = Instant::now();
+    f();
+    let took = started.elapsed();
+    prop_assert!(took < BOUND, "{what} took {took:?}");
+    Ok(())
+}
+
+/// Up to eight edits (replace, insert or delete one byte) at arbitrary places.
+fn edits() -> impl Strategy<Value = Vec<(Index, u8, u8)>> {
+    prop::collection::vec((any::<Index>(), any::<u8>(), 0u8..3), 1..8)
+}
+
+fn mutate(original: &[u8], edits: &[(Index, u8, u8)]) -> Vec<u8> {
+    let mut bytes = original.to_vec();
+    for (at, byte, kind) in edits {
+        if bytes.is_empty() {
+            bytes.push(*byte);
+            continue;
+        }
+        let i = at.index(bytes.len());
+        match kind {
+            0 => bytes[i] = *byte,
+            1 => bytes.insert(i, *byte),
+            _ => {
+                bytes.remove(i);
+            }
+        }
+    }
+    bytes
+}
+
+fn islands() -> &'static [u8] {
+    toonbox::scene::project::builtin("scenes/islands.ron").expect("built in")
+}
+
+/// The first lines of a real model (the whole file makes each case slow for no gain).
+fn cow_head() -> String {
+    let text = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/models/cow.obj"),
+    )
+    .expect("tests/models/cow.obj");
+    let vertices: Vec<&str> = text
+        .lines()
+        .filter(|l| l.starts_with("v "))
+        .take(120)
+        .collect();
+    let faces: Vec<&str> = text
+        .lines()
+        .filter(|l| l.starts_with("f "))
+        .take(80)
+        .collect();
+    let mut out = vertices.join("\n");
+    out.push('\n');
+    // Only faces whose indices exist among the kept vertices.
+    for f in faces {
+        let ok = f.split_whitespace().skip(1).all(|c| {
+            c.split('/')
+                .next()
+                .and_then(|i| i.parse::<usize>().ok())
+                .is_some_and(|i| i <= 120)
+        });
+        if ok {
+            out.push_str(f);
+            out.push('\n');
+        }
+    }
+    out
+}
+
+fn load(text: &str) {
+    let _ = load_obj(text, "p.obj", MeshOptions::default(), |_| {
+        Err("no material libraries here".into())
+    });
+}
+
+/// A screenshot whose metadata entries are the given texts.
+fn shot_with(scene: &str, camera: &str, view: &str) -> Vec<u8> {
+    let mut bytes = Vec::new();
+    let mut encoder = png::Encoder::new(&mut bytes, 2, 2);
+    encoder.set_color(png::ColorType::Rgba);
+    for (key, text) in [
+        ("toonbox:scene", scene),
+        ("toonbox:camera", camera),
+        ("toonbox:view", view),
+    ] {
+        encoder
+            .add_itxt_chunk(key.to_string(), text.to_string())
+            .expect("a keyword png accepts");
+    }
+    let mut writer = encoder.write_header().expect("header");
+    writer.write_image_data(&[0; 16]).expect("pixels");
+    writer.finish().expect("finish");
+    bytes
+}
+
+fn valid_shot() -> Vec<u8> {
+    let scene = Scene::builtin();
+    let camera = scene.cameras[0].clone();
+    let image = image::RgbaImage::new(2, 2);
+    screenshot::encode(
+        &image,
+        &Shot {
+            scene,
+            camera,
+            view: View::Final,
+            project: None,
+        },
+    )
+    .expect("encodes")
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: CASES, failure_persistence: None, ..ProptestConfig::default() })]
+
+    #[test]
+    fn the_scene_parser_takes_arbitrary_text(text in any::<String>()) {
+        bounded("Scene::parse", || { let _ = Scene::parse(&text, "p.ron"); })?;
+    }
+
+    #[test]
+    fn the_scene_parser_takes_mutated_scenes(edits in edits()) {
+        let bytes = mutate(islands(), &edits);
+        let text = String::from_utf8_lossy(&bytes);
+        bounded("Scene::parse", || { let _ = Scene::parse(&text, "p.ron"); })?;
+    }
+
+    #[test]
+    fn the_obj_loader_takes_arbitrary_lines(
+        lines in prop::collection::vec(
+            "(v|vt|vn|f|o|g|s|l|p|usemtl|mtllib|#)( [-+0-9./eEnaif]{0,10}){0,7}",
+            0..40,
+        )
+    ) {
+        let text = lines.join("\n");
+        bounded("load_obj", || load(&text))?;
+    }
+
+    #[test]
+    fn the_obj_loader_takes_mutated_models(edits in edits()) {
+        let bytes = mutate(cow_head().as_bytes(), &edits);
+        let text = String::from_utf8_lossy(&bytes);
+        bounded("load_obj", || load(&text))?;
+    }
+
+    #[test]
+    fn the_screenshot_reader_takes_arbitrary_bytes(bytes in prop::collection::vec(any::<u8>(), 0..256)) {
+        // With and without a PNG signature in front.
+        let mut signed = b"\x89PNG\r\n\x1a\n".to_vec();
+        signed.extend_from_slice(&bytes);
+        bounded("screenshot::parse", || {
+            let _ = screenshot::parse(&bytes, "p.png");
+            let _ = screenshot::parse(&signed, "p.png");
+        })?;
+    }
+
+    #[test]
+    fn the_screenshot_reader_takes_mutated_screenshots(edits in edits()) {
+        let bytes = mutate(&valid_shot(), &edits);
+        bounded("screenshot::parse", || { let _ = screenshot::parse(&bytes, "p.png"); })?;
+    }
+
+    #[test]
+    fn the_screenshot_reader_takes_arbitrary_metadata(
+        scene in any::<String>(),
+        camera in "(Camera\\(|\\(|name|eye|target|fov_y_deg|near|far|: |, |\"|[-0-9.eE]|NaN|inf|\\))*",
+        view in any::<String>(),
+    ) {
+        let bytes = shot_with(&scene, &camera, &view);
+        bounded("screenshot::parse", || { let _ = screenshot::parse(&bytes, "p.png"); })?;
+    }
+}
