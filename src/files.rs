@@ -88,6 +88,19 @@ pub enum FileError {
 }
 
 impl FileError {
+    /// The message without the path (for a diagnostic that names the file itself).
+    pub fn reason(&self) -> String {
+        let text = self.to_string();
+        match self {
+            FileError::NotRegular { path, .. }
+            | FileError::TooLarge { path, .. }
+            | FileError::Io { path, .. } => text
+                .strip_prefix(&format!("{path}: "))
+                .map_or(text.clone(), str::to_string),
+            FileError::EmptyPath => text,
+        }
+    }
+
     pub fn is_not_found(&self) -> bool {
         matches!(self, FileError::Io { message, .. } if message.starts_with(NOT_FOUND))
     }
@@ -98,6 +111,8 @@ const NOT_FOUND: &str = "file not found";
 fn mib(bytes: u64) -> String {
     if bytes >= MIB {
         format!("{:.1} MiB", bytes as f64 / MIB as f64)
+    } else if bytes >= 1024 && bytes % 1024 == 0 {
+        format!("{} KiB", bytes / 1024)
     } else {
         format!("{bytes} bytes")
     }

@@ -2,7 +2,10 @@
 //!
 //! `Live::update` runs once per frame. It drains the watcher, re-reads each changed path (retrying
 //! briefly while an editor's save has it missing), and drops the event when the content hash is
-//! unchanged. A changed shader recompiles every pass that uses it (directly or through imports);
+//! unchanged. A changed shader recompiles every pass that uses it (directly or through imports),
+//! off the UI thread: each compile runs on a worker (under `compile::COMPILE_BUDGET`), `update`
+//! waits a few milliseconds for it and otherwise picks the result up on a later frame (the worker
+//! wakes the UI when it is done), so a slow shader never freezes the editor;
 //! a changed scene file is re-parsed; a changed asset reloads the scene's assets. Whatever fails
 //! keeps the last good state drawing and is published in `diagnostics` until it is fixed. Nothing
 //! here touches the clock: a reload never moves time.
@@ -10,14 +13,15 @@
 use std::collections::{BTreeMap, BTreeSet, HashMap};
 use std::hash::{Hash, Hasher};
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use crate::diagnostic::{Diagnostic, Severity};
 use crate::render::Renderer;
 use crate::scene::assets::{self, SceneAssets};
 use crate::scene::{Project, Scene, SceneError};
-use crate::shader::Library;
 use crate::shader::watcher::Watcher;
+use crate::shader::{Compiled, Library};
 
 /// What one `update` did.
 #[derive(Debug, Default, Clone, PartialEq)]
@@ -35,9 +39,18 @@ impl Reloaded {
     }
 }
 
+/// A compile running on a worker thread.
+type PendingCompile = std::sync::mpsc::Receiver<Result<Compiled, Vec<Diagnostic>>>;
+
+/// How long `update` waits for a compile before leaving it to a later frame.
+const COMPILE_WAIT: Duration = Duration::from_millis(40);
+
 pub struct Live {
     pub library: Library,
     watcher: Watcher,
+    wake: Arc<dyn Fn() + Send + Sync>,
+    /// Passes being compiled, by path.
+    compiling: BTreeMap<String, PendingCompile>,
     /// The scene file, project-relative.
     scene_path: String,
     scene_file: PathBuf,
@@ -93,8 +106,9 @@ impl Live {
     pub fn open(
         scene_file: &Path,
         allow_outside: bool,
-        wake: impl Fn() + Send + 'static,
+        wake: impl Fn() + Send + Sync + 'static,
     ) -> Result<Live, String> {
+        let wake: Arc<dyn Fn() + Send + Sync> = Arc::new(wake);
         let project = Project::for_file(scene_file).allow_outside(allow_outside);
         let root = project.root().map(Path::to_path_buf).unwrap_or_default();
         let scene_file = scene_file
@@ -111,10 +125,13 @@ impl Live {
             .parent()
             .map(|p| vec![p.to_path_buf()])
             .unwrap_or_default();
-        let watcher = Watcher::new(&root, &extra, wake)?;
+        let woken = wake.clone();
+        let watcher = Watcher::new(&root, &extra, move || woken())?;
         Ok(Live {
             library: Library::new(project),
             watcher,
+            wake,
+            compiling: BTreeMap::new(),
             scene_path,
             scene_file,
             scene,
@@ -143,6 +160,58 @@ impl Live {
         }
     }
 
+    /// Starts compiling `pass` on a worker; a compile of it already running is superseded.
+    fn start_compile(&mut self, pass: &str) {
+        let Some(contract) = Renderer::contract_of(pass) else {
+            return;
+        };
+        let (tx, rx) = std::sync::mpsc::channel();
+        let (library, path, wake) = (self.library.clone(), pass.to_string(), self.wake.clone());
+        let started = std::thread::Builder::new()
+            .name("toonbox-live-compile".into())
+            .spawn(move || {
+                let _ = tx.send(crate::shader::compile(&library, &path, Some(contract)));
+                wake();
+            });
+        if started.is_ok() {
+            self.compiling.insert(pass.to_string(), rx);
+        }
+    }
+
+    /// Installs the compiles that have finished (waiting at most `COMPILE_WAIT` in all).
+    fn finish_compiles(&mut self, renderer: &mut Renderer, done: &mut Reloaded) {
+        let deadline = Instant::now() + COMPILE_WAIT;
+        let passes: Vec<String> = self.compiling.keys().cloned().collect();
+        for pass in passes {
+            let Some(rx) = self.compiling.get(&pass) else {
+                continue;
+            };
+            let result = match rx.recv_timeout(deadline.saturating_duration_since(Instant::now())) {
+                Ok(result) => result,
+                Err(std::sync::mpsc::RecvTimeoutError::Timeout) => continue,
+                Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => {
+                    self.compiling.remove(&pass);
+                    continue;
+                }
+            };
+            self.compiling.remove(&pass);
+            match result
+                .and_then(|compiled| renderer.install_shader(&self.library, &pass, compiled))
+            {
+                Ok(rebuilt) => {
+                    self.diagnostics.remove(&pass);
+                    if rebuilt {
+                        done.shaders.push(pass.to_string());
+                    }
+                }
+                Err(found) => {
+                    // Keyed by the pass, so fixing an imported file clears it too.
+                    self.diagnostics.insert(pass.to_string(), found);
+                }
+            }
+        }
+    }
+
     /// Applies every change since the last call to `renderer`.
     pub fn update(&mut self, renderer: &mut Renderer) -> Reloaded {
         let mut done = Reloaded::default();
@@ -162,40 +231,22 @@ impl Live {
             self.hashes.insert(path.clone(), hash);
             changed.insert(path);
         }
+        // Shaders: each pass whose inputs changed, or that is currently failing (its new inputs
+        // are unknown until it compiles), starts compiling on a worker.
+        if !changed.is_empty() {
+            let inputs = renderer.shader_inputs();
+            for (pass, files) in &inputs {
+                let uses_changed = files.iter().any(|f| changed.contains(f));
+                let failing = self.diagnostics.contains_key(pass)
+                    && changed.iter().any(|c| c.starts_with("shaders/"));
+                if uses_changed || failing {
+                    self.start_compile(pass);
+                }
+            }
+        }
+        self.finish_compiles(renderer, &mut done);
         if changed.is_empty() {
             return done;
-        }
-        // Shaders: each pass whose inputs changed, or that is currently failing (its new inputs
-        // are unknown until it compiles).
-        let inputs = renderer.shader_inputs();
-        // Every pass drawing now: the scene's own and each post pass of the chain.
-        for pass in inputs.keys().map(String::as_str) {
-            let uses_changed = inputs
-                .get(pass)
-                .is_some_and(|files| files.iter().any(|f| changed.contains(f)));
-            let failing = self.diagnostics.contains_key(pass)
-                && changed.iter().any(|c| c.starts_with("shaders/"));
-            if !(uses_changed || failing) {
-                continue;
-            }
-            match renderer.reload_shader(&self.library, pass) {
-                Ok(rebuilt) => {
-                    self.diagnostics.remove(pass);
-                    if rebuilt {
-                        done.shaders.push(pass.to_string());
-                    }
-                }
-                Err(found) => {
-                    self.diagnostics.remove(pass);
-                    for d in found {
-                        // Keyed by the pass, so fixing an imported file clears it too.
-                        self.diagnostics
-                            .entry(pass.to_string())
-                            .or_default()
-                            .push(d);
-                    }
-                }
-            }
         }
         // The scene file and the assets it uses.
         let scene_changed = changed.contains(&self.scene_path);

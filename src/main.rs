@@ -213,7 +213,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
         Some(Command::GenerateAssets { dir }) => {
             let dir = dir.unwrap_or_else(|| PathBuf::from("."));
             let written = toonbox::scene::generate::write_all(&dir)
-                .map_err(|e| CliError::User(format!("{}: {e}", dir.display())))?;
+                .map_err(|e| CliError::User(e.to_string()))?;
             println!("wrote {} assets to {}", written.len(), dir.display());
             Ok(())
         }

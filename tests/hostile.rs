@@ -157,7 +157,13 @@ fn the_test_models_are_in_the_repository_with_their_origin() {
 fn screenshot_metadata_never_widens_what_is_read() {
     let secret = temp("shot-secret");
     green_png(&secret.join("secret.png"));
+    // The screenshots sit in a project of their own: that is the project they render in.
     let dir = temp("shot");
+    assert!(
+        run_within(toonbox().arg("init").arg(&dir), LIMIT)
+            .status
+            .success()
+    );
     let camera = Scene::parse(&scene_text("Color((1.0, 1.0, 1.0))"), "x")
         .unwrap()
         .cameras[0]
@@ -336,7 +342,13 @@ fn a_kill_during_a_render_leaves_the_old_file_or_the_new_one() {
     let out_png = dir.join("out.png");
     let old = b"the previous render".to_vec();
     let mut saw_new = false;
-    for delay_ms in [0, 30, 80, 150, 300, 500, 800, 1200, 1800, 2600, 4000] {
+    let delays = [
+        0, 30, 80, 150, 300, 500, 800, 1200, 1800, 2600, 4000, 6000, 9000, 15000,
+    ];
+    for (i, delay_ms) in delays.into_iter().enumerate() {
+        if saw_new && i >= 8 {
+            break;
+        }
         std::fs::write(&out_png, &old).unwrap();
         let mut child = toonbox()
             .current_dir(&dir)
@@ -586,7 +598,14 @@ fn png_header(w: u32, h: u32) -> Vec<u8> {
     {
         let mut encoder = png::Encoder::new(&mut bytes, w, h);
         encoder.set_color(png::ColorType::Grayscale);
-        let writer = encoder.write_header().unwrap();
+        let mut writer = encoder.write_header().unwrap();
+        // An empty zlib stream: enough for a decoder to read the header and stop at the data.
+        writer
+            .write_chunk(
+                png::chunk::IDAT,
+                &[0x78, 0x9c, 0x03, 0x00, 0x00, 0x00, 0x00, 0x01],
+            )
+            .unwrap();
         drop(writer);
     }
     bytes
@@ -669,18 +688,23 @@ fn device_limits_give_placeholders_and_warnings_not_aborts() {
     use toonbox::cli::{LoadedScene, render_from};
     use toonbox::render::{Gpu, RenderSettings};
     use toonbox::scene::{Project, assets};
-    // A device with a 64-texel limit, so the limit paths run without gigabytes.
-    let gpu = Gpu::headless_within(Some(64)).expect("a software adapter");
-    assert_eq!(gpu.device.limits().max_texture_dimension_2d, 64);
-    let mut text = scene_text(r#"Texture("assets/textures/brick_albedo.png")"#);
-    // 70 ramps: more rows than the atlas can hold.
-    let ramps: String = (0..70)
-        .map(|i| format!(r#""r{i:02}": Ramp(stops: [Stop(at: 0.0, value: (1.0, 1.0, 1.0))]),"#))
+    // A device with a 256-texel limit (a ramp's width), so the limit paths run without gigabytes.
+    let gpu = Gpu::headless_within(Some(256)).expect("a software adapter");
+    assert_eq!(gpu.device.limits().max_texture_dimension_2d, 256);
+    let dir = temp("device-limits");
+    std::fs::create_dir_all(dir.join("assets/textures")).unwrap();
+    image::RgbaImage::from_pixel(300, 200, image::Rgba([0, 200, 0, 255]))
+        .save(dir.join("assets/textures/big.png"))
+        .unwrap();
+    let mut text = scene_text(r#"Texture("assets/textures/big.png")"#);
+    // 300 ramps: more rows than the atlas can hold.
+    let ramps: String = (0..300)
+        .map(|i| format!(r#""r{i:03}": Ramp(stops: [Stop(at: 0.0, value: (1.0, 1.0, 1.0))]),"#))
         .collect();
     text = text.replace(r#"ramps: {"#, &format!("ramps: {{{ramps}"));
-    text = text.replace(r#"ramp: "flat""#, r#"ramp: "r69""#);
+    text = text.replace(r#"ramp: "flat""#, r#"ramp: "r299""#);
     let scene = Scene::parse(&text, "limits.ron").unwrap();
-    let project = Project::builtin();
+    let project = Project::at(&dir);
     let assets = assets::load(&scene, &project);
     let loaded = LoadedScene {
         scene,
@@ -698,19 +722,22 @@ fn device_limits_give_placeholders_and_warnings_not_aborts() {
         &gpu,
         &loaded.scene,
         &loaded.assets,
-        &toonbox::shader::Library::default(),
+        &toonbox::shader::Library::new(loaded.project.clone()),
         48,
         32,
     );
     let warnings: Vec<String> = renderer.diagnostics.iter().map(|d| d.to_string()).collect();
     let all = warnings.join("\n");
-    assert!(all.contains("downscaled to 64×64"), "{all}");
-    assert!(all.contains("ramp atlas holds 64"), "{all}");
+    assert!(
+        all.contains("300×200 is over this GPU's texture limit (256); downscaled to 256×170"),
+        "{all}"
+    );
+    assert!(all.contains("ramp atlas holds 256"), "{all}");
     assert!(gpu.errors.lock().unwrap().is_empty(), "{:?}", gpu.errors);
 
     // A size beyond the device is an error before any work.
-    let err = render_from(&gpu, &loaded, &camera, (65, 32), settings).unwrap_err();
-    assert!(err.to_string().contains("at most 64x64"), "{err}");
+    let err = render_from(&gpu, &loaded, &camera, (257, 32), settings).unwrap_err();
+    assert!(err.to_string().contains("at most 256x256"), "{err}");
 }
 
 #[test]
@@ -999,11 +1026,17 @@ fn a_project_shader_toonbox_never_reads_is_reported() {
         !dir.join("shaders/scene/present.wgsl").exists(),
         "init copies only shaders a project can change"
     );
-    std::fs::write(
-        dir.join("shaders/scene/present.wgsl"),
-        toonbox::scene::project::builtin("shaders/scene/present.wgsl").unwrap(),
-    )
-    .unwrap();
+    // An unchanged copy (older projects have one) is not worth a warning; an edited one is.
+    let present = toonbox::scene::project::builtin("shaders/scene/present.wgsl").unwrap();
+    std::fs::write(dir.join("shaders/scene/present.wgsl"), present).unwrap();
+    let out = render(
+        &["scenes/islands.ron", "-o", "x.png", "--view", "albedo"],
+        &dir,
+    );
+    assert!(!stderr(&out).contains("present.wgsl"), "{}", stderr(&out));
+    let mut edited = present.to_vec();
+    edited.extend_from_slice(b"\n// my edit\n");
+    std::fs::write(dir.join("shaders/scene/present.wgsl"), edited).unwrap();
     let out = render(
         &["scenes/islands.ron", "-o", "x.png", "--view", "albedo"],
         &dir,

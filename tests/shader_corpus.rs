@@ -68,22 +68,32 @@ fn cases() -> Vec<Case> {
         .collect();
     paths.sort();
     let mut cases: Vec<Case> = paths.iter().map(|p| parse(p)).collect();
-    // A 5 MB file (generated here rather than committed): valid comments, an error on the last line.
-    let mut big = String::with_capacity(5 << 20);
-    while big.len() < 5 << 20 {
-        big.push_str(
-            "// padding padding padding padding padding padding padding padding padding\n",
-        );
+    // A file just under the shader size limit (generated here rather than committed): valid
+    // comments, an error on the last line. And one of 5 MB: refused by its size, before parsing.
+    let padding = "// padding padding padding padding padding padding padding padding padding\n";
+    let limit = toonbox::files::FileKind::Shader.limit() as usize;
+    let mut big = String::with_capacity(limit);
+    while big.len() + padding.len() + 16 < limit {
+        big.push_str(padding);
     }
     let last_line = big.lines().count() as u32 + 1;
     big.push_str("fn broken( {\n");
     cases.push(Case {
-        name: "five_megabytes".into(),
+        name: "at_the_size_limit".into(),
         path: "shaders/scene/toon.wgsl".into(),
         line: last_line,
         column: 12,
         message: "expected".into(),
         files: vec![("shaders/scene/toon.wgsl".into(), big.into_bytes())],
+    });
+    let huge = padding.repeat((5 << 20) / padding.len());
+    cases.push(Case {
+        name: "five_megabytes".into(),
+        path: "shaders/scene/toon.wgsl".into(),
+        line: 0,
+        column: 0,
+        message: "too large for a shader (5.0 MiB; the limit is 256 KiB)".into(),
+        files: vec![("shaders/scene/toon.wgsl".into(), huge.into_bytes())],
     });
     cases
 }

@@ -155,6 +155,17 @@ impl PostChain {
         path: &str,
     ) -> Result<bool, Vec<Diagnostic>> {
         let compiled = compile(library, path, Some(&POST))?;
+        self.install(gpu, path, compiled)
+    }
+
+    /// Builds a post shader compiled elsewhere (live reload compiles off the UI thread); false
+    /// when its inputs are unchanged.
+    pub fn install(
+        &mut self,
+        gpu: &Gpu,
+        path: &str,
+        compiled: Compiled,
+    ) -> Result<bool, Vec<Diagnostic>> {
         if self
             .built
             .get(path)

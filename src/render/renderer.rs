@@ -227,8 +227,34 @@ impl Renderer {
         library: &Library,
         path: &str,
     ) -> Result<bool, Vec<Diagnostic>> {
+        let Some(contract) = Renderer::contract_of(path) else {
+            return Ok(false);
+        };
+        let compiled = crate::shader::compile(library, path, Some(contract))?;
+        self.install_shader(library, path, compiled)
+    }
+
+    /// The contract a pass shader is compiled against (none: not a pass this renderer draws).
+    pub fn contract_of(path: &str) -> Option<&'static Contract> {
         if path.starts_with("shaders/post/") {
-            let rebuilt = self.post.reload(&self.gpu, library, path)?;
+            return Some(&contract::POST);
+        }
+        PASS_SHADERS
+            .iter()
+            .find(|(p, _)| *p == path)
+            .map(|(_, c)| *c)
+    }
+
+    /// Builds the pipelines of a pass shader compiled elsewhere (live reload compiles off the UI
+    /// thread) and swaps them in; false when its inputs are unchanged.
+    pub fn install_shader(
+        &mut self,
+        library: &Library,
+        path: &str,
+        compiled: Compiled,
+    ) -> Result<bool, Vec<Diagnostic>> {
+        if path.starts_with("shaders/post/") {
+            let rebuilt = self.post.install(&self.gpu, path, compiled)?;
             if rebuilt {
                 // Re-merge the stored values against the new parameter layout.
                 let entries = self.post.entries();
@@ -236,10 +262,6 @@ impl Renderer {
             }
             return Ok(rebuilt);
         }
-        let Some((_, contract)) = PASS_SHADERS.iter().find(|(p, _)| *p == path) else {
-            return Ok(false);
-        };
-        let compiled = crate::shader::compile(library, path, Some(contract))?;
         if self
             .shaders
             .get(path)
@@ -249,8 +271,10 @@ impl Renderer {
         }
         let built = if path == TOON {
             self.scene_pass.rebuild(&self.gpu, &compiled)
-        } else {
+        } else if path == SKY {
             self.sky_pass.rebuild(&self.gpu, &compiled)
+        } else {
+            return Ok(false);
         };
         built.map_err(|e| {
             vec![Diagnostic::file(

@@ -161,7 +161,7 @@ pub fn unit_cube() -> MeshData {
 pub fn load_mesh(project: &Project, path: &str) -> Result<LoadedObj, Diagnostic> {
     let bytes = project
         .read(path)
-        .map_err(|e| Diagnostic::file(path, Severity::Error, e.to_string(), vec![]))?;
+        .map_err(|e| Diagnostic::file(path, Severity::Error, e.reason(), vec![]))?;
     let text = String::from_utf8_lossy(&bytes);
     let dir = std::path::Path::new(path)
         .parent()
@@ -228,7 +228,7 @@ pub fn load_with(scene: &Scene, project: &Project, mut assets: SceneAssets) -> S
         assets.meshes.insert(object.mesh.clone(), mesh);
     }
     let load_image = |assets: &mut SceneAssets, path: &str| -> Image {
-        let decoded = project.read(path).map_err(|e| e.to_string()).and_then(|b| {
+        let decoded = project.read(path).map_err(|e| e.reason()).and_then(|b| {
             Image::decode(&b).map_err(|e| format!("{path}: not a readable image: {e}"))
         });
         match decoded {

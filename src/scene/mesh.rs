@@ -211,22 +211,24 @@ fn degenerate(t: &[Corner; 3]) -> bool {
     n.length_squared() <= 1e-20 || n.is_nan()
 }
 
-/// Angle-weighted vertex normals over welded positions, split at creases.
+/// Angle-weighted vertex normals over welded positions, split at creases: a corner's normal sums
+/// the faces around its position whose normals are within the crease angle of its own face's.
 ///
-/// Corners are grouped across *smooth edges* (two faces sharing an edge whose normals are within
-/// the crease angle); each group shares one normal, the angle-weighted sum of its faces' normals.
-/// One pass over the edges with a union-find, so the cost is linear in the triangles however many
-/// meet at one vertex (a 160k-triangle fan costs what a 160k-triangle grid does).
+/// Faces around a position are first merged by identical normal (a flat fan is one class), so the
+/// pairwise test costs the square of the *distinct* normals there. Where even those exceed
+/// `EXACT_CLASSES` (the apex of a 160k-triangle cone), the corners there are grouped across smooth
+/// edges instead (a union-find over the mesh's edges): linear, and the same on ordinary surfaces.
 fn smooth_normals(triangles: &mut [[Corner; 3]], crease_angle_deg: f32) {
+    const EXACT_CLASSES: usize = 64;
     // `+ 0.0` turns −0.0 into 0.0, so both weld together.
-    let key = |p: Vec3| p.to_array().map(|x| (x + 0.0).to_bits());
+    let bits = |v: Vec3| v.to_array().map(|x| (x + 0.0).to_bits());
     let mut ids: HashMap<[u32; 3], u32> = HashMap::new();
     let vertex: Vec<[u32; 3]> = triangles
         .iter()
         .map(|t| {
             t.map(|c| {
                 let next = ids.len() as u32;
-                *ids.entry(key(c.position)).or_insert(next)
+                *ids.entry(bits(c.position)).or_insert(next)
             })
         })
         .collect();
@@ -238,9 +240,68 @@ fn smooth_normals(triangles: &mut [[Corner; 3]], crease_angle_deg: f32) {
                 .normalize_or_zero()
         })
         .collect();
+    let angle_at = |t: &[Corner; 3], k: usize| {
+        let p = t[k].position;
+        let a = (t[(k + 1) % 3].position - p).normalize_or_zero();
+        let b = (t[(k + 2) % 3].position - p).normalize_or_zero();
+        a.dot(b).clamp(-1.0, 1.0).acos()
+    };
     let cos_crease = crease_angle_deg.to_radians().cos();
-    // Corner `3 * face + k`; each starts in a group of its own.
-    let mut groups = UnionFind::new(triangles.len() * 3);
+    // Corners (`3 * face + k`) in order of their welded position.
+    let mut corners: Vec<usize> = (0..triangles.len() * 3).collect();
+    corners.sort_unstable_by_key(|&c| vertex[c / 3][c % 3]);
+    let mut result = vec![Vec3::ZERO; corners.len()];
+    let mut edge_groups: Option<UnionFind> = None;
+    for run in corners.chunk_by(|&a, &b| vertex[a / 3][a % 3] == vertex[b / 3][b % 3]) {
+        // The distinct face normals here, each with its angle-weighted sum.
+        let mut class_of: HashMap<[u32; 3], usize> = HashMap::new();
+        let mut classes: Vec<(Vec3, Vec3)> = Vec::new();
+        for &c in run {
+            let n = face_normals[c / 3];
+            let i = *class_of.entry(bits(n)).or_insert_with(|| {
+                classes.push((n, Vec3::ZERO));
+                classes.len() - 1
+            });
+            classes[i].1 += n * angle_at(&triangles[c / 3], c % 3);
+        }
+        if classes.len() <= EXACT_CLASSES {
+            let sums: Vec<Vec3> = classes
+                .iter()
+                .map(|(own, _)| {
+                    classes
+                        .iter()
+                        .filter(|(n, _)| n.dot(*own) >= cos_crease)
+                        .map(|(_, weighted)| *weighted)
+                        .sum()
+                })
+                .collect();
+            for &c in run {
+                let own = face_normals[c / 3];
+                result[c] = sums[class_of[&bits(own)]].normalize_or(own);
+            }
+        } else {
+            let groups = edge_groups
+                .get_or_insert_with(|| smooth_edge_groups(&vertex, &face_normals, cos_crease));
+            let mut sums: HashMap<usize, Vec3> = HashMap::new();
+            for &c in run {
+                *sums.entry(groups.find(c)).or_default() +=
+                    face_normals[c / 3] * angle_at(&triangles[c / 3], c % 3);
+            }
+            for &c in run {
+                result[c] = sums[&groups.find(c)].normalize_or(face_normals[c / 3]);
+            }
+        }
+    }
+    for (f, t) in triangles.iter_mut().enumerate() {
+        for (k, corner) in t.iter_mut().enumerate() {
+            corner.normal = Some(result[3 * f + k]);
+        }
+    }
+}
+
+/// Corners (`3 * face + k`) joined across every edge whose two faces are within the crease angle.
+fn smooth_edge_groups(vertex: &[[u32; 3]], face_normals: &[Vec3], cos_crease: f32) -> UnionFind {
+    let mut groups = UnionFind::new(vertex.len() * 3);
     // The first face seen on each undirected edge, with its corners at the edge's two ends.
     let mut first_side: HashMap<(u32, u32), (usize, usize, usize)> = HashMap::new();
     for (f, v) in vertex.iter().enumerate() {
@@ -250,11 +311,10 @@ fn smooth_normals(triangles: &mut [[Corner; 3]], crease_angle_deg: f32) {
                 continue;
             }
             let (ca, cb) = (3 * f + k, 3 * f + (k + 1) % 3);
-            let edge = (a.min(b), a.max(b));
             let (lo, hi) = if a < b { (ca, cb) } else { (cb, ca) };
-            match first_side.get(&edge) {
+            match first_side.get(&(a.min(b), a.max(b))) {
                 None => {
-                    first_side.insert(edge, (f, lo, hi));
+                    first_side.insert((a.min(b), a.max(b)), (f, lo, hi));
                 }
                 Some(&(g, g_lo, g_hi)) => {
                     if face_normals[f].dot(face_normals[g]) >= cos_crease {
@@ -265,22 +325,7 @@ fn smooth_normals(triangles: &mut [[Corner; 3]], crease_angle_deg: f32) {
             }
         }
     }
-    let mut sums = vec![Vec3::ZERO; triangles.len() * 3];
-    for (f, t) in triangles.iter().enumerate() {
-        for k in 0..3 {
-            let p = t[k].position;
-            let a = (t[(k + 1) % 3].position - p).normalize_or_zero();
-            let b = (t[(k + 2) % 3].position - p).normalize_or_zero();
-            let angle = a.dot(b).clamp(-1.0, 1.0).acos();
-            sums[groups.find(3 * f + k)] += face_normals[f] * angle;
-        }
-    }
-    for (f, t) in triangles.iter_mut().enumerate() {
-        for (k, corner) in t.iter_mut().enumerate() {
-            let n = sums[groups.find(3 * f + k)];
-            corner.normal = Some(n.normalize_or(face_normals[f]));
-        }
-    }
+    groups
 }
 
 /// Disjoint sets of indices (path halving, union by size).

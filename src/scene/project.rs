@@ -85,6 +85,17 @@ pub enum AssetError {
     File(FileError),
 }
 
+impl AssetError {
+    /// The message for a diagnostic that already names the project path (the disk path of a
+    /// file that could not be read is left out).
+    pub fn reason(&self) -> String {
+        match self {
+            AssetError::File(e) => e.reason(),
+            other => other.to_string(),
+        }
+    }
+}
+
 /// A project root (or none: the built-in project) and the user's permission to leave it.
 #[derive(Debug, Clone, Default)]
 pub struct Project {

@@ -113,11 +113,28 @@ struct CommonModule {
 }
 
 fn import_names(source: &str) -> Vec<String> {
-    naga_oil::compose::get_preprocessor_data(source)
+    let mut names: Vec<String> = naga_oil::compose::get_preprocessor_data(source)
         .1
         .into_iter()
         .map(|i| i.import)
-        .collect()
+        .collect();
+    // naga_oil lists only the imports the code uses; an `#import` whose items are all unused must
+    // still be composed (naga alone cannot read the directive and would report "found `#`").
+    for line in source.lines() {
+        if let Some(rest) = line.trim_start().strip_prefix("#import") {
+            let path: String = rest
+                .trim_start()
+                .chars()
+                .take_while(|c| c.is_alphanumeric() || *c == '_' || *c == ':')
+                .collect();
+            let path = path.trim_end_matches(':');
+            let known = |n: &String| path == n || path.starts_with(&format!("{n}::"));
+            if !path.is_empty() && !names.iter().any(known) {
+                names.push(path.to_string());
+            }
+        }
+    }
+    names
 }
 
 /// Byte offset of the `#import` line naming `module` in `source`.
@@ -599,9 +616,11 @@ mod tests {
 
     #[test]
     fn preprocessor_reports_imports() {
-        // naga_oil reports the imports a file uses (unused ones are never loaded).
+        // naga_oil reports the modules a file uses; an unused import is still listed.
         let src = "#import toonbox::cycle_a::value_a\n#import toonbox::frame::Frame\nfn f(x: Frame) -> f32 { return value_a(); }\n";
         let names = import_names(src);
         assert_eq!(names.len(), 2, "{names:?}");
+        let unused = import_names("#import toonbox::fullscreen::FullscreenVertex\nfn f() {}\n");
+        assert_eq!(unused, ["toonbox::fullscreen::FullscreenVertex"]);
     }
 }

@@ -26,6 +26,7 @@ impl Library {
         let bytes = self.project.read(path).map_err(|e| {
             let message = match &e {
                 AssetError::Missing { .. } => "shader file not found".to_string(),
+                AssetError::File(file) => file.reason(),
                 other => other.to_string(),
             };
             Diagnostic::file(path, Severity::Error, message, vec![])
@@ -48,8 +49,8 @@ impl Library {
             })
     }
 
-    /// A warning for each shader file in the project's `shaders/` that toonbox never reads, so
-    /// that editing it would silently change nothing.
+    /// A warning for each edited shader file in the project's `shaders/` that toonbox never
+    /// reads, so that the edit would silently change nothing.
     pub fn unused_shaders(&self) -> Vec<Diagnostic> {
         let Some(root) = self.project.root() else {
             return Vec::new();
@@ -69,7 +70,15 @@ impl Library {
                     dirs.push(path);
                 } else if let Ok(rel) = path.strip_prefix(root) {
                     let rel = rel.to_string_lossy().replace('\\', "/");
-                    if is_shader(&rel) && !is_project_shader(&rel) {
+                    // An unchanged copy of a built-in one (older projects have them) changes
+                    // nothing either, but nobody edited it: only an edited copy is reported.
+                    let edited = || {
+                        crate::files::read(&path, crate::files::FileKind::Shader)
+                            .ok()
+                            .as_deref()
+                            != crate::scene::project::builtin(&rel)
+                    };
+                    if is_shader(&rel) && !is_project_shader(&rel) && edited() {
                         found.push(rel);
                     }
                 }

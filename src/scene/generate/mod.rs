@@ -25,14 +25,10 @@ pub fn files() -> Vec<(String, Vec<u8>)> {
 }
 
 /// Writes every generated asset below `dir` (a project folder).
-pub fn write_all(dir: &Path) -> std::io::Result<Vec<String>> {
+pub fn write_all(dir: &Path) -> Result<Vec<String>, crate::files::FileError> {
     let mut written = Vec::new();
     for (path, bytes) in files() {
-        let full = dir.join(&path);
-        if let Some(parent) = full.parent() {
-            std::fs::create_dir_all(parent)?;
-        }
-        std::fs::write(&full, bytes)?;
+        crate::files::write_atomically(&dir.join(&path), &bytes)?;
         written.push(path);
     }
     Ok(written)
