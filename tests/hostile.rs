@@ -791,39 +791,64 @@ fn fan_obj(n: usize, apex_height: f32) -> String {
     obj
 }
 
+/// A 400×200 grid of quads: 160k triangles, six around each vertex.
+fn grid_obj() -> String {
+    let (w, h) = (400, 200);
+    let mut obj = String::new();
+    for y in 0..=h {
+        for x in 0..=w {
+            obj.push_str(&format!(
+                "v {} {} {}\n",
+                x as f32 / 40.0,
+                y as f32 / 40.0,
+                ((x * y) % 7) as f32 * 0.01
+            ));
+        }
+    }
+    for y in 0..h {
+        for x in 0..w {
+            let i = y * (w + 1) + x + 1;
+            obj.push_str(&format!("f {} {} {} {}\n", i, i + 1, i + w + 2, i + w + 1));
+        }
+    }
+    obj
+}
+
 #[test]
 fn normals_and_adjacency_of_a_huge_fan_are_not_quadratic() {
     use toonbox::scene::edges::EdgeMesh;
     use toonbox::scene::mesh::{MeshOptions, load_obj};
-    // Flat and as a cone: one vertex with 160k triangles around it.
-    for apex in [0.0, -0.5] {
-        let obj = fan_obj(160_000, apex);
+    let time = |obj: &str| {
         let started = Instant::now();
-        let loaded = load_obj(&obj, "fan.obj", MeshOptions::default(), |_| {
-            Err(String::new())
-        })
-        .expect("loads");
+        let loaded =
+            load_obj(obj, "m.obj", MeshOptions::default(), |_| Err(String::new())).expect("loads");
         let edges = EdgeMesh::build(&loaded.mesh);
-        let took = started.elapsed();
-        assert_eq!(loaded.mesh.indices.len(), 3 * 160_000);
+        (started.elapsed(), loaded.mesh.indices.len() / 3, edges)
+    };
+    let (grid, grid_triangles, _) = time(&grid_obj());
+    eprintln!("160k-triangle grid: normals + adjacency in {grid:?}");
+    assert_eq!(grid_triangles, 160_000);
+    // Flat and as a cone: one vertex with 160k triangles around it, which costs about what the
+    // grid does (it took 38.7 s when the normals were quadratic in the triangles at a vertex).
+    for apex in [0.0, -0.5] {
+        let (took, triangles, edges) = time(&fan_obj(160_000, apex));
+        eprintln!("160k-triangle fan (apex height {apex}): normals + adjacency in {took:?}");
+        assert_eq!(triangles, 160_000);
         assert_eq!(edges.boundary_edges, 160_000);
-        assert!(took < Duration::from_secs(10), "apex {apex}: {took:?}");
+        assert!(
+            took < grid * 4 + Duration::from_secs(1),
+            "apex {apex}: {took:?} against {grid:?} for the grid"
+        );
     }
 }
 
 #[test]
 fn a_huge_face_line_is_linear_or_an_error() {
     use toonbox::scene::mesh::{MeshOptions, load_obj};
-    // ~10 MB on one `f` line.
-    let n = 1_000_000;
-    let mut obj = String::new();
-    for i in 0..n {
-        let a = i as f32 / n as f32 * std::f32::consts::TAU;
-        obj.push_str(&format!("v {} {} 0\n", a.cos(), a.sin()));
-    }
-    obj.push('f');
-    for i in 1..=n {
-        obj.push_str(&format!(" {i}"));
+    // 10 MB on one `f` line, over the four corners of a square (most of the fan is degenerate).
+    let mut obj = String::from("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf");
+    while obj.len() < 10_000_000 {
+        obj.push_str(" 1 2 3 4");
     }
     obj.push('\n');
     let started = Instant::now();
@@ -831,9 +856,14 @@ fn a_huge_face_line_is_linear_or_an_error() {
         Err(String::new())
     });
     let took = started.elapsed();
+    eprintln!(
+        "a {} MB face line: {} in {took:?}",
+        obj.len() / 1_000_000,
+        if result.is_ok() { "loaded" } else { "refused" }
+    );
     assert!(took < Duration::from_secs(15), "{took:?}");
     if let Err(e) = result {
-        assert!(e.to_string().contains("huge.obj:"), "{e}");
+        assert!(e.to_string().contains("huge.obj:5"), "{e}");
     }
 }
 

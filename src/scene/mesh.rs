@@ -387,6 +387,10 @@ fn weld(flat: Vec<MeshVertex>, has_tangents: bool) -> MeshData {
     mesh
 }
 
+/// The most corners one `f` line may have (real polygons have a handful; a 10 MB face line would
+/// otherwise be triangulated into millions of slivers).
+pub const MAX_FACE_CORNERS: usize = 65_536;
+
 /// Rejects non-finite coordinates and out-of-range face indices, naming the line.
 fn scan_lines(text: &str, path: &str) -> Result<(), MeshError> {
     let at = |line: usize, message: String| MeshError::AtLine {
@@ -435,6 +439,15 @@ fn scan_lines(text: &str, path: &str) -> Result<(), MeshError> {
     }
     let totals = [nv, nt, nn];
     for (line_no, line, sv, st, sn) in faces {
+        let corners = line.split_whitespace().count().saturating_sub(1);
+        if corners > MAX_FACE_CORNERS {
+            return Err(at(
+                line_no,
+                format!(
+                    "a face with {corners} corners; toonbox reads faces of at most {MAX_FACE_CORNERS} (split it into smaller polygons)"
+                ),
+            ));
+        }
         let seen = [sv, st, sn];
         for corner in line.split_whitespace().skip(1) {
             for (slot, part) in corner.split('/').enumerate().take(3) {
