@@ -1,19 +1,16 @@
 //! The `toonbox` binary as a user runs it: exit codes, one-line errors, `init`, `check`, `render`.
 
+mod common;
+
 use std::path::PathBuf;
 use std::process::Command;
 
 fn toonbox() -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_toonbox"));
-    c.env("RUST_LOG", "error");
-    c
+    common::toonbox("error")
 }
 
 fn temp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("toonbox-cli-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    common::temp("cli", name)
 }
 
 #[test]

@@ -17,16 +17,11 @@ use toonbox::scene::{Camera, Scene};
 use toonbox::screenshot::Shot;
 
 fn toonbox() -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_toonbox"));
-    c.env("RUST_LOG", "warn");
-    c
+    common::toonbox("warn")
 }
 
 fn temp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("toonbox-hostile-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    common::temp("hostile", name)
 }
 
 /// Runs `cmd` to completion within `limit`; a child still running then is killed and the test fails.

@@ -10,6 +10,7 @@
 #![allow(dead_code)]
 
 use std::path::PathBuf;
+use std::process::Command;
 use std::sync::OnceLock;
 
 use image::RgbaImage;
@@ -28,6 +29,21 @@ pub fn gpu() -> &'static Gpu {
              mesa-vulkan-drivers (lavapipe) or use WGPU_BACKEND=gl (llvmpipe)."
         ),
     })
+}
+
+/// The `toonbox` binary, quiet but for errors and warnings.
+pub fn toonbox(log: &str) -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_toonbox"));
+    c.env("RUST_LOG", log);
+    c
+}
+
+/// A fresh, empty temporary folder for one test (`group` and `name` keep tests apart).
+pub fn temp(group: &str, name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("toonbox-{group}-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
 }
 
 fn root() -> PathBuf {
