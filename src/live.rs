@@ -272,13 +272,14 @@ impl Live {
         }
         if scene_changed || assets_changed {
             self.assets = assets::load(&self.scene, self.library.project());
-            let warnings = self.assets.warnings.clone();
+            renderer.set_scene(&self.scene, &self.assets, &self.library);
+            let mut warnings = self.assets.warnings.clone();
+            warnings.extend(renderer.limit_warnings());
             if warnings.is_empty() {
                 self.diagnostics.remove("assets");
             } else {
                 self.diagnostics.insert("assets".into(), warnings);
             }
-            renderer.set_scene(&self.scene, &self.assets, &self.library);
             done.scene = true;
         }
         done

@@ -691,7 +691,15 @@ fn device_limits_give_placeholders_and_warnings_not_aborts() {
     image::RgbaImage::from_pixel(300, 200, image::Rgba([0, 200, 0, 255]))
         .save(dir.join("assets/textures/big.png"))
         .unwrap();
+    image::RgbaImage::from_pixel(300, 300, image::Rgba([90, 160, 255, 255]))
+        .save(dir.join("assets/textures/sky.png"))
+        .unwrap();
     let mut text = scene_text(r#"Texture("assets/textures/big.png")"#);
+    let face = r#""assets/textures/sky.png""#;
+    text = text.replace(
+        "objects:",
+        &format!("sky: Sky(px: {face}, nx: {face}, py: {face}, ny: {face}, pz: {face}, nz: {face}),\n  objects:"),
+    );
     // 300 ramps: more rows than the atlas can hold.
     let ramps: String = (0..300)
         .map(|i| format!(r#""r{i:03}": Ramp(stops: [Stop(at: 0.0, value: (1.0, 1.0, 1.0))]),"#))
@@ -728,6 +736,7 @@ fn device_limits_give_placeholders_and_warnings_not_aborts() {
         "{all}"
     );
     assert!(all.contains("ramp atlas holds 256"), "{all}");
+    assert!(all.contains("sky faces of 300×300"), "{all}");
     assert!(gpu.errors.lock().unwrap().is_empty(), "{:?}", gpu.errors);
 
     // A size beyond the device is an error before any work.

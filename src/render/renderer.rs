@@ -180,7 +180,6 @@ impl Renderer {
             }
         };
         let gpu_scene = GpuScene::new(gpu, &scene_pass, scene, assets);
-        diagnostics.extend(gpu_scene.warnings.iter().cloned());
         let silhouettes = build_silhouettes(gpu, &gpu_scene, scene, assets, &mut diagnostics);
         let debug = build_debug(gpu, &scene_pass, &gpu_scene, &mut diagnostics);
         let mut post = PostChain::new(gpu);
@@ -200,7 +199,7 @@ impl Renderer {
                 (pass, fallback)
             }
         };
-        Renderer {
+        let mut renderer = Renderer {
             gpu: gpu.clone(),
             targets: Targets::new(&gpu.device, width, height),
             settings: RenderSettings::default(),
@@ -216,7 +215,10 @@ impl Renderer {
             silhouettes,
             debug,
             output: Output::Scene,
-        }
+        };
+        let limits = renderer.limit_warnings();
+        renderer.diagnostics.extend(limits);
+        renderer
     }
 
     /// Recompiles one pass shader from `library` and swaps it in if everything comes back clean.
@@ -306,6 +308,17 @@ impl Renderer {
                         .collect(),
                 )
             })
+            .collect()
+    }
+
+    /// What the device's limits changed in the current scene (textures and sky faces downscaled,
+    /// ramps beyond the atlas).
+    pub fn limit_warnings(&self) -> Vec<Diagnostic> {
+        self.scene
+            .warnings
+            .iter()
+            .chain(&self.sky_pass.warnings)
+            .cloned()
             .collect()
     }
 

@@ -5,6 +5,7 @@ use super::context::Gpu;
 use super::gpu_scene::GpuScene;
 use super::scene_pass::{sampler, texture};
 use super::targets::{Targets, overlay_pipeline};
+use crate::diagnostic::{Diagnostic, Severity};
 use crate::scene::assets::Image;
 use crate::shader::Compiled;
 
@@ -12,6 +13,8 @@ pub struct SkyPass {
     pipeline: wgpu::RenderPipeline,
     pipeline_layout: wgpu::PipelineLayout,
     bind_group: wgpu::BindGroup,
+    /// What the device's limits changed (faces downscaled).
+    pub warnings: Vec<Diagnostic>,
 }
 
 impl SkyPass {
@@ -52,13 +55,20 @@ impl SkyPass {
         // `scene::assets`).
         let max_side = device.limits().max_texture_dimension_2d;
         let fitted: Option<Vec<Image>> = faces.iter().map(|f| f.fit_within(max_side)).collect();
-        if let Some(fitted) = &fitted {
-            log::warn!(
-                "sky faces of {0}×{0} are over this GPU's texture limit ({max_side}); downscaled to {1}×{1}",
-                faces[0].width,
-                fitted[0].width
-            );
-        }
+        let warnings = fitted
+            .iter()
+            .map(|fitted| {
+                Diagnostic::file(
+                    "sky",
+                    Severity::Warning,
+                    format!(
+                        "sky faces of {0}×{0} are over this GPU's texture limit ({max_side}); downscaled to {1}×{1}",
+                        faces[0].width, fitted[0].width
+                    ),
+                    vec![],
+                )
+            })
+            .collect();
         let faces: Vec<&Image> = match &fitted {
             Some(f) => f.iter().collect(),
             None => faces.iter().collect(),
@@ -140,6 +150,7 @@ impl SkyPass {
         let pipeline =
             gpu.scoped(|device| Self::create_pipeline(device, &pipeline_layout, shader))?;
         Ok(SkyPass {
+            warnings,
             pipeline,
             pipeline_layout,
             bind_group,
