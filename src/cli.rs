@@ -365,21 +365,9 @@ pub fn render(args: RenderArgs) -> Result<(), CliError> {
     if settings.effective_background() != Background::Transparent {
         image.pixels_mut().for_each(|p| p.0[3] = 255);
     }
-    let bytes = png_bytes(&image).map_err(user)?;
+    let bytes = files::png_bytes(&image).map_err(user)?;
     refuse(&inputs)?;
     files::write_output(&args.output, &bytes).map_err(user)
-}
-
-/// Encodes an RGBA image as PNG.
-pub fn png_bytes(image: &image::RgbaImage) -> Result<Vec<u8>, String> {
-    let mut bytes = Vec::new();
-    image
-        .write_to(
-            &mut std::io::Cursor::new(&mut bytes),
-            image::ImageFormat::Png,
-        )
-        .map_err(|e| format!("cannot encode the PNG: {e}"))?;
-    Ok(bytes)
 }
 
 /// The project a screenshot is re-rendered in: the one the user names, else the nearest project

@@ -227,6 +227,23 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), FileError> {
     staged.commit()
 }
 
+/// An RGBA image encoded as PNG.
+pub fn png_bytes(image: &image::RgbaImage) -> Result<Vec<u8>, String> {
+    let mut bytes = Vec::new();
+    image
+        .write_to(
+            &mut std::io::Cursor::new(&mut bytes),
+            image::ImageFormat::Png,
+        )
+        .map_err(|e| format!("cannot encode the PNG: {e}"))?;
+    Ok(bytes)
+}
+
+/// Encodes `image` as PNG and writes it atomically.
+pub fn write_png_atomically(path: &Path, image: &image::RgbaImage) -> Result<(), String> {
+    write_atomically(path, &png_bytes(image)?).map_err(|e| e.to_string())
+}
+
 /// Writes an output the user named: atomically, unless it is a device or a pipe that already
 /// exists (`/dev/stdout`, a FIFO), which is written in place with every error checked.
 pub fn write_output(path: &Path, bytes: &[u8]) -> Result<(), FileError> {

@@ -506,13 +506,7 @@ impl ToonApp {
         let path = run.dir.join(format!("frame-{:05}.png", run.next + 1));
         let result = image.and_then(|mut img| {
             img.pixels_mut().for_each(|p| p.0[3] = 255);
-            let mut bytes = Vec::new();
-            img.write_to(
-                &mut std::io::Cursor::new(&mut bytes),
-                image::ImageFormat::Png,
-            )
-            .map_err(|e| e.to_string())?;
-            crate::files::write_atomically(&path, &bytes).map_err(|e| e.to_string())
+            crate::files::write_png_atomically(&path, &img)
         });
         if let Some(r) = &mut self.sequence_run {
             r.next += 1;

@@ -347,15 +347,8 @@ pub fn save_png(
 ) -> Result<std::path::PathBuf, String> {
     let row = ramp.bake();
     let image = image::RgbaImage::from_fn(RAMP_WIDTH, 16, |x, _| image::Rgba(row[x as usize]));
-    let mut bytes = Vec::new();
-    image
-        .write_to(
-            &mut std::io::Cursor::new(&mut bytes),
-            image::ImageFormat::Png,
-        )
-        .map_err(|e| e.to_string())?;
     let path = root.join("assets/ramps").join(format!("{name}.png"));
-    crate::files::write_atomically(&path, &bytes).map_err(|e| e.to_string())?;
+    crate::files::write_png_atomically(&path, &image)?;
     Ok(path)
 }
 
