@@ -295,15 +295,10 @@ pub fn render_from(
     }
     renderer.settings = settings;
     let image = renderer.render_rgba(camera).map_err(user)?;
-    let errors = gpu.errors.lock().map(|e| e.clone()).unwrap_or_default();
-    if let Some(first) = errors.first() {
-        return Err(user(format!(
-            "the GPU reported {} error(s); the first: {}",
-            errors.len(),
-            first.lines().collect::<Vec<_>>().join(" ")
-        )));
+    match gpu.error_summary() {
+        Some(summary) => Err(user(summary)),
+        None => Ok(image),
     }
-    Ok(image)
 }
 
 pub fn render(args: RenderArgs) -> Result<(), CliError> {

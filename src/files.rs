@@ -215,6 +215,14 @@ pub fn read_text(path: &Path, kind: FileKind) -> Result<String, FileError> {
         })
 }
 
+/// A hash of a file's bytes, to tell a real change from a touch (live reload, the code editor).
+pub fn content_hash(bytes: &[u8]) -> u64 {
+    use std::hash::{Hash, Hasher};
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    bytes.hash(&mut h);
+    h.finish()
+}
+
 /// Text without a leading UTF-8 byte-order mark (some Windows editors write one).
 pub fn strip_bom(text: &str) -> &str {
     text.strip_prefix('\u{feff}').unwrap_or(text)

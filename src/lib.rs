@@ -1,6 +1,6 @@
 //! toonbox: a playground for cartoon (cel-shaded, non-photorealistic) real-time rendering.
 //!
-//! Data flow (see `DESIGN.md`):
+//! Data flow (the README's "Layout" names every module):
 //!
 //! ```text
 //! scenes/*.ron ─► scene::Scene ─────────────┐

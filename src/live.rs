@@ -11,7 +11,6 @@
 //! here touches the clock: a reload never moves time.
 
 use std::collections::{BTreeMap, BTreeSet, HashMap};
-use std::hash::{Hash, Hasher};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -59,12 +58,6 @@ pub struct Live {
     hashes: HashMap<String, u64>,
     /// Current problems by the file they concern (empty when all is well).
     pub diagnostics: BTreeMap<String, Vec<Diagnostic>>,
-}
-
-fn content_hash(bytes: &[u8]) -> u64 {
-    let mut h = std::collections::hash_map::DefaultHasher::new();
-    bytes.hash(&mut h);
-    h.finish()
 }
 
 /// Reads a file that an editor may be in the middle of replacing: retries briefly while missing.
@@ -223,7 +216,7 @@ impl Live {
         let mut changed = BTreeSet::new();
         for path in self.watcher.drain() {
             let bytes = read_settled(&root.join(&path));
-            let hash = bytes.as_deref().map_or(0, content_hash);
+            let hash = bytes.as_deref().map_or(0, crate::files::content_hash);
             if self.hashes.get(&path) == Some(&hash) {
                 done.unchanged.push(path);
                 continue;

@@ -3,12 +3,12 @@
 //! takes it from there, exactly as for an external editor), and an external change to the open file
 //! reloads it — unless there are unsaved edits, then it asks.
 
-use std::hash::{Hash, Hasher};
 use std::path::{Path, PathBuf};
 
 use eframe::egui;
 
 use crate::diagnostic::Diagnostic;
+use crate::files::content_hash as hash;
 
 #[derive(Default)]
 pub struct CodeEditor {
@@ -26,12 +26,6 @@ pub struct CodeEditor {
     disk_stamp: Option<(u64, Option<std::time::SystemTime>)>,
     /// The line the cursor was last placed on by `cursor_line` (for tests and the title).
     pub cursor_line_shown: Option<u32>,
-}
-
-fn hash(bytes: &[u8]) -> u64 {
-    let mut h = std::collections::hash_map::DefaultHasher::new();
-    bytes.hash(&mut h);
-    h.finish()
 }
 
 const KEYWORDS: &[&str] = &[

@@ -1031,12 +1031,8 @@ pub fn run(source: SceneSource, exit_after_frames: Option<u64>) -> Result<(), Cl
         .and_then(|e| e.clone())
         .and_then(|e| e.lock().ok().map(|l| l.clone()))
         .unwrap_or_default();
-    match list.first() {
-        Some(first) => Err(CliError::User(format!(
-            "the GPU reported {} error(s) while the window ran; the first: {}",
-            list.len(),
-            first.lines().collect::<Vec<_>>().join(" ")
-        ))),
+    match crate::render::context::summarize_errors(&list) {
+        Some(summary) => Err(CliError::User(format!("while the window ran, {summary}"))),
         None => Ok(()),
     }
 }

@@ -115,6 +115,11 @@ impl Gpu {
         start.elapsed().as_secs_f64() * 1000.0
     }
 
+    /// "the GPU reported N error(s); the first: …" when the error handler caught any (one line).
+    pub fn error_summary(&self) -> Option<String> {
+        summarize_errors(&self.errors.lock().map(|e| e.clone()).unwrap_or_default())
+    }
+
     /// Waits until the GPU has finished all submitted work.
     pub fn wait(&self) {
         let _ = self.device.poll(wgpu::PollType::wait_indefinitely());
@@ -141,4 +146,14 @@ impl Gpu {
             || self.info.name.contains("llvmpipe")
             || self.info.name.contains("lavapipe")
     }
+}
+
+/// The one-line summary of caught GPU errors (see [`Gpu::error_summary`]).
+pub fn summarize_errors(errors: &[String]) -> Option<String> {
+    let first = errors.first()?;
+    Some(format!(
+        "the GPU reported {} error(s); the first: {}",
+        errors.len(),
+        first.lines().collect::<Vec<_>>().join(" ")
+    ))
 }

@@ -52,7 +52,8 @@ pub(crate) fn shader_module(
     })
 }
 
-fn uniform(
+/// A uniform-buffer layout entry (dynamic: the offset is given at draw time).
+pub(crate) fn uniform(
     binding: u32,
     visibility: wgpu::ShaderStages,
     dynamic: bool,

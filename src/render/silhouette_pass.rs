@@ -11,7 +11,7 @@ use glam::{Mat4, Vec3};
 
 use super::context::Gpu;
 use super::gpu_scene::GpuScene;
-use super::scene_pass::{buffer, shader_module};
+use super::scene_pass::{buffer, shader_module, uniform};
 use super::targets::{Targets, overlay_pipeline};
 use crate::scene::edges::EdgeMesh;
 use crate::scene::mesh::MeshData;
@@ -85,19 +85,6 @@ fn storage(
     }
 }
 
-fn uniform(binding: u32, visibility: wgpu::ShaderStages) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility,
-        ty: wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Uniform,
-            has_dynamic_offset: false,
-            min_binding_size: None,
-        },
-        count: None,
-    }
-}
-
 impl SilhouettePass {
     /// Builds the edge buffers of every mesh the scene draws; `meshes` are in `GpuScene` order.
     /// Everything is created inside error scopes: an adapter that lacks something (compute,
@@ -128,7 +115,7 @@ impl SilhouettePass {
         let extract_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("SilhouettePass::extract_layout"),
             entries: &[
-                uniform(0, compute),
+                uniform(0, compute, false),
                 storage(1, true, compute),
                 storage(2, true, compute),
                 storage(3, false, compute),
@@ -139,8 +126,8 @@ impl SilhouettePass {
         let draw_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("SilhouettePass::draw_layout"),
             entries: &[
-                uniform(0, vertex),
-                uniform(1, vertex),
+                uniform(0, vertex, false),
+                uniform(1, vertex, false),
                 storage(2, true, wgpu::ShaderStages::VERTEX),
             ],
         });
