@@ -252,43 +252,54 @@ fn smooth_normals(triangles: &mut [[Corner; 3]], crease_angle_deg: f32) {
     corners.sort_unstable_by_key(|&c| vertex[c / 3][c % 3]);
     let mut result = vec![Vec3::ZERO; corners.len()];
     let mut edge_groups: Option<UnionFind> = None;
+    // Reused for every position: its distinct face normals (bits, normal, angle-weighted sum),
+    // which of them each corner's face has, and each one's sum over the classes within the angle.
+    let mut classes: Vec<([u32; 3], Vec3, Vec3)> = Vec::new();
+    let mut class_of: Vec<usize> = Vec::new();
+    let mut sums: Vec<Vec3> = Vec::new();
     for run in corners.chunk_by(|&a, &b| vertex[a / 3][a % 3] == vertex[b / 3][b % 3]) {
-        // The distinct face normals here, each with its angle-weighted sum.
-        let mut class_of: HashMap<[u32; 3], usize> = HashMap::new();
-        let mut classes: Vec<(Vec3, Vec3)> = Vec::new();
+        classes.clear();
+        class_of.clear();
+        let mut exact = true;
         for &c in run {
             let n = face_normals[c / 3];
-            let i = *class_of.entry(bits(n)).or_insert_with(|| {
-                classes.push((n, Vec3::ZERO));
-                classes.len() - 1
-            });
-            classes[i].1 += n * angle_at(&triangles[c / 3], c % 3);
+            let key = bits(n);
+            let i = match classes.iter().position(|(k, _, _)| *k == key) {
+                Some(i) => i,
+                None if classes.len() == EXACT_CLASSES => {
+                    exact = false;
+                    break;
+                }
+                None => {
+                    classes.push((key, n, Vec3::ZERO));
+                    classes.len() - 1
+                }
+            };
+            classes[i].2 += n * angle_at(&triangles[c / 3], c % 3);
+            class_of.push(i);
         }
-        if classes.len() <= EXACT_CLASSES {
-            let sums: Vec<Vec3> = classes
-                .iter()
-                .map(|(own, _)| {
-                    classes
-                        .iter()
-                        .filter(|(n, _)| n.dot(*own) >= cos_crease)
-                        .map(|(_, weighted)| *weighted)
-                        .sum()
-                })
-                .collect();
-            for &c in run {
-                let own = face_normals[c / 3];
-                result[c] = sums[class_of[&bits(own)]].normalize_or(own);
+        if exact {
+            sums.clear();
+            sums.extend(classes.iter().map(|(_, own, _)| {
+                classes
+                    .iter()
+                    .filter(|(_, n, _)| n.dot(*own) >= cos_crease)
+                    .map(|(_, _, weighted)| *weighted)
+                    .sum::<Vec3>()
+            }));
+            for (&c, &i) in run.iter().zip(&class_of) {
+                result[c] = sums[i].normalize_or(face_normals[c / 3]);
             }
         } else {
             let groups = edge_groups
                 .get_or_insert_with(|| smooth_edge_groups(&vertex, &face_normals, cos_crease));
-            let mut sums: HashMap<usize, Vec3> = HashMap::new();
+            let mut group_sums: HashMap<usize, Vec3> = HashMap::new();
             for &c in run {
-                *sums.entry(groups.find(c)).or_default() +=
+                *group_sums.entry(groups.find(c)).or_default() +=
                     face_normals[c / 3] * angle_at(&triangles[c / 3], c % 3);
             }
             for &c in run {
-                result[c] = sums[&groups.find(c)].normalize_or(face_normals[c / 3]);
+                result[c] = group_sums[&groups.find(c)].normalize_or(face_normals[c / 3]);
             }
         }
     }
