@@ -282,14 +282,11 @@ pub fn render_from(
             size.0, size.1
         )));
     }
-    let mut renderer = Renderer::new(
-        gpu,
-        &loaded.scene,
-        &loaded.assets,
-        &Library::new(loaded.project.clone()),
-        size.0,
-        size.1,
-    );
+    let library = Library::new(loaded.project.clone());
+    for d in library.unused_shaders() {
+        log::warn!("{d}");
+    }
+    let mut renderer = Renderer::new(gpu, &loaded.scene, &loaded.assets, &library, size.0, size.1);
     for d in &renderer.diagnostics {
         log::warn!("{d}");
     }
@@ -346,7 +343,7 @@ pub fn render(args: RenderArgs) -> Result<(), CliError> {
         log::warn!("{w}");
     }
     // Refuse before any GPU work, and again before writing (the shaders are read while rendering).
-    let refuse = |inputs: &[PathBuf]| {
+    let refuse = || {
         let read = loaded.project.files_read();
         files::refuse_overwriting_inputs(
             &args.output,
@@ -354,14 +351,14 @@ pub fn render(args: RenderArgs) -> Result<(), CliError> {
         )
         .map_err(user)
     };
-    refuse(&inputs)?;
+    refuse()?;
     let gpu = Gpu::headless()?;
     let mut image = render_from(&gpu, &loaded, &camera, size, settings)?;
     if settings.effective_background() != Background::Transparent {
         image.pixels_mut().for_each(|p| p.0[3] = 255);
     }
     let bytes = files::png_bytes(&image).map_err(user)?;
-    refuse(&inputs)?;
+    refuse()?;
     files::write_output(&args.output, &bytes).map_err(user)
 }
 
@@ -372,17 +369,11 @@ fn screenshot_project(shot: &Path, explicit: Option<&Path>, hint: Option<PathBuf
     let canonical = |p: &Path| p.canonicalize().ok();
     let chosen = match explicit {
         Some(dir) => Some(dir.to_path_buf()),
-        None => shot
-            .parent()
-            .map(|d| {
-                if d.as_os_str().is_empty() {
-                    Path::new(".")
-                } else {
-                    d
-                }
-            })
-            .and_then(Project::enclosing)
-            .or_else(|| Project::enclosing(Path::new("."))),
+        None => {
+            let dir = shot.parent().filter(|d| !d.as_os_str().is_empty());
+            Project::enclosing(dir.unwrap_or(Path::new(".")))
+                .or_else(|| Project::enclosing(Path::new(".")))
+        }
     };
     if let Some(hint) = hint
         && canonical(&hint).is_none_or(|h| chosen.as_deref().and_then(canonical) != Some(h))

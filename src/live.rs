@@ -63,8 +63,8 @@ pub struct Live {
 /// Reads a file that an editor may be in the middle of replacing: retries briefly while missing.
 fn read_settled(path: &Path) -> Option<Vec<u8>> {
     let deadline = Instant::now() + Duration::from_millis(150);
+    let kind = crate::files::FileKind::of(&path.to_string_lossy());
     loop {
-        let kind = crate::files::FileKind::of(&path.to_string_lossy());
         match crate::files::read(path, kind) {
             Ok(bytes) => return Some(bytes),
             Err(_) if Instant::now() < deadline => std::thread::sleep(Duration::from_millis(10)),
@@ -120,8 +120,13 @@ impl Live {
             .unwrap_or_default();
         let woken = wake.clone();
         let watcher = Watcher::new(&root, &extra, move || woken())?;
+        let library = Library::new(project);
+        let mut diagnostics: BTreeMap<String, Vec<Diagnostic>> = BTreeMap::new();
+        for d in library.unused_shaders() {
+            diagnostics.entry(d.path.clone()).or_default().push(d);
+        }
         Ok(Live {
-            library: Library::new(project),
+            library,
             watcher,
             wake,
             compiling: BTreeMap::new(),
@@ -130,7 +135,7 @@ impl Live {
             scene,
             assets,
             hashes: HashMap::new(),
-            diagnostics: BTreeMap::new(),
+            diagnostics,
         })
     }
 

@@ -155,7 +155,6 @@ impl Renderer {
             .into_iter()
             .map(|w| Diagnostic::file("scene", Severity::Warning, w, vec![]))
             .collect();
-        diagnostics.extend(library.unused_shaders());
         let toon = initial_shader(library, TOON, &contract::SCENE, &mut diagnostics);
         let sky = initial_shader(library, SKY, &contract::SKY, &mut diagnostics);
         // A project shader that validated but that wgpu refused: fall back to the built-in one.

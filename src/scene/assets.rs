@@ -96,7 +96,11 @@ impl Image {
             ((self.width as f64 * scale) as u32).clamp(1, max),
             ((self.height as f64 * scale) as u32).clamp(1, max),
         );
-        let img = image::RgbaImage::from_raw(self.width, self.height, self.rgba.clone())?;
+        let img = image::ImageBuffer::<image::Rgba<u8>, &[u8]>::from_raw(
+            self.width,
+            self.height,
+            &self.rgba[..],
+        )?;
         let out = image::imageops::resize(&img, w, h, image::imageops::FilterType::Triangle);
         Some(Image {
             width: w,

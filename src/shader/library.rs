@@ -57,7 +57,10 @@ impl Library {
         };
         let mut found = Vec::new();
         let mut dirs = vec![root.join("shaders")];
-        while let Some(dir) = dirs.pop() {
+        // A bound on the folders visited, so a huge tree cannot stall opening a project.
+        let mut visited = 0;
+        while let Some(dir) = dirs.pop().filter(|_| visited < 256) {
+            visited += 1;
             let Ok(entries) = std::fs::read_dir(&dir) else {
                 continue;
             };
@@ -66,7 +69,7 @@ impl Library {
                 let Ok(kind) = entry.file_type() else {
                     continue;
                 };
-                if kind.is_dir() && found.len() < 1000 {
+                if kind.is_dir() {
                     dirs.push(path);
                 } else if let Ok(rel) = path.strip_prefix(root) {
                     let rel = rel.to_string_lossy().replace('\\', "/");
