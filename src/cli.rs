@@ -5,21 +5,19 @@
 
 use std::path::{Path, PathBuf};
 
-use glam::Vec3;
 use thiserror::Error;
 
 use crate::diagnostic::{Diagnostic, Severity};
+use crate::document::{Document, OpenError, SceneSource};
 use crate::files;
+use crate::project::{BUILTIN_FILES, DEFAULT_SCENE, Project};
 use crate::render::{Background, Gpu, GpuError, RenderSettings, Renderer, View};
-use crate::scene::assets::{self, SceneAssets};
-use crate::scene::project::{BUILTIN_FILES, DEFAULT_SCENE};
-use crate::scene::{
-    Albedo, Ambient, Attenuation, Camera, Directional, Lights, Material, Object, Point, Project,
-    Ramp, Scene, Spot,
-};
+use crate::scene::assets;
+use crate::scene::{Camera, Scene};
 use crate::shader::Library;
-use crate::shader::contract::{self, Contract};
-use crate::shader::library::{is_project_shader, is_shader};
+use crate::shader::contract::Contract;
+use crate::shader::library::is_shader;
+use crate::shader::passes::{self, PASSES};
 
 #[derive(Debug, Error)]
 pub enum CliError {
@@ -44,6 +42,12 @@ impl From<GpuError> for CliError {
             GpuError::NoAdapter(_) => CliError::NoGpu(e.to_string()),
             GpuError::Device(_) => CliError::NoGpu(e.to_string()),
         }
+    }
+}
+
+impl From<OpenError> for CliError {
+    fn from(e: OpenError) -> Self {
+        CliError::User(e.to_string())
     }
 }
 
@@ -72,172 +76,6 @@ pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
     Ok((w, h))
 }
 
-/// Where a frame's scene comes from.
-#[derive(Debug, Clone, Default)]
-pub struct SceneSource {
-    /// A scene file; none = the built-in islands.
-    pub scene: Option<PathBuf>,
-    /// Render this OBJ alone, framed, with the default light rig (overrides `scene`).
-    pub mesh: Option<PathBuf>,
-    /// Let the scene read files outside its project folder.
-    pub allow_outside: bool,
-}
-
-/// A scene, its project, and its assets (with warnings for anything substituted).
-pub struct LoadedScene {
-    pub scene: Scene,
-    pub project: Project,
-    pub assets: SceneAssets,
-}
-
-impl SceneSource {
-    pub fn load(&self) -> Result<LoadedScene, CliError> {
-        if let Some(mesh) = &self.mesh {
-            return load_mesh_scene(mesh);
-        }
-        let (scene, project) = match &self.scene {
-            Some(path) => (
-                Scene::load(path).map_err(user)?,
-                Project::for_file(path).allow_outside(self.allow_outside),
-            ),
-            None => (Scene::builtin(), Project::builtin()),
-        };
-        let assets = assets::load(&scene, &project);
-        Ok(LoadedScene {
-            scene,
-            project,
-            assets,
-        })
-    }
-}
-
-/// A camera that frames an axis-aligned box, looking from the front-right, slightly above.
-pub fn framing_camera(min: Vec3, max: Vec3) -> Camera {
-    let centre = (min + max) * 0.5;
-    let radius = ((max - min).length() * 0.5).max(1e-3);
-    let fov_y_deg: f32 = 35.0;
-    let distance = radius / (fov_y_deg.to_radians() * 0.5).sin() * 1.05;
-    let eye = centre + Vec3::new(0.55, 0.35, 1.0).normalize() * distance;
-    Camera {
-        name: "framed".into(),
-        eye,
-        target: centre,
-        fov_y_deg,
-        near: (distance - radius * 1.5).max(distance * 0.01),
-        far: distance + radius * 2.0,
-    }
-}
-
-/// The scene `--mesh` renders: the OBJ alone, toon-shaded, framed, with a default light rig.
-fn load_mesh_scene(mesh: &Path) -> Result<LoadedScene, CliError> {
-    let dir = mesh
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let name = mesh
-        .file_name()
-        .map(|n| n.to_string_lossy().to_string())
-        .ok_or_else(|| user(format!("{}: not a file", mesh.display())))?;
-    let project = Project::at(dir);
-    let loaded =
-        assets::load_mesh(&project, &name).map_err(|d| user(d.location() + ": " + &d.message))?;
-    Ok(scene_for_mesh(project, name, loaded))
-}
-
-/// A scene showing one already-loaded mesh, framed, with the default light rig (what `--mesh`
-/// renders; the benchmark uses it for generated meshes).
-pub fn scene_for_mesh(
-    project: Project,
-    name: String,
-    loaded: crate::scene::mesh::LoadedObj,
-) -> LoadedScene {
-    let (min, max) = (loaded.mesh.min, loaded.mesh.max);
-    let camera = framing_camera(min, max);
-    let size = (max - min).length().max(1e-3);
-    let centre = (min + max) * 0.5;
-    let albedo = loaded.diffuse.unwrap_or([0.95, 0.62, 0.35]);
-    let scene = Scene {
-        cameras: vec![camera.clone()],
-        lights: Lights {
-            ambient: Ambient {
-                color: [0.55, 0.6, 0.8],
-                intensity: 0.35,
-            },
-            directional: vec![Directional {
-                direction: Vec3::new(-0.5, -0.8, -0.6),
-                color: [1.0, 0.97, 0.9],
-                intensity: 0.9,
-            }],
-            point: vec![Point {
-                position: camera.eye + Vec3::new(-size, 0.2 * size, 0.0),
-                color: [0.6, 0.7, 1.0],
-                intensity: 0.3,
-                attenuation: Attenuation::default(),
-            }],
-            spot: vec![Spot {
-                position: centre + Vec3::new(0.0, size, -size),
-                direction: Vec3::new(0.0, -1.0, 1.0),
-                color: [1.0, 0.9, 0.8],
-                intensity: 0.3,
-                attenuation: Attenuation::default(),
-                exponent: 4.0,
-                cone_deg: 40.0,
-            }],
-            attenuation_ramp: None,
-        },
-        ramps: [
-            ("toon".to_string(), Ramp::bands(&[0.15, 0.55, 1.0])),
-            ("highlight".to_string(), Ramp::bands(&[0.0, 0.0, 1.0])),
-        ]
-        .into(),
-        materials: [(
-            "model".to_string(),
-            Material {
-                albedo: Albedo::Color(albedo),
-                normal_map: None,
-                normal_mapping: false,
-                ka: 1.0,
-                kd: 1.0,
-                ks: 0.4,
-                shininess: 24.0,
-                ramp: "toon".into(),
-                specular_ramp: Some("highlight".into()),
-            },
-        )]
-        .into(),
-        objects: vec![Object {
-            name: name.clone(),
-            mesh: name.clone(),
-            // (the mesh itself is already loaded: see `preloaded` below)
-            material: "model".into(),
-            position: Vec3::ZERO,
-            rotation_deg: Vec3::ZERO,
-            scale: Vec3::ONE,
-            visible: true,
-        }],
-        sky: None,
-        post: vec![],
-        silhouettes: Default::default(),
-    };
-    // The mesh is already loaded (its bounds framed the camera): hand it over instead of
-    // reading and processing the file a second time.
-    let preloaded = SceneAssets {
-        warnings: loaded
-            .warnings
-            .iter()
-            .map(|w| assets::mesh_warning(&name, w))
-            .collect(),
-        meshes: [(name.clone(), loaded.mesh)].into(),
-        ..Default::default()
-    };
-    let assets = assets::load_with(&scene, &project, preloaded);
-    LoadedScene {
-        scene,
-        project,
-        assets,
-    }
-}
-
 pub struct RenderArgs {
     pub source: SceneSource,
     pub output: PathBuf,
@@ -254,22 +92,23 @@ pub struct RenderArgs {
     pub from_png: Option<PathBuf>,
 }
 
-/// Renders one image from a loaded scene (the library entry the CLI and the tests share).
+/// Renders one image of a document's scene from the camera named `camera` (the library entry the
+/// CLI and the tests share).
 pub fn render_image(
     gpu: &Gpu,
-    loaded: &LoadedScene,
+    doc: &Document,
     camera: Option<&str>,
     size: (u32, u32),
     settings: RenderSettings,
 ) -> Result<image::RgbaImage, CliError> {
-    let camera = find_camera(&loaded.scene, camera)?;
-    render_from(gpu, loaded, camera, size, settings)
+    let camera = find_camera(doc.scene(), camera)?;
+    render_from(gpu, doc, camera, size, settings)
 }
 
-/// Renders one image of a loaded scene from `camera`.
+/// Renders one image of a document's scene from `camera`, printing every problem as a warning.
 pub fn render_from(
     gpu: &Gpu,
-    loaded: &LoadedScene,
+    doc: &Document,
     camera: &Camera,
     size: (u32, u32),
     settings: RenderSettings,
@@ -282,12 +121,11 @@ pub fn render_from(
             size.0, size.1
         )));
     }
-    let library = Library::new(loaded.project.clone());
-    for d in library.unused_shaders() {
+    let mut renderer = Renderer::new(gpu, doc.inputs(), size.0, size.1);
+    for d in doc.problems.all() {
         log::warn!("{d}");
     }
-    let mut renderer = Renderer::new(gpu, &loaded.scene, &loaded.assets, &library, size.0, size.1);
-    for d in &renderer.diagnostics {
+    for d in renderer.diagnostics() {
         log::warn!("{d}");
     }
     renderer.settings = settings;
@@ -299,30 +137,26 @@ pub fn render_from(
 }
 
 pub fn render(args: RenderArgs) -> Result<(), CliError> {
-    let (loaded, camera, settings, size, inputs) = match &args.from_png {
+    let (doc, camera, settings, size, inputs) = match &args.from_png {
         Some(shot_path) => {
             let (shot, shot_size) = crate::screenshot::read(shot_path).map_err(user)?;
             let project = screenshot_project(shot_path, args.project.as_deref(), shot.project)
                 .allow_outside(args.source.allow_outside);
             let assets = assets::load(&shot.scene, &project);
-            let loaded = LoadedScene {
-                scene: shot.scene,
-                project,
-                assets,
-            };
+            let doc = Document::new(shot.scene, project, assets);
             // The command line overrides what the screenshot says.
             let camera = match &args.camera {
-                Some(name) => find_camera(&loaded.scene, Some(name))?.clone(),
+                Some(name) => find_camera(doc.scene(), Some(name))?.clone(),
                 None => shot.camera,
             };
             let mut settings = args.settings;
             settings.view = args.view.unwrap_or(shot.view);
             let size = args.size.unwrap_or(shot_size);
-            (loaded, camera, settings, size, vec![shot_path.clone()])
+            (doc, camera, settings, size, vec![shot_path.clone()])
         }
         None => {
-            let loaded = args.source.load()?;
-            let camera = find_camera(&loaded.scene, args.camera.as_deref())?.clone();
+            let doc = Document::open(&args.source)?;
+            let camera = find_camera(doc.scene(), args.camera.as_deref())?.clone();
             let mut settings = args.settings;
             settings.view = args.view.unwrap_or(View::Final);
             let inputs = [&args.source.scene, &args.source.mesh]
@@ -331,7 +165,7 @@ pub fn render(args: RenderArgs) -> Result<(), CliError> {
                 .cloned()
                 .collect();
             (
-                loaded,
+                doc,
                 camera,
                 settings,
                 args.size.unwrap_or((1280, 720)),
@@ -339,12 +173,9 @@ pub fn render(args: RenderArgs) -> Result<(), CliError> {
             )
         }
     };
-    for w in &loaded.assets.warnings {
-        log::warn!("{w}");
-    }
     // Refuse before any GPU work, and again before writing (the shaders are read while rendering).
     let refuse = || {
-        let read = loaded.project.files_read();
+        let read = doc.project().files_read();
         files::refuse_overwriting_inputs(
             &args.output,
             inputs.iter().chain(read.iter()).map(PathBuf::as_path),
@@ -353,7 +184,7 @@ pub fn render(args: RenderArgs) -> Result<(), CliError> {
     };
     refuse()?;
     let gpu = Gpu::headless()?;
-    let mut image = render_from(&gpu, &loaded, &camera, size, settings)?;
+    let mut image = render_from(&gpu, &doc, &camera, size, settings)?;
     if settings.effective_background() != Background::Transparent {
         image.pixels_mut().for_each(|p| p.0[3] = 255);
     }
@@ -412,7 +243,7 @@ pub fn init(dir: &Path, force: bool) -> Result<Vec<PathBuf>, CliError> {
     // Built-in-only shaders are not copied: editing them in a project would change nothing.
     let targets: Vec<(PathBuf, &[u8])> = BUILTIN_FILES
         .iter()
-        .filter(|(p, _)| !is_shader(p) || is_project_shader(p))
+        .filter(|(p, _)| !is_shader(p) || passes::is_editable(p))
         .map(|(p, b)| (dir.join(p), *b))
         .collect();
     let mut existing = Vec::new();
@@ -490,29 +321,26 @@ pub fn check(paths: &[PathBuf], no_gpu: bool) -> Result<usize, CliError> {
             Project::builtin()
         };
         let library = Library::new(project.clone());
-        let mut shaders: Vec<String> = crate::render::PASS_SHADERS
+        // The passes a project may replace, then every post pass.
+        let mut shaders: Vec<String> = PASSES
             .iter()
-            .map(|(p, _)| p.to_string())
+            .filter(|p| p.editable)
+            .map(|p| p.shader.to_string())
             .collect();
-        shaders.extend(library.list("shaders/post"));
+        shaders.extend(library.list(passes::POST_DIR));
         for path in shaders {
-            let contract = contract::for_path(&path);
+            let contract = passes::contract_for(&path);
             jobs.push((project.clone(), path.clone(), contract, path));
         }
     }
     for path in paths {
         // A file inside a project is checked as that project's pass (with its imports).
         let project = Project::for_file(path);
-        let root = project.root().map(Path::to_path_buf).unwrap_or_default();
-        let canonical = |p: &Path| p.canonicalize().unwrap_or_else(|_| p.to_path_buf());
-        let relative = canonical(path)
-            .strip_prefix(canonical(&root))
-            .map(|r| r.to_string_lossy().replace('\\', "/"))
-            .ok();
+        let relative = project.root().map(|_| project.relative(path));
         let shown = path.display().to_string();
         match relative {
             Some(rel) if rel.starts_with("shaders/") => {
-                let contract = contract::for_path(&rel);
+                let contract = passes::contract_for(&rel);
                 jobs.push((project, rel, contract, shown));
             }
             _ => {

@@ -14,10 +14,16 @@
 //! `render` and `shader` never depend on egui.
 
 pub mod app;
+pub mod bench;
+pub mod changes;
 pub mod cli;
+pub mod clock;
 pub mod diagnostic;
+pub mod document;
 pub mod files;
-pub mod live;
+pub mod numbers;
+pub mod param;
+pub mod project;
 pub mod render;
 pub mod scene;
 pub mod screenshot;

@@ -4,7 +4,8 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand};
-use toonbox::cli::{self, CliError, RenderArgs, SceneSource};
+use toonbox::cli::{self, CliError, RenderArgs};
+use toonbox::document::SceneSource;
 use toonbox::render::{Background, RenderSettings, View};
 
 #[derive(Parser)]
@@ -165,7 +166,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
             frames,
             ..
         }) => {
-            println!("{}", toonbox::render::bench::run_silhouettes(size, frames)?);
+            println!("{}", toonbox::bench::run_silhouettes(size, frames)?);
             Ok(())
         }
         Some(Command::Bench {
@@ -174,7 +175,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
             frames,
             ..
         }) => {
-            println!("{}", toonbox::render::bench::run_reload(size, frames)?);
+            println!("{}", toonbox::bench::run_reload(size, frames)?);
             Ok(())
         }
         Some(Command::Bench {
@@ -183,7 +184,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
             frames,
             ..
         }) => {
-            let report = toonbox::render::bench::run(
+            let report = toonbox::bench::run(
                 &SceneSource {
                     scene,
                     mesh: None,

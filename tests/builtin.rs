@@ -4,7 +4,7 @@
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
-use toonbox::scene::project::BUILTIN_FILES;
+use toonbox::project::BUILTIN_FILES;
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -81,7 +81,7 @@ fn every_builtin_shader_compiles_against_its_contract() {
         .collect();
     assert!(passes.len() >= 3);
     for path in passes {
-        let contract = toonbox::shader::contract::for_path(path);
+        let contract = toonbox::shader::passes::contract_for(path);
         let internal = path.contains("silhouette_") || path.starts_with("shaders/debug/");
         assert!(
             contract.is_some() || internal,

@@ -8,21 +8,22 @@ use std::time::{Duration, Instant};
 
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
+use toonbox::app::Status;
 use toonbox::app::ToonApp;
-use toonbox::cli::SceneSource;
+use toonbox::document::{Document, SceneSource, autosave_path};
 
 fn harness(scene_file: Option<std::path::PathBuf>) -> Harness<'static, ToonApp> {
     // Fail loudly, with the reason, when there is no adapter.
     let _ = common::gpu();
     let source = SceneSource {
-        scene: scene_file.clone(),
+        scene: scene_file,
         ..Default::default()
     };
-    let loaded = source.load().expect("scene loads");
+    let doc = Document::open(&source).expect("scene loads");
     let mut h = Harness::builder()
         .with_size(eframe::egui::Vec2::new(1280.0, 900.0))
         .wgpu_setup(toonbox::app::wgpu_setup())
-        .build_eframe(move |cc| ToonApp::new(cc, loaded, scene_file).expect("the editor starts"));
+        .build_eframe(move |cc| ToonApp::new(cc, doc).expect("the editor starts"));
     h.run();
     h
 }
@@ -152,8 +153,8 @@ fn a_screenshot_embeds_the_scene_and_from_png_reproduces_it() {
     h.run();
     h.get_by_label("Screenshot").click();
     h.run();
-    let path = match &h.state().last_shot {
-        Some(Ok(p)) => p.clone(),
+    let path = match &h.state().status {
+        Status::Wrote(p) => p.clone(),
         other => panic!("no screenshot: {other:?}"),
     };
     assert!(path.starts_with(&dir), "{}", path.display());
@@ -191,7 +192,7 @@ fn a_screenshot_embeds_the_scene_and_from_png_reproduces_it() {
     // A second shot never overwrites the first.
     h.get_by_label("Screenshot").click();
     h.run();
-    let second = h.state().last_shot.clone().unwrap().unwrap();
+    let second = h.state().status.written().cloned().expect("a second shot");
     assert_ne!(second, path);
 }
 
@@ -206,7 +207,7 @@ fn autosave_survives_a_crash_and_is_offered_back() {
         let mut h = harness(Some(scene_file.clone()));
         h.get_by_label("posterize").click();
         h.run();
-        assert!(h.state().dirty);
+        assert!(h.state().doc.is_dirty());
         h.state_mut().autosave_now().unwrap();
         // The session ends here without saving: a crash.
     }
@@ -215,9 +216,12 @@ fn autosave_survives_a_crash_and_is_offered_back() {
         original,
         "the user's file must not be touched"
     );
-    assert!(toonbox::app::autosave_path(&scene_file).is_file());
+    assert!(autosave_path(&scene_file).is_file());
     let mut h = harness(Some(scene_file.clone()));
-    assert!(h.state().restore_offer.is_some(), "no restore offered");
+    assert!(
+        h.state().doc.restore_offer().is_some(),
+        "no restore offered"
+    );
     h.get_by_label("Restore autosave").click();
     h.run();
     let post = &h.state().scene().post;
@@ -243,7 +247,7 @@ fn autosave_survives_a_crash_and_is_offered_back() {
         saved.cameras.iter().any(|c| c.name == "main"),
         "the scene's own cameras are kept"
     );
-    assert!(!toonbox::app::autosave_path(&scene_file).exists());
+    assert!(!autosave_path(&scene_file).exists());
 }
 
 #[test]
@@ -277,7 +281,7 @@ fn the_scene_panels_hide_objects_and_remove_lights() {
         h.state().scene().lights.spot.is_empty(),
         "the spot light was not removed"
     );
-    assert!(h.state().dirty);
+    assert!(h.state().doc.is_dirty());
 }
 
 #[test]
@@ -526,16 +530,12 @@ fn opening_a_scene_through_the_dialog_interface_and_recent_files() {
         "the banding scene (one sphere) is open"
     );
     assert_eq!(
-        h.state().recent.first(),
+        h.state().persisted.recent.first(),
         Some(&banding.canonicalize().unwrap())
     );
     h.get_by_label("Export PNG…").click();
     h.run();
-    assert!(
-        dir.join("exported.png").is_file(),
-        "{:?}",
-        h.state().last_shot
-    );
+    assert!(dir.join("exported.png").is_file(), "{:?}", h.state().status);
     let (shot, _) = toonbox::screenshot::read(&dir.join("exported.png")).unwrap();
     assert_eq!(shot.scene.objects.len(), 1);
 }

@@ -10,21 +10,18 @@ use std::sync::OnceLock;
 
 use common::{assert_golden, fraction_differing, gpu};
 use image::RgbaImage;
-use toonbox::cli::{LoadedScene, SceneSource, render_image};
+use toonbox::cli::render_image;
+use toonbox::document::{Document, SceneSource};
 use toonbox::render::{Background, RenderSettings, View};
 
 const SIZE: (u32, u32) = (320, 192);
 
-fn islands() -> &'static LoadedScene {
-    static SCENE: OnceLock<LoadedScene> = OnceLock::new();
-    SCENE.get_or_init(|| {
-        SceneSource::default()
-            .load()
-            .expect("the built-in scene loads")
-    })
+fn islands() -> &'static Document {
+    static SCENE: OnceLock<Document> = OnceLock::new();
+    SCENE.get_or_init(|| Document::open(&SceneSource::default()).expect("the built-in scene loads"))
 }
 
-fn render(loaded: &LoadedScene, camera: Option<&str>, settings: RenderSettings) -> RgbaImage {
+fn render(loaded: &Document, camera: Option<&str>, settings: RenderSettings) -> RgbaImage {
     render_image(gpu(), loaded, camera, SIZE, settings).expect("render")
 }
 
@@ -38,9 +35,9 @@ fn view(view: View) -> RenderSettings {
 #[test]
 fn builtin_scene_has_no_warnings() {
     assert!(
-        islands().assets.warnings.is_empty(),
+        islands().assets().warnings.is_empty(),
         "{:?}",
-        islands().assets.warnings
+        islands().assets().warnings
     );
 }
 
@@ -191,7 +188,7 @@ fn every_shared_model_renders_through_mesh() {
             mesh: Some(shared_model(&format!("{model}.obj"))),
             ..Default::default()
         };
-        let loaded = source.load().unwrap_or_else(|e| panic!("{model}: {e}"));
+        let loaded = Document::open(&source).unwrap_or_else(|e| panic!("{model}: {e}"));
         let image = render(&loaded, None, view(View::Final));
         // The framing camera puts the model in view: a good share of the frame is covered.
         let covered = image.pixels().filter(|p| p.0 != [0, 0, 0, 255]).count() as f32
@@ -208,11 +205,10 @@ fn every_shared_model_renders_through_mesh() {
 #[test]
 fn three_band_ramp_gives_exactly_three_colours() {
     let scene = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes/banding.ron");
-    let loaded = SceneSource {
+    let loaded = Document::open(&SceneSource {
         scene: Some(scene),
         ..Default::default()
-    }
-    .load()
+    })
     .expect("banding scene");
     let image = render(
         &loaded,

@@ -680,7 +680,8 @@ fn sky_faces_must_be_square_and_of_one_size() {
 
 #[test]
 fn device_limits_give_placeholders_and_warnings_not_aborts() {
-    use toonbox::cli::{LoadedScene, render_from};
+    use toonbox::cli::render_from;
+    use toonbox::document::Document;
     use toonbox::render::{Gpu, RenderSettings};
     use toonbox::scene::{Project, assets};
     // A device with a 256-texel limit (a ramp's width), so the limit paths run without gigabytes.
@@ -709,27 +710,20 @@ fn device_limits_give_placeholders_and_warnings_not_aborts() {
     let scene = Scene::parse(&text, "limits.ron").unwrap();
     let project = Project::at(&dir);
     let assets = assets::load(&scene, &project);
-    let loaded = LoadedScene {
-        scene,
-        project,
-        assets,
-    };
-    let camera = loaded.scene.cameras[0].clone();
+    let loaded = Document::new(scene, project, assets);
+    let camera = loaded.scene().cameras[0].clone();
     let settings = RenderSettings {
         view: View::Albedo,
         ..RenderSettings::default()
     };
     let image = render_from(&gpu, &loaded, &camera, (48, 32), settings).expect("renders");
     assert_eq!(image.dimensions(), (48, 32));
-    let renderer = toonbox::render::Renderer::new(
-        &gpu,
-        &loaded.scene,
-        &loaded.assets,
-        &toonbox::shader::Library::new(loaded.project.clone()),
-        48,
-        32,
-    );
-    let warnings: Vec<String> = renderer.diagnostics.iter().map(|d| d.to_string()).collect();
+    let renderer = toonbox::render::Renderer::new(&gpu, loaded.inputs(), 48, 32);
+    let warnings: Vec<String> = renderer
+        .diagnostics()
+        .iter()
+        .map(|d| d.to_string())
+        .collect();
     let all = warnings.join("\n");
     assert!(
         all.contains("300×200 is over this GPU's texture limit (256); downscaled to 256×170"),
@@ -1000,11 +994,11 @@ fn a_bom_is_accepted_in_scenes_and_shaders() {
     use toonbox::shader::{Library, compile};
     let dir = temp("bom");
     std::fs::create_dir_all(dir.join("shaders/post")).unwrap();
-    let builtin = toonbox::scene::project::builtin("shaders/post/posterize.wgsl").unwrap();
+    let builtin = toonbox::project::builtin("shaders/post/posterize.wgsl").unwrap();
     let mut bytes = "\u{feff}".as_bytes().to_vec();
     bytes.extend_from_slice(builtin);
     std::fs::write(dir.join("shaders/post/posterize.wgsl"), bytes).unwrap();
-    let contract = toonbox::shader::contract::for_path("shaders/post/posterize.wgsl");
+    let contract = toonbox::shader::passes::contract_for("shaders/post/posterize.wgsl");
     compile(
         &Library::new(Project::at(&dir)),
         "shaders/post/posterize.wgsl",
@@ -1061,7 +1055,7 @@ fn a_project_shader_toonbox_never_reads_is_reported() {
         "init copies only shaders a project can change"
     );
     // An unchanged copy (older projects have one) is not worth a warning; an edited one is.
-    let present = toonbox::scene::project::builtin("shaders/scene/present.wgsl").unwrap();
+    let present = toonbox::project::builtin("shaders/scene/present.wgsl").unwrap();
     std::fs::write(dir.join("shaders/scene/present.wgsl"), present).unwrap();
     let out = render(
         &["scenes/islands.ron", "-o", "x.png", "--view", "albedo"],

@@ -6,6 +6,7 @@ mod common;
 
 use common::{assert_golden, gpu};
 use image::RgbaImage;
+use toonbox::changes::{Changes, Inputs};
 use toonbox::render::{Renderer, View};
 use toonbox::scene::{ParamValue, PostPass, Project, Scene, assets};
 use toonbox::shader::Library;
@@ -33,7 +34,12 @@ struct Setup {
 fn setup(library: Library) -> Setup {
     let scene = Scene::builtin();
     let assets = assets::load(&scene, &Project::builtin());
-    let renderer = Renderer::new(gpu(), &scene, &assets, &library, SIZE.0, SIZE.1);
+    let inputs = Inputs {
+        scene: &scene,
+        assets: &assets,
+        library: &library,
+    };
+    let renderer = Renderer::new(gpu(), inputs, SIZE.0, SIZE.1);
     Setup {
         scene,
         assets,
@@ -43,10 +49,22 @@ fn setup(library: Library) -> Setup {
 }
 
 impl Setup {
+    /// Applies `changes` of the setup's scene.
+    fn apply(&mut self, changes: Changes) {
+        let inputs = Inputs {
+            scene: &self.scene,
+            assets: &self.assets,
+            library: &self.library,
+        };
+        self.renderer.apply(&changes, inputs);
+    }
+
     fn render_chain(&mut self, chain: Vec<PostPass>, camera: &str) -> RgbaImage {
         self.scene.post = chain;
-        self.renderer
-            .set_scene(&self.scene, &self.assets, &self.library);
+        self.apply(Changes {
+            chain: true,
+            ..Default::default()
+        });
         let camera = self.scene.camera(Some(camera)).unwrap().clone();
         self.renderer.render_rgba(&camera).unwrap()
     }
@@ -56,9 +74,9 @@ impl Setup {
 fn default_chain_and_edges_view_goldens() {
     let mut s = setup(Library::default());
     assert!(
-        s.renderer.diagnostics.is_empty(),
+        s.renderer.diagnostics().is_empty(),
         "{:?}",
-        s.renderer.diagnostics
+        s.renderer.diagnostics()
     );
     let main = s.scene.camera(None).unwrap().clone();
     let castle = s.scene.camera(Some("castle")).unwrap().clone();
@@ -153,7 +171,7 @@ fn a_broken_pass_is_bypassed_and_its_diagnostic_published() {
         edges_only == with_broken,
         "the broken pass was not bypassed"
     );
-    let diagnostics = s.renderer.post_diagnostics();
+    let diagnostics = s.renderer.diagnostics();
     let d = diagnostics
         .iter()
         .find(|d| d.path == "shaders/post/broken.wgsl")
@@ -186,7 +204,7 @@ fn parameters_reach_the_shader_and_wrong_types_fall_back_with_a_warning() {
     );
     assert!(
         s.renderer
-            .post_diagnostics()
+            .diagnostics()
             .iter()
             .any(|d| d.message.contains("`levels`")),
         "no warning for the dropped value"
@@ -217,4 +235,37 @@ fn a_profiled_frame_shows_the_same_image() {
         .unwrap();
     let profiled = RgbaImage::from_raw(SIZE.0, SIZE.1, rgba).unwrap();
     assert!(profiled == plain, "profiling changed the image");
+}
+
+#[test]
+fn a_parameter_edit_writes_its_buffer_and_builds_nothing() {
+    let mut s = setup(Library::default());
+    let posterize = |levels| pass("posterize", true, &[("levels", ParamValue::F32(levels))]);
+    let two = s.render_chain(vec![posterize(2.0)], "castle");
+    let (builds, buffers) = (s.renderer.post.builds, s.renderer.post.buffers);
+    // The edit as the node list makes it: the scene's value, then the change by node and name.
+    s.scene.post[0]
+        .params
+        .insert("levels".into(), ParamValue::F32(8.0));
+    s.apply(Changes {
+        params: vec![(0, "levels".into())],
+        ..Default::default()
+    });
+    let camera = s.scene.camera(Some("castle")).unwrap().clone();
+    let edited = s.renderer.render_rgba(&camera).unwrap();
+    assert_eq!(
+        (s.renderer.post.builds, s.renderer.post.buffers),
+        (builds, buffers),
+        "a parameter edit created a pipeline or a buffer"
+    );
+    assert!(
+        common::fraction_differing(&two, &edited, 0.02) > 0.1,
+        "the edited value did not reach the shader"
+    );
+    // Byte for byte what a chain built with that value from the start draws.
+    let from_scratch = s.render_chain(vec![posterize(8.0)], "castle");
+    assert!(
+        edited == from_scratch,
+        "the edited frame differs from a fresh one"
+    );
 }

@@ -48,7 +48,7 @@ fn mutate(original: &[u8], edits: &[(Index, u8, u8)]) -> Vec<u8> {
 }
 
 fn islands() -> &'static [u8] {
-    toonbox::scene::project::builtin("scenes/islands.ron").expect("built in")
+    toonbox::project::builtin("scenes/islands.ron").expect("built in")
 }
 
 /// The first lines of a real model (the whole file makes each case slow for no gain).

@@ -7,9 +7,11 @@ mod common;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-use toonbox::live::Live;
-use toonbox::render::clock::Clock;
-use toonbox::render::{Renderer, View};
+use toonbox::changes::Source;
+use toonbox::clock::Clock;
+use toonbox::diagnostic::Diagnostic;
+use toonbox::document::{Document, SceneSource};
+use toonbox::render::{Applied, Renderer, View};
 use toonbox::scene::Camera;
 
 const WAIT: Duration = Duration::from_secs(10);
@@ -18,7 +20,7 @@ const COLOR_LINE: &str = "out.color = vec4<f32>(color, 1.0);";
 
 struct Fixture {
     dir: PathBuf,
-    live: Live,
+    doc: Document,
     renderer: Renderer,
     camera: Camera,
     original: String,
@@ -31,20 +33,18 @@ fn fixture(name: &str, prepare: impl FnOnce(&Path)) -> Fixture {
     let original = std::fs::read_to_string(dir.join(TOON)).unwrap();
     assert!(original.contains(COLOR_LINE));
     prepare(&dir);
-    let live = Live::open(&dir.join("scenes/islands.ron"), false, || {}).unwrap();
-    let mut renderer = Renderer::new(
-        common::gpu(),
-        &live.scene,
-        &live.assets,
-        &live.library,
-        32,
-        32,
-    );
+    let mut doc = Document::open(&SceneSource {
+        scene: Some(dir.join("scenes/islands.ron")),
+        ..Default::default()
+    })
+    .unwrap();
+    doc.watch(|| {}).unwrap();
+    let mut renderer = Renderer::new(common::gpu(), doc.inputs(), 32, 32);
     renderer.settings.view = View::Lit;
-    let camera = live.scene.camera(Some("castle")).unwrap().clone();
+    let camera = doc.scene().camera(Some("castle")).unwrap().clone();
     Fixture {
         dir,
-        live,
+        doc,
         renderer,
         camera,
         original,
@@ -68,6 +68,20 @@ impl Fixture {
         self.dir.join(rel)
     }
 
+    /// One frame's worth of reload: the document's changes applied, the problems collected.
+    fn update(&mut self) -> Applied {
+        let changes = self.doc.poll();
+        let applied = self.renderer.apply(&changes, self.doc.inputs());
+        self.doc.problems.set_renderer(self.renderer.problems());
+        applied
+    }
+
+    /// The current problems of a project file.
+    fn problems(&self, path: &str) -> Vec<Diagnostic> {
+        let source = Source::File(path.to_string());
+        self.doc.problems.of(&source).into_iter().cloned().collect()
+    }
+
     fn centre(&mut self) -> [u8; 4] {
         let image = self.renderer.render_rgba(&self.camera).unwrap();
         image.get_pixel(16, 16).0
@@ -77,7 +91,7 @@ impl Fixture {
     fn wait_until(&mut self, what: &str, want: impl Fn([u8; 4]) -> bool) -> Duration {
         let start = Instant::now();
         loop {
-            self.live.update(&mut self.renderer);
+            self.update();
             let pixel = self.centre();
             if want(pixel) {
                 return start.elapsed();
@@ -85,7 +99,7 @@ impl Fixture {
             assert!(
                 start.elapsed() < WAIT,
                 "{what}: still {pixel:?} after {WAIT:?}; diagnostics: {:?}",
-                self.live.all_diagnostics()
+                self.doc.problems.all()
             );
             std::thread::sleep(Duration::from_millis(20));
         }
@@ -134,7 +148,7 @@ fn delete_then_recreate() {
     let mut fx = fixture("recreate", |_| {});
     std::fs::remove_file(fx.path(TOON)).unwrap();
     std::thread::sleep(Duration::from_millis(300));
-    fx.live.update(&mut fx.renderer);
+    fx.update();
     std::fs::write(fx.path(TOON), flat(&fx.original, RED)).unwrap();
     fx.wait_for(RED);
 }
@@ -159,7 +173,7 @@ fn a_burst_of_saves_ends_with_the_last_one() {
     fx.wait_for(BLUE);
     // ... and stays there once the watcher has settled.
     std::thread::sleep(Duration::from_millis(300));
-    fx.live.update(&mut fx.renderer);
+    fx.update();
     assert_eq!(fx.centre()[..3], BLUE);
 }
 
@@ -184,9 +198,9 @@ fn editing_an_imported_file_recompiles_its_dependents() {
         .unwrap();
     });
     assert!(
-        fx.renderer.diagnostics.is_empty(),
+        fx.renderer.diagnostics().is_empty(),
         "{:?}",
-        fx.renderer.diagnostics
+        fx.renderer.diagnostics()
     );
     fx.wait_for(RED);
     std::fs::write(fx.path("shaders/common/tint.wgsl"), tint("0.0, 1.0, 0.0")).unwrap();
@@ -213,12 +227,12 @@ fn a_scene_file_change_reloads_the_scene() {
     )
     .unwrap();
     let start = Instant::now();
-    while !fx.live.diagnostics.contains_key("scenes/islands.ron") {
-        fx.live.update(&mut fx.renderer);
+    while fx.problems("scenes/islands.ron").is_empty() {
+        fx.update();
         assert!(start.elapsed() < WAIT, "no diagnostic for the broken scene");
         std::thread::sleep(Duration::from_millis(20));
     }
-    let d = &fx.live.diagnostics["scenes/islands.ron"][0];
+    let d = &fx.problems("scenes/islands.ron")[0];
     assert_eq!(
         d.line as usize,
         text.lines()
@@ -253,8 +267,8 @@ fn unchanged_content_and_swap_files_do_not_recompile() {
     let mut rebuilt = Vec::new();
     let start = Instant::now();
     while start.elapsed() < Duration::from_millis(600) {
-        let r = fx.live.update(&mut fx.renderer);
-        rebuilt.extend(r.shaders);
+        let r = fx.update();
+        rebuilt.extend(r.rebuilt);
         std::thread::sleep(Duration::from_millis(20));
     }
     assert!(
@@ -273,17 +287,17 @@ fn a_broken_save_shows_its_diagnostic_until_fixed() {
     let line = broken.lines().position(|l| l.contains("1.0) +;")).unwrap() as u32 + 1;
     std::fs::write(fx.path(TOON), &broken).unwrap();
     let start = Instant::now();
-    while !fx.live.diagnostics.contains_key(TOON) {
-        fx.live.update(&mut fx.renderer);
+    while fx.problems(TOON).is_empty() {
+        fx.update();
         assert!(start.elapsed() < WAIT, "no diagnostic appeared");
         std::thread::sleep(Duration::from_millis(20));
     }
-    let d = &fx.live.diagnostics[TOON][0];
+    let d = &fx.problems(TOON)[0];
     assert_eq!((d.path.as_str(), d.line), (TOON, line), "{d}");
     assert_eq!(fx.centre(), before, "the last good pipeline keeps drawing");
     std::fs::write(fx.path(TOON), flat(&fx.original, GREEN)).unwrap();
     fx.wait_for(GREEN);
-    assert!(fx.live.diagnostics.is_empty(), "{:?}", fx.live.diagnostics);
+    assert!(fx.doc.problems.is_empty(), "{:?}", fx.doc.problems.all());
 }
 
 #[test]
@@ -309,7 +323,7 @@ fn a_reload_while_paused_stays_paused() {
     let start = Instant::now();
     loop {
         fx.renderer.time = clock.tick();
-        fx.live.update(&mut fx.renderer);
+        fx.update();
         let p = fx.centre();
         if p[2] == 255 {
             assert_eq!(p[0], red_at_half, "time moved during the reload");
@@ -346,12 +360,8 @@ fn editing_a_post_pass_reloads_the_chain() {
     )
     .unwrap();
     let start = Instant::now();
-    while !fx
-        .live
-        .diagnostics
-        .contains_key("shaders/post/color_adjust.wgsl")
-    {
-        fx.live.update(&mut fx.renderer);
+    while fx.problems("shaders/post/color_adjust.wgsl").is_empty() {
+        fx.update();
         assert!(
             start.elapsed() < WAIT,
             "no diagnostic for the broken post pass"

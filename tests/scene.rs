@@ -2,7 +2,7 @@
 //! expected; missing assets load as placeholders with a warning naming the path; paths outside the
 //! project are refused.
 
-use toonbox::cli::SceneSource;
+use toonbox::document::{Document, SceneSource};
 use toonbox::scene::{Scene, SceneError};
 
 const BUILTIN: &str = include_str!("../scenes/islands.ron");
@@ -112,14 +112,13 @@ fn missing_assets_become_placeholders_with_warnings_naming_the_path() {
             "assets/textures/gone.png",
         );
     std::fs::write(dir.join("scenes/s.ron"), &text).unwrap();
-    let loaded = SceneSource {
+    let loaded = Document::open(&SceneSource {
         scene: Some(dir.join("scenes/s.ron")),
         ..Default::default()
-    }
-    .load()
+    })
     .expect("loads anyway");
     let warnings: String = loaded
-        .assets
+        .assets()
         .warnings
         .iter()
         .map(|d| d.rendered.clone())
@@ -134,13 +133,18 @@ fn missing_assets_become_placeholders_with_warnings_naming_the_path() {
     );
     // The placeholder cube: 12 triangles.
     assert_eq!(
-        loaded.assets.meshes["assets/meshes/no_such_castle.obj"]
+        loaded.assets().meshes["assets/meshes/no_such_castle.obj"]
             .indices
             .len(),
         36
     );
     // Everything the project lacks comes from the built-in copy.
-    assert!(loaded.assets.meshes["assets/meshes/sea.obj"].indices.len() > 36);
+    assert!(
+        loaded.assets().meshes["assets/meshes/sea.obj"]
+            .indices
+            .len()
+            > 36
+    );
 }
 
 #[test]
@@ -153,14 +157,13 @@ fn unreadable_image_is_a_placeholder_too() {
     )
     .unwrap();
     std::fs::write(dir.join("scenes/s.ron"), BUILTIN).unwrap();
-    let loaded = SceneSource {
+    let loaded = Document::open(&SceneSource {
         scene: Some(dir.join("scenes/s.ron")),
         ..Default::default()
-    }
-    .load()
+    })
     .unwrap();
     let warnings: String = loaded
-        .assets
+        .assets()
         .warnings
         .iter()
         .map(|d| d.rendered.clone())
@@ -187,9 +190,9 @@ fn scene_paths_outside_the_project_are_refused_unless_allowed() {
         scene: Some(dir.join("scenes/s.ron")),
         ..Default::default()
     };
-    let loaded = source.load().unwrap();
+    let loaded = Document::open(&source).unwrap();
     let warnings: String = loaded
-        .assets
+        .assets()
         .warnings
         .iter()
         .map(|d| d.rendered.clone())
@@ -199,19 +202,18 @@ fn scene_paths_outside_the_project_are_refused_unless_allowed() {
         "{warnings}"
     );
     assert_eq!(
-        loaded.assets.meshes[&rel].indices.len(),
+        loaded.assets().meshes[&rel].indices.len(),
         36,
         "refused mesh must be the placeholder"
     );
 
-    let allowed = SceneSource {
+    let allowed = Document::open(&SceneSource {
         allow_outside: true,
         ..source
-    }
-    .load()
+    })
     .unwrap();
     assert_eq!(
-        allowed.assets.meshes[&rel].indices.len(),
+        allowed.assets().meshes[&rel].indices.len(),
         3,
         "allowed: the real file"
     );
@@ -227,14 +229,13 @@ fn a_broken_mesh_is_a_placeholder_with_its_line() {
     )
     .unwrap();
     std::fs::write(dir.join("scenes/s.ron"), BUILTIN).unwrap();
-    let loaded = SceneSource {
+    let loaded = Document::open(&SceneSource {
         scene: Some(dir.join("scenes/s.ron")),
         ..Default::default()
-    }
-    .load()
+    })
     .unwrap();
     let d = loaded
-        .assets
+        .assets()
         .warnings
         .iter()
         .find(|d| d.path == "assets/meshes/castle.obj")
@@ -245,7 +246,7 @@ fn a_broken_mesh_is_a_placeholder_with_its_line() {
         "{d}"
     );
     assert_eq!(
-        loaded.assets.meshes["assets/meshes/castle.obj"]
+        loaded.assets().meshes["assets/meshes/castle.obj"]
             .indices
             .len(),
         36

@@ -6,9 +6,12 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
+use toonbox::changes::{Changes, Inputs, Source};
 use toonbox::render::Renderer;
 use toonbox::scene::{Project, Scene, assets};
 use toonbox::shader::Library;
+
+const TOON: &str = "shaders/scene/toon.wgsl";
 
 struct Case {
     name: String,
@@ -113,12 +116,22 @@ fn every_broken_shader_is_diagnosed_precisely_and_the_last_good_pipeline_keeps_d
     let library = Library::new(project.clone());
     let scene = Scene::load(&dir.join("scenes/islands.ron")).unwrap();
     let assets = assets::load(&scene, &project);
-    let mut renderer = Renderer::new(common::gpu(), &scene, &assets, &library, 64, 64);
+    let inputs = Inputs {
+        scene: &scene,
+        assets: &assets,
+        library: &library,
+    };
+    let mut renderer = Renderer::new(common::gpu(), inputs, 64, 64);
     assert!(
-        renderer.diagnostics.is_empty(),
+        renderer.diagnostics().is_empty(),
         "{:?}",
-        renderer.diagnostics
+        renderer.diagnostics()
     );
+    let toon = Source::File(TOON.to_string());
+    let saved = |files: &[&str]| Changes {
+        files: files.iter().map(|f| f.to_string()).collect(),
+        ..Default::default()
+    };
     let camera = scene.camera(None).unwrap().clone();
     let before = renderer.render_rgba(&camera).unwrap();
     let original = std::fs::read(dir.join("shaders/scene/toon.wgsl")).unwrap();
@@ -128,10 +141,11 @@ fn every_broken_shader_is_diagnosed_precisely_and_the_last_good_pipeline_keeps_d
         for (path, bytes) in &case.files {
             std::fs::write(dir.join(path), bytes).unwrap();
         }
-        let result = renderer.reload_shader(&library, "shaders/scene/toon.wgsl");
-        match result {
-            Ok(_) => failures.push(format!("{}: accepted, expected an error", case.name)),
-            Err(diagnostics) => {
+        let files: Vec<&str> = case.files.iter().map(|(p, _)| p.as_str()).collect();
+        renderer.apply(&saved(&files), inputs);
+        match renderer.problems().get(&toon) {
+            None => failures.push(format!("{}: accepted, expected an error", case.name)),
+            Some(diagnostics) => {
                 let d = &diagnostics[0];
                 let ok = d.path == case.path
                     && d.line == case.line
@@ -171,14 +185,11 @@ fn every_broken_shader_is_diagnosed_precisely_and_the_last_good_pipeline_keeps_d
         cases.len(),
         failures.join("\n")
     );
-    // Restoring the good shader is accepted again (the hash matches the running one: no rebuild).
-    std::fs::write(dir.join("shaders/scene/toon.wgsl"), original).unwrap();
-    assert_eq!(
-        renderer
-            .reload_shader(&library, "shaders/scene/toon.wgsl")
-            .map_err(|d| d.len()),
-        Ok(false)
-    );
+    // Restoring the good shader is accepted again, and its problems go.
+    std::fs::write(dir.join(TOON), original).unwrap();
+    let applied = renderer.apply(&saved(&[TOON]), inputs);
+    assert_eq!(applied.rebuilt, vec![TOON.to_string()]);
+    assert!(renderer.problems().is_empty(), "{:?}", renderer.problems());
     assert!(
         common::gpu().errors.lock().unwrap().is_empty(),
         "uncaptured GPU errors: {:?}",

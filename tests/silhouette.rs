@@ -9,31 +9,27 @@ use std::path::PathBuf;
 
 use common::{assert_golden, gpu};
 use image::RgbaImage;
-use toonbox::cli::SceneSource;
+use toonbox::changes::Changes;
+use toonbox::document::{Document, SceneSource};
 use toonbox::render::{Background, Renderer, View};
-use toonbox::shader::Library;
 
 const SIZE: (u32, u32) = (320, 192);
 
 fn render(source: SceneSource, width_px: f32, view: View) -> RgbaImage {
-    let mut loaded = source.load().unwrap();
-    loaded.scene.silhouettes.width_px = width_px;
-    let mut renderer = Renderer::new(
-        gpu(),
-        &loaded.scene,
-        &loaded.assets,
-        &Library::new(loaded.project.clone()),
-        SIZE.0,
-        SIZE.1,
-    );
+    let mut loaded = Document::open(&source).unwrap();
+    loaded.edit(Changes::default(), |scene| {
+        scene.silhouettes.width_px = width_px;
+        true
+    });
+    let mut renderer = Renderer::new(gpu(), loaded.inputs(), SIZE.0, SIZE.1);
     assert!(
-        renderer.diagnostics.is_empty(),
+        renderer.diagnostics().is_empty(),
         "{:?}",
-        renderer.diagnostics
+        renderer.diagnostics()
     );
     renderer.settings.view = view;
     renderer.settings.background = Some(Background::Color([0.0; 3]));
-    let camera = loaded.scene.camera(None).unwrap().clone();
+    let camera = loaded.scene().camera(None).unwrap().clone();
     renderer.render_rgba(&camera).unwrap()
 }
 
@@ -206,17 +202,10 @@ fn strokes_cover_the_outer_contour_of_every_shared_model() {
 
 #[test]
 fn silhouettes_view_of_the_castle() {
-    let loaded = SceneSource::default().load().unwrap();
-    let mut renderer = Renderer::new(
-        gpu(),
-        &loaded.scene,
-        &loaded.assets,
-        &Library::default(),
-        SIZE.0,
-        SIZE.1,
-    );
+    let loaded = Document::open(&SceneSource::default()).unwrap();
+    let mut renderer = Renderer::new(gpu(), loaded.inputs(), SIZE.0, SIZE.1);
     renderer.settings.view = View::Silhouettes;
-    let camera = loaded.scene.camera(Some("castle")).unwrap().clone();
+    let camera = loaded.scene().camera(Some("castle")).unwrap().clone();
     let with = renderer.render_rgba(&camera).unwrap();
     renderer.settings.view = View::Lit;
     renderer.settings.background = Some(Background::Color([0.0; 3]));

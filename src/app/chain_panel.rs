@@ -1,11 +1,15 @@
 //! The post chain as a list of nodes: enable, solo, reorder (drag a row, or the up/down buttons),
 //! remove, add any shader of `shaders/post/`, and each pass's reflected parameters as widgets.
-//! Returns whether the chain changed, so the caller applies it on the next frame.
+//! Returns what the user asked for as actions; `ToonApp::handle` applies them in one place.
 
 use eframe::egui;
 
+use super::actions::Action;
+use crate::changes::Source;
+use crate::document::{ChainEdit, Problems};
+use crate::param::ParamValue;
 use crate::render::post_chain::PostChain;
-use crate::scene::{ParamValue, PostPass};
+use crate::scene::PostPass;
 use crate::shader::reflect::{Param, Widget};
 
 fn stem(path: &str) -> String {
@@ -66,18 +70,17 @@ fn param_widget(ui: &mut egui::Ui, p: &Param, value: &mut ParamValue) -> bool {
 /// `times`: each pass's measured milliseconds (profile mode), by row.
 pub fn show(
     ui: &mut egui::Ui,
-    entries: &mut Vec<PostPass>,
+    entries: &[PostPass],
     chain: &PostChain,
+    problems: &Problems,
     available: &dyn Fn() -> Vec<String>,
-    solo: &mut Option<usize>,
+    solo: Option<usize>,
     times: Option<&[(String, f32)]>,
-) -> bool {
-    let mut changed = false;
-    let mut swap: Option<(usize, usize)> = None;
-    let mut remove: Option<usize> = None;
+) -> Vec<Action> {
+    let mut actions = Vec::new();
     ui.heading("Post chain");
     let count = entries.len();
-    for (i, entry) in entries.iter_mut().enumerate() {
+    for (i, entry) in entries.iter().enumerate() {
         let name = stem(&entry.shader);
         ui.group(|ui| {
             ui.horizontal(|ui| {
@@ -88,32 +91,34 @@ pub fn show(
                 if handle.dragged() {
                     let dy = handle.drag_delta().y;
                     if dy > 12.0 && i + 1 < count {
-                        swap = Some((i, i + 1));
+                        actions.push(moved(i, i + 1));
                     } else if dy < -12.0 && i > 0 {
-                        swap = Some((i - 1, i));
+                        actions.push(moved(i, i - 1));
                     }
                 }
-                changed |= ui.checkbox(&mut entry.enabled, &name).changed();
-                let is_solo = *solo == Some(i);
+                let mut enabled = entry.enabled;
+                if ui.checkbox(&mut enabled, &name).changed() {
+                    actions.push(Action::Chain(ChainEdit::Toggle(i)));
+                }
+                let is_solo = solo == Some(i);
                 if ui
                     .selectable_label(is_solo, "solo")
                     .on_hover_text("view only this pass's output")
                     .clicked()
                 {
-                    *solo = if is_solo { None } else { Some(i) };
-                    changed = true;
+                    actions.push(Action::Solo((!is_solo).then_some(i)));
                 }
                 if ui.add_enabled(i > 0, egui::Button::new("up")).clicked() {
-                    swap = Some((i - 1, i));
+                    actions.push(moved(i, i - 1));
                 }
                 if ui
                     .add_enabled(i + 1 < count, egui::Button::new("down"))
                     .clicked()
                 {
-                    swap = Some((i, i + 1));
+                    actions.push(moved(i, i + 1));
                 }
                 if ui.button("remove").clicked() {
-                    remove = Some(i);
+                    actions.push(Action::Chain(ChainEdit::Remove(i)));
                 }
                 if let Some((_, ms)) = times
                     .and_then(|t| t.get(i))
@@ -122,13 +127,15 @@ pub fn show(
                     ui.label(format!("{ms:.1} ms"));
                 }
             });
-            if let Some(node) = chain.nodes.get(i).filter(|n| n.shader == entry.shader) {
-                for d in node.diagnostics.iter().filter(|d| d.is_error()) {
-                    ui.colored_label(
-                        egui::Color32::from_rgb(240, 120, 80),
-                        format!("{}: {}", d.location(), d.message),
-                    );
-                }
+            for d in problems
+                .of(&Source::File(entry.shader.clone()))
+                .into_iter()
+                .filter(|d| d.is_error())
+            {
+                ui.colored_label(
+                    egui::Color32::from_rgb(240, 120, 80),
+                    format!("{}: {}", d.location(), d.message),
+                );
             }
             if let Some(layout) = chain.params_layout(&entry.shader) {
                 egui::CollapsingHeader::new("parameters")
@@ -136,8 +143,9 @@ pub fn show(
                     .show(ui, |ui| {
                         for p in &layout.params {
                             let current = chain
-                                .nodes
+                                .nodes()
                                 .get(i)
+                                .filter(|n| n.shader == entry.shader)
                                 .and_then(|n| n.values.get(&p.name))
                                 .cloned()
                                 .unwrap_or_else(|| p.default.clone());
@@ -150,46 +158,28 @@ pub fn show(
                                 })
                                 .unwrap_or(current);
                             if param_widget(ui, p, &mut value) {
-                                entry.params.insert(p.name.clone(), value);
-                                changed = true;
+                                actions.push(Action::Chain(ChainEdit::SetParam {
+                                    node: i,
+                                    name: p.name.clone(),
+                                    value,
+                                }));
                             }
                         }
                     });
             }
         });
     }
-    if let Some((a, b)) = swap {
-        entries.swap(a, b);
-        *solo = solo.map(|s| {
-            if s == a {
-                b
-            } else if s == b {
-                a
-            } else {
-                s
-            }
-        });
-        changed = true;
-    }
-    if let Some(i) = remove {
-        entries.remove(i);
-        *solo = solo
-            .filter(|&s| s != i)
-            .map(|s| if s > i { s - 1 } else { s });
-        changed = true;
-    }
     ui.menu_button("add pass", |ui| {
         for shader in &available() {
             if ui.button(stem(shader)).clicked() {
-                entries.push(PostPass {
-                    shader: shader.clone(),
-                    enabled: true,
-                    params: Default::default(),
-                });
-                changed = true;
+                actions.push(Action::Chain(ChainEdit::Add(shader.clone())));
                 ui.close();
             }
         }
     });
-    changed
+    actions
+}
+
+fn moved(from: usize, to: usize) -> Action {
+    Action::Chain(ChainEdit::Move { from, to })
 }

@@ -6,9 +6,11 @@ use bytemuck::{Pod, Zeroable};
 
 use super::context::Gpu;
 use super::gpu_scene::GpuScene;
-use super::scene_pass::{ScenePass, buffer, shader_module};
+use super::gpu_util::{buffer, shader_module};
+use super::scene_pass::ScenePass;
 use super::targets::{Targets, overlay_pipeline};
 use super::uniforms::OBJECT_STRIDE;
+use crate::shader::passes::PassId;
 use crate::shader::{Library, compile};
 
 /// Mirrors `Overlay` in both debug shaders.
@@ -41,8 +43,8 @@ impl DebugPass {
         let compiled =
             |path: &str| compile(&library, path, None).map_err(|d| format!("{path}: {}", d[0]));
         let (wire_shader, normal_shader) = (
-            compiled("shaders/debug/wireframe.wgsl")?,
-            compiled("shaders/debug/normals.wgsl")?,
+            compiled(PassId::Wireframe.shader())?,
+            compiled(PassId::NormalLines.shader())?,
         );
         let vf = wgpu::ShaderStages::VERTEX_FRAGMENT;
         let uniform = |binding| wgpu::BindGroupLayoutEntry {

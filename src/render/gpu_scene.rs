@@ -7,7 +7,8 @@ use std::collections::BTreeMap;
 use glam::{Mat4, Vec3};
 
 use super::context::Gpu;
-use super::scene_pass::{ScenePass, buffer};
+use super::gpu_util::{buffer, upload_image};
+use super::scene_pass::ScenePass;
 use super::uniforms::{
     FrameUniforms, LightsUniform, MaterialUniform, NO_RAMP, OBJECT_STRIDE, ObjectUniform,
 };
@@ -60,66 +61,6 @@ pub struct GpuScene {
     pub triangles: u64,
     /// What the device's limits changed (textures downscaled, ramps beyond the atlas).
     pub warnings: Vec<Diagnostic>,
-}
-
-/// Uploads an RGBA8 image with a CPU-built mip chain (so minified bricks don't shimmer).
-pub fn upload_image(
-    gpu: &Gpu,
-    label: &str,
-    image: &Image,
-    format: wgpu::TextureFormat,
-    mips: bool,
-) -> wgpu::TextureView {
-    let levels = if mips {
-        32 - image.width.max(image.height).max(1).leading_zeros()
-    } else {
-        1
-    };
-    let texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
-        label: Some(label),
-        size: wgpu::Extent3d {
-            width: image.width,
-            height: image.height,
-            depth_or_array_layers: 1,
-        },
-        mip_level_count: levels,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format,
-        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
-        view_formats: &[],
-    });
-    let mut level = image::RgbaImage::from_raw(image.width, image.height, image.rgba.clone());
-    for mip in 0..levels {
-        let Some(img) = &level else { break };
-        gpu.queue.write_texture(
-            wgpu::TexelCopyTextureInfo {
-                texture: &texture,
-                mip_level: mip,
-                origin: wgpu::Origin3d::ZERO,
-                aspect: wgpu::TextureAspect::All,
-            },
-            img.as_raw(),
-            wgpu::TexelCopyBufferLayout {
-                offset: 0,
-                bytes_per_row: Some(4 * img.width()),
-                rows_per_image: Some(img.height()),
-            },
-            wgpu::Extent3d {
-                width: img.width(),
-                height: img.height(),
-                depth_or_array_layers: 1,
-            },
-        );
-        let (w, h) = ((img.width() / 2).max(1), (img.height() / 2).max(1));
-        level = Some(image::imageops::resize(
-            img,
-            w,
-            h,
-            image::imageops::FilterType::Triangle,
-        ));
-    }
-    texture.create_view(&Default::default())
 }
 
 impl GpuScene {

@@ -1,76 +1,12 @@
 //! Building a shader's pipelines against its pass contract without drawing anything: what
 //! `toonbox check` does with a GPU (naga can't see everything a driver refuses). The layouts come
-//! from the contract's slots, so this is also the generic layout builder for contract-shaped passes.
+//! from the contract's slots through `gpu_util::bind_group_layouts`, the builder the passes draw with.
 
 use super::context::Gpu;
-use super::scene_pass::{mesh_vertex_layout, shader_module};
+use super::gpu_util::{bind_group_layouts, mesh_vertex_layout, shader_module};
 use super::targets::DEPTH_FORMAT;
 use crate::shader::Compiled;
-use crate::shader::contract::{Contract, Resource};
-
-fn binding_type(resource: Resource) -> wgpu::BindingType {
-    let texture = |sample_type, view_dimension| wgpu::BindingType::Texture {
-        sample_type,
-        view_dimension,
-        multisampled: false,
-    };
-    match resource {
-        Resource::Uniform { .. } => wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Uniform,
-            has_dynamic_offset: false,
-            min_binding_size: None,
-        },
-        Resource::Texture2d => texture(
-            wgpu::TextureSampleType::Float { filterable: true },
-            wgpu::TextureViewDimension::D2,
-        ),
-        Resource::Texture2dUint => texture(
-            wgpu::TextureSampleType::Uint,
-            wgpu::TextureViewDimension::D2,
-        ),
-        Resource::TextureCube => texture(
-            wgpu::TextureSampleType::Float { filterable: true },
-            wgpu::TextureViewDimension::Cube,
-        ),
-        Resource::DepthAsFloat => texture(
-            wgpu::TextureSampleType::Float { filterable: false },
-            wgpu::TextureViewDimension::D2,
-        ),
-        Resource::Sampler => wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
-    }
-}
-
-/// One bind group layout per group the contract names, in group order.
-pub fn bind_group_layouts(
-    device: &wgpu::Device,
-    contract: &Contract,
-) -> Vec<wgpu::BindGroupLayout> {
-    let groups = contract
-        .slots
-        .iter()
-        .map(|s| s.group)
-        .max()
-        .map_or(0, |g| g + 1);
-    (0..groups)
-        .map(|group| {
-            let entries: Vec<wgpu::BindGroupLayoutEntry> = contract
-                .slots
-                .iter()
-                .filter(|s| s.group == group)
-                .map(|s| wgpu::BindGroupLayoutEntry {
-                    binding: s.binding,
-                    visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
-                    ty: binding_type(s.resource),
-                    count: None,
-                })
-                .collect();
-            device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-                label: Some("pipeline_check::layout"),
-                entries: &entries,
-            })
-        })
-        .collect()
-}
+use crate::shader::contract::Contract;
 
 /// Creates every pipeline `contract` implies for `shader`, inside error scopes. Without a contract,
 /// only the shader module is created.
@@ -123,9 +59,7 @@ pub fn check(gpu: &Gpu, shader: &Compiled, contract: Option<&Contract>) -> Resul
                 .iter()
                 .map(|&(l, _)| Some(super::targets::format_at(l).into()))
                 .collect();
-            let depth = (vertex_module.is_none()
-                && contract.slots.iter().all(|s| s.name != "source"))
-            .then(|| wgpu::DepthStencilState {
+            let depth = contract.depth_test.then(|| wgpu::DepthStencilState {
                 format: DEPTH_FORMAT,
                 depth_write_enabled: Some(true),
                 depth_compare: Some(wgpu::CompareFunction::LessEqual),

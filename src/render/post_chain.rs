@@ -5,24 +5,27 @@
 //!
 //! Pipelines are cached by shader path, so reordering, enabling, adding or removing passes never
 //! rebuilds unrelated pipelines. A pass whose shader fails to compile keeps its last good pipeline;
-//! one that never compiled is bypassed (the chain runs without it) and carries its diagnostics.
+//! one that never compiled is bypassed (the chain runs without it). A parameter edit is one
+//! `write_buffer` into its node's buffer; bind groups are made once per node and per input, and
+//! again only when the targets they hold are replaced.
 
-use std::collections::{BTreeMap, HashMap};
+use std::collections::{BTreeMap, BTreeSet, HashMap};
 
 use super::context::Gpu;
-use super::pipeline_check::bind_group_layouts;
-use super::scene_pass::{buffer, shader_module};
+use super::gpu_util::{bind_group_layouts, buffer, shader_module, upload_image};
 use super::targets::{COLOR_FORMAT, Targets};
 use crate::diagnostic::{Diagnostic, Severity};
-use crate::scene::{ParamValue, PostPass};
-use crate::shader::contract::POST;
+use crate::param::ParamValue;
+use crate::scene::PostPass;
+use crate::shader::contract::{FrameBuffer, POST};
 use crate::shader::reflect::{self, ParamsLayout};
 use crate::shader::{Compiled, Library, compile};
 
-/// A compiled pass: its pipeline and reflected parameters.
+/// A compiled pass: its pipeline, reflected parameters and the frame buffers it reads.
 struct Built {
     pipeline: wgpu::RenderPipeline,
     params: Option<ParamsLayout>,
+    reads: BTreeSet<FrameBuffer>,
     shader: Compiled,
 }
 
@@ -34,9 +37,18 @@ pub struct Node {
     pub values: BTreeMap<String, ParamValue>,
     /// What the scene file holds, including values of fields the shader no longer has.
     stored: BTreeMap<String, ParamValue>,
-    /// Compile errors and parameter warnings for this entry.
+    /// Parameter warnings for this entry (compile errors are the renderer's `problems`).
     pub diagnostics: Vec<Diagnostic>,
     params_buffer: wgpu::Buffer,
+    params_group: wgpu::BindGroup,
+}
+
+/// What a pass reads as `previous`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+enum Input {
+    Scene,
+    Ping(usize),
+    White,
 }
 
 pub struct PostChain {
@@ -49,9 +61,15 @@ pub struct PostChain {
     /// Two ping-pong targets at the frame's size.
     outputs: Vec<(wgpu::Texture, wgpu::TextureView)>,
     built: HashMap<String, Built>,
-    pub nodes: Vec<Node>,
+    nodes: Vec<Node>,
+    /// Group 0 for each input, for the targets and frame buffer of `frame_groups_for` (new ones
+    /// replace them).
+    frame_groups: HashMap<Input, wgpu::BindGroup>,
+    frame_groups_for: (u64, Option<wgpu::Buffer>),
     /// How many pipelines were built so far (chain edits must not rebuild unrelated ones).
     pub builds: usize,
+    /// How many parameter buffers were created so far (a parameter edit creates none).
+    pub buffers: usize,
 }
 
 /// Which texture holds a recorded chain's result.
@@ -83,7 +101,7 @@ impl PostChain {
             min_filter: wgpu::FilterMode::Linear,
             ..Default::default()
         });
-        let white = super::gpu_scene::upload_image(
+        let white = upload_image(
             gpu,
             "PostChain::white",
             &crate::scene::assets::Image::solid([255; 4]),
@@ -100,12 +118,16 @@ impl PostChain {
             outputs: vec![],
             built: HashMap::new(),
             nodes: vec![],
+            frame_groups: HashMap::new(),
+            frame_groups_for: (u64::MAX, None),
             builds: 0,
+            buffers: 0,
         }
     }
 
     fn build(&self, gpu: &Gpu, shader: Compiled) -> Result<Built, Vec<Diagnostic>> {
         let params = reflect::reflect(&shader)?;
+        let reads = shader.reads(&POST);
         let pipeline = gpu
             .scoped(|device| {
                 let module = shader_module(device, "PostChain::module", &shader);
@@ -142,64 +164,52 @@ impl PostChain {
         Ok(Built {
             pipeline,
             params,
+            reads,
             shader,
         })
     }
 
-    /// Compiles `path` (if it changed) and swaps it in when it builds; diagnostics otherwise.
-    /// `Ok(true)`: rebuilt.
-    pub fn reload(
-        &mut self,
-        gpu: &Gpu,
-        library: &Library,
-        path: &str,
-    ) -> Result<bool, Vec<Diagnostic>> {
-        let compiled = compile(library, path, Some(&POST))?;
-        self.install(gpu, path, compiled)
-    }
-
-    /// Builds a post shader compiled elsewhere (live reload compiles off the UI thread); false
-    /// when its inputs are unchanged.
+    /// Builds a post shader compiled elsewhere (live reload compiles off the UI thread) and swaps
+    /// it in; the last good pipeline stays when it fails.
     pub fn install(
         &mut self,
         gpu: &Gpu,
         path: &str,
         compiled: Compiled,
-    ) -> Result<bool, Vec<Diagnostic>> {
-        if self
-            .built
-            .get(path)
-            .is_some_and(|b| b.shader.inputs_hash == compiled.inputs_hash)
-        {
-            return Ok(false);
-        }
+    ) -> Result<(), Vec<Diagnostic>> {
         let built = self.build(gpu, compiled)?;
         self.builds += 1;
         self.built.insert(path.to_string(), built);
-        Ok(true)
+        Ok(())
     }
 
     /// Makes the chain run `entries` (in order): compiles shaders not seen yet, merges stored
-    /// parameter values, uploads the parameter buffers.
-    pub fn set_entries(&mut self, gpu: &Gpu, library: &Library, entries: &[PostPass]) {
+    /// parameter values, uploads the parameter buffers. Returns each compile it tried.
+    pub fn set_entries(
+        &mut self,
+        gpu: &Gpu,
+        library: &Library,
+        entries: &[PostPass],
+    ) -> Vec<(String, Result<(), Vec<Diagnostic>>)> {
+        let mut attempts = Vec::new();
         let mut nodes = Vec::new();
         for entry in entries {
-            let mut diagnostics = Vec::new();
             if !self.built.contains_key(&entry.shader)
-                && let Err(found) = self.reload(gpu, library, &entry.shader)
+                && !attempts.iter().any(|(p, _)| *p == entry.shader)
             {
-                diagnostics.extend(found);
+                let result = compile(library, &entry.shader, Some(&POST))
+                    .and_then(|compiled| self.install(gpu, &entry.shader, compiled));
+                attempts.push((entry.shader.clone(), result));
             }
             let layout = self.built.get(&entry.shader).and_then(|b| b.params.clone());
             let (values, warnings) = match &layout {
                 Some(l) => reflect::merge(l, &entry.params, &entry.shader),
                 None => (BTreeMap::new(), vec![]),
             };
-            diagnostics.extend(
-                warnings
-                    .into_iter()
-                    .map(|w| Diagnostic::file(&entry.shader, Severity::Warning, w, vec![])),
-            );
+            let diagnostics = warnings
+                .into_iter()
+                .map(|w| Diagnostic::file(&entry.shader, Severity::Warning, w, vec![]))
+                .collect();
             let bytes = layout
                 .as_ref()
                 .map_or(vec![0; 16], |l| reflect::pack(l, &values));
@@ -209,6 +219,15 @@ impl PostChain {
                 &bytes,
                 wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             );
+            self.buffers += 1;
+            let params_group = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("PostChain::params_group"),
+                layout: &self.params_layout,
+                entries: &[wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: params_buffer.as_entire_binding(),
+                }],
+            });
             nodes.push(Node {
                 shader: entry.shader.clone(),
                 enabled: entry.enabled,
@@ -216,9 +235,36 @@ impl PostChain {
                 stored: entry.params.clone(),
                 diagnostics,
                 params_buffer,
+                params_group,
             });
         }
         self.nodes = nodes;
+        attempts
+    }
+
+    /// Sets one parameter of node `index` to `value` (clamped to its range) and writes the node's
+    /// buffer: no buffer, bind group or pipeline is created.
+    pub fn set_param(&mut self, gpu: &Gpu, index: usize, name: &str, value: ParamValue) {
+        let Some(node) = self.nodes.get_mut(index) else {
+            return;
+        };
+        let Some(layout) = self.built.get(&node.shader).and_then(|b| b.params.as_ref()) else {
+            return;
+        };
+        node.stored.insert(name.to_string(), value);
+        let (values, warnings) = reflect::merge(layout, &node.stored, &node.shader);
+        node.diagnostics = warnings
+            .into_iter()
+            .map(|w| Diagnostic::file(&node.shader, Severity::Warning, w, vec![]))
+            .collect();
+        gpu.queue
+            .write_buffer(&node.params_buffer, 0, &reflect::pack(layout, &values));
+        node.values = values;
+    }
+
+    /// The chain's entries as they run.
+    pub fn nodes(&self) -> &[Node] {
+        &self.nodes
     }
 
     /// The chain as scene entries to store back: effective values over what was stored.
@@ -264,7 +310,14 @@ impl PostChain {
         self.built.contains_key(path)
     }
 
-    fn ensure_outputs(&mut self, device: &wgpu::Device, width: u32, height: u32) {
+    /// Makes the ping-pong targets match `targets` and the bind groups hold the current ones.
+    fn ensure_outputs(&mut self, device: &wgpu::Device, targets: &Targets, frame: &wgpu::Buffer) {
+        let current = (targets.generation, Some(frame.clone()));
+        if self.frame_groups_for != current {
+            self.frame_groups.clear();
+            self.frame_groups_for = current;
+        }
+        let (width, height) = (targets.width, targets.height);
         if self
             .outputs
             .first()
@@ -272,6 +325,7 @@ impl PostChain {
         {
             return;
         }
+        self.frame_groups.clear();
         self.outputs = (0..2)
             .map(|i| {
                 let texture = device.create_texture(&wgpu::TextureDescriptor {
@@ -318,7 +372,8 @@ impl PostChain {
         }
     }
 
-    /// Records every enabled, built pass in order. `only`: run just the passes it accepts, starting
+    /// Records every enabled, built pass in order. `edges_only`: run just the passes that read the
+    /// scene's geometry (depth, normals, ids), starting
     /// from white (the `edges` view). Returns where the result is.
     pub fn record(
         &mut self,
@@ -326,16 +381,20 @@ impl PostChain {
         encoder: &mut wgpu::CommandEncoder,
         targets: &Targets,
         frame: &wgpu::Buffer,
-        only: Option<&dyn Fn(&str) -> bool>,
+        edges_only: bool,
     ) -> Output {
-        self.ensure_outputs(&gpu.device, targets.width, targets.height);
+        self.ensure_outputs(&gpu.device, targets, frame);
         let runnable: Vec<usize> = (0..self.nodes.len())
             .filter(|&i| {
                 let n = &self.nodes[i];
-                n.enabled && self.built.contains_key(&n.shader) && only.is_none_or(|f| f(&n.shader))
+                n.enabled
+                    && self
+                        .built
+                        .get(&n.shader)
+                        .is_some_and(|b| !edges_only || b.reads.iter().any(|r| r.is_geometry()))
             })
             .collect();
-        let mut input = if only.is_some() {
+        let mut input = if edges_only {
             None
         } else {
             Some(Output::Scene)
@@ -343,8 +402,9 @@ impl PostChain {
         let mut next = 0;
         for i in runnable {
             let previous = match input {
-                Some(o) => self.output_view(o, targets),
-                None => &self.white,
+                Some(Output::Scene) => Input::Scene,
+                Some(Output::Ping(p)) => Input::Ping(p),
+                None => Input::White,
             };
             self.draw_node(gpu, encoder, targets, frame, i, previous, next);
             input = Some(Output::Ping(next));
@@ -362,7 +422,7 @@ impl PostChain {
         frame: &wgpu::Buffer,
         index: usize,
     ) -> Output {
-        self.ensure_outputs(&gpu.device, targets.width, targets.height);
+        self.ensure_outputs(&gpu.device, targets, frame);
         if !self
             .nodes
             .get(index)
@@ -370,7 +430,7 @@ impl PostChain {
         {
             return Output::Scene;
         }
-        self.draw_node(gpu, encoder, targets, frame, index, &targets.color_view, 0);
+        self.draw_node(gpu, encoder, targets, frame, index, Input::Scene, 0);
         Output::Ping(0)
     }
 
@@ -383,62 +443,79 @@ impl PostChain {
         frame: &wgpu::Buffer,
         index: usize,
     ) {
-        self.ensure_outputs(&gpu.device, targets.width, targets.height);
+        self.ensure_outputs(&gpu.device, targets, frame);
         if self
             .nodes
             .get(index)
             .is_some_and(|n| self.built.contains_key(&n.shader))
         {
-            self.draw_node(gpu, encoder, targets, frame, index, &self.white, 0);
+            self.draw_node(gpu, encoder, targets, frame, index, Input::White, 0);
         }
     }
 
-    #[allow(clippy::too_many_arguments)]
-    fn draw_node(
-        &self,
+    /// Group 0 with `input` as `previous`, made on first use for the current targets.
+    fn frame_group(
+        &mut self,
         gpu: &Gpu,
-        encoder: &mut wgpu::CommandEncoder,
         targets: &Targets,
         frame: &wgpu::Buffer,
-        index: usize,
-        previous: &wgpu::TextureView,
-        output: usize,
-    ) {
-        let node = &self.nodes[index];
-        let Some(built) = self.built.get(&node.shader) else {
-            return;
+        input: Input,
+    ) -> &wgpu::BindGroup {
+        let previous = match input {
+            Input::Scene => &targets.color_view,
+            Input::Ping(i) => &self.outputs[i].1,
+            Input::White => &self.white,
         };
         let view = |binding, view| wgpu::BindGroupEntry {
             binding,
             resource: wgpu::BindingResource::TextureView(view),
         };
-        let frame_group = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("PostChain::frame_group"),
-            layout: &self.frame_layout,
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: frame.as_entire_binding(),
-                },
-                view(1, previous),
-                view(2, &targets.color_view),
-                view(3, &targets.depth_view),
-                view(4, &targets.normal_view),
-                view(5, &targets.id_view),
-                wgpu::BindGroupEntry {
-                    binding: 6,
-                    resource: wgpu::BindingResource::Sampler(&self.sampler),
-                },
-            ],
-        });
-        let params_group = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("PostChain::params_group"),
-            layout: &self.params_layout,
-            entries: &[wgpu::BindGroupEntry {
-                binding: 0,
-                resource: node.params_buffer.as_entire_binding(),
-            }],
-        });
+        self.frame_groups.entry(input).or_insert_with(|| {
+            gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("PostChain::frame_group"),
+                layout: &self.frame_layout,
+                entries: &[
+                    wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: frame.as_entire_binding(),
+                    },
+                    view(1, previous),
+                    view(2, &targets.color_view),
+                    view(3, &targets.depth_view),
+                    view(4, &targets.normal_view),
+                    view(5, &targets.id_view),
+                    wgpu::BindGroupEntry {
+                        binding: 6,
+                        resource: wgpu::BindingResource::Sampler(&self.sampler),
+                    },
+                ],
+            })
+        })
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn draw_node(
+        &mut self,
+        gpu: &Gpu,
+        encoder: &mut wgpu::CommandEncoder,
+        targets: &Targets,
+        frame: &wgpu::Buffer,
+        index: usize,
+        previous: Input,
+        output: usize,
+    ) {
+        if !self
+            .nodes
+            .get(index)
+            .is_some_and(|n| self.built.contains_key(&n.shader))
+        {
+            return;
+        }
+        let frame_group = self.frame_group(gpu, targets, frame, previous).clone();
+        let node = &self.nodes[index];
+        let Some(built) = self.built.get(&node.shader) else {
+            return;
+        };
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("PostChain::pass"),
             color_attachments: &[Some(wgpu::RenderPassColorAttachment {
@@ -457,7 +534,7 @@ impl PostChain {
         });
         pass.set_pipeline(&built.pipeline);
         pass.set_bind_group(0, &frame_group, &[]);
-        pass.set_bind_group(1, &params_group, &[]);
+        pass.set_bind_group(1, &node.params_group, &[]);
         pass.draw(0..3, 0..1);
     }
 }

@@ -3,7 +3,8 @@
 //! no view formats, so the sRGB target can't simply be viewed as linear); the benchmark uses the
 //! plain copy as its fullscreen floor.
 
-use super::scene_pass::{sampler, texture};
+use super::gpu_util::{bind_group_layouts, shader_module};
+use crate::shader::contract;
 
 pub struct PresentPass {
     layout: wgpu::BindGroupLayout,
@@ -20,11 +21,13 @@ impl PresentPass {
         encode_srgb: bool,
     ) -> PresentPass {
         let compiled = crate::shader::fullscreen_vertex();
-        let module = super::scene_pass::shader_module(device, "PresentPass::module", &compiled);
-        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("PresentPass::layout"),
-            entries: &[texture(0, wgpu::TextureViewDimension::D2), sampler(1)],
-        });
+        let module = shader_module(device, "PresentPass::module", &compiled);
+        let Some(layout) = bind_group_layouts(device, &contract::PRESENT)
+            .into_iter()
+            .next()
+        else {
+            unreachable!("the present contract has group 0")
+        };
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("PresentPass::pipeline_layout"),
             bind_group_layouts: &[Some(&layout)],

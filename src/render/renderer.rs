@@ -1,5 +1,9 @@
-//! `Renderer`: one frame of the scene — cull, scene pass, sky — into offscreen targets that the
-//! editor shows, the CLI writes to PNG and the benchmark times.
+//! `Renderer`: one frame of the scene — cull, scene pass, sky, overlays, post chain — into
+//! offscreen targets that the editor shows, the CLI writes to PNG and the benchmark times. What
+//! changes between frames comes in through `apply` (see `reload.rs`): the renderer decides what
+//! to rebuild.
+
+use std::collections::BTreeMap;
 
 use thiserror::Error;
 
@@ -8,24 +12,34 @@ use super::cull::Frustum;
 use super::debug_pass::DebugPass;
 use super::gpu_scene::GpuScene;
 use super::post_chain::{Output, PostChain};
+use super::reload::Compiler;
 use super::scene_pass::ScenePass;
 use super::silhouette_pass::SilhouettePass;
 use super::sky_pass::SkyPass;
 use super::targets::Targets;
 use super::uniforms::{FrameUniforms, LightsUniform};
 use super::view::{Background, RenderSettings, View};
-use std::collections::BTreeMap;
-
+use crate::changes::{Inputs, Source};
 use crate::diagnostic::{Diagnostic, Severity};
-use crate::scene::assets::SceneAssets;
-use crate::scene::{Camera, Scene, srgb_to_linear};
-use crate::shader::contract::{self, Contract};
+use crate::scene::{Camera, srgb_to_linear};
+use crate::shader::passes::PassId;
 use crate::shader::{Compiled, Library};
 
 #[derive(Debug, Error)]
 pub enum RenderError {
     #[error("reading the frame back failed: {0}")]
     Readback(String),
+}
+
+/// Why a pass could not be built.
+#[derive(Debug, Clone, Error, PartialEq)]
+pub enum PassError {
+    /// wgpu refused a shader that naga validated (its message).
+    #[error("the GPU refused the shader: {0}")]
+    Refused(String),
+    /// The adapter lacks what the pass needs (compute, vertex storage buffers).
+    #[error("{0}")]
+    Unsupported(String),
 }
 
 /// Milliseconds per stage of a profiled frame (see `Renderer::render_timed`).
@@ -54,16 +68,19 @@ pub struct Renderer {
     pub time: f32,
     /// Show only this post pass's output (on the scene colour) in the final view.
     pub solo: Option<usize>,
-    /// Problems found while building: a project shader that failed (the built-in one draws
-    /// instead), too many lights.
-    pub diagnostics: Vec<Diagnostic>,
     pub(crate) scene_pass: ScenePass,
-    sky_pass: SkyPass,
+    pub(crate) sky_pass: SkyPass,
     pub(crate) scene: GpuScene,
     has_sky: bool,
-    /// The shaders now drawing, by path (what a reload compares against).
-    shaders: BTreeMap<String, Compiled>,
+    /// The shaders of the fixed passes now drawing.
+    pub(crate) shaders: BTreeMap<PassId, Compiled>,
     pub post: PostChain,
+    /// Compiles running on workers, and the passes whose last build failed.
+    pub(crate) compiler: Compiler,
+    /// Problems of the scene's contents (too many lights) and of the device (limits, passes
+    /// the adapter cannot run).
+    scene_problems: Vec<Diagnostic>,
+    gpu_problems: Vec<Diagnostic>,
     /// Strokes from the geometry's edges (none if the adapter cannot run the compute pass).
     silhouettes: Option<SilhouettePass>,
     /// Wireframe and normal-line overlays (none if the adapter lacks vertex storage buffers).
@@ -72,19 +89,9 @@ pub struct Renderer {
     output: Output,
 }
 
-/// The passes whose shaders a project may replace, with their contracts.
-pub const PASS_SHADERS: [(&str, &Contract); 2] = [(TOON, &contract::SCENE), (SKY, &contract::SKY)];
-const TOON: &str = "shaders/scene/toon.wgsl";
-const SKY: &str = "shaders/scene/sky.wgsl";
-
 /// A pass's shader from the project; if it fails, the built-in one and the project's diagnostics.
-fn initial_shader(
-    library: &Library,
-    path: &str,
-    contract: &Contract,
-    diagnostics: &mut Vec<Diagnostic>,
-) -> Compiled {
-    match crate::shader::compile(library, path, Some(contract)) {
+fn initial_shader(library: &Library, id: PassId, diagnostics: &mut Vec<Diagnostic>) -> Compiled {
+    match crate::shader::compile(library, id.shader(), id.pass().contract) {
         Ok(c) => c,
         Err(found) => {
             diagnostics.extend(
@@ -92,29 +99,33 @@ fn initial_shader(
                     .into_iter()
                     .map(|d| d.with_note("using the built-in shader until this is fixed")),
             );
-            builtin_shader(path, contract)
+            builtin_shader(id)
         }
     }
 }
 
-fn builtin_shader(path: &str, contract: &Contract) -> Compiled {
-    crate::shader::builtin(path, Some(contract))
+fn builtin_shader(id: PassId) -> Compiled {
+    crate::shader::builtin(id.shader(), id.pass().contract)
+}
+
+/// A diagnostic for a pass the GPU refused.
+pub(crate) fn refused(path: &str, e: &PassError, notes: Vec<String>) -> Diagnostic {
+    Diagnostic::file(path, Severity::Error, e.to_string(), notes)
 }
 
 /// The silhouette pass for a scene; if the adapter cannot build it, a warning and none.
 fn build_silhouettes(
     gpu: &Gpu,
     gpu_scene: &GpuScene,
-    scene: &Scene,
-    assets: &SceneAssets,
+    inputs: Inputs,
     diagnostics: &mut Vec<Diagnostic>,
 ) -> Option<SilhouettePass> {
-    let meshes: Vec<&crate::scene::mesh::MeshData> = assets.meshes.values().collect();
-    match SilhouettePass::new(gpu, gpu_scene, &meshes, scene.silhouettes.clone()) {
+    let meshes: Vec<&crate::scene::mesh::MeshData> = inputs.assets.meshes.values().collect();
+    match SilhouettePass::new(gpu, gpu_scene, &meshes, inputs.scene.silhouettes.clone()) {
         Ok(pass) => Some(pass),
         Err(e) => {
             diagnostics.push(Diagnostic::file(
-                "shaders/scene/silhouette_extract.wgsl",
+                PassId::SilhouetteExtract.shader(),
                 Severity::Warning,
                 format!("silhouette strokes are unavailable on this adapter: {e}"),
                 vec![],
@@ -133,7 +144,7 @@ fn build_debug(
     DebugPass::new(gpu, scene_pass, gpu_scene)
         .map_err(|e| {
             diagnostics.push(Diagnostic::file(
-                "shaders/debug/wireframe.wgsl",
+                PassId::Wireframe.shader(),
                 Severity::Warning,
                 format!("the wireframe and normal-line views are unavailable on this adapter: {e}"),
                 vec![],
@@ -143,171 +154,101 @@ fn build_debug(
 }
 
 impl Renderer {
-    pub fn new(
-        gpu: &Gpu,
-        scene: &Scene,
-        assets: &SceneAssets,
-        library: &Library,
-        width: u32,
-        height: u32,
-    ) -> Renderer {
-        let mut diagnostics: Vec<Diagnostic> = LightsUniform::overflow_warnings(scene)
-            .into_iter()
-            .map(|w| Diagnostic::file("scene", Severity::Warning, w, vec![]))
-            .collect();
-        let toon = initial_shader(library, TOON, &contract::SCENE, &mut diagnostics);
-        let sky = initial_shader(library, SKY, &contract::SKY, &mut diagnostics);
+    /// Builds every pass for `inputs` at `width`×`height`. A project shader that fails falls back
+    /// to the built-in one, with its diagnostics in `problems()`.
+    pub fn new(gpu: &Gpu, inputs: Inputs, width: u32, height: u32) -> Renderer {
+        let mut failed = Vec::new();
+        let toon = initial_shader(inputs.library, PassId::Scene, &mut failed);
+        let sky = initial_shader(inputs.library, PassId::Sky, &mut failed);
         // A project shader that validated but that wgpu refused: fall back to the built-in one.
-        let refused = |path: &str, e: String| {
-            Diagnostic::file(
-                path,
-                Severity::Error,
-                format!("the GPU refused the shader: {e}"),
-                vec!["using the built-in shader".into()],
-            )
-        };
+        let note = || vec!["using the built-in shader".into()];
         let (scene_pass, toon) = match ScenePass::new(gpu, &toon) {
             Ok(pass) => (pass, toon),
             Err(e) => {
-                diagnostics.push(refused(TOON, e));
-                let fallback = builtin_shader(TOON, &contract::SCENE);
-                (
-                    ScenePass::new(gpu, &fallback)
-                        .unwrap_or_else(|e| panic!("built-in {TOON}: {e}")),
-                    fallback,
-                )
-            }
-        };
-        let gpu_scene = GpuScene::new(gpu, &scene_pass, scene, assets);
-        let silhouettes = build_silhouettes(gpu, &gpu_scene, scene, assets, &mut diagnostics);
-        let debug = build_debug(gpu, &scene_pass, &gpu_scene, &mut diagnostics);
-        let mut post = PostChain::new(gpu);
-        post.set_entries(gpu, library, &scene.post);
-        diagnostics.extend(
-            post.nodes
-                .iter()
-                .flat_map(|n| n.diagnostics.iter().cloned()),
-        );
-        let (sky_pass, sky) = match SkyPass::new(gpu, &sky, &gpu_scene, assets.sky.as_ref()) {
-            Ok(pass) => (pass, sky),
-            Err(e) => {
-                diagnostics.push(refused(SKY, e));
-                let fallback = builtin_shader(SKY, &contract::SKY);
-                let pass = SkyPass::new(gpu, &fallback, &gpu_scene, assets.sky.as_ref())
-                    .unwrap_or_else(|e| panic!("built-in {SKY}: {e}"));
+                failed.push(refused(PassId::Scene.shader(), &e, note()));
+                let fallback = builtin_shader(PassId::Scene);
+                let pass = ScenePass::new(gpu, &fallback)
+                    .unwrap_or_else(|e| panic!("the built-in scene pass is tested to build: {e}"));
                 (pass, fallback)
             }
         };
+        let gpu_scene = GpuScene::new(gpu, &scene_pass, inputs.scene, inputs.assets);
+        let mut gpu_problems = Vec::new();
+        let silhouettes = build_silhouettes(gpu, &gpu_scene, inputs, &mut gpu_problems);
+        let debug = build_debug(gpu, &scene_pass, &gpu_scene, &mut gpu_problems);
+        let sky_faces = inputs.assets.sky.as_ref();
+        let (sky_pass, sky) = match SkyPass::new(gpu, &sky, &gpu_scene, sky_faces) {
+            Ok(pass) => (pass, sky),
+            Err(e) => {
+                failed.push(refused(PassId::Sky.shader(), &e, note()));
+                let fallback = builtin_shader(PassId::Sky);
+                let pass = SkyPass::new(gpu, &fallback, &gpu_scene, sky_faces)
+                    .unwrap_or_else(|e| panic!("the built-in sky pass is tested to build: {e}"));
+                (pass, fallback)
+            }
+        };
+        let mut compiler = Compiler::default();
+        for d in failed {
+            compiler.failed(&d.path.clone(), vec![d]);
+        }
         let mut renderer = Renderer {
             gpu: gpu.clone(),
             targets: Targets::new(&gpu.device, width, height),
             settings: RenderSettings::default(),
             time: 0.0,
             solo: None,
-            diagnostics,
             scene_pass,
             sky_pass,
             scene: gpu_scene,
-            has_sky: assets.sky.is_some(),
-            shaders: [(TOON.to_string(), toon), (SKY.to_string(), sky)].into(),
-            post,
+            has_sky: sky_faces.is_some(),
+            shaders: [(PassId::Scene, toon), (PassId::Sky, sky)].into(),
+            post: PostChain::new(gpu),
+            compiler,
+            scene_problems: LightsUniform::overflow_warnings(inputs.scene)
+                .into_iter()
+                .map(|w| Diagnostic::file("scene", Severity::Warning, w, vec![]))
+                .collect(),
+            gpu_problems,
             silhouettes,
             debug,
             output: Output::Scene,
         };
-        let limits = renderer.limit_warnings();
-        renderer.diagnostics.extend(limits);
+        renderer.set_post_entries(inputs.library, &inputs.scene.post);
+        renderer.gpu_problems.extend(renderer.limit_warnings());
         renderer
     }
 
-    /// Recompiles one pass shader from `library` and swaps it in if everything comes back clean.
-    /// `Ok(false)`: the inputs are unchanged (or `path` is not a pass), nothing was rebuilt.
-    /// `Err`: the diagnostics; the last good pipeline keeps drawing.
-    pub fn reload_shader(
-        &mut self,
-        library: &Library,
-        path: &str,
-    ) -> Result<bool, Vec<Diagnostic>> {
-        let Some(contract) = Renderer::contract_of(path) else {
-            return Ok(false);
-        };
-        let compiled = crate::shader::compile(library, path, Some(contract))?;
-        self.install_shader(library, path, compiled)
-    }
-
-    /// The contract a pass shader is compiled against (none: not a pass this renderer draws).
-    pub fn contract_of(path: &str) -> Option<&'static Contract> {
-        if path.starts_with("shaders/post/") {
-            return Some(&contract::POST);
+    /// Every current problem of the renderer, by where it comes from: a pass's compile or build
+    /// (keyed by its shader file, so fixing an import clears it), the post chain's parameter
+    /// warnings, the scene's contents, the device.
+    pub fn problems(&self) -> BTreeMap<Source, Vec<Diagnostic>> {
+        let mut out: BTreeMap<Source, Vec<Diagnostic>> = BTreeMap::new();
+        for (path, found) in self.compiler.failures() {
+            out.entry(Source::File(path.clone()))
+                .or_default()
+                .extend(found.iter().cloned());
         }
-        PASS_SHADERS
-            .iter()
-            .find(|(p, _)| *p == path)
-            .map(|(_, c)| *c)
-    }
-
-    /// Builds the pipelines of a pass shader compiled elsewhere (live reload compiles off the UI
-    /// thread) and swaps them in; false when its inputs are unchanged.
-    pub fn install_shader(
-        &mut self,
-        library: &Library,
-        path: &str,
-        compiled: Compiled,
-    ) -> Result<bool, Vec<Diagnostic>> {
-        if path.starts_with("shaders/post/") {
-            let rebuilt = self.post.install(&self.gpu, path, compiled)?;
-            if rebuilt {
-                // Re-merge the stored values against the new parameter layout.
-                let entries = self.post.entries();
-                self.post.set_entries(&self.gpu, library, &entries);
+        for node in self.post.nodes() {
+            if !node.diagnostics.is_empty() {
+                out.entry(Source::File(node.shader.clone()))
+                    .or_default()
+                    .extend(node.diagnostics.iter().cloned());
             }
-            return Ok(rebuilt);
         }
-        if self
-            .shaders
-            .get(path)
-            .is_some_and(|c| c.inputs_hash == compiled.inputs_hash)
-        {
-            return Ok(false);
+        for (source, list) in [
+            (Source::Scene, &self.scene_problems),
+            (Source::Gpu, &self.gpu_problems),
+        ] {
+            if !list.is_empty() {
+                out.insert(source, list.clone());
+            }
         }
-        let built = if path == TOON {
-            self.scene_pass.rebuild(&self.gpu, &compiled)
-        } else if path == SKY {
-            self.sky_pass.rebuild(&self.gpu, &compiled)
-        } else {
-            return Ok(false);
-        };
-        built.map_err(|e| {
-            vec![Diagnostic::file(
-                path,
-                Severity::Error,
-                format!("the GPU refused the shader: {e}"),
-                vec![],
-            )]
-        })?;
-        self.shaders.insert(path.to_string(), compiled);
-        Ok(true)
+        out
     }
 
-    /// For each pass shader now drawing: the files it is made of (itself and its imports).
-    pub fn shader_inputs(&self) -> BTreeMap<String, Vec<String>> {
-        let mut inputs = self.post.inputs();
-        inputs.extend(self.pass_inputs());
-        inputs
-    }
-
-    fn pass_inputs(&self) -> BTreeMap<String, Vec<String>> {
-        self.shaders
-            .iter()
-            .map(|(p, c)| {
-                (
-                    p.clone(),
-                    std::iter::once(p.clone())
-                        .chain(c.imports.iter().cloned())
-                        .collect(),
-                )
-            })
-            .collect()
+    /// Every current problem, in source order (what the CLI prints after building).
+    pub fn diagnostics(&self) -> Vec<Diagnostic> {
+        self.problems().into_values().flatten().collect()
     }
 
     /// What the device's limits changed in the current scene (textures and sky faces downscaled,
@@ -321,22 +262,64 @@ impl Renderer {
             .collect()
     }
 
-    /// Replaces the scene (after a scene file or an asset changed), keeping the shaders.
-    pub fn set_scene(&mut self, scene: &Scene, assets: &SceneAssets, library: &Library) {
-        self.scene = GpuScene::new(&self.gpu, &self.scene_pass, scene, assets);
-        let mut ignored = Vec::new();
-        self.silhouettes = build_silhouettes(&self.gpu, &self.scene, scene, assets, &mut ignored);
-        self.debug = build_debug(&self.gpu, &self.scene_pass, &self.scene, &mut ignored);
-        self.post.set_entries(&self.gpu, library, &scene.post);
-        if let Ok(pass) = SkyPass::new(
+    /// Rebuilds everything scene-derived (after the scene file or an asset changed), keeping the
+    /// shaders.
+    pub(crate) fn set_scene(&mut self, inputs: Inputs) {
+        self.scene = GpuScene::new(&self.gpu, &self.scene_pass, inputs.scene, inputs.assets);
+        let mut gpu_problems = Vec::new();
+        self.silhouettes = build_silhouettes(&self.gpu, &self.scene, inputs, &mut gpu_problems);
+        self.debug = build_debug(&self.gpu, &self.scene_pass, &self.scene, &mut gpu_problems);
+        self.set_post_entries(inputs.library, &inputs.scene.post);
+        match SkyPass::new(
             &self.gpu,
-            &self.shaders[SKY],
+            &self.shaders[&PassId::Sky],
             &self.scene,
-            assets.sky.as_ref(),
+            inputs.assets.sky.as_ref(),
         ) {
-            self.sky_pass = pass;
+            Ok(pass) => self.sky_pass = pass,
+            Err(e) => gpu_problems.push(refused(PassId::Sky.shader(), &e, vec![])),
         }
-        self.has_sky = assets.sky.is_some();
+        self.has_sky = inputs.assets.sky.is_some();
+        gpu_problems.extend(self.limit_warnings());
+        self.gpu_problems = gpu_problems;
+        self.scene_problems = LightsUniform::overflow_warnings(inputs.scene)
+            .into_iter()
+            .map(|w| Diagnostic::file("scene", Severity::Warning, w, vec![]))
+            .collect();
+    }
+
+    /// Re-bakes the ramps after their stops changed (live ramp painting); rebuilds the scene when
+    /// the set of ramps itself changed.
+    pub(crate) fn update_ramps(&mut self, inputs: Inputs) {
+        if !self.scene.update_ramps(&self.gpu, inputs.scene) {
+            let mut assets = inputs.assets.clone();
+            assets.ramp_rows = inputs.scene.ramps.keys().cloned().collect();
+            assets.ramp_atlas = inputs.scene.ramps.values().flat_map(|r| r.bake()).collect();
+            self.set_scene(Inputs {
+                assets: &assets,
+                ..inputs
+            });
+        }
+    }
+
+    /// Makes the chain run `entries` (order, enabled flags, parameter values): compiles only
+    /// shaders not seen before; a shader that fails is recorded like a failed reload.
+    pub(crate) fn set_post_entries(
+        &mut self,
+        library: &Library,
+        entries: &[crate::scene::PostPass],
+    ) {
+        for (path, result) in self.post.set_entries(&self.gpu, library, entries) {
+            match result {
+                Ok(()) => self.compiler.succeeded(&path),
+                Err(found) => self.compiler.failed(&path, found),
+            }
+        }
+        // A pass taken out of the chain takes its problems with it.
+        self.compiler.retain(|path| {
+            PassId::ALL.iter().any(|id| id.shader() == path)
+                || entries.iter().any(|e| e.shader == path)
+        });
     }
 
     pub fn resize(&mut self, width: u32, height: u32) {
@@ -472,12 +455,6 @@ impl Renderer {
 
     /// Stage 4: the post chain (the final view), or the edge passes alone (the edges view).
     pub fn record_post(&mut self, encoder: &mut wgpu::CommandEncoder) {
-        let edges_only = |shader: &str| {
-            shader
-                .rsplit('/')
-                .next()
-                .is_some_and(|n| n.starts_with("edges"))
-        };
         self.output = match (self.settings.view, self.solo) {
             (View::Final, Some(i)) => self.post.record_solo(
                 &self.gpu,
@@ -491,14 +468,15 @@ impl Renderer {
                 encoder,
                 &self.targets,
                 &self.scene.frame_buffer,
-                None,
+                false,
             ),
             (View::Edges, _) => self.post.record(
                 &self.gpu,
                 encoder,
                 &self.targets,
                 &self.scene.frame_buffer,
-                Some(&edges_only),
+                // The edges view: the passes that read the scene's geometry, on white.
+                true,
             ),
             _ => Output::Scene,
         };
@@ -513,33 +491,6 @@ impl Renderer {
         self.post.output_view(self.output, &self.targets)
     }
 
-    /// Re-bakes the ramps after their stops changed (live ramp painting); rebuilds the scene when
-    /// the set of ramps itself changed.
-    pub fn update_ramps(&mut self, scene: &Scene, assets: &SceneAssets, library: &Library) {
-        if !self.scene.update_ramps(&self.gpu, scene) {
-            let mut assets = assets.clone();
-            assets.ramp_rows = scene.ramps.keys().cloned().collect();
-            assets.ramp_atlas = scene.ramps.values().flat_map(|r| r.bake()).collect();
-            self.set_scene(scene, &assets, library);
-        }
-    }
-
-    /// Replaces the post chain's entries (order, enabled flags, parameter values): compiles only
-    /// shaders not seen before; the next frame shows the change.
-    pub fn set_post_entries(&mut self, library: &Library, entries: &[crate::scene::PostPass]) {
-        self.post.set_entries(&self.gpu, library, entries);
-    }
-
-    /// Diagnostics of the post chain's entries (broken shaders, dropped parameter values).
-    pub fn post_diagnostics(&self) -> Vec<Diagnostic> {
-        self.post
-            .nodes
-            .iter()
-            .flat_map(|n| n.diagnostics.iter().cloned())
-            .collect()
-    }
-
-    /// Renders one frame into `targets` and submits it.
     /// Renders one frame with each stage submitted and waited for on its own, timing each (the
     /// editor's profile mode: slower, but it says where the milliseconds go). Post passes are timed
     /// one by one, so the chain's result is the same as `render`'s.
@@ -562,9 +513,9 @@ impl Renderer {
         };
         // Each enabled pass alone, for the node list; then the whole chain last, so its result is
         // the frame shown (timing a pass alone overwrites a ping-pong target).
-        for i in 0..self.post.nodes.len() {
-            let name = self.post.nodes[i].shader.clone();
-            let enabled = self.post.nodes[i].enabled;
+        for i in 0..self.post.nodes().len() {
+            let name = self.post.nodes()[i].shader.clone();
+            let enabled = self.post.nodes()[i].enabled;
             let (post, targets, frame) = (&mut self.post, &self.targets, &self.scene.frame_buffer);
             let pass_ms = if enabled {
                 ms("Renderer::post_pass", &mut |e| {
@@ -580,6 +531,7 @@ impl Renderer {
         (stats, times)
     }
 
+    /// Renders one frame into `targets` and submits it.
     pub fn render(&mut self, camera: &Camera) -> FrameStats {
         let (visible, stats) = self.prepare(camera);
         let mut encoder = self
@@ -595,6 +547,31 @@ impl Renderer {
         self.record_post(&mut encoder);
         self.gpu.queue.submit([encoder.finish()]);
         stats
+    }
+
+    /// Renders `camera` at `size` in `view` at scene time `time` and reads it back; the renderer's
+    /// own size, view and time are as they were afterwards (screenshots, sequences, measurements).
+    pub fn render_image(
+        &mut self,
+        camera: &Camera,
+        size: (u32, u32),
+        view: View,
+        time: f32,
+    ) -> Result<image::RgbaImage, RenderError> {
+        let kept = (
+            self.targets.width,
+            self.targets.height,
+            self.settings.view,
+            self.time,
+        );
+        self.resize(size.0, size.1);
+        self.settings.view = view;
+        self.time = time;
+        let image = self.render_rgba(camera);
+        self.settings.view = kept.2;
+        self.time = kept.3;
+        self.resize(kept.0, kept.1);
+        image
     }
 
     /// Renders one frame and reads it back as tightly packed sRGB RGBA8 rows.

@@ -2,14 +2,14 @@
 //! ramp lighting into the colour and normal targets, with depth. Owns the pipeline and the three
 //! bind group layouts (frame, material, object) that `GpuScene` builds its bind groups against.
 
-use wgpu::util::DeviceExt;
-
 use super::context::Gpu;
 use super::gpu_scene::GpuScene;
+use super::gpu_util::{bind_group_layouts, mesh_vertex_layout, shader_module};
+use super::renderer::PassError;
 use super::targets::{COLOR_FORMAT, DEPTH_FORMAT, ID_FORMAT, NORMAL_FORMAT, Targets};
 use super::uniforms::OBJECT_STRIDE;
-use crate::scene::mesh::MeshVertex;
 use crate::shader::Compiled;
+use crate::shader::contract;
 
 pub struct ScenePass {
     pub frame_layout: wgpu::BindGroupLayout,
@@ -26,99 +26,17 @@ struct Pipelines {
     depth_only: wgpu::RenderPipeline,
 }
 
-/// A wgpu shader module from a compiled (already validated) naga module.
-/// Mesh vertex attributes at locations 0–3 (position, normal, uv, tangent), as `MeshVertex` lays
-/// them out.
-const MESH_ATTRIBUTES: [wgpu::VertexAttribute; 4] =
-    wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x2, 3 => Float32x4];
-
-/// The vertex buffer layout of every mesh the scene pass draws (and user vertex shaders get).
-pub(crate) fn mesh_vertex_layout() -> wgpu::VertexBufferLayout<'static> {
-    wgpu::VertexBufferLayout {
-        array_stride: std::mem::size_of::<MeshVertex>() as u64,
-        step_mode: wgpu::VertexStepMode::Vertex,
-        attributes: &MESH_ATTRIBUTES,
-    }
-}
-
-pub(crate) fn shader_module(
-    device: &wgpu::Device,
-    label: &str,
-    shader: &Compiled,
-) -> wgpu::ShaderModule {
-    device.create_shader_module(wgpu::ShaderModuleDescriptor {
-        label: Some(label),
-        source: wgpu::ShaderSource::Naga(std::borrow::Cow::Owned(shader.module.clone())),
-    })
-}
-
-/// A uniform-buffer layout entry (dynamic: the offset is given at draw time).
-pub(crate) fn uniform(
-    binding: u32,
-    visibility: wgpu::ShaderStages,
-    dynamic: bool,
-) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility,
-        ty: wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Uniform,
-            has_dynamic_offset: dynamic,
-            min_binding_size: None,
-        },
-        count: None,
-    }
-}
-
-pub(crate) fn texture(
-    binding: u32,
-    dimension: wgpu::TextureViewDimension,
-) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: wgpu::ShaderStages::FRAGMENT,
-        ty: wgpu::BindingType::Texture {
-            sample_type: wgpu::TextureSampleType::Float { filterable: true },
-            view_dimension: dimension,
-            multisampled: false,
-        },
-        count: None,
-    }
-}
-
-pub(crate) fn sampler(binding: u32) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: wgpu::ShaderStages::FRAGMENT,
-        ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
-        count: None,
-    }
-}
-
 impl ScenePass {
     /// Builds the layouts and the pipelines; fails (with wgpu's message) if the shader does.
-    pub fn new(gpu: &Gpu, shader: &Compiled) -> Result<ScenePass, String> {
+    pub fn new(gpu: &Gpu, shader: &Compiled) -> Result<ScenePass, PassError> {
         let device = &gpu.device;
-        let vf = wgpu::ShaderStages::VERTEX_FRAGMENT;
-        let d2 = wgpu::TextureViewDimension::D2;
-        let frame_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("ScenePass::frame_layout"),
-            entries: &[
-                uniform(0, vf, false),
-                uniform(1, vf, false),
-                texture(2, d2),
-                sampler(3),
-                sampler(4),
-            ],
-        });
-        let material_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("ScenePass::material_layout"),
-            entries: &[uniform(0, vf, false), texture(1, d2), texture(2, d2)],
-        });
-        let object_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("ScenePass::object_layout"),
-            entries: &[uniform(0, vf, true)],
-        });
+        // The same layouts `toonbox check` builds its pipelines with: one builder, one contract.
+        let mut layouts = bind_group_layouts(device, &contract::SCENE).into_iter();
+        let (Some(frame_layout), Some(material_layout), Some(object_layout)) =
+            (layouts.next(), layouts.next(), layouts.next())
+        else {
+            unreachable!("the scene contract has groups 0, 1 and 2")
+        };
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("ScenePass::layout"),
             bind_group_layouts: &[
@@ -140,7 +58,7 @@ impl ScenePass {
 
     /// Swaps in pipelines built from `shader` — only if they build without any wgpu error; otherwise
     /// the last good pipelines keep drawing and the error comes back.
-    pub fn rebuild(&mut self, gpu: &Gpu, shader: &Compiled) -> Result<(), String> {
+    pub fn rebuild(&mut self, gpu: &Gpu, shader: &Compiled) -> Result<(), PassError> {
         self.pipelines = Self::build(gpu, &self.layout, shader)?;
         Ok(())
     }
@@ -149,8 +67,9 @@ impl ScenePass {
         gpu: &Gpu,
         layout: &wgpu::PipelineLayout,
         shader: &Compiled,
-    ) -> Result<Pipelines, String> {
+    ) -> Result<Pipelines, PassError> {
         gpu.scoped(|device| Self::create_pipelines(device, layout, shader))
+            .map_err(PassError::Refused)
     }
 
     fn create_pipelines(
@@ -300,18 +219,4 @@ impl ScenePass {
             pass.draw_indexed(0..mesh.index_count, 0, 0..1);
         }
     }
-}
-
-/// Uploads a buffer with contents (a small helper the passes share).
-pub(crate) fn buffer(
-    device: &wgpu::Device,
-    label: &str,
-    contents: &[u8],
-    usage: wgpu::BufferUsages,
-) -> wgpu::Buffer {
-    device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-        label: Some(label),
-        contents,
-        usage,
-    })
 }

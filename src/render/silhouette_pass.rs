@@ -11,11 +11,12 @@ use glam::{Mat4, Vec3};
 
 use super::context::Gpu;
 use super::gpu_scene::GpuScene;
-use super::scene_pass::{buffer, shader_module, uniform};
+use super::gpu_util::{buffer, shader_module, uniform};
 use super::targets::{Targets, overlay_pipeline};
 use crate::scene::edges::EdgeMesh;
 use crate::scene::mesh::MeshData;
 use crate::scene::{Silhouettes, srgb_to_linear};
+use crate::shader::passes::PassId;
 use crate::shader::{Library, compile};
 
 /// Mirrors `Extract` in silhouette_extract.wgsl.
@@ -109,8 +110,8 @@ impl SilhouettePass {
         let library = Library::default();
         let compiled =
             |path: &str| compile(&library, path, None).map_err(|d| format!("{path}: {}", d[0]));
-        let extract_shader = compiled("shaders/scene/silhouette_extract.wgsl")?;
-        let draw_shader = compiled("shaders/scene/silhouette_draw.wgsl")?;
+        let extract_shader = compiled(PassId::SilhouetteExtract.shader())?;
+        let draw_shader = compiled(PassId::SilhouetteDraw.shader())?;
         let compute = wgpu::ShaderStages::COMPUTE;
         let extract_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("SilhouettePass::extract_layout"),

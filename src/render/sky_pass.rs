@@ -3,11 +3,13 @@
 
 use super::context::Gpu;
 use super::gpu_scene::GpuScene;
-use super::scene_pass::{sampler, texture};
+use super::gpu_util::{bind_group_layouts, shader_module};
+use super::renderer::PassError;
 use super::targets::{Targets, overlay_pipeline};
 use crate::diagnostic::{Diagnostic, Severity};
 use crate::scene::assets::Image;
 use crate::shader::Compiled;
+use crate::shader::contract;
 
 pub struct SkyPass {
     pipeline: wgpu::RenderPipeline,
@@ -24,25 +26,14 @@ impl SkyPass {
         shader: &Compiled,
         scene: &GpuScene,
         faces: Option<&[Image; 6]>,
-    ) -> Result<SkyPass, String> {
+    ) -> Result<SkyPass, PassError> {
         let device = &gpu.device;
-        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("SkyPass::layout"),
-            entries: &[
-                wgpu::BindGroupLayoutEntry {
-                    binding: 0,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Buffer {
-                        ty: wgpu::BufferBindingType::Uniform,
-                        has_dynamic_offset: false,
-                        min_binding_size: None,
-                    },
-                    count: None,
-                },
-                texture(1, wgpu::TextureViewDimension::Cube),
-                sampler(2),
-            ],
-        });
+        let Some(layout) = bind_group_layouts(device, &contract::SKY)
+            .into_iter()
+            .next()
+        else {
+            unreachable!("the sky contract has group 0")
+        };
         let fallback;
         let faces = match faces {
             Some(f) => f,
@@ -147,8 +138,9 @@ impl SkyPass {
             bind_group_layouts: &[Some(&layout)],
             immediate_size: 0,
         });
-        let pipeline =
-            gpu.scoped(|device| Self::create_pipeline(device, &pipeline_layout, shader))?;
+        let pipeline = gpu
+            .scoped(|device| Self::create_pipeline(device, &pipeline_layout, shader))
+            .map_err(PassError::Refused)?;
         Ok(SkyPass {
             warnings,
             pipeline,
@@ -158,9 +150,10 @@ impl SkyPass {
     }
 
     /// Swaps in a pipeline built from `shader` only if it builds cleanly (see `ScenePass::rebuild`).
-    pub fn rebuild(&mut self, gpu: &Gpu, shader: &Compiled) -> Result<(), String> {
-        self.pipeline =
-            gpu.scoped(|device| Self::create_pipeline(device, &self.pipeline_layout, shader))?;
+    pub fn rebuild(&mut self, gpu: &Gpu, shader: &Compiled) -> Result<(), PassError> {
+        self.pipeline = gpu
+            .scoped(|device| Self::create_pipeline(device, &self.pipeline_layout, shader))
+            .map_err(PassError::Refused)?;
         Ok(())
     }
 
@@ -169,7 +162,7 @@ impl SkyPass {
         layout: &wgpu::PipelineLayout,
         shader: &Compiled,
     ) -> wgpu::RenderPipeline {
-        let module = super::scene_pass::shader_module(device, "SkyPass::module", shader);
+        let module = shader_module(device, "SkyPass::module", shader);
         overlay_pipeline(
             device,
             "SkyPass::pipeline",

@@ -16,6 +16,8 @@ pub fn format_at(location: u32) -> wgpu::TextureFormat {
 }
 
 pub struct Targets {
+    /// Different for every `Targets` made (what bind groups holding its views are cached by).
+    pub generation: u64,
     pub width: u32,
     pub height: u32,
     pub color: wgpu::Texture,
@@ -53,7 +55,9 @@ impl Targets {
         let normal = make("Targets::normal", NORMAL_FORMAT, attach);
         let depth = make("Targets::depth", DEPTH_FORMAT, attach);
         let id = make("Targets::id", ID_FORMAT, attach);
+        static MADE: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
         Targets {
+            generation: MADE.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
             width,
             height,
             color_view: color.create_view(&Default::default()),

@@ -8,9 +8,9 @@ use std::collections::BTreeMap;
 
 use super::Scene;
 use super::mesh::{self, LoadedObj, MeshData, MeshError, MeshOptions};
-use super::project::{AssetError, Project};
 use super::ramp::RAMP_WIDTH;
 use crate::diagnostic::{Diagnostic, Severity};
+use crate::project::{AssetError, Project};
 
 /// A decoded RGBA8 image.
 #[derive(Debug, Clone, PartialEq)]

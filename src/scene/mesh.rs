@@ -15,7 +15,7 @@ use bytemuck::{Pod, Zeroable};
 use glam::Vec3;
 use thiserror::Error;
 
-use super::numbers::MAX_COORD;
+use crate::numbers::MAX_COORD;
 
 /// One vertex of the scene pass's fixed layout (mirrors `VertexInput` in `shaders/scene/toon.wgsl`).
 #[repr(C)]

@@ -11,8 +11,6 @@ pub mod assets;
 pub mod edges;
 pub mod generate;
 pub mod mesh;
-pub mod numbers;
-pub mod project;
 pub mod ramp;
 mod tangents;
 
@@ -22,7 +20,10 @@ use glam::{EulerRot, Mat4, Quat, Vec3};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-pub use project::Project;
+pub use crate::numbers;
+pub use crate::param::ParamValue;
+use crate::project;
+pub use crate::project::Project;
 pub use ramp::{Ramp, RampMode, Stop};
 
 /// An sRGB colour as written in scene files, components 0..1.
@@ -347,20 +348,6 @@ impl Default for Silhouettes {
             depth_bias: default_stroke_bias(),
         }
     }
-}
-
-/// A post pass's parameter value as the scene file stores it (see `shader::reflect`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub enum ParamValue {
-    F32(#[serde(deserialize_with = "numbers::finite")] f32),
-    I32(i32),
-    U32(u32),
-    Bool(bool),
-    Vec2(#[serde(deserialize_with = "numbers::finite_array")] [f32; 2]),
-    Vec3(#[serde(deserialize_with = "numbers::finite_array")] [f32; 3]),
-    Vec4(#[serde(deserialize_with = "numbers::finite_array")] [f32; 4]),
-    Color3(#[serde(deserialize_with = "numbers::finite_array")] [f32; 3]),
-    Color4(#[serde(deserialize_with = "numbers::finite_array")] [f32; 4]),
 }
 
 /// One entry of the post-processing chain: a shader under `shaders/post/`, whether it runs, and

@@ -33,6 +33,33 @@ pub struct Compiled {
     pub imports: Vec<String>,
 }
 
+impl Compiled {
+    /// The frame buffers `contract` gives the pass that its entry points read (naga's analysis of
+    /// each entry point, through the functions it calls).
+    pub fn reads(
+        &self,
+        contract: &super::contract::Contract,
+    ) -> std::collections::BTreeSet<super::contract::FrameBuffer> {
+        let mut out = std::collections::BTreeSet::new();
+        for (index, _) in self.module.entry_points.iter().enumerate() {
+            let info = self.info.get_entry_point(index);
+            for (handle, var) in self.module.global_variables.iter() {
+                let (Some(binding), false) = (&var.binding, info[handle].is_empty()) else {
+                    continue;
+                };
+                out.extend(
+                    contract
+                        .slots
+                        .iter()
+                        .filter(|s| s.group == binding.group && s.binding == binding.binding)
+                        .filter_map(|s| s.buffer),
+                );
+            }
+        }
+        out
+    }
+}
+
 /// Stack for the compile thread: deep nesting in user input must not overflow it.
 const COMPILE_STACK: usize = 256 << 20;
 

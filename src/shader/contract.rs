@@ -12,6 +12,8 @@ pub enum Resource {
     /// A uniform buffer of at most this many bytes (the pass uploads that much).
     Uniform {
         max_size: u32,
+        /// One buffer holding every object's block, bound at a per-draw offset.
+        dynamic: bool,
     },
     /// A sampled 2D texture of floats.
     Texture2d,
@@ -27,7 +29,7 @@ pub enum Resource {
 impl Resource {
     fn describe(self) -> String {
         match self {
-            Resource::Uniform { max_size } => {
+            Resource::Uniform { max_size, .. } => {
                 format!("var<uniform> of a struct of at most {max_size} bytes")
             }
             Resource::Texture2d => "texture_2d<f32>".into(),
@@ -47,6 +49,30 @@ pub struct Slot {
     pub binding: u32,
     pub name: &'static str,
     pub resource: Resource,
+    /// The frame buffer this slot gives the pass, if it is one (what `Compiled::reads` reports).
+    pub buffer: Option<FrameBuffer>,
+}
+
+/// The frame's buffers a screen-space pass may read.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum FrameBuffer {
+    /// The previous pass's output (the lit scene for the first pass).
+    Previous,
+    Color,
+    Depth,
+    Normals,
+    Ids,
+}
+
+impl FrameBuffer {
+    /// The scene's geometry buffers: a pass reading one of them finds edges (what the `edges` view
+    /// runs).
+    pub fn is_geometry(self) -> bool {
+        matches!(
+            self,
+            FrameBuffer::Depth | FrameBuffer::Normals | FrameBuffer::Ids
+        )
+    }
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -68,6 +94,8 @@ pub struct Contract {
     pub vertex_inputs: &'static [VertexInput],
     /// The pass draws after the shared full-screen vertex shader (its file has no vertex stage).
     pub shared_vertex: bool,
+    /// The pass tests (and writes) the scene's depth buffer.
+    pub depth_test: bool,
 }
 
 const fn slot(group: u32, binding: u32, name: &'static str, resource: Resource) -> Slot {
@@ -76,10 +104,34 @@ const fn slot(group: u32, binding: u32, name: &'static str, resource: Resource) 
         binding,
         name,
         resource,
+        buffer: None,
     }
 }
 
-const FRAME: Resource = Resource::Uniform { max_size: 320 };
+/// A slot holding one of the frame's buffers.
+const fn frame_buffer(
+    binding: u32,
+    name: &'static str,
+    resource: Resource,
+    buffer: FrameBuffer,
+) -> Slot {
+    Slot {
+        group: 0,
+        binding,
+        name,
+        resource,
+        buffer: Some(buffer),
+    }
+}
+
+const fn uniform(max_size: u32) -> Resource {
+    Resource::Uniform {
+        max_size,
+        dynamic: false,
+    }
+}
+
+const FRAME: Resource = uniform(320);
 
 pub const SCENE: Contract = Contract {
     pass: "scene pass (shaders/scene/toon.wgsl)",
@@ -97,17 +149,26 @@ pub const SCENE: Contract = Contract {
     ],
     slots: &[
         slot(0, 0, "frame", FRAME),
-        slot(0, 1, "lights", Resource::Uniform { max_size: 2064 }),
+        slot(0, 1, "lights", uniform(2064)),
         slot(0, 2, "ramp_atlas", Resource::Texture2d),
         slot(0, 3, "ramp_sampler", Resource::Sampler),
         slot(0, 4, "material_sampler", Resource::Sampler),
-        slot(1, 0, "material", Resource::Uniform { max_size: 48 }),
+        slot(1, 0, "material", uniform(48)),
         slot(1, 1, "albedo_map", Resource::Texture2d),
         slot(1, 2, "normal_map", Resource::Texture2d),
-        slot(2, 0, "object", Resource::Uniform { max_size: 256 }),
+        slot(
+            2,
+            0,
+            "object",
+            Resource::Uniform {
+                max_size: 256,
+                dynamic: true,
+            },
+        ),
     ],
     vertex_inputs: &[(0, 3), (1, 3), (2, 2), (3, 4)],
     shared_vertex: false,
+    depth_test: true,
 };
 
 pub const SKY: Contract = Contract {
@@ -131,6 +192,7 @@ pub const SKY: Contract = Contract {
     ],
     vertex_inputs: &[],
     shared_vertex: false,
+    depth_test: true,
 };
 
 pub const PRESENT: Contract = Contract {
@@ -153,11 +215,12 @@ pub const PRESENT: Contract = Contract {
         },
     ],
     slots: &[
-        slot(0, 0, "source", Resource::Texture2d),
+        frame_buffer(0, "source", Resource::Texture2d, FrameBuffer::Previous),
         slot(0, 1, "source_sampler", Resource::Sampler),
     ],
     vertex_inputs: &[],
     shared_vertex: false,
+    depth_test: false,
 };
 
 /// A post-processing pass: `fs_main` after the shared full-screen vertex shader; group 0 is fixed,
@@ -171,32 +234,18 @@ pub const POST: Contract = Contract {
     }],
     slots: &[
         slot(0, 0, "frame", FRAME),
-        slot(0, 1, "previous", Resource::Texture2d),
-        slot(0, 2, "scene_color", Resource::Texture2d),
-        slot(0, 3, "scene_depth", Resource::DepthAsFloat),
-        slot(0, 4, "scene_normal", Resource::Texture2d),
-        slot(0, 5, "scene_id", Resource::Texture2dUint),
+        frame_buffer(1, "previous", Resource::Texture2d, FrameBuffer::Previous),
+        frame_buffer(2, "scene_color", Resource::Texture2d, FrameBuffer::Color),
+        frame_buffer(3, "scene_depth", Resource::DepthAsFloat, FrameBuffer::Depth),
+        frame_buffer(4, "scene_normal", Resource::Texture2d, FrameBuffer::Normals),
+        frame_buffer(5, "scene_id", Resource::Texture2dUint, FrameBuffer::Ids),
         slot(0, 6, "post_sampler", Resource::Sampler),
-        slot(1, 0, "params", Resource::Uniform { max_size: 16384 }),
+        slot(1, 0, "params", uniform(16384)),
     ],
     vertex_inputs: &[],
     shared_vertex: true,
+    depth_test: false,
 };
-
-/// The contract of a project-relative shader path, or none (checked as plain WGSL).
-pub fn for_path(path: &str) -> Option<&'static Contract> {
-    let path = path.trim_start_matches("./");
-    match path {
-        "shaders/scene/toon.wgsl" => Some(&SCENE),
-        "shaders/scene/sky.wgsl" => Some(&SKY),
-        "shaders/scene/present.wgsl" => Some(&PRESENT),
-        // Internal passes with their own fixed layouts, checked as plain WGSL.
-        "shaders/scene/silhouette_extract.wgsl" | "shaders/scene/silhouette_draw.wgsl" => None,
-        p if p.starts_with("shaders/debug/") => None,
-        p if p.starts_with("shaders/post/") && crate::shader::library::is_shader(p) => Some(&POST),
-        _ => None,
-    }
-}
 
 /// Byte offset of the first `needle` in `source` outside `//` comments, if any.
 pub(crate) fn find_code(source: &str, needle: &str) -> Option<usize> {
@@ -474,7 +523,7 @@ fn matches(resource: Resource, module: &Module, var: &naga::GlobalVariable) -> R
         _ => type_name(module, var.ty),
     };
     let ok = match resource {
-        Resource::Uniform { max_size } => {
+        Resource::Uniform { max_size, .. } => {
             var.space == AddressSpace::Uniform && inner.size(module.to_ctx()) <= max_size
         }
         Resource::Texture2d => is_sampled_image(inner, ImageDimension::D2, ScalarKind::Float),

@@ -4,8 +4,8 @@
 use std::collections::BTreeSet;
 
 use crate::diagnostic::{Diagnostic, Severity};
-use crate::scene::Project;
-use crate::scene::project::{AssetError, BUILTIN_FILES};
+use crate::project::Project;
+use crate::project::{AssetError, BUILTIN_FILES};
 
 #[derive(Debug, Clone, Default)]
 pub struct Library {
@@ -79,9 +79,9 @@ impl Library {
                         crate::files::read(&path, crate::files::FileKind::Shader)
                             .ok()
                             .as_deref()
-                            != crate::scene::project::builtin(&rel)
+                            != crate::project::builtin(&rel)
                     };
-                    if is_shader(&rel) && !is_project_shader(&rel) && edited() {
+                    if is_shader(&rel) && !super::passes::is_editable(&rel) && edited() {
                         found.push(rel);
                     }
                 }
@@ -125,18 +125,6 @@ impl Library {
         }
         out.into_iter().collect()
     }
-}
-
-/// Whether a project's copy of this shader is what toonbox compiles: the scene and sky passes,
-/// post passes and the importable `shaders/common/` modules. Every other built-in shader (the
-/// present, silhouette and debug passes) is built in only, so `init` does not copy it and a copy
-/// in a project is reported (`Library::unused_shaders`).
-pub fn is_project_shader(path: &str) -> bool {
-    ["shaders/scene/toon.wgsl", "shaders/scene/sky.wgsl"].contains(&path)
-        || ["shaders/post/", "shaders/common/"].iter().any(|dir| {
-            path.strip_prefix(dir)
-                .is_some_and(|rest| !rest.contains('/'))
-        })
 }
 
 /// WGSL or GLSL fragment shaders; editor swap and backup files are not.

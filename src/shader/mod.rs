@@ -9,6 +9,7 @@ pub mod compile;
 pub mod contract;
 mod guards;
 pub mod library;
+pub mod passes;
 pub mod reflect;
 pub mod watcher;
 
@@ -24,5 +25,5 @@ pub fn builtin(path: &str, contract: Option<&contract::Contract>) -> Compiled {
 
 /// The full-screen vertex shader every screen-space pass draws with (`vs_main` of the present pass).
 pub fn fullscreen_vertex() -> Compiled {
-    builtin("shaders/scene/present.wgsl", Some(&contract::PRESENT))
+    builtin(passes::PassId::Present.shader(), Some(&contract::PRESENT))
 }

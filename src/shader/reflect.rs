@@ -15,7 +15,7 @@ use std::collections::BTreeMap;
 
 use super::Compiled;
 use crate::diagnostic::{Diagnostic, Severity};
-pub use crate::scene::ParamValue;
+use crate::param::ParamValue;
 use naga::{AddressSpace, ScalarKind, TypeInner, VectorSize};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -21,7 +21,8 @@ pub const DEBOUNCE: Duration = Duration::from_millis(40);
 
 pub struct Watcher {
     _debouncer: Debouncer<RecommendedWatcher, RecommendedCache>,
-    changes: Receiver<PathBuf>,
+    /// Behind a lock so a watched document can be shared (read) between threads.
+    changes: std::sync::Mutex<Receiver<PathBuf>>,
     root: PathBuf,
 }
 
@@ -87,7 +88,7 @@ impl Watcher {
         }
         Ok(Watcher {
             _debouncer: debouncer,
-            changes: rx,
+            changes: std::sync::Mutex::new(rx),
             root,
         })
     }
@@ -95,7 +96,10 @@ impl Watcher {
     /// The project-relative paths (with `/`) reported since the last call, deduplicated.
     pub fn drain(&self) -> BTreeSet<String> {
         let mut out = BTreeSet::new();
-        while let Ok(path) = self.changes.try_recv() {
+        let Ok(changes) = self.changes.lock() else {
+            return out;
+        };
+        while let Ok(path) = changes.try_recv() {
             let path = path.canonicalize().unwrap_or(path);
             let rel = path.strip_prefix(&self.root).unwrap_or(&path);
             out.insert(rel.to_string_lossy().replace('\\', "/"));

@@ -8,10 +8,12 @@
 use std::fmt::Write;
 use std::time::{Duration, Instant};
 
-use super::present_pass::PresentPass;
-use super::targets::COLOR_FORMAT;
-use super::{Gpu, Renderer};
-use crate::cli::{CliError, SceneSource};
+use crate::cli::CliError;
+use crate::document::{Document, SceneSource};
+use crate::render::present_pass::PresentPass;
+use crate::render::targets::COLOR_FORMAT;
+use crate::render::{Gpu, Renderer};
+use crate::shader::passes::PassId;
 
 fn median(mut samples: Vec<Duration>) -> f64 {
     samples.sort();
@@ -70,21 +72,14 @@ fn clear_only(renderer: &Renderer, encoder: &mut wgpu::CommandEncoder) {
 pub fn run(source: &SceneSource, size: (u32, u32), frames: usize) -> Result<String, CliError> {
     let started = Instant::now();
     let frames = frames.max(1);
-    let loaded = source.load()?;
+    let doc = Document::open(source)?;
     let gpu = Gpu::headless()?;
-    let camera = loaded
-        .scene
+    let camera = doc
+        .scene()
         .camera(None)
         .cloned()
         .ok_or_else(|| CliError::User("the scene has no camera".into()))?;
-    let mut renderer = Renderer::new(
-        &gpu,
-        &loaded.scene,
-        &loaded.assets,
-        &crate::shader::Library::new(loaded.project.clone()),
-        size.0,
-        size.1,
-    );
+    let mut renderer = Renderer::new(&gpu, doc.inputs(), size.0, size.1);
     renderer
         .render_rgba(&camera)
         .map_err(|e| CliError::User(e.to_string()))?;
@@ -109,14 +104,15 @@ pub fn run(source: &SceneSource, size: (u32, u32), frames: usize) -> Result<Stri
     let mut readback = Vec::new();
     for _ in 0..frames {
         let t = Instant::now();
-        super::readback::read_rgba8(&gpu, &renderer.targets.color).map_err(CliError::User)?;
+        crate::render::readback::read_rgba8(&gpu, &renderer.targets.color)
+            .map_err(CliError::User)?;
         readback.push(t.elapsed());
     }
     let readback_ms = median(readback);
 
     let clear_ms = time_gpu(&gpu, frames, |e| clear_only(&renderer, e));
     let copy = PresentPass::new(&gpu.device, COLOR_FORMAT, false);
-    let copy_target = super::targets::Targets::new(&gpu.device, size.0, size.1);
+    let copy_target = crate::render::targets::Targets::new(&gpu.device, size.0, size.1);
     let copy_ms = time_gpu(&gpu, frames, |e| {
         copy.record(
             &gpu.device,
@@ -128,8 +124,8 @@ pub fn run(source: &SceneSource, size: (u32, u32), frames: usize) -> Result<Stri
     let depth_ms = time_gpu(&gpu, frames, |e| renderer.record_scene(e, &visible, true));
     // Each post pass alone, beside the fullscreen copy floor.
     let mut post_ms = Vec::new();
-    for i in 0..renderer.post.nodes.len() {
-        let name = renderer.post.nodes[i].shader.clone();
+    for i in 0..renderer.post.nodes().len() {
+        let name = renderer.post.nodes()[i].shader.clone();
         let (post, targets, frame) = (
             &mut renderer.post,
             &renderer.targets,
@@ -268,19 +264,15 @@ pub fn run_reload(size: (u32, u32), samples: usize) -> Result<String, CliError> 
     let original = std::fs::read_to_string(&toon).map_err(|e| user(e.to_string()))?;
     let color_line = "out.color = vec4<f32>(color, 1.0);";
     let gpu = Gpu::headless()?;
-    let mut live =
-        crate::live::Live::open(&dir.join("scenes/islands.ron"), false, || {}).map_err(user)?;
-    let mut renderer = Renderer::new(
-        &gpu,
-        &live.scene,
-        &live.assets,
-        &live.library,
-        size.0,
-        size.1,
-    );
-    renderer.settings.view = super::View::Lit;
-    let camera = live
-        .scene
+    let mut doc = Document::open(&SceneSource {
+        scene: Some(dir.join("scenes/islands.ron")),
+        ..Default::default()
+    })?;
+    doc.watch(|| {})?;
+    let mut renderer = Renderer::new(&gpu, doc.inputs(), size.0, size.1);
+    renderer.settings.view = crate::render::View::Lit;
+    let camera = doc
+        .scene()
         .camera(Some("castle"))
         .cloned()
         .ok_or_else(|| user("no castle camera".into()))?;
@@ -301,12 +293,9 @@ pub fn run_reload(size: (u32, u32), samples: usize) -> Result<String, CliError> 
         std::fs::write(&toon, shader).map_err(|e| user(e.to_string()))?;
         loop {
             let before = Instant::now();
-            let reloaded = live.update(&mut renderer);
-            if reloaded
-                .shaders
-                .iter()
-                .any(|s| s == "shaders/scene/toon.wgsl")
-            {
+            let changes = doc.poll();
+            let applied = renderer.apply(&changes, doc.inputs());
+            if applied.rebuilt.iter().any(|s| s == PassId::Scene.shader()) {
                 let compiled = Instant::now();
                 renderer.render(&camera);
                 gpu.wait();
@@ -320,7 +309,7 @@ pub fn run_reload(size: (u32, u32), samples: usize) -> Result<String, CliError> 
             if written.elapsed() > Duration::from_secs(10) {
                 return Err(user(format!(
                     "sample {i}: no reload within 10 s; diagnostics: {:?}",
-                    live.all_diagnostics()
+                    renderer.diagnostics()
                 )));
             }
             std::thread::sleep(Duration::from_millis(1));
@@ -382,23 +371,16 @@ pub fn run_silhouettes(size: (u32, u32), frames: usize) -> Result<String, CliErr
         mesh,
         ..Default::default()
     };
-    let loaded = crate::cli::scene_for_mesh(
-        crate::scene::Project::builtin(),
+    let doc = Document::for_mesh(
+        crate::project::Project::builtin(),
         "generated sphere".into(),
         loaded,
     );
     let gpu = Gpu::headless()?;
-    let mut renderer = Renderer::new(
-        &gpu,
-        &loaded.scene,
-        &loaded.assets,
-        &crate::shader::Library::default(),
-        size.0,
-        size.1,
-    );
-    renderer.settings.view = super::View::Silhouettes;
-    let camera = loaded
-        .scene
+    let mut renderer = Renderer::new(&gpu, doc.inputs(), size.0, size.1);
+    renderer.settings.view = crate::render::View::Silhouettes;
+    let camera = doc
+        .scene()
         .camera(None)
         .cloned()
         .ok_or_else(|| CliError::User("no camera".into()))?;

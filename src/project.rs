@@ -6,7 +6,7 @@
 //! out — is refused unless the user allowed it (`--allow-outside`), so a shared scene file cannot read
 //! arbitrary files. What a project lacks falls back to the built-in files embedded in the binary.
 
-use std::collections::BTreeSet;
+use std::collections::BTreeMap;
 use std::path::{Component, Path, PathBuf};
 use std::sync::{Arc, Mutex};
 
@@ -103,7 +103,8 @@ pub struct Project {
     allow_outside: bool,
     /// Every file on disk read through this project (shared by its clones), so that an output
     /// path can be checked against all of them.
-    reads: Arc<Mutex<BTreeSet<PathBuf>>>,
+    /// Files read from disk, with the content hash of what was read, by project-relative path.
+    reads: Arc<Mutex<BTreeMap<String, (PathBuf, u64)>>>,
 }
 
 impl Project {
@@ -154,6 +155,22 @@ impl Project {
         self.root.as_deref()
     }
 
+    /// `path` relative to the project root, with `/` separators (canonical paths compared, so
+    /// links and `..` do not matter); the path as given when it is outside the project.
+    pub fn relative(&self, path: &Path) -> String {
+        let canonical = |p: &Path| p.canonicalize().unwrap_or_else(|_| p.to_path_buf());
+        let full = canonical(path);
+        let relative = self
+            .root()
+            .and_then(|root| {
+                full.strip_prefix(canonical(root))
+                    .ok()
+                    .map(Path::to_path_buf)
+            })
+            .unwrap_or(full);
+        relative.to_string_lossy().replace('\\', "/")
+    }
+
     /// Where files toonbox writes for this project go (screenshots, sequences, autosaves): its
     /// root, or the current folder for the built-in scene.
     pub fn output_root(&self) -> PathBuf {
@@ -189,7 +206,11 @@ impl Project {
             match files::read(full, FileKind::of(path)) {
                 Ok(bytes) => {
                     if let Ok(mut reads) = self.reads.lock() {
-                        reads.insert(full.clone());
+                        let hash = files::content_hash(&bytes);
+                        reads.insert(
+                            path.trim_start_matches("./").to_string(),
+                            (full.clone(), hash),
+                        );
                     }
                     return Ok(bytes);
                 }
@@ -212,8 +233,16 @@ impl Project {
     pub fn files_read(&self) -> Vec<PathBuf> {
         self.reads
             .lock()
-            .map(|r| r.iter().cloned().collect())
+            .map(|r| r.values().map(|(full, _)| full.clone()).collect())
             .unwrap_or_default()
+    }
+
+    /// The content hash of what was last read from disk at project-relative `path`, if it was.
+    pub fn read_hash(&self, path: &str) -> Option<u64> {
+        self.reads
+            .lock()
+            .ok()
+            .and_then(|r| r.get(path).map(|(_, hash)| *hash))
     }
 
     fn outside(&self, path: &str) -> AssetError {

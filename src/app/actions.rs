@@ -1,0 +1,111 @@
+//! What the panels ask for, as data: every panel returns `Action`s and `ToonApp::handle` applies
+//! them in one place, so an edit reaches the document (and through `poll`/`apply` the renderer)
+//! by one road.
+
+use std::path::PathBuf;
+
+use super::ToonApp;
+use super::status::Status;
+use crate::document::ChainEdit;
+
+#[derive(Debug, Clone, PartialEq)]
+pub enum Action {
+    /// An edit of the post chain (parameter, order, enabled flag, add, remove).
+    Chain(ChainEdit),
+    /// Show only this post pass's output (none: the whole chain).
+    Solo(Option<usize>),
+    /// Open another scene file.
+    Open(PathBuf),
+    /// Save the scene file.
+    Save,
+    /// A screenshot under the project's `screenshots/`.
+    Screenshot,
+    /// A screenshot where the user chose.
+    ExportPng(PathBuf),
+    StartSequence,
+    CancelSequence,
+    /// Open a project file in the code editor at a line.
+    OpenCode {
+        path: String,
+        line: Option<u32>,
+    },
+    /// Write the selected ramp as `assets/ramps/NAME.png`.
+    SaveRamp(String),
+    RestoreAutosave,
+    DiscardAutosave,
+}
+
+impl ToonApp {
+    /// Applies what the panels asked for.
+    pub fn handle(&mut self, actions: Vec<Action>) {
+        for action in actions {
+            self.handle_one(action);
+        }
+    }
+
+    fn handle_one(&mut self, action: Action) {
+        match action {
+            Action::Chain(edit) => {
+                // The solo view follows its pass when the chain moves under it.
+                self.solo = match (&edit, self.solo) {
+                    (ChainEdit::Move { from, to }, Some(s)) if s == *from => Some(*to),
+                    (ChainEdit::Move { from, to }, Some(s)) if s == *to => Some(*from),
+                    (ChainEdit::Remove(i), Some(s)) if s == *i => None,
+                    (ChainEdit::Remove(i), Some(s)) if s > *i => Some(s - 1),
+                    (_, solo) => solo,
+                };
+                self.renderer.solo = self.solo;
+                self.doc.edit_chain(edit);
+            }
+            Action::Solo(solo) => {
+                self.solo = solo;
+                self.renderer.solo = solo;
+            }
+            Action::Open(path) => {
+                if let Err(e) = self.open_scene(&path) {
+                    self.status = Status::failed(e);
+                }
+            }
+            Action::Save => self.status = Status::from_write(self.save()),
+            Action::Screenshot => {
+                self.status = Status::from_write(self.export_screenshot(self.shot_size));
+            }
+            Action::ExportPng(path) => {
+                let written = self
+                    .export_screenshot_to(&path, self.shot_size)
+                    .map(|_| path);
+                self.status = Status::from_write(written);
+            }
+            Action::StartSequence => {
+                if let Err(e) = self.start_sequence() {
+                    self.status = Status::failed(e);
+                }
+            }
+            Action::CancelSequence => self.sequence_run = None,
+            Action::OpenCode { path, line } => self.open_code(&path, line),
+            Action::SaveRamp(name) => {
+                let root = self.doc.project().root().map(std::path::Path::to_path_buf);
+                if let (Some(root), Some(ramp)) = (root, self.doc.scene().ramps.get(&name)) {
+                    let written = super::ramp_panel::save_png(&root, &name, ramp);
+                    self.status = Status::from_write(written);
+                }
+            }
+            Action::RestoreAutosave => self.doc.restore(),
+            Action::DiscardAutosave => self.doc.discard_restore(),
+        }
+    }
+
+    /// Ctrl+S: the open shader when it has edits, the scene otherwise.
+    pub(super) fn save_focused(&mut self) {
+        if self.code.is_dirty() {
+            let root = self.doc.project().root().map(std::path::Path::to_path_buf);
+            self.code.status = Some(
+                self.code
+                    .save(root.as_deref())
+                    .map_or_else(|e| e, |p| format!("saved {}", p.display())),
+            );
+        } else {
+            self.status = Status::from_write(self.save());
+        }
+    }
+}

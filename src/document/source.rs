@@ -1,0 +1,166 @@
+//! Where a document's scene comes from: a scene file, the built-in islands, or one OBJ shown alone
+//! (`--mesh`: framed, with a default light rig).
+
+use std::path::{Path, PathBuf};
+
+use glam::Vec3;
+
+use super::{Document, OpenError};
+use crate::project::Project;
+use crate::scene::assets::{self, SceneAssets};
+use crate::scene::mesh::LoadedObj;
+use crate::scene::{
+    Albedo, Ambient, Attenuation, Camera, Directional, Lights, Material, Object, Point, Ramp,
+    Scene, Spot,
+};
+
+/// Where a document's scene comes from.
+#[derive(Debug, Clone, Default)]
+pub struct SceneSource {
+    /// A scene file; none = the built-in islands.
+    pub scene: Option<PathBuf>,
+    /// Render this OBJ alone, framed, with the default light rig (overrides `scene`).
+    pub mesh: Option<PathBuf>,
+    /// Let the scene read files outside its project folder.
+    pub allow_outside: bool,
+}
+
+/// A camera that frames an axis-aligned box, looking from the front-right, slightly above.
+pub fn framing_camera(min: Vec3, max: Vec3) -> Camera {
+    let centre = (min + max) * 0.5;
+    let radius = ((max - min).length() * 0.5).max(1e-3);
+    let fov_y_deg: f32 = 35.0;
+    let distance = radius / (fov_y_deg.to_radians() * 0.5).sin() * 1.05;
+    let eye = centre + Vec3::new(0.55, 0.35, 1.0).normalize() * distance;
+    Camera {
+        name: "framed".into(),
+        eye,
+        target: centre,
+        fov_y_deg,
+        near: (distance - radius * 1.5).max(distance * 0.01),
+        far: distance + radius * 2.0,
+    }
+}
+
+/// Opens what `source` names (see `Document::open`).
+pub(super) fn open(source: &SceneSource) -> Result<Document, OpenError> {
+    if let Some(mesh) = &source.mesh {
+        return open_mesh(mesh);
+    }
+    let Some(path) = &source.scene else {
+        let project = Project::builtin();
+        let scene = Scene::builtin();
+        let assets = assets::load(&scene, &project);
+        return Ok(Document::new(scene, project, assets));
+    };
+    let scene = Scene::load(path).map_err(|e| OpenError::Scene(e.to_string()))?;
+    let project = Project::for_file(path).allow_outside(source.allow_outside);
+    let assets = assets::load(&scene, &project);
+    let mut doc = Document::new(scene, project, assets);
+    doc.set_file(path)?;
+    Ok(doc)
+}
+
+/// The scene `--mesh` renders: the OBJ alone, toon-shaded, framed, with a default light rig.
+fn open_mesh(mesh: &Path) -> Result<Document, OpenError> {
+    let dir = mesh
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let name = mesh
+        .file_name()
+        .map(|n| n.to_string_lossy().to_string())
+        .ok_or_else(|| OpenError::Mesh(format!("{}: not a file", mesh.display())))?;
+    let project = Project::at(dir);
+    let loaded = assets::load_mesh(&project, &name)
+        .map_err(|d| OpenError::Mesh(d.location() + ": " + &d.message))?;
+    Ok(Document::for_mesh(project, name, loaded))
+}
+
+impl Document {
+    /// A scene showing one already-loaded mesh, framed, with the default light rig (what `--mesh`
+    /// renders; the benchmark uses it for generated meshes).
+    pub fn for_mesh(project: Project, name: String, loaded: LoadedObj) -> Document {
+        let (min, max) = (loaded.mesh.min, loaded.mesh.max);
+        let camera = framing_camera(min, max);
+        let size = (max - min).length().max(1e-3);
+        let centre = (min + max) * 0.5;
+        let albedo = loaded.diffuse.unwrap_or([0.95, 0.62, 0.35]);
+        let scene = Scene {
+            cameras: vec![camera.clone()],
+            lights: Lights {
+                ambient: Ambient {
+                    color: [0.55, 0.6, 0.8],
+                    intensity: 0.35,
+                },
+                directional: vec![Directional {
+                    direction: Vec3::new(-0.5, -0.8, -0.6),
+                    color: [1.0, 0.97, 0.9],
+                    intensity: 0.9,
+                }],
+                point: vec![Point {
+                    position: camera.eye + Vec3::new(-size, 0.2 * size, 0.0),
+                    color: [0.6, 0.7, 1.0],
+                    intensity: 0.3,
+                    attenuation: Attenuation::default(),
+                }],
+                spot: vec![Spot {
+                    position: centre + Vec3::new(0.0, size, -size),
+                    direction: Vec3::new(0.0, -1.0, 1.0),
+                    color: [1.0, 0.9, 0.8],
+                    intensity: 0.3,
+                    attenuation: Attenuation::default(),
+                    exponent: 4.0,
+                    cone_deg: 40.0,
+                }],
+                attenuation_ramp: None,
+            },
+            ramps: [
+                ("toon".to_string(), Ramp::bands(&[0.15, 0.55, 1.0])),
+                ("highlight".to_string(), Ramp::bands(&[0.0, 0.0, 1.0])),
+            ]
+            .into(),
+            materials: [(
+                "model".to_string(),
+                Material {
+                    albedo: Albedo::Color(albedo),
+                    normal_map: None,
+                    normal_mapping: false,
+                    ka: 1.0,
+                    kd: 1.0,
+                    ks: 0.4,
+                    shininess: 24.0,
+                    ramp: "toon".into(),
+                    specular_ramp: Some("highlight".into()),
+                },
+            )]
+            .into(),
+            objects: vec![Object {
+                name: name.clone(),
+                mesh: name.clone(),
+                // (the mesh itself is already loaded: see `preloaded` below)
+                material: "model".into(),
+                position: Vec3::ZERO,
+                rotation_deg: Vec3::ZERO,
+                scale: Vec3::ONE,
+                visible: true,
+            }],
+            sky: None,
+            post: vec![],
+            silhouettes: Default::default(),
+        };
+        // The mesh is already loaded (its bounds framed the camera): hand it over instead of
+        // reading and processing the file a second time.
+        let preloaded = SceneAssets {
+            warnings: loaded
+                .warnings
+                .iter()
+                .map(|w| assets::mesh_warning(&name, w))
+                .collect(),
+            meshes: [(name.clone(), loaded.mesh)].into(),
+            ..Default::default()
+        };
+        let assets = assets::load_with(&scene, &project, preloaded);
+        Document::new(scene, project, assets)
+    }
+}
