@@ -100,7 +100,9 @@ pub fn run(source: &SceneSource, size: (u32, u32), frames: usize) -> Result<Stri
     let unculled_ms = time_gpu(&gpu, frames, |e| {
         renderer.record_scene(e, &everything, false)
     });
-    let sky_ms = time_gpu(&gpu, frames, |e| renderer.record_sky(e));
+    let sky_ms = time_gpu(&gpu, frames, |e| {
+        renderer.record_stage(e, crate::shader::passes::Stage::Sky, &visible, camera.eye)
+    });
     let mut readback = Vec::new();
     for _ in 0..frames {
         let t = Instant::now();
@@ -252,6 +254,17 @@ pub fn run(source: &SceneSource, size: (u32, u32), frames: usize) -> Result<Stri
     Ok(out)
 }
 
+/// The line of the built-in toon shader that writes the lit colour: what the reload benchmark and
+/// the tests replace to paint everything one colour, or to break the shader.
+pub const TOON_COLOR_LINE: &str = "out.color = vec4<f32>(color, 1.0);";
+
+/// `toon` (the toon shader's text) with its colour line replaced by `line` (a WGSL statement).
+/// None when the text has no such line (it was edited beyond recognition).
+pub fn patch_toon(toon: &str, line: &str) -> Option<String> {
+    toon.contains(TOON_COLOR_LINE)
+        .then(|| toon.replacen(TOON_COLOR_LINE, line, 1))
+}
+
 /// `toonbox bench --reload`: the time from writing a changed shader file to the first completed
 /// frame that uses it, through the real watcher, on a fresh project written to a temp folder.
 /// Each sample paints the castle a new flat colour and checks the frame shows it.
@@ -262,7 +275,6 @@ pub fn run_reload(size: (u32, u32), samples: usize) -> Result<String, CliError> 
     crate::cli::init(&dir, false)?;
     let toon = dir.join("shaders/scene/toon.wgsl");
     let original = std::fs::read_to_string(&toon).map_err(|e| user(e.to_string()))?;
-    let color_line = "out.color = vec4<f32>(color, 1.0);";
     let gpu = Gpu::headless()?;
     let mut doc = Document::open(&SceneSource {
         scene: Some(dir.join("scenes/islands.ron")),
@@ -282,13 +294,12 @@ pub fn run_reload(size: (u32, u32), samples: usize) -> Result<String, CliError> 
         (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     for i in 0..samples.max(1) {
         let level = (i % 2) as f32;
-        let shader = original.replace(
-            color_line,
-            &format!(
-                "out.color = vec4<f32>({level:.1}, {:.1}, 1.0, 1.0);",
-                1.0 - level
-            ),
+        let line = format!(
+            "out.color = vec4<f32>({level:.1}, {:.1}, 1.0, 1.0);",
+            1.0 - level
         );
+        let shader = patch_toon(&original, &line)
+            .ok_or_else(|| user(format!("{}: no `{TOON_COLOR_LINE}`", toon.display())))?;
         let written = Instant::now();
         std::fs::write(&toon, shader).map_err(|e| user(e.to_string()))?;
         loop {

@@ -380,12 +380,13 @@ pub fn check(paths: &[PathBuf], no_gpu: bool) -> Result<usize, CliError> {
             Err(diagnostics) => {
                 failed += 1;
                 for d in diagnostics {
-                    eprint!(
-                        "{}",
-                        d.rendered
-                            .replacen(&format!("--> {path}"), &format!("--> {shown}"), 1)
-                    );
-                    eprintln!();
+                    // The checked file as the user named it; its imports by project path.
+                    let text = if d.path == *path {
+                        d.render_as(shown)
+                    } else {
+                        d.render()
+                    };
+                    eprintln!("{text}");
                 }
             }
         }

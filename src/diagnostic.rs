@@ -1,9 +1,11 @@
 //! One diagnostic type for everything a user writes or loads: shaders, scene files and assets.
 //!
 //! A `Diagnostic` knows its file, line and column (1-based; columns count characters, not bytes),
-//! the length of the span in characters, a severity, the message, notes, and a codespan-style
-//! rendering (`error: …`, `--> file:line:col`, the source line and a caret under the span) that the
-//! CLI prints and the editor's overlay shows.
+//! the length of the span in characters, a severity, the message, a label, notes and the text of
+//! its source line. It stays data until it is shown: `render` (or `render_as`, with the path as the
+//! caller names the file, as naga's `emit_to_string_with_path` does) makes the codespan-style text
+//! (`error: …`, `--> file:line:col`, the source line and a caret under the span) that the CLI prints
+//! and the editor's overlay shows.
 
 use std::fmt;
 use std::ops::Range;
@@ -35,8 +37,16 @@ pub struct Diagnostic {
     pub severity: Severity,
     pub message: String,
     pub notes: Vec<String>,
-    /// The full codespan-style text.
-    pub rendered: String,
+    /// The source line and the span's label (none for a problem of the whole file).
+    pub excerpt: Option<Box<Excerpt>>,
+}
+
+/// What a diagnostic shows of its source: the text of the span's line, and the label under it.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Excerpt {
+    pub line_text: String,
+    /// Shown after the caret under the span.
+    pub label: String,
 }
 
 impl Diagnostic {
@@ -62,17 +72,6 @@ impl Diagnostic {
         let column = source[line_start..start].chars().count() as u32 + 1;
         let length = source[start..end.min(line_end).max(start)].chars().count() as u32;
         let text = source[line_start..line_end].trim_end_matches('\r');
-        let rendered = render(
-            path,
-            line,
-            column,
-            length,
-            severity,
-            &message,
-            label,
-            &notes,
-            Some(text),
-        );
         Diagnostic {
             path: path.into(),
             line,
@@ -81,7 +80,10 @@ impl Diagnostic {
             severity,
             message,
             notes,
-            rendered,
+            excerpt: Some(Box::new(Excerpt {
+                line_text: text.into(),
+                label: label.into(),
+            })),
         }
     }
 
@@ -92,17 +94,15 @@ impl Diagnostic {
         message: impl Into<String>,
         notes: Vec<String>,
     ) -> Diagnostic {
-        let message = message.into();
-        let rendered = render(path, 0, 0, 0, severity, &message, "", &notes, None);
         Diagnostic {
             path: path.into(),
             line: 0,
             column: 0,
             length: 0,
             severity,
-            message,
+            message: message.into(),
             notes,
-            rendered,
+            excerpt: None,
         }
     }
 
@@ -133,12 +133,47 @@ impl Diagnostic {
         Diagnostic::at(path, source, at..at, severity, message, "", vec![])
     }
 
-    /// Adds a note (to the notes and to the rendered text).
+    /// Adds a note.
     pub fn with_note(mut self, note: impl Into<String>) -> Diagnostic {
-        let note = note.into();
-        self.rendered += &format!("  = note: {note}\n");
-        self.notes.push(note);
+        self.notes.push(note.into());
         self
+    }
+
+    /// The codespan-style text, naming the file by its path.
+    pub fn render(&self) -> String {
+        self.render_as(&self.path)
+    }
+
+    /// The codespan-style text, naming the file `shown` (the path as the user typed it).
+    pub fn render_as(&self, shown: &str) -> String {
+        let mut out = format!("{}: {}\n", self.severity, self.message);
+        let Some(excerpt) = &self.excerpt else {
+            out += &format!(" --> {shown}\n");
+            for note in &self.notes {
+                out += &format!("  = note: {note}\n");
+            }
+            return out;
+        };
+        let (line, column) = (self.line, self.column);
+        let pad = " ".repeat(line.to_string().len());
+        let text = &excerpt.line_text;
+        out += &format!("{pad}--> {shown}:{line}:{column}\n{pad} |\n{line} | {text}\n");
+        let lead: String = text
+            .chars()
+            .take(column.saturating_sub(1) as usize)
+            .map(|c| if c == '\t' { '\t' } else { ' ' })
+            .collect();
+        let carets = "^".repeat(self.length.max(1) as usize);
+        let label = if excerpt.label.is_empty() {
+            String::new()
+        } else {
+            format!(" {}", excerpt.label)
+        };
+        out += &format!("{pad} | {lead}{carets}{label}\n");
+        for note in &self.notes {
+            out += &format!("{pad} = note: {note}\n");
+        }
+        out
     }
 
     pub fn is_error(&self) -> bool {
@@ -157,7 +192,7 @@ impl Diagnostic {
 
 impl fmt::Display for Diagnostic {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(&self.rendered)
+        f.write_str(&self.render())
     }
 }
 
@@ -166,50 +201,6 @@ fn floor_char_boundary(s: &str, mut i: usize) -> usize {
         i -= 1;
     }
     i
-}
-
-#[allow(clippy::too_many_arguments)]
-fn render(
-    path: &str,
-    line: u32,
-    column: u32,
-    length: u32,
-    severity: Severity,
-    message: &str,
-    label: &str,
-    notes: &[String],
-    text: Option<&str>,
-) -> String {
-    let mut out = format!("{severity}: {message}\n");
-    match text {
-        Some(text) => {
-            let gutter = line.to_string().len();
-            let pad = " ".repeat(gutter);
-            out += &format!("{pad}--> {path}:{line}:{column}\n{pad} |\n{line} | {text}\n");
-            let lead: String = text
-                .chars()
-                .take(column.saturating_sub(1) as usize)
-                .map(|c| if c == '\t' { '\t' } else { ' ' })
-                .collect();
-            let carets = "^".repeat(length.max(1) as usize);
-            let label = if label.is_empty() {
-                String::new()
-            } else {
-                format!(" {label}")
-            };
-            out += &format!("{pad} | {lead}{carets}{label}\n");
-            for note in notes {
-                out += &format!("{pad} = note: {note}\n");
-            }
-        }
-        None => {
-            out += &format!(" --> {path}\n");
-            for note in notes {
-                out += &format!("  = note: {note}\n");
-            }
-        }
-    }
-    out
 }
 
 #[cfg(test)]
@@ -230,15 +221,22 @@ mod tests {
             vec!["a note".into()],
         );
         assert_eq!((d.line, d.column, d.length), (2, 9, 7));
-        assert!(d.rendered.contains("--> f.wgsl:2:9"), "{}", d.rendered);
+        let text = d.render();
+        assert!(text.contains("--> f.wgsl:2:9"), "{text}");
         assert!(
-            d.rendered
-                .contains("2 | let é = ünknown;\n  |         ^^^^^^^ here"),
-            "{}",
-            d.rendered
+            text.contains("2 | let é = ünknown;\n  |         ^^^^^^^ here"),
+            "{text}"
         );
-        assert!(d.rendered.contains("= note: a note"));
+        assert!(text.contains("= note: a note"));
         assert_eq!(d.location(), "f.wgsl:2:9");
+        // Rendered at the edge with the caller's path.
+        assert!(d.render_as("./f.wgsl").contains("--> ./f.wgsl:2:9"));
+        // A changed severity shows: nothing was rendered early.
+        let warning = Diagnostic {
+            severity: Severity::Warning,
+            ..d
+        };
+        assert!(warning.render().starts_with("warning: no such name"));
     }
 
     #[test]

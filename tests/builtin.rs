@@ -90,10 +90,7 @@ fn every_builtin_shader_compiles_against_its_contract() {
         if let Err(diagnostics) = toonbox::shader::compile(&library, path, contract) {
             panic!(
                 "{}",
-                diagnostics
-                    .iter()
-                    .map(|d| d.rendered.clone())
-                    .collect::<String>()
+                diagnostics.iter().map(|d| d.render()).collect::<String>()
             );
         }
     }

@@ -5,6 +5,8 @@ mod common;
 use std::path::PathBuf;
 use std::process::Command;
 
+use toonbox::bench::patch_toon;
+
 fn toonbox() -> Command {
     common::toonbox("error")
 }
@@ -164,11 +166,7 @@ fn a_project_from_init_renders_its_own_edited_shader() {
     // The user's toon shader paints everything pure red.
     let toon = dir.join("shaders/scene/toon.wgsl");
     let src = std::fs::read_to_string(&toon).unwrap();
-    let edited = src.replace(
-        "out.color = vec4<f32>(color, 1.0);",
-        "out.color = vec4<f32>(1.0, 0.0, 0.0, 1.0);",
-    );
-    assert_ne!(src, edited);
+    let edited = patch_toon(&src, "out.color = vec4<f32>(1.0, 0.0, 0.0, 1.0);").unwrap();
     std::fs::write(&toon, edited).unwrap();
     let png = dir.join("red.png");
     let out = toonbox()

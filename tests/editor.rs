@@ -10,6 +10,7 @@ use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use toonbox::app::Status;
 use toonbox::app::ToonApp;
+use toonbox::bench::patch_toon;
 use toonbox::document::{Document, SceneSource, autosave_path};
 
 fn harness(scene_file: Option<std::path::PathBuf>) -> Harness<'static, ToonApp> {
@@ -113,11 +114,7 @@ fn a_broken_shader_on_disk_shows_in_the_overlay_until_fixed() {
     );
     let toon = dir.join("shaders/scene/toon.wgsl");
     let good = std::fs::read_to_string(&toon).unwrap();
-    let broken = good.replacen(
-        "out.color = vec4<f32>(color, 1.0);",
-        "out.color = vec4<f32>(color, 1.0) +;",
-        1,
-    );
+    let broken = patch_toon(&good, "out.color = vec4<f32>(color, 1.0) +;").unwrap();
     let line = broken.lines().position(|l| l.contains("1.0) +;")).unwrap() + 1;
     std::fs::write(&toon, &broken).unwrap();
     let wanted = format!("shaders/scene/toon.wgsl:{line}:");
@@ -350,11 +347,7 @@ fn clicking_an_overlay_entry_opens_the_code_editor_there_and_saving_reloads() {
     let mut h = harness(Some(dir.join("scenes/islands.ron")));
     let toon = dir.join("shaders/scene/toon.wgsl");
     let good = std::fs::read_to_string(&toon).unwrap();
-    let broken = good.replacen(
-        "out.color = vec4<f32>(color, 1.0);",
-        "out.color = vec4<f32>(color, 1.0) +;",
-        1,
-    );
+    let broken = patch_toon(&good, "out.color = vec4<f32>(color, 1.0) +;").unwrap();
     let line = broken.lines().position(|l| l.contains("1.0) +;")).unwrap() as u32 + 1;
     std::fs::write(&toon, &broken).unwrap();
     let column = broken

@@ -7,6 +7,7 @@ mod common;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
+use toonbox::bench::{TOON_COLOR_LINE, patch_toon};
 use toonbox::changes::Source;
 use toonbox::clock::Clock;
 use toonbox::diagnostic::Diagnostic;
@@ -16,7 +17,6 @@ use toonbox::scene::Camera;
 
 const WAIT: Duration = Duration::from_secs(10);
 const TOON: &str = "shaders/scene/toon.wgsl";
-const COLOR_LINE: &str = "out.color = vec4<f32>(color, 1.0);";
 
 struct Fixture {
     dir: PathBuf,
@@ -31,7 +31,7 @@ fn fixture(name: &str, prepare: impl FnOnce(&Path)) -> Fixture {
     let _ = std::fs::remove_dir_all(&dir);
     toonbox::cli::init(&dir, false).unwrap();
     let original = std::fs::read_to_string(dir.join(TOON)).unwrap();
-    assert!(original.contains(COLOR_LINE));
+    assert!(original.contains(TOON_COLOR_LINE));
     prepare(&dir);
     let mut doc = Document::open(&SceneSource {
         scene: Some(dir.join("scenes/islands.ron")),
@@ -54,13 +54,11 @@ fn fixture(name: &str, prepare: impl FnOnce(&Path)) -> Fixture {
 /// The toon shader painting every object one flat colour (linear; 0 and 1 stay exact in sRGB).
 fn flat(original: &str, rgb: [u8; 3]) -> String {
     let c = rgb.map(|v| v as f32 / 255.0);
-    original.replace(
-        COLOR_LINE,
-        &format!(
-            "out.color = vec4<f32>({:.1}, {:.1}, {:.1}, 1.0);",
-            c[0], c[1], c[2]
-        ),
-    )
+    let line = format!(
+        "out.color = vec4<f32>({:.1}, {:.1}, {:.1}, 1.0);",
+        c[0], c[1], c[2]
+    );
+    patch_toon(original, &line).unwrap()
 }
 
 impl Fixture {
@@ -193,7 +191,7 @@ fn editing_an_imported_file_recompiles_its_dependents() {
         );
         std::fs::write(
             dir.join(TOON),
-            toon.replace(COLOR_LINE, "out.color = vec4<f32>(tint(), 1.0);"),
+            patch_toon(&toon, "out.color = vec4<f32>(tint(), 1.0);").unwrap(),
         )
         .unwrap();
     });
@@ -281,9 +279,7 @@ fn unchanged_content_and_swap_files_do_not_recompile() {
 fn a_broken_save_shows_its_diagnostic_until_fixed() {
     let mut fx = fixture("broken", |_| {});
     let before = fx.centre();
-    let broken = fx
-        .original
-        .replacen(COLOR_LINE, "out.color = vec4<f32>(color, 1.0) +;", 1);
+    let broken = patch_toon(&fx.original, "out.color = vec4<f32>(color, 1.0) +;").unwrap();
     let line = broken.lines().position(|l| l.contains("1.0) +;")).unwrap() as u32 + 1;
     std::fs::write(fx.path(TOON), &broken).unwrap();
     let start = Instant::now();
@@ -303,10 +299,8 @@ fn a_broken_save_shows_its_diagnostic_until_fixed() {
 #[test]
 fn a_reload_while_paused_stays_paused() {
     let timed = |original: &str, blue: &str| {
-        original.replace(
-            COLOR_LINE,
-            &format!("out.color = vec4<f32>(fract(frame.depth_range.z), 0.0, {blue}, 1.0);"),
-        )
+        let line = format!("out.color = vec4<f32>(fract(frame.depth_range.z), 0.0, {blue}, 1.0);");
+        patch_toon(original, &line).unwrap()
     };
     let mut fx = fixture("paused", |dir| {
         let toon = std::fs::read_to_string(dir.join(TOON)).unwrap();

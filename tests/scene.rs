@@ -121,7 +121,7 @@ fn missing_assets_become_placeholders_with_warnings_naming_the_path() {
         .assets()
         .warnings
         .iter()
-        .map(|d| d.rendered.clone())
+        .map(|d| d.render())
         .collect();
     assert!(
         warnings.contains("assets/meshes/no_such_castle.obj") && warnings.contains("unit cube"),
@@ -166,7 +166,7 @@ fn unreadable_image_is_a_placeholder_too() {
         .assets()
         .warnings
         .iter()
-        .map(|d| d.rendered.clone())
+        .map(|d| d.render())
         .collect();
     assert!(
         warnings.contains("--> assets/textures/brick_albedo.png")
@@ -195,7 +195,7 @@ fn scene_paths_outside_the_project_are_refused_unless_allowed() {
         .assets()
         .warnings
         .iter()
-        .map(|d| d.rendered.clone())
+        .map(|d| d.render())
         .collect();
     assert!(
         warnings.contains(&rel) && warnings.contains("outside the project"),
@@ -242,7 +242,7 @@ fn a_broken_mesh_is_a_placeholder_with_its_line() {
         .expect("a diagnostic on the mesh");
     assert_eq!(d.line, 3, "{d}");
     assert!(
-        d.message.contains("not a finite number") && d.rendered.contains("unit cube"),
+        d.message.contains("not a finite number") && d.render().contains("unit cube"),
         "{d}"
     );
     assert_eq!(

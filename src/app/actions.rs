@@ -4,6 +4,8 @@
 
 use std::path::PathBuf;
 
+use eframe::egui;
+
 use super::ToonApp;
 use super::status::Status;
 use crate::document::ChainEdit;
@@ -107,5 +109,24 @@ impl ToonApp {
         } else {
             self.status = Status::from_write(self.save());
         }
+    }
+
+    /// Keyboard shortcuts: Ctrl+S saves, space plays or pauses, F12 takes a screenshot.
+    pub(super) fn shortcuts(&mut self, ctx: &egui::Context) -> Vec<Action> {
+        let save = egui::KeyboardShortcut::new(egui::Modifiers::COMMAND, egui::Key::S);
+        if ctx.input_mut(|i| i.consume_shortcut(&save)) {
+            self.save_focused();
+        }
+        if ctx.input(|i| i.key_pressed(egui::Key::Space)) && !ctx.egui_wants_keyboard_input() {
+            if self.clock.is_paused() {
+                self.clock.play()
+            } else {
+                self.clock.pause()
+            }
+        }
+        if ctx.input(|i| i.key_pressed(egui::Key::F12)) {
+            return vec![Action::Screenshot];
+        }
+        vec![]
     }
 }

@@ -314,78 +314,6 @@ impl ToonApp {
         let refs: Vec<&Diagnostic> = diagnostics.iter().collect();
         self.code.show(ui, root.as_deref(), &files, &refs);
     }
-
-    /// The frame, rendered at the panel's pixel size, with the error overlay on top.
-    fn viewport_panel(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) -> Vec<Action> {
-        let size = ui.available_size();
-        let ppp = ui.ctx().pixels_per_point();
-        let pixels = (
-            (size.x * ppp).round().max(1.0) as u32,
-            (size.y * ppp).round().max(1.0) as u32,
-        );
-        let (rect, response) = ui.allocate_exact_size(size, egui::Sense::click_and_drag());
-        self.orbit.handle(ui, &response);
-        self.renderer.resize(pixels.0, pixels.1);
-        let camera = self.orbit.camera();
-        let started = Instant::now();
-        if self.profile {
-            let (stats, times) = self.renderer.render_timed(&camera);
-            self.stats = stats;
-            self.stage_history.push_back(times);
-            if self.stage_history.len() > 120 {
-                self.stage_history.pop_front();
-            }
-        } else {
-            self.stats = self.renderer.render(&camera);
-        }
-        if let Some(t) = &mut self.timings {
-            // Measuring: wait for the GPU so the renderer's share is its real cost.
-            self.renderer.gpu.wait();
-            let interval = self.frame_ms.back().copied().unwrap_or(0.0);
-            t.push((interval, started.elapsed().as_secs_f32() * 1000.0));
-        }
-        if let Some(rs) = frame.wgpu_render_state() {
-            let id = self.viewport.texture(rs, &self.renderer);
-            let uv = egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0));
-            ui.painter().image(id, rect, uv, egui::Color32::WHITE);
-        }
-        match overlay::show(ui, rect, &self.diagnostics()) {
-            Some((path, line)) => vec![Action::OpenCode {
-                path,
-                line: Some(line),
-            }],
-            None => vec![],
-        }
-    }
-
-    /// Keyboard shortcuts: Ctrl+S saves, space plays or pauses, F12 takes a screenshot.
-    fn shortcuts(&mut self, ctx: &egui::Context) -> Vec<Action> {
-        let save = egui::KeyboardShortcut::new(egui::Modifiers::COMMAND, egui::Key::S);
-        if ctx.input_mut(|i| i.consume_shortcut(&save)) {
-            self.save_focused();
-        }
-        if ctx.input(|i| i.key_pressed(egui::Key::Space)) && !ctx.egui_wants_keyboard_input() {
-            if self.clock.is_paused() {
-                self.clock.play()
-            } else {
-                self.clock.pause()
-            }
-        }
-        if ctx.input(|i| i.key_pressed(egui::Key::F12)) {
-            return vec![Action::Screenshot];
-        }
-        vec![]
-    }
-
-    fn record_frame_interval(&mut self) {
-        let now = Instant::now();
-        self.frame_ms
-            .push_back(now.duration_since(self.last_frame).as_secs_f32() * 1000.0);
-        self.last_frame = now;
-        if self.frame_ms.len() > 120 {
-            self.frame_ms.pop_front();
-        }
-    }
 }
 
 /// The camera the editor starts from: the scene's "editor" camera, else its first.
@@ -395,24 +323,6 @@ fn start_camera(scene: &Scene) -> Result<Camera, String> {
         .or(scene.camera(None))
         .cloned()
         .ok_or_else(|| "the scene has no camera".to_string())
-}
-
-/// The editor's overhead: median frame interval minus median renderer time (the first 5 frames,
-/// start-up, are skipped).
-fn overhead_report(timings: &[(f32, f32)]) -> Option<String> {
-    let steady = timings.get(5..).filter(|t| !t.is_empty())?;
-    let median = |mut v: Vec<f32>| {
-        v.sort_by(f32::total_cmp);
-        v[v.len() / 2]
-    };
-    let frame = median(steady.iter().map(|t| t.0).collect());
-    let render = median(steady.iter().map(|t| t.1).collect());
-    let overhead = frame - render;
-    Some(format!(
-        "editor frames: {} measured; median frame {frame:.1} ms, renderer {render:.1} ms, editor overhead {overhead:.1} ms ({:.0}% of the renderer; goal <= 10%)",
-        steady.len(),
-        100.0 * overhead / render.max(1e-3)
-    ))
 }
 
 impl eframe::App for ToonApp {
@@ -466,7 +376,11 @@ impl eframe::App for ToonApp {
         self.frames += 1;
         let exiting = self.exit_after_frames.is_some_and(|n| self.frames >= n);
         if exiting {
-            if let Some(report) = self.timings.take().and_then(|t| overhead_report(&t)) {
+            if let Some(report) = self
+                .timings
+                .take()
+                .and_then(|t| viewport::overhead_report(&t))
+            {
                 println!("{report}");
             }
             ui.ctx().send_viewport_cmd(egui::ViewportCommand::Close);

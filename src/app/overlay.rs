@@ -49,7 +49,7 @@ pub fn show(
                                 clicked = Some((d.path.clone(), d.line.max(1)));
                             }
                             ui.label(
-                                egui::RichText::new(&d.rendered)
+                                egui::RichText::new(d.render())
                                     .monospace()
                                     .size(11.0)
                                     .color(egui::Color32::from_gray(220)),

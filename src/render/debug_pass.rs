@@ -7,10 +7,12 @@ use bytemuck::{Pod, Zeroable};
 use super::context::Gpu;
 use super::gpu_scene::GpuScene;
 use super::gpu_util::{buffer, shader_module};
+use super::pass::{Frame, Pass};
 use super::scene_pass::ScenePass;
 use super::targets::{Targets, overlay_pipeline};
 use super::uniforms::OBJECT_STRIDE;
-use crate::shader::passes::PassId;
+use super::view::View;
+use crate::shader::passes::{PassId, Stage};
 use crate::shader::{Library, compile};
 
 /// Mirrors `Overlay` in both debug shaders.
@@ -150,7 +152,7 @@ impl DebugPass {
     }
 
     /// Draws the wireframe and/or the normal lines of the visible objects over `targets`.
-    pub fn record(
+    pub fn record_lines(
         &self,
         encoder: &mut wgpu::CommandEncoder,
         targets: &Targets,
@@ -189,5 +191,32 @@ impl DebugPass {
                 pass.draw(0..count, 0..1);
             }
         }
+    }
+}
+
+/// Which lines a view shows: (wireframe, normals).
+fn lines_of(view: View) -> (bool, bool) {
+    match view {
+        View::Wireframe => (true, false),
+        View::NormalLines => (false, true),
+        View::WireframeNormals => (true, true),
+        _ => (false, false),
+    }
+}
+
+impl Pass for DebugPass {
+    fn stage(&self) -> Stage {
+        Stage::Overlay
+    }
+
+    /// In the wireframe and normal-line views.
+    fn wanted(&self, frame: &Frame) -> bool {
+        lines_of(frame.view) != (false, false)
+    }
+
+    fn record(&self, encoder: &mut wgpu::CommandEncoder, frame: &Frame) {
+        let (wire, normals) = lines_of(frame.view);
+        let (targets, scene) = (frame.targets, frame.scene);
+        self.record_lines(encoder, targets, scene, frame.visible, wire, normals);
     }
 }

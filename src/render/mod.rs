@@ -6,6 +6,7 @@ pub mod cull;
 pub mod debug_pass;
 pub mod gpu_scene;
 pub mod gpu_util;
+pub mod pass;
 pub mod pipeline_check;
 pub mod post_chain;
 pub mod present_pass;

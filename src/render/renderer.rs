@@ -11,6 +11,7 @@ use super::context::Gpu;
 use super::cull::Frustum;
 use super::debug_pass::DebugPass;
 use super::gpu_scene::GpuScene;
+use super::pass::{Frame, Pass};
 use super::post_chain::{Output, PostChain};
 use super::reload::Compiler;
 use super::scene_pass::ScenePass;
@@ -22,7 +23,7 @@ use super::view::{Background, RenderSettings, View};
 use crate::changes::{Inputs, Source};
 use crate::diagnostic::{Diagnostic, Severity};
 use crate::scene::{Camera, srgb_to_linear};
-use crate::shader::passes::PassId;
+use crate::shader::passes::{PassId, Stage};
 use crate::shader::{Compiled, Library};
 
 #[derive(Debug, Error)]
@@ -71,7 +72,6 @@ pub struct Renderer {
     pub(crate) scene_pass: ScenePass,
     pub(crate) sky_pass: SkyPass,
     pub(crate) scene: GpuScene,
-    has_sky: bool,
     /// The shaders of the fixed passes now drawing.
     pub(crate) shaders: BTreeMap<PassId, Compiled>,
     pub post: PostChain,
@@ -200,7 +200,6 @@ impl Renderer {
             scene_pass,
             sky_pass,
             scene: gpu_scene,
-            has_sky: sky_faces.is_some(),
             shaders: [(PassId::Scene, toon), (PassId::Sky, sky)].into(),
             post: PostChain::new(gpu),
             compiler,
@@ -279,7 +278,6 @@ impl Renderer {
             Ok(pass) => self.sky_pass = pass,
             Err(e) => gpu_problems.push(refused(PassId::Sky.shader(), &e, vec![])),
         }
-        self.has_sky = inputs.assets.sky.is_some();
         gpu_problems.extend(self.limit_warnings());
         self.gpu_problems = gpu_problems;
         self.scene_problems = LightsUniform::overflow_warnings(inputs.scene)
@@ -376,80 +374,68 @@ impl Renderer {
         }
     }
 
-    /// Stage 2: the scene pass (or, for the benchmark's floor, the same geometry depth-only).
+    /// What the passes record against, for `visible` objects seen from `eye`.
+    pub(crate) fn frame<'a>(&'a self, visible: &'a [bool], eye: glam::Vec3) -> Frame<'a> {
+        Frame {
+            gpu: &self.gpu,
+            targets: &self.targets,
+            scene: &self.scene,
+            visible,
+            eye,
+            view: self.settings.view,
+            background: self.settings.effective_background(),
+            clear: self.clear_color(),
+        }
+    }
+
+    /// Every pass before the post chain, in frame order (the registry's stages).
+    fn passes(&self) -> impl Iterator<Item = &dyn Pass> {
+        let scene: &dyn Pass = &self.scene_pass;
+        let sky: &dyn Pass = &self.sky_pass;
+        let silhouettes = self.silhouettes.as_ref().map(|p| p as &dyn Pass);
+        let debug = self.debug.as_ref().map(|p| p as &dyn Pass);
+        [Some(scene), Some(sky), silhouettes, debug]
+            .into_iter()
+            .flatten()
+    }
+
+    /// Records the passes of `stage` that want to draw in this frame.
+    pub fn record_stage(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        stage: Stage,
+        visible: &[bool],
+        eye: glam::Vec3,
+    ) {
+        let frame = self.frame(visible, eye);
+        for pass in self.passes().filter(|p| p.stage() == stage) {
+            if pass.wanted(&frame) {
+                pass.record(encoder, &frame);
+            }
+        }
+    }
+
+    /// The scene pass (or, for the benchmark's floor, the same geometry depth-only).
     pub fn record_scene(
         &self,
         encoder: &mut wgpu::CommandEncoder,
         visible: &[bool],
         depth_only: bool,
     ) {
-        self.scene_pass.record(
-            encoder,
-            &self.targets,
-            &self.scene,
-            self.clear_color(),
-            visible,
-            depth_only,
-        );
+        let clear = self.clear_color();
+        let (targets, scene) = (&self.targets, &self.scene);
+        (self.scene_pass).record_objects(encoder, targets, scene, clear, visible, depth_only);
     }
 
-    /// Stage 3: the sky, when the background is the sky and the scene has one.
-    pub fn record_sky(&self, encoder: &mut wgpu::CommandEncoder) {
-        if self.has_sky && self.settings.effective_background() == Background::Sky {
-            self.sky_pass.record(encoder, &self.targets);
-        }
-    }
-
-    /// Silhouette strokes, for the silhouette views and, when the scene enables them, the final one.
+    /// The silhouette strokes alone, whatever the view (for the benchmark).
     pub fn record_silhouettes(
         &self,
         encoder: &mut wgpu::CommandEncoder,
         visible: &[bool],
         eye: glam::Vec3,
     ) {
-        let Some(pass) = &self.silhouettes else {
-            return;
-        };
-        let wanted = match self.settings.view {
-            View::Silhouettes | View::SilhouetteWireframe => true,
-            View::Final => pass.settings.enabled,
-            _ => false,
-        };
-        if !wanted {
-            return;
-        }
-        if self.settings.view == View::SilhouetteWireframe {
-            // Strokes alone on white, still hidden behind the surfaces in front of them.
-            let _clear = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("Renderer::white"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: &self.targets.color_view,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color::WHITE),
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                depth_stencil_attachment: None,
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
-        }
-        pass.record(&self.gpu, encoder, &self.targets, visible, eye);
-    }
-
-    /// Debug overlays for the wireframe and normal-line views.
-    pub fn record_debug(&self, encoder: &mut wgpu::CommandEncoder, visible: &[bool]) {
-        let (wire, normals) = match self.settings.view {
-            View::Wireframe => (true, false),
-            View::NormalLines => (false, true),
-            View::WireframeNormals => (true, true),
-            _ => return,
-        };
-        if let Some(debug) = &self.debug {
-            debug.record(encoder, &self.targets, &self.scene, visible, wire, normals);
+        if let Some(pass) = &self.silhouettes {
+            pass.record_strokes(&self.gpu, encoder, &self.targets, visible, eye);
         }
     }
 
@@ -502,12 +488,13 @@ impl Renderer {
         };
         let mut times = StageTimes {
             scene: ms("Renderer::scene", &mut |e| {
-                self.record_scene(e, &visible, false)
+                self.record_stage(e, Stage::Scene, &visible, camera.eye)
             }),
-            sky: ms("Renderer::sky", &mut |e| self.record_sky(e)),
+            sky: ms("Renderer::sky", &mut |e| {
+                self.record_stage(e, Stage::Sky, &visible, camera.eye)
+            }),
             overlays: ms("Renderer::overlays", &mut |e| {
-                self.record_silhouettes(e, &visible, camera.eye);
-                self.record_debug(e, &visible);
+                self.record_stage(e, Stage::Overlay, &visible, camera.eye)
             }),
             post: Vec::new(),
         };
@@ -540,10 +527,9 @@ impl Renderer {
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("Renderer::render"),
             });
-        self.record_scene(&mut encoder, &visible, false);
-        self.record_sky(&mut encoder);
-        self.record_silhouettes(&mut encoder, &visible, camera.eye);
-        self.record_debug(&mut encoder, &visible);
+        for stage in [Stage::Scene, Stage::Sky, Stage::Overlay] {
+            self.record_stage(&mut encoder, stage, &visible, camera.eye);
+        }
         self.record_post(&mut encoder);
         self.gpu.queue.submit([encoder.finish()]);
         stats

@@ -5,11 +5,13 @@
 use super::context::Gpu;
 use super::gpu_scene::GpuScene;
 use super::gpu_util::{bind_group_layouts, mesh_vertex_layout, shader_module};
+use super::pass::{Frame, Pass};
 use super::renderer::PassError;
 use super::targets::{COLOR_FORMAT, DEPTH_FORMAT, ID_FORMAT, NORMAL_FORMAT, Targets};
 use super::uniforms::OBJECT_STRIDE;
 use crate::shader::Compiled;
 use crate::shader::contract;
+use crate::shader::passes::Stage;
 
 pub struct ScenePass {
     pub frame_layout: wgpu::BindGroupLayout,
@@ -135,7 +137,7 @@ impl ScenePass {
     /// the shading pass with an Equal depth test, so each pixel runs the toon shader once whatever
     /// the overdraw (fragment work dominates on software rasterisers). `depth_only` stops after the
     /// first pass: the benchmark's floor.
-    pub fn record(
+    pub fn record_objects(
         &self,
         encoder: &mut wgpu::CommandEncoder,
         targets: &Targets,
@@ -218,5 +220,20 @@ impl ScenePass {
             pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
             pass.draw_indexed(0..mesh.index_count, 0, 0..1);
         }
+    }
+}
+
+impl Pass for ScenePass {
+    fn stage(&self) -> Stage {
+        Stage::Scene
+    }
+
+    fn wanted(&self, _: &Frame) -> bool {
+        true
+    }
+
+    fn record(&self, encoder: &mut wgpu::CommandEncoder, frame: &Frame) {
+        let (targets, scene) = (frame.targets, frame.scene);
+        self.record_objects(encoder, targets, scene, frame.clear, frame.visible, false);
     }
 }

@@ -12,11 +12,13 @@ use glam::{Mat4, Vec3};
 use super::context::Gpu;
 use super::gpu_scene::GpuScene;
 use super::gpu_util::{buffer, shader_module, uniform};
+use super::pass::{Frame, Pass};
 use super::targets::{Targets, overlay_pipeline};
+use super::view::View;
 use crate::scene::edges::EdgeMesh;
 use crate::scene::mesh::MeshData;
 use crate::scene::{Silhouettes, srgb_to_linear};
-use crate::shader::passes::PassId;
+use crate::shader::passes::{PassId, Stage};
 use crate::shader::{Library, compile};
 
 /// Mirrors `Extract` in silhouette_extract.wgsl.
@@ -302,7 +304,7 @@ impl SilhouettePass {
     }
 
     /// Extraction (compute) and strokes (draw) for the visible objects, seen from `eye`.
-    pub fn record(
+    pub fn record_strokes(
         &self,
         gpu: &Gpu,
         encoder: &mut wgpu::CommandEncoder,
@@ -357,5 +359,43 @@ impl SilhouettePass {
         pass.set_pipeline(&self.draw);
         pass.set_bind_group(0, &self.draw_group, &[]);
         pass.draw_indirect(&self.args, 0);
+    }
+}
+
+impl Pass for SilhouettePass {
+    fn stage(&self) -> Stage {
+        Stage::Overlay
+    }
+
+    /// In the silhouette views and, when the scene enables strokes, the final one.
+    fn wanted(&self, frame: &Frame) -> bool {
+        match frame.view {
+            View::Silhouettes | View::SilhouetteWireframe => true,
+            View::Final => self.settings.enabled,
+            _ => false,
+        }
+    }
+
+    fn record(&self, encoder: &mut wgpu::CommandEncoder, frame: &Frame) {
+        if frame.view == View::SilhouetteWireframe {
+            // Strokes alone on white, still hidden behind the surfaces in front of them.
+            let _clear = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("SilhouettePass::white"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &frame.targets.color_view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color::WHITE),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: None,
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+        }
+        self.record_strokes(frame.gpu, encoder, frame.targets, frame.visible, frame.eye);
     }
 }

@@ -4,12 +4,15 @@
 use super::context::Gpu;
 use super::gpu_scene::GpuScene;
 use super::gpu_util::{bind_group_layouts, shader_module};
+use super::pass::{Frame, Pass};
 use super::renderer::PassError;
-use super::targets::{Targets, overlay_pipeline};
+use super::targets::overlay_pipeline;
+use super::view::Background;
 use crate::diagnostic::{Diagnostic, Severity};
 use crate::scene::assets::Image;
 use crate::shader::Compiled;
 use crate::shader::contract;
+use crate::shader::passes::Stage;
 
 pub struct SkyPass {
     pipeline: wgpu::RenderPipeline,
@@ -17,6 +20,8 @@ pub struct SkyPass {
     bind_group: wgpu::BindGroup,
     /// What the device's limits changed (faces downscaled).
     pub warnings: Vec<Diagnostic>,
+    /// The scene has a sky (otherwise the placeholder checker is bound, and never drawn).
+    has_faces: bool,
 }
 
 impl SkyPass {
@@ -28,6 +33,7 @@ impl SkyPass {
         faces: Option<&[Image; 6]>,
     ) -> Result<SkyPass, PassError> {
         let device = &gpu.device;
+        let has_faces = faces.is_some();
         let Some(layout) = bind_group_layouts(device, &contract::SKY)
             .into_iter()
             .next()
@@ -142,6 +148,7 @@ impl SkyPass {
             .scoped(|device| Self::create_pipeline(device, &pipeline_layout, shader))
             .map_err(PassError::Refused)?;
         Ok(SkyPass {
+            has_faces,
             warnings,
             pipeline,
             pipeline_layout,
@@ -171,9 +178,20 @@ impl SkyPass {
             wgpu::PrimitiveTopology::TriangleList,
         )
     }
+}
 
-    pub fn record(&self, encoder: &mut wgpu::CommandEncoder, targets: &Targets) {
-        let mut pass = targets.overlay_pass(encoder, "SkyPass::record");
+impl Pass for SkyPass {
+    fn stage(&self) -> Stage {
+        Stage::Sky
+    }
+
+    /// When the background is the sky and the scene has one.
+    fn wanted(&self, frame: &Frame) -> bool {
+        self.has_faces && frame.background == Background::Sky
+    }
+
+    fn record(&self, encoder: &mut wgpu::CommandEncoder, frame: &Frame) {
+        let mut pass = frame.targets.overlay_pass(encoder, "SkyPass::record");
         pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, &self.bind_group, &[]);
         pass.draw(0..3, 0..1);
