@@ -3,14 +3,17 @@
 //! Data flow (the README's "Layout" names every module):
 //!
 //! ```text
-//! scenes/*.ron ─► scene::Scene ─────────────┐
-//! assets/ (OBJ via tobj, PNG via image) ────┤
-//! shaders/**/*.wgsl ─► shader ──────────────┼─► render::Renderer ─► Frame (GPU textures)
-//!                                           │        │                    │
-//!                                           │   per-stage timings  egui viewport / PNG / bench
+//! scenes/*.ron, assets/, shaders/ ─► document::Document ──inputs(), poll() → Changes──┐
+//!   (scene + assets + library,          (watcher, dirty/autosave,                    ▼
+//!    one problem store)                  problems)               render::Renderer::apply
+//!                                                                  │ rebuilds what changed
+//!                                                                  ▼
+//!                               Frame (GPU textures) ─► egui viewport / PNG / bench
 //! ```
 //!
-//! One renderer, three hosts: the editor (`app`, eframe), the command line (`cli`), and the tests.
+//! One renderer, three hosts: the editor (`app`, eframe), the command line (`cli`, `bench`), and
+//! the tests. `render` imports no host and no `document`; `shader` imports no `scene`; the shared
+//! types live in leaf modules (`changes`, `param`, `project`, `numbers`, `diagnostic`, `files`).
 //! `render` and `shader` never depend on egui.
 
 pub mod app;

@@ -6,8 +6,9 @@ use bytemuck::{Pod, Zeroable};
 
 use super::context::Gpu;
 use super::gpu_scene::GpuScene;
-use super::gpu_util::{buffer, shader_module};
+use super::gpu_util::{buffer, shader_module, uniform};
 use super::pass::{Frame, Pass};
+use super::renderer::PassError;
 use super::scene_pass::ScenePass;
 use super::targets::{Targets, overlay_pipeline};
 use super::uniforms::OBJECT_STRIDE;
@@ -34,9 +35,14 @@ pub struct DebugPass {
 }
 
 impl DebugPass {
-    pub fn new(gpu: &Gpu, scene_pass: &ScenePass, scene: &GpuScene) -> Result<DebugPass, String> {
+    pub fn new(
+        gpu: &Gpu,
+        scene_pass: &ScenePass,
+        scene: &GpuScene,
+    ) -> Result<DebugPass, PassError> {
         gpu.scoped(|_| Self::create(gpu, scene_pass, scene))
             .and_then(|inner| inner)
+            .map_err(PassError::Unsupported)
     }
 
     fn create(gpu: &Gpu, scene_pass: &ScenePass, scene: &GpuScene) -> Result<DebugPass, String> {
@@ -49,16 +55,7 @@ impl DebugPass {
             compiled(PassId::NormalLines.shader())?,
         );
         let vf = wgpu::ShaderStages::VERTEX_FRAGMENT;
-        let uniform = |binding| wgpu::BindGroupLayoutEntry {
-            binding,
-            visibility: vf,
-            ty: wgpu::BindingType::Buffer {
-                ty: wgpu::BufferBindingType::Uniform,
-                has_dynamic_offset: false,
-                min_binding_size: None,
-            },
-            count: None,
-        };
+        let uniform = |binding| uniform(binding, vf, false);
         let storage = |binding| wgpu::BindGroupLayoutEntry {
             binding,
             visibility: wgpu::ShaderStages::VERTEX,

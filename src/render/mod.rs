@@ -1,5 +1,8 @@
-//! The renderer: GPU context, targets, culling, one file per pass, readback, timings.
-//! Never depends on egui: the editor, the CLI and the tests all drive the same `Renderer`.
+//! The renderer: GPU context, targets, culling, one file per pass (each shaped by `pass::Pass`,
+//! built from the registry in `shader::passes`), the post chain, readback, timings. What changed
+//! comes in through `Renderer::apply` (`reload.rs`), which decides what to rebuild. Never depends on
+//! egui, and imports no host: the editor, the CLI, the bench and the tests all drive the same
+//! `Renderer`. GPU helpers shared by the passes are in `gpu_util`.
 
 pub mod context;
 pub mod cull;

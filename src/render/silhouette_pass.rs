@@ -13,6 +13,7 @@ use super::context::Gpu;
 use super::gpu_scene::GpuScene;
 use super::gpu_util::{buffer, shader_module, uniform};
 use super::pass::{Frame, Pass};
+use super::renderer::PassError;
 use super::targets::{Targets, overlay_pipeline};
 use super::view::View;
 use crate::scene::edges::EdgeMesh;
@@ -97,9 +98,10 @@ impl SilhouettePass {
         scene: &GpuScene,
         meshes: &[&MeshData],
         settings: Silhouettes,
-    ) -> Result<SilhouettePass, String> {
+    ) -> Result<SilhouettePass, PassError> {
         gpu.scoped(|_| Self::create(gpu, scene, meshes, settings))
             .and_then(|inner| inner)
+            .map_err(PassError::Unsupported)
     }
 
     fn create(

@@ -6,8 +6,6 @@
 //! naga's GLSL front end with the same diagnostics (no imports).
 
 use std::collections::BTreeMap;
-use std::hash::{Hash, Hasher};
-use std::panic::AssertUnwindSafe;
 
 use naga_oil::compose::{
     ComposableModuleDescriptor, Composer, ComposerError, ComposerErrorInner, ErrSource,
@@ -27,8 +25,6 @@ pub struct Compiled {
     pub info: naga::valid::ModuleInfo,
     /// The user's file as read (for reflection annotations and diagnostics).
     pub source: String,
-    /// Hash of the file and everything it imports: unchanged inputs need no recompile.
-    pub inputs_hash: u64,
     /// Project-relative paths of the imported files (transitively).
     pub imports: Vec<String>,
 }
@@ -60,75 +56,7 @@ impl Compiled {
     }
 }
 
-/// Stack for the compile thread: deep nesting in user input must not overflow it.
-const COMPILE_STACK: usize = 256 << 20;
-
-/// How long a compile may take before toonbox stops waiting for it (naga is superlinear on some
-/// inputs: a 100k-statement function takes ~20 s). The last good shader keeps drawing.
-pub const COMPILE_BUDGET: std::time::Duration = std::time::Duration::from_secs(10);
-
-/// Why a guarded compile gave no result.
-#[derive(Debug, Clone, PartialEq)]
-pub enum GuardError {
-    Panicked(String),
-    TimedOut(std::time::Duration),
-}
-
-impl GuardError {
-    /// The diagnostic for `path`; `compiler` names the front end ("shader", "GLSL").
-    fn diagnostic(&self, path: &str, compiler: &str) -> Diagnostic {
-        match self {
-            GuardError::Panicked(panic) => Diagnostic::file(
-                path,
-                Severity::Error,
-                format!("the {compiler} compiler crashed on this file: {panic}"),
-                vec!["this is a bug in naga; toonbox kept the last good shader".into()],
-            ),
-            GuardError::TimedOut(budget) => Diagnostic::file(
-                path,
-                Severity::Error,
-                format!(
-                    "compiling this file took longer than {} s, so toonbox stopped waiting",
-                    budget.as_secs()
-                ),
-                vec![
-                    "toonbox kept the last good shader".into(),
-                    "split very long functions, or generate less code".into(),
-                ],
-            ),
-        }
-    }
-}
-
-/// Runs `f` on a fresh thread with a large stack and waits at most `budget` for it; a panic or
-/// a timeout is an error (a timed-out thread is left to finish on its own; its result is dropped).
-pub fn guarded<T: Send + 'static>(
-    budget: std::time::Duration,
-    f: impl FnOnce() -> T + Send + 'static,
-) -> Result<T, GuardError> {
-    let (tx, rx) = std::sync::mpsc::channel();
-    std::thread::Builder::new()
-        .name("toonbox-shader-compile".into())
-        .stack_size(COMPILE_STACK)
-        .spawn(move || {
-            let _ = tx.send(std::panic::catch_unwind(AssertUnwindSafe(f)));
-        })
-        .map_err(|e| GuardError::Panicked(format!("could not start the compile thread: {e}")))?;
-    match rx.recv_timeout(budget) {
-        Ok(Ok(value)) => Ok(value),
-        Ok(Err(panic)) => Err(GuardError::Panicked(
-            panic
-                .downcast_ref::<String>()
-                .cloned()
-                .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
-                .unwrap_or_else(|| "unknown panic".into()),
-        )),
-        Err(std::sync::mpsc::RecvTimeoutError::Timeout) => Err(GuardError::TimedOut(budget)),
-        Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => Err(GuardError::Panicked(
-            "the compile thread ended without a result".into(),
-        )),
-    }
-}
+pub use super::guarded::{COMPILE_BUDGET, GuardError, guarded};
 
 /// A composable module of `shaders/common/`.
 #[derive(Debug, Clone)]
@@ -234,13 +162,6 @@ pub fn compile(
         &mut order,
     )?;
 
-    let mut hasher = std::collections::hash_map::DefaultHasher::new();
-    source.hash(&mut hasher);
-    for m in &order {
-        m.source.hash(&mut hasher);
-    }
-    let inputs_hash = hasher.finish();
-
     if let Some(d) =
         too_deep(path, &source).or_else(|| order.iter().find_map(|m| too_deep(&m.path, &m.source)))
     {
@@ -265,7 +186,6 @@ pub fn compile(
         module,
         info,
         contract,
-        inputs_hash,
         order.into_iter().map(|m| m.path).collect(),
     )
 }
@@ -596,17 +516,7 @@ fn compile_glsl(
             e.name = "fs_main".into();
         }
     }
-    let mut hasher = std::collections::hash_map::DefaultHasher::new();
-    source.hash(&mut hasher);
-    finish(
-        path,
-        source,
-        module,
-        info,
-        contract,
-        hasher.finish(),
-        vec![],
-    )
+    finish(path, source, module, info, contract, vec![])
 }
 
 fn finish(
@@ -615,7 +525,6 @@ fn finish(
     module: naga::Module,
     info: naga::valid::ModuleInfo,
     contract: Option<&Contract>,
-    inputs_hash: u64,
     imports: Vec<String>,
 ) -> Result<Compiled, Vec<Diagnostic>> {
     let mut diagnostics = Vec::new();
@@ -629,7 +538,6 @@ fn finish(
             module,
             info,
             source,
-            inputs_hash,
             imports,
         })
     } else {

@@ -1,5 +1,5 @@
 //! Where shader sources come from: a project's `shaders/` on disk first, the built-in copies
-//! embedded in the binary otherwise (`scene::project::BUILTIN_FILES`).
+//! embedded in the binary otherwise (`project::BUILTIN_FILES`).
 
 use std::collections::BTreeSet;
 

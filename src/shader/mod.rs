@@ -1,12 +1,14 @@
-//! Shaders: where their sources come from (`library`), the guarded compile path with imports and
-//! diagnostics (`compile`), pass contracts (`contract`), parameter reflection (`reflect`) and the
-//! file watcher that drives live reload (`watcher`).
+//! Shaders: where their sources come from (`library`), the pass registry (`passes`: every pass,
+//! once, with its file, contract and stage), the guarded compile path with imports and diagnostics
+//! (`compile`, on a guarded worker: `guarded`), pass contracts (`contract`), parameter reflection
+//! (`reflect`) and the file watcher that drives live reload (`watcher`). Imports no `scene`.
 //!
 //! Built-in shaders are embedded in the binary; a project's `shaders/` on disk take precedence.
 //! A shader reaches wgpu only after it composed, parsed, validated and matched its pass contract.
 
 pub mod compile;
 pub mod contract;
+mod guarded;
 mod guards;
 pub mod library;
 pub mod passes;
