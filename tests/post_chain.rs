@@ -6,10 +6,10 @@ mod common;
 
 use common::{assert_golden, gpu};
 use image::RgbaImage;
-use toonbox::changes::{Changes, Inputs};
+use toonbox::changes::Changes;
+use toonbox::document::{ChainEdit, Document};
 use toonbox::render::{Renderer, View};
 use toonbox::scene::{ParamValue, PostPass, Project, Scene, assets};
-use toonbox::shader::Library;
 
 const SIZE: (u32, u32) = (320, 192);
 
@@ -25,61 +25,55 @@ fn pass(shader: &str, enabled: bool, params: &[(&str, ParamValue)]) -> PostPass 
 }
 
 struct Setup {
-    scene: Scene,
-    assets: assets::SceneAssets,
-    library: Library,
+    doc: Document,
     renderer: Renderer,
 }
 
-fn setup(library: Library) -> Setup {
+/// The built-in scene in `project` (whose `shaders/post/` may hold more passes).
+fn setup(project: Project) -> Setup {
     let scene = Scene::builtin();
-    let assets = assets::load(&scene, &Project::builtin());
-    let inputs = Inputs {
-        scene: &scene,
-        assets: &assets,
-        library: &library,
-    };
-    let renderer = Renderer::new(gpu(), inputs, SIZE.0, SIZE.1);
-    Setup {
-        scene,
-        assets,
-        library,
-        renderer,
-    }
+    let assets = assets::load(&scene, &project);
+    let doc = Document::new(scene, project, assets);
+    let renderer = Renderer::new(gpu(), doc.inputs(), SIZE.0, SIZE.1);
+    Setup { doc, renderer }
 }
 
 impl Setup {
-    /// Applies `changes` of the setup's scene.
-    fn apply(&mut self, changes: Changes) {
-        let inputs = Inputs {
-            scene: &self.scene,
-            assets: &self.assets,
-            library: &self.library,
-        };
-        self.renderer.apply(&changes, inputs);
+    /// Hands the document's changes to the renderer.
+    fn sync(&mut self) {
+        let changes = self.doc.poll();
+        self.renderer.apply(&changes, self.doc.inputs());
+    }
+
+    fn camera(&self, name: &str) -> toonbox::scene::Camera {
+        self.doc.scene().camera(Some(name)).unwrap().clone()
     }
 
     fn render_chain(&mut self, chain: Vec<PostPass>, camera: &str) -> RgbaImage {
-        self.scene.post = chain;
-        self.apply(Changes {
+        let what = Changes {
             chain: true,
             ..Default::default()
+        };
+        self.doc.edit(what, |scene| {
+            scene.post = chain;
+            true
         });
-        let camera = self.scene.camera(Some(camera)).unwrap().clone();
+        self.sync();
+        let camera = self.camera(camera);
         self.renderer.render_rgba(&camera).unwrap()
     }
 }
 
 #[test]
 fn default_chain_and_edges_view_goldens() {
-    let mut s = setup(Library::default());
+    let mut s = setup(Project::builtin());
     assert!(
         s.renderer.diagnostics().is_empty(),
         "{:?}",
         s.renderer.diagnostics()
     );
-    let main = s.scene.camera(None).unwrap().clone();
-    let castle = s.scene.camera(Some("castle")).unwrap().clone();
+    let main = s.doc.scene().camera(None).unwrap().clone();
+    let castle = s.camera("castle");
     assert_golden("islands_final", &s.renderer.render_rgba(&main).unwrap());
     assert_golden("castle_final", &s.renderer.render_rgba(&castle).unwrap());
     s.renderer.settings.view = View::Edges;
@@ -104,7 +98,7 @@ fn default_chain_and_edges_view_goldens() {
 
 #[test]
 fn reordering_changes_the_output_and_swapping_back_restores_it() {
-    let mut s = setup(Library::default());
+    let mut s = setup(Project::builtin());
     let adjust = pass(
         "color_adjust",
         true,
@@ -133,7 +127,7 @@ fn reordering_changes_the_output_and_swapping_back_restores_it() {
 
 #[test]
 fn a_disabled_pass_is_skipped() {
-    let mut s = setup(Library::default());
+    let mut s = setup(Project::builtin());
     let none = s.render_chain(vec![], "castle");
     let disabled = s.render_chain(
         vec![pass(
@@ -161,7 +155,7 @@ fn a_broken_pass_is_bypassed_and_its_diagnostic_published() {
     std::fs::create_dir_all(dir.join("shaders/post")).unwrap();
     let broken = "#import toonbox::fullscreen::FullscreenVertex\n\n@fragment\nfn fs_main(in: FullscreenVertex) -> @location(0) vec4<f32> {\n    return vec4<f32>(1.0, 0.0, 0.0, 1.0) *;\n}\n";
     std::fs::write(dir.join("shaders/post/broken.wgsl"), broken).unwrap();
-    let mut s = setup(Library::new(Project::at(&dir)));
+    let mut s = setup(Project::at(&dir));
     let edges_only = s.render_chain(vec![pass("edges", true, &[])], "castle");
     let with_broken = s.render_chain(
         vec![pass("edges", true, &[]), pass("broken", true, &[])],
@@ -181,7 +175,7 @@ fn a_broken_pass_is_bypassed_and_its_diagnostic_published() {
 
 #[test]
 fn parameters_reach_the_shader_and_wrong_types_fall_back_with_a_warning() {
-    let mut s = setup(Library::default());
+    let mut s = setup(Project::builtin());
     let two = s.render_chain(
         vec![pass("posterize", true, &[("levels", ParamValue::F32(2.0))])],
         "castle",
@@ -223,12 +217,12 @@ fn parameters_reach_the_shader_and_wrong_types_fall_back_with_a_warning() {
 
 #[test]
 fn a_profiled_frame_shows_the_same_image() {
-    let mut s = setup(Library::default());
-    let camera = s.scene.camera(Some("castle")).unwrap().clone();
+    let mut s = setup(Project::builtin());
+    let camera = s.camera("castle");
     let plain = s.renderer.render_rgba(&camera).unwrap();
     let (_, times) = s.renderer.render_timed(&camera);
     assert!(
-        times.scene > 0.0 && times.post.len() == s.scene.post.len() + 1,
+        times.scene > 0.0 && times.post.len() == s.doc.scene().post.len() + 1,
         "{times:?}"
     );
     let rgba = toonbox::render::readback::read_rgba8(&s.renderer.gpu, s.renderer.output_texture())
@@ -239,19 +233,18 @@ fn a_profiled_frame_shows_the_same_image() {
 
 #[test]
 fn a_parameter_edit_writes_its_buffer_and_builds_nothing() {
-    let mut s = setup(Library::default());
+    let mut s = setup(Project::builtin());
     let posterize = |levels| pass("posterize", true, &[("levels", ParamValue::F32(levels))]);
     let two = s.render_chain(vec![posterize(2.0)], "castle");
     let (builds, buffers) = (s.renderer.post.builds, s.renderer.post.buffers);
-    // The edit as the node list makes it: the scene's value, then the change by node and name.
-    s.scene.post[0]
-        .params
-        .insert("levels".into(), ParamValue::F32(8.0));
-    s.apply(Changes {
-        params: vec![(0, "levels".into())],
-        ..Default::default()
+    // The edit as the node list makes it.
+    s.doc.edit_chain(ChainEdit::SetParam {
+        node: 0,
+        name: "levels".into(),
+        value: ParamValue::F32(8.0),
     });
-    let camera = s.scene.camera(Some("castle")).unwrap().clone();
+    s.sync();
+    let camera = s.camera("castle");
     let edited = s.renderer.render_rgba(&camera).unwrap();
     assert_eq!(
         (s.renderer.post.builds, s.renderer.post.buffers),

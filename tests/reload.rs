@@ -70,7 +70,7 @@ impl Fixture {
     fn update(&mut self) -> Applied {
         let changes = self.doc.poll();
         let applied = self.renderer.apply(&changes, self.doc.inputs());
-        self.doc.problems.set_renderer(self.renderer.problems());
+        self.doc.problems.set_renderer(applied.problems.clone());
         applied
     }
 

@@ -6,10 +6,9 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
-use toonbox::changes::{Changes, Inputs, Source};
+use toonbox::changes::{Changes, Source};
+use toonbox::document::{Document, SceneSource};
 use toonbox::render::Renderer;
-use toonbox::scene::{Project, Scene, assets};
-use toonbox::shader::Library;
 
 const TOON: &str = "shaders/scene/toon.wgsl";
 
@@ -112,15 +111,12 @@ fn every_broken_shader_is_diagnosed_precisely_and_the_last_good_pipeline_keeps_d
     let dir = std::env::temp_dir().join(format!("toonbox-corpus-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     toonbox::cli::init(&dir, false).unwrap();
-    let project = Project::at(&dir);
-    let library = Library::new(project.clone());
-    let scene = Scene::load(&dir.join("scenes/islands.ron")).unwrap();
-    let assets = assets::load(&scene, &project);
-    let inputs = Inputs {
-        scene: &scene,
-        assets: &assets,
-        library: &library,
-    };
+    let doc = Document::open(&SceneSource {
+        scene: Some(dir.join("scenes/islands.ron")),
+        ..Default::default()
+    })
+    .unwrap();
+    let inputs = doc.inputs();
     let mut renderer = Renderer::new(common::gpu(), inputs, 64, 64);
     assert!(
         renderer.diagnostics().is_empty(),
@@ -132,7 +128,7 @@ fn every_broken_shader_is_diagnosed_precisely_and_the_last_good_pipeline_keeps_d
         files: files.iter().map(|f| f.to_string()).collect(),
         ..Default::default()
     };
-    let camera = scene.camera(None).unwrap().clone();
+    let camera = doc.scene().camera(None).unwrap().clone();
     let before = renderer.render_rgba(&camera).unwrap();
     let original = std::fs::read(dir.join("shaders/scene/toon.wgsl")).unwrap();
 

@@ -226,8 +226,8 @@ impl ToonApp {
     fn sync(&mut self) {
         let changes = self.doc.poll();
         if changes.any() || self.renderer.compiles_pending() > 0 {
-            self.renderer.apply(&changes, self.doc.inputs());
-            self.doc.problems.set_renderer(self.renderer.problems());
+            let applied = self.renderer.apply(&changes, self.doc.inputs());
+            self.doc.problems.set_renderer(applied.problems);
         }
     }
 

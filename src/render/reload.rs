@@ -21,7 +21,7 @@ use std::sync::mpsc::{Receiver, RecvTimeoutError};
 use std::time::{Duration, Instant};
 
 use super::renderer::{Renderer, refused};
-use crate::changes::{Changes, Inputs};
+use crate::changes::{Changes, Inputs, Source};
 use crate::diagnostic::Diagnostic;
 use crate::shader::passes::{PassId, Role, role_of};
 use crate::shader::{Compiled, Library};
@@ -54,6 +54,9 @@ pub struct Applied {
     pub scene: bool,
     /// Compiles still running (a later `apply` installs them).
     pub pending: usize,
+    /// Every problem of the renderer after this call, by source (`Renderer::problems`): what the
+    /// host puts in the document's store.
+    pub problems: BTreeMap<Source, Vec<Diagnostic>>,
 }
 
 type PendingCompile = Receiver<Result<Compiled, Vec<Diagnostic>>>;
@@ -179,7 +182,7 @@ impl Renderer {
     }
 
     /// Applies `changes` (of the document that `inputs` borrows from): rebuilds exactly what
-    /// depends on them. Problems are in `problems()` afterwards.
+    /// depends on them, and returns what it rebuilt and the renderer's problems.
     pub fn apply(&mut self, changes: &Changes, inputs: Inputs) -> Applied {
         let mut applied = Applied::default();
         if changes.shaders() {
@@ -205,6 +208,7 @@ impl Renderer {
         if changes.scene || changes.assets || changes.objects {
             self.set_scene(inputs);
             applied.scene = true;
+            applied.problems = self.problems();
             return applied;
         }
         if changes.ramps {
@@ -224,6 +228,7 @@ impl Renderer {
                 }
             }
         }
+        applied.problems = self.problems();
         applied
     }
 
