@@ -254,6 +254,19 @@ pub fn run(source: &SceneSource, size: (u32, u32), frames: usize) -> Result<Stri
     Ok(out)
 }
 
+/// Milliseconds, sorted (at least one sample: the callers time one or more).
+fn sorted_ms(v: &[Duration]) -> Vec<f64> {
+    let mut ms: Vec<f64> = v.iter().map(|d| d.as_secs_f64() * 1000.0).collect();
+    ms.sort_by(f64::total_cmp);
+    ms
+}
+
+/// The `q` quantile (0..1) of sorted samples, nearest rank.
+fn percentile(sorted: &[f64], q: f64) -> f64 {
+    let rank = ((sorted.len() as f64 * q).ceil() as usize).clamp(1, sorted.len());
+    sorted[rank - 1]
+}
+
 /// The line of the built-in toon shader that writes the lit colour: what the reload benchmark and
 /// the tests replace to paint everything one colour, or to break the shader.
 pub const TOON_COLOR_LINE: &str = "out.color = vec4<f32>(color, 1.0);";
@@ -337,11 +350,8 @@ pub fn run_reload(size: (u32, u32), samples: usize) -> Result<String, CliError> 
             )));
         }
     }
-    let stats = |v: &[Duration]| {
-        let mut ms: Vec<f64> = v.iter().map(|d| d.as_secs_f64() * 1000.0).collect();
-        ms.sort_by(f64::total_cmp);
-        (ms[ms.len() / 2], ms[0], ms[ms.len() - 1])
-    };
+    // Beyond the frame: what the user waits for that is not the new frame's own render.
+    let beyond: Vec<Duration> = total.iter().zip(&drawing).map(|(t, d)| *t - *d).collect();
     let mut out = String::new();
     let _ = writeln!(
         out,
@@ -357,17 +367,34 @@ pub fn run_reload(size: (u32, u32), samples: usize) -> Result<String, CliError> 
         "watcher debounce: {} ms\n",
         crate::shader::watcher::DEBOUNCE.as_millis()
     );
-    let _ = writeln!(out, "| step | median ms | min ms | max ms |");
-    let _ = writeln!(out, "|---|---:|---:|---:|");
+    let _ = writeln!(out, "| step | p50 ms | p95 ms | min ms | max ms |");
+    let _ = writeln!(out, "|---|---:|---:|---:|---:|");
     for (name, v) in [
         ("write -> watcher event drained", &waiting),
         ("read + compile + pipeline swap", &compiling),
         ("first frame with the new shader", &drawing),
         ("total: write -> frame completed", &total),
+        ("total minus that frame's render", &beyond),
     ] {
-        let (median, min, max) = stats(v);
-        let _ = writeln!(out, "| {name} | {median:.1} | {min:.1} | {max:.1} |");
+        let ms = sorted_ms(v);
+        let _ = writeln!(
+            out,
+            "| {name} | {:.1} | {:.1} | {:.1} | {:.1} |",
+            percentile(&ms, 0.5),
+            percentile(&ms, 0.95),
+            ms[0],
+            ms[ms.len() - 1]
+        );
     }
+    let ms = sorted_ms(&beyond);
+    let (p50, p95) = (percentile(&ms, 0.5), percentile(&ms, 0.95));
+    let verdict = |met: bool| if met { "met" } else { "MISSED" };
+    let _ = writeln!(
+        out,
+        "\ngoal beyond the frame: p50 <= 30 ms: {p50:.1} ms, {}; p95 <= 60 ms: {p95:.1} ms, {}",
+        verdict(p50 <= 30.0),
+        verdict(p95 <= 60.0)
+    );
     let _ = std::fs::remove_dir_all(&dir);
     Ok(out)
 }

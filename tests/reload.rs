@@ -81,6 +81,8 @@ impl Fixture {
     }
 
     fn centre(&mut self) -> [u8; 4] {
+        // From scratch each time: what draws is what the pipelines now hold.
+        self.renderer.invalidate();
         let image = self.renderer.render_rgba(&self.camera).unwrap();
         image.get_pixel(16, 16).0
     }

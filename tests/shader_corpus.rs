@@ -163,6 +163,8 @@ fn every_broken_shader_is_diagnosed_precisely_and_the_last_good_pipeline_keeps_d
                 }
             }
         }
+        // Drawn again from scratch: the pipeline kept is really the last good one.
+        renderer.invalidate();
         let after = renderer.render_rgba(&camera).unwrap();
         if after != before {
             failures.push(format!(

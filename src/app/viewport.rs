@@ -19,6 +19,9 @@ pub struct Viewport {
     present: PresentPass,
     /// The frame re-encoded for egui, its view and egui id.
     shown: Option<(wgpu::Texture, wgpu::TextureView, egui::TextureId)>,
+    /// The renderer's frame id when its frame was last copied: a repaint that changed nothing
+    /// copies nothing.
+    copied: Option<u64>,
 }
 
 impl Viewport {
@@ -26,6 +29,7 @@ impl Viewport {
         Viewport {
             present: PresentPass::new(device, UI_FORMAT, true),
             shown: None,
+            copied: None,
         }
     }
 
@@ -75,10 +79,15 @@ impl Viewport {
                 ),
             };
             self.shown = Some((texture, view, id));
+            self.copied = None;
         }
         let Some((_, view, id)) = self.shown.as_ref() else {
             unreachable!("set above")
         };
+        if self.copied == Some(renderer.frame_id) {
+            return *id;
+        }
+        self.copied = Some(renderer.frame_id);
         let mut encoder = rs
             .device
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {

@@ -232,6 +232,10 @@ impl Document {
     pub fn edit(&mut self, what: Changes, edit: impl FnOnce(&mut Scene) -> bool) -> bool {
         let changed = edit(&mut self.scene);
         if changed {
+            if what.ramps {
+                // The atlas is baked from the stops: a renderer built later must see the edit too.
+                self.assets.bake_ramps(&self.scene);
+            }
             self.dirty = true;
             self.pending.merge(what);
         }

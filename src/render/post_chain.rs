@@ -70,6 +70,8 @@ pub struct PostChain {
     pub builds: usize,
     /// How many parameter buffers were created so far (a parameter edit creates none).
     pub buffers: usize,
+    /// How many passes were drawn so far (what an incremental frame re-runs).
+    pub passes_drawn: usize,
 }
 
 /// Which texture holds a recorded chain's result.
@@ -122,6 +124,7 @@ impl PostChain {
             frame_groups_for: (u64::MAX, None),
             builds: 0,
             buffers: 0,
+            passes_drawn: 0,
         }
     }
 
@@ -310,8 +313,11 @@ impl PostChain {
         self.built.contains_key(path)
     }
 
-    /// Makes the ping-pong targets match `targets` and the bind groups hold the current ones.
+    /// Makes one output per node (at least two) at `targets`' size, and the bind groups hold the
+    /// current targets and frame buffer. Each node keeps its own output, so a later frame can re-run
+    /// the chain from any node on the cached output of the one before it.
     fn ensure_outputs(&mut self, device: &wgpu::Device, targets: &Targets, frame: &wgpu::Buffer) {
+        let count = self.nodes.len().max(2);
         let current = (targets.generation, Some(frame.clone()));
         if self.frame_groups_for != current {
             self.frame_groups.clear();
@@ -321,37 +327,35 @@ impl PostChain {
         if self
             .outputs
             .first()
-            .is_some_and(|(t, _)| (t.width(), t.height()) == (width, height))
+            .is_some_and(|(t, _)| (t.width(), t.height()) != (width, height))
         {
+            self.outputs.clear();
+            self.frame_groups.clear();
+        }
+        if self.outputs.len() >= count {
             return;
         }
-        self.frame_groups.clear();
-        self.outputs = (0..2)
-            .map(|i| {
-                let texture = device.create_texture(&wgpu::TextureDescriptor {
-                    label: Some(if i == 0 {
-                        "PostChain::ping"
-                    } else {
-                        "PostChain::pong"
-                    }),
-                    size: wgpu::Extent3d {
-                        width,
-                        height,
-                        depth_or_array_layers: 1,
-                    },
-                    mip_level_count: 1,
-                    sample_count: 1,
-                    dimension: wgpu::TextureDimension::D2,
-                    format: COLOR_FORMAT,
-                    usage: wgpu::TextureUsages::RENDER_ATTACHMENT
-                        | wgpu::TextureUsages::TEXTURE_BINDING
-                        | wgpu::TextureUsages::COPY_SRC,
-                    view_formats: &[],
-                });
-                let view = texture.create_view(&Default::default());
-                (texture, view)
-            })
-            .collect();
+        let made = self.outputs.len();
+        self.outputs.extend((made..count).map(|_| {
+            let texture = device.create_texture(&wgpu::TextureDescriptor {
+                label: Some("PostChain::output"),
+                size: wgpu::Extent3d {
+                    width,
+                    height,
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: COLOR_FORMAT,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+                    | wgpu::TextureUsages::TEXTURE_BINDING
+                    | wgpu::TextureUsages::COPY_SRC,
+                view_formats: &[],
+            });
+            let view = texture.create_view(&Default::default());
+            (texture, view)
+        }));
     }
 
     pub fn output_texture<'a>(&'a self, output: Output, targets: &'a Targets) -> &'a wgpu::Texture {
@@ -373,8 +377,8 @@ impl PostChain {
     }
 
     /// Records every enabled, built pass in order. `edges_only`: run just the passes that read the
-    /// scene's geometry (depth, normals, ids), starting
-    /// from white (the `edges` view). Returns where the result is.
+    /// scene's geometry (depth, normals, ids), starting from white (the `edges` view). Returns where
+    /// the result is.
     pub fn record(
         &mut self,
         gpu: &Gpu,
@@ -382,6 +386,20 @@ impl PostChain {
         targets: &Targets,
         frame: &wgpu::Buffer,
         edges_only: bool,
+    ) -> Output {
+        self.record_from(gpu, encoder, targets, frame, edges_only, 0)
+    }
+
+    /// Records the passes of node `from` on, over the outputs the last `record` with the same
+    /// targets, nodes and `edges_only` left for the nodes before it (what a parameter edit re-runs).
+    pub fn record_from(
+        &mut self,
+        gpu: &Gpu,
+        encoder: &mut wgpu::CommandEncoder,
+        targets: &Targets,
+        frame: &wgpu::Buffer,
+        edges_only: bool,
+        from: usize,
     ) -> Output {
         self.ensure_outputs(&gpu.device, targets, frame);
         let runnable: Vec<usize> = (0..self.nodes.len())
@@ -394,23 +412,20 @@ impl PostChain {
                         .is_some_and(|b| !edges_only || b.reads.iter().any(|r| r.is_geometry()))
             })
             .collect();
-        let mut input = if edges_only {
-            None
-        } else {
-            Some(Output::Scene)
-        };
-        let mut next = 0;
-        for i in runnable {
-            let previous = match input {
-                Some(Output::Scene) => Input::Scene,
-                Some(Output::Ping(p)) => Input::Ping(p),
-                None => Input::White,
+        let mut result = Output::Scene;
+        for (position, &node) in runnable.iter().enumerate() {
+            result = Output::Ping(position);
+            if node < from {
+                continue;
+            }
+            let previous = match position.checked_sub(1) {
+                Some(before) => Input::Ping(before),
+                None if edges_only => Input::White,
+                None => Input::Scene,
             };
-            self.draw_node(gpu, encoder, targets, frame, i, previous, next);
-            input = Some(Output::Ping(next));
-            next = 1 - next;
+            self.draw_node(gpu, encoder, targets, frame, node, previous, position);
         }
-        input.unwrap_or(Output::Scene)
+        result
     }
 
     /// Records node `index` alone on the scene colour (the editor's solo view).
@@ -512,6 +527,7 @@ impl PostChain {
             return;
         }
         let frame_group = self.frame_group(gpu, targets, frame, previous).clone();
+        self.passes_drawn += 1;
         let node = &self.nodes[index];
         let Some(built) = self.built.get(&node.shader) else {
             return;

@@ -200,6 +200,7 @@ impl Renderer {
                 Ok(()) => {
                     self.compiler.succeeded(&path);
                     applied.rebuilt.push(path);
+                    self.stale.scene = true;
                 }
                 Err(found) => self.compiler.failed(&path, found),
             }
@@ -207,15 +208,18 @@ impl Renderer {
         applied.pending = self.compiler.pending.len();
         if changes.scene || changes.assets || changes.objects {
             self.set_scene(inputs);
+            self.stale.scene = true;
             applied.scene = true;
             applied.problems = self.problems();
             return applied;
         }
         if changes.ramps {
             self.update_ramps(inputs);
+            self.stale.scene = true;
         }
         if changes.chain {
             self.set_post_entries(inputs.library, &inputs.scene.post);
+            self.stale.post_from(0);
         } else {
             for (node, name) in &changes.params {
                 if let Some(value) = inputs
@@ -225,6 +229,7 @@ impl Renderer {
                     .and_then(|entry| entry.params.get(name))
                 {
                     self.post.set_param(&self.gpu, *node, name, value.clone());
+                    self.stale.post_from(*node);
                 }
             }
         }

@@ -54,6 +54,33 @@ pub struct StageTimes {
     pub post: Vec<(String, f32)>,
 }
 
+/// What a frame is made of besides the scene: when the next frame's is the same and nothing is
+/// stale, the last frame is still in the targets and nothing needs to run.
+#[derive(Debug, Clone, PartialEq)]
+struct FrameKey {
+    camera: Camera,
+    time_bits: u32,
+    settings: RenderSettings,
+    /// The targets' generation (their size and identity).
+    targets: u64,
+    solo: Option<usize>,
+}
+
+/// What the last frame's outputs no longer show (set by `apply`).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub(crate) struct Stale {
+    /// The scene pass and everything after it.
+    pub scene: bool,
+    /// The post chain from this node on.
+    pub post_from: Option<usize>,
+}
+
+impl Stale {
+    pub(crate) fn post_from(&mut self, node: usize) {
+        self.post_from = Some(self.post_from.map_or(node, |n| n.min(node)));
+    }
+}
+
 /// What the last frame drew.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct FrameStats {
@@ -87,6 +114,24 @@ pub struct Renderer {
     debug: Option<DebugPass>,
     /// Where the last frame's result is.
     output: Output,
+    /// What the last submitted frame was made of, and what it drew.
+    last: Option<(FrameKey, FrameStats)>,
+    pub(crate) stale: Stale,
+    /// GPU submissions so far (a frame where nothing changed makes none).
+    pub submissions: u64,
+    /// How many times the scene's GPU side (meshes, materials, bind groups) was rebuilt after
+    /// `new` (a ramp stroke or a parameter edit rebuilds none).
+    pub scene_builds: u64,
+    /// Different for every frame any renderer submitted (what the editor's copy of the frame
+    /// compares, so a repaint that changed nothing copies nothing).
+    pub frame_id: u64,
+}
+
+/// The last frame id given out.
+static FRAME_IDS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+
+fn next_frame_id() -> u64 {
+    FRAME_IDS.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1
 }
 
 /// A pass's shader from the project; if it fails, the built-in one and the project's diagnostics.
@@ -211,6 +256,11 @@ impl Renderer {
             silhouettes,
             debug,
             output: Output::Scene,
+            last: None,
+            stale: Stale::default(),
+            submissions: 0,
+            scene_builds: 0,
+            frame_id: 0,
         };
         renderer.set_post_entries(inputs.library, &inputs.scene.post);
         renderer.gpu_problems.extend(renderer.limit_warnings());
@@ -264,6 +314,7 @@ impl Renderer {
     /// Rebuilds everything scene-derived (after the scene file or an asset changed), keeping the
     /// shaders.
     pub(crate) fn set_scene(&mut self, inputs: Inputs) {
+        self.scene_builds += 1;
         self.scene = GpuScene::new(&self.gpu, &self.scene_pass, inputs.scene, inputs.assets);
         let mut gpu_problems = Vec::new();
         self.silhouettes = build_silhouettes(&self.gpu, &self.scene, inputs, &mut gpu_problems);
@@ -290,13 +341,7 @@ impl Renderer {
     /// the set of ramps itself changed.
     pub(crate) fn update_ramps(&mut self, inputs: Inputs) {
         if !self.scene.update_ramps(&self.gpu, inputs.scene) {
-            let mut assets = inputs.assets.clone();
-            assets.ramp_rows = inputs.scene.ramps.keys().cloned().collect();
-            assets.ramp_atlas = inputs.scene.ramps.values().flat_map(|r| r.bake()).collect();
-            self.set_scene(Inputs {
-                assets: &assets,
-                ..inputs
-            });
+            self.set_scene(inputs);
         }
     }
 
@@ -515,24 +560,76 @@ impl Renderer {
         }
         let chain_ms = ms("Renderer::post", &mut |e| self.record_post(e));
         times.post.push(("chain".into(), chain_ms));
+        // The stages were submitted one by one: the next frame starts from scratch.
+        self.invalidate();
+        self.submissions += 1;
+        self.frame_id = next_frame_id();
         (stats, times)
     }
 
-    /// Renders one frame into `targets` and submits it.
+    /// Renders one frame into `targets` and submits it: only what changed since the last frame
+    /// (nothing at all when nothing did; the post chain from the first edited node when only
+    /// parameters did). The result is the same, byte for byte, as a frame rendered from scratch.
     pub fn render(&mut self, camera: &Camera) -> FrameStats {
+        let key = FrameKey {
+            camera: camera.clone(),
+            time_bits: self.time.to_bits(),
+            settings: self.settings,
+            targets: self.targets.generation,
+            solo: self.solo,
+        };
+        if let Some((last, stats)) = &self.last
+            && *last == key
+            && !self.stale.scene
+        {
+            let stats = *stats;
+            match self.stale.post_from {
+                None => return stats,
+                Some(from) if self.settings.view == View::Final && self.solo.is_none() => {
+                    let mut encoder = self.encoder("Renderer::render_post");
+                    let (targets, frame) = (&self.targets, &self.scene.frame_buffer);
+                    self.output = (self.post).record_from(
+                        &self.gpu,
+                        &mut encoder,
+                        targets,
+                        frame,
+                        false,
+                        from,
+                    );
+                    self.submit(encoder);
+                    return stats;
+                }
+                Some(_) => {}
+            }
+        }
         let (visible, stats) = self.prepare(camera);
-        let mut encoder = self
-            .gpu
-            .device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                label: Some("Renderer::render"),
-            });
+        let mut encoder = self.encoder("Renderer::render");
         for stage in [Stage::Scene, Stage::Sky, Stage::Overlay] {
             self.record_stage(&mut encoder, stage, &visible, camera.eye);
         }
         self.record_post(&mut encoder);
-        self.gpu.queue.submit([encoder.finish()]);
+        self.submit(encoder);
+        self.last = Some((key, stats));
         stats
+    }
+
+    fn encoder(&self, label: &str) -> wgpu::CommandEncoder {
+        (self.gpu.device)
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some(label) })
+    }
+
+    /// Submits a frame's work: the targets now show everything applied so far.
+    fn submit(&mut self, encoder: wgpu::CommandEncoder) {
+        self.gpu.queue.submit([encoder.finish()]);
+        self.submissions += 1;
+        self.frame_id = next_frame_id();
+        self.stale = Stale::default();
+    }
+
+    /// Forgets the last frame, so the next one renders from scratch (after recording stages
+    /// directly, as the benchmark does).
+    pub fn invalidate(&mut self) {
+        self.last = None;
     }
 
     /// Renders `camera` at `size` in `view` at scene time `time` and reads it back; the renderer's

@@ -146,6 +146,18 @@ impl SceneAssets {
     pub fn ramp_row(&self, name: &str) -> u32 {
         self.ramp_rows.iter().position(|r| r == name).unwrap_or(0) as u32
     }
+
+    /// Bakes the scene's ramps into the atlas (again, after their stops were edited): one row per
+    /// ramp in name order, or one white row when the scene has none.
+    pub fn bake_ramps(&mut self, scene: &Scene) {
+        self.ramp_rows = scene.ramps.keys().cloned().collect();
+        self.ramp_atlas = scene.ramps.values().flat_map(|r| r.bake()).collect();
+        if self.ramp_atlas.is_empty() {
+            self.ramp_rows.push(String::new());
+            self.ramp_atlas
+                .extend(std::iter::repeat_n([255u8; 4], RAMP_WIDTH as usize));
+        }
+    }
 }
 
 /// The placeholder mesh: a unit cube.
@@ -300,15 +312,6 @@ pub fn load_with(scene: &Scene, project: &Project, mut assets: SceneAssets) -> S
             it.next().unwrap_or_else(Image::checker)
         }));
     }
-    assets.ramp_rows = scene.ramps.keys().cloned().collect();
-    for ramp in scene.ramps.values() {
-        assets.ramp_atlas.extend(ramp.bake());
-    }
-    if assets.ramp_atlas.is_empty() {
-        assets.ramp_rows.push(String::new());
-        assets
-            .ramp_atlas
-            .extend(std::iter::repeat_n([255u8; 4], RAMP_WIDTH as usize));
-    }
+    assets.bake_ramps(scene);
     assets
 }

@@ -1,0 +1,192 @@
+//! Frames that cost only what changed: a repaint with nothing changed submits nothing, a parameter
+//! edit re-runs only the chain from its node and builds nothing, a ramp stroke rebuilds no pipeline
+//! and no scene, and after each kind of change the incremental frame equals, byte for byte, the same
+//! frame rendered from scratch by a fresh renderer.
+
+mod common;
+
+use image::RgbaImage;
+use toonbox::changes::Changes;
+use toonbox::document::{ChainEdit, Document, SceneSource};
+use toonbox::param::ParamValue;
+use toonbox::render::{Renderer, View};
+use toonbox::scene::Camera;
+
+const SIZE: (u32, u32) = (96, 64);
+
+struct Session {
+    doc: Document,
+    renderer: Renderer,
+    camera: Camera,
+}
+
+fn session() -> Session {
+    let doc = Document::open(&SceneSource::default()).unwrap();
+    let renderer = Renderer::new(common::gpu(), doc.inputs(), SIZE.0, SIZE.1);
+    let camera = doc.scene().camera(Some("castle")).unwrap().clone();
+    let mut s = Session {
+        doc,
+        renderer,
+        camera,
+    };
+    s.frame();
+    s
+}
+
+impl Session {
+    /// One editor frame: the document's changes applied, then the frame rendered and read back.
+    fn frame(&mut self) -> RgbaImage {
+        let changes = self.doc.poll();
+        self.renderer.apply(&changes, self.doc.inputs());
+        self.renderer.render_rgba(&self.camera).unwrap()
+    }
+
+    /// The same frame from a renderer built now, from scratch.
+    fn rendered_from_scratch(&self) -> RgbaImage {
+        let mut fresh = Renderer::new(common::gpu(), self.doc.inputs(), SIZE.0, SIZE.1);
+        fresh.settings = self.renderer.settings;
+        fresh.time = self.renderer.time;
+        fresh.solo = self.renderer.solo;
+        fresh.render_rgba(&self.camera).unwrap()
+    }
+
+    fn assert_as_from_scratch(&self, image: &RgbaImage, after: &str) {
+        assert!(
+            *image == self.rendered_from_scratch(),
+            "after {after}, the incremental frame differs from one rendered from scratch"
+        );
+    }
+
+    fn set_param(&mut self, node: usize, name: &str, value: f32) {
+        assert!(self.doc.edit_chain(ChainEdit::SetParam {
+            node,
+            name: name.into(),
+            value: ParamValue::F32(value),
+        }));
+    }
+}
+
+#[test]
+fn a_repaint_with_nothing_changed_submits_nothing() {
+    let mut s = session();
+    let before = s.frame();
+    let submitted = s.renderer.submissions;
+    for _ in 0..5 {
+        assert!(s.frame() == before);
+    }
+    assert_eq!(
+        s.renderer.submissions, submitted,
+        "an unchanged frame was submitted"
+    );
+}
+
+#[test]
+fn a_parameter_edit_reruns_only_the_chain_from_its_node_and_builds_nothing() {
+    let mut s = session();
+    // The default chain runs edges, color_adjust, fxaa: color_adjust (node 1) is the second of three.
+    let shaders: Vec<String> = s
+        .doc
+        .scene()
+        .post
+        .iter()
+        .map(|p| p.shader.clone())
+        .collect();
+    assert!(shaders[1].ends_with("color_adjust.wgsl"), "{shaders:?}");
+    let enabled_from_1 = s.doc.scene().post[1..].iter().filter(|p| p.enabled).count();
+    let (builds, buffers, drawn) = (
+        s.renderer.post.builds,
+        s.renderer.post.buffers,
+        s.renderer.post.passes_drawn,
+    );
+    let (submitted, scenes) = (s.renderer.submissions, s.renderer.scene_builds);
+    s.set_param(1, "brightness", 0.3);
+    let image = s.frame();
+    assert_eq!(
+        (s.renderer.post.builds, s.renderer.post.buffers),
+        (builds, buffers),
+        "a parameter edit built a pipeline or a buffer"
+    );
+    assert_eq!(
+        s.renderer.post.passes_drawn - drawn,
+        enabled_from_1,
+        "only the passes from node 1 on run again"
+    );
+    assert_eq!(s.renderer.submissions, submitted + 1);
+    assert_eq!(s.renderer.scene_builds, scenes);
+    s.assert_as_from_scratch(&image, "a parameter edit");
+    // A second tick on the same node still reads the cached output of the node before it.
+    s.set_param(1, "brightness", -0.2);
+    let image = s.frame();
+    s.assert_as_from_scratch(&image, "a second parameter edit");
+}
+
+#[test]
+fn chain_edits_match_a_frame_from_scratch() {
+    let mut s = session();
+    assert!(s.doc.edit_chain(ChainEdit::Toggle(0)));
+    let image = s.frame();
+    s.assert_as_from_scratch(&image, "disabling the first pass");
+    assert!(s.doc.edit_chain(ChainEdit::Move { from: 2, to: 0 }));
+    let image = s.frame();
+    s.assert_as_from_scratch(&image, "moving a pass");
+    s.renderer.solo = Some(1);
+    let image = s.frame();
+    s.assert_as_from_scratch(&image, "soloing a pass");
+}
+
+#[test]
+fn a_ramp_stroke_rebuilds_no_pipeline_and_no_scene() {
+    let mut s = session();
+    let (builds, compiles, scenes) = (
+        s.renderer.post.builds,
+        s.renderer.compiles_started(),
+        s.renderer.scene_builds,
+    );
+    let what = Changes {
+        ramps: true,
+        ..Default::default()
+    };
+    let before = s.frame();
+    assert!(s.doc.edit(what, |scene| {
+        // The ramp the castle's material shades with (the castle fills this camera's view).
+        let castle = scene.objects.iter().find(|o| o.name == "castle").unwrap();
+        let name = scene.materials[&castle.material].ramp.clone();
+        let ramp = scene.ramps.get_mut(&name).unwrap();
+        for stop in &mut ramp.stops {
+            stop.value = [1.0, 0.2, 0.2];
+        }
+        true
+    }));
+    let image = s.frame();
+    assert!(image != before, "the stroke changed nothing");
+    assert_eq!(
+        (
+            s.renderer.post.builds,
+            s.renderer.compiles_started(),
+            s.renderer.scene_builds
+        ),
+        (builds, compiles, scenes),
+        "a ramp stroke rebuilt a pipeline or the scene"
+    );
+    s.assert_as_from_scratch(&image, "a ramp stroke");
+}
+
+#[test]
+fn camera_time_and_view_changes_match_a_frame_from_scratch() {
+    let mut s = session();
+    s.camera.eye += glam::Vec3::new(0.5, 0.2, 0.0);
+    let image = s.frame();
+    s.assert_as_from_scratch(&image, "moving the camera");
+    s.renderer.time = 1.25;
+    let image = s.frame();
+    s.assert_as_from_scratch(&image, "a time step");
+    s.renderer.settings.view = View::Edges;
+    let image = s.frame();
+    s.assert_as_from_scratch(&image, "switching to the edges view");
+    s.set_param(0, "width", 3.0);
+    let image = s.frame();
+    s.assert_as_from_scratch(&image, "a parameter edit in the edges view");
+    s.renderer.settings.view = View::Final;
+    let image = s.frame();
+    s.assert_as_from_scratch(&image, "switching back to the final view");
+}
