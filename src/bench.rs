@@ -364,7 +364,7 @@ pub fn run_reload(size: (u32, u32), samples: usize) -> Result<String, CliError> 
     );
     let _ = writeln!(
         out,
-        "watcher debounce: {} ms\n",
+        "watcher: leading edge (debounce {} ms)\n",
         crate::shader::watcher::DEBOUNCE.as_millis()
     );
     let _ = writeln!(out, "| step | p50 ms | p95 ms | min ms | max ms |");

@@ -1,26 +1,29 @@
 //! Watching a project for changes: its `shaders/`, `scenes/` and `assets/` directories (never
 //! single files: editors replace files, and a watch on the old inode goes quiet), recursively,
-//! through notify-debouncer-full.
+//! through notify, at the leading edge: every event is passed on as it arrives, with no debounce.
 //!
 //! Editors save in many ways — in place, temp file + rename, vim's backup/remove/create, delete and
 //! recreate, rename into place — and each shows up as some event on the final path; every event is
-//! treated as "this path may have changed" and the reader decides by content (see `live`). Swap,
+//! treated as "this path may have changed" and the reader decides by content (`Document::poll`
+//! drops a read whose content hash is unchanged, which also coalesces a burst of saves). The last
+//! event of a save always follows its last write, so the final content is always read. Reads
+//! (open, close without writing) are not changes: toonbox's own reads would wake it forever. Swap,
 //! backup and probe files (`.x.swp`, `x~`, `4913`, `#x#`, `.#x`) are ignored. The `wake` callback
-//! runs on the watcher's thread after each batch, e.g. to make the editor repaint.
+//! runs on the watcher's thread after each event, e.g. to make the editor repaint.
 
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::sync::mpsc::{Receiver, channel};
 use std::time::Duration;
 
-use notify_debouncer_full::notify::{RecommendedWatcher, RecursiveMode};
-use notify_debouncer_full::{DebounceEventResult, Debouncer, RecommendedCache, new_debouncer};
+use notify::event::{AccessKind, AccessMode, EventKind};
+use notify::{RecommendedWatcher, RecursiveMode, Watcher as _};
 
-/// How long the debouncer waits for a burst of events to settle.
-pub const DEBOUNCE: Duration = Duration::from_millis(40);
+/// How long the watcher waits before passing an event on: none (the leading edge).
+pub const DEBOUNCE: Duration = Duration::ZERO;
 
 pub struct Watcher {
-    _debouncer: Debouncer<RecommendedWatcher, RecommendedCache>,
+    _watcher: RecommendedWatcher,
     /// Behind a lock so a watched document can be shared (read) between threads.
     changes: std::sync::Mutex<Receiver<PathBuf>>,
     root: PathBuf,
@@ -52,31 +55,37 @@ impl Watcher {
             .canonicalize()
             .map_err(|e| format!("{}: {e}", root.display()))?;
         let (tx, rx) = channel();
-        let mut debouncer = new_debouncer(DEBOUNCE, None, move |result: DebounceEventResult| {
-            if let Ok(events) = result {
-                for event in events {
-                    for path in &event.paths {
-                        if !is_ignored(path) {
-                            let _ = tx.send(path.clone());
-                        }
-                    }
+        let mut watcher =
+            notify::recommended_watcher(move |result: notify::Result<notify::Event>| {
+                let Ok(event) = result else {
+                    return;
+                };
+                let changes = match event.kind {
+                    EventKind::Access(AccessKind::Close(AccessMode::Write)) => true,
+                    EventKind::Access(_) => false,
+                    _ => true,
+                };
+                let mut sent = false;
+                for path in event.paths.iter().filter(|p| changes && !is_ignored(p)) {
+                    sent |= tx.send(path.clone()).is_ok();
                 }
-                wake();
-            }
-        })
-        .map_err(|e| format!("cannot start the file watcher: {e}"))?;
+                if sent {
+                    wake();
+                }
+            })
+            .map_err(|e| format!("cannot start the file watcher: {e}"))?;
         let mut watched = 0;
         for dir in ["shaders", "scenes", "assets"] {
             let path = root.join(dir);
             if path.is_dir() {
-                debouncer
+                watcher
                     .watch(&path, RecursiveMode::Recursive)
                     .map_err(|e| format!("{}: cannot watch: {e}", path.display()))?;
                 watched += 1;
             }
         }
         for dir in extra_dirs {
-            if dir.is_dir() && debouncer.watch(dir, RecursiveMode::NonRecursive).is_ok() {
+            if dir.is_dir() && watcher.watch(dir, RecursiveMode::NonRecursive).is_ok() {
                 watched += 1;
             }
         }
@@ -87,7 +96,7 @@ impl Watcher {
             ));
         }
         Ok(Watcher {
-            _debouncer: debouncer,
+            _watcher: watcher,
             changes: std::sync::Mutex::new(rx),
             root,
         })
