@@ -370,3 +370,36 @@ fn editing_a_post_pass_reloads_the_chain() {
         "the last good post pipeline keeps drawing"
     );
 }
+
+#[test]
+fn a_half_written_save_then_the_whole_file_ends_clean_with_the_final_content() {
+    use std::io::Write;
+    let mut fx = fixture("half-written", |_| {});
+    let full = flat(&fx.original, RED);
+    let (first, rest) = full.as_bytes().split_at(full.len() / 2);
+    let mut file = std::fs::File::create(fx.path(TOON)).unwrap();
+    file.write_all(first).unwrap();
+    file.flush().unwrap();
+    // The leading edge reads the half and reports it broken...
+    let start = Instant::now();
+    while fx.problems(TOON).is_empty() {
+        fx.update();
+        assert!(
+            start.elapsed() < WAIT,
+            "the half-written file was never read"
+        );
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    // ... until the rest of the same save arrives.
+    file.write_all(rest).unwrap();
+    drop(file);
+    fx.wait_for(RED);
+    std::thread::sleep(Duration::from_millis(200));
+    fx.update();
+    assert!(
+        fx.doc.problems.is_empty(),
+        "an error of the half-written file was left: {:?}",
+        fx.doc.problems.all()
+    );
+    assert_eq!(fx.centre()[..3], RED);
+}
