@@ -32,8 +32,9 @@ pub struct Changes {
     pub objects: bool,
     /// Ramp stops were edited.
     pub ramps: bool,
-    /// The chain's order, enabled flags or entries changed.
-    pub chain: bool,
+    /// The chain's order, enabled flags or entries changed, from this node on (the nodes before it
+    /// are as they were).
+    pub chain: Option<usize>,
     /// Parameter values edited in place: (node, field name).
     pub params: Vec<(usize, String)>,
     /// Files whose events were dropped because their content had not changed.
@@ -48,7 +49,7 @@ impl Changes {
             || self.assets
             || self.objects
             || self.ramps
-            || self.chain
+            || self.chain.is_some()
             || !self.params.is_empty()
     }
 
@@ -59,7 +60,10 @@ impl Changes {
         self.assets |= other.assets;
         self.objects |= other.objects;
         self.ramps |= other.ramps;
-        self.chain |= other.chain;
+        self.chain = match (self.chain, other.chain) {
+            (Some(a), Some(b)) => Some(a.min(b)),
+            (a, b) => a.or(b),
+        };
         for p in other.params {
             if !self.params.contains(&p) {
                 self.params.push(p);

@@ -59,7 +59,7 @@ fn poll_reports_a_shader_edit_as_that_file_alone() {
     let changes = poll_until(&mut doc, "toon edit", |c| !c.files.is_empty());
     assert_eq!(files(&changes), [TOON]);
     assert!(
-        !changes.scene && !changes.assets && !changes.chain,
+        !changes.scene && !changes.assets && changes.chain.is_none(),
         "{changes:?}"
     );
 }
@@ -128,7 +128,10 @@ fn edits_through_the_document_are_reported_once() {
     assert!(doc.edit_chain(ChainEdit::Toggle(0)));
     assert!(!doc.edit_chain(ChainEdit::Toggle(99)), "no node 99");
     let changes = doc.poll();
-    assert!(changes.chain && changes.params.is_empty(), "{changes:?}");
+    assert!(
+        changes.chain == Some(0) && changes.params.is_empty(),
+        "{changes:?}"
+    );
     assert!(doc.is_dirty());
     assert!(!doc.poll().any(), "reported twice");
     doc.edit_chain(ChainEdit::SetParam {
@@ -138,7 +141,7 @@ fn edits_through_the_document_are_reported_once() {
     });
     let changes = doc.poll();
     assert_eq!(changes.params, [(0, "width".to_string())]);
-    assert!(!changes.chain, "{changes:?}");
+    assert!(changes.chain.is_none(), "{changes:?}");
 }
 
 /// A project where `tint.wgsl` is imported by the toon shader and by posterize, nothing else.

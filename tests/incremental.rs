@@ -190,3 +190,25 @@ fn camera_time_and_view_changes_match_a_frame_from_scratch() {
     let image = s.frame();
     s.assert_as_from_scratch(&image, "switching back to the final view");
 }
+
+#[test]
+fn a_toggle_reruns_only_the_chain_from_that_node() {
+    let mut s = session();
+    let drawn = s.renderer.post.passes_drawn;
+    let scenes = s.renderer.scene_builds;
+    // fxaa is node 2 of the default chain, the last enabled one: disabling it runs nothing but
+    // leaves color_adjust's cached output as the result; enabling it runs fxaa alone.
+    assert!(s.doc.scene().post[2].shader.ends_with("fxaa.wgsl"));
+    assert!(s.doc.edit_chain(ChainEdit::Toggle(2)));
+    let image = s.frame();
+    assert_eq!(
+        s.renderer.post.passes_drawn, drawn,
+        "nothing before fxaa re-ran"
+    );
+    s.assert_as_from_scratch(&image, "disabling the last pass");
+    assert!(s.doc.edit_chain(ChainEdit::Toggle(2)));
+    let image = s.frame();
+    assert_eq!(s.renderer.post.passes_drawn, drawn + 1, "fxaa alone ran");
+    assert_eq!(s.renderer.scene_builds, scenes);
+    s.assert_as_from_scratch(&image, "enabling it again");
+}

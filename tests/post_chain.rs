@@ -51,7 +51,7 @@ impl Setup {
 
     fn render_chain(&mut self, chain: Vec<PostPass>, camera: &str) -> RgbaImage {
         let what = Changes {
-            chain: true,
+            chain: Some(0),
             ..Default::default()
         };
         self.doc.edit(what, |scene| {

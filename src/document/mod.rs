@@ -261,7 +261,7 @@ impl Document {
                     return false;
                 };
                 entry.enabled = !entry.enabled;
-                chain_changed()
+                chain_changed(node)
             }
             ChainEdit::Move { from, to } => {
                 if from >= post.len() || to >= post.len() {
@@ -269,14 +269,14 @@ impl Document {
                 }
                 let entry = post.remove(from);
                 post.insert(to, entry);
-                chain_changed()
+                chain_changed(from.min(to))
             }
             ChainEdit::Remove(node) => {
                 if node >= post.len() {
                     return false;
                 }
                 post.remove(node);
-                chain_changed()
+                chain_changed(node)
             }
             ChainEdit::Add(shader) => {
                 post.push(PostPass {
@@ -284,7 +284,7 @@ impl Document {
                     enabled: true,
                     params: Default::default(),
                 });
-                chain_changed()
+                chain_changed(post.len() - 1)
             }
         };
         self.dirty = true;
@@ -375,9 +375,10 @@ impl Document {
     }
 }
 
-fn chain_changed() -> Changes {
+/// The chain changed from node `from` on.
+fn chain_changed(from: usize) -> Changes {
     Changes {
-        chain: true,
+        chain: Some(from),
         ..Default::default()
     }
 }

@@ -486,29 +486,21 @@ impl Renderer {
 
     /// Stage 4: the post chain (the final view), or the edge passes alone (the edges view).
     pub fn record_post(&mut self, encoder: &mut wgpu::CommandEncoder) {
+        self.record_post_from(encoder, 0);
+    }
+
+    /// The post chain from node `from` on, over the outputs the last frame left before it.
+    fn record_post_from(&mut self, encoder: &mut wgpu::CommandEncoder, from: usize) {
+        let (gpu, targets, frame) = (&self.gpu, &self.targets, &self.scene.frame_buffer);
         self.output = match (self.settings.view, self.solo) {
-            (View::Final, Some(i)) => self.post.record_solo(
-                &self.gpu,
-                encoder,
-                &self.targets,
-                &self.scene.frame_buffer,
-                i,
-            ),
-            (View::Final, None) => self.post.record(
-                &self.gpu,
-                encoder,
-                &self.targets,
-                &self.scene.frame_buffer,
-                false,
-            ),
-            (View::Edges, _) => self.post.record(
-                &self.gpu,
-                encoder,
-                &self.targets,
-                &self.scene.frame_buffer,
-                // The edges view: the passes that read the scene's geometry, on white.
-                true,
-            ),
+            (View::Final, Some(i)) => self.post.record_solo(gpu, encoder, targets, frame, i),
+            (View::Final, None) => self
+                .post
+                .record_from(gpu, encoder, targets, frame, false, from),
+            // The edges view: the passes that read the scene's geometry, on white.
+            (View::Edges, _) => self
+                .post
+                .record_from(gpu, encoder, targets, frame, true, from),
             _ => Output::Scene,
         };
     }
@@ -578,25 +570,29 @@ impl Renderer {
             targets: self.targets.generation,
             solo: self.solo,
         };
-        if let Some((last, stats)) = &self.last
-            && *last == key
-            && !self.stale.scene
-        {
-            let stats = *stats;
-            match self.stale.post_from {
+        // The same frame but for the post chain (its parameters, entries or solo): run just that.
+        let reusable = self.last.as_ref().filter(|_| !self.stale.scene);
+        let reused = reusable.and_then(|(last, stats)| {
+            let solo_changed = last.solo != key.solo;
+            let same = FrameKey {
+                solo: key.solo,
+                ..last.clone()
+            };
+            (same == key).then_some((*stats, solo_changed))
+        });
+        if let Some((stats, solo_changed)) = reused {
+            let post_from = if solo_changed {
+                Some(0)
+            } else {
+                self.stale.post_from
+            };
+            match post_from {
                 None => return stats,
-                Some(from) if self.settings.view == View::Final && self.solo.is_none() => {
+                Some(from) if self.settings.view == View::Final => {
                     let mut encoder = self.encoder("Renderer::render_post");
-                    let (targets, frame) = (&self.targets, &self.scene.frame_buffer);
-                    self.output = (self.post).record_from(
-                        &self.gpu,
-                        &mut encoder,
-                        targets,
-                        frame,
-                        false,
-                        from,
-                    );
+                    self.record_post_from(&mut encoder, from);
                     self.submit(encoder);
+                    self.last = Some((key, stats));
                     return stats;
                 }
                 Some(_) => {}
