@@ -155,15 +155,13 @@ impl Document {
 
     /// Makes `path` the scene file this document saves to and watches; offers an autosave newer
     /// than it for restoring; warns about edited shader copies toonbox never reads.
-    fn set_file(&mut self, path: &Path) -> Result<(), OpenError> {
+    /// `hash`: the content hash of the scene file as it was read.
+    fn set_file(&mut self, path: &Path, hash: u64) -> Result<(), OpenError> {
         let canonical = path
             .canonicalize()
             .map_err(|e| OpenError::Scene(format!("{}: {e}", path.display())))?;
         let relative = self.project().relative(&canonical);
-        if let Ok(bytes) = crate::files::read(&canonical, crate::files::FileKind::Scene) {
-            self.hashes
-                .insert(relative.clone(), crate::files::content_hash(&bytes));
-        }
+        self.hashes.insert(relative.clone(), hash);
         self.restore_offer = autosave::restorable(&canonical, &self.scene);
         self.file = Some(SceneFile {
             path: canonical,

@@ -53,11 +53,11 @@ pub(super) fn open(source: &SceneSource) -> Result<Document, OpenError> {
         let assets = assets::load(&scene, &project);
         return Ok(Document::new(scene, project, assets));
     };
-    let scene = Scene::load(path).map_err(|e| OpenError::Scene(e.to_string()))?;
+    let (scene, text) = Scene::load_with_text(path).map_err(|e| OpenError::Scene(e.to_string()))?;
     let project = Project::for_file(path).allow_outside(source.allow_outside);
     let assets = assets::load(&scene, &project);
     let mut doc = Document::new(scene, project, assets);
-    doc.set_file(path)?;
+    doc.set_file(path, crate::files::content_hash(text.as_bytes()))?;
     Ok(doc)
 }
 

@@ -13,7 +13,7 @@ use std::collections::{BTreeMap, BTreeSet, HashMap};
 
 use super::context::Gpu;
 use super::gpu_util::{bind_group_layouts, buffer, shader_module, upload_image};
-use super::targets::{COLOR_FORMAT, Targets};
+use super::targets::{COLOR_FORMAT, Targets, frame_texture};
 use crate::diagnostic::{Diagnostic, Severity};
 use crate::param::ParamValue;
 use crate::scene::PostPass;
@@ -336,23 +336,12 @@ impl PostChain {
             return;
         }
         let made = self.outputs.len();
+        let usage = wgpu::TextureUsages::RENDER_ATTACHMENT
+            | wgpu::TextureUsages::TEXTURE_BINDING
+            | wgpu::TextureUsages::COPY_SRC;
         self.outputs.extend((made..count).map(|_| {
-            let texture = device.create_texture(&wgpu::TextureDescriptor {
-                label: Some("PostChain::output"),
-                size: wgpu::Extent3d {
-                    width,
-                    height,
-                    depth_or_array_layers: 1,
-                },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format: COLOR_FORMAT,
-                usage: wgpu::TextureUsages::RENDER_ATTACHMENT
-                    | wgpu::TextureUsages::TEXTURE_BINDING
-                    | wgpu::TextureUsages::COPY_SRC,
-                view_formats: &[],
-            });
+            let size = (width, height);
+            let texture = frame_texture(device, "PostChain::output", size, COLOR_FORMAT, usage);
             let view = texture.create_view(&Default::default());
             (texture, view)
         }));

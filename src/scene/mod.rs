@@ -442,6 +442,11 @@ impl Scene {
 
     /// Reads and parses a scene file from disk.
     pub fn load(path: &std::path::Path) -> Result<Scene, SceneError> {
+        Scene::load_with_text(path).map(|(scene, _)| scene)
+    }
+
+    /// `load`, also giving the text read (what a document hashes to notice a real change).
+    pub fn load_with_text(path: &std::path::Path) -> Result<(Scene, String), SceneError> {
         let shown = path.display().to_string();
         let text = crate::files::read_text(path, crate::files::FileKind::Scene).map_err(|e| {
             SceneError::Invalid {
@@ -453,7 +458,7 @@ impl Scene {
                     .unwrap_or_else(|| e.to_string()),
             }
         })?;
-        Scene::parse(&text, &shown)
+        Scene::parse(&text, &shown).map(|scene| (scene, text))
     }
 
     pub fn to_ron(&self) -> String {
