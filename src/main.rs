@@ -99,6 +99,10 @@ enum Command {
         /// Measure silhouette extraction + strokes on a generated 100k-triangle mesh instead.
         #[arg(long, conflicts_with = "reload")]
         silhouettes: bool,
+        /// Measure the editor instead: the real app, headless, driven through repaints, parameter
+        /// edits, ramp strokes and an orbit (--size is then the window's, in points).
+        #[arg(long, conflicts_with_all = ["reload", "silhouettes"])]
+        editor: bool,
     },
     /// Write the built-in project (scene, shaders, assets) into DIR for editing.
     Init {
@@ -167,6 +171,15 @@ fn run(cli: Cli) -> Result<(), CliError> {
             ..
         }) => {
             println!("{}", toonbox::bench::run_silhouettes(size, frames)?);
+            Ok(())
+        }
+        Some(Command::Bench {
+            editor: true,
+            size,
+            frames,
+            ..
+        }) => {
+            println!("{}", toonbox::bench::run_editor(size, frames)?);
             Ok(())
         }
         Some(Command::Bench {

@@ -1,7 +1,8 @@
 //! Frames that cost only what changed: a repaint with nothing changed submits nothing, a parameter
 //! edit re-runs only the chain from its node and builds nothing, a ramp stroke rebuilds no pipeline
 //! and no scene, and after each kind of change the incremental frame equals, byte for byte, the same
-//! frame rendered from scratch by a fresh renderer.
+//! frame rendered from scratch by a fresh renderer. The tests of this file run one at a time: they
+//! count the GPU objects created on the shared device.
 
 mod common;
 
@@ -9,7 +10,7 @@ use image::RgbaImage;
 use toonbox::changes::Changes;
 use toonbox::document::{ChainEdit, Document, SceneSource};
 use toonbox::param::ParamValue;
-use toonbox::render::{Renderer, View};
+use toonbox::render::{Created, Renderer, View};
 use toonbox::scene::Camera;
 
 const SIZE: (u32, u32) = (96, 64);
@@ -18,9 +19,12 @@ struct Session {
     doc: Document,
     renderer: Renderer,
     camera: Camera,
+    _serial: std::sync::MutexGuard<'static, ()>,
 }
 
 fn session() -> Session {
+    static SERIAL: std::sync::Mutex<()> = std::sync::Mutex::new(());
+    let serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     let doc = Document::open(&SceneSource::default()).unwrap();
     let renderer = Renderer::new(common::gpu(), doc.inputs(), SIZE.0, SIZE.1);
     let camera = doc.scene().camera(Some("castle")).unwrap().clone();
@@ -28,6 +32,7 @@ fn session() -> Session {
         doc,
         renderer,
         camera,
+        _serial: serial,
     };
     s.frame();
     s
@@ -36,9 +41,17 @@ fn session() -> Session {
 impl Session {
     /// One editor frame: the document's changes applied, then the frame rendered and read back.
     fn frame(&mut self) -> RgbaImage {
+        self.step();
+        self.renderer.render_rgba(&self.camera).unwrap()
+    }
+
+    /// The frame without its readback: what GPU objects it created.
+    fn step(&mut self) -> Created {
+        let before = self.renderer.created();
         let changes = self.doc.poll();
         self.renderer.apply(&changes, self.doc.inputs());
-        self.renderer.render_rgba(&self.camera).unwrap()
+        self.renderer.render(&self.camera);
+        self.renderer.created() - before
     }
 
     /// The same frame from a renderer built now, from scratch.
@@ -72,6 +85,11 @@ fn a_repaint_with_nothing_changed_submits_nothing() {
     let before = s.frame();
     let submitted = s.renderer.submissions;
     for _ in 0..5 {
+        assert_eq!(
+            s.step(),
+            Created::default(),
+            "an unchanged frame created GPU objects"
+        );
         assert!(s.frame() == before);
     }
     assert_eq!(
@@ -100,6 +118,12 @@ fn a_parameter_edit_reruns_only_the_chain_from_its_node_and_builds_nothing() {
     );
     let (submitted, scenes) = (s.renderer.submissions, s.renderer.scene_builds);
     s.set_param(1, "brightness", 0.3);
+    let created = s.step();
+    assert_eq!(
+        created,
+        Created::default(),
+        "a parameter edit created a buffer, bind group or pipeline"
+    );
     let image = s.frame();
     assert_eq!(
         (s.renderer.post.builds, s.renderer.post.buffers),
@@ -111,6 +135,7 @@ fn a_parameter_edit_reruns_only_the_chain_from_its_node_and_builds_nothing() {
         enabled_from_1,
         "only the passes from node 1 on run again"
     );
+    // The step drew, the frame's render_rgba found nothing more to do.
     assert_eq!(s.renderer.submissions, submitted + 1);
     assert_eq!(s.renderer.scene_builds, scenes);
     s.assert_as_from_scratch(&image, "a parameter edit");
@@ -157,6 +182,12 @@ fn a_ramp_stroke_rebuilds_no_pipeline_and_no_scene() {
         }
         true
     }));
+    let created = s.step();
+    assert_eq!(
+        (created.pipelines, created.bind_groups, created.buffers),
+        (0, 0, 0),
+        "a ramp stroke created a pipeline, bind group or buffer"
+    );
     let image = s.frame();
     assert!(image != before, "the stroke changed nothing");
     assert_eq!(
@@ -175,9 +206,19 @@ fn a_ramp_stroke_rebuilds_no_pipeline_and_no_scene() {
 fn camera_time_and_view_changes_match_a_frame_from_scratch() {
     let mut s = session();
     s.camera.eye += glam::Vec3::new(0.5, 0.2, 0.0);
+    assert_eq!(
+        s.step(),
+        Created::default(),
+        "a camera move created GPU objects"
+    );
     let image = s.frame();
     s.assert_as_from_scratch(&image, "moving the camera");
     s.renderer.time = 1.25;
+    assert_eq!(
+        s.step(),
+        Created::default(),
+        "a time step created GPU objects"
+    );
     let image = s.frame();
     s.assert_as_from_scratch(&image, "a time step");
     s.renderer.settings.view = View::Edges;

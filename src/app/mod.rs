@@ -13,6 +13,7 @@ mod chain_panel;
 pub mod code_editor;
 pub mod dialogs;
 mod export;
+pub mod interactive;
 mod orbit;
 mod overlay;
 mod persisted;
@@ -75,6 +76,10 @@ pub struct ToonApp {
     pub dialogs: Box<dyn dialogs::FileDialogs>,
     /// Profile mode: every stage timed on its own.
     pub profile: bool,
+    /// Lower resolution while interacting with a slow frame.
+    pub interactive: interactive::InteractiveScale,
+    /// Where the viewport was last drawn, in points (what `bench --editor` drags across).
+    pub viewport_rect: egui::Rect,
     /// When measuring the editor's overhead: (frame interval ms, renderer ms incl. GPU wait).
     pub timings: Option<Vec<(f32, f32)>>,
     stats: FrameStats,
@@ -146,6 +151,8 @@ impl ToonApp {
             sequence_run: None,
             dialogs: Box::new(dialogs::NativeDialogs),
             profile: false,
+            interactive: Default::default(),
+            viewport_rect: egui::Rect::NOTHING,
             timings: None,
             stats: Default::default(),
             frame_ms: Default::default(),
@@ -166,6 +173,11 @@ impl ToonApp {
     /// The scene being edited.
     pub fn scene(&self) -> &Scene {
         self.doc.scene()
+    }
+
+    /// The viewport's camera now.
+    pub fn camera(&self) -> Camera {
+        self.orbit.camera()
     }
 
     /// The viewport camera, as the camera the editor saves.
@@ -273,11 +285,16 @@ impl ToonApp {
             objects: true,
             ..Default::default()
         };
-        let (history, stats, stages) = (&self.frame_ms, self.stats, &self.stage_history);
-        let profile = &mut self.profile;
-        self.doc.edit(what, |scene| {
-            scene_panel::show(ui, scene, history, stats, profile, stages)
-        });
+        let frame = scene_panel::FramePanel {
+            history: &self.frame_ms,
+            stats: self.stats,
+            profile: &mut self.profile,
+            timestamps: self.renderer.has_timestamps(),
+            stages: &self.stage_history,
+            interactive: &mut self.interactive,
+        };
+        self.doc
+            .edit(what, |scene| scene_panel::show(ui, scene, frame));
     }
 
     fn chain_panel(&mut self, ui: &mut egui::Ui) -> Vec<Action> {
@@ -397,6 +414,7 @@ pub fn wgpu_options() -> egui_wgpu::WgpuConfiguration {
     setup.device_descriptor = std::sync::Arc::new(|adapter| wgpu::DeviceDescriptor {
         label: Some("toonbox editor device"),
         required_limits: adapter.limits(),
+        required_features: adapter.features() & crate::render::timestamps::FEATURES,
         ..Default::default()
     });
     egui_wgpu::WgpuConfiguration {

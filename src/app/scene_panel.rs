@@ -7,6 +7,7 @@ use std::collections::VecDeque;
 use eframe::egui;
 use glam::Vec3;
 
+use super::interactive::InteractiveScale;
 use crate::render::{FrameStats, StageTimes};
 use crate::scene::{Attenuation, Directional, Point, Scene, Spot};
 
@@ -257,24 +258,36 @@ fn stage_plot(ui: &mut egui::Ui, history: &VecDeque<StageTimes>) {
     }
 }
 
+/// What the frame panel shows and the toggles it holds.
+pub struct FramePanel<'a> {
+    pub history: &'a VecDeque<f32>,
+    pub stats: FrameStats,
+    pub profile: &'a mut bool,
+    /// The adapter writes GPU timestamps (else profiling waits on each stage).
+    pub timestamps: bool,
+    pub stages: &'a VecDeque<StageTimes>,
+    pub interactive: &'a mut InteractiveScale,
+}
+
 /// The panels; true when the scene changed.
-pub fn show(
-    ui: &mut egui::Ui,
-    scene: &mut Scene,
-    history: &VecDeque<f32>,
-    frame: FrameStats,
-    profile: &mut bool,
-    stages: &VecDeque<StageTimes>,
-) -> bool {
+pub fn show(ui: &mut egui::Ui, scene: &mut Scene, frame: FramePanel<'_>) -> bool {
     let mut changed = false;
     egui::CollapsingHeader::new("Frame")
         .default_open(true)
         .show(ui, |ui| {
-            stats(ui, history, frame);
-            ui.checkbox(profile, "profile stages")
-                .on_hover_text("time each stage on its own (slower frames)");
-            if *profile {
-                stage_plot(ui, stages);
+            stats(ui, frame.history, frame.stats);
+            ui.checkbox(&mut frame.interactive.enabled, "lower resolution while interacting")
+                .on_hover_text(
+                    "while the camera moves or a slider drags, and a full frame takes over 50 ms, render at 1/2 or 1/4 scale",
+                );
+            ui.label(frame.interactive.readout());
+            ui.checkbox(frame.profile, "profile stages").on_hover_text(if frame.timestamps {
+                "GPU timestamps per stage and per post pass (read a frame or two late)"
+            } else {
+                "this adapter has no GPU timestamps: each stage is submitted and waited for alone (slower frames)"
+            });
+            if *frame.profile {
+                stage_plot(ui, frame.stages);
             }
         });
     egui::CollapsingHeader::new("Lights").show(ui, |ui| changed |= lights(ui, scene));

@@ -38,7 +38,14 @@ impl Viewport {
         &mut self,
         rs: &eframe::egui_wgpu::RenderState,
         renderer: &Renderer,
+        upsampled: bool,
     ) -> egui::TextureId {
+        // Pixel for pixel at full resolution; smoothed when a smaller frame is stretched.
+        let filter = if upsampled {
+            wgpu::FilterMode::Linear
+        } else {
+            wgpu::FilterMode::Nearest
+        };
         let targets = &renderer.targets;
         let stale = self
             .shown
@@ -64,19 +71,11 @@ impl Viewport {
             let mut egui_renderer = rs.renderer.write();
             let id = match self.shown.take() {
                 Some((_, _, id)) => {
-                    egui_renderer.update_egui_texture_from_wgpu_texture(
-                        &rs.device,
-                        &view,
-                        wgpu::FilterMode::Nearest,
-                        id,
-                    );
+                    egui_renderer
+                        .update_egui_texture_from_wgpu_texture(&rs.device, &view, filter, id);
                     id
                 }
-                None => egui_renderer.register_native_texture(
-                    &rs.device,
-                    &view,
-                    wgpu::FilterMode::Nearest,
-                ),
+                None => egui_renderer.register_native_texture(&rs.device, &view, filter),
             };
             self.shown = Some((texture, view, id));
             self.copied = None;
@@ -114,19 +113,45 @@ impl ToonApp {
             (size.y * ppp).round().max(1.0) as u32,
         );
         let (rect, response) = ui.allocate_exact_size(size, egui::Sense::click_and_drag());
+        self.viewport_rect = rect;
         self.orbit.handle(ui, &response);
-        self.renderer.resize(pixels.0, pixels.1);
+        // The camera moving or any widget dragging (sliders, the ramp brush).
+        let interacting = response.dragged() || ui.ctx().dragged_id().is_some();
+        let was_scaled = self.interactive.scale > 1;
+        let scale = self.interactive.choose(interacting);
+        self.renderer
+            .resize(pixels.0.div_ceil(scale), pixels.1.div_ceil(scale));
         let camera = self.orbit.camera();
         let started = Instant::now();
-        if self.profile {
+        let submitted_before = self.renderer.submissions;
+        // Profiling: GPU timestamps read back a frame or two late where the adapter has them;
+        // elsewhere each stage is submitted and waited for alone.
+        self.renderer.timing = self.profile && self.renderer.has_timestamps();
+        let measured = if self.profile && !self.renderer.has_timestamps() {
             let (stats, times) = self.renderer.render_timed(&camera);
             self.stats = stats;
+            Some(times)
+        } else {
+            let before = self.renderer.frame_id;
+            self.stats = self.renderer.render(&camera);
+            let times = self.renderer.gpu_times().filter(|_| self.profile);
+            // A repaint that submitted nothing measured nothing new.
+            times.filter(|_| self.renderer.frame_id != before)
+        };
+        if let Some(times) = measured {
             self.stage_history.push_back(times);
             if self.stage_history.len() > 120 {
                 self.stage_history.pop_front();
             }
-        } else {
-            self.stats = self.renderer.render(&camera);
+        }
+        // A full-resolution frame during (or just after) an interaction: what it costs decides the
+        // scale of the next interactive frames.
+        if scale == 1
+            && (interacting || was_scaled)
+            && self.renderer.submissions != submitted_before
+        {
+            self.renderer.gpu.wait();
+            (self.interactive).measured_full(started.elapsed().as_secs_f32() * 1000.0);
         }
         if let Some(t) = &mut self.timings {
             // Measuring: wait for the GPU so the renderer's share is its real cost.
@@ -135,11 +160,16 @@ impl ToonApp {
             t.push((interval, started.elapsed().as_secs_f32() * 1000.0));
         }
         if let Some(rs) = frame.wgpu_render_state() {
-            let id = self.viewport.texture(rs, &self.renderer);
+            let id = self.viewport.texture(rs, &self.renderer, scale > 1);
             let uv = egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0));
             ui.painter().image(id, rect, uv, egui::Color32::WHITE);
         }
-        match overlay::show(ui, rect, &self.diagnostics()) {
+        // A file that just broke shows after `SETTLE` (unless the rest of its save fixes it).
+        let (shown, wait) = self.doc.problems.settled(Instant::now());
+        if let Some(wait) = wait {
+            ui.ctx().request_repaint_after(wait);
+        }
+        match overlay::show(ui, rect, &shown) {
             Some((path, line)) => vec![Action::OpenCode {
                 path,
                 line: Some(line),

@@ -5,6 +5,7 @@
 //! gets a handler that logs the error once and keeps it for whoever asks, so no wgpu error can take
 //! the program down.
 
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 
 use thiserror::Error;
@@ -27,6 +28,47 @@ pub struct Gpu {
     pub info: wgpu::AdapterInfo,
     /// Errors that reached the uncaptured-error handler, oldest first (bounded).
     pub errors: Arc<Mutex<Vec<String>>>,
+    /// How many GPU objects toonbox created on this device (every creation goes through the
+    /// methods below, so a frame that creates nothing is seen to).
+    created: Arc<Counters>,
+}
+
+/// Counts of GPU objects created, by kind.
+#[derive(Debug, Default)]
+struct Counters {
+    buffers: AtomicU64,
+    textures: AtomicU64,
+    bind_groups: AtomicU64,
+    pipelines: AtomicU64,
+}
+
+/// GPU objects created so far on a device (see [`Gpu::created`]); subtract two to get what a
+/// stretch of frames created.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Created {
+    pub buffers: u64,
+    pub textures: u64,
+    pub bind_groups: u64,
+    /// Render and compute pipelines.
+    pub pipelines: u64,
+}
+
+impl std::ops::Sub for Created {
+    type Output = Created;
+    fn sub(self, earlier: Created) -> Created {
+        Created {
+            buffers: self.buffers - earlier.buffers,
+            textures: self.textures - earlier.textures,
+            bind_groups: self.bind_groups - earlier.bind_groups,
+            pipelines: self.pipelines - earlier.pipelines,
+        }
+    }
+}
+
+impl Created {
+    pub fn total(&self) -> u64 {
+        self.buffers + self.textures + self.bind_groups + self.pipelines
+    }
 }
 
 impl Gpu {
@@ -47,7 +89,8 @@ impl Gpu {
         .map_err(|e| GpuError::NoAdapter(e.to_string()))?;
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("Gpu::device"),
-            required_features: wgpu::Features::empty(),
+            // Timestamps where the adapter has them (the editor's per-pass GPU times).
+            required_features: adapter.features() & super::timestamps::FEATURES,
             required_limits: {
                 let mut limits =
                     wgpu::Limits::downlevel_defaults().using_resolution(adapter.limits());
@@ -84,7 +127,57 @@ impl Gpu {
             queue,
             info,
             errors,
+            created: Arc::default(),
         }
+    }
+
+    /// GPU objects created on this device so far.
+    pub fn created(&self) -> Created {
+        let c = &self.created;
+        let read = |n: &AtomicU64| n.load(Ordering::Relaxed);
+        Created {
+            buffers: read(&c.buffers),
+            textures: read(&c.textures),
+            bind_groups: read(&c.bind_groups),
+            pipelines: read(&c.pipelines),
+        }
+    }
+
+    pub fn create_buffer(&self, desc: &wgpu::BufferDescriptor) -> wgpu::Buffer {
+        self.created.buffers.fetch_add(1, Ordering::Relaxed);
+        self.device.create_buffer(desc)
+    }
+
+    pub fn create_buffer_init(&self, desc: &wgpu::util::BufferInitDescriptor) -> wgpu::Buffer {
+        use wgpu::util::DeviceExt;
+        self.created.buffers.fetch_add(1, Ordering::Relaxed);
+        self.device.create_buffer_init(desc)
+    }
+
+    pub fn create_texture(&self, desc: &wgpu::TextureDescriptor) -> wgpu::Texture {
+        self.created.textures.fetch_add(1, Ordering::Relaxed);
+        self.device.create_texture(desc)
+    }
+
+    pub fn create_bind_group(&self, desc: &wgpu::BindGroupDescriptor) -> wgpu::BindGroup {
+        self.created.bind_groups.fetch_add(1, Ordering::Relaxed);
+        self.device.create_bind_group(desc)
+    }
+
+    pub fn create_render_pipeline(
+        &self,
+        desc: &wgpu::RenderPipelineDescriptor,
+    ) -> wgpu::RenderPipeline {
+        self.created.pipelines.fetch_add(1, Ordering::Relaxed);
+        self.device.create_render_pipeline(desc)
+    }
+
+    pub fn create_compute_pipeline(
+        &self,
+        desc: &wgpu::ComputePipelineDescriptor,
+    ) -> wgpu::ComputePipeline {
+        self.created.pipelines.fetch_add(1, Ordering::Relaxed);
+        self.device.create_compute_pipeline(desc)
     }
 
     /// Runs `create` inside Validation and Internal error scopes (pipeline failures from the driver

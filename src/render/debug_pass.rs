@@ -76,7 +76,7 @@ impl DebugPass {
         });
         let overlay = |color: [f32; 4], params: [f32; 4]| {
             buffer(
-                device,
+                gpu,
                 "DebugPass::overlay",
                 bytemuck::bytes_of(&OverlayUniform { color, params }),
                 wgpu::BufferUsages::UNIFORM,
@@ -86,7 +86,7 @@ impl DebugPass {
         let wire_overlay = overlay([0.02, 0.02, 0.04, 1.0], [1.0, 0.0002, 0.0, 0.0]);
         let normal_overlay = overlay([0.2, 0.5, 1.0, 1.0], [1.0, 0.0002, 0.12, 0.0]);
         let group = |uniform_buffer: &wgpu::Buffer| {
-            device.create_bind_group(&wgpu::BindGroupDescriptor {
+            gpu.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("DebugPass::overlay_group"),
                 layout: &overlay_layout,
                 entries: &[
@@ -106,7 +106,7 @@ impl DebugPass {
             .meshes
             .iter()
             .map(|m| {
-                device.create_bind_group(&wgpu::BindGroupDescriptor {
+                gpu.create_bind_group(&wgpu::BindGroupDescriptor {
                     label: Some("DebugPass::mesh_group"),
                     layout: &mesh_layout,
                     entries: &[
@@ -133,7 +133,7 @@ impl DebugPass {
         });
         let pipeline = |shader, topology| {
             let module = shader_module(device, "DebugPass::module", shader);
-            overlay_pipeline(device, "DebugPass::pipeline", &layout, &module, topology)
+            overlay_pipeline(gpu, "DebugPass::pipeline", &layout, &module, topology)
         };
         let wireframe = pipeline(&wire_shader, wgpu::PrimitiveTopology::TriangleList);
         let normals = pipeline(&normal_shader, wgpu::PrimitiveTopology::LineList);

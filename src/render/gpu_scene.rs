@@ -102,13 +102,13 @@ impl GpuScene {
             mesh_index.insert(path.as_str(), meshes.len());
             meshes.push(GpuMesh {
                 vertices: buffer(
-                    device,
+                    gpu,
                     "GpuMesh::vertices",
                     bytemuck::cast_slice(&data.vertices),
                     usage | wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::STORAGE,
                 ),
                 indices: buffer(
-                    device,
+                    gpu,
                     "GpuMesh::indices",
                     bytemuck::cast_slice(&data.indices),
                     usage | wgpu::BufferUsages::INDEX | wgpu::BufferUsages::STORAGE,
@@ -245,12 +245,12 @@ impl GpuScene {
                 ],
             };
             let ubuf = buffer(
-                device,
+                gpu,
                 "GpuMaterial::uniform",
                 bytemuck::bytes_of(&uniform),
                 wgpu::BufferUsages::UNIFORM,
             );
-            let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            let bind_group = gpu.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("GpuMaterial::bind_group"),
                 layout: &pass.material_layout,
                 entries: &[
@@ -307,12 +307,12 @@ impl GpuScene {
             bytemuck::cast_slice(&object_data)
         };
         let object_buffer = buffer(
-            device,
+            gpu,
             "GpuScene::objects",
             object_bytes,
             wgpu::BufferUsages::UNIFORM | usage,
         );
-        let object_bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        let object_bind_group = gpu.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("GpuScene::object_bind_group"),
             layout: &pass.object_layout,
             entries: &[wgpu::BindGroupEntry {
@@ -327,19 +327,19 @@ impl GpuScene {
 
         let (lights, light_counts) = LightsUniform::from_lights(&scene.lights);
         let lights_buffer = buffer(
-            device,
+            gpu,
             "GpuScene::lights",
             bytemuck::bytes_of(&lights),
             wgpu::BufferUsages::UNIFORM | usage,
         );
         let frame = FrameUniforms::new(Mat4::IDENTITY, Mat4::IDENTITY, Vec3::ZERO, 0.1, 1.0);
         let frame_buffer = buffer(
-            device,
+            gpu,
             "GpuScene::frame",
             bytemuck::bytes_of(&frame),
             wgpu::BufferUsages::UNIFORM | usage,
         );
-        let frame_bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        let frame_bind_group = gpu.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("GpuScene::frame_bind_group"),
             layout: &pass.frame_layout,
             entries: &[

@@ -3,8 +3,6 @@
 //! from a pass contract (the same builder serves drawing and `toonbox check`, so what `check`
 //! passes is what draws).
 
-use wgpu::util::DeviceExt;
-
 use super::context::Gpu;
 use crate::scene::assets::Image;
 use crate::scene::mesh::MeshVertex;
@@ -57,12 +55,12 @@ pub(crate) fn uniform(
 
 /// Uploads a buffer with contents.
 pub(crate) fn buffer(
-    device: &wgpu::Device,
+    gpu: &Gpu,
     label: &str,
     contents: &[u8],
     usage: wgpu::BufferUsages,
 ) -> wgpu::Buffer {
-    device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+    gpu.create_buffer_init(&wgpu::util::BufferInitDescriptor {
         label: Some(label),
         contents,
         usage,
@@ -82,7 +80,7 @@ pub(crate) fn upload_image(
     } else {
         1
     };
-    let texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
+    let texture = gpu.create_texture(&wgpu::TextureDescriptor {
         label: Some(label),
         size: wgpu::Extent3d {
             width: image.width,

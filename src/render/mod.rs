@@ -20,10 +20,11 @@ pub mod scene_pass;
 pub mod silhouette_pass;
 pub mod sky_pass;
 pub mod targets;
+pub mod timestamps;
 pub mod uniforms;
 pub mod view;
 
-pub use context::{Gpu, GpuError};
+pub use context::{Created, Gpu, GpuError};
 pub use reload::{Applied, COMPILE_WAIT, PassKey};
 pub use renderer::{FrameStats, PassError, RenderError, Renderer, StageTimes};
 pub use view::{Background, RenderSettings, View};

@@ -14,6 +14,7 @@ use std::collections::{BTreeMap, BTreeSet, HashMap};
 use super::context::Gpu;
 use super::gpu_util::{bind_group_layouts, buffer, shader_module, upload_image};
 use super::targets::{COLOR_FORMAT, Targets, frame_texture};
+use super::timestamps::{GpuTimer, Span};
 use crate::diagnostic::{Diagnostic, Severity};
 use crate::param::ParamValue;
 use crate::scene::PostPass;
@@ -134,7 +135,7 @@ impl PostChain {
         let pipeline = gpu
             .scoped(|device| {
                 let module = shader_module(device, "PostChain::module", &shader);
-                device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                gpu.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                     label: Some("PostChain::pipeline"),
                     layout: Some(&self.pipeline_layout),
                     vertex: wgpu::VertexState {
@@ -217,13 +218,13 @@ impl PostChain {
                 .as_ref()
                 .map_or(vec![0; 16], |l| reflect::pack(l, &values));
             let params_buffer = buffer(
-                &gpu.device,
+                gpu,
                 "PostChain::params",
                 &bytes,
                 wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             );
             self.buffers += 1;
-            let params_group = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            let params_group = gpu.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("PostChain::params_group"),
                 layout: &self.params_layout,
                 entries: &[wgpu::BindGroupEntry {
@@ -316,7 +317,7 @@ impl PostChain {
     /// Makes one output per node (at least two) at `targets`' size, and the bind groups hold the
     /// current targets and frame buffer. Each node keeps its own output, so a later frame can re-run
     /// the chain from any node on the cached output of the one before it.
-    fn ensure_outputs(&mut self, device: &wgpu::Device, targets: &Targets, frame: &wgpu::Buffer) {
+    fn ensure_outputs(&mut self, gpu: &Gpu, targets: &Targets, frame: &wgpu::Buffer) {
         let count = self.nodes.len().max(2);
         let current = (targets.generation, Some(frame.clone()));
         if self.frame_groups_for != current {
@@ -341,7 +342,7 @@ impl PostChain {
             | wgpu::TextureUsages::COPY_SRC;
         self.outputs.extend((made..count).map(|_| {
             let size = (width, height);
-            let texture = frame_texture(device, "PostChain::output", size, COLOR_FORMAT, usage);
+            let texture = frame_texture(gpu, "PostChain::output", size, COLOR_FORMAT, usage);
             let view = texture.create_view(&Default::default());
             (texture, view)
         }));
@@ -376,11 +377,13 @@ impl PostChain {
         frame: &wgpu::Buffer,
         edges_only: bool,
     ) -> Output {
-        self.record_from(gpu, encoder, targets, frame, edges_only, 0)
+        self.record_from(gpu, encoder, targets, frame, edges_only, 0, None)
     }
 
     /// Records the passes of node `from` on, over the outputs the last `record` with the same
     /// targets, nodes and `edges_only` left for the nodes before it (what a parameter edit re-runs).
+    /// `timer` marks the end of each pass drawn.
+    #[allow(clippy::too_many_arguments)]
     pub fn record_from(
         &mut self,
         gpu: &Gpu,
@@ -389,8 +392,9 @@ impl PostChain {
         frame: &wgpu::Buffer,
         edges_only: bool,
         from: usize,
+        mut timer: Option<&mut GpuTimer>,
     ) -> Output {
-        self.ensure_outputs(&gpu.device, targets, frame);
+        self.ensure_outputs(gpu, targets, frame);
         let runnable: Vec<usize> = (0..self.nodes.len())
             .filter(|&i| {
                 let n = &self.nodes[i];
@@ -413,6 +417,9 @@ impl PostChain {
                 None => Input::Scene,
             };
             self.draw_node(gpu, encoder, targets, frame, node, previous, position);
+            if let Some(timer) = timer.as_deref_mut() {
+                timer.mark(encoder, Span::Post(node));
+            }
         }
         result
     }
@@ -426,7 +433,7 @@ impl PostChain {
         frame: &wgpu::Buffer,
         index: usize,
     ) -> Output {
-        self.ensure_outputs(&gpu.device, targets, frame);
+        self.ensure_outputs(gpu, targets, frame);
         if !self
             .nodes
             .get(index)
@@ -447,7 +454,7 @@ impl PostChain {
         frame: &wgpu::Buffer,
         index: usize,
     ) {
-        self.ensure_outputs(&gpu.device, targets, frame);
+        self.ensure_outputs(gpu, targets, frame);
         if self
             .nodes
             .get(index)
@@ -475,7 +482,7 @@ impl PostChain {
             resource: wgpu::BindingResource::TextureView(view),
         };
         self.frame_groups.entry(input).or_insert_with(|| {
-            gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            gpu.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("PostChain::frame_group"),
                 layout: &self.frame_layout,
                 entries: &[

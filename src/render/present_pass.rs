@@ -10,6 +10,9 @@ pub struct PresentPass {
     layout: wgpu::BindGroupLayout,
     pipeline: wgpu::RenderPipeline,
     sampler: wgpu::Sampler,
+    /// The bind group of the last source copied (the editor copies the same few textures every
+    /// frame: none is made again).
+    group: Option<(wgpu::TextureView, wgpu::BindGroup)>,
 }
 
 impl PresentPass {
@@ -66,30 +69,24 @@ impl PresentPass {
             layout,
             pipeline,
             sampler,
+            group: None,
         }
     }
 
     pub fn record(
-        &self,
+        &mut self,
         device: &wgpu::Device,
         encoder: &mut wgpu::CommandEncoder,
         source: &wgpu::TextureView,
         target: &wgpu::TextureView,
     ) {
-        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("PresentPass::bind_group"),
-            layout: &self.layout,
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: wgpu::BindingResource::TextureView(source),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: wgpu::BindingResource::Sampler(&self.sampler),
-                },
-            ],
-        });
+        if self.group.as_ref().is_none_or(|(view, _)| view != source) {
+            let group = self.bind_group(device, source);
+            self.group = Some((source.clone(), group));
+        }
+        let Some((_, bind_group)) = &self.group else {
+            unreachable!("set above")
+        };
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("PresentPass::record"),
             color_attachments: &[Some(wgpu::RenderPassColorAttachment {
@@ -107,7 +104,24 @@ impl PresentPass {
             multiview_mask: None,
         });
         pass.set_pipeline(&self.pipeline);
-        pass.set_bind_group(0, &bind_group, &[]);
+        pass.set_bind_group(0, bind_group, &[]);
         pass.draw(0..3, 0..1);
+    }
+
+    fn bind_group(&self, device: &wgpu::Device, source: &wgpu::TextureView) -> wgpu::BindGroup {
+        device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("PresentPass::bind_group"),
+            layout: &self.layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::TextureView(source),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::Sampler(&self.sampler),
+                },
+            ],
+        })
     }
 }

@@ -25,7 +25,7 @@ pub fn read_rgba8_in_stripes(
     let padded =
         unpadded.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
     let rows_per_stripe = (max_bytes / padded as u64).clamp(1, height as u64) as u32;
-    let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+    let buffer = gpu.create_buffer(&wgpu::BufferDescriptor {
         label: Some("readback::buffer"),
         size: padded as u64 * rows_per_stripe as u64,
         usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,

@@ -18,6 +18,7 @@ use super::scene_pass::ScenePass;
 use super::silhouette_pass::SilhouettePass;
 use super::sky_pass::SkyPass;
 use super::targets::Targets;
+use super::timestamps::{GpuTimer, Span};
 use super::uniforms::{FrameUniforms, LightsUniform};
 use super::view::{Background, RenderSettings, View};
 use crate::changes::{Inputs, Source};
@@ -125,6 +126,10 @@ pub struct Renderer {
     /// Different for every frame any renderer submitted (what the editor's copy of the frame
     /// compares, so a repaint that changed nothing copies nothing).
     pub frame_id: u64,
+    /// Write GPU timestamps around each stage and post pass (where the adapter has them; see
+    /// `gpu_times`).
+    pub timing: bool,
+    timer: Option<GpuTimer>,
 }
 
 /// The last frame id given out.
@@ -238,7 +243,7 @@ impl Renderer {
         }
         let mut renderer = Renderer {
             gpu: gpu.clone(),
-            targets: Targets::new(&gpu.device, width, height),
+            targets: Targets::new(gpu, width, height),
             settings: RenderSettings::default(),
             time: 0.0,
             solo: None,
@@ -261,6 +266,8 @@ impl Renderer {
             submissions: 0,
             scene_builds: 0,
             frame_id: 0,
+            timing: false,
+            timer: GpuTimer::new(gpu),
         };
         renderer.set_post_entries(inputs.library, &inputs.scene.post);
         renderer.gpu_problems.extend(renderer.limit_warnings());
@@ -367,7 +374,7 @@ impl Renderer {
 
     pub fn resize(&mut self, width: u32, height: u32) {
         if (width.max(1), height.max(1)) != (self.targets.width, self.targets.height) {
-            self.targets = Targets::new(&self.gpu.device, width, height);
+            self.targets = Targets::new(&self.gpu, width, height);
         }
     }
 
@@ -460,6 +467,49 @@ impl Renderer {
         }
     }
 
+    /// Records `stage` and, when timing, the timestamp that ends it.
+    fn record_timed_stage(
+        &mut self,
+        encoder: &mut wgpu::CommandEncoder,
+        stage: Stage,
+        visible: &[bool],
+        eye: glam::Vec3,
+    ) {
+        self.record_stage(encoder, stage, visible, eye);
+        if let Some(timer) = self.timer.as_mut().filter(|_| self.timing) {
+            timer.mark(encoder, Span::Stage(stage));
+        }
+    }
+
+    /// Whether this renderer's adapter writes GPU timestamps (else the profile mode's fallback,
+    /// `render_timed`, is the way to time passes).
+    pub fn has_timestamps(&self) -> bool {
+        self.timer.is_some()
+    }
+
+    /// The latest GPU timestamps read back (a frame or two late; never waits): per stage, per post
+    /// node (named, 0 for nodes that did not run), then ("chain", the sum).
+    pub fn gpu_times(&mut self) -> Option<StageTimes> {
+        let measured = self.timer.as_mut()?.poll(&self.gpu)?.clone();
+        let mut times = StageTimes {
+            post: Vec::new(),
+            ..measured.clone()
+        };
+        let mut chain = 0.0;
+        for (i, node) in self.post.nodes().iter().enumerate() {
+            let ms = measured.post.get(i).map_or(0.0, |p| p.1) * node.enabled as u8 as f32;
+            chain += ms;
+            times.post.push((node.shader.clone(), ms));
+        }
+        times.post.push(("chain".into(), chain));
+        Some(times)
+    }
+
+    /// GPU objects created on this renderer's device so far.
+    pub fn created(&self) -> super::context::Created {
+        self.gpu.created()
+    }
+
     /// The scene pass (or, for the benchmark's floor, the same geometry depth-only).
     pub fn record_scene(
         &self,
@@ -492,15 +542,16 @@ impl Renderer {
     /// The post chain from node `from` on, over the outputs the last frame left before it.
     fn record_post_from(&mut self, encoder: &mut wgpu::CommandEncoder, from: usize) {
         let (gpu, targets, frame) = (&self.gpu, &self.targets, &self.scene.frame_buffer);
+        let timer = self.timer.as_mut().filter(|_| self.timing);
         self.output = match (self.settings.view, self.solo) {
             (View::Final, Some(i)) => self.post.record_solo(gpu, encoder, targets, frame, i),
             (View::Final, None) => self
                 .post
-                .record_from(gpu, encoder, targets, frame, false, from),
+                .record_from(gpu, encoder, targets, frame, false, from, timer),
             // The edges view: the passes that read the scene's geometry, on white.
             (View::Edges, _) => self
                 .post
-                .record_from(gpu, encoder, targets, frame, true, from),
+                .record_from(gpu, encoder, targets, frame, true, from, timer),
             _ => Output::Scene,
         };
     }
@@ -601,7 +652,7 @@ impl Renderer {
         let (visible, stats) = self.prepare(camera);
         let mut encoder = self.encoder("Renderer::render");
         for stage in [Stage::Scene, Stage::Sky, Stage::Overlay] {
-            self.record_stage(&mut encoder, stage, &visible, camera.eye);
+            self.record_timed_stage(&mut encoder, stage, &visible, camera.eye);
         }
         self.record_post(&mut encoder);
         self.submit(encoder);
@@ -615,8 +666,12 @@ impl Renderer {
     }
 
     /// Submits a frame's work: the targets now show everything applied so far.
-    fn submit(&mut self, encoder: wgpu::CommandEncoder) {
+    fn submit(&mut self, mut encoder: wgpu::CommandEncoder) {
+        let timed = self.timer.as_mut().and_then(|t| t.resolve(&mut encoder));
         self.gpu.queue.submit([encoder.finish()]);
+        if let Some(timer) = &mut self.timer {
+            timer.submitted(timed);
+        }
         self.submissions += 1;
         self.frame_id = next_frame_id();
         self.stale = Stale::default();

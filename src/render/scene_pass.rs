@@ -70,16 +70,12 @@ impl ScenePass {
         layout: &wgpu::PipelineLayout,
         shader: &Compiled,
     ) -> Result<Pipelines, PassError> {
-        gpu.scoped(|device| Self::create_pipelines(device, layout, shader))
+        gpu.scoped(|_| Self::create_pipelines(gpu, layout, shader))
             .map_err(PassError::Refused)
     }
 
-    fn create_pipelines(
-        device: &wgpu::Device,
-        layout: &wgpu::PipelineLayout,
-        shader: &Compiled,
-    ) -> Pipelines {
-        let module = shader_module(device, "ScenePass::module", shader);
+    fn create_pipelines(gpu: &Gpu, layout: &wgpu::PipelineLayout, shader: &Compiled) -> Pipelines {
+        let module = shader_module(&gpu.device, "ScenePass::module", shader);
         let vertex_layout = mesh_vertex_layout();
         let make = |label, color: bool, compare, write| {
             let targets = [
@@ -87,7 +83,7 @@ impl ScenePass {
                 Some(wgpu::ColorTargetState::from(NORMAL_FORMAT)),
                 Some(wgpu::ColorTargetState::from(ID_FORMAT)),
             ];
-            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            gpu.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some(label),
                 layout: Some(layout),
                 vertex: wgpu::VertexState {

@@ -136,14 +136,14 @@ impl SilhouettePass {
                 storage(2, true, wgpu::ShaderStages::VERTEX),
             ],
         });
-        let segments = device.create_buffer(&wgpu::BufferDescriptor {
+        let segments = gpu.create_buffer(&wgpu::BufferDescriptor {
             label: Some("SilhouettePass::segments"),
             size: SEGMENT_SIZE * MAX_SEGMENTS,
             usage: wgpu::BufferUsages::STORAGE,
             mapped_at_creation: false,
         });
         let args = buffer(
-            device,
+            gpu,
             "SilhouettePass::args",
             bytemuck::cast_slice(&[6u32, 0, 0, 0]),
             wgpu::BufferUsages::STORAGE
@@ -151,12 +151,12 @@ impl SilhouettePass {
                 | wgpu::BufferUsages::COPY_DST,
         );
         let stroke = buffer(
-            device,
+            gpu,
             "SilhouettePass::stroke",
             &[0; 32],
             wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
         );
-        let draw_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        let draw_group = gpu.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("SilhouettePass::draw_group"),
             layout: &draw_layout,
             entries: &[
@@ -201,13 +201,13 @@ impl SilhouettePass {
                 };
                 MeshEdges {
                     vertices: buffer(
-                        device,
+                        gpu,
                         "SilhouettePass::vertices",
                         bytemuck::cast_slice(&vertices),
                         storage_usage,
                     ),
                     edges: buffer(
-                        device,
+                        gpu,
                         "SilhouettePass::edges",
                         bytemuck::cast_slice(&edges),
                         storage_usage,
@@ -221,13 +221,13 @@ impl SilhouettePass {
             .iter()
             .map(|o| {
                 let mesh = &mesh_edges[o.mesh];
-                let uniform = device.create_buffer(&wgpu::BufferDescriptor {
+                let uniform = gpu.create_buffer(&wgpu::BufferDescriptor {
                     label: Some("SilhouettePass::extract_uniform"),
                     size: std::mem::size_of::<ExtractUniform>() as u64,
                     usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
                     mapped_at_creation: false,
                 });
-                let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                let bind_group = gpu.create_bind_group(&wgpu::BindGroupDescriptor {
                     label: Some("SilhouettePass::extract_group"),
                     layout: &extract_layout,
                     entries: &[
@@ -269,7 +269,7 @@ impl SilhouettePass {
                 bind_group_layouts: &[Some(&extract_layout)],
                 immediate_size: 0,
             });
-            let extract = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            let extract = gpu.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
                 label: Some("SilhouettePass::extract"),
                 layout: Some(&layout),
                 module: &extract_module,
@@ -284,7 +284,7 @@ impl SilhouettePass {
                 immediate_size: 0,
             });
             let draw = overlay_pipeline(
-                device,
+                gpu,
                 "SilhouettePass::draw",
                 &layout,
                 &draw_module,

@@ -71,7 +71,7 @@ impl SkyPass {
             None => faces.iter().collect(),
         };
         let size = faces[0].width;
-        let cube = device.create_texture(&wgpu::TextureDescriptor {
+        let cube = gpu.create_texture(&wgpu::TextureDescriptor {
             label: Some("SkyPass::cube"),
             size: wgpu::Extent3d {
                 width: size,
@@ -121,7 +121,7 @@ impl SkyPass {
             min_filter: wgpu::FilterMode::Linear,
             ..Default::default()
         });
-        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        let bind_group = gpu.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("SkyPass::bind_group"),
             layout: &layout,
             entries: &[
@@ -145,7 +145,7 @@ impl SkyPass {
             immediate_size: 0,
         });
         let pipeline = gpu
-            .scoped(|device| Self::create_pipeline(device, &pipeline_layout, shader))
+            .scoped(|_| Self::create_pipeline(gpu, &pipeline_layout, shader))
             .map_err(PassError::Refused)?;
         Ok(SkyPass {
             has_faces,
@@ -159,19 +159,19 @@ impl SkyPass {
     /// Swaps in a pipeline built from `shader` only if it builds cleanly (see `ScenePass::rebuild`).
     pub fn rebuild(&mut self, gpu: &Gpu, shader: &Compiled) -> Result<(), PassError> {
         self.pipeline = gpu
-            .scoped(|device| Self::create_pipeline(device, &self.pipeline_layout, shader))
+            .scoped(|_| Self::create_pipeline(gpu, &self.pipeline_layout, shader))
             .map_err(PassError::Refused)?;
         Ok(())
     }
 
     fn create_pipeline(
-        device: &wgpu::Device,
+        gpu: &Gpu,
         layout: &wgpu::PipelineLayout,
         shader: &Compiled,
     ) -> wgpu::RenderPipeline {
-        let module = shader_module(device, "SkyPass::module", shader);
+        let module = shader_module(&gpu.device, "SkyPass::module", shader);
         overlay_pipeline(
-            device,
+            gpu,
             "SkyPass::pipeline",
             layout,
             &module,

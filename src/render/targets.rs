@@ -1,5 +1,7 @@
 //! The frame's render targets: lit colour (sRGB), view-space normal (16-bit float) and depth.
 
+use super::context::Gpu;
+
 pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 pub const NORMAL_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
@@ -29,13 +31,13 @@ pub struct Targets {
 
 /// A 2D texture of the frame's size, one mip, one sample (every target and post-chain output).
 pub fn frame_texture(
-    device: &wgpu::Device,
+    gpu: &Gpu,
     label: &str,
     (width, height): (u32, u32),
     format: wgpu::TextureFormat,
     usage: wgpu::TextureUsages,
 ) -> wgpu::Texture {
-    device.create_texture(&wgpu::TextureDescriptor {
+    gpu.create_texture(&wgpu::TextureDescriptor {
         label: Some(label),
         size: wgpu::Extent3d {
             width,
@@ -52,10 +54,9 @@ pub fn frame_texture(
 }
 
 impl Targets {
-    pub fn new(device: &wgpu::Device, width: u32, height: u32) -> Targets {
+    pub fn new(gpu: &Gpu, width: u32, height: u32) -> Targets {
         let (width, height) = (width.max(1), height.max(1));
-        let make =
-            |label, format, usage| frame_texture(device, label, (width, height), format, usage);
+        let make = |label, format, usage| frame_texture(gpu, label, (width, height), format, usage);
         let attach = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING;
         let color = make(
             "Targets::color",
@@ -116,13 +117,13 @@ impl Targets {
 /// and `fs_main` over the lit colour, testing against the scene's depth without writing it. Sky,
 /// silhouette strokes and the debug overlays all draw this way.
 pub fn overlay_pipeline(
-    device: &wgpu::Device,
+    gpu: &Gpu,
     label: &str,
     layout: &wgpu::PipelineLayout,
     module: &wgpu::ShaderModule,
     topology: wgpu::PrimitiveTopology,
 ) -> wgpu::RenderPipeline {
-    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+    gpu.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
         label: Some(label),
         layout: Some(layout),
         vertex: wgpu::VertexState {
