@@ -403,3 +403,36 @@ fn a_half_written_save_then_the_whole_file_ends_clean_with_the_final_content() {
     );
     assert_eq!(fx.centre()[..3], RED);
 }
+
+#[test]
+fn the_first_change_shows_while_the_file_keeps_changing() {
+    // The leading edge, without a timing bound: the file changes every few milliseconds for as long
+    // as the test waits, so a debounce that waits for a quiet moment would never fire. The first
+    // event must be read and drawn while the writes go on.
+    use std::io::Write;
+    use std::sync::Arc;
+    use std::sync::atomic::{AtomicBool, Ordering};
+    let mut fx = fixture("leading-edge", |_| {});
+    let mut file = std::fs::File::create(fx.path(TOON)).unwrap();
+    file.write_all(flat(&fx.original, GREEN).as_bytes()).unwrap();
+    file.flush().unwrap();
+    let stop = Arc::new(AtomicBool::new(false));
+    let writer = {
+        let stop = stop.clone();
+        std::thread::spawn(move || {
+            let mut ticks = 0u64;
+            while !stop.load(Ordering::Relaxed) {
+                // Each append is a new, still valid content (a comment line).
+                let _ = writeln!(file, "// tick {ticks}");
+                let _ = file.flush();
+                ticks += 1;
+                std::thread::sleep(Duration::from_millis(5));
+            }
+            ticks
+        })
+    };
+    fx.wait_for(GREEN);
+    stop.store(true, Ordering::Relaxed);
+    let ticks = writer.join().unwrap();
+    assert!(ticks > 0, "the writer never ran alongside the wait");
+}
