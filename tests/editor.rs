@@ -281,6 +281,9 @@ fn autosave_survives_a_crash_and_is_offered_back() {
 #[test]
 fn the_scene_panels_hide_objects_and_remove_lights() {
     let mut h = harness(None);
+    // Fold the frame panel away, so the light panel's buttons fit in the left panel.
+    h.get_by_label("Frame").click();
+    h.run();
     let before = h.state_mut().frame_image().unwrap();
     h.get_by_label("Objects").click();
     h.run();
@@ -520,15 +523,22 @@ fn profile_mode_times_every_stage_and_each_post_pass() {
     let mut h = harness(None);
     h.get_by_label("profile stages").click();
     h.run();
-    h.step();
     assert!(h.state().profile);
-    // The node list shows a time beside each enabled pass.
-    // Frame time, the stage summary, and one per pass row (six rows in the default chain).
-    let timed = h.query_all_by_label_contains(" ms").count();
-    assert!(
-        timed >= 8,
-        "expected a time beside every pass, found {timed} timed labels"
-    );
+    // The node list shows a time beside each enabled pass: frame time, the stage summary, and one
+    // per pass row (six rows in the default chain). GPU timestamps come back a frame or two late.
+    let start = Instant::now();
+    loop {
+        h.step();
+        let timed = h.query_all_by_label_contains(" ms").count();
+        if timed >= 8 {
+            break;
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(10),
+            "expected a time beside every pass, found {timed} timed labels"
+        );
+        std::thread::sleep(Duration::from_millis(10));
+    }
     assert!(
         h.query_by_label_contains("post chain").is_some(),
         "the stage summary is shown"

@@ -414,7 +414,8 @@ fn the_first_change_shows_while_the_file_keeps_changing() {
     use std::sync::atomic::{AtomicBool, Ordering};
     let mut fx = fixture("leading-edge", |_| {});
     let mut file = std::fs::File::create(fx.path(TOON)).unwrap();
-    file.write_all(flat(&fx.original, GREEN).as_bytes()).unwrap();
+    file.write_all(flat(&fx.original, GREEN).as_bytes())
+        .unwrap();
     file.flush().unwrap();
     let stop = Arc::new(AtomicBool::new(false));
     let writer = {

@@ -52,16 +52,12 @@ impl InteractiveScale {
         self.full_ms = Some(ms);
     }
 
-    /// The frame panel's readout.
+    /// The frame panel's readout: "rendering at 50%", and the full frame's cost once measured.
     pub fn readout(&self) -> String {
-        match (self.scale, self.full_ms) {
-            (1, Some(ms)) => format!("rendering at 100% (full frame {ms:.0} ms)"),
-            (1, None) => "rendering at 100%".into(),
-            (s, Some(ms)) => format!(
-                "rendering at {}% while interacting (full frame {ms:.0} ms)",
-                100 / s
-            ),
-            (s, None) => format!("rendering at {}%", 100 / s),
+        let at = format!("rendering at {}%", 100 / self.scale.max(1));
+        match self.full_ms {
+            Some(ms) => format!("{at} (full {ms:.0} ms)"),
+            None => at,
         }
     }
 }

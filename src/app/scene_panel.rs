@@ -276,11 +276,13 @@ pub fn show(ui: &mut egui::Ui, scene: &mut Scene, frame: FramePanel<'_>) -> bool
         .default_open(true)
         .show(ui, |ui| {
             stats(ui, frame.history, frame.stats);
-            ui.checkbox(&mut frame.interactive.enabled, "lower resolution while interacting")
-                .on_hover_text(
-                    "while the camera moves or a slider drags, and a full frame takes over 50 ms, render at 1/2 or 1/4 scale",
-                );
-            ui.label(frame.interactive.readout());
+            ui.horizontal(|ui| {
+                ui.checkbox(&mut frame.interactive.enabled, "interactive resolution")
+                    .on_hover_text(
+                        "while the camera moves or a slider drags, and a full frame takes over 50 ms, render at 1/2 or 1/4 scale",
+                    );
+                ui.label(frame.interactive.readout());
+            });
             ui.checkbox(frame.profile, "profile stages").on_hover_text(if frame.timestamps {
                 "GPU timestamps per stage and per post pass (read a frame or two late)"
             } else {

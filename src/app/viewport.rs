@@ -126,17 +126,25 @@ impl ToonApp {
         let submitted_before = self.renderer.submissions;
         // Profiling: GPU timestamps read back a frame or two late where the adapter has them;
         // elsewhere each stage is submitted and waited for alone.
-        self.renderer.timing = self.profile && self.renderer.has_timestamps();
+        let timing = self.profile && self.renderer.has_timestamps();
+        if timing && !self.renderer.timing {
+            // Turning profiling on measures the whole frame once, even if nothing changes.
+            self.renderer.invalidate();
+        }
+        self.renderer.timing = timing;
         let measured = if self.profile && !self.renderer.has_timestamps() {
             let (stats, times) = self.renderer.render_timed(&camera);
             self.stats = stats;
             Some(times)
         } else {
-            let before = self.renderer.frame_id;
             self.stats = self.renderer.render(&camera);
-            let times = self.renderer.gpu_times().filter(|_| self.profile);
-            // A repaint that submitted nothing measured nothing new.
-            times.filter(|_| self.renderer.frame_id != before)
+            let times = self.renderer.new_gpu_times().filter(|_| self.profile);
+            if self.renderer.gpu_times_pending() {
+                // Come back for the timestamps on their way.
+                ui.ctx()
+                    .request_repaint_after(std::time::Duration::from_millis(10));
+            }
+            times
         };
         if let Some(times) = measured {
             self.stage_history.push_back(times);

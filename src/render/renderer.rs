@@ -487,10 +487,16 @@ impl Renderer {
         self.timer.is_some()
     }
 
-    /// The latest GPU timestamps read back (a frame or two late; never waits): per stage, per post
-    /// node (named, 0 for nodes that did not run), then ("chain", the sum).
-    pub fn gpu_times(&mut self) -> Option<StageTimes> {
-        let measured = self.timer.as_mut()?.poll(&self.gpu)?.clone();
+    /// The GPU timestamps read back since the last call, if any arrived (a frame or two late; never
+    /// waits): per stage, per post node (named, 0 for nodes that did not run), then ("chain", the
+    /// sum). Stages the new frames did not run keep their last times.
+    pub fn new_gpu_times(&mut self) -> Option<StageTimes> {
+        let timer = self.timer.as_mut()?;
+        let seen = timer.results;
+        let measured = timer.poll(&self.gpu)?.clone();
+        if timer.results == seen {
+            return None;
+        }
         let mut times = StageTimes {
             post: Vec::new(),
             ..measured.clone()
@@ -503,6 +509,12 @@ impl Renderer {
         }
         times.post.push(("chain".into(), chain));
         Some(times)
+    }
+
+    /// Timestamps of a submitted frame are still on their way back (a host shows them on a later
+    /// frame: it should come back for them).
+    pub fn gpu_times_pending(&self) -> bool {
+        self.timer.as_ref().is_some_and(GpuTimer::pending)
     }
 
     /// GPU objects created on this renderer's device so far.

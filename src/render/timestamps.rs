@@ -159,6 +159,11 @@ impl GpuTimer {
             });
     }
 
+    /// Some frame's timestamps are still on their way back.
+    pub fn pending(&self) -> bool {
+        (self.readbacks.iter()).any(|r| r.state.load(Ordering::Acquire) == MAPPING)
+    }
+
     /// Picks up every result that arrived (never waits) and returns the latest times.
     pub fn poll(&mut self, gpu: &Gpu) -> Option<&StageTimes> {
         let _ = gpu.device.poll(wgpu::PollType::Poll);
