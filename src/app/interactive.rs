@@ -52,13 +52,14 @@ impl InteractiveScale {
         self.full_ms = Some(ms);
     }
 
-    /// The frame panel's readout: "rendering at 50%", and the full frame's cost once measured.
+    /// The frame panel's readout ("rendering at 50%"), short so that it never widens the panel.
     pub fn readout(&self) -> String {
-        let at = format!("rendering at {}%", 100 / self.scale.max(1));
-        match self.full_ms {
-            Some(ms) => format!("{at} (full {ms:.0} ms)"),
-            None => at,
-        }
+        format!("rendering at {}%", 100 / self.scale.max(1))
+    }
+
+    /// What the last full frame of an interaction took, once measured.
+    pub fn full_frame_ms(&self) -> Option<f32> {
+        self.full_ms
     }
 }
 

@@ -281,7 +281,11 @@ pub fn show(ui: &mut egui::Ui, scene: &mut Scene, frame: FramePanel<'_>) -> bool
                     .on_hover_text(
                         "while the camera moves or a slider drags, and a full frame takes over 50 ms, render at 1/2 or 1/4 scale",
                     );
-                ui.label(frame.interactive.readout());
+                let full = match frame.interactive.full_frame_ms() {
+                    Some(ms) => format!("a full frame took {ms:.0} ms"),
+                    None => "no interaction measured yet".into(),
+                };
+                ui.label(frame.interactive.readout()).on_hover_text(full);
             });
             ui.checkbox(frame.profile, "profile stages").on_hover_text(if frame.timestamps {
                 "GPU timestamps per stage and per post pass (read a frame or two late)"

@@ -209,8 +209,7 @@ pub(super) fn overhead_report(timings: &[(f32, f32)]) -> Option<String> {
     let render = median(steady.iter().map(|t| t.1).collect());
     let overhead = frame - render;
     Some(format!(
-        "editor frames: {} measured; median frame {frame:.1} ms, renderer {render:.1} ms, editor overhead {overhead:.1} ms ({:.0}% of the renderer; goal <= 10%)",
+        "editor frames: {} measured; median frame {frame:.1} ms, renderer {render:.1} ms, editor beyond the renderer {overhead:.1} ms (compare with the floor, `cargo run --release --example editor_floor`; goal <= 1.5x)",
         steady.len(),
-        100.0 * overhead / render.max(1e-3)
     ))
 }

@@ -136,7 +136,11 @@ pub fn run_editor(size: (u32, u32), frames: usize) -> Result<String, CliError> {
     let orbit = phase(&mut h, frames, |h, i| {
         h.hover_at(centre + egui::vec2(4.0 * (i % 40) as f32, 0.0));
     });
-    let interactive = h.state().interactive.readout();
+    let interactive = format!(
+        "{} while dragging (a full frame took {:.0} ms)",
+        h.state().interactive.readout(),
+        h.state().interactive.full_frame_ms().unwrap_or(0.0)
+    );
     h.drop_at(centre);
     h.step();
 

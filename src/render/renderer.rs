@@ -467,6 +467,13 @@ impl Renderer {
         }
     }
 
+    /// When timing: the timestamp the frame's first span starts from.
+    fn start_timing(&mut self, encoder: &mut wgpu::CommandEncoder) {
+        if let Some(timer) = self.timer.as_mut().filter(|_| self.timing) {
+            timer.start(encoder);
+        }
+    }
+
     /// Records `stage` and, when timing, the timestamp that ends it.
     fn record_timed_stage(
         &mut self,
@@ -653,6 +660,7 @@ impl Renderer {
                 None => return stats,
                 Some(from) if self.settings.view == View::Final => {
                     let mut encoder = self.encoder("Renderer::render_post");
+                    self.start_timing(&mut encoder);
                     self.record_post_from(&mut encoder, from);
                     self.submit(encoder);
                     self.last = Some((key, stats));
@@ -663,6 +671,7 @@ impl Renderer {
         }
         let (visible, stats) = self.prepare(camera);
         let mut encoder = self.encoder("Renderer::render");
+        self.start_timing(&mut encoder);
         for stage in [Stage::Scene, Stage::Sky, Stage::Overlay] {
             self.record_timed_stage(&mut encoder, stage, &visible, camera.eye);
         }

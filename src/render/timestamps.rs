@@ -112,15 +112,21 @@ impl GpuTimer {
         (self.readbacks.iter()).position(|r| r.state.load(Ordering::Acquire) == FREE)
     }
 
-    /// Marks the end of `span` in `encoder` (and the frame's start, before the first).
-    pub fn mark(&mut self, encoder: &mut wgpu::CommandEncoder, span: Span) {
-        // No free buffer to read into, or the set is full: this frame is not timed.
-        if self.free_readback().is_none() || self.spans.len() + 2 > CAPACITY as usize {
+    /// Marks the start of the frame's first span in `encoder`.
+    pub fn start(&mut self, encoder: &mut wgpu::CommandEncoder) {
+        // No free buffer to read into: this frame is not timed.
+        if self.free_readback().is_none() {
             return;
         }
-        if !self.started {
-            encoder.write_timestamp(&self.set, 0);
-            self.started = true;
+        self.spans.clear();
+        encoder.write_timestamp(&self.set, 0);
+        self.started = true;
+    }
+
+    /// Marks the end of `span` (it began where the last span ended, or at `start`).
+    pub fn mark(&mut self, encoder: &mut wgpu::CommandEncoder, span: Span) {
+        if !self.started || self.spans.len() + 2 > CAPACITY as usize {
+            return;
         }
         self.spans.push(span);
         encoder.write_timestamp(&self.set, self.spans.len() as u32);
