@@ -122,6 +122,11 @@ impl ToonApp {
         self.renderer
             .resize(pixels.0.div_ceil(scale), pixels.1.div_ceil(scale));
         let camera = self.orbit.camera();
+        if self.timings.is_some() {
+            // Measuring: let the GPU finish what was submitted before (the last frame's copy for
+            // egui), so the renderer's share below is its own work only.
+            self.renderer.gpu.wait();
+        }
         let started = Instant::now();
         let submitted_before = self.renderer.submissions;
         // Profiling: GPU timestamps read back a frame or two late where the adapter has them;
