@@ -233,7 +233,7 @@ fn camera_time_and_view_changes_match_a_frame_from_scratch() {
 }
 
 #[test]
-fn a_toggle_reruns_the_chain_and_nothing_else() {
+fn a_toggle_reruns_the_chain_from_that_node_and_nothing_else() {
     let mut s = session();
     let drawn = s.renderer.post.passes_drawn;
     let scenes = s.renderer.scene_builds;
@@ -241,15 +241,20 @@ fn a_toggle_reruns_the_chain_and_nothing_else() {
     assert!(s.doc.scene().post[2].shader.ends_with("fxaa.wgsl"));
     assert!(s.doc.edit_chain(ChainEdit::Toggle(2)));
     let image = s.frame();
-    let enabled = s.doc.scene().post.iter().filter(|p| p.enabled).count();
     assert_eq!(
         s.renderer.post.passes_drawn - drawn,
-        enabled,
-        "the chain ran once"
+        0,
+        "disabling the last pass re-runs nothing before it"
     );
     s.assert_as_from_scratch(&image, "disabling the last pass");
+    let drawn = s.renderer.post.passes_drawn;
     assert!(s.doc.edit_chain(ChainEdit::Toggle(2)));
     let image = s.frame();
+    assert_eq!(
+        s.renderer.post.passes_drawn - drawn,
+        1,
+        "enabling the last pass again runs it alone"
+    );
     assert_eq!(
         s.renderer.scene_builds, scenes,
         "a toggle rebuilt the scene"

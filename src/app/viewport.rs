@@ -22,6 +22,7 @@ pub struct Viewport {
     /// The renderer's frame id when its frame was last copied: a repaint that changed nothing
     /// copies nothing.
     copied: Option<u64>,
+    staging: Option<(wgpu::Texture, wgpu::TextureView)>,
 }
 
 impl Viewport {
@@ -30,6 +31,7 @@ impl Viewport {
             present: PresentPass::new(device, UI_FORMAT, true),
             shown: None,
             copied: None,
+            staging: None,
         }
     }
 
@@ -92,8 +94,34 @@ impl Viewport {
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("Viewport::present"),
             });
+        // The present pass samples a copy, never the renderer's own outputs: on wgpu's GL backend,
+        // sampling the chain's last output here made a later frame that re-ran the chain from a
+        // middle node show the chain as before (3 of 12 runs of the editor's reorder test).
+        let out = renderer.output_texture();
+        let staging_stale = self
+            .staging
+            .as_ref()
+            .is_none_or(|(t, _)| (t.width(), t.height()) != (out.width(), out.height()));
+        if staging_stale {
+            let t = rs.device.create_texture(&wgpu::TextureDescriptor {
+                label: Some("Viewport::staging"),
+                size: out.size(),
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: out.format(),
+                usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+                view_formats: &[],
+            });
+            let v = t.create_view(&Default::default());
+            self.staging = Some((t, v));
+        }
+        let Some((staging, staging_view)) = self.staging.as_ref() else {
+            unreachable!("set above")
+        };
+        encoder.copy_texture_to_texture(out.as_image_copy(), staging.as_image_copy(), out.size());
         self.present
-            .record(&rs.device, &mut encoder, renderer.output_view(), view);
+            .record(&rs.device, &mut encoder, staging_view, view);
         rs.queue.submit([encoder.finish()]);
         *id
     }

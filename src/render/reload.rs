@@ -6,7 +6,7 @@
 //! | a shader file                     | recompiles each pass made of it (itself or an import), and each pass whose last build failed |
 //! | the scene, assets, objects        | rebuilds the scene's GPU side (shaders are kept)         |
 //! | ramp stops                        | rewrites the ramp atlas                                  |
-//! | the chain's order or entries      | re-runs the entries (pipelines are cached by shader); the frame re-runs the chain, not the scene |
+//! | the chain's order or entries      | re-runs the entries (pipelines are cached by shader); the frame re-runs the chain from the first changed node |
 //! | a parameter value                 | one `write_buffer` on that node's parameter buffer       |
 //!
 //! Compiles run on worker threads (under `compile::COMPILE_BUDGET`). With a wake callback
@@ -217,12 +217,10 @@ impl Renderer {
             self.update_ramps(inputs);
             self.stale.scene = true;
         }
-        if changes.chain.is_some() {
+        if let Some(first) = changes.chain {
             self.set_post_entries(inputs.library, &inputs.scene.post);
-            // The whole chain, not the chain from the first changed node: that was tried, and on GL
-            // the editor's reorder test then showed the chain as before a move in 2 of 12 runs (not
-            // understood yet). The scene pass is not re-run either way.
-            self.stale.post_from(0);
+            // The chain from the first changed node, over the outputs before it; not the scene.
+            self.stale.post_from(first);
         } else {
             for (node, name) in &changes.params {
                 if let Some(value) = inputs
