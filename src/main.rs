@@ -55,7 +55,7 @@ enum Command {
         #[arg(long, value_name = "DIR", requires = "from_png", value_parser = cli::parse_path)]
         project: Option<PathBuf>,
         /// The view: final, lit, ambient, directional, point, spot, albedo, normals, depth, ids,
-        /// ramp-coords, edges, silhouettes, silhouette-wireframe, wireframe, normal-lines,
+        /// ramp-coords, shadows, rim, edges, silhouettes, silhouette-wireframe, wireframe, normal-lines,
         /// wireframe-normals (default: final, or the screenshot's with --from-png).
         #[arg(long, value_parser = cli::parse_view)]
         view: Option<View>,
@@ -65,6 +65,9 @@ enum Command {
         /// Switch normal mapping on or off globally.
         #[arg(long, default_value = "on", value_parser = ["on", "off"])]
         normal_maps: String,
+        /// Cast shadows from the lights that ask for them (`shadows: true`), or none at all.
+        #[arg(long, default_value = "on", value_parser = ["on", "off"])]
+        shadows: String,
         /// sky, transparent (PNG with alpha) or #RRGGBB.
         #[arg(long, value_parser = cli::parse_background)]
         background: Option<Background>,
@@ -136,6 +139,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
             view,
             camera,
             normal_maps,
+            shadows,
             background,
             mesh,
             allow_outside,
@@ -154,6 +158,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
             camera,
             settings: RenderSettings {
                 normal_maps: normal_maps == "on",
+                shadows: shadows == "on",
                 background,
                 ..RenderSettings::default()
             },

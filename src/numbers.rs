@@ -124,6 +124,22 @@ pub fn bias<'de, D: Deserializer<'de>>(d: D) -> Result<f32, D::Error> {
     in_range(f32::deserialize(d)?, -1.0, 1.0, false, "a depth bias")
 }
 
+/// A fraction: in [0, 1] (rim width, feather).
+pub fn unit<'de, D: Deserializer<'de>>(d: D) -> Result<f32, D::Error> {
+    in_range(f32::deserialize(d)?, 0.0, 1.0, false, "a value")
+}
+
+/// A shift of a ramp coordinate: in [-1, 1].
+pub fn shift<'de, D: Deserializer<'de>>(d: D) -> Result<f32, D::Error> {
+    in_range(
+        f32::deserialize(d)?,
+        -1.0,
+        1.0,
+        false,
+        "a ramp-coordinate shift",
+    )
+}
+
 /// Vectors of any finite numbers (post parameters).
 pub fn finite_array<'de, D: Deserializer<'de>, const N: usize>(d: D) -> Result<[f32; N], D::Error>
 where

@@ -36,6 +36,7 @@ pub const BUILTIN_FILES: &[(&str, &[u8])] = builtin_files![
     "shaders/post/posterize.wgsl",
     "shaders/post/fxaa.wgsl",
     "shaders/scene/toon.wgsl",
+    "shaders/scene/shadow.wgsl",
     "shaders/scene/sky.wgsl",
     "shaders/scene/present.wgsl",
     "shaders/scene/silhouette_extract.wgsl",

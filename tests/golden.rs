@@ -145,6 +145,7 @@ fn normal_mapping_visibly_changes_the_castle() {
             view: View::Lit,
             normal_maps: true,
             background: None,
+            ..Default::default()
         },
     );
     let off = render(
@@ -154,6 +155,7 @@ fn normal_mapping_visibly_changes_the_castle() {
             view: View::Lit,
             normal_maps: false,
             background: None,
+            ..Default::default()
         },
     );
     assert_golden("castle_normal_maps_on", &on);
@@ -217,6 +219,7 @@ fn three_band_ramp_gives_exactly_three_colours() {
             view: View::Lit,
             normal_maps: false,
             background: Some(Background::Color([0.0; 3])),
+            ..Default::default()
         },
     );
     let (w, h) = image.dimensions();
@@ -250,6 +253,7 @@ fn transparent_background_has_alpha() {
             view: View::Final,
             normal_maps: true,
             background: Some(Background::Transparent),
+            ..Default::default()
         },
     );
     assert_eq!(
@@ -273,6 +277,7 @@ fn solid_background_colour() {
             view: View::Final,
             normal_maps: true,
             background: Some(Background::Color([1.0, 0.0, 1.0])),
+            ..Default::default()
         },
     );
     assert_eq!(image.get_pixel(2, 2).0, [255, 0, 255, 255]);

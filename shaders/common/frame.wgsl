@@ -10,7 +10,7 @@ struct Frame {
     eye: vec4<f32>,
     // x: view mode, y: normal maps on (global), z: attenuation ramp row, w: ramp rows in the atlas
     mode: vec4<u32>,
-    // directional, point, spot light counts
+    // directional, point, spot light counts; w: shadows on (1) or off (0)
     counts: vec4<u32>,
     // x: near, y: far, z: time in seconds (the clock; reloads do not move it), w: unused
     depth_range: vec4<f32>,

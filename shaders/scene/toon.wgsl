@@ -1,7 +1,9 @@
 // The scene pass: the reference's ramp lighting (ambient + directional + point + spot, each clamped
-// and looked up in a 1D shade ramp, then summed), normal mapping, and the debug views.
+// and looked up in a 1D shade ramp, then summed), cast shadows inside the ramp coordinate, a rim
+// light, normal mapping, and the debug views.
 // Writes lit colour to target 0 and the view-space normal to target 1.
-// Mirrors: src/render/uniforms.rs (FrameUniforms, LightsUniform, MaterialUniform, ObjectUniform).
+// Mirrors: src/render/uniforms.rs (FrameUniforms, LightsUniform, ShadowsUniform, MaterialUniform,
+// ObjectUniform).
 
 #import toonbox::frame::Frame
 
@@ -18,19 +20,40 @@ struct Lights {
     spot: array<SpotLight, 16>,
 };
 
+// params: x: the part of the layer the map fills, y: normal-offset bias, z: the array's side
+struct ShadowSlice { view_proj: mat4x4<f32>, params: vec4<f32> };
+
+struct Shadows {
+    // Bit i: light i of the type (x directional, y point, z spot) has a shadow map.
+    enabled: vec4<u32>,
+    // Bit i: light i's map is read with the PCF filter.
+    pcf: vec4<u32>,
+    // The first slice of each light, four to a vec4 (a point light's six faces follow it).
+    directional: array<vec4<u32>, 2>,
+    point: array<vec4<u32>, 4>,
+    spot: array<vec4<u32>, 4>,
+    slices: array<ShadowSlice, 32>,
+};
+
 struct Material {
     // rgb: linear albedo colour; w: 1 when an albedo texture multiplies it
     albedo: vec4<f32>,
     // ka, kd, ks, shininess n
     coeffs: vec4<f32>,
-    // diffuse ramp row, specular ramp row
+    // diffuse ramp row, specular ramp row, rim ramp row
     ramps: vec4<u32>,
+    // shading shift, specular shift, feather, rim on (1) or off (0)
+    shading: vec4<f32>,
+    // rim colour (linear), rim power
+    rim: vec4<f32>,
+    // rim width, rim mask (0 none, 1 toward the light, 2 up)
+    rim_shape: vec4<f32>,
 };
 
 struct Object {
     model: mat4x4<f32>,
     normal_matrix: mat4x4<f32>,
-    // x: normal mapping on for this object, y: object id
+    // x: normal mapping on for this object, y: object id, z: receives shadows
     flags: vec4<u32>,
 };
 
@@ -39,6 +62,9 @@ struct Object {
 @group(0) @binding(2) var ramp_atlas: texture_2d<f32>;
 @group(0) @binding(3) var ramp_sampler: sampler;
 @group(0) @binding(4) var material_sampler: sampler;
+@group(0) @binding(5) var<uniform> shadows: Shadows;
+@group(0) @binding(6) var shadow_maps: texture_depth_2d_array;
+@group(0) @binding(7) var shadow_sampler: sampler_comparison;
 @group(1) @binding(0) var<uniform> material: Material;
 @group(1) @binding(1) var albedo_map: texture_2d<f32>;
 @group(1) @binding(2) var normal_map: texture_2d<f32>;
@@ -55,6 +81,10 @@ const MODE_NORMALS: u32 = 6u;
 const MODE_DEPTH: u32 = 7u;
 const MODE_IDS: u32 = 8u;
 const MODE_RAMP_COORDS: u32 = 9u;
+const MODE_SHADOWS: u32 = 10u;
+const MODE_RIM: u32 = 11u;
+const RIM_MASK_LIGHT: f32 = 1.0;
+const RIM_MASK_UP: f32 = 2.0;
 
 // A distinct colour per object id (a hash of the id), in linear RGB.
 fn id_color(id: u32) -> vec3<f32> {
@@ -74,6 +104,9 @@ struct VertexInput {
 // read from uniforms: lavapipe specialises (re-JITs) shaders on uniform values that steer control
 // flow, which cost seconds per frame and leaked memory. x: view mode, y: normal mapping on,
 // z/w: point and spot light counts (the directional count rides in the mode's high bits).
+// `shadowing`: which lights' shadows this object receives (x: directional bits, y: point, z: spot)
+// and, in w, which of all of them filter (PCF) packed 8 | 12 | 12. `shading`: the material's
+// feather, rim on, rim mask.
 struct VertexOutput {
     // Invariant: the depth pre-pass and the shading pass must compute bit-identical depth.
     @builtin(position) @invariant clip: vec4<f32>,
@@ -82,6 +115,8 @@ struct VertexOutput {
     @location(2) uv: vec2<f32>,
     @location(3) tangent: vec4<f32>,
     @location(4) @interpolate(flat) control: vec4<u32>,
+    @location(5) @interpolate(flat) shadowing: vec4<u32>,
+    @location(6) @interpolate(flat) shading: vec4<f32>,
 };
 
 struct FragmentOutput {
@@ -102,6 +137,10 @@ fn vs_main(in: VertexInput) -> VertexOutput {
     out.tangent = vec4<f32>((object.model * vec4<f32>(in.tangent.xyz, 0.0)).xyz, in.tangent.w);
     let normal_mapping = u32((object.flags.x != 0u) & (frame.mode.y != 0u));
     out.control = vec4<u32>(frame.mode.x | (frame.counts.x << 8u), normal_mapping, frame.counts.y, frame.counts.z);
+    let receives = select(0u, 0xffffffffu, (object.flags.z != 0u) & (frame.counts.w != 0u));
+    let pcf = (shadows.pcf.x & 0xffu) | ((shadows.pcf.y & 0xfffu) << 8u) | ((shadows.pcf.z & 0xfffu) << 20u);
+    out.shadowing = vec4<u32>(shadows.enabled.xyz & vec3<u32>(receives), pcf);
+    out.shading = vec4<f32>(material.shading.z, material.shading.w, material.rim_shape.y, 0.0);
     return out;
 }
 
@@ -113,14 +152,124 @@ fn ramp(row: u32, u: f32) -> vec3<f32> {
     return select(texel, vec3<f32>(t), row == NO_RAMP);
 }
 
-// One light's Phong terms through the ramps: ramp(clamp(N·L))·Kd·Ic + ramp(clamp((R·V)^n))·Ks·Ic.
-fn shade(n: vec3<f32>, l: vec3<f32>, v: vec3<f32>, ic: vec3<f32>, kd: vec3<f32>) -> vec3<f32> {
+// ramp(u) averaged over [u - feather/2, u + feather/2]: a band edge `feather` wide instead of
+// razor-hard (exact for one edge inside the window: the edge is found by bisection).
+fn ramp_feathered(row: u32, u: f32, feather: f32) -> vec3<f32> {
+    let a = ramp(row, u - 0.5 * feather);
+    let b = ramp(row, u + 0.5 * feather);
+    if feather <= 0.0 || all(a == b) {
+        return ramp(row, u);
+    }
+    var lo = u - 0.5 * feather;
+    var hi = u + 0.5 * feather;
+    for (var i = 0u; i < 7u; i++) {
+        let mid = 0.5 * (lo + hi);
+        if all(ramp(row, mid) == a) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let edge = 0.5 * (lo + hi);
+    return mix(a, b, clamp((u + 0.5 * feather - edge) / feather, 0.0, 1.0));
+}
+
+// One light's Phong terms through the ramps, its shadow term s inside the coordinates:
+// ramp(s·clamp(N·L + shift))·Kd·Ic + ramp(s·clamp((R·V)^n + shift))·Ks·Ic. A shadowed pixel (s = 0)
+// takes each ramp's first band.
+fn shade(n: vec3<f32>, l: vec3<f32>, v: vec3<f32>, ic: vec3<f32>, kd: vec3<f32>, s: f32, feather: f32) -> vec3<f32> {
     let nl = dot(n, l);
-    let diffuse = ramp(material.ramps.x, nl) * kd * ic;
+    let u = clamp(nl + material.shading.x, 0.0, 1.0) * s;
+    let diffuse = ramp_feathered(material.ramps.x, u, feather) * kd * ic;
     let r = reflect(-l, n);
     let rv = pow(max(dot(r, v), 0.0), material.coeffs.w);
-    let specular = select(vec3<f32>(0.0), ramp(material.ramps.y, rv) * material.coeffs.z * ic, nl > 0.0);
+    let us = clamp(rv + material.shading.y, 0.0, 1.0) * s;
+    let specular = select(vec3<f32>(0.0), ramp_feathered(material.ramps.y, us, feather) * material.coeffs.z * ic, nl > 0.0);
     return diffuse + specular;
+}
+
+// 1 where `world` is lit in shadow slice `slice`, 0 where a caster is nearer the light (between
+// for PCF). A point outside the map is lit: nothing there casts.
+fn shadow_term(slice: u32, world: vec3<f32>, pcf: bool) -> f32 {
+    let s = shadows.slices[slice];
+    let clip = s.view_proj * vec4<f32>(world, 1.0);
+    let ndc = clip.xyz / clip.w;
+    let uv01 = vec2<f32>(ndc.x * 0.5 + 0.5, 0.5 - ndc.y * 0.5);
+    let outside = clip.w <= 0.0 || any(uv01 < vec2<f32>(0.0)) || any(uv01 > vec2<f32>(1.0));
+    let depth = clamp(ndc.z, 0.0, 1.0);
+    let side = s.params.z;
+    let uv = uv01 * s.params.x;
+    var lit: f32;
+    if pcf {
+        // Four bilinear comparisons half a texel apart: a 3×3-texel tent.
+        let t = 0.5 / side;
+        lit = 0.25 * (textureSampleCompareLevel(shadow_maps, shadow_sampler, uv + vec2<f32>(-t, -t), slice, depth)
+            + textureSampleCompareLevel(shadow_maps, shadow_sampler, uv + vec2<f32>(t, -t), slice, depth)
+            + textureSampleCompareLevel(shadow_maps, shadow_sampler, uv + vec2<f32>(-t, t), slice, depth)
+            + textureSampleCompareLevel(shadow_maps, shadow_sampler, uv + vec2<f32>(t, t), slice, depth));
+    } else {
+        // A texel's centre: the bilinear comparison there reads that texel alone (hard edges).
+        let centre = (floor(uv * side) + 0.5) / side;
+        lit = textureSampleCompareLevel(shadow_maps, shadow_sampler, centre, slice, depth);
+    }
+    return select(lit, 1.0, outside);
+}
+
+// The receiver moved along its surface normal by the light's bias (against acne).
+fn biased(slice: u32, world: vec3<f32>, normal: vec3<f32>) -> vec3<f32> {
+    return world + normal * shadows.slices[slice].params.y;
+}
+
+fn directional_shadow(i: u32, bits: vec4<u32>, world: vec3<f32>, normal: vec3<f32>) -> f32 {
+    if (bits.x & (1u << i)) == 0u {
+        return 1.0;
+    }
+    let slice = shadows.directional[i / 4u][i % 4u];
+    return shadow_term(slice, biased(slice, world, normal), (bits.w & (1u << i)) != 0u);
+}
+
+fn spot_shadow(i: u32, bits: vec4<u32>, world: vec3<f32>, normal: vec3<f32>) -> f32 {
+    if (bits.z & (1u << i)) == 0u {
+        return 1.0;
+    }
+    let slice = shadows.spot[i / 4u][i % 4u];
+    return shadow_term(slice, biased(slice, world, normal), (bits.w & (1u << (20u + i))) != 0u);
+}
+
+// A point light's face: the major axis of the direction from the light (+X, -X, +Y, -Y, +Z, -Z).
+fn cube_face(d: vec3<f32>) -> u32 {
+    let a = abs(d);
+    if a.x >= a.y && a.x >= a.z {
+        return select(1u, 0u, d.x > 0.0);
+    }
+    if a.y >= a.z {
+        return select(3u, 2u, d.y > 0.0);
+    }
+    return select(5u, 4u, d.z > 0.0);
+}
+
+fn point_shadow(i: u32, bits: vec4<u32>, world: vec3<f32>, normal: vec3<f32>, light: vec3<f32>) -> f32 {
+    if (bits.y & (1u << i)) == 0u {
+        return 1.0;
+    }
+    let first = shadows.point[i / 4u][i % 4u];
+    let p = biased(first, world, normal);
+    return shadow_term(first + cube_face(p - light), p, (bits.w & (1u << (8u + i))) != 0u);
+}
+
+// The rim coordinate: 0 where n·v ≥ width, rising to 1 at the silhouette, shaped by the power and
+// masked toward the first directional light or upward.
+fn rim_coordinate(n: vec3<f32>, v: vec3<f32>, mask: f32, directional_count: u32) -> f32 {
+    let width = max(material.rim_shape.x, 1e-4);
+    let edge = clamp((width - max(dot(n, v), 0.0)) / width, 0.0, 1.0);
+    var u = pow(edge, material.rim.w);
+    if mask == RIM_MASK_LIGHT {
+        let l = select(vec3<f32>(0.0, 1.0, 0.0), normalize(-lights.directional[0].direction.xyz), directional_count > 0u);
+        u *= clamp(dot(n, l), 0.0, 1.0);
+    } else if mask == RIM_MASK_UP {
+        u *= clamp(n.y, 0.0, 1.0);
+    }
+    return u;
 }
 
 fn attenuation(atten: vec4<f32>, d: f32) -> f32 {
@@ -137,6 +286,8 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front: bool) -> FragmentOutp
     if !front {
         n = -n;
     }
+    // The surface normal before normal mapping: shadow lookups move the receiver along it.
+    let surface = n;
     if in.control.y != 0u {
         let t = normalize(in.tangent.xyz - n * dot(n, in.tangent.xyz));
         let b = in.tangent.w * cross(n, t);
@@ -146,15 +297,21 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front: bool) -> FragmentOutp
     let v = normalize(frame.eye.xyz - in.world);
     let mode = in.control.x & 0xffu;
     let kd = albedo * material.coeffs.y;
+    let feather = in.shading.x;
+    let bits = in.shadowing;
+    let directional_count = in.control.x >> 8u;
+    // Each light type's shadow terms, multiplied (the `shadows` view).
+    var shadowed = vec3<f32>(1.0);
 
     var color = vec3<f32>(0.0);
     if mode == MODE_ALL || mode == MODE_AMBIENT {
         color += lights.ambient.rgb * material.coeffs.x * albedo;
     }
     if mode == MODE_ALL || mode == MODE_DIRECTIONAL {
-        for (var i = 0u; i < (in.control.x >> 8u); i++) {
+        for (var i = 0u; i < directional_count; i++) {
             let light = lights.directional[i];
-            color += shade(n, normalize(-light.direction.xyz), v, light.color.rgb, kd);
+            let s = directional_shadow(i, bits, in.world, surface);
+            color += shade(n, normalize(-light.direction.xyz), v, light.color.rgb, kd, s, feather);
         }
     }
     if mode == MODE_ALL || mode == MODE_POINT {
@@ -162,8 +319,10 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front: bool) -> FragmentOutp
             let light = lights.point[i];
             let to_light = light.position.xyz - in.world;
             let d = length(to_light);
-            let ic = ramp(frame.mode.z, attenuation(light.atten, d)) * light.color.rgb;
-            color += shade(n, to_light / max(d, 1e-6), v, ic, kd);
+            // The shadow scales the attenuation coordinate too: the light's own first band.
+            let s = point_shadow(i, bits, in.world, surface, light.position.xyz);
+            let ic = ramp(frame.mode.z, clamp(attenuation(light.atten, d), 0.0, 1.0) * s) * light.color.rgb;
+            color += shade(n, to_light / max(d, 1e-6), v, ic, kd, s, feather);
         }
     }
     if mode == MODE_ALL || mode == MODE_SPOT {
@@ -175,12 +334,38 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front: bool) -> FragmentOutp
             let facing = dot(-normalize(light.direction.xyz), l);
             let inside = facing >= light.direction.w;
             let a = select(0.0, pow(max(facing, 0.0), light.atten.w) * attenuation(light.atten, d), inside);
-            let ic = ramp(frame.mode.z, a) * light.color.rgb;
-            color += shade(n, l, v, ic, kd);
+            let s = spot_shadow(i, bits, in.world, surface);
+            let ic = ramp(frame.mode.z, clamp(a, 0.0, 1.0) * s) * light.color.rgb;
+            color += shade(n, l, v, ic, kd, s, feather);
         }
     }
+    var rim = vec3<f32>(0.0);
+    if in.shading.y > 0.0 && (mode == MODE_ALL || mode == MODE_RIM) {
+        let u = rim_coordinate(n, v, in.shading.z, directional_count);
+        rim = ramp(material.ramps.z, u) * material.rim.rgb;
+        color += rim;
+    }
     let view_normal = normalize((frame.view * vec4<f32>(n, 0.0)).xyz);
-    if mode == MODE_ALBEDO {
+    if mode == MODE_SHADOWS {
+        // Each light type's shadow term (1 lit, 0 shadowed), multiplied over its lights:
+        // red directional, green point, blue spot; white is lit by all.
+        for (var i = 0u; i < directional_count; i++) {
+            shadowed.x *= directional_shadow(i, bits, in.world, surface);
+        }
+        for (var i = 0u; i < in.control.z; i++) {
+            shadowed.y *= point_shadow(i, bits, in.world, surface, lights.point[i].position.xyz);
+        }
+        for (var i = 0u; i < in.control.w; i++) {
+            // Only inside the cone, where the spot gives light at all.
+            let light = lights.spot[i];
+            let facing = dot(-normalize(light.direction.xyz), normalize(light.position.xyz - in.world));
+            let s = spot_shadow(i, bits, in.world, surface);
+            shadowed.z *= select(1.0, s, facing >= light.direction.w);
+        }
+        color = pow(shadowed, vec3<f32>(2.2));
+    } else if mode == MODE_RIM {
+        color = rim;
+    } else if mode == MODE_ALBEDO {
         color = albedo;
     } else if mode == MODE_NORMALS {
         // Shown as an image: encode -1..1 as 0..1 and undo the sRGB target's encoding.

@@ -109,6 +109,8 @@ fn lights(ui: &mut egui::Ui, scene: &mut Scene) -> bool {
                 direction: Vec3::new(-0.5, -1.0, -0.3),
                 color: [1.0; 3],
                 intensity: 0.8,
+                shadows: true,
+                shadow_map: Default::default(),
             });
             changed = true;
         }
@@ -122,6 +124,8 @@ fn lights(ui: &mut egui::Ui, scene: &mut Scene) -> bool {
                     kl: 0.2,
                     kq: 0.1,
                 },
+                shadows: false,
+                shadow_map: Default::default(),
             });
             changed = true;
         }
@@ -134,6 +138,8 @@ fn lights(ui: &mut egui::Ui, scene: &mut Scene) -> bool {
                 attenuation: Attenuation::default(),
                 exponent: 4.0,
                 cone_deg: 25.0,
+                shadows: false,
+                shadow_map: Default::default(),
             });
             changed = true;
         }

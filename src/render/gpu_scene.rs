@@ -9,13 +9,14 @@ use glam::{Mat4, Vec3};
 use super::context::Gpu;
 use super::gpu_util::{buffer, upload_image};
 use super::scene_pass::ScenePass;
+use super::shadow_pass::ShadowMaps;
 use super::uniforms::{
     FrameUniforms, LightsUniform, MaterialUniform, NO_RAMP, OBJECT_STRIDE, ObjectUniform,
 };
 use crate::diagnostic::{Diagnostic, Severity};
 use crate::scene::assets::{Image, SceneAssets};
 use crate::scene::ramp::RAMP_WIDTH;
-use crate::scene::{Albedo, Scene, srgb_to_linear};
+use crate::scene::{Albedo, RimMask, Scene, srgb_to_linear};
 
 pub struct GpuMesh {
     pub vertices: wgpu::Buffer,
@@ -42,6 +43,7 @@ pub struct GpuObject {
     pub normal_mapping: bool,
     /// The scene hides it (drawn never, culled or not).
     pub hidden: bool,
+    pub cast_shadows: bool,
 }
 
 pub struct GpuScene {
@@ -57,6 +59,8 @@ pub struct GpuScene {
     pub ramp_rows: u32,
     /// The ramp atlas (one row per ramp, in the scene's ramp-name order).
     ramp_atlas: wgpu::TextureView,
+    /// The lights' shadow maps (drawn by `ShadowPass`, read by the scene pass).
+    pub shadow_maps: ShadowMaps,
     /// Triangles drawn when every object is visible.
     pub triangles: u64,
     /// What the device's limits changed (textures downscaled, ramps beyond the atlas).
@@ -229,6 +233,7 @@ impl GpuScene {
                 .normal_map
                 .as_deref()
                 .map_or(flat.clone(), |p| view_of(p, false));
+            let rim = m.rim.as_ref();
             let uniform = MaterialUniform {
                 albedo: [
                     color[0],
@@ -240,9 +245,28 @@ impl GpuScene {
                 ramps: [
                     ramp_row(&m.ramp),
                     m.specular_ramp.as_deref().map_or(NO_RAMP, ramp_row),
-                    0,
+                    rim.and_then(|r| r.ramp.as_deref())
+                        .map_or(NO_RAMP, ramp_row),
                     0,
                 ],
+                shading: [
+                    m.shading_shift,
+                    m.specular_shift,
+                    m.feather,
+                    rim.is_some() as u32 as f32,
+                ],
+                rim: rim.map_or([0.0; 4], |r| {
+                    let c = srgb_to_linear(r.color);
+                    [c[0], c[1], c[2], r.power]
+                }),
+                rim_shape: rim.map_or([0.0; 4], |r| {
+                    let mask = match r.mask {
+                        RimMask::None => 0.0,
+                        RimMask::Light => 1.0,
+                        RimMask::Up => 2.0,
+                    };
+                    [r.width, mask, 0.0, 0.0]
+                }),
             };
             let ubuf = buffer(
                 gpu,
@@ -275,6 +299,7 @@ impl GpuScene {
         }
 
         let mut objects = Vec::new();
+        let mut receives = Vec::new();
         for o in &scene.objects {
             let (Some(&mesh), Some(&material)) = (
                 mesh_index.get(o.mesh.as_str()),
@@ -294,12 +319,14 @@ impl GpuScene {
                 world_max,
                 normal_mapping,
                 hidden: !o.visible,
+                cast_shadows: o.cast_shadows,
             });
+            receives.push(o.receive_shadows);
         }
         let object_data: Vec<ObjectUniform> = objects
             .iter()
             .enumerate()
-            .map(|(i, o)| ObjectUniform::new(o.model, o.normal_mapping, i as u32 + 1))
+            .map(|(i, o)| ObjectUniform::new(o.model, o.normal_mapping, i as u32 + 1, receives[i]))
             .collect();
         let object_bytes: &[u8] = if object_data.is_empty() {
             &[0; OBJECT_STRIDE as usize]
@@ -330,6 +357,16 @@ impl GpuScene {
             gpu,
             "GpuScene::lights",
             bytemuck::bytes_of(&lights),
+            wgpu::BufferUsages::UNIFORM | usage,
+        );
+        let casters: Vec<_> = (objects.iter())
+            .map(|o| ((o.world_min, o.world_max), o.cast_shadows && !o.hidden))
+            .collect();
+        let shadow_maps = ShadowMaps::new(gpu, &scene.lights, &casters, &mut warnings);
+        let shadows_buffer = buffer(
+            gpu,
+            "GpuScene::shadows",
+            bytemuck::bytes_of(&shadow_maps.uniform),
             wgpu::BufferUsages::UNIFORM | usage,
         );
         let frame = FrameUniforms::new(Mat4::IDENTITY, Mat4::IDENTITY, Vec3::ZERO, 0.1, 1.0);
@@ -363,6 +400,18 @@ impl GpuScene {
                     binding: 4,
                     resource: wgpu::BindingResource::Sampler(&linear_repeat),
                 },
+                wgpu::BindGroupEntry {
+                    binding: 5,
+                    resource: shadows_buffer.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 6,
+                    resource: wgpu::BindingResource::TextureView(&shadow_maps.array_view),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 7,
+                    resource: wgpu::BindingResource::Sampler(&shadow_maps.sampler),
+                },
             ],
         });
         let triangles = objects
@@ -386,6 +435,7 @@ impl GpuScene {
             attenuation_row,
             ramp_rows,
             ramp_atlas: ramp_view.clone(),
+            shadow_maps,
             triangles,
             warnings,
         }

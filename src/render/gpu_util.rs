@@ -156,6 +156,13 @@ fn binding_type(resource: Resource) -> wgpu::BindingType {
             wgpu::TextureViewDimension::D2,
         ),
         Resource::Sampler => wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+        Resource::ShadowMaps => texture(
+            wgpu::TextureSampleType::Depth,
+            wgpu::TextureViewDimension::D2Array,
+        ),
+        Resource::ComparisonSampler => {
+            wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Comparison)
+        }
     }
 }
 

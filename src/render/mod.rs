@@ -17,6 +17,8 @@ pub mod readback;
 mod reload;
 mod renderer;
 pub mod scene_pass;
+pub mod shadow_fit;
+pub mod shadow_pass;
 pub mod silhouette_pass;
 pub mod sky_pass;
 pub mod targets;

@@ -25,6 +25,8 @@ pub struct Frame<'a> {
     pub background: Background,
     /// What the colour target is cleared to.
     pub clear: wgpu::Color,
+    /// The shadow maps are out of date and shadows are on: the shadow pass draws them.
+    pub shadow_maps_due: bool,
 }
 
 pub trait Pass {

@@ -15,6 +15,7 @@ use super::pass::{Frame, Pass};
 use super::post_chain::{Output, PostChain};
 use super::reload::Compiler;
 use super::scene_pass::ScenePass;
+use super::shadow_pass::ShadowPass;
 use super::silhouette_pass::SilhouettePass;
 use super::sky_pass::SkyPass;
 use super::targets::Targets;
@@ -47,6 +48,8 @@ pub enum PassError {
 /// Milliseconds per stage of a profiled frame (see `Renderer::render_timed`).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct StageTimes {
+    /// The shadow maps (0 in frames that kept the last ones).
+    pub shadows: f32,
     pub scene: f32,
     pub sky: f32,
     /// Silhouettes and debug overlays.
@@ -98,6 +101,10 @@ pub struct Renderer {
     /// Show only this post pass's output (on the scene colour) in the final view.
     pub solo: Option<usize>,
     pub(crate) scene_pass: ScenePass,
+    /// Draws the lights' shadow maps (none if the GPU refused its pipeline: no cast shadows).
+    shadow_pass: Option<ShadowPass>,
+    /// The scene's shadow maps hold this scene's lights and objects (drawn since the last build).
+    shadow_maps_drawn: bool,
     pub(crate) sky_pass: SkyPass,
     pub(crate) scene: GpuScene,
     /// The shaders of the fixed passes now drawing.
@@ -224,6 +231,16 @@ impl Renderer {
         };
         let gpu_scene = GpuScene::new(gpu, &scene_pass, inputs.scene, inputs.assets);
         let mut gpu_problems = Vec::new();
+        let shadow_pass = ShadowPass::new(gpu, &scene_pass.object_layout)
+            .map_err(|e| {
+                gpu_problems.push(Diagnostic::file(
+                    PassId::Shadow.shader(),
+                    Severity::Warning,
+                    format!("cast shadows are unavailable on this adapter: {e}"),
+                    vec![],
+                ))
+            })
+            .ok();
         let silhouettes = build_silhouettes(gpu, &gpu_scene, inputs, &mut gpu_problems);
         let debug = build_debug(gpu, &scene_pass, &gpu_scene, &mut gpu_problems);
         let sky_faces = inputs.assets.sky.as_ref();
@@ -248,6 +265,8 @@ impl Renderer {
             time: 0.0,
             solo: None,
             scene_pass,
+            shadow_pass,
+            shadow_maps_drawn: false,
             sky_pass,
             scene: gpu_scene,
             shaders: [(PassId::Scene, toon), (PassId::Sky, sky)].into(),
@@ -323,6 +342,7 @@ impl Renderer {
     pub(crate) fn set_scene(&mut self, inputs: Inputs) {
         self.scene_builds += 1;
         self.scene = GpuScene::new(&self.gpu, &self.scene_pass, inputs.scene, inputs.assets);
+        self.shadow_maps_drawn = false;
         let mut gpu_problems = Vec::new();
         self.silhouettes = build_silhouettes(&self.gpu, &self.scene, inputs, &mut gpu_problems);
         self.debug = build_debug(&self.gpu, &self.scene_pass, &self.scene, &mut gpu_problems);
@@ -394,7 +414,13 @@ impl Renderer {
             s.attenuation_row,
             s.ramp_rows,
         ];
-        frame.counts = [s.light_counts[0], s.light_counts[1], s.light_counts[2], 0];
+        let shadows = self.settings.shadows && self.shadow_pass.is_some();
+        frame.counts = [
+            s.light_counts[0],
+            s.light_counts[1],
+            s.light_counts[2],
+            shadows as u32,
+        ];
         frame.depth_range[2] = self.time;
         self.gpu
             .queue
@@ -437,16 +463,23 @@ impl Renderer {
             view: self.settings.view,
             background: self.settings.effective_background(),
             clear: self.clear_color(),
+            shadow_maps_due: self.shadow_maps_due(),
         }
+    }
+
+    /// Shadows are on and the maps do not hold the current scene yet.
+    fn shadow_maps_due(&self) -> bool {
+        self.settings.shadows && !self.shadow_maps_drawn && self.scene.shadow_maps.any()
     }
 
     /// Every pass before the post chain, in frame order (the registry's stages).
     fn passes(&self) -> impl Iterator<Item = &dyn Pass> {
+        let shadows = self.shadow_pass.as_ref().map(|p| p as &dyn Pass);
         let scene: &dyn Pass = &self.scene_pass;
         let sky: &dyn Pass = &self.sky_pass;
         let silhouettes = self.silhouettes.as_ref().map(|p| p as &dyn Pass);
         let debug = self.debug.as_ref().map(|p| p as &dyn Pass);
-        [Some(scene), Some(sky), silhouettes, debug]
+        [shadows, Some(scene), Some(sky), silhouettes, debug]
             .into_iter()
             .flatten()
     }
@@ -593,7 +626,18 @@ impl Renderer {
         let ms = |label, record: &mut dyn FnMut(&mut wgpu::CommandEncoder)| {
             gpu.submit_timed(label, record) as f32
         };
+        // The maps are drawn in every profiled frame, so the profile shows what they cost.
+        self.shadow_maps_drawn = false;
+        let shadow_ms = if self.shadow_maps_due() {
+            ms("Renderer::shadows", &mut |e| {
+                self.record_stage(e, Stage::Shadow, &visible, camera.eye)
+            })
+        } else {
+            0.0
+        };
+        self.shadow_maps_drawn = true;
         let mut times = StageTimes {
+            shadows: shadow_ms,
             scene: ms("Renderer::scene", &mut |e| {
                 self.record_stage(e, Stage::Scene, &visible, camera.eye)
             }),
@@ -672,6 +716,10 @@ impl Renderer {
         let (visible, stats) = self.prepare(camera);
         let mut encoder = self.encoder("Renderer::render");
         self.start_timing(&mut encoder);
+        if self.shadow_maps_due() {
+            self.record_timed_stage(&mut encoder, Stage::Shadow, &visible, camera.eye);
+            self.shadow_maps_drawn = true;
+        }
         for stage in [Stage::Scene, Stage::Sky, Stage::Overlay] {
             self.record_timed_stage(&mut encoder, stage, &visible, camera.eye);
         }

@@ -205,6 +205,7 @@ fn merge(times: &mut StageTimes, spans: &[Span], ticks: &[u64], period_ns: f32) 
     for (i, span) in spans.iter().enumerate() {
         let ms = ticks[i + 1].saturating_sub(ticks[i]) as f32 * period_ns / 1.0e6;
         match span {
+            Span::Stage(Stage::Shadow) => times.shadows = ms,
             Span::Stage(Stage::Scene) => times.scene = ms,
             Span::Stage(Stage::Sky) => times.sky = ms,
             Span::Stage(_) => times.overlays = ms,

@@ -24,6 +24,7 @@ pub struct FrameUniforms {
     pub eye: [f32; 4],
     /// view mode, normal maps on, attenuation ramp row, ramp rows
     pub mode: [u32; 4],
+    /// directional, point and spot light counts; w: shadows on (1) or off (0)
     pub counts: [u32; 4],
     pub depth_range: [f32; 4],
 }
@@ -142,9 +143,17 @@ impl LightsUniform {
 pub struct MaterialUniform {
     pub albedo: [f32; 4],
     pub coeffs: [f32; 4],
+    /// diffuse, specular and rim ramp rows
     pub ramps: [u32; 4],
+    /// shading shift, specular shift, feather, rim on
+    pub shading: [f32; 4],
+    /// rim colour (linear), rim power
+    pub rim: [f32; 4],
+    /// rim width, rim mask (0 none, 1 light, 2 up)
+    pub rim_shape: [f32; 4],
 }
-const _: () = assert!(std::mem::size_of::<MaterialUniform>() == 48);
+const _: () = assert!(std::mem::size_of::<MaterialUniform>() == 96);
+const _: () = assert!(SHADOWS_UNIFORM_SIZE == 2752);
 
 /// Objects live in one buffer at this stride (the dynamic-offset alignment every adapter accepts).
 pub const OBJECT_STRIDE: u64 = 256;
@@ -160,12 +169,43 @@ pub struct ObjectUniform {
 const _: () = assert!(std::mem::size_of::<ObjectUniform>() == OBJECT_STRIDE as usize);
 
 impl ObjectUniform {
-    pub fn new(model: Mat4, normal_mapping: bool, id: u32) -> Self {
+    pub fn new(model: Mat4, normal_mapping: bool, id: u32, receive_shadows: bool) -> Self {
         ObjectUniform {
             model: model.to_cols_array_2d(),
             normal_matrix: model.inverse().transpose().to_cols_array_2d(),
-            flags: [normal_mapping as u32, id, 0, 0],
+            flags: [normal_mapping as u32, id, receive_shadows as u32, 0],
             _pad: [0; 28],
         }
     }
 }
+
+/// The most shadow slices a scene has (a directional or spot light takes one, a point light six);
+/// lights beyond them cast no shadow, with a warning.
+pub const MAX_SHADOW_SLICES: usize = 32;
+
+/// One shadow map slice as the scene shader reads it.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable, Default)]
+pub struct ShadowSliceGpu {
+    pub view_proj: [[f32; 4]; 4],
+    /// x: the part of the layer the map fills (its resolution ÷ the array's side), y: the light's
+    /// normal-offset bias, z: the array's side in texels, w: unused.
+    pub params: [f32; 4],
+}
+
+/// Which lights cast shadows and where their slices are (`shaders/scene/toon.wgsl`'s `Shadows`).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable)]
+pub struct ShadowsUniform {
+    /// Bit i: light i of the type (x directional, y point, z spot) has a shadow map.
+    pub enabled: [u32; 4],
+    /// Bit i: light i's map is read with the PCF filter.
+    pub pcf: [u32; 4],
+    /// The first slice of each light, four to a vec4.
+    pub directional: [[u32; 4]; MAX_DIRECTIONAL / 4],
+    pub point: [[u32; 4]; MAX_POINT / 4],
+    pub spot: [[u32; 4]; MAX_SPOT / 4],
+    pub slices: [ShadowSliceGpu; MAX_SHADOW_SLICES],
+}
+pub const SHADOWS_UNIFORM_SIZE: usize = 32 + 16 * (2 + 4 + 4) + 80 * MAX_SHADOW_SLICES;
+const _: () = assert!(std::mem::size_of::<ShadowsUniform>() == SHADOWS_UNIFORM_SIZE);

@@ -22,6 +22,10 @@ pub enum View {
     Ids,
     /// False colour of each light type's ramp coordinate (r: directional, g: point, b: spot).
     RampCoords,
+    /// Each light type's shadow term (r: directional, g: point, b: spot; white: lit by all).
+    Shadows,
+    /// The rim light term alone.
+    Rim,
     /// The lit scene with silhouette and crease strokes from the geometry (Figure 9).
     Silhouettes,
     /// Only the strokes, on white (Figure 10).
@@ -37,7 +41,7 @@ pub enum View {
 }
 
 impl View {
-    pub const ALL: [View; 17] = [
+    pub const ALL: [View; 19] = [
         View::Final,
         View::Lit,
         View::Ambient,
@@ -49,6 +53,8 @@ impl View {
         View::Depth,
         View::Ids,
         View::RampCoords,
+        View::Shadows,
+        View::Rim,
         View::Edges,
         View::Silhouettes,
         View::SilhouetteWireframe,
@@ -76,6 +82,8 @@ impl View {
             View::SilhouetteWireframe => "silhouette-wireframe",
             View::Ids => "ids",
             View::RampCoords => "ramp-coords",
+            View::Shadows => "shadows",
+            View::Rim => "rim",
         }
     }
 
@@ -99,6 +107,8 @@ impl View {
             View::Depth => 7,
             View::Ids => 8,
             View::RampCoords => 9,
+            View::Shadows => 10,
+            View::Rim => 11,
         }
     }
 
@@ -168,6 +178,9 @@ pub struct RenderSettings {
     pub normal_maps: bool,
     /// `None`: the sky for final/lit views, black for the others.
     pub background: Option<Background>,
+    /// Cast shadows from the lights that ask for them (`--shadows off` and the editor's toggle
+    /// turn them all off).
+    pub shadows: bool,
 }
 
 impl Default for RenderSettings {
@@ -176,6 +189,7 @@ impl Default for RenderSettings {
             view: View::Final,
             normal_maps: true,
             background: None,
+            shadows: true,
         }
     }
 }

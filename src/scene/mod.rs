@@ -12,6 +12,7 @@ pub mod edges;
 pub mod generate;
 pub mod mesh;
 pub mod ramp;
+pub mod shading;
 mod tangents;
 
 use std::collections::BTreeMap;
@@ -25,6 +26,7 @@ pub use crate::param::ParamValue;
 use crate::project;
 pub use crate::project::Project;
 pub use ramp::{Ramp, RampMode, Stop};
+pub use shading::{Rim, RimMask, ShadowMap};
 
 /// An sRGB colour as written in scene files, components 0..1.
 pub type Srgb = [f32; 3];
@@ -123,6 +125,11 @@ pub struct Directional {
     pub color: Srgb,
     #[serde(default = "one", deserialize_with = "numbers::non_negative")]
     pub intensity: f32,
+    /// Cast shadows (see `shadow_map`); `--shadows off` turns every light's off.
+    #[serde(default)]
+    pub shadows: bool,
+    #[serde(default)]
+    pub shadow_map: ShadowMap,
 }
 
 /// Attenuation `1 / (kc + kl·d + kq·d²)`.
@@ -158,6 +165,11 @@ pub struct Point {
     pub intensity: f32,
     #[serde(default)]
     pub attenuation: Attenuation,
+    /// Cast shadows (see `shadow_map`); `--shadows off` turns every light's off.
+    #[serde(default)]
+    pub shadows: bool,
+    #[serde(default)]
+    pub shadow_map: ShadowMap,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -180,6 +192,11 @@ pub struct Spot {
     /// Half-angle of the cone in degrees; outside it the spot gives nothing.
     #[serde(default = "default_cone", deserialize_with = "numbers::angle")]
     pub cone_deg: f32,
+    /// Cast shadows (see `shadow_map`); `--shadows off` turns every light's off.
+    #[serde(default)]
+    pub shadows: bool,
+    #[serde(default)]
+    pub shadow_map: ShadowMap,
 }
 
 fn default_cone() -> f32 {
@@ -234,6 +251,21 @@ pub struct Material {
     /// The ramp the specular term goes through; defaults to `ramp`.
     #[serde(default)]
     pub specular_ramp: Option<String>,
+    /// Added to the diffuse ramp coordinate before the lookup: moves the band boundaries toward the
+    /// light (negative) or away from it (positive), as MToon's shading shift does.
+    #[serde(default, deserialize_with = "numbers::shift")]
+    pub shading_shift: f32,
+    /// Added to the specular coordinate (R·V)^n: a larger (positive) or smaller highlight with the
+    /// same ramp.
+    #[serde(default, deserialize_with = "numbers::shift")]
+    pub specular_shift: f32,
+    /// The width of every band edge, in ramp coordinate: 0 is razor-hard, 0.2 soft. The ramp is
+    /// averaged over this width around the coordinate, so a step ramp stays a step ramp.
+    #[serde(default, deserialize_with = "numbers::unit")]
+    pub feather: f32,
+    /// A rim light (none by default).
+    #[serde(default)]
+    pub rim: Option<Rim>,
 }
 
 fn yes() -> bool {
@@ -263,6 +295,12 @@ pub struct Object {
     /// Hidden objects are kept in the scene but not drawn.
     #[serde(default = "yes")]
     pub visible: bool,
+    /// The object darkens what lies behind it in a light's shadow map.
+    #[serde(default = "yes")]
+    pub cast_shadows: bool,
+    /// Shadows fall on the object.
+    #[serde(default = "yes")]
+    pub receive_shadows: bool,
 }
 
 fn unit_scale() -> Vec3 {
@@ -499,6 +537,28 @@ impl Scene {
             ramp_exists(&m.ramp, format!("material \"{name}\""))?;
             if let Some(s) = &m.specular_ramp {
                 ramp_exists(s, format!("material \"{name}\""))?;
+            }
+            if let Some(r) = m.rim.as_ref().and_then(|rim| rim.ramp.as_deref()) {
+                ramp_exists(r, format!("the rim of material \"{name}\""))?;
+            }
+        }
+        let l = &self.lights;
+        let maps = (l.directional.iter().map(|d| ("directional", d.shadow_map)))
+            .chain(l.point.iter().map(|p| ("point", p.shadow_map)))
+            .chain(l.spot.iter().map(|s| ("spot", s.shadow_map)));
+        for (kind, map) in maps {
+            if !shading::SHADOW_RESOLUTION.contains(&map.resolution) {
+                return Err(located(
+                    text,
+                    "resolution",
+                    path,
+                    format!(
+                        "a {kind} light's shadow_map resolution must be in {}..={}, found {}",
+                        shading::SHADOW_RESOLUTION.start(),
+                        shading::SHADOW_RESOLUTION.end(),
+                        map.resolution
+                    ),
+                ));
             }
         }
         if let Some(r) = &self.lights.attenuation_ramp {

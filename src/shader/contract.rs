@@ -24,6 +24,9 @@ pub enum Resource {
     /// load from a `texture_depth_2d`).
     DepthAsFloat,
     Sampler,
+    /// The lights' shadow maps: `texture_depth_2d_array`, read with a comparison sampler.
+    ShadowMaps,
+    ComparisonSampler,
 }
 
 impl Resource {
@@ -39,6 +42,8 @@ impl Resource {
                 "texture_2d<f32> (the depth buffer; read it with textureLoad)".into()
             }
             Resource::Sampler => "sampler".into(),
+            Resource::ShadowMaps => "texture_depth_2d_array".into(),
+            Resource::ComparisonSampler => "sampler_comparison".into(),
         }
     }
 }
@@ -132,6 +137,9 @@ const fn uniform(max_size: u32) -> Resource {
 }
 
 const FRAME: Resource = uniform(320);
+/// `render::uniforms::ShadowsUniform` and `MaterialUniform`.
+const SHADOWS: u32 = 2752;
+const MATERIAL: u32 = 96;
 
 pub const SCENE: Contract = Contract {
     pass: "scene pass (shaders/scene/toon.wgsl)",
@@ -153,7 +161,10 @@ pub const SCENE: Contract = Contract {
         slot(0, 2, "ramp_atlas", Resource::Texture2d),
         slot(0, 3, "ramp_sampler", Resource::Sampler),
         slot(0, 4, "material_sampler", Resource::Sampler),
-        slot(1, 0, "material", uniform(48)),
+        slot(0, 5, "shadows", uniform(SHADOWS)),
+        slot(0, 6, "shadow_maps", Resource::ShadowMaps),
+        slot(0, 7, "shadow_sampler", Resource::ComparisonSampler),
+        slot(1, 0, "material", uniform(MATERIAL)),
         slot(1, 1, "albedo_map", Resource::Texture2d),
         slot(1, 2, "normal_map", Resource::Texture2d),
         slot(
@@ -531,6 +542,15 @@ fn matches(resource: Resource, module: &Module, var: &naga::GlobalVariable) -> R
         Resource::TextureCube => is_sampled_image(inner, ImageDimension::Cube, ScalarKind::Float),
         Resource::DepthAsFloat => is_sampled_image(inner, ImageDimension::D2, ScalarKind::Float),
         Resource::Sampler => matches!(inner, TypeInner::Sampler { comparison: false }),
+        Resource::ShadowMaps => matches!(
+            inner,
+            TypeInner::Image {
+                dim: ImageDimension::D2,
+                arrayed: true,
+                class: ImageClass::Depth { multi: false }
+            }
+        ),
+        Resource::ComparisonSampler => matches!(inner, TypeInner::Sampler { comparison: true }),
     };
     if ok {
         Ok(())

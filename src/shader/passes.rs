@@ -12,6 +12,8 @@ use super::library::is_shader;
 /// A pass with a fixed shader file.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum PassId {
+    /// The lights' shadow maps (`shaders/scene/shadow.wgsl`).
+    Shadow,
     /// The toon shading of every object (`shaders/scene/toon.wgsl`).
     Scene,
     Sky,
@@ -26,6 +28,8 @@ pub enum PassId {
 /// When a pass runs in a frame.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Stage {
+    /// Shadow maps, before the scene that reads them.
+    Shadow,
     Scene,
     Sky,
     /// Strokes and debug lines over the scene.
@@ -46,7 +50,14 @@ pub struct Pass {
 }
 
 /// Every fixed pass, in frame order.
-pub const PASSES: [Pass; 7] = [
+pub const PASSES: [Pass; 8] = [
+    Pass {
+        id: PassId::Shadow,
+        shader: "shaders/scene/shadow.wgsl",
+        contract: None,
+        stage: Stage::Shadow,
+        editable: false,
+    },
     Pass {
         id: PassId::Scene,
         shader: "shaders/scene/toon.wgsl",
@@ -104,7 +115,8 @@ pub const POST_DIR: &str = "shaders/post";
 pub const IMPORT_DIR: &str = "shaders/common";
 
 impl PassId {
-    pub const ALL: [PassId; 7] = [
+    pub const ALL: [PassId; 8] = [
+        PassId::Shadow,
         PassId::Scene,
         PassId::Sky,
         PassId::Present,

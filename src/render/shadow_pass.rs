@@ -1,0 +1,390 @@
+//! Cast shadows (`shaders/scene/shadow.wgsl`): each shadowed light's casters drawn depth-only into
+//! slices of one depth texture array, which the scene pass reads with a comparison sampler. The
+//! shadow term then scales the light's ramp coordinates (see `toon.wgsl`), so a shadowed pixel
+//! takes the ramp's first band rather than a darkened copy of the lit one.
+//!
+//! `ShadowMaps` is the scene's side (the array, the slices fitted by `shadow_fit`, the uniform the
+//! scene shader reads), built with the `GpuScene`; `ShadowPass` is the pipeline that fills it. The
+//! maps depend on the lights and the objects only: the renderer draws them once per scene build
+//! and keeps them while the camera, the time, the ramps or the post chain change.
+
+use glam::Mat4;
+
+use super::context::Gpu;
+use super::cull::Frustum;
+use super::gpu_scene::GpuScene;
+use super::gpu_util::{mesh_vertex_layout, shader_module, uniform};
+use super::pass::{Frame, Pass};
+use super::renderer::PassError;
+use super::shadow_fit::{self, Bounds};
+use super::uniforms::{
+    MAX_DIRECTIONAL, MAX_POINT, MAX_SHADOW_SLICES, MAX_SPOT, OBJECT_STRIDE, ShadowsUniform,
+};
+use crate::diagnostic::{Diagnostic, Severity};
+use crate::scene::{Lights, ShadowMap};
+use crate::shader::passes::{PassId, Stage};
+use crate::shader::{Library, compile};
+
+pub const SHADOW_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+/// Slices' view-projections live in one buffer at this stride (bound at a per-slice offset).
+const SLICE_STRIDE: u64 = 256;
+
+/// One map to draw: a layer of the array, the part of it the light's resolution fills, the casters
+/// its frustum holds.
+pub struct Slice {
+    pub view_proj: Mat4,
+    pub resolution: u32,
+    /// Indices into `GpuScene::objects`.
+    pub casters: Vec<usize>,
+}
+
+pub struct ShadowMaps {
+    pub slices: Vec<Slice>,
+    /// Every slice, for the scene pass's sampling (`texture_depth_2d_array`).
+    pub array_view: wgpu::TextureView,
+    /// One view per slice, for drawing.
+    layer_views: Vec<wgpu::TextureView>,
+    pub uniform: ShadowsUniform,
+    pub sampler: wgpu::Sampler,
+    /// The array's side in texels (the largest resolution asked for, within the device's limit).
+    pub side: u32,
+}
+
+impl ShadowMaps {
+    /// Fits a slice to each shadowed light (`objects`: each object's world bounds, whether it casts
+    /// and whether it is drawn at all) and makes the array; lights beyond `MAX_SHADOW_SLICES` or
+    /// with nothing to shadow get none. Warnings say what was dropped or shrunk.
+    pub fn new(
+        gpu: &Gpu,
+        lights: &Lights,
+        objects: &[(Bounds, bool)],
+        warnings: &mut Vec<Diagnostic>,
+    ) -> ShadowMaps {
+        let casters: Vec<(usize, Bounds)> = (objects.iter().enumerate())
+            .filter(|(_, (_, casts))| *casts)
+            .map(|(i, (b, _))| (i, *b))
+            .collect();
+        let bounds: Vec<Bounds> = casters.iter().map(|(_, b)| *b).collect();
+        let mut uniform = ShadowsUniform::zeroed_uniform();
+        let mut wanted: Vec<(Mat4, ShadowMap)> = Vec::new();
+        let mut dropped = 0;
+        let mut add = |first: &mut u32, bits: &mut u32, i: usize, maps: Vec<Mat4>, map| {
+            if maps.is_empty() {
+                return;
+            }
+            if wanted.len() + maps.len() > MAX_SHADOW_SLICES {
+                dropped += 1;
+                return;
+            }
+            *first = wanted.len() as u32;
+            *bits |= 1 << i;
+            wanted.extend(maps.into_iter().map(|m| (m, map)));
+        };
+        let [dir_bits, point_bits, spot_bits, _] = &mut uniform.enabled;
+        for (i, d) in lights.directional.iter().enumerate().take(MAX_DIRECTIONAL) {
+            if d.shadows {
+                let maps = shadow_fit::directional(d.direction, &bounds, d.shadow_map.resolution);
+                let first = &mut uniform.directional[i / 4][i % 4];
+                add(first, dir_bits, i, maps.into_iter().collect(), d.shadow_map);
+            }
+        }
+        for (i, s) in lights.spot.iter().enumerate().take(MAX_SPOT) {
+            if s.shadows {
+                let maps = shadow_fit::spot(s.position, s.direction, s.cone_deg, &bounds);
+                let first = &mut uniform.spot[i / 4][i % 4];
+                add(
+                    first,
+                    spot_bits,
+                    i,
+                    maps.into_iter().collect(),
+                    s.shadow_map,
+                );
+            }
+        }
+        for (i, p) in lights.point.iter().enumerate().take(MAX_POINT) {
+            if p.shadows {
+                let maps = shadow_fit::point(p.position, &bounds).map_or(vec![], Vec::from);
+                let first = &mut uniform.point[i / 4][i % 4];
+                add(first, point_bits, i, maps, p.shadow_map);
+            }
+        }
+        for (bits, list) in [
+            (
+                0,
+                lights
+                    .directional
+                    .iter()
+                    .map(|l| (l.shadows, l.shadow_map.pcf))
+                    .collect::<Vec<_>>(),
+            ),
+            (
+                1,
+                lights
+                    .point
+                    .iter()
+                    .map(|l| (l.shadows, l.shadow_map.pcf))
+                    .collect(),
+            ),
+            (
+                2,
+                lights
+                    .spot
+                    .iter()
+                    .map(|l| (l.shadows, l.shadow_map.pcf))
+                    .collect(),
+            ),
+        ] {
+            for (i, (_, pcf)) in list.iter().enumerate().take(32) {
+                uniform.pcf[bits] |= (*pcf as u32) << i;
+            }
+        }
+        if dropped > 0 {
+            warnings.push(Diagnostic::file(
+                "scene",
+                Severity::Warning,
+                format!(
+                    "{dropped} shadowed light(s) beyond the {MAX_SHADOW_SLICES} shadow slices \
+                     cast no shadow (a point light takes six slices, the others one)"
+                ),
+                vec![],
+            ));
+        }
+        let limits = gpu.device.limits();
+        let asked = wanted.iter().map(|(_, m)| m.resolution).max().unwrap_or(1);
+        let side = asked.min(limits.max_texture_dimension_2d).max(1);
+        if asked > side {
+            warnings.push(Diagnostic::file(
+                "scene",
+                Severity::Warning,
+                format!("a {asked}² shadow map is over this GPU's texture limit; made {side}²"),
+                vec![],
+            ));
+        }
+        let layers = (wanted.len() as u32).clamp(1, limits.max_texture_array_layers);
+        let texture = gpu.create_texture(&wgpu::TextureDescriptor {
+            label: Some("ShadowMaps::array"),
+            size: wgpu::Extent3d {
+                width: side,
+                height: side,
+                depth_or_array_layers: layers,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: SHADOW_FORMAT,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+            view_formats: &[],
+        });
+        let array_view = texture.create_view(&wgpu::TextureViewDescriptor {
+            label: Some("ShadowMaps::array_view"),
+            dimension: Some(wgpu::TextureViewDimension::D2Array),
+            ..Default::default()
+        });
+        let layer_views = (0..wanted.len() as u32)
+            .map(|layer| {
+                texture.create_view(&wgpu::TextureViewDescriptor {
+                    label: Some("ShadowMaps::layer"),
+                    dimension: Some(wgpu::TextureViewDimension::D2),
+                    base_array_layer: layer,
+                    array_layer_count: Some(1),
+                    ..Default::default()
+                })
+            })
+            .collect();
+        let slices: Vec<Slice> = wanted
+            .iter()
+            .map(|(view_proj, map)| {
+                let frustum = Frustum::from_view_proj(*view_proj);
+                Slice {
+                    view_proj: *view_proj,
+                    resolution: map.resolution.min(side),
+                    casters: (casters.iter())
+                        .filter(|(_, (min, max))| frustum.intersects_aabb(*min, *max))
+                        .map(|(i, _)| *i)
+                        .collect(),
+                }
+            })
+            .collect();
+        for ((gpu_slice, slice), (_, map)) in uniform.slices.iter_mut().zip(&slices).zip(&wanted) {
+            gpu_slice.view_proj = slice.view_proj.to_cols_array_2d();
+            gpu_slice.params = [
+                slice.resolution as f32 / side as f32,
+                map.bias,
+                side as f32,
+                0.0,
+            ];
+        }
+        // Linear comparison: the hard lookup samples texel centres (one texel, weight 1), the PCF
+        // lookup between them (bilinear weights over 2×2 texels, four times).
+        let sampler = gpu.device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("ShadowMaps::sampler"),
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            compare: Some(wgpu::CompareFunction::LessEqual),
+            ..Default::default()
+        });
+        ShadowMaps {
+            slices,
+            array_view,
+            layer_views,
+            uniform,
+            sampler,
+            side,
+        }
+    }
+
+    /// Whether any light has a map to draw.
+    pub fn any(&self) -> bool {
+        !self.slices.is_empty()
+    }
+}
+
+impl ShadowsUniform {
+    fn zeroed_uniform() -> Self {
+        bytemuck::Zeroable::zeroed()
+    }
+}
+
+/// The depth-only pipeline that draws casters into the slices.
+pub struct ShadowPass {
+    pipeline: wgpu::RenderPipeline,
+    slice_buffer: wgpu::Buffer,
+    slice_bind_group: wgpu::BindGroup,
+}
+
+impl ShadowPass {
+    /// Builds the pipeline against the scene pass's object layout (the same per-object buffer).
+    pub fn new(gpu: &Gpu, object_layout: &wgpu::BindGroupLayout) -> Result<ShadowPass, PassError> {
+        gpu.scoped(|_| Self::create(gpu, object_layout))
+            .map_err(PassError::Refused)
+            .and_then(|inner| inner)
+    }
+
+    fn create(gpu: &Gpu, object_layout: &wgpu::BindGroupLayout) -> Result<ShadowPass, PassError> {
+        let device = &gpu.device;
+        let path = PassId::Shadow.shader();
+        let shader = compile(&Library::default(), path, None)
+            .map_err(|d| PassError::Refused(format!("{path}: {}", d[0])))?;
+        let slice_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("ShadowPass::slice_layout"),
+            entries: &[uniform(0, wgpu::ShaderStages::VERTEX, true)],
+        });
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("ShadowPass::layout"),
+            bind_group_layouts: &[Some(&slice_layout), Some(object_layout)],
+            immediate_size: 0,
+        });
+        let module = shader_module(device, "ShadowPass::module", &shader);
+        let pipeline = gpu.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("ShadowPass::pipeline"),
+            layout: Some(&layout),
+            vertex: wgpu::VertexState {
+                module: &module,
+                entry_point: Some("vs_main"),
+                compilation_options: Default::default(),
+                buffers: &[Some(mesh_vertex_layout())],
+            },
+            // Both sides cast: open meshes and single-sided planes shadow too.
+            primitive: wgpu::PrimitiveState::default(),
+            depth_stencil: Some(wgpu::DepthStencilState {
+                format: SHADOW_FORMAT,
+                depth_write_enabled: Some(true),
+                depth_compare: Some(wgpu::CompareFunction::Less),
+                stencil: Default::default(),
+                // Slope-scaled: surfaces grazing the light push their depth back, against acne.
+                bias: wgpu::DepthBiasState {
+                    constant: 0,
+                    slope_scale: 1.5,
+                    clamp: 0.0,
+                },
+            }),
+            multisample: Default::default(),
+            fragment: None,
+            multiview_mask: None,
+            cache: None,
+        });
+        let slice_buffer = gpu.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("ShadowPass::slices"),
+            size: SLICE_STRIDE * MAX_SHADOW_SLICES as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let slice_bind_group = gpu.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("ShadowPass::slice_bind_group"),
+            layout: &slice_layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                    buffer: &slice_buffer,
+                    offset: 0,
+                    size: wgpu::BufferSize::new(64),
+                }),
+            }],
+        });
+        Ok(ShadowPass {
+            pipeline,
+            slice_buffer,
+            slice_bind_group,
+        })
+    }
+
+    /// Draws every slice of `scene`'s maps: one depth-only pass per slice, its casters only.
+    pub fn record_maps(&self, gpu: &Gpu, encoder: &mut wgpu::CommandEncoder, scene: &GpuScene) {
+        let maps = &scene.shadow_maps;
+        let mut matrices = vec![0u8; SLICE_STRIDE as usize * maps.slices.len()];
+        for (i, slice) in maps.slices.iter().enumerate() {
+            let at = i * SLICE_STRIDE as usize;
+            matrices[at..at + 64]
+                .copy_from_slice(bytemuck::cast_slice(&slice.view_proj.to_cols_array()));
+        }
+        if !matrices.is_empty() {
+            gpu.queue.write_buffer(&self.slice_buffer, 0, &matrices);
+        }
+        for (i, (slice, view)) in maps.slices.iter().zip(&maps.layer_views).enumerate() {
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("ShadowPass::slice"),
+                color_attachments: &[],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view,
+                    depth_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(1.0),
+                        store: wgpu::StoreOp::Store,
+                    }),
+                    stencil_ops: None,
+                }),
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            let side = slice.resolution as f32;
+            pass.set_viewport(0.0, 0.0, side, side, 0.0, 1.0);
+            pass.set_scissor_rect(0, 0, slice.resolution, slice.resolution);
+            pass.set_pipeline(&self.pipeline);
+            let offset = (i as u64 * SLICE_STRIDE) as u32;
+            pass.set_bind_group(0, &self.slice_bind_group, &[offset]);
+            for &o in &slice.casters {
+                let object = &scene.objects[o];
+                let mesh = &scene.meshes[object.mesh];
+                let object_offset = (o as u64 * OBJECT_STRIDE) as u32;
+                pass.set_bind_group(1, &scene.object_bind_group, &[object_offset]);
+                pass.set_vertex_buffer(0, mesh.vertices.slice(..));
+                pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
+                pass.draw_indexed(0..mesh.index_count, 0, 0..1);
+            }
+        }
+    }
+}
+
+impl Pass for ShadowPass {
+    fn stage(&self) -> Stage {
+        Stage::Shadow
+    }
+
+    fn wanted(&self, frame: &Frame) -> bool {
+        frame.shadow_maps_due && frame.scene.shadow_maps.any()
+    }
+
+    fn record(&self, encoder: &mut wgpu::CommandEncoder, frame: &Frame) {
+        self.record_maps(frame.gpu, encoder, frame.scene);
+    }
+}

@@ -1,0 +1,87 @@
+//! The toon-shading options beyond the reference's lighting: a light's shadow map, a material's
+//! rim light. Plain data like the rest of the scene; `render::shadow_pass` and
+//! `shaders/scene/toon.wgsl` give them meaning.
+
+use serde::{Deserialize, Serialize};
+
+use super::{Srgb, numbers};
+
+/// The smallest and largest shadow map side toonbox accepts (the device may allow less; then the
+/// map is made smaller, with a warning).
+pub const SHADOW_RESOLUTION: std::ops::RangeInclusive<u32> = 16..=8192;
+
+/// How a light's shadow map is made and read. Only used when the light has `shadows: true`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ShadowMap {
+    /// The map's side in texels (a point light has six such faces).
+    #[serde(default = "default_resolution")]
+    pub resolution: u32,
+    /// How far (in scene units) a receiver is moved along its normal before it is looked up:
+    /// larger removes acne (surfaces shadowing themselves), smaller keeps contact shadows.
+    #[serde(default = "default_bias", deserialize_with = "numbers::non_negative")]
+    pub bias: f32,
+    /// A small percentage-closer filter (3×3 texels, bilinear): a soft band edge instead of a
+    /// hard one.
+    #[serde(default)]
+    pub pcf: bool,
+}
+
+fn default_resolution() -> u32 {
+    2048
+}
+fn default_bias() -> f32 {
+    0.04
+}
+
+impl Default for ShadowMap {
+    fn default() -> Self {
+        ShadowMap {
+            resolution: default_resolution(),
+            bias: default_bias(),
+            pcf: false,
+        }
+    }
+}
+
+/// Where a rim light shows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum RimMask {
+    /// All around the silhouette.
+    #[default]
+    None,
+    /// On the side facing the first directional light (UTS, MToon).
+    Light,
+    /// On the side facing up (Team Fortress 2).
+    Up,
+}
+
+/// A rim light: a term of the sum, `ramp(u) · color`, where
+/// `u = clamp((1 − n·v − (1 − width)) / width, 0, 1)^power · mask`: 0 where n·v ≥ width, rising to 1 at the
+/// silhouette. With a step ramp, the ring's inner edge is where n·v = width.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Rim {
+    #[serde(default = "white", deserialize_with = "numbers::color")]
+    pub color: Srgb,
+    #[serde(default = "one", deserialize_with = "numbers::non_negative")]
+    pub power: f32,
+    /// How far in from the silhouette the rim reaches, in n·v (0..1).
+    #[serde(default = "default_width", deserialize_with = "numbers::unit")]
+    pub width: f32,
+    /// The ramp the rim coordinate goes through; none = identity.
+    #[serde(default)]
+    pub ramp: Option<String>,
+    #[serde(default)]
+    pub mask: RimMask,
+}
+
+fn white() -> Srgb {
+    [1.0; 3]
+}
+fn one() -> f32 {
+    1.0
+}
+fn default_width() -> f32 {
+    0.3
+}
