@@ -160,7 +160,7 @@ impl ShadowMaps {
                 vec![],
             ));
         }
-        let layers = (wanted.len() as u32).clamp(1, limits.max_texture_array_layers);
+        let layers = array_layers(wanted.len() as u32).min(limits.max_texture_array_layers);
         let texture = gpu.create_texture(&wgpu::TextureDescriptor {
             label: Some("ShadowMaps::array"),
             size: wgpu::Extent3d {
@@ -237,6 +237,14 @@ impl ShadowMaps {
     pub fn any(&self) -> bool {
         !self.slices.is_empty()
     }
+}
+
+/// The array's layer count for `slices` slices. wgpu's GL backend guesses a texture's view dimension
+/// from its layer count (1: D2, 6 or a multiple of 6: Cube or CubeArray), so the array never has
+/// those counts: a spare layer keeps it a D2 array there.
+fn array_layers(slices: u32) -> u32 {
+    let layers = slices.max(2);
+    if layers % 6 == 0 { layers + 1 } else { layers }
 }
 
 impl ShadowsUniform {
