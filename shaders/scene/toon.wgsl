@@ -64,11 +64,23 @@ struct Object {
 @group(0) @binding(4) var material_sampler: sampler;
 @group(0) @binding(5) var<uniform> shadows: Shadows;
 @group(0) @binding(6) var shadow_maps: texture_depth_2d_array;
+// Nearest (hard edges: one texel) and bilinear (the PCF filter) comparisons.
 @group(0) @binding(7) var shadow_sampler: sampler_comparison;
+@group(0) @binding(8) var shadow_sampler_pcf: sampler_comparison;
 @group(1) @binding(0) var<uniform> material: Material;
 @group(1) @binding(1) var albedo_map: texture_2d<f32>;
 @group(1) @binding(2) var normal_map: texture_2d<f32>;
 @group(2) @binding(0) var<uniform> object: Object;
+
+// Pipeline constants, set per pipeline by the scene pass (each is true unless it says otherwise):
+// code behind a false one is compiled out. Software rasterisers run both sides of every `if` under
+// a lane mask, so what no pixel of a draw needs must not be in its shader at all.
+// SHADOWS: shadows are on and some light casts them; PCF: some light filters its map;
+// FEATHER / RIM: this draw's material feathers its band edges / has a rim light.
+override SHADOWS: bool = true;
+override PCF: bool = true;
+override FEATHER: bool = true;
+override RIM: bool = true;
 
 const NO_RAMP: u32 = 0xffffffffu;
 const MODE_ALL: u32 = 0u;
@@ -155,10 +167,13 @@ fn ramp(row: u32, u: f32) -> vec3<f32> {
 // ramp(u) averaged over [u - feather/2, u + feather/2]: a band edge `feather` wide instead of
 // razor-hard (exact for one edge inside the window: the edge is found by bisection).
 fn ramp_feathered(row: u32, u: f32, feather: f32) -> vec3<f32> {
+    if !FEATHER || feather <= 0.0 {
+        return ramp(row, u);
+    }
     let a = ramp(row, u - 0.5 * feather);
     let b = ramp(row, u + 0.5 * feather);
-    if feather <= 0.0 || all(a == b) {
-        return ramp(row, u);
+    if all(a == b) {
+        return a;
     }
     var lo = u - 0.5 * feather;
     var hi = u + 0.5 * feather;
@@ -199,18 +214,14 @@ fn shadow_term(slice: u32, world: vec3<f32>, pcf: bool) -> f32 {
     let depth = clamp(ndc.z, 0.0, 1.0);
     let side = s.params.z;
     let uv = uv01 * s.params.x;
-    var lit: f32;
-    if pcf {
+    var lit = textureSampleCompareLevel(shadow_maps, shadow_sampler, uv, slice, depth);
+    if PCF && pcf {
         // Four bilinear comparisons half a texel apart: a 3×3-texel tent.
         let t = 0.5 / side;
-        lit = 0.25 * (textureSampleCompareLevel(shadow_maps, shadow_sampler, uv + vec2<f32>(-t, -t), slice, depth)
-            + textureSampleCompareLevel(shadow_maps, shadow_sampler, uv + vec2<f32>(t, -t), slice, depth)
-            + textureSampleCompareLevel(shadow_maps, shadow_sampler, uv + vec2<f32>(-t, t), slice, depth)
-            + textureSampleCompareLevel(shadow_maps, shadow_sampler, uv + vec2<f32>(t, t), slice, depth));
-    } else {
-        // A texel's centre: the bilinear comparison there reads that texel alone (hard edges).
-        let centre = (floor(uv * side) + 0.5) / side;
-        lit = textureSampleCompareLevel(shadow_maps, shadow_sampler, centre, slice, depth);
+        lit = 0.25 * (textureSampleCompareLevel(shadow_maps, shadow_sampler_pcf, uv + vec2<f32>(-t, -t), slice, depth)
+            + textureSampleCompareLevel(shadow_maps, shadow_sampler_pcf, uv + vec2<f32>(t, -t), slice, depth)
+            + textureSampleCompareLevel(shadow_maps, shadow_sampler_pcf, uv + vec2<f32>(-t, t), slice, depth)
+            + textureSampleCompareLevel(shadow_maps, shadow_sampler_pcf, uv + vec2<f32>(t, t), slice, depth));
     }
     return select(lit, 1.0, outside);
 }
@@ -221,7 +232,7 @@ fn biased(slice: u32, world: vec3<f32>, normal: vec3<f32>) -> vec3<f32> {
 }
 
 fn directional_shadow(i: u32, bits: vec4<u32>, world: vec3<f32>, normal: vec3<f32>) -> f32 {
-    if (bits.x & (1u << i)) == 0u {
+    if !SHADOWS || (bits.x & (1u << i)) == 0u {
         return 1.0;
     }
     let slice = shadows.directional[i / 4u][i % 4u];
@@ -229,7 +240,7 @@ fn directional_shadow(i: u32, bits: vec4<u32>, world: vec3<f32>, normal: vec3<f3
 }
 
 fn spot_shadow(i: u32, bits: vec4<u32>, world: vec3<f32>, normal: vec3<f32>) -> f32 {
-    if (bits.z & (1u << i)) == 0u {
+    if !SHADOWS || (bits.z & (1u << i)) == 0u {
         return 1.0;
     }
     let slice = shadows.spot[i / 4u][i % 4u];
@@ -249,7 +260,7 @@ fn cube_face(d: vec3<f32>) -> u32 {
 }
 
 fn point_shadow(i: u32, bits: vec4<u32>, world: vec3<f32>, normal: vec3<f32>, light: vec3<f32>) -> f32 {
-    if (bits.y & (1u << i)) == 0u {
+    if !SHADOWS || (bits.y & (1u << i)) == 0u {
         return 1.0;
     }
     let first = shadows.point[i / 4u][i % 4u];
@@ -307,25 +318,27 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front: bool) -> FragmentOutp
     if mode == MODE_ALL || mode == MODE_AMBIENT {
         color += lights.ambient.rgb * material.coeffs.x * albedo;
     }
-    if mode == MODE_ALL || mode == MODE_DIRECTIONAL {
+    if mode == MODE_ALL || mode == MODE_DIRECTIONAL || mode == MODE_SHADOWS {
         for (var i = 0u; i < directional_count; i++) {
             let light = lights.directional[i];
             let s = directional_shadow(i, bits, in.world, surface);
+            shadowed.x *= s;
             color += shade(n, normalize(-light.direction.xyz), v, light.color.rgb, kd, s, feather);
         }
     }
-    if mode == MODE_ALL || mode == MODE_POINT {
+    if mode == MODE_ALL || mode == MODE_POINT || mode == MODE_SHADOWS {
         for (var i = 0u; i < in.control.z; i++) {
             let light = lights.point[i];
             let to_light = light.position.xyz - in.world;
             let d = length(to_light);
             // The shadow scales the attenuation coordinate too: the light's own first band.
             let s = point_shadow(i, bits, in.world, surface, light.position.xyz);
+            shadowed.y *= s;
             let ic = ramp(frame.mode.z, clamp(attenuation(light.atten, d), 0.0, 1.0) * s) * light.color.rgb;
             color += shade(n, to_light / max(d, 1e-6), v, ic, kd, s, feather);
         }
     }
-    if mode == MODE_ALL || mode == MODE_SPOT {
+    if mode == MODE_ALL || mode == MODE_SPOT || mode == MODE_SHADOWS {
         for (var i = 0u; i < in.control.w; i++) {
             let light = lights.spot[i];
             let to_light = light.position.xyz - in.world;
@@ -335,33 +348,22 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front: bool) -> FragmentOutp
             let inside = facing >= light.direction.w;
             let a = select(0.0, pow(max(facing, 0.0), light.atten.w) * attenuation(light.atten, d), inside);
             let s = spot_shadow(i, bits, in.world, surface);
+            // The shadows view: only inside the cone, where the spot gives light at all.
+            shadowed.z *= select(1.0, s, inside);
             let ic = ramp(frame.mode.z, clamp(a, 0.0, 1.0) * s) * light.color.rgb;
             color += shade(n, l, v, ic, kd, s, feather);
         }
     }
     var rim = vec3<f32>(0.0);
-    if in.shading.y > 0.0 && (mode == MODE_ALL || mode == MODE_RIM) {
+    if RIM && in.shading.y > 0.0 && (mode == MODE_ALL || mode == MODE_RIM) {
         let u = rim_coordinate(n, v, in.shading.z, directional_count);
         rim = ramp(material.ramps.z, u) * material.rim.rgb;
         color += rim;
     }
     let view_normal = normalize((frame.view * vec4<f32>(n, 0.0)).xyz);
     if mode == MODE_SHADOWS {
-        // Each light type's shadow term (1 lit, 0 shadowed), multiplied over its lights:
-        // red directional, green point, blue spot; white is lit by all.
-        for (var i = 0u; i < directional_count; i++) {
-            shadowed.x *= directional_shadow(i, bits, in.world, surface);
-        }
-        for (var i = 0u; i < in.control.z; i++) {
-            shadowed.y *= point_shadow(i, bits, in.world, surface, lights.point[i].position.xyz);
-        }
-        for (var i = 0u; i < in.control.w; i++) {
-            // Only inside the cone, where the spot gives light at all.
-            let light = lights.spot[i];
-            let facing = dot(-normalize(light.direction.xyz), normalize(light.position.xyz - in.world));
-            let s = spot_shadow(i, bits, in.world, surface);
-            shadowed.z *= select(1.0, s, facing >= light.direction.w);
-        }
+        // Each light type's shadow term (1 lit, 0 shadowed), multiplied over its lights (in the
+        // loops above): red directional, green point, blue spot; white is lit by all.
         color = pow(shadowed, vec3<f32>(2.2));
     } else if mode == MODE_RIM {
         color = rim;

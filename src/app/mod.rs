@@ -292,6 +292,7 @@ impl ToonApp {
             timestamps: self.renderer.has_timestamps(),
             stages: &self.stage_history,
             interactive: &mut self.interactive,
+            shadows: &mut self.renderer.settings.shadows,
         };
         self.doc
             .edit(what, |scene| scene_panel::show(ui, scene, frame));

@@ -1,5 +1,6 @@
-//! The scene panels: lights (add, remove and edit every type), materials (ramp, normal mapping,
-//! ka/kd/ks/n), objects (visibility) and frame statistics (fps, a plot of frame time, drawn and
+//! The scene panels: lights (add, remove and edit every type, their shadow maps, and the global
+//! shadows toggle), materials (ramp, normal mapping, ka/kd/ks/n, band shifts, feather, rim),
+//! objects (visibility, cast and receive shadows) and frame statistics (fps, a plot of frame time, drawn and
 //! culled counts). Returns whether the scene changed.
 
 use std::collections::VecDeque;
@@ -9,7 +10,7 @@ use glam::Vec3;
 
 use super::interactive::InteractiveScale;
 use crate::render::{FrameStats, StageTimes};
-use crate::scene::{Attenuation, Directional, Point, Scene, Spot};
+use crate::scene::{Attenuation, Directional, Point, Rim, RimMask, Scene, ShadowMap, Spot};
 
 fn vec3(ui: &mut egui::Ui, label: &str, v: &mut Vec3) -> bool {
     ui.horizontal(|ui| {
@@ -47,7 +48,31 @@ fn attenuation(ui: &mut egui::Ui, a: &mut Attenuation) -> bool {
         | number(ui, "kq", &mut a.kq, 0.0..=10.0)
 }
 
-fn lights(ui: &mut egui::Ui, scene: &mut Scene) -> bool {
+/// A light's `shadows` switch and, when on, its map's resolution, bias and filter.
+fn shadow(ui: &mut egui::Ui, on: &mut bool, map: &mut ShadowMap) -> bool {
+    let mut changed = ui.checkbox(on, "casts shadows").changed();
+    if *on {
+        ui.horizontal(|ui| {
+            let name = ui.label("map").id;
+            egui::ComboBox::from_id_salt(name)
+                .selected_text(format!("{}²", map.resolution))
+                .show_ui(ui, |ui| {
+                    for r in [256, 512, 1024, 2048, 4096] {
+                        changed |= ui
+                            .selectable_value(&mut map.resolution, r, format!("{r}²"))
+                            .changed();
+                    }
+                });
+            changed |= ui.checkbox(&mut map.pcf, "PCF").changed();
+        });
+        changed |= number(ui, "bias", &mut map.bias, 0.0..=1.0);
+    }
+    changed
+}
+
+fn lights(ui: &mut egui::Ui, scene: &mut Scene, shadows: &mut bool) -> bool {
+    ui.checkbox(shadows, "shadows")
+        .on_hover_text("cast shadows from the lights that ask for them (--shadows on|off)");
     let l = &mut scene.lights;
     let mut changed = false;
     ui.label("ambient");
@@ -65,6 +90,11 @@ fn lights(ui: &mut egui::Ui, scene: &mut Scene) -> bool {
         changed |= vec3(ui, "direction", &mut d.direction)
             | ui.color_edit_button_rgb(&mut d.color).changed();
         changed |= number(ui, "intensity", &mut d.intensity, 0.0..=10.0);
+        changed |= ui
+            .push_id(("directional shadow", i), |ui| {
+                shadow(ui, &mut d.shadows, &mut d.shadow_map)
+            })
+            .inner;
     }
     for (i, p) in l.point.iter_mut().enumerate() {
         ui.separator();
@@ -78,6 +108,11 @@ fn lights(ui: &mut egui::Ui, scene: &mut Scene) -> bool {
             | ui.color_edit_button_rgb(&mut p.color).changed();
         changed |= number(ui, "intensity", &mut p.intensity, 0.0..=10.0)
             | attenuation(ui, &mut p.attenuation);
+        changed |= ui
+            .push_id(("point shadow", i), |ui| {
+                shadow(ui, &mut p.shadows, &mut p.shadow_map)
+            })
+            .inner;
     }
     for (i, s) in l.spot.iter_mut().enumerate() {
         ui.separator();
@@ -93,6 +128,11 @@ fn lights(ui: &mut egui::Ui, scene: &mut Scene) -> bool {
         changed |= attenuation(ui, &mut s.attenuation)
             | number(ui, "exponent p", &mut s.exponent, 0.0..=128.0);
         changed |= number(ui, "cone (deg)", &mut s.cone_deg, 0.0..=90.0);
+        changed |= ui
+            .push_id(("spot shadow", i), |ui| {
+                shadow(ui, &mut s.shadows, &mut s.shadow_map)
+            })
+            .inner;
     }
     match remove {
         Some(("directional", i)) => drop(l.directional.remove(i)),
@@ -168,15 +208,68 @@ fn materials(ui: &mut egui::Ui, scene: &mut Scene) -> bool {
                     number(ui, "ka", &mut m.ka, 0.0..=4.0) | number(ui, "kd", &mut m.kd, 0.0..=4.0);
                 changed |= number(ui, "ks", &mut m.ks, 0.0..=4.0)
                     | number(ui, "n", &mut m.shininess, 0.0..=512.0);
+                changed |= number(ui, "shading shift", &mut m.shading_shift, -1.0..=1.0)
+                    | number(ui, "specular shift", &mut m.specular_shift, -1.0..=1.0)
+                    | number(ui, "feather", &mut m.feather, 0.0..=1.0);
+                changed |= rim(ui, name, &mut m.rim, &ramps);
             });
     }
+    changed
+}
+
+/// A material's rim light: on or off, and its colour, shape, ramp and mask.
+fn rim(ui: &mut egui::Ui, material: &str, rim: &mut Option<Rim>, ramps: &[String]) -> bool {
+    let mut on = rim.is_some();
+    let mut changed = ui
+        .checkbox(&mut on, format!("rim light on {material}"))
+        .changed();
+    if on != rim.is_some() {
+        *rim = on.then_some(Rim {
+            color: [1.0; 3],
+            power: 1.0,
+            width: 0.3,
+            ramp: None,
+            mask: RimMask::None,
+        });
+    }
+    let Some(r) = rim else { return changed };
+    changed |= ui.color_edit_button_rgb(&mut r.color).changed();
+    changed |= number(ui, "rim power", &mut r.power, 0.0..=16.0)
+        | number(ui, "rim width", &mut r.width, 0.0..=1.0);
+    let shown = r.ramp.clone().unwrap_or_else(|| "none".into());
+    egui::ComboBox::from_label(format!("rim ramp of {material}"))
+        .selected_text(shown)
+        .show_ui(ui, |ui| {
+            changed |= ui.selectable_value(&mut r.ramp, None, "none").changed();
+            for name in ramps {
+                changed |= ui
+                    .selectable_value(&mut r.ramp, Some(name.clone()), name)
+                    .changed();
+            }
+        });
+    ui.horizontal(|ui| {
+        ui.label("rim mask");
+        for (mask, label) in [
+            (RimMask::None, "none"),
+            (RimMask::Light, "toward the light"),
+            (RimMask::Up, "up"),
+        ] {
+            changed |= ui.selectable_value(&mut r.mask, mask, label).changed();
+        }
+    });
     changed
 }
 
 fn objects(ui: &mut egui::Ui, scene: &mut Scene) -> bool {
     let mut changed = false;
     for o in &mut scene.objects {
-        changed |= ui.checkbox(&mut o.visible, o.name.as_str()).changed();
+        ui.horizontal(|ui| {
+            changed |= ui.checkbox(&mut o.visible, o.name.as_str()).changed();
+            ui.push_id(o.name.as_str(), |ui| {
+                changed |= ui.checkbox(&mut o.cast_shadows, "casts").changed()
+                    | ui.checkbox(&mut o.receive_shadows, "receives").changed();
+            });
+        });
     }
     changed
 }
@@ -273,6 +366,8 @@ pub struct FramePanel<'a> {
     pub timestamps: bool,
     pub stages: &'a VecDeque<StageTimes>,
     pub interactive: &'a mut InteractiveScale,
+    /// The global shadows switch (a render setting, not part of the scene).
+    pub shadows: &'a mut bool,
 }
 
 /// The panels; true when the scene changed.
@@ -302,7 +397,8 @@ pub fn show(ui: &mut egui::Ui, scene: &mut Scene, frame: FramePanel<'_>) -> bool
                 stage_plot(ui, frame.stages);
             }
         });
-    egui::CollapsingHeader::new("Lights").show(ui, |ui| changed |= lights(ui, scene));
+    egui::CollapsingHeader::new("Lights")
+        .show(ui, |ui| changed |= lights(ui, scene, frame.shadows));
     egui::CollapsingHeader::new("Materials").show(ui, |ui| changed |= materials(ui, scene));
     egui::CollapsingHeader::new("Objects").show(ui, |ui| changed |= objects(ui, scene));
     changed

@@ -100,6 +100,7 @@ pub fn run(source: &SceneSource, size: (u32, u32), frames: usize) -> Result<Stri
     }
     let cull_ms = median(cull);
     let scene_ms = time_gpu(&gpu, frames, |e| renderer.record_scene(e, &visible, false));
+    let shadows = Shadows::measure(&gpu, &mut renderer, &camera, frames, scene_ms);
     // The same frame with culling off: every object drawn.
     let everything = vec![true; visible.len()];
     let unculled_ms = time_gpu(&gpu, frames, |e| {
@@ -219,6 +220,7 @@ pub fn run(source: &SceneSource, size: (u32, u32), frames: usize) -> Result<Stri
             Some(("fullscreen copy", copy_ms)),
         );
     }
+    shadows.rows(&mut out);
     let _ = writeln!(out, "| floor: clear-only pass | {clear_ms:.3} | | | |");
     let _ = writeln!(out, "| floor: fullscreen copy | {copy_ms:.3} | | | |");
     let _ = writeln!(out, "| floor: depth-only draw | {depth_ms:.3} | | | |");
@@ -256,7 +258,123 @@ pub fn run(source: &SceneSource, size: (u32, u32), frames: usize) -> Result<Stri
             verdict(mb <= 400.0)
         );
     }
+    shadows.goals(&mut out);
     Ok(out)
+}
+
+/// What cast shadows cost: the maps alone, the scene pass with and without them, and whole frames
+/// with shadows off, on (maps kept, as while the camera moves) and on with the maps redrawn (as
+/// after a light or object edit).
+struct Shadows {
+    maps_ms: f64,
+    slices: usize,
+    side: u32,
+    scene_on_ms: f64,
+    scene_off_ms: f64,
+    frame_off_ms: f64,
+    frame_kept_ms: f64,
+    frame_redrawn_ms: f64,
+}
+
+impl Shadows {
+    fn measure(
+        gpu: &Gpu,
+        renderer: &mut Renderer,
+        camera: &crate::scene::Camera,
+        frames: usize,
+        scene_on_ms: f64,
+    ) -> Shadows {
+        let maps_ms = time_gpu(gpu, frames, |e| renderer.record_shadow_maps(e));
+        let frame = |renderer: &mut Renderer, shadows: bool, redraw: bool| {
+            renderer.settings.shadows = shadows;
+            let samples: Vec<Duration> = (0..frames + 2)
+                .map(|_| {
+                    renderer.invalidate();
+                    if redraw {
+                        renderer.invalidate_shadow_maps();
+                    }
+                    gpu.wait();
+                    let t = Instant::now();
+                    renderer.render(camera);
+                    gpu.wait();
+                    t.elapsed()
+                })
+                .skip(2)
+                .collect();
+            median(samples)
+        };
+        let frame_off_ms = frame(renderer, false, false);
+        let (visible, _) = renderer.prepare(camera);
+        let scene_off_ms = time_gpu(gpu, frames, |e| renderer.record_scene(e, &visible, false));
+        let frame_kept_ms = frame(renderer, true, false);
+        let frame_redrawn_ms = frame(renderer, true, true);
+        renderer.prepare(camera);
+        Shadows {
+            maps_ms,
+            slices: renderer.scene.shadow_maps.slices.len(),
+            side: renderer.scene.shadow_maps.side,
+            scene_on_ms,
+            scene_off_ms,
+            frame_off_ms,
+            frame_kept_ms,
+            frame_redrawn_ms,
+        }
+    }
+
+    fn rows(&self, out: &mut String) {
+        let s = self;
+        let _ = writeln!(
+            out,
+            "| shadow maps ({} slices, {}² array) | {:.3} | scene pass | {:.3} | {:.2}x |",
+            s.slices,
+            s.side,
+            s.maps_ms,
+            s.scene_on_ms,
+            s.maps_ms / s.scene_on_ms.max(1e-6)
+        );
+        let _ = writeln!(
+            out,
+            "| scene pass, shadows off | {:.3} | scene pass | {:.3} | {:.2}x |",
+            s.scene_off_ms,
+            s.scene_on_ms,
+            s.scene_off_ms / s.scene_on_ms.max(1e-6)
+        );
+        for (name, ms) in [
+            ("frame, shadows off", s.frame_off_ms),
+            ("frame, shadows on, maps kept", s.frame_kept_ms),
+            ("frame, shadows on, maps redrawn", s.frame_redrawn_ms),
+        ] {
+            let _ = writeln!(
+                out,
+                "| {name} | {ms:.3} | frame, shadows off | {:.3} | {:.2}x |",
+                s.frame_off_ms,
+                ms / s.frame_off_ms.max(1e-6)
+            );
+        }
+    }
+
+    fn goals(&self, out: &mut String) {
+        let s = self;
+        let verdict = |ok: bool| if ok { "met" } else { "MISSED" };
+        let maps = s.maps_ms / s.scene_on_ms.max(1e-6);
+        let _ = writeln!(
+            out,
+            "  shadow-map passes <= 30% of the scene pass: {:.0}%, {}",
+            maps * 100.0,
+            verdict(maps <= 0.3)
+        );
+        for (what, ms) in [
+            ("maps kept", s.frame_kept_ms),
+            ("maps redrawn", s.frame_redrawn_ms),
+        ] {
+            let ratio = ms / s.frame_off_ms.max(1e-6);
+            let _ = writeln!(
+                out,
+                "  frame with shadows ({what}) <= 1.35x without: {ratio:.2}x, {}",
+                verdict(ratio <= 1.35)
+            );
+        }
+    }
 }
 
 /// Milliseconds, sorted (at least one sample: the callers time one or more).

@@ -2,13 +2,13 @@
 //! the per-object uniform buffer, the ramp atlas, and the frame and light uniforms.
 //! Built once per scene load from `SceneAssets`; per frame only the frame uniform changes.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 
 use glam::{Mat4, Vec3};
 
 use super::context::Gpu;
 use super::gpu_util::{buffer, upload_image};
-use super::scene_pass::ScenePass;
+use super::scene_pass::{ScenePass, Variant};
 use super::shadow_pass::ShadowMaps;
 use super::uniforms::{
     FrameUniforms, LightsUniform, MaterialUniform, NO_RAMP, OBJECT_STRIDE, ObjectUniform,
@@ -30,6 +30,9 @@ pub struct GpuMesh {
 
 pub struct GpuMaterial {
     pub bind_group: wgpu::BindGroup,
+    /// The material feathers its band edges / has a rim light (its pipeline variant keeps them).
+    pub feather: bool,
+    pub rim: bool,
     /// The material asks for normal mapping and has a normal map.
     pub normal_mapping: bool,
 }
@@ -68,6 +71,25 @@ pub struct GpuScene {
 }
 
 impl GpuScene {
+    /// The scene-pass variant that draws `material` with shadows on or off.
+    pub fn variant(&self, material: usize, shadows: bool) -> Variant {
+        let m = &self.materials[material];
+        let shadows = shadows && self.shadow_maps.any();
+        Variant {
+            shadows,
+            pcf: shadows && self.shadow_maps.uniform.pcf.iter().any(|bits| *bits != 0),
+            feather: m.feather,
+            rim: m.rim,
+        }
+    }
+
+    /// Every variant this scene may draw with (shadows on and off).
+    pub fn variants(&self) -> BTreeSet<Variant> {
+        (0..self.materials.len())
+            .flat_map(|m| [self.variant(m, true), self.variant(m, false)])
+            .collect()
+    }
+
     /// Rewrites the ramp atlas from the scene's ramps (same ramp names, new stops): the cheap path
     /// for live ramp painting. False when the set of ramps changed (rebuild the scene instead).
     pub fn update_ramps(&self, gpu: &Gpu, scene: &Scene) -> bool {
@@ -294,6 +316,8 @@ impl GpuScene {
             });
             materials.push(GpuMaterial {
                 bind_group,
+                feather: m.feather > 0.0,
+                rim: m.rim.is_some(),
                 normal_mapping: m.normal_mapping && m.normal_map.is_some(),
             });
         }
@@ -411,6 +435,10 @@ impl GpuScene {
                 wgpu::BindGroupEntry {
                     binding: 7,
                     resource: wgpu::BindingResource::Sampler(&shadow_maps.sampler),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 8,
+                    resource: wgpu::BindingResource::Sampler(&shadow_maps.pcf_sampler),
                 },
             ],
         });

@@ -27,6 +27,8 @@ pub struct Frame<'a> {
     pub clear: wgpu::Color,
     /// The shadow maps are out of date and shadows are on: the shadow pass draws them.
     pub shadow_maps_due: bool,
+    /// Objects are shaded with their shadows (on, and some light casts them).
+    pub shadows: bool,
 }
 
 pub trait Pass {

@@ -231,6 +231,10 @@ impl Renderer {
         };
         let gpu_scene = GpuScene::new(gpu, &scene_pass, inputs.scene, inputs.assets);
         let mut gpu_problems = Vec::new();
+        let mut scene_pass = scene_pass;
+        if let Err(e) = scene_pass.ensure(gpu, &gpu_scene.variants()) {
+            gpu_problems.push(refused(PassId::Scene.shader(), &e, vec![]));
+        }
         let shadow_pass = ShadowPass::new(gpu, &scene_pass.object_layout)
             .map_err(|e| {
                 gpu_problems.push(Diagnostic::file(
@@ -344,6 +348,9 @@ impl Renderer {
         self.scene = GpuScene::new(&self.gpu, &self.scene_pass, inputs.scene, inputs.assets);
         self.shadow_maps_drawn = false;
         let mut gpu_problems = Vec::new();
+        if let Err(e) = self.scene_pass.ensure(&self.gpu, &self.scene.variants()) {
+            gpu_problems.push(refused(PassId::Scene.shader(), &e, vec![]));
+        }
         self.silhouettes = build_silhouettes(&self.gpu, &self.scene, inputs, &mut gpu_problems);
         self.debug = build_debug(&self.gpu, &self.scene_pass, &self.scene, &mut gpu_problems);
         self.set_post_entries(inputs.library, &inputs.scene.post);
@@ -414,7 +421,7 @@ impl Renderer {
             s.attenuation_row,
             s.ramp_rows,
         ];
-        let shadows = self.settings.shadows && self.shadow_pass.is_some();
+        let shadows = self.shadows_on();
         frame.counts = [
             s.light_counts[0],
             s.light_counts[1],
@@ -464,7 +471,13 @@ impl Renderer {
             background: self.settings.effective_background(),
             clear: self.clear_color(),
             shadow_maps_due: self.shadow_maps_due(),
+            shadows: self.shadows_on(),
         }
+    }
+
+    /// Objects are shaded with cast shadows.
+    fn shadows_on(&self) -> bool {
+        self.settings.shadows && self.shadow_pass.is_some()
     }
 
     /// Shadows are on and the maps do not hold the current scene yet.
@@ -569,9 +582,23 @@ impl Renderer {
         visible: &[bool],
         depth_only: bool,
     ) {
-        let clear = self.clear_color();
+        let (clear, shadows) = (self.clear_color(), self.shadows_on());
         let (targets, scene) = (&self.targets, &self.scene);
-        (self.scene_pass).record_objects(encoder, targets, scene, clear, visible, depth_only);
+        (self.scene_pass)
+            .record_objects(encoder, targets, scene, clear, visible, depth_only, shadows);
+    }
+
+    /// The shadow maps alone (for the benchmark; nothing when no light casts shadows).
+    pub fn record_shadow_maps(&self, encoder: &mut wgpu::CommandEncoder) {
+        if let Some(pass) = &self.shadow_pass {
+            pass.record_maps(&self.gpu, encoder, &self.scene);
+        }
+    }
+
+    /// Draws the shadow maps again in the next full frame (what a light or object edit costs; the
+    /// benchmark times it).
+    pub fn invalidate_shadow_maps(&mut self) {
+        self.shadow_maps_drawn = false;
     }
 
     /// The silhouette strokes alone, whatever the view (for the benchmark).

@@ -1,6 +1,13 @@
 //! The scene pass (`shaders/scene/toon.wgsl`): draws every visible object with the reference's
-//! ramp lighting into the colour and normal targets, with depth. Owns the pipeline and the three
+//! ramp lighting into the colour and normal targets, with depth. Owns the pipelines and the three
 //! bind group layouts (frame, material, object) that `GpuScene` builds its bind groups against.
+//!
+//! The shade pipeline comes in variants (`Variant`): the shader's `override` constants say which
+//! optional features the draw needs (shadows, PCF, feather, rim), and code behind a false one is
+//! compiled out. Software rasterisers execute both sides of every branch, so a shader carrying
+//! every feature costs every feature on every pixel; a variant costs only what its draw uses.
+
+use std::collections::{BTreeMap, BTreeSet};
 
 use super::context::Gpu;
 use super::gpu_scene::GpuScene;
@@ -18,13 +25,44 @@ pub struct ScenePass {
     pub material_layout: wgpu::BindGroupLayout,
     pub object_layout: wgpu::BindGroupLayout,
     layout: wgpu::PipelineLayout,
+    /// The shader the pipelines were built from (new variants are built from it too).
+    shader: Compiled,
     pipelines: Pipelines,
 }
 
-/// Built together from one shader; replaced together only when both built cleanly.
+/// Which of the toon shader's optional features a shade pipeline keeps (its `override` constants).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Default)]
+pub struct Variant {
+    pub shadows: bool,
+    pub pcf: bool,
+    pub feather: bool,
+    pub rim: bool,
+}
+
+impl Variant {
+    /// The constants to set: those of `shader`'s overrides that it declares (a project's older
+    /// toon shader may declare none: it then draws as it always did).
+    fn constants(self, shader: &Compiled) -> Vec<(&'static str, f64)> {
+        let declared: BTreeSet<&str> = (shader.module.overrides.iter())
+            .filter_map(|(_, o)| o.name.as_deref())
+            .collect();
+        [
+            ("SHADOWS", self.shadows),
+            ("PCF", self.pcf),
+            ("FEATHER", self.feather),
+            ("RIM", self.rim),
+        ]
+        .into_iter()
+        .filter(|(name, _)| declared.contains(name))
+        .map(|(name, on)| (name, on as u8 as f64))
+        .collect()
+    }
+}
+
+/// Built together from one shader; replaced together only when all built cleanly.
 struct Pipelines {
     /// Shades each pixel once: depth was laid down by `depth_only`, this pass tests Equal.
-    shade: wgpu::RenderPipeline,
+    shade: BTreeMap<Variant, wgpu::RenderPipeline>,
     depth_only: wgpu::RenderPipeline,
 }
 
@@ -48,20 +86,42 @@ impl ScenePass {
             ],
             immediate_size: 0,
         });
-        let pipelines = Self::build(gpu, &layout, shader)?;
+        let variants = BTreeSet::from([Variant::default()]);
+        let pipelines = Self::build(gpu, &layout, shader, &variants)?;
         Ok(ScenePass {
             frame_layout,
             material_layout,
             object_layout,
             layout,
+            shader: shader.clone(),
             pipelines,
         })
     }
 
-    /// Swaps in pipelines built from `shader` — only if they build without any wgpu error; otherwise
-    /// the last good pipelines keep drawing and the error comes back.
+    /// Swaps in pipelines built from `shader` (every variant built so far) — only if they build
+    /// without any wgpu error; otherwise the last good pipelines keep drawing and the error comes
+    /// back.
     pub fn rebuild(&mut self, gpu: &Gpu, shader: &Compiled) -> Result<(), PassError> {
-        self.pipelines = Self::build(gpu, &self.layout, shader)?;
+        let variants: BTreeSet<Variant> = self.pipelines.shade.keys().copied().collect();
+        self.pipelines = Self::build(gpu, &self.layout, shader, &variants)?;
+        self.shader = shader.clone();
+        Ok(())
+    }
+
+    /// Builds the variants a scene draws with that are not built yet.
+    pub fn ensure(&mut self, gpu: &Gpu, variants: &BTreeSet<Variant>) -> Result<(), PassError> {
+        let missing: BTreeSet<Variant> = (variants.iter())
+            .filter(|v| !self.pipelines.shade.contains_key(v))
+            .copied()
+            .collect();
+        if missing.is_empty() {
+            return Ok(());
+        }
+        let (layout, shader) = (&self.layout, &self.shader);
+        let built = gpu
+            .scoped(|_| Self::create_shade(gpu, layout, shader, &missing))
+            .map_err(PassError::Refused)?;
+        self.pipelines.shade.extend(built);
         Ok(())
     }
 
@@ -69,14 +129,40 @@ impl ScenePass {
         gpu: &Gpu,
         layout: &wgpu::PipelineLayout,
         shader: &Compiled,
+        variants: &BTreeSet<Variant>,
     ) -> Result<Pipelines, PassError> {
-        gpu.scoped(|_| Self::create_pipelines(gpu, layout, shader))
-            .map_err(PassError::Refused)
+        gpu.scoped(|_| Pipelines {
+            shade: Self::create_shade(gpu, layout, shader, variants),
+            depth_only: Self::create_pipeline(gpu, layout, shader, None),
+        })
+        .map_err(PassError::Refused)
     }
 
-    fn create_pipelines(gpu: &Gpu, layout: &wgpu::PipelineLayout, shader: &Compiled) -> Pipelines {
+    fn create_shade(
+        gpu: &Gpu,
+        layout: &wgpu::PipelineLayout,
+        shader: &Compiled,
+        variants: &BTreeSet<Variant>,
+    ) -> BTreeMap<Variant, wgpu::RenderPipeline> {
+        (variants.iter())
+            .map(|v| (*v, Self::create_pipeline(gpu, layout, shader, Some(*v))))
+            .collect()
+    }
+
+    /// The shade pipeline of `variant`, or (none) the depth-only one.
+    fn create_pipeline(
+        gpu: &Gpu,
+        layout: &wgpu::PipelineLayout,
+        shader: &Compiled,
+        variant: Option<Variant>,
+    ) -> wgpu::RenderPipeline {
         let module = shader_module(&gpu.device, "ScenePass::module", shader);
         let vertex_layout = mesh_vertex_layout();
+        let constants = variant.unwrap_or_default().constants(shader);
+        let options = wgpu::PipelineCompilationOptions {
+            constants: &constants,
+            ..Default::default()
+        };
         let make = |label, color: bool, compare, write| {
             let targets = [
                 Some(wgpu::ColorTargetState::from(COLOR_FORMAT)),
@@ -89,7 +175,7 @@ impl ScenePass {
                 vertex: wgpu::VertexState {
                     module: &module,
                     entry_point: Some("vs_main"),
-                    compilation_options: Default::default(),
+                    compilation_options: options.clone(),
                     buffers: &[Some(vertex_layout.clone())],
                 },
                 // No culling: open meshes (a teapot's rim, suzanne's eyes) show their insides,
@@ -106,21 +192,21 @@ impl ScenePass {
                 fragment: color.then(|| wgpu::FragmentState {
                     module: &module,
                     entry_point: Some("fs_main"),
-                    compilation_options: Default::default(),
+                    compilation_options: options.clone(),
                     targets: &targets,
                 }),
                 multiview_mask: None,
                 cache: None,
             })
         };
-        Pipelines {
-            shade: make(
+        match variant {
+            Some(_) => make(
                 "ScenePass::shade",
                 true,
                 wgpu::CompareFunction::Equal,
                 false,
             ),
-            depth_only: make(
+            None => make(
                 "ScenePass::depth_only",
                 false,
                 wgpu::CompareFunction::Less,
@@ -141,6 +227,7 @@ impl ScenePass {
         clear: wgpu::Color,
         visible: &[bool],
         depth_only: bool,
+        shadows: bool,
     ) {
         let depth = |load| {
             Some(wgpu::RenderPassDepthStencilAttachment {
@@ -161,7 +248,12 @@ impl ScenePass {
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
-            self.draw_objects(&mut pass, &self.pipelines.depth_only, scene, visible);
+            self.draw_objects(
+                &mut pass,
+                |_| Some(&self.pipelines.depth_only),
+                scene,
+                visible,
+            );
         }
         if depth_only {
             return;
@@ -189,21 +281,34 @@ impl ScenePass {
             occlusion_query_set: None,
             multiview_mask: None,
         });
-        self.draw_objects(&mut pass, &self.pipelines.shade, scene, visible);
+        let shade = |material: usize| {
+            let variant = scene.variant(material, shadows);
+            // A variant the GPU refused to build: the plainest one draws instead.
+            (self.pipelines.shade.get(&variant)).or_else(|| self.pipelines.shade.values().next())
+        };
+        self.draw_objects(&mut pass, shade, scene, visible);
     }
 
-    fn draw_objects(
+    /// Draws the visible objects, each with the pipeline `pipeline(its material)` says.
+    fn draw_objects<'p>(
         &self,
         pass: &mut wgpu::RenderPass<'_>,
-        pipeline: &wgpu::RenderPipeline,
+        pipeline: impl Fn(usize) -> Option<&'p wgpu::RenderPipeline>,
         scene: &GpuScene,
         visible: &[bool],
     ) {
-        pass.set_pipeline(pipeline);
         pass.set_bind_group(0, &scene.frame_bind_group, &[]);
+        let mut bound: Option<&wgpu::RenderPipeline> = None;
         for (i, object) in scene.objects.iter().enumerate() {
             if !visible.get(i).copied().unwrap_or(false) {
                 continue;
+            }
+            let Some(p) = pipeline(object.material) else {
+                continue;
+            };
+            if bound != Some(p) {
+                pass.set_pipeline(p);
+                bound = Some(p);
             }
             let mesh = &scene.meshes[object.mesh];
             pass.set_bind_group(1, &scene.materials[object.material].bind_group, &[]);
@@ -230,6 +335,15 @@ impl Pass for ScenePass {
 
     fn record(&self, encoder: &mut wgpu::CommandEncoder, frame: &Frame) {
         let (targets, scene) = (frame.targets, frame.scene);
-        self.record_objects(encoder, targets, scene, frame.clear, frame.visible, false);
+        let shadows = frame.shadows;
+        self.record_objects(
+            encoder,
+            targets,
+            scene,
+            frame.clear,
+            frame.visible,
+            false,
+            shadows,
+        );
     }
 }

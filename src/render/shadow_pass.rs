@@ -45,7 +45,9 @@ pub struct ShadowMaps {
     /// One view per slice, for drawing.
     layer_views: Vec<wgpu::TextureView>,
     pub uniform: ShadowsUniform,
+    /// Nearest comparison (hard edges) and bilinear comparison (the PCF filter's taps).
     pub sampler: wgpu::Sampler,
+    pub pcf_sampler: wgpu::Sampler,
     /// The array's side in texels (the largest resolution asked for, within the device's limit).
     pub side: u32,
 }
@@ -214,21 +216,24 @@ impl ShadowMaps {
                 0.0,
             ];
         }
-        // Linear comparison: the hard lookup samples texel centres (one texel, weight 1), the PCF
-        // lookup between them (bilinear weights over 2×2 texels, four times).
-        let sampler = gpu.device.create_sampler(&wgpu::SamplerDescriptor {
-            label: Some("ShadowMaps::sampler"),
-            mag_filter: wgpu::FilterMode::Linear,
-            min_filter: wgpu::FilterMode::Linear,
-            compare: Some(wgpu::CompareFunction::LessEqual),
-            ..Default::default()
-        });
+        let comparison = |label, filter| {
+            gpu.device.create_sampler(&wgpu::SamplerDescriptor {
+                label: Some(label),
+                mag_filter: filter,
+                min_filter: filter,
+                compare: Some(wgpu::CompareFunction::LessEqual),
+                ..Default::default()
+            })
+        };
+        let sampler = comparison("ShadowMaps::sampler", wgpu::FilterMode::Nearest);
+        let pcf_sampler = comparison("ShadowMaps::pcf_sampler", wgpu::FilterMode::Linear);
         ShadowMaps {
             slices,
             array_view,
             layer_views,
             uniform,
             sampler,
+            pcf_sampler,
             side,
         }
     }
@@ -244,7 +249,11 @@ impl ShadowMaps {
 /// those counts: a spare layer keeps it a D2 array there.
 fn array_layers(slices: u32) -> u32 {
     let layers = slices.max(2);
-    if layers % 6 == 0 { layers + 1 } else { layers }
+    if layers.is_multiple_of(6) {
+        layers + 1
+    } else {
+        layers
+    }
 }
 
 impl ShadowsUniform {
