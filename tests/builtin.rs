@@ -82,7 +82,11 @@ fn every_builtin_shader_compiles_against_its_contract() {
     assert!(passes.len() >= 3);
     for path in passes {
         let contract = toonbox::shader::passes::contract_for(path);
-        let internal = path.contains("silhouette_") || path.starts_with("shaders/debug/");
+        // The registry's built-in passes (shadows, silhouettes, debug lines) have fixed layouts.
+        let internal = matches!(
+            toonbox::shader::passes::role_of(path),
+            Some(toonbox::shader::passes::Role::Pass(id)) if !id.pass().editable
+        );
         assert!(
             contract.is_some() || internal,
             "{path} has no pass contract"

@@ -131,17 +131,7 @@ impl RampEditor {
         response.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Canvas, true, "ramp canvas"));
         let response = response.on_hover_text("paint with the brush");
         let painter = ui.painter_at(rect);
-        let row = ramp.bake();
-        for (i, t) in row.iter().enumerate() {
-            let x0 = rect.left() + rect.width() * i as f32 / RAMP_WIDTH as f32;
-            let x1 = rect.left() + rect.width() * (i + 1) as f32 / RAMP_WIDTH as f32;
-            let c = |v: u8| encode(v as f32 / 255.0);
-            painter.rect_filled(
-                egui::Rect::from_x_y_ranges(x0..=x1, rect.y_range()),
-                0.0,
-                egui::Color32::from_rgb(c(t[0]), c(t[1]), c(t[2])),
-            );
-        }
+        painter.add(strip_mesh(&ramp.bake(), rect));
         if let Some(pos) = response
             .interact_pointer_pos()
             .filter(|_| response.clicked() || response.dragged())
@@ -304,13 +294,22 @@ impl RampEditor {
             egui::Color32::from_rgb(90, 140, 240),
         ];
         for (kind, bins) in self.histogram.iter().enumerate() {
-            let (rect, _) = ui.allocate_exact_size(egui::vec2(width, 18.0), egui::Sense::hover());
+            let (rect, _) = ui.allocate_exact_size(egui::vec2(width, 32.0), egui::Sense::hover());
             let painter = ui.painter_at(rect);
             painter.rect_filled(rect, 0.0, egui::Color32::from_gray(28));
-            let max = bins.iter().copied().max().unwrap_or(0).max(1) as f32;
+            // Logarithmic: a bin of a few hundred pixels stays visible beside one of a million.
+            let max = bins.iter().copied().max().unwrap_or(0).max(1);
+            let scale = |count: u32| (1.0 + count as f32).ln() / (1.0 + max as f32).ln();
+            painter.text(
+                rect.right_top(),
+                egui::Align2::RIGHT_TOP,
+                format!("{max} px (log)"),
+                egui::FontId::monospace(9.0),
+                egui::Color32::GRAY,
+            );
             for (b, &count) in bins.iter().enumerate() {
                 let x0 = rect.left() + rect.width() * b as f32 / 32.0;
-                let h = rect.height() * count as f32 / max;
+                let h = rect.height() * scale(count);
                 painter.rect_filled(
                     egui::Rect::from_min_max(
                         egui::pos2(x0, rect.bottom() - h),
@@ -337,6 +336,23 @@ impl RampEditor {
             }
         }
     }
+}
+
+/// The ramp's texels as one mesh of abutting quads: a clean gradient or clean steps (separate
+/// anti-aliased rectangles left dark seams between texels).
+fn strip_mesh(row: &[[u8; 4]], rect: egui::Rect) -> egui::Mesh {
+    let mut mesh = egui::Mesh::default();
+    let n = row.len().max(1) as f32;
+    let c = |v: u8| encode(v as f32 / 255.0);
+    for (i, t) in row.iter().enumerate() {
+        let x0 = rect.left() + rect.width() * i as f32 / n;
+        let x1 = rect.left() + rect.width() * (i + 1) as f32 / n;
+        mesh.add_colored_rect(
+            egui::Rect::from_x_y_ranges(x0..=x1, rect.y_range()),
+            egui::Color32::from_rgb(c(t[0]), c(t[1]), c(t[2])),
+        );
+    }
+    mesh
 }
 
 /// Writes a ramp as a PNG (256×16) under the project's `assets/ramps/`.

@@ -53,8 +53,7 @@ fn shadow(ui: &mut egui::Ui, on: &mut bool, map: &mut ShadowMap) -> bool {
     let mut changed = ui.checkbox(on, "casts shadows").changed();
     if *on {
         ui.horizontal(|ui| {
-            let name = ui.label("map").id;
-            egui::ComboBox::from_id_salt(name)
+            egui::ComboBox::from_label("shadow map")
                 .selected_text(format!("{}²", map.resolution))
                 .show_ui(ui, |ui| {
                     for r in [256, 512, 1024, 2048, 4096] {

@@ -584,8 +584,12 @@ impl Renderer {
     ) {
         let (clear, shadows) = (self.clear_color(), self.shadows_on());
         let (targets, scene) = (&self.targets, &self.scene);
-        (self.scene_pass)
-            .record_objects(encoder, targets, scene, clear, visible, depth_only, shadows);
+        let draw = super::scene_pass::Draw {
+            clear,
+            depth_only,
+            shadows,
+        };
+        (self.scene_pass).record_objects(encoder, targets, scene, visible, draw);
     }
 
     /// The shadow maps alone (for the benchmark; nothing when no light casts shadows).

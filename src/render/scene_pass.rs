@@ -59,6 +59,15 @@ impl Variant {
     }
 }
 
+/// How `record_objects` draws: the colour cleared to, whether it stops after the depth pre-pass
+/// (the benchmark's floor), whether objects are shaded with their shadows.
+#[derive(Debug, Clone, Copy)]
+pub struct Draw {
+    pub clear: wgpu::Color,
+    pub depth_only: bool,
+    pub shadows: bool,
+}
+
 /// Built together from one shader; replaced together only when all built cleanly.
 struct Pipelines {
     /// Shades each pixel once: depth was laid down by `depth_only`, this pass tests Equal.
@@ -224,11 +233,14 @@ impl ScenePass {
         encoder: &mut wgpu::CommandEncoder,
         targets: &Targets,
         scene: &GpuScene,
-        clear: wgpu::Color,
         visible: &[bool],
-        depth_only: bool,
-        shadows: bool,
+        draw: Draw,
     ) {
+        let Draw {
+            clear,
+            depth_only,
+            shadows,
+        } = draw;
         let depth = |load| {
             Some(wgpu::RenderPassDepthStencilAttachment {
                 view: &targets.depth_view,
@@ -336,14 +348,11 @@ impl Pass for ScenePass {
     fn record(&self, encoder: &mut wgpu::CommandEncoder, frame: &Frame) {
         let (targets, scene) = (frame.targets, frame.scene);
         let shadows = frame.shadows;
-        self.record_objects(
-            encoder,
-            targets,
-            scene,
-            frame.clear,
-            frame.visible,
-            false,
+        let draw = Draw {
+            clear: frame.clear,
+            depth_only: false,
             shadows,
-        );
+        };
+        self.record_objects(encoder, targets, scene, frame.visible, draw);
     }
 }
