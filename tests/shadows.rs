@@ -365,3 +365,33 @@ fn the_rim_starts_at_the_analytic_threshold_and_follows_its_mask() {
         "the unmasked ring goes all around"
     );
 }
+
+#[test]
+fn pcf_softens_the_shadow_edge_and_hard_maps_do_not() {
+    let mut doc = open("shadow_sphere.ron");
+    let camera = doc.scene().camera(None).unwrap().clone();
+    // Pixels of the directional term strictly between shadowed and lit (the edge's penumbra).
+    let between = |image: &RgbaImage| {
+        image
+            .pixels()
+            .filter(|p| p.0[0] > 30 && p.0[0] < 225 && p.0[1] > 225)
+            .count()
+    };
+    // A coarse map, so the 3×3-texel filter spans several pixels.
+    doc.edit(toonbox::changes::Changes::default(), |scene| {
+        scene.lights.directional[0].shadow_map.resolution = 128;
+        true
+    });
+    let hard = render(&doc, &camera, View::Shadows);
+    doc.edit(toonbox::changes::Changes::default(), |scene| {
+        scene.lights.directional[0].shadow_map.pcf = true;
+        true
+    });
+    let soft = render(&doc, &camera, View::Shadows);
+    assert_eq!(between(&hard), 0, "a hard map has no penumbra");
+    assert!(
+        between(&soft) > 40,
+        "PCF left {} penumbra pixels",
+        between(&soft)
+    );
+}

@@ -64,9 +64,9 @@ struct Object {
 @group(0) @binding(4) var material_sampler: sampler;
 @group(0) @binding(5) var<uniform> shadows: Shadows;
 @group(0) @binding(6) var shadow_maps: texture_depth_2d_array;
-// Nearest (hard edges: one texel) and bilinear (the PCF filter) comparisons.
+// A nearest comparison: one texel per lookup, hard edges. (One sampler only: GL binds a texture
+// with a single sampler.)
 @group(0) @binding(7) var shadow_sampler: sampler_comparison;
-@group(0) @binding(8) var shadow_sampler_pcf: sampler_comparison;
 @group(1) @binding(0) var<uniform> material: Material;
 @group(1) @binding(1) var albedo_map: texture_2d<f32>;
 @group(1) @binding(2) var normal_map: texture_2d<f32>;
@@ -216,12 +216,16 @@ fn shadow_term(slice: u32, world: vec3<f32>, pcf: bool) -> f32 {
     let uv = uv01 * s.params.x;
     var lit = textureSampleCompareLevel(shadow_maps, shadow_sampler, uv, slice, depth);
     if PCF && pcf {
-        // Four bilinear comparisons half a texel apart: a 3×3-texel tent.
-        let t = 0.5 / side;
-        lit = 0.25 * (textureSampleCompareLevel(shadow_maps, shadow_sampler_pcf, uv + vec2<f32>(-t, -t), slice, depth)
-            + textureSampleCompareLevel(shadow_maps, shadow_sampler_pcf, uv + vec2<f32>(t, -t), slice, depth)
-            + textureSampleCompareLevel(shadow_maps, shadow_sampler_pcf, uv + vec2<f32>(-t, t), slice, depth)
-            + textureSampleCompareLevel(shadow_maps, shadow_sampler_pcf, uv + vec2<f32>(t, t), slice, depth));
+        // The 3×3 texels around it, averaged: a soft band edge a few texels wide.
+        let t = 1.0 / side;
+        var sum = 0.0;
+        for (var dy = -1; dy <= 1; dy++) {
+            for (var dx = -1; dx <= 1; dx++) {
+                let offset = vec2<f32>(f32(dx), f32(dy)) * t;
+                sum += textureSampleCompareLevel(shadow_maps, shadow_sampler, uv + offset, slice, depth);
+            }
+        }
+        lit = sum / 9.0;
     }
     return select(lit, 1.0, outside);
 }

@@ -436,10 +436,6 @@ impl GpuScene {
                     binding: 7,
                     resource: wgpu::BindingResource::Sampler(&shadow_maps.sampler),
                 },
-                wgpu::BindGroupEntry {
-                    binding: 8,
-                    resource: wgpu::BindingResource::Sampler(&shadow_maps.pcf_sampler),
-                },
             ],
         });
         let triangles = objects

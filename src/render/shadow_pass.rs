@@ -45,9 +45,8 @@ pub struct ShadowMaps {
     /// One view per slice, for drawing.
     layer_views: Vec<wgpu::TextureView>,
     pub uniform: ShadowsUniform,
-    /// Nearest comparison (hard edges) and bilinear comparison (the PCF filter's taps).
+    /// A nearest comparison (the PCF filter averages 3×3 of its lookups).
     pub sampler: wgpu::Sampler,
-    pub pcf_sampler: wgpu::Sampler,
     /// The array's side in texels (the largest resolution asked for, within the device's limit).
     pub side: u32,
 }
@@ -216,24 +215,17 @@ impl ShadowMaps {
                 0.0,
             ];
         }
-        let comparison = |label, filter| {
-            gpu.device.create_sampler(&wgpu::SamplerDescriptor {
-                label: Some(label),
-                mag_filter: filter,
-                min_filter: filter,
-                compare: Some(wgpu::CompareFunction::LessEqual),
-                ..Default::default()
-            })
-        };
-        let sampler = comparison("ShadowMaps::sampler", wgpu::FilterMode::Nearest);
-        let pcf_sampler = comparison("ShadowMaps::pcf_sampler", wgpu::FilterMode::Linear);
+        let sampler = gpu.device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("ShadowMaps::sampler"),
+            compare: Some(wgpu::CompareFunction::LessEqual),
+            ..Default::default()
+        });
         ShadowMaps {
             slices,
             array_view,
             layer_views,
             uniform,
             sampler,
-            pcf_sampler,
             side,
         }
     }

@@ -21,7 +21,7 @@ pub struct ShadowMap {
     /// larger removes acne (surfaces shadowing themselves), smaller keeps contact shadows.
     #[serde(default = "default_bias", deserialize_with = "numbers::non_negative")]
     pub bias: f32,
-    /// A small percentage-closer filter (3×3 texels, bilinear): a soft band edge instead of a
+    /// A small percentage-closer filter (3×3 texels averaged): a soft band edge instead of a
     /// hard one.
     #[serde(default)]
     pub pcf: bool,

@@ -164,7 +164,6 @@ pub const SCENE: Contract = Contract {
         slot(0, 5, "shadows", uniform(SHADOWS)),
         slot(0, 6, "shadow_maps", Resource::ShadowMaps),
         slot(0, 7, "shadow_sampler", Resource::ComparisonSampler),
-        slot(0, 8, "shadow_sampler_pcf", Resource::ComparisonSampler),
         slot(1, 0, "material", uniform(MATERIAL)),
         slot(1, 1, "albedo_map", Resource::Texture2d),
         slot(1, 2, "normal_map", Resource::Texture2d),
