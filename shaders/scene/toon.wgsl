@@ -48,6 +48,8 @@ struct Material {
     rim: vec4<f32>,
     // rim width, rim mask (0 none, 1 toward the light, 2 up)
     rim_shape: vec4<f32>,
+    // Per ramp (diffuse, specular, rim): rows, second axis (0 none, 1 depth, 2 facing), near, far
+    axes: array<vec4<f32>, 3>,
 };
 
 struct Object {
@@ -189,17 +191,32 @@ fn ramp_feathered(row: u32, u: f32, feather: f32) -> vec3<f32> {
     return mix(a, b, clamp((u + 0.5 * feather - edge) / feather, 0.0, 1.0));
 }
 
+// A 2D ramp's second coordinate (0..1 over its rows) at this pixel: depth between the axis's near
+// and far, or n·v; 0 for a 1D ramp.
+fn second_coordinate(axis: vec4<f32>, dist: f32, facing: f32) -> f32 {
+    let depth = clamp((dist - axis.z) / max(axis.w - axis.z, 1e-6), 0.0, 1.0);
+    return select(select(0.0, facing, axis.y == 2.0), depth, axis.y == 1.0);
+}
+
+// The atlas row a ramp is read from here: its first row plus the row its second axis picks.
+fn ramp_row(first: u32, axis: vec4<f32>, dist: f32, facing: f32) -> u32 {
+    let rows = max(axis.x, 1.0);
+    let k = u32(min(floor(second_coordinate(axis, dist, facing) * rows), rows - 1.0));
+    return select(first + k, first, first == NO_RAMP);
+}
+
 // One light's Phong terms through the ramps, its shadow term s inside the coordinates:
 // ramp(s·clamp(N·L + shift))·Kd·Ic + ramp(s·clamp((R·V)^n + shift))·Ks·Ic. A shadowed pixel (s = 0)
 // takes each ramp's first band.
-fn shade(n: vec3<f32>, l: vec3<f32>, v: vec3<f32>, ic: vec3<f32>, kd: vec3<f32>, s: f32, feather: f32) -> vec3<f32> {
+// `rows`: the diffuse and specular ramps' rows at this pixel (see `ramp_row`).
+fn shade(n: vec3<f32>, l: vec3<f32>, v: vec3<f32>, ic: vec3<f32>, kd: vec3<f32>, s: f32, feather: f32, rows: vec2<u32>) -> vec3<f32> {
     let nl = dot(n, l);
     let u = clamp(nl + material.shading.x, 0.0, 1.0) * s;
-    let diffuse = ramp_feathered(material.ramps.x, u, feather) * kd * ic;
+    let diffuse = ramp_feathered(rows.x, u, feather) * kd * ic;
     let r = reflect(-l, n);
     let rv = pow(max(dot(r, v), 0.0), material.coeffs.w);
     let us = clamp(rv + material.shading.y, 0.0, 1.0) * s;
-    let specular = select(vec3<f32>(0.0), ramp_feathered(material.ramps.y, us, feather) * material.coeffs.z * ic, nl > 0.0);
+    let specular = select(vec3<f32>(0.0), ramp_feathered(rows.y, us, feather) * material.coeffs.z * ic, nl > 0.0);
     return diffuse + specular;
 }
 
@@ -317,6 +334,13 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front: bool) -> FragmentOutp
     let directional_count = in.control.x >> 8u;
     // Each light type's shadow terms, multiplied (the `shadows` view).
     var shadowed = vec3<f32>(1.0);
+    // 2D ramps: the distance from the camera and n·v pick their rows.
+    let dist = -(frame.view * vec4<f32>(in.world, 1.0)).z;
+    let facing = clamp(dot(n, v), 0.0, 1.0);
+    let rows = vec2<u32>(
+        ramp_row(material.ramps.x, material.axes[0], dist, facing),
+        ramp_row(material.ramps.y, material.axes[1], dist, facing),
+    );
 
     var color = vec3<f32>(0.0);
     if mode == MODE_ALL || mode == MODE_AMBIENT {
@@ -327,7 +351,7 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front: bool) -> FragmentOutp
             let light = lights.directional[i];
             let s = directional_shadow(i, bits, in.world, surface);
             shadowed.x *= s;
-            color += shade(n, normalize(-light.direction.xyz), v, light.color.rgb, kd, s, feather);
+            color += shade(n, normalize(-light.direction.xyz), v, light.color.rgb, kd, s, feather, rows);
         }
     }
     if mode == MODE_ALL || mode == MODE_POINT || mode == MODE_SHADOWS {
@@ -339,7 +363,7 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front: bool) -> FragmentOutp
             let s = point_shadow(i, bits, in.world, surface, light.position.xyz);
             shadowed.y *= s;
             let ic = ramp(frame.mode.z, clamp(attenuation(light.atten, d), 0.0, 1.0) * s) * light.color.rgb;
-            color += shade(n, to_light / max(d, 1e-6), v, ic, kd, s, feather);
+            color += shade(n, to_light / max(d, 1e-6), v, ic, kd, s, feather, rows);
         }
     }
     if mode == MODE_ALL || mode == MODE_SPOT || mode == MODE_SHADOWS {
@@ -355,13 +379,13 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front: bool) -> FragmentOutp
             // The shadows view: only inside the cone, where the spot gives light at all.
             shadowed.z *= select(1.0, s, inside);
             let ic = ramp(frame.mode.z, clamp(a, 0.0, 1.0) * s) * light.color.rgb;
-            color += shade(n, l, v, ic, kd, s, feather);
+            color += shade(n, l, v, ic, kd, s, feather, rows);
         }
     }
     var rim = vec3<f32>(0.0);
     if RIM && in.shading.y > 0.0 && (mode == MODE_ALL || mode == MODE_RIM) {
         let u = rim_coordinate(n, v, in.shading.z, directional_count);
-        rim = ramp(material.ramps.z, u) * material.rim.rgb;
+        rim = ramp(ramp_row(material.ramps.z, material.axes[2], dist, facing), u) * material.rim.rgb;
         color += rim;
     }
     let view_normal = normalize((frame.view * vec4<f32>(n, 0.0)).xyz);
@@ -377,7 +401,6 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front: bool) -> FragmentOutp
         // Shown as an image: encode -1..1 as 0..1 and undo the sRGB target's encoding.
         color = pow(view_normal * 0.5 + 0.5, vec3<f32>(2.2));
     } else if mode == MODE_DEPTH {
-        let dist = -(frame.view * vec4<f32>(in.world, 1.0)).z;
         let near = frame.depth_range.x;
         let far = frame.depth_range.y;
         let d = clamp(log(max(dist, near) / near) / log(far / near), 0.0, 1.0);
@@ -404,8 +427,12 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front: bool) -> FragmentOutp
         }
         color = pow(coords, vec3<f32>(2.2));
     }
+    // The ramp-coords view's alpha: the diffuse ramp's second coordinate, scaled to 0..254/255 for
+    // a 2D ramp, 1 for a 1D ramp (so alpha < 1 marks a 2D ramp). Every other view is opaque.
+    let second = second_coordinate(material.axes[0], dist, facing) * (254.0 / 255.0);
+    let alpha = select(1.0, select(1.0, second, material.axes[0].y != 0.0), mode == MODE_RAMP_COORDS);
     var out: FragmentOutput;
-    out.color = vec4<f32>(color, 1.0);
+    out.color = vec4<f32>(color, alpha);
     out.normal = vec4<f32>(view_normal, 1.0);
     out.id = object.flags.y;
     return out;

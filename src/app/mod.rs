@@ -251,7 +251,8 @@ impl ToonApp {
             ..Default::default()
         };
         // Edited in place: cloning the scene every frame would cost a copy of every object.
-        self.doc.edit(what, |scene| ramps.show(ui, scene));
+        let baked = self.doc.assets().baked_ramps();
+        self.doc.edit(what, |scene| ramps.show(ui, scene, &baked));
         if let (Some(_), Some(name)) = (self.doc.project().root(), self.ramps.selected.clone())
             && ui
                 .button("save ramp as PNG")

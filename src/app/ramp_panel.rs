@@ -2,11 +2,20 @@
 //! hard or soft edge), drag its stops (double-click adds one, right-click removes), presets (2, 3, 4
 //! bands, soft), nearest (Step) or linear sampling, undo and redo. Under it, a histogram of the ramp
 //! coordinates the current frame actually uses, per light type. The scene updates live.
+//!
+//! A 2D ramp (one with a second axis) is edited row by row: pick the row, paint it as a 1D ramp;
+//! the whole ramp is shown as an image above, rows top (first) to bottom (last). Painting a ramp
+//! whose rows come from a PNG turns them into the scene's own rows.
+
+use std::collections::BTreeMap;
 
 use eframe::egui;
 
-use crate::scene::ramp::RAMP_WIDTH;
-use crate::scene::{Ramp, RampMode, Scene, Stop};
+use crate::scene::ramp::{MAX_RAMP_ROWS, RAMP_WIDTH};
+use crate::scene::{Ramp, RampAxis, RampMode, Scene, Stop};
+
+/// Each ramp's baked rows by name (`SceneAssets::baked_ramps`): what the atlas holds.
+pub type BakedRamps = BTreeMap<String, Vec<Vec<[u8; 4]>>>;
 
 pub struct RampEditor {
     pub selected: Option<String>,
@@ -18,8 +27,11 @@ pub struct RampEditor {
     undo: Vec<(String, Ramp)>,
     redo: Vec<(String, Ramp)>,
     dragging: Option<usize>,
-    /// Ramp coordinates in use, per light type (directional, point, spot), 32 bins each.
-    pub histogram: [[u32; 32]; 3],
+    /// The row of a 2D ramp being painted.
+    pub row: usize,
+    /// Ramp coordinates in use, per light type (directional, point, spot), then the second
+    /// coordinate of 2D ramps; 32 bins each.
+    pub histogram: [[u32; 32]; 4],
 }
 
 impl Default for RampEditor {
@@ -32,7 +44,8 @@ impl Default for RampEditor {
             undo: vec![],
             redo: vec![],
             dragging: None,
-            histogram: [[0; 32]; 3],
+            row: 0,
+            histogram: [[0; 32]; 4],
         }
     }
 }
@@ -58,10 +71,7 @@ fn from_texels(texels: &[[f32; 3]]) -> Ramp {
             });
         }
     }
-    Ramp {
-        mode: RampMode::Step,
-        stops,
-    }
+    Ramp::new(RampMode::Step, stops)
 }
 
 impl RampEditor {
@@ -93,8 +103,9 @@ impl RampEditor {
         };
     }
 
-    /// Draws the painter; true when the scene's ramps changed.
-    pub fn show(&mut self, ui: &mut egui::Ui, scene: &mut Scene) -> bool {
+    /// Draws the painter; true when the scene's ramps changed. `baked`: the atlas's rows (what an
+    /// image ramp looks like).
+    pub fn show(&mut self, ui: &mut egui::Ui, scene: &mut Scene, baked: &BakedRamps) -> bool {
         if scene.ramps.is_empty() {
             ui.label("the scene has no ramps");
             return false;
@@ -119,10 +130,19 @@ impl RampEditor {
             });
         self.selected = Some(name.clone());
         let mut changed = false;
-        let Some(mut ramp) = scene.ramps.get(&name).cloned() else {
+        let Some(before) = scene.ramps.get(&name).cloned() else {
             return false;
         };
-        let before = ramp.clone();
+        let rows = baked
+            .get(&name)
+            .cloned()
+            .unwrap_or_else(|| before.bake_rows());
+        let mut full = self.rows_ui(ui, &before, &rows);
+        // An image ramp being edited: its rows become the scene's own.
+        let owned = owned_rows(&before, &rows);
+        self.row = self.row.min(rows.len().saturating_sub(1));
+        let mut ramp = owned.row(self.row);
+        let row_before = ramp.clone();
 
         // The ramp, large: paint on it.
         let width = ui.available_width().max(64.0);
@@ -218,9 +238,9 @@ impl RampEditor {
             }
             if ui.button("soft").clicked() {
                 self.push_undo(&name, &before);
-                ramp = Ramp {
-                    mode: RampMode::Linear,
-                    stops: vec![
+                ramp = Ramp::new(
+                    RampMode::Linear,
+                    vec![
                         Stop {
                             at: 0.0,
                             value: [0.2; 3],
@@ -230,7 +250,7 @@ impl RampEditor {
                             value: [1.0; 3],
                         },
                     ],
-                };
+                );
                 changed = true;
             }
         });
@@ -279,19 +299,138 @@ impl RampEditor {
                 changed |= swap_in(&mut self.redo, &mut self.undo, scene);
             }
         });
-        if ramp != before && scene.ramps.get(&name) == Some(&before) {
-            scene.ramps.insert(name, ramp);
+        if ramp != row_before {
+            full = Ramp {
+                axis: full.axis,
+                ..owned
+            };
+            full.set_row(self.row, ramp);
+        }
+        if full != before && scene.ramps.get(&name) == Some(&before) {
+            if !changed {
+                self.push_undo(&name, &before);
+            }
+            scene.ramps.insert(name, full);
+            changed = true;
         }
         self.histogram_ui(ui, width);
         changed
     }
 
+    /// The second axis, the row picker and the whole ramp as an image; returns the ramp with the
+    /// axis and rows as set here (rows added or removed).
+    fn rows_ui(&mut self, ui: &mut egui::Ui, ramp: &Ramp, rows: &[Vec<[u8; 4]>]) -> Ramp {
+        let mut out = ramp.clone();
+        ui.horizontal(|ui| {
+            let mut kind = match ramp.axis {
+                None => 0,
+                Some(RampAxis::Depth { .. }) => 1,
+                Some(RampAxis::Facing) => 2,
+            };
+            let before = kind;
+            egui::ComboBox::from_label("second axis")
+                .selected_text(["none (1D)", "depth", "facing n·v"][kind])
+                .show_ui(ui, |ui| {
+                    ui.selectable_value(&mut kind, 0, "none (1D)");
+                    ui.selectable_value(&mut kind, 1, "depth");
+                    ui.selectable_value(&mut kind, 2, "facing n·v");
+                });
+            if kind != before {
+                out.axis = match kind {
+                    1 => Some(RampAxis::Depth {
+                        near: 5.0,
+                        far: 50.0,
+                    }),
+                    2 => Some(RampAxis::Facing),
+                    _ => None,
+                };
+                if out.axis.is_none() {
+                    // Back to 1D: the first row stays.
+                    out = Ramp::new(out.mode, owned_rows(ramp, rows).stops);
+                    self.row = 0;
+                } else if out.row_count() < 2 && out.image.is_none() {
+                    out.rows.push(out.stops.clone());
+                }
+            }
+            if let Some(RampAxis::Depth { near, far }) = &mut out.axis {
+                let n = ui.label("near").id;
+                ui.add(egui::DragValue::new(near).speed(0.1).range(0.0..=1.0e4))
+                    .labelled_by(n);
+                let f = ui.label("far").id;
+                ui.add(egui::DragValue::new(far).speed(0.1).range(0.0..=1.0e4))
+                    .labelled_by(f);
+                *far = far.max(*near + 0.01);
+            }
+        });
+        if out.axis.is_none() {
+            return out;
+        }
+        // The whole ramp: rows top to bottom.
+        let width = ui.available_width().max(64.0);
+        let row_height = (48.0 / rows.len().max(1) as f32).clamp(3.0, 16.0);
+        let (rect, response) = ui.allocate_exact_size(
+            egui::vec2(width, row_height * rows.len() as f32),
+            egui::Sense::click(),
+        );
+        response.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Image, true, "whole ramp"));
+        let painter = ui.painter_at(rect);
+        for (k, row) in rows.iter().enumerate() {
+            let top = rect.top() + row_height * k as f32;
+            let r = egui::Rect::from_x_y_ranges(rect.x_range(), top..=top + row_height);
+            painter.add(strip_mesh(row, r));
+        }
+        let top = rect.top() + row_height * self.row as f32;
+        painter.rect_stroke(
+            egui::Rect::from_x_y_ranges(rect.x_range(), top..=top + row_height),
+            0.0,
+            egui::Stroke::new(1.5, egui::Color32::WHITE),
+            egui::StrokeKind::Inside,
+        );
+        if let Some(pos) = response
+            .interact_pointer_pos()
+            .filter(|_| response.clicked())
+        {
+            self.row = (((pos.y - rect.top()) / row_height) as usize).min(rows.len() - 1);
+        }
+        ui.horizontal(|ui| {
+            let last = rows.len().saturating_sub(1);
+            let label = ui.label("row").id;
+            ui.add(egui::DragValue::new(&mut self.row).range(0..=last))
+                .labelled_by(label);
+            ui.label(format!(
+                "of {} (first at {})",
+                rows.len(),
+                axis_start(out.axis)
+            ));
+            if ui.button("add row").clicked() && rows.len() < MAX_RAMP_ROWS {
+                let mut owned = owned_rows(&out, rows);
+                let copy = owned.row(self.row).stops;
+                owned.rows.insert(self.row, copy);
+                self.row += 1;
+                out = owned;
+            }
+            if ui.button("remove row").clicked() && rows.len() > 1 {
+                let mut owned = owned_rows(&out, rows);
+                match self.row {
+                    0 => owned.stops = owned.rows.remove(0),
+                    k => drop(owned.rows.remove(k - 1)),
+                }
+                self.row = self.row.saturating_sub(1);
+                out = owned;
+            }
+        });
+        out
+    }
+
     fn histogram_ui(&self, ui: &mut egui::Ui, width: f32) {
-        ui.label("ramp coordinates in this frame (directional, point, spot)");
+        ui.label(
+            "ramp coordinates in this frame (directional, point, spot; second axis of 2D ramps)",
+        );
         let colors = [
             egui::Color32::from_rgb(230, 90, 80),
             egui::Color32::from_rgb(90, 200, 90),
             egui::Color32::from_rgb(90, 140, 240),
+            egui::Color32::from_rgb(220, 220, 220),
         ];
         for (kind, bins) in self.histogram.iter().enumerate() {
             let (rect, _) = ui.allocate_exact_size(egui::vec2(width, 32.0), egui::Sense::hover());
@@ -322,19 +461,53 @@ impl RampEditor {
         }
     }
 
-    /// Fills the histogram from a frame of the `ramp-coords` view (r, g, b = the three light types).
+    /// Fills the histogram from a frame of the `ramp-coords` view (r, g, b = the three light
+    /// types; alpha below 255 = a 2D ramp's second coordinate, scaled to 0..254).
     pub fn measure(&mut self, image: &image::RgbaImage) {
-        self.histogram = [[0; 32]; 3];
+        self.histogram = [[0; 32]; 4];
         for p in image.pixels() {
+            if p.0[3] < 255 {
+                self.histogram[3][(p.0[3] as usize * 32 / 255).min(31)] += 1;
+            }
             if p.0[..3] == [0, 0, 0] {
                 continue;
             }
-            for (kind, bins) in self.histogram.iter_mut().enumerate() {
+            for (kind, bins) in self.histogram.iter_mut().take(3).enumerate() {
                 if p.0[kind] > 0 {
                     bins[(p.0[kind] as usize * 32 / 256).min(31)] += 1;
                 }
             }
         }
+    }
+}
+
+/// Where a 2D ramp's first row is read.
+fn axis_start(axis: Option<RampAxis>) -> String {
+    match axis {
+        Some(RampAxis::Depth { near, .. }) => format!("depth {near}"),
+        Some(RampAxis::Facing) => "the silhouette".into(),
+        None => "u".into(),
+    }
+}
+
+/// `ramp` with its rows as stops: an image ramp's baked rows turned into the scene's own (runs
+/// of equal texels become Step stops); any other ramp as it is.
+fn owned_rows(ramp: &Ramp, baked: &[Vec<[u8; 4]>]) -> Ramp {
+    if ramp.image.is_none() {
+        return ramp.clone();
+    }
+    let mut rows = baked.iter().map(|row| {
+        let texels: Vec<[f32; 3]> = (row.iter())
+            .map(|t| [0, 1, 2].map(|c| t[c] as f32 / 255.0))
+            .collect();
+        from_texels(&texels).stops
+    });
+    Ramp {
+        mode: RampMode::Step,
+        stops: rows.next().unwrap_or_default(),
+        axis: ramp.axis,
+        rows: rows.collect(),
+        image: None,
     }
 }
 

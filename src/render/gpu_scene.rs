@@ -16,7 +16,7 @@ use super::uniforms::{
 use crate::diagnostic::{Diagnostic, Severity};
 use crate::scene::assets::{Image, SceneAssets};
 use crate::scene::ramp::RAMP_WIDTH;
-use crate::scene::{Albedo, RimMask, Scene, srgb_to_linear};
+use crate::scene::{Albedo, RampAxis, RimMask, Scene, srgb_to_linear};
 
 pub struct GpuMesh {
     pub vertices: wgpu::Buffer,
@@ -60,8 +60,12 @@ pub struct GpuScene {
     pub light_counts: [u32; 3],
     pub attenuation_row: u32,
     pub ramp_rows: u32,
-    /// The ramp atlas (one row per ramp, in the scene's ramp-name order).
+    /// The ramp atlas (each ramp's rows, in the scene's ramp-name order).
     ramp_atlas: wgpu::TextureView,
+    /// Which ramp each atlas row holds (`SceneAssets::ramp_rows` when it was built), and each
+    /// ramp's second axis (the material uniforms hold them).
+    ramp_layout: Vec<String>,
+    ramp_axes: Vec<Option<RampAxis>>,
     /// The lights' shadow maps (drawn by `ShadowPass`, read by the scene pass).
     pub shadow_maps: ShadowMaps,
     /// Triangles drawn when every object is visible.
@@ -90,18 +94,14 @@ impl GpuScene {
             .collect()
     }
 
-    /// Rewrites the ramp atlas from the scene's ramps (same ramp names, new stops): the cheap path
-    /// for live ramp painting. False when the set of ramps changed (rebuild the scene instead).
-    pub fn update_ramps(&self, gpu: &Gpu, scene: &Scene) -> bool {
-        if scene.ramps.len() as u32 != self.ramp_rows {
+    /// Rewrites the ramp atlas from the assets' baked ramps (same ramps, same rows, new texels):
+    /// the cheap path for live ramp painting. False when the atlas's layout changed (a ramp added
+    /// or removed, a row added): rebuild the scene instead.
+    pub fn update_ramps(&self, gpu: &Gpu, scene: &Scene, assets: &SceneAssets) -> bool {
+        if assets.ramp_rows != self.ramp_layout || ramp_axes(scene) != self.ramp_axes {
             return false;
         }
-        let rgba: Vec<u8> = scene
-            .ramps
-            .values()
-            .flat_map(|r| r.bake())
-            .flatten()
-            .collect();
+        let rgba: Vec<u8> = assets.ramp_atlas.iter().flatten().copied().collect();
         gpu.queue.write_texture(
             self.ramp_atlas.texture().as_image_copy(),
             &rgba,
@@ -256,7 +256,26 @@ impl GpuScene {
                 .as_deref()
                 .map_or(flat.clone(), |p| view_of(p, false));
             let rim = m.rim.as_ref();
+            // Each ramp's rows and second axis: [rows, axis kind (0 none), near, far].
+            let axis = |name: Option<&str>| {
+                let Some(name) = name else {
+                    return [1.0, 0.0, 0.0, 1.0];
+                };
+                let rows = assets.ramp_row_count(name) as f32;
+                let kind = scene
+                    .ramps
+                    .get(name)
+                    .and_then(|r| r.axis)
+                    .map_or([0.0, 0.0, 1.0], |a| a.gpu());
+                [rows, kind[0], kind[1], kind[2]]
+            };
+            let axes = [
+                axis(Some(&m.ramp)),
+                axis(m.specular_ramp.as_deref()),
+                axis(rim.and_then(|r| r.ramp.as_deref())),
+            ];
             let uniform = MaterialUniform {
+                axes,
                 albedo: [
                     color[0],
                     color[1],
@@ -459,11 +478,18 @@ impl GpuScene {
             attenuation_row,
             ramp_rows,
             ramp_atlas: ramp_view.clone(),
+            ramp_layout: assets.ramp_rows.clone(),
+            ramp_axes: ramp_axes(scene),
             shadow_maps,
             triangles,
             warnings,
         }
     }
+}
+
+/// Each ramp's second axis, in name order.
+fn ramp_axes(scene: &Scene) -> Vec<Option<RampAxis>> {
+    scene.ramps.values().map(|r| r.axis).collect()
 }
 
 /// The warning for a texture downscaled to fit the device.

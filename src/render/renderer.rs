@@ -374,7 +374,10 @@ impl Renderer {
     /// Re-bakes the ramps after their stops changed (live ramp painting); rebuilds the scene when
     /// the set of ramps itself changed.
     pub(crate) fn update_ramps(&mut self, inputs: Inputs) {
-        if !self.scene.update_ramps(&self.gpu, inputs.scene) {
+        if !self
+            .scene
+            .update_ramps(&self.gpu, inputs.scene, inputs.assets)
+        {
             self.set_scene(inputs);
         }
     }

@@ -151,8 +151,11 @@ pub struct MaterialUniform {
     pub rim: [f32; 4],
     /// rim width, rim mask (0 none, 1 light, 2 up)
     pub rim_shape: [f32; 4],
+    /// Per ramp (diffuse, specular, rim): its rows, its second axis (0 none, 1 depth, 2 facing),
+    /// and the axis's near and far.
+    pub axes: [[f32; 4]; 3],
 }
-const _: () = assert!(std::mem::size_of::<MaterialUniform>() == 96);
+const _: () = assert!(std::mem::size_of::<MaterialUniform>() == 144);
 const _: () = assert!(SHADOWS_UNIFORM_SIZE == 2752);
 
 /// Objects live in one buffer at this stride (the dynamic-offset alignment every adapter accepts).

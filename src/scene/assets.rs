@@ -135,29 +135,79 @@ pub struct SceneAssets {
     pub images: BTreeMap<String, Image>,
     /// Six square faces, or none when the scene has no sky.
     pub sky: Option<[Image; 6]>,
-    /// The ramp atlas: one `RAMP_WIDTH` row per ramp, in the order of `ramp_rows`.
+    /// The ramp atlas: `RAMP_WIDTH`-texel rows, each ramp's rows together, in the order of
+    /// `ramp_rows`.
     pub ramp_atlas: Vec<[u8; 4]>,
+    /// The ramp each atlas row belongs to (a 2D ramp's name once per row).
     pub ramp_rows: Vec<String>,
     /// What was substituted or switched off, and why (each naming its file, and line if known).
     pub warnings: Vec<Diagnostic>,
 }
 
 impl SceneAssets {
+    /// The atlas row where ramp `name` starts.
     pub fn ramp_row(&self, name: &str) -> u32 {
         self.ramp_rows.iter().position(|r| r == name).unwrap_or(0) as u32
     }
 
-    /// Bakes the scene's ramps into the atlas (again, after their stops were edited): one row per
-    /// ramp in name order, or one white row when the scene has none.
+    /// How many atlas rows ramp `name` has (1 for a 1D ramp).
+    pub fn ramp_row_count(&self, name: &str) -> u32 {
+        self.ramp_rows.iter().filter(|r| *r == name).count().max(1) as u32
+    }
+
+    /// Each ramp's baked rows, by name (what the ramp painter shows).
+    pub fn baked_ramps(&self) -> BTreeMap<String, Vec<Vec<[u8; 4]>>> {
+        let mut out: BTreeMap<String, Vec<Vec<[u8; 4]>>> = BTreeMap::new();
+        for (name, row) in self
+            .ramp_rows
+            .iter()
+            .zip(self.ramp_atlas.chunks(RAMP_WIDTH as usize))
+        {
+            out.entry(name.clone()).or_default().push(row.to_vec());
+        }
+        out
+    }
+
+    /// Bakes the scene's ramps into the atlas (again, after their stops were edited): each ramp's
+    /// rows in name order (from its stops, or from its image), or one white row when the scene
+    /// has none.
     pub fn bake_ramps(&mut self, scene: &Scene) {
-        self.ramp_rows = scene.ramps.keys().cloned().collect();
-        self.ramp_atlas = scene.ramps.values().flat_map(|r| r.bake()).collect();
+        self.ramp_rows.clear();
+        self.ramp_atlas.clear();
+        for (name, ramp) in &scene.ramps {
+            let from_image = ramp.image.as_ref().and_then(|p| self.images.get(p));
+            let mut rows = from_image.map_or_else(|| ramp.bake_rows(), image_rows);
+            rows.truncate(super::ramp::MAX_RAMP_ROWS);
+            for row in rows {
+                self.ramp_rows.push(name.clone());
+                self.ramp_atlas.extend(row);
+            }
+        }
         if self.ramp_atlas.is_empty() {
             self.ramp_rows.push(String::new());
             self.ramp_atlas
                 .extend(std::iter::repeat_n([255u8; 4], RAMP_WIDTH as usize));
         }
     }
+}
+
+/// A ramp image's rows, resampled (nearest) to `RAMP_WIDTH` texels and at most `MAX_RAMP_ROWS`
+/// rows; its bytes are the ramp's linear values, as a baked row's are.
+fn image_rows(image: &Image) -> Vec<Vec<[u8; 4]>> {
+    let rows = (image.height as usize).clamp(1, super::ramp::MAX_RAMP_ROWS);
+    (0..rows)
+        .map(|k| {
+            let y = k * image.height as usize / rows;
+            (0..RAMP_WIDTH as usize)
+                .map(|i| {
+                    let x = i * image.width as usize / RAMP_WIDTH as usize;
+                    let at = (y * image.width as usize + x) * 4;
+                    let p = image.rgba.get(at..at + 4).unwrap_or(&[255; 4]);
+                    [p[0], p[1], p[2], 255]
+                })
+                .collect()
+        })
+        .collect()
 }
 
 /// The placeholder mesh: a unit cube.
@@ -278,6 +328,12 @@ pub fn load_with(scene: &Scene, project: &Project, mut assets: SceneAssets) -> S
                 let img = load_image(&mut assets, path);
                 assets.images.insert(path.clone(), img);
             }
+        }
+    }
+    for path in scene.ramps.values().filter_map(|r| r.image.as_ref()) {
+        if !assets.images.contains_key(path) {
+            let img = load_image(&mut assets, path);
+            assets.images.insert(path.clone(), img);
         }
     }
     if let Some(sky) = &scene.sky {

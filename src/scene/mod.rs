@@ -25,7 +25,7 @@ pub use crate::numbers;
 pub use crate::param::ParamValue;
 use crate::project;
 pub use crate::project::Project;
-pub use ramp::{Ramp, RampMode, Stop};
+pub use ramp::{Ramp, RampAxis, RampMode, Stop};
 pub use shading::{Rim, RimMask, ShadowMap};
 
 /// An sRGB colour as written in scene files, components 0..1.
@@ -540,6 +540,35 @@ impl Scene {
             }
             if let Some(r) = m.rim.as_ref().and_then(|rim| rim.ramp.as_deref()) {
                 ramp_exists(r, format!("the rim of material \"{name}\""))?;
+            }
+        }
+        for (name, ramp) in &self.ramps {
+            let located_at = |message: String| {
+                located(
+                    text,
+                    &format!("\"{name}\""),
+                    path,
+                    format!("ramp \"{name}\": {message}"),
+                )
+            };
+            if ramp.axis.is_none() && (!ramp.rows.is_empty() || ramp.image.is_some()) {
+                return Err(located_at(
+                    "has more than one row but no second axis: add `axis: Depth(near: .., far: ..)` or `axis: Facing`".into(),
+                ));
+            }
+            if let Some(ramp::RampAxis::Depth { near, far }) = ramp.axis
+                && near >= far
+            {
+                return Err(located_at(format!(
+                    "expected a Depth axis with near < far, found near {near} and far {far}"
+                )));
+            }
+            if ramp.rows.len() >= ramp::MAX_RAMP_ROWS {
+                return Err(located_at(format!(
+                    "has {} rows; a ramp has at most {}",
+                    ramp.rows.len() + 1,
+                    ramp::MAX_RAMP_ROWS
+                )));
             }
         }
         let l = &self.lights;

@@ -139,7 +139,7 @@ const fn uniform(max_size: u32) -> Resource {
 const FRAME: Resource = uniform(320);
 /// `render::uniforms::ShadowsUniform` and `MaterialUniform`.
 const SHADOWS: u32 = 2752;
-const MATERIAL: u32 = 96;
+const MATERIAL: u32 = 144;
 
 pub const SCENE: Contract = Contract {
     pass: "scene pass (shaders/scene/toon.wgsl)",

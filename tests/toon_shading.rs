@@ -3,7 +3,9 @@
 //!   of a box around a point light (each through a different face of its cube map) lie where the
 //!   analytic projection says, within 2 px of its boundary, and nowhere else;
 //! - a shadowed pixel takes the ramp's first band times the light colour (not a darkened lit band);
-//! - a rim ring starts at the analytic n·v threshold, and its mask keeps it where it was asked.
+//! - a rim ring starts at the analytic n·v threshold, and its mask keeps it where it was asked;
+//! - a 2D ramp's band changes with depth where its second axis says (and the ramp-coords view
+//!   carries that coordinate); PCF softens a shadow edge.
 
 mod common;
 
@@ -394,4 +396,95 @@ fn pcf_softens_the_shadow_edge_and_hard_maps_do_not() {
         "PCF left {} penumbra pixels",
         between(&soft)
     );
+}
+
+#[test]
+fn a_2d_ramp_picks_its_row_by_depth() {
+    let doc = open("depth_ramp.ron");
+    let camera = doc.scene().camera(None).unwrap().clone();
+    let image = render(&doc, &camera, View::Directional);
+    assert_golden("depth_ramp", &image);
+    let coords = render(&doc, &camera, View::RampCoords);
+    let view = camera.view();
+    let srgb = |l: f32| {
+        (255.0
+            * if l <= 0.0031308 {
+                l * 12.92
+            } else {
+                1.055 * l.powf(1.0 / 2.4) - 0.055
+            })
+        .round()
+    };
+    let bands = [1.0, 0.75, 0.5, 0.25].map(srgb);
+    // Per pixel: the row its depth picks (None off the floor).
+    let mut row_of = Vec::new();
+    for y in 0..SIZE.1 {
+        for x in 0..SIZE.0 {
+            let (o, d) = pixel_ray(&camera, x, y);
+            let t = -o.y / d.y;
+            let p = o + d * t;
+            // The floor is 80 units square.
+            let on_floor = d.y < 0.0 && t > 0.0 && p.x.abs() < 39.5 && p.z.abs() < 39.5;
+            row_of.push(on_floor.then(|| {
+                let depth = -view.transform_point3(p).z;
+                let w = ((depth - 4.0) / 12.0).clamp(0.0, 1.0);
+                ((w * 4.0).floor() as usize).min(3)
+            }));
+        }
+    }
+    let (w, h) = (SIZE.0 as i32, SIZE.1 as i32);
+    let mut seen = [0usize; 4];
+    for y in 0..h {
+        for x in 0..w {
+            let Some(row) = row_of[(y * w + x) as usize] else {
+                continue;
+            };
+            let near_edge = (-2..=2).any(|dy: i32| {
+                let ny = (y + dy).clamp(0, h - 1);
+                row_of[(ny * w + x) as usize] != Some(row)
+            });
+            let p = image.get_pixel(x as u32, y as u32).0;
+            let alpha = coords.get_pixel(x as u32, y as u32).0[3];
+            if near_edge {
+                continue;
+            }
+            seen[row] += 1;
+            assert!(
+                (p[0] as f32 - bands[row]).abs() <= 2.0,
+                "pixel ({x}, {y}) at row {row} is {p:?}, expected {}",
+                bands[row]
+            );
+            // The ramp-coords view's alpha carries the second coordinate (2D ramps below 255).
+            let expected = (row as f32 + 0.5) / 4.0 * 254.0;
+            assert!(
+                alpha < 255 && (alpha as f32 - expected).abs() <= 32.0,
+                "pixel ({x}, {y}): alpha {alpha}, expected about {expected}"
+            );
+        }
+    }
+    assert!(seen.iter().all(|n| *n > 200), "rows seen: {seen:?}");
+}
+
+#[test]
+fn a_ramp_with_rows_but_no_axis_is_refused_with_its_name() {
+    let text = std::fs::read_to_string(
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/scenes/depth_ramp.ron"),
+    )
+    .unwrap()
+    .replace("axis: Depth(near: 4.0, far: 16.0),", "");
+    let e = toonbox::scene::Scene::parse(&text, "depth_ramp.ron")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("depth_ramp.ron:") && e.contains("\"by_depth\"") && e.contains("axis"),
+        "{e}"
+    );
+    let flipped = text.replace(
+        "Ramp(mode: Step,",
+        "Ramp(mode: Step, axis: Depth(near: 9.0, far: 2.0),",
+    );
+    let e = toonbox::scene::Scene::parse(&flipped, "depth_ramp.ron")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("near < far"), "{e}");
 }
