@@ -392,7 +392,7 @@ fn percentile(sorted: &[f64], q: f64) -> f64 {
 
 /// The line of the built-in toon shader that writes the lit colour: what the reload benchmark and
 /// the tests replace to paint everything one colour, or to break the shader.
-pub const TOON_COLOR_LINE: &str = "out.color = vec4<f32>(color, 1.0);";
+pub const TOON_COLOR_LINE: &str = "out.color = vec4<f32>(color, alpha);";
 
 /// `toon` (the toon shader's text) with its colour line replaced by `line` (a WGSL statement).
 /// None when the text has no such line (it was edited beyond recognition).
