@@ -88,7 +88,13 @@ impl ToonApp {
             Action::SaveRamp(name) => {
                 let root = self.doc.project().root().map(std::path::Path::to_path_buf);
                 if let (Some(root), Some(ramp)) = (root, self.doc.scene().ramps.get(&name)) {
-                    let written = super::ramp_panel::save_png(&root, &name, ramp);
+                    let rows = self
+                        .doc
+                        .assets()
+                        .baked_ramps()
+                        .remove(&name)
+                        .unwrap_or_default();
+                    let written = super::ramp_panel::save_png(&root, &name, ramp, &rows);
                     self.status = Status::from_write(written);
                 }
             }
