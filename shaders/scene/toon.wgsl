@@ -20,8 +20,9 @@ struct Lights {
     spot: array<SpotLight, 16>,
 };
 
-// params: x: the part of the layer the map fills, y: normal-offset bias, z: the array's side
-struct ShadowSlice { view_proj: mat4x4<f32>, params: vec4<f32> };
+// params: x: the part of the layer the map fills, y: normal-offset bias, z: the array's side,
+// w: the layer; tile.xy: the map's corner in its layer (maps smaller than the array share one)
+struct ShadowSlice { view_proj: mat4x4<f32>, params: vec4<f32>, tile: vec4<f32> };
 
 struct Shadows {
     // Bit i: light i of the type (x directional, y point, z spot) has a shadow map.
@@ -230,16 +231,19 @@ fn shadow_term(slice: u32, world: vec3<f32>, pcf: bool) -> f32 {
     let outside = clip.w <= 0.0 || any(uv01 < vec2<f32>(0.0)) || any(uv01 > vec2<f32>(1.0));
     let depth = clamp(ndc.z, 0.0, 1.0);
     let side = s.params.z;
-    let uv = uv01 * s.params.x;
-    var lit = textureSampleCompareLevel(shadow_maps, shadow_sampler, uv, slice, depth);
+    let layer = u32(s.params.w);
+    let uv = s.tile.xy + uv01 * s.params.x;
+    var lit = textureSampleCompareLevel(shadow_maps, shadow_sampler, uv, layer, depth);
     if PCF && pcf {
-        // The 3×3 texels around it, averaged: a soft band edge a few texels wide.
+        // The 3×3 texels around it (kept inside the tile), averaged: a soft band edge.
         let t = 1.0 / side;
+        let lo = s.tile.xy + vec2<f32>(0.5 * t);
+        let hi = s.tile.xy + vec2<f32>(s.params.x - 0.5 * t);
         var sum = 0.0;
         for (var dy = -1; dy <= 1; dy++) {
             for (var dx = -1; dx <= 1; dx++) {
-                let offset = vec2<f32>(f32(dx), f32(dy)) * t;
-                sum += textureSampleCompareLevel(shadow_maps, shadow_sampler, uv + offset, slice, depth);
+                let at = clamp(uv + vec2<f32>(f32(dx), f32(dy)) * t, lo, hi);
+                sum += textureSampleCompareLevel(shadow_maps, shadow_sampler, at, layer, depth);
             }
         }
         lit = sum / 9.0;

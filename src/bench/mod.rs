@@ -100,7 +100,7 @@ pub fn run(source: &SceneSource, size: (u32, u32), frames: usize) -> Result<Stri
     }
     let cull_ms = median(cull);
     let scene_ms = time_gpu(&gpu, frames, |e| renderer.record_scene(e, &visible, false));
-    let shadows = Shadows::measure(&gpu, &mut renderer, &camera, frames, scene_ms);
+    let shadows = Shadows::measure(&gpu, &mut renderer, &camera, frames);
     // The same frame with culling off: every object drawn.
     let everything = vec![true; visible.len()];
     let unculled_ms = time_gpu(&gpu, frames, |e| {
@@ -277,47 +277,72 @@ struct Shadows {
 }
 
 impl Shadows {
+    /// Every quantity is sampled in turn within each round (maps, scene pass on, scene pass off,
+    /// then the three frames), so a slow stretch of the machine slows all of them alike; medians
+    /// over the rounds. `scene_on_ms` (the table's scene pass) is re-measured here for the ratio.
     fn measure(
         gpu: &Gpu,
         renderer: &mut Renderer,
         camera: &crate::scene::Camera,
         frames: usize,
-        scene_on_ms: f64,
     ) -> Shadows {
-        let maps_ms = time_gpu(gpu, frames, |e| renderer.record_shadow_maps(e));
-        let frame = |renderer: &mut Renderer, shadows: bool, redraw: bool| {
-            renderer.settings.shadows = shadows;
-            let samples: Vec<Duration> = (0..frames + 2)
-                .map(|_| {
-                    renderer.invalidate();
-                    if redraw {
-                        renderer.invalidate_shadow_maps();
-                    }
-                    gpu.wait();
-                    let t = Instant::now();
-                    renderer.render(camera);
-                    gpu.wait();
-                    t.elapsed()
-                })
-                .skip(2)
-                .collect();
-            median(samples)
-        };
-        let frame_off_ms = frame(renderer, false, false);
-        let (visible, _) = renderer.prepare(camera);
-        let scene_off_ms = time_gpu(gpu, frames, |e| renderer.record_scene(e, &visible, false));
-        let frame_kept_ms = frame(renderer, true, false);
-        let frame_redrawn_ms = frame(renderer, true, true);
+        let mut samples: [Vec<Duration>; 6] = Default::default();
+        let ms = |d: f64| Duration::from_secs_f64(d / 1000.0);
+        for round in 0..frames + 2 {
+            let mut taken = [Duration::ZERO; 6];
+            renderer.settings.shadows = true;
+            let (visible, _) = renderer.prepare(camera);
+            taken[0] = ms(
+                gpu.submit_timed("bench::maps", &mut |e: &mut wgpu::CommandEncoder| {
+                    renderer.record_shadow_maps(e)
+                }),
+            );
+            taken[1] = ms(
+                gpu.submit_timed("bench::scene", &mut |e: &mut wgpu::CommandEncoder| {
+                    renderer.record_scene(e, &visible, false)
+                }),
+            );
+            renderer.settings.shadows = false;
+            renderer.prepare(camera);
+            taken[2] = ms(
+                gpu.submit_timed("bench::scene", &mut |e: &mut wgpu::CommandEncoder| {
+                    renderer.record_scene(e, &visible, false)
+                }),
+            );
+            for (k, (shadows, redraw)) in [(false, false), (true, false), (true, true)]
+                .into_iter()
+                .enumerate()
+            {
+                renderer.settings.shadows = shadows;
+                renderer.invalidate();
+                if redraw {
+                    renderer.invalidate_shadow_maps();
+                }
+                gpu.wait();
+                let t = Instant::now();
+                renderer.render(camera);
+                gpu.wait();
+                taken[3 + k] = t.elapsed();
+            }
+            // The first two rounds warm up.
+            if round >= 2 {
+                for (list, t) in samples.iter_mut().zip(taken) {
+                    list.push(t);
+                }
+            }
+        }
+        renderer.settings.shadows = true;
         renderer.prepare(camera);
+        let [maps, scene_on, scene_off, off, kept, redrawn] = samples.map(median);
         Shadows {
-            maps_ms,
+            maps_ms: maps,
             slices: renderer.scene.shadow_maps.slices.len(),
             side: renderer.scene.shadow_maps.side,
-            scene_on_ms,
-            scene_off_ms,
-            frame_off_ms,
-            frame_kept_ms,
-            frame_redrawn_ms,
+            scene_on_ms: scene_on,
+            scene_off_ms: scene_off,
+            frame_off_ms: off,
+            frame_kept_ms: kept,
+            frame_redrawn_ms: redrawn,
         }
     }
 
@@ -325,7 +350,7 @@ impl Shadows {
         let s = self;
         let _ = writeln!(
             out,
-            "| shadow maps ({} slices, {}² array) | {:.3} | scene pass | {:.3} | {:.2}x |",
+            "| shadow maps ({} slices, {}² layers) | {:.3} | scene pass (same rounds) | {:.3} | {:.2}x |",
             s.slices,
             s.side,
             s.maps_ms,
@@ -334,7 +359,7 @@ impl Shadows {
         );
         let _ = writeln!(
             out,
-            "| scene pass, shadows off | {:.3} | scene pass | {:.3} | {:.2}x |",
+            "| scene pass, shadows off | {:.3} | scene pass (same rounds) | {:.3} | {:.2}x |",
             s.scene_off_ms,
             s.scene_on_ms,
             s.scene_off_ms / s.scene_on_ms.max(1e-6)

@@ -29,20 +29,48 @@ pub const SHADOW_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float
 /// Slices' view-projections live in one buffer at this stride (bound at a per-slice offset).
 const SLICE_STRIDE: u64 = 256;
 
-/// One map to draw: a layer of the array, the part of it the light's resolution fills, the casters
-/// its frustum holds.
+/// One map to draw: a square tile of a layer of the array (maps smaller than the array's side
+/// share a layer, so a point light's six 1024² faces take two 2048² layers, not six), and the
+/// casters its frustum holds.
 pub struct Slice {
     pub view_proj: Mat4,
     pub resolution: u32,
+    pub layer: u32,
+    /// The tile's top-left texel in its layer.
+    pub origin: (u32, u32),
     /// Indices into `GpuScene::objects`.
     pub casters: Vec<usize>,
+}
+
+/// Places tiles of the given sides (each at most `side`) in layers of `side`², each layer holding
+/// tiles of one size: (layer, origin) per tile, in input order, and the number of layers.
+fn pack(resolutions: &[u32], side: u32) -> (Vec<(u32, (u32, u32))>, u32) {
+    let mut order: Vec<usize> = (0..resolutions.len()).collect();
+    order.sort_by_key(|&i| std::cmp::Reverse(resolutions[i]));
+    let mut placed = vec![(0, (0, 0)); resolutions.len()];
+    let (mut layer, mut used, mut current) = (0u32, 0u32, None);
+    for i in order {
+        let res = resolutions[i].clamp(1, side);
+        let per_row = side / res;
+        if current != Some(res) || used == per_row * per_row {
+            if current.is_some() {
+                layer += 1;
+            }
+            current = Some(res);
+            used = 0;
+        }
+        placed[i] = (layer, ((used % per_row) * res, (used / per_row) * res));
+        used += 1;
+    }
+    let layers = if resolutions.is_empty() { 0 } else { layer + 1 };
+    (placed, layers)
 }
 
 pub struct ShadowMaps {
     pub slices: Vec<Slice>,
     /// Every slice, for the scene pass's sampling (`texture_depth_2d_array`).
     pub array_view: wgpu::TextureView,
-    /// One view per slice, for drawing.
+    /// One view per layer, for drawing.
     layer_views: Vec<wgpu::TextureView>,
     pub uniform: ShadowsUniform,
     /// A nearest comparison (the PCF filter averages 3×3 of its lookups).
@@ -161,7 +189,9 @@ impl ShadowMaps {
                 vec![],
             ));
         }
-        let layers = array_layers(wanted.len() as u32).min(limits.max_texture_array_layers);
+        let resolutions: Vec<u32> = wanted.iter().map(|(_, m)| m.resolution.min(side)).collect();
+        let (tiles, used_layers) = pack(&resolutions, side);
+        let layers = array_layers(used_layers).min(limits.max_texture_array_layers);
         let texture = gpu.create_texture(&wgpu::TextureDescriptor {
             label: Some("ShadowMaps::array"),
             size: wgpu::Extent3d {
@@ -181,7 +211,7 @@ impl ShadowMaps {
             dimension: Some(wgpu::TextureViewDimension::D2Array),
             ..Default::default()
         });
-        let layer_views = (0..wanted.len() as u32)
+        let layer_views = (0..used_layers)
             .map(|layer| {
                 texture.create_view(&wgpu::TextureViewDescriptor {
                     label: Some("ShadowMaps::layer"),
@@ -192,13 +222,14 @@ impl ShadowMaps {
                 })
             })
             .collect();
-        let slices: Vec<Slice> = wanted
-            .iter()
-            .map(|(view_proj, map)| {
+        let slices: Vec<Slice> = (wanted.iter().zip(&tiles))
+            .map(|((view_proj, map), (layer, origin))| {
                 let frustum = Frustum::from_view_proj(*view_proj);
                 Slice {
                     view_proj: *view_proj,
                     resolution: map.resolution.min(side),
+                    layer: *layer,
+                    origin: *origin,
                     casters: (casters.iter())
                         .filter(|(_, (min, max))| frustum.intersects_aabb(*min, *max))
                         .map(|(i, _)| *i)
@@ -208,10 +239,17 @@ impl ShadowMaps {
             .collect();
         for ((gpu_slice, slice), (_, map)) in uniform.slices.iter_mut().zip(&slices).zip(&wanted) {
             gpu_slice.view_proj = slice.view_proj.to_cols_array_2d();
+            let texel = 1.0 / side as f32;
             gpu_slice.params = [
-                slice.resolution as f32 / side as f32,
+                slice.resolution as f32 * texel,
                 map.bias,
                 side as f32,
+                slice.layer as f32,
+            ];
+            gpu_slice.tile = [
+                slice.origin.0 as f32 * texel,
+                slice.origin.1 as f32 * texel,
+                0.0,
                 0.0,
             ];
         }
@@ -236,15 +274,42 @@ impl ShadowMaps {
     }
 }
 
-/// The array's layer count for `slices` slices. wgpu's GL backend guesses a texture's view dimension
+/// The array's layer count for `slices` used layers. wgpu's GL backend guesses a texture's view dimension
 /// from its layer count (1: D2, 6 or a multiple of 6: Cube or CubeArray), so the array never has
 /// those counts: a spare layer keeps it a D2 array there.
-fn array_layers(slices: u32) -> u32 {
-    let layers = slices.max(2);
+fn array_layers(used: u32) -> u32 {
+    let layers = used.max(2);
     if layers.is_multiple_of(6) {
         layers + 1
     } else {
         layers
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::pack;
+
+    #[test]
+    fn smaller_maps_share_a_layer_and_never_overlap() {
+        // A 2048 sun, a 2048 spot, six 1024 faces: four layers, the faces four to a layer.
+        let res = [2048, 2048, 1024, 1024, 1024, 1024, 1024, 1024];
+        let (tiles, layers) = pack(&res, 2048);
+        assert_eq!(layers, 4);
+        assert_eq!(&tiles[..2], &[(0, (0, 0)), (1, (0, 0))]);
+        assert_eq!(tiles[2..6].iter().filter(|t| t.0 == 2).count(), 4);
+        assert_eq!(tiles[6].0, 3);
+        for (i, a) in tiles.iter().enumerate() {
+            for (j, b) in tiles.iter().enumerate().skip(i + 1) {
+                let overlap = a.0 == b.0
+                    && a.1.0 < b.1.0 + res[j]
+                    && b.1.0 < a.1.0 + res[i]
+                    && a.1.1 < b.1.1 + res[j]
+                    && b.1.1 < a.1.1 + res[i];
+                assert!(!overlap, "tiles {i} and {j} overlap");
+            }
+        }
+        assert_eq!(pack(&[], 2048).1, 0);
     }
 }
 
@@ -349,9 +414,10 @@ impl ShadowPass {
         if !matrices.is_empty() {
             gpu.queue.write_buffer(&self.slice_buffer, 0, &matrices);
         }
-        for (i, (slice, view)) in maps.slices.iter().zip(&maps.layer_views).enumerate() {
+        // One pass per layer (one clear), each of its tiles drawn in its own viewport.
+        for (layer, view) in maps.layer_views.iter().enumerate() {
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("ShadowPass::slice"),
+                label: Some("ShadowPass::layer"),
                 color_attachments: &[],
                 depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
                     view,
@@ -365,20 +431,24 @@ impl ShadowPass {
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
-            let side = slice.resolution as f32;
-            pass.set_viewport(0.0, 0.0, side, side, 0.0, 1.0);
-            pass.set_scissor_rect(0, 0, slice.resolution, slice.resolution);
             pass.set_pipeline(&self.pipeline);
-            let offset = (i as u64 * SLICE_STRIDE) as u32;
-            pass.set_bind_group(0, &self.slice_bind_group, &[offset]);
-            for &o in &slice.casters {
-                let object = &scene.objects[o];
-                let mesh = &scene.meshes[object.mesh];
-                let object_offset = (o as u64 * OBJECT_STRIDE) as u32;
-                pass.set_bind_group(1, &scene.object_bind_group, &[object_offset]);
-                pass.set_vertex_buffer(0, mesh.vertices.slice(..));
-                pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
-                pass.draw_indexed(0..mesh.index_count, 0, 0..1);
+            let in_layer =
+                (maps.slices.iter().enumerate()).filter(|(_, s)| s.layer == layer as u32);
+            for (i, slice) in in_layer {
+                let (x, y, res) = (slice.origin.0, slice.origin.1, slice.resolution);
+                pass.set_viewport(x as f32, y as f32, res as f32, res as f32, 0.0, 1.0);
+                pass.set_scissor_rect(x, y, res, res);
+                let offset = (i as u64 * SLICE_STRIDE) as u32;
+                pass.set_bind_group(0, &self.slice_bind_group, &[offset]);
+                for &o in &slice.casters {
+                    let object = &scene.objects[o];
+                    let mesh = &scene.meshes[object.mesh];
+                    let object_offset = (o as u64 * OBJECT_STRIDE) as u32;
+                    pass.set_bind_group(1, &scene.object_bind_group, &[object_offset]);
+                    pass.set_vertex_buffer(0, mesh.vertices.slice(..));
+                    pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
+                    pass.draw_indexed(0..mesh.index_count, 0, 0..1);
+                }
             }
         }
     }

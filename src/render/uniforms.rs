@@ -156,7 +156,7 @@ pub struct MaterialUniform {
     pub axes: [[f32; 4]; 3],
 }
 const _: () = assert!(std::mem::size_of::<MaterialUniform>() == 144);
-const _: () = assert!(SHADOWS_UNIFORM_SIZE == 2752);
+const _: () = assert!(SHADOWS_UNIFORM_SIZE == 3264);
 
 /// Objects live in one buffer at this stride (the dynamic-offset alignment every adapter accepts).
 pub const OBJECT_STRIDE: u64 = 256;
@@ -192,8 +192,10 @@ pub const MAX_SHADOW_SLICES: usize = 32;
 pub struct ShadowSliceGpu {
     pub view_proj: [[f32; 4]; 4],
     /// x: the part of the layer the map fills (its resolution ÷ the array's side), y: the light's
-    /// normal-offset bias, z: the array's side in texels, w: unused.
+    /// normal-offset bias, z: the array's side in texels, w: the layer.
     pub params: [f32; 4],
+    /// xy: the tile's top-left corner in the layer, in 0..1.
+    pub tile: [f32; 4],
 }
 
 /// Which lights cast shadows and where their slices are (`shaders/scene/toon.wgsl`'s `Shadows`).
@@ -210,5 +212,5 @@ pub struct ShadowsUniform {
     pub spot: [[u32; 4]; MAX_SPOT / 4],
     pub slices: [ShadowSliceGpu; MAX_SHADOW_SLICES],
 }
-pub const SHADOWS_UNIFORM_SIZE: usize = 32 + 16 * (2 + 4 + 4) + 80 * MAX_SHADOW_SLICES;
+pub const SHADOWS_UNIFORM_SIZE: usize = 32 + 16 * (2 + 4 + 4) + 96 * MAX_SHADOW_SLICES;
 const _: () = assert!(std::mem::size_of::<ShadowsUniform>() == SHADOWS_UNIFORM_SIZE);
