@@ -293,19 +293,19 @@ impl Shadows {
             renderer.settings.shadows = true;
             let (visible, _) = renderer.prepare(camera);
             taken[0] = ms(
-                gpu.submit_timed("bench::maps", &mut |e: &mut wgpu::CommandEncoder| {
+                gpu.submit_timed("bench::maps", |e: &mut wgpu::CommandEncoder| {
                     renderer.record_shadow_maps(e)
                 }),
             );
             taken[1] = ms(
-                gpu.submit_timed("bench::scene", &mut |e: &mut wgpu::CommandEncoder| {
+                gpu.submit_timed("bench::scene", |e: &mut wgpu::CommandEncoder| {
                     renderer.record_scene(e, &visible, false)
                 }),
             );
             renderer.settings.shadows = false;
             renderer.prepare(camera);
             taken[2] = ms(
-                gpu.submit_timed("bench::scene", &mut |e: &mut wgpu::CommandEncoder| {
+                gpu.submit_timed("bench::scene", |e: &mut wgpu::CommandEncoder| {
                     renderer.record_scene(e, &visible, false)
                 }),
             );
