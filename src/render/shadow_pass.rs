@@ -44,7 +44,10 @@ pub struct Slice {
 
 /// Places tiles of the given sides (each at most `side`) in layers of `side`², each layer holding
 /// tiles of one size: (layer, origin) per tile, in input order, and the number of layers.
-fn pack(resolutions: &[u32], side: u32) -> (Vec<(u32, (u32, u32))>, u32) {
+/// Where a tile sits: its layer and its top-left texel.
+type Tile = (u32, (u32, u32));
+
+fn pack(resolutions: &[u32], side: u32) -> (Vec<Tile>, u32) {
     let mut order: Vec<usize> = (0..resolutions.len()).collect();
     order.sort_by_key(|&i| std::cmp::Reverse(resolutions[i]));
     let mut placed = vec![(0, (0, 0)); resolutions.len()];
@@ -286,33 +289,6 @@ fn array_layers(used: u32) -> u32 {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::pack;
-
-    #[test]
-    fn smaller_maps_share_a_layer_and_never_overlap() {
-        // A 2048 sun, a 2048 spot, six 1024 faces: four layers, the faces four to a layer.
-        let res = [2048, 2048, 1024, 1024, 1024, 1024, 1024, 1024];
-        let (tiles, layers) = pack(&res, 2048);
-        assert_eq!(layers, 4);
-        assert_eq!(&tiles[..2], &[(0, (0, 0)), (1, (0, 0))]);
-        assert_eq!(tiles[2..6].iter().filter(|t| t.0 == 2).count(), 4);
-        assert_eq!(tiles[6].0, 3);
-        for (i, a) in tiles.iter().enumerate() {
-            for (j, b) in tiles.iter().enumerate().skip(i + 1) {
-                let overlap = a.0 == b.0
-                    && a.1.0 < b.1.0 + res[j]
-                    && b.1.0 < a.1.0 + res[i]
-                    && a.1.1 < b.1.1 + res[j]
-                    && b.1.1 < a.1.1 + res[i];
-                assert!(!overlap, "tiles {i} and {j} overlap");
-            }
-        }
-        assert_eq!(pack(&[], 2048).1, 0);
-    }
-}
-
 impl ShadowsUniform {
     fn zeroed_uniform() -> Self {
         bytemuck::Zeroable::zeroed()
@@ -465,5 +441,32 @@ impl Pass for ShadowPass {
 
     fn record(&self, encoder: &mut wgpu::CommandEncoder, frame: &Frame) {
         self.record_maps(frame.gpu, encoder, frame.scene);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::pack;
+
+    #[test]
+    fn smaller_maps_share_a_layer_and_never_overlap() {
+        // A 2048 sun, a 2048 spot, six 1024 faces: four layers, the faces four to a layer.
+        let res = [2048, 2048, 1024, 1024, 1024, 1024, 1024, 1024];
+        let (tiles, layers) = pack(&res, 2048);
+        assert_eq!(layers, 4);
+        assert_eq!(&tiles[..2], &[(0, (0, 0)), (1, (0, 0))]);
+        assert_eq!(tiles[2..6].iter().filter(|t| t.0 == 2).count(), 4);
+        assert_eq!(tiles[6].0, 3);
+        for (i, a) in tiles.iter().enumerate() {
+            for (j, b) in tiles.iter().enumerate().skip(i + 1) {
+                let overlap = a.0 == b.0
+                    && a.1.0 < b.1.0 + res[j]
+                    && b.1.0 < a.1.0 + res[i]
+                    && a.1.1 < b.1.1 + res[j]
+                    && b.1.1 < a.1.1 + res[i];
+                assert!(!overlap, "tiles {i} and {j} overlap");
+            }
+        }
+        assert_eq!(pack(&[], 2048).1, 0);
     }
 }
