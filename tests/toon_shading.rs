@@ -23,7 +23,7 @@ const TOLERANCE_PX: i32 = 2;
 
 fn open(file: &str) -> Document {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/scenes")
+        .join("scenes/tests")
         .join(file);
     Document::open(&SceneSource {
         scene: Some(path),
@@ -468,7 +468,7 @@ fn a_2d_ramp_picks_its_row_by_depth() {
 #[test]
 fn a_ramp_with_rows_but_no_axis_is_refused_with_its_name() {
     let text = std::fs::read_to_string(
-        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/scenes/depth_ramp.ron"),
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes/tests/depth_ramp.ron"),
     )
     .unwrap()
     .replace("axis: Depth(near: 4.0, far: 16.0),", "");
