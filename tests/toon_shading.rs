@@ -488,3 +488,126 @@ fn a_ramp_with_rows_but_no_axis_is_refused_with_its_name() {
         .to_string();
     assert!(e.contains("near < far"), "{e}");
 }
+
+/// The banding sphere (`scenes/banding.ron`: one directional light, a three-band ramp, no ambient)
+/// rendered in the directional view with `edit` applied to its material.
+fn banding_sphere(edit: impl FnOnce(&mut toonbox::scene::Scene)) -> (RgbaImage, Document) {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes/banding.ron");
+    let mut doc = Document::open(&SceneSource {
+        scene: Some(path),
+        ..Default::default()
+    })
+    .unwrap();
+    // `ramps`: the edit may add a ramp, and the atlas is baked from the scene's ramps.
+    let what = toonbox::changes::Changes {
+        ramps: true,
+        ..Default::default()
+    };
+    doc.edit(what, |scene| {
+        edit(scene);
+        true
+    });
+    let camera = doc.scene().camera(None).unwrap().clone();
+    (render(&doc, &camera, View::Directional), doc)
+}
+
+#[test]
+fn shading_shift_moves_the_bands_and_feather_softens_their_edges() {
+    let (shift, feather) = (0.15, 0.2);
+    let (image, doc) = banding_sphere(|scene| {
+        let m = scene.materials.get_mut("white").unwrap();
+        m.shading_shift = shift;
+        m.feather = feather;
+    });
+    let scene = doc.scene();
+    let camera = scene.camera(None).unwrap().clone();
+    let ramp = &scene.ramps["three"];
+    let l = -scene.lights.directional[0].direction.normalize();
+    let srgb = |l: f32| {
+        255.0
+            * if l <= 0.0031308 {
+                l * 12.92
+            } else {
+                1.055 * l.powf(1.0 / 2.4) - 0.055
+            }
+    };
+    // The box average of the ramp over [u - f/2, u + f/2], as the shader's feather defines it.
+    let averaged = |u: f32| {
+        let n = 400;
+        (0..n)
+            .map(|i| ramp.evaluate(u - feather / 2.0 + feather * (i as f32 + 0.5) / n as f32)[0])
+            .sum::<f32>()
+            / n as f32
+    };
+    let (mut judged, mut close, mut between, mut worst) = (0, 0, 0, 0.0f32);
+    for y in 0..SIZE.1 {
+        for x in 0..SIZE.0 {
+            let (o, d) = pixel_ray(&camera, x, y);
+            let Some(t) = hit_sphere(o, d, Vec3::ZERO, 1.0) else {
+                continue;
+            };
+            let p = o + d * t;
+            // Off the rim, where the mesh's facets and the analytic sphere part.
+            if p.normalize().dot(-d) < 0.3 {
+                continue;
+            }
+            let u = (p.normalize().dot(l) + shift).clamp(0.0, 1.0);
+            let expected = srgb(averaged(u));
+            let got = image.get_pixel(x, y).0[0] as f32;
+            judged += 1;
+            worst = worst.max((got - expected).abs());
+            if (got - expected).abs() <= 6.0 {
+                close += 1;
+            }
+            // Strictly between two bands: only a feathered edge gives such values.
+            if [0.2, 0.6, 1.0]
+                .map(srgb)
+                .iter()
+                .all(|b| (got - b).abs() > 6.0)
+            {
+                between += 1;
+            }
+        }
+    }
+    assert!(judged > 5000, "{judged} pixels judged");
+    assert!(
+        close as f32 >= 0.97 * judged as f32 && worst <= 40.0,
+        "{close} of {judged} pixels within 6 of the feathered, shifted ramp; worst {worst}"
+    );
+    assert!(
+        between > 300,
+        "only {between} pixels between bands: the edges are not feathered"
+    );
+}
+
+#[test]
+fn a_specular_shift_grows_the_highlight() {
+    let render_with = |ks: f32, shift: f32| {
+        banding_sphere(|scene| {
+            // A hard highlight ramp (nothing below 0.6) on a half-bright diffuse.
+            scene.ramps.insert(
+                "spot".into(),
+                toonbox::scene::Ramp::bands(&[0.0, 0.0, 0.0, 1.0]),
+            );
+            let m = scene.materials.get_mut("white").unwrap();
+            m.kd = 0.5;
+            m.ks = ks;
+            m.shininess = 32.0;
+            m.specular_ramp = Some("spot".into());
+            m.specular_shift = shift;
+        })
+        .0
+    };
+    let diffuse = render_with(0.0, 0.0);
+    let highlight = |shift: f32| {
+        let image = render_with(0.5, shift);
+        (image.pixels().zip(diffuse.pixels()))
+            .filter(|(a, b)| a.0[0] as i32 > b.0[0] as i32 + 20)
+            .count()
+    };
+    let (plain, grown) = (highlight(0.0), highlight(0.3));
+    assert!(
+        plain > 10 && grown > plain * 2,
+        "{plain} highlight pixels, {grown} with the shift"
+    );
+}
