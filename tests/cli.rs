@@ -95,6 +95,56 @@ fn render_writes_a_png_of_the_requested_size() {
 }
 
 #[test]
+fn shadows_off_on_the_command_line_renders_without_them() {
+    let dir = temp("shadows");
+    let shot = |flag: &str| {
+        let png = dir.join(format!("{flag}.png"));
+        let out = toonbox()
+            .args([
+                "render",
+                "--size",
+                "160x96",
+                "--view",
+                "shadows",
+                "--shadows",
+                flag,
+                "-o",
+            ])
+            .arg(&png)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        image::open(&png).unwrap().to_rgba8()
+    };
+    // A shadowed pixel: some light type's term is 0 (the background is black: not counted).
+    let dark = |img: &image::RgbaImage| {
+        (img.pixels())
+            .filter(|p| p.0[..3] != [0, 0, 0] && p.0[..3].iter().any(|&c| c < 128))
+            .count()
+    };
+    let (on, off) = (shot("on"), shot("off"));
+    assert!(
+        dark(&on) > 500,
+        "the shadows view shows no shadow with --shadows on"
+    );
+    assert_eq!(dark(&off), 0, "--shadows off still shadows something");
+    let bad = toonbox()
+        .args(["render", "--shadows", "maybe", "-o"])
+        .arg(dir.join("x.png"))
+        .output()
+        .unwrap();
+    let said = String::from_utf8_lossy(&bad.stderr);
+    assert!(
+        !bad.status.success() && said.contains("maybe") && said.contains("off"),
+        "{said}"
+    );
+}
+
+#[test]
 fn render_mesh_with_transparent_background_writes_alpha() {
     let dir = temp("mesh");
     let png = dir.join("cow.png");

@@ -91,6 +91,37 @@ fn albedo_normals_depth_views() {
 }
 
 #[test]
+fn shadows_view_and_the_spot_pool_under_the_west_island() {
+    let shadows = render(islands(), None, view(View::Shadows));
+    assert_golden("islands_shadows", &shadows);
+    // The spot's pool on the sea under the west island: lit without shadows, gone with them (the
+    // island stands between the spot and the sea). Counted as bright pixels of the spot view.
+    let spot = |on: bool| {
+        let image = render(
+            islands(),
+            None,
+            RenderSettings {
+                view: View::Spot,
+                shadows: on,
+                ..Default::default()
+            },
+        );
+        // The sea below the west island (left of centre, under it in the frame).
+        let (w, h) = image.dimensions();
+        (w / 8..w / 2)
+            .flat_map(|x| (h * 5 / 9..h).map(move |y| (x, y)))
+            .filter(|&(x, y)| image.get_pixel(x, y).0[2] > 40)
+            .count()
+    };
+    let (without, with) = (spot(false), spot(true));
+    assert!(without > 200, "no spot pool without shadows ({without} px)");
+    assert_eq!(
+        with, 0,
+        "the spot still lights the sea under the west island"
+    );
+}
+
+#[test]
 fn ids_and_ramp_coordinate_views() {
     let ids = render(islands(), None, view(View::Ids));
     // Every object gets its own colour: at least a dozen distinct ones.

@@ -611,3 +611,43 @@ fn a_specular_shift_grows_the_highlight() {
         "{plain} highlight pixels, {grown} with the shift"
     );
 }
+
+#[test]
+fn an_object_that_casts_nothing_or_receives_nothing_has_no_shadow() {
+    let camera = open("shadow_sphere.ron")
+        .scene()
+        .camera(None)
+        .unwrap()
+        .clone();
+    let shadowed_floor = |edit: fn(&mut toonbox::scene::Object)| {
+        let mut doc = open("shadow_sphere.ron");
+        doc.edit(toonbox::changes::Changes::default(), |scene| {
+            scene.objects.iter_mut().for_each(edit);
+            true
+        });
+        let image = render(&doc, &camera, View::Shadows);
+        // Floor pixels whose directional or spot term is 0 (the ball's own pixels excluded).
+        let mut n = 0;
+        for y in 0..SIZE.1 {
+            for x in 0..SIZE.0 {
+                let (o, d) = pixel_ray(&camera, x, y);
+                if hit_sphere(o, d, BALL.0, BALL.1).is_none() {
+                    let p = image.get_pixel(x, y).0;
+                    n += (p[0] < 128 || p[2] < 128) as usize;
+                }
+            }
+        }
+        n
+    };
+    assert!(shadowed_floor(|_| {}) > 1000);
+    assert_eq!(
+        shadowed_floor(|o| o.cast_shadows = o.name != "ball"),
+        0,
+        "the ball casts"
+    );
+    assert_eq!(
+        shadowed_floor(|o| o.receive_shadows = o.name != "floor"),
+        0,
+        "the floor receives"
+    );
+}

@@ -170,26 +170,25 @@ fn ramp(row: u32, u: f32) -> vec3<f32> {
 // ramp(u) averaged over [u - feather/2, u + feather/2]: a band edge `feather` wide instead of
 // razor-hard (exact for one edge inside the window: the edge is found by bisection).
 fn ramp_feathered(row: u32, u: f32, feather: f32) -> vec3<f32> {
-    if !FEATHER || feather <= 0.0 {
-        return ramp(row, u);
+    let plain = ramp(row, u);
+    if !FEATHER {
+        return plain;
     }
-    let a = ramp(row, u - 0.5 * feather);
-    let b = ramp(row, u + 0.5 * feather);
-    if all(a == b) {
-        return a;
-    }
-    var lo = u - 0.5 * feather;
-    var hi = u + 0.5 * feather;
+    // Straight-line code: early returns and branches in here crash lavapipe's compiler (Mesa 22.3).
+    let f = max(feather, 1e-6);
+    let a = ramp(row, u - 0.5 * f);
+    let b = ramp(row, u + 0.5 * f);
+    var lo = u - 0.5 * f;
+    var hi = u + 0.5 * f;
     for (var i = 0u; i < 7u; i++) {
         let mid = 0.5 * (lo + hi);
-        if all(ramp(row, mid) == a) {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
+        let below = all(ramp(row, mid) == a);
+        lo = select(lo, mid, below);
+        hi = select(mid, hi, below);
     }
     let edge = 0.5 * (lo + hi);
-    return mix(a, b, clamp((u + 0.5 * feather - edge) / feather, 0.0, 1.0));
+    let soft = mix(a, b, clamp((u + 0.5 * f - edge) / f, 0.0, 1.0));
+    return select(select(soft, a, all(a == b)), plain, feather <= 0.0);
 }
 
 // A 2D ramp's second coordinate (0..1 over its rows) at this pixel: depth between the axis's near
@@ -365,8 +364,10 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front: bool) -> FragmentOutp
             let d = length(to_light);
             // The shadow scales the attenuation coordinate too: the light's own first band.
             let s = point_shadow(i, bits, in.world, surface, light.position.xyz);
-            shadowed.y *= s;
-            let ic = ramp(frame.mode.z, clamp(attenuation(light.atten, d), 0.0, 1.0) * s) * light.color.rgb;
+            let a = clamp(attenuation(light.atten, d), 0.0, 1.0);
+            // The shadows view: only where the light reaches at all (its attenuation band is lit).
+            shadowed.y *= select(1.0, s, any(ramp(frame.mode.z, a) > vec3<f32>(0.0)));
+            let ic = ramp(frame.mode.z, a * s) * light.color.rgb;
             color += shade(n, to_light / max(d, 1e-6), v, ic, kd, s, feather, rows);
         }
     }
@@ -380,8 +381,10 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front: bool) -> FragmentOutp
             let inside = facing >= light.direction.w;
             let a = select(0.0, pow(max(facing, 0.0), light.atten.w) * attenuation(light.atten, d), inside);
             let s = spot_shadow(i, bits, in.world, surface);
-            // The shadows view: only inside the cone, where the spot gives light at all.
-            shadowed.z *= select(1.0, s, inside);
+            // The shadows view: only where the spot gives light at all (inside its cone, its
+            // attenuation band lit).
+            let reach = inside && any(ramp(frame.mode.z, clamp(a, 0.0, 1.0)) > vec3<f32>(0.0));
+            shadowed.z *= select(1.0, s, reach);
             let ic = ramp(frame.mode.z, clamp(a, 0.0, 1.0) * s) * light.color.rgb;
             color += shade(n, l, v, ic, kd, s, feather, rows);
         }
@@ -395,7 +398,8 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front: bool) -> FragmentOutp
     let view_normal = normalize((frame.view * vec4<f32>(n, 0.0)).xyz);
     if mode == MODE_SHADOWS {
         // Each light type's shadow term (1 lit, 0 shadowed), multiplied over its lights (in the
-        // loops above): red directional, green point, blue spot; white is lit by all.
+        // loops above; point and spot lights only where they reach): red directional, green
+        // point, blue spot; white is lit by all.
         color = pow(shadowed, vec3<f32>(2.2));
     } else if mode == MODE_RIM {
         color = rim;

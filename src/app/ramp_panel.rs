@@ -606,4 +606,26 @@ mod tests {
         assert_eq!((image.width(), image.height()), (RAMP_WIDTH, 2));
         std::fs::remove_dir_all(&root).ok();
     }
+
+    #[test]
+    fn the_strip_is_abutting_quads_one_per_texel() {
+        let row = Ramp::bands(&[0.2, 1.0]).bake();
+        let rect = egui::Rect::from_min_size(egui::pos2(10.0, 0.0), egui::vec2(300.0, 20.0));
+        let mesh = strip_mesh(&row, rect);
+        assert_eq!(mesh.vertices.len(), 4 * RAMP_WIDTH as usize);
+        // Each quad's right edge is the next one's left edge: no gaps, no overlaps, no seams.
+        let xs: Vec<(f32, f32)> = mesh
+            .vertices
+            .chunks(4)
+            .map(|q| {
+                let (lo, hi) = q.iter().fold((f32::MAX, f32::MIN), |(lo, hi), v| {
+                    (lo.min(v.pos.x), hi.max(v.pos.x))
+                });
+                (lo, hi)
+            })
+            .collect();
+        assert_eq!(xs[0].0, rect.left());
+        assert_eq!(xs[xs.len() - 1].1, rect.right());
+        assert!(xs.windows(2).all(|w| w[0].1 == w[1].0));
+    }
 }

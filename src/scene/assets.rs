@@ -371,3 +371,50 @@ pub fn load_with(scene: &Scene, project: &Project, mut assets: SceneAssets) -> S
     assets.bake_ramps(scene);
     assets
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_image_ramp_bakes_one_atlas_row_per_image_row() {
+        let text = r#"Scene(
+            cameras: [Camera(name: "c", eye: (0.0, 0.0, 5.0), target: (0.0, 0.0, 0.0))],
+            lights: Lights(ambient: Ambient()),
+            ramps: {
+                "a": Ramp(stops: [Stop(at: 0.0, value: (1.0, 1.0, 1.0))]),
+                "b": Ramp(axis: Facing, stops: [], image: "assets/ramps/b.png"),
+            },
+            materials: {"m": Material(albedo: Color((1.0, 1.0, 1.0)), ramp: "b")},
+            objects: [],
+        )"#;
+        let scene = Scene::parse(text, "test.ron").unwrap();
+        // A 2×3 image: three rows, left half dark, right half light, each row its own grey.
+        let rgba = [10u8, 60, 110]
+            .iter()
+            .flat_map(|&v| [v, v, v, 255, v + 100, v + 100, v + 100, 255])
+            .collect();
+        let mut assets = SceneAssets::default();
+        assets.images.insert(
+            "assets/ramps/b.png".into(),
+            Image {
+                width: 2,
+                height: 3,
+                rgba,
+            },
+        );
+        assets.bake_ramps(&scene);
+        assert_eq!(assets.ramp_rows, ["a", "b", "b", "b"]);
+        assert_eq!((assets.ramp_row("b"), assets.ramp_row_count("b")), (1, 3));
+        let w = RAMP_WIDTH as usize;
+        for (k, v) in [10u8, 60, 110].into_iter().enumerate() {
+            let row = &assets.ramp_atlas[(1 + k) * w..(2 + k) * w];
+            assert_eq!(row[0], [v, v, v, 255], "row {k}, left");
+            assert_eq!(
+                row[w - 1],
+                [v + 100, v + 100, v + 100, 255],
+                "row {k}, right"
+            );
+        }
+    }
+}
