@@ -79,9 +79,13 @@ struct Object {
 // code behind a false one is compiled out. Software rasterisers run both sides of every `if` under
 // a lane mask, so what no pixel of a draw needs must not be in its shader at all.
 // SHADOWS: shadows are on and some light casts them; PCF: some light filters its map;
+// POINT_SHADOWS / SPOT_SHADOWS: a shadowed point / spot light reaches this object (beyond a light's
+// range its ramp gives nothing, shadowed or not, so the lookups are left out);
 // FEATHER / RIM: this draw's material feathers its band edges / has a rim light.
 override SHADOWS: bool = true;
 override PCF: bool = true;
+override POINT_SHADOWS: bool = true;
+override SPOT_SHADOWS: bool = true;
 override FEATHER: bool = true;
 override RIM: bool = true;
 
@@ -264,7 +268,7 @@ fn directional_shadow(i: u32, bits: vec4<u32>, world: vec3<f32>, normal: vec3<f3
 }
 
 fn spot_shadow(i: u32, bits: vec4<u32>, world: vec3<f32>, normal: vec3<f32>) -> f32 {
-    if !SHADOWS || (bits.z & (1u << i)) == 0u {
+    if !SHADOWS || !SPOT_SHADOWS || (bits.z & (1u << i)) == 0u {
         return 1.0;
     }
     let slice = shadows.spot[i / 4u][i % 4u];
@@ -284,7 +288,7 @@ fn cube_face(d: vec3<f32>) -> u32 {
 }
 
 fn point_shadow(i: u32, bits: vec4<u32>, world: vec3<f32>, normal: vec3<f32>, light: vec3<f32>) -> f32 {
-    if !SHADOWS || (bits.y & (1u << i)) == 0u {
+    if !SHADOWS || !POINT_SHADOWS || (bits.y & (1u << i)) == 0u {
         return 1.0;
     }
     let first = shadows.point[i / 4u][i % 4u];

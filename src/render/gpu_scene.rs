@@ -47,6 +47,10 @@ pub struct GpuObject {
     /// The scene hides it (drawn never, culled or not).
     pub hidden: bool,
     pub cast_shadows: bool,
+    /// Some shadowed point / spot light reaches it (else its pipeline leaves those lookups out:
+    /// the light gives it nothing, shadowed or not).
+    pub point_shadowed: bool,
+    pub spot_shadowed: bool,
 }
 
 pub struct GpuScene {
@@ -66,6 +70,9 @@ pub struct GpuScene {
     /// ramp's second axis (the material uniforms hold them).
     ramp_layout: Vec<String>,
     ramp_axes: Vec<Option<RampAxis>>,
+    /// The smallest attenuation the attenuation ramp turns into light (what the objects' reach
+    /// flags were computed with).
+    attenuation_floor: f32,
     /// The lights' shadow maps (drawn by `ShadowPass`, read by the scene pass).
     pub shadow_maps: ShadowMaps,
     /// Triangles drawn when every object is visible.
@@ -75,13 +82,16 @@ pub struct GpuScene {
 }
 
 impl GpuScene {
-    /// The scene-pass variant that draws `material` with shadows on or off.
-    pub fn variant(&self, material: usize, shadows: bool) -> Variant {
-        let m = &self.materials[material];
+    /// The scene-pass variant that draws object `index` with shadows on or off.
+    pub fn variant(&self, index: usize, shadows: bool) -> Variant {
+        let o = &self.objects[index];
+        let m = &self.materials[o.material];
         let shadows = shadows && self.shadow_maps.any();
         Variant {
             shadows,
             pcf: shadows && self.shadow_maps.uniform.pcf.iter().any(|bits| *bits != 0),
+            point: shadows && o.point_shadowed,
+            spot: shadows && o.spot_shadowed,
             feather: m.feather,
             rim: m.rim,
         }
@@ -89,8 +99,8 @@ impl GpuScene {
 
     /// Every variant this scene may draw with (shadows on and off).
     pub fn variants(&self) -> BTreeSet<Variant> {
-        (0..self.materials.len())
-            .flat_map(|m| [self.variant(m, true), self.variant(m, false)])
+        (0..self.objects.len())
+            .flat_map(|o| [self.variant(o, true), self.variant(o, false)])
             .collect()
     }
 
@@ -98,7 +108,10 @@ impl GpuScene {
     /// the cheap path for live ramp painting. False when the atlas's layout changed (a ramp added
     /// or removed, a row added): rebuild the scene instead.
     pub fn update_ramps(&self, gpu: &Gpu, scene: &Scene, assets: &SceneAssets) -> bool {
-        if assets.ramp_rows != self.ramp_layout || ramp_axes(scene) != self.ramp_axes {
+        if assets.ramp_rows != self.ramp_layout
+            || ramp_axes(scene) != self.ramp_axes
+            || attenuation_floor(scene, assets) != self.attenuation_floor
+        {
             return false;
         }
         let rgba: Vec<u8> = assets.ramp_atlas.iter().flatten().copied().collect();
@@ -363,6 +376,8 @@ impl GpuScene {
                 normal_mapping,
                 hidden: !o.visible,
                 cast_shadows: o.cast_shadows,
+                point_shadowed: false,
+                spot_shadowed: false,
             });
             receives.push(o.receive_shadows);
         }
@@ -405,7 +420,12 @@ impl GpuScene {
         let casters: Vec<_> = (objects.iter())
             .map(|o| ((o.world_min, o.world_max), o.cast_shadows && !o.hidden))
             .collect();
-        let shadow_maps = ShadowMaps::new(gpu, &scene.lights, &casters, &mut warnings);
+        let floor = attenuation_floor(scene, assets);
+        let shadow_maps = ShadowMaps::new(gpu, &scene.lights, &casters, floor, &mut warnings);
+        for o in &mut objects {
+            (o.point_shadowed, o.spot_shadowed) =
+                shadowed_by(scene, floor, (o.world_min, o.world_max));
+        }
         let shadows_buffer = buffer(
             gpu,
             "GpuScene::shadows",
@@ -480,11 +500,44 @@ impl GpuScene {
             ramp_atlas: ramp_view.clone(),
             ramp_layout: assets.ramp_rows.clone(),
             ramp_axes: ramp_axes(scene),
+            attenuation_floor: floor,
             shadow_maps,
             triangles,
             warnings,
         }
     }
+}
+
+/// The smallest attenuation that gives any light through the scene's attenuation ramp: where its
+/// baked row turns non-zero (0: it is lit from the start, so the light reaches everywhere). With
+/// no ramp (the identity), 1/1024: below it a light adds less than a tenth of an 8-bit step.
+fn attenuation_floor(scene: &Scene, assets: &SceneAssets) -> f32 {
+    let Some(name) = scene.lights.attenuation_ramp.as_deref() else {
+        return 1.0 / 1024.0;
+    };
+    let first = assets.ramp_row(name) as usize * RAMP_WIDTH as usize;
+    let row = assets
+        .ramp_atlas
+        .get(first..first + RAMP_WIDTH as usize)
+        .unwrap_or(&[]);
+    match row.iter().position(|t| t[..3] != [0, 0, 0]) {
+        Some(i) => i as f32 / RAMP_WIDTH as f32,
+        None => f32::MAX,
+    }
+}
+
+/// Whether a shadowed point light and a shadowed spot light reach a box (by range and cone).
+fn shadowed_by(scene: &Scene, floor: f32, bounds: super::shadow_fit::Bounds) -> (bool, bool) {
+    use super::shadow_fit::{reach, reaches};
+    let l = &scene.lights;
+    let range = |a: &crate::scene::Attenuation| reach(a.kc, a.kl, a.kq, floor);
+    let point = (l.point.iter().take(super::uniforms::MAX_POINT))
+        .any(|p| p.shadows && reaches(p.position, range(&p.attenuation), None, bounds));
+    let spot = (l.spot.iter().take(super::uniforms::MAX_SPOT)).any(|s| {
+        let cone = Some((s.direction, s.cone_deg));
+        s.shadows && reaches(s.position, range(&s.attenuation), cone, bounds)
+    });
+    (point, spot)
 }
 
 /// Each ramp's second axis, in name order.

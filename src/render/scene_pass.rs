@@ -35,6 +35,9 @@ pub struct ScenePass {
 pub struct Variant {
     pub shadows: bool,
     pub pcf: bool,
+    /// The object is within reach of a shadowed point / spot light.
+    pub point: bool,
+    pub spot: bool,
     pub feather: bool,
     pub rim: bool,
 }
@@ -49,6 +52,8 @@ impl Variant {
         [
             ("SHADOWS", self.shadows),
             ("PCF", self.pcf),
+            ("POINT_SHADOWS", self.point),
+            ("SPOT_SHADOWS", self.spot),
             ("FEATHER", self.feather),
             ("RIM", self.rim),
         ]
@@ -293,15 +298,15 @@ impl ScenePass {
             occlusion_query_set: None,
             multiview_mask: None,
         });
-        let shade = |material: usize| {
-            let variant = scene.variant(material, shadows);
+        let shade = |object: usize| {
+            let variant = scene.variant(object, shadows);
             // A variant the GPU refused to build: the plainest one draws instead.
             (self.pipelines.shade.get(&variant)).or_else(|| self.pipelines.shade.values().next())
         };
         self.draw_objects(&mut pass, shade, scene, visible);
     }
 
-    /// Draws the visible objects, each with the pipeline `pipeline(its material)` says.
+    /// Draws the visible objects, each with the pipeline `pipeline(its index)` says.
     fn draw_objects<'p>(
         &self,
         pass: &mut wgpu::RenderPass<'_>,
@@ -315,7 +320,7 @@ impl ScenePass {
             if !visible.get(i).copied().unwrap_or(false) {
                 continue;
             }
-            let Some(p) = pipeline(object.material) else {
+            let Some(p) = pipeline(i) else {
                 continue;
             };
             if bound != Some(p) {

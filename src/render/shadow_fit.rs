@@ -125,6 +125,47 @@ pub fn cube_face(d: Vec3) -> usize {
     }
 }
 
+/// How far a point or spot light reaches: the distance beyond which its attenuation
+/// `1 / (kc + kl·d + kq·d²)` stays below `floor` (the smallest attenuation its ramp turns into any
+/// light). Infinite when it never falls that low.
+pub fn reach(kc: f32, kl: f32, kq: f32, floor: f32) -> f32 {
+    if floor <= 0.0 {
+        return f32::INFINITY;
+    }
+    let target = 1.0 / floor - kc;
+    if target <= 0.0 {
+        return 0.0;
+    }
+    if kq > 0.0 {
+        (-kl + (kl * kl + 4.0 * kq * target).sqrt()) / (2.0 * kq)
+    } else if kl > 0.0 {
+        target / kl
+    } else {
+        f32::INFINITY
+    }
+}
+
+/// Whether a box may receive light from a source at `position` reaching `range`, and (for a spot)
+/// within `cone` (its axis and half-angle): conservative, by the box's bounding sphere.
+pub fn reaches(position: Vec3, range: f32, cone: Option<(Vec3, f32)>, (min, max): Bounds) -> bool {
+    let nearest = position.clamp(min, max);
+    if nearest.distance(position) > range {
+        return false;
+    }
+    let Some((axis, half_angle_deg)) = cone else {
+        return true;
+    };
+    let centre = (min + max) * 0.5;
+    let radius = (max - min).length() * 0.5;
+    let to = centre - position;
+    let d = to.length();
+    if d <= radius {
+        return true;
+    }
+    let angle = axis.normalize_or(Vec3::NEG_Y).angle_between(to / d);
+    angle - (radius / d).min(1.0).asin() <= half_angle_deg.to_radians()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -152,5 +193,24 @@ mod tests {
             assert!(inside(faces[face], *p), "{p} in face {face}");
         }
         assert!(directional(Vec3::NEG_Y, &[], 2048).is_none());
+    }
+
+    #[test]
+    fn a_light_reaches_as_far_as_its_ramp_sees_it() {
+        // The default scene's lantern: 1 / (1 + 0.35 d + 0.6 d²) falls below 0.08 beyond 4.28.
+        let d = reach(1.0, 0.35, 0.6, 0.08);
+        assert!((1.0 / (1.0 + 0.35 * d + 0.6 * d * d) - 0.08).abs() < 1e-4);
+        assert_eq!(reach(1.0, 0.0, 0.0, 0.5), f32::INFINITY);
+        assert_eq!(reach(1.0, 0.0, 0.0, 0.0), f32::INFINITY);
+        assert_eq!(reach(4.0, 0.0, 0.0, 0.5), 0.0);
+        let unit = (Vec3::splat(-0.5), Vec3::splat(0.5));
+        assert!(reaches(Vec3::new(0.0, 3.0, 0.0), 3.0, None, unit));
+        assert!(!reaches(Vec3::new(0.0, 3.0, 0.0), 2.0, None, unit));
+        let down = Some((Vec3::NEG_Y, 10.0));
+        assert!(reaches(Vec3::new(0.0, 3.0, 0.0), 9.0, down, unit));
+        assert!(
+            !reaches(Vec3::new(5.0, 3.0, 0.0), 9.0, down, unit),
+            "beside the cone"
+        );
     }
 }

@@ -86,10 +86,14 @@ impl ShadowMaps {
     /// Fits a slice to each shadowed light (`objects`: each object's world bounds, whether it casts
     /// and whether it is drawn at all) and makes the array; lights beyond `MAX_SHADOW_SLICES` or
     /// with nothing to shadow get none. Warnings say what was dropped or shrunk.
+    /// `floor`: the smallest attenuation the attenuation ramp lights (see `shadow_fit::reach`):
+    /// a point or spot light's map holds only the casters within its reach — one beyond it
+    /// cannot stand between the light and anything the light reaches.
     pub fn new(
         gpu: &Gpu,
         lights: &Lights,
         objects: &[(Bounds, bool)],
+        floor: f32,
         warnings: &mut Vec<Diagnostic>,
     ) -> ShadowMaps {
         let casters: Vec<(usize, Bounds)> = (objects.iter().enumerate())
@@ -99,8 +103,17 @@ impl ShadowMaps {
         let bounds: Vec<Bounds> = casters.iter().map(|(_, b)| *b).collect();
         let mut uniform = ShadowsUniform::zeroed_uniform();
         let mut wanted: Vec<(Mat4, ShadowMap)> = Vec::new();
+        // Per slice: the sphere its light reaches (none: a directional light reaches everywhere).
+        let mut spheres: Vec<Option<(glam::Vec3, f32)>> = Vec::new();
+        let within = |position: glam::Vec3, range: f32| -> Vec<Bounds> {
+            (bounds.iter())
+                .filter(|b| shadow_fit::reaches(position, range, None, **b))
+                .copied()
+                .collect()
+        };
+        let range = |a: &crate::scene::Attenuation| shadow_fit::reach(a.kc, a.kl, a.kq, floor);
         let mut dropped = 0;
-        let mut add = |first: &mut u32, bits: &mut u32, i: usize, maps: Vec<Mat4>, map| {
+        let mut add = |first: &mut u32, bits: &mut u32, i: usize, maps: Vec<Mat4>, map, sphere| {
             if maps.is_empty() {
                 return;
             }
@@ -110,6 +123,7 @@ impl ShadowMaps {
             }
             *first = wanted.len() as u32;
             *bits |= 1 << i;
+            spheres.extend(std::iter::repeat_n(sphere, maps.len()));
             wanted.extend(maps.into_iter().map(|m| (m, map)));
         };
         let [dir_bits, point_bits, spot_bits, _] = &mut uniform.enabled;
@@ -117,27 +131,47 @@ impl ShadowMaps {
             if d.shadows {
                 let maps = shadow_fit::directional(d.direction, &bounds, d.shadow_map.resolution);
                 let first = &mut uniform.directional[i / 4][i % 4];
-                add(first, dir_bits, i, maps.into_iter().collect(), d.shadow_map);
+                add(
+                    first,
+                    dir_bits,
+                    i,
+                    maps.into_iter().collect(),
+                    d.shadow_map,
+                    None,
+                );
             }
         }
         for (i, s) in lights.spot.iter().enumerate().take(MAX_SPOT) {
             if s.shadows {
-                let maps = shadow_fit::spot(s.position, s.direction, s.cone_deg, &bounds);
+                let r = range(&s.attenuation);
+                let near = within(s.position, r);
+                let maps = shadow_fit::spot(s.position, s.direction, s.cone_deg, &near);
                 let first = &mut uniform.spot[i / 4][i % 4];
+                let maps = maps.into_iter().collect();
                 add(
                     first,
                     spot_bits,
                     i,
-                    maps.into_iter().collect(),
+                    maps,
                     s.shadow_map,
+                    Some((s.position, r)),
                 );
             }
         }
         for (i, p) in lights.point.iter().enumerate().take(MAX_POINT) {
             if p.shadows {
-                let maps = shadow_fit::point(p.position, &bounds).map_or(vec![], Vec::from);
+                let r = range(&p.attenuation);
+                let near = within(p.position, r);
+                let maps = shadow_fit::point(p.position, &near).map_or(vec![], Vec::from);
                 let first = &mut uniform.point[i / 4][i % 4];
-                add(first, point_bits, i, maps, p.shadow_map);
+                add(
+                    first,
+                    point_bits,
+                    i,
+                    maps,
+                    p.shadow_map,
+                    Some((p.position, r)),
+                );
             }
         }
         for (bits, list) in [
@@ -225,9 +259,11 @@ impl ShadowMaps {
                 })
             })
             .collect();
-        let slices: Vec<Slice> = (wanted.iter().zip(&tiles))
-            .map(|((view_proj, map), (layer, origin))| {
+        let slices: Vec<Slice> = (wanted.iter().zip(&tiles).zip(&spheres))
+            .map(|(((view_proj, map), (layer, origin)), sphere)| {
                 let frustum = Frustum::from_view_proj(*view_proj);
+                let reached =
+                    |b: Bounds| sphere.is_none_or(|(p, r)| shadow_fit::reaches(p, r, None, b));
                 Slice {
                     view_proj: *view_proj,
                     resolution: map.resolution.min(side),
@@ -235,6 +271,7 @@ impl ShadowMaps {
                     origin: *origin,
                     casters: (casters.iter())
                         .filter(|(_, (min, max))| frustum.intersects_aabb(*min, *max))
+                        .filter(|(_, b)| reached(*b))
                         .map(|(i, _)| *i)
                         .collect(),
                 }
