@@ -100,7 +100,8 @@ pub fn run(source: &SceneSource, size: (u32, u32), frames: usize) -> Result<Stri
     }
     let cull_ms = median(cull);
     let scene_ms = time_gpu(&gpu, frames, |e| renderer.record_scene(e, &visible, false));
-    let shadows = Shadows::measure(&gpu, &mut renderer, &camera, frames);
+    let mut shadows = Shadows::measure(&gpu, &mut renderer, &camera, frames);
+    shadows.every_map_2048 = Shadows::every_map_2048(&gpu, &doc, &camera, size, frames);
     // The same frame with culling off: every object drawn.
     let everything = vec![true; visible.len()];
     let unculled_ms = time_gpu(&gpu, frames, |e| {
@@ -274,6 +275,9 @@ struct Shadows {
     frame_off_ms: f64,
     frame_kept_ms: f64,
     frame_redrawn_ms: f64,
+    /// The same scene with every shadow map (each face of a point light's too) at 2048²: its maps
+    /// and its scene pass (ms), and its slice count.
+    every_map_2048: Option<(f64, f64, usize)>,
 }
 
 impl Shadows {
@@ -343,7 +347,49 @@ impl Shadows {
             frame_off_ms: off,
             frame_kept_ms: kept,
             frame_redrawn_ms: redrawn,
+            every_map_2048: None,
         }
+    }
+
+    /// The maps beside the scene pass with every shadowed light's map at 2048² (none when no
+    /// light casts shadows).
+    fn every_map_2048(
+        gpu: &Gpu,
+        doc: &Document,
+        camera: &crate::scene::Camera,
+        (w, h): (u32, u32),
+        frames: usize,
+    ) -> Option<(f64, f64, usize)> {
+        let mut scene = doc.scene().clone();
+        let l = &mut scene.lights;
+        (l.directional.iter_mut().map(|d| &mut d.shadow_map))
+            .chain(l.point.iter_mut().map(|p| &mut p.shadow_map))
+            .chain(l.spot.iter_mut().map(|s| &mut s.shadow_map))
+            .for_each(|m| m.resolution = 2048);
+        let inputs = crate::changes::Inputs {
+            scene: &scene,
+            ..doc.inputs()
+        };
+        let mut renderer = Renderer::new(gpu, inputs, w, h);
+        renderer.render(camera);
+        let (visible, _) = renderer.prepare(camera);
+        let slices = renderer.scene.shadow_maps.slices.len();
+        if slices == 0 {
+            return None;
+        }
+        let (mut maps, mut pass) = (Vec::new(), Vec::new());
+        for _ in 0..frames {
+            let ms = |d: f64| Duration::from_secs_f64(d / 1000.0);
+            maps.push(ms(gpu
+                .submit_timed("bench::maps", |e: &mut wgpu::CommandEncoder| {
+                    renderer.record_shadow_maps(e)
+                })));
+            pass.push(ms(gpu
+                .submit_timed("bench::scene", |e: &mut wgpu::CommandEncoder| {
+                    renderer.record_scene(e, &visible, false)
+                })));
+        }
+        Some((median(maps), median(pass), slices))
     }
 
     fn rows(&self, out: &mut String) {
@@ -364,6 +410,13 @@ impl Shadows {
             s.scene_on_ms,
             s.scene_off_ms / s.scene_on_ms.max(1e-6)
         );
+        if let Some((maps, pass, slices)) = s.every_map_2048 {
+            let _ = writeln!(
+                out,
+                "| shadow maps, every map 2048² ({slices} slices) | {maps:.3} | its scene pass | {pass:.3} | {:.2}x |",
+                maps / pass.max(1e-6)
+            );
+        }
         for (name, ms) in [
             ("frame, shadows off", s.frame_off_ms),
             ("frame, shadows on, maps kept", s.frame_kept_ms),
@@ -388,6 +441,15 @@ impl Shadows {
             maps * 100.0,
             verdict(maps <= 0.3)
         );
+        if let Some((m, pass, _)) = s.every_map_2048 {
+            let r = m / pass.max(1e-6);
+            let _ = writeln!(
+                out,
+                "  the same with every map (each point-light face too) at 2048²: {:.0}%, {}",
+                r * 100.0,
+                verdict(r <= 0.3)
+            );
+        }
         for (what, ms) in [
             ("maps kept", s.frame_kept_ms),
             ("maps redrawn", s.frame_redrawn_ms),
