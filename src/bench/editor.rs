@@ -115,19 +115,7 @@ pub fn run_editor(size: (u32, u32), frames: usize) -> Result<String, CliError> {
 
     // 3. A ramp paint stroke per frame (as the ramp painter's brush does).
     let ramp = phase(&mut h, frames, |h, i| {
-        let what = Changes {
-            ramps: true,
-            ..Default::default()
-        };
-        h.state_mut().doc.edit(what, |scene| {
-            let Some(ramp) = scene.ramps.values_mut().next() else {
-                return false;
-            };
-            if let Some(stop) = ramp.stops.first_mut() {
-                stop.value[0] = 0.3 + 0.01 * (i % 30) as f32;
-            }
-            true
-        });
+        paint_stroke(&mut h.state_mut().doc, 0.3 + 0.01 * (i % 30) as f32);
     });
 
     // 4. Orbiting: a primary-button drag across the viewport, as the user turns the camera.
@@ -166,19 +154,7 @@ pub fn run_editor(size: (u32, u32), frames: usize) -> Result<String, CliError> {
     let ramp_alone = {
         let mut ms = Vec::new();
         for i in 0..frames.min(8) {
-            let what = Changes {
-                ramps: true,
-                ..Default::default()
-            };
-            app.doc.edit(what, |scene| {
-                let Some(stop) =
-                    (scene.ramps.values_mut().next()).and_then(|r| r.stops.first_mut())
-                else {
-                    return false;
-                };
-                stop.value[0] = 0.5 + 0.01 * i as f32;
-                true
-            });
+            paint_stroke(&mut app.doc, 0.5 + 0.01 * i as f32);
             let t = std::time::Instant::now();
             let changes = app.doc.poll();
             app.renderer.apply(&changes, app.doc.inputs());
@@ -274,4 +250,20 @@ pub fn run_editor(size: (u32, u32), frames: usize) -> Result<String, CliError> {
         c.textures, c.bind_groups, orbit.frames
     );
     Ok(out)
+}
+
+/// One ramp-painter stroke: the first ramp's first stop takes `red` (what the brush does to the
+/// scene, without the UI).
+fn paint_stroke(doc: &mut crate::document::Document, red: f32) {
+    let what = Changes {
+        ramps: true,
+        ..Default::default()
+    };
+    doc.edit(what, |scene| {
+        let Some(stop) = (scene.ramps.values_mut().next()).and_then(|r| r.stops.first_mut()) else {
+            return false;
+        };
+        stop.value[0] = red;
+        true
+    });
 }
