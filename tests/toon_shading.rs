@@ -651,3 +651,73 @@ fn an_object_that_casts_nothing_or_receives_nothing_has_no_shadow() {
         "the floor receives"
     );
 }
+
+#[test]
+fn a_facing_axis_picks_the_row_by_n_dot_v() {
+    // Four rows of one value each; the row by n·v: the first at the silhouette.
+    let values = [0.25, 0.5, 0.75, 1.0];
+    let (image, doc) = banding_sphere(|scene| {
+        let row = |v: f32| {
+            vec![toonbox::scene::Stop {
+                at: 0.0,
+                value: [v; 3],
+            }]
+        };
+        let mut ramp = toonbox::scene::Ramp::new(toonbox::scene::RampMode::Step, row(values[0]));
+        ramp.axis = Some(toonbox::scene::RampAxis::Facing);
+        ramp.rows = values[1..].iter().map(|v| row(*v)).collect();
+        scene.ramps.insert("facing".into(), ramp);
+        scene.materials.get_mut("white").unwrap().ramp = "facing".into();
+    });
+    let camera = doc.scene().camera(None).unwrap().clone();
+    let srgb = |l: f32| {
+        (255.0
+            * if l <= 0.0031308 {
+                l * 12.92
+            } else {
+                1.055 * l.powf(1.0 / 2.4) - 0.055
+            })
+        .round()
+    };
+    let mut row_of = Vec::new();
+    for y in 0..SIZE.1 {
+        for x in 0..SIZE.0 {
+            let (o, d) = pixel_ray(&camera, x, y);
+            row_of.push(hit_sphere(o, d, Vec3::ZERO, 1.0).map(|t| {
+                let p = o + d * t;
+                let nv = p
+                    .normalize()
+                    .dot((camera.eye - p).normalize())
+                    .clamp(0.0, 1.0);
+                ((nv * 4.0).floor() as usize).min(3)
+            }));
+        }
+    }
+    let (w, h) = (SIZE.0 as i32, SIZE.1 as i32);
+    let mut seen = [0usize; 4];
+    for y in 0..h {
+        for x in 0..w {
+            let Some(row) = row_of[(y * w + x) as usize] else {
+                continue;
+            };
+            let steady = (-2..=2).all(|dy: i32| {
+                (-2..=2).all(|dx: i32| {
+                    let (nx, ny) = ((x + dx).clamp(0, w - 1), (y + dy).clamp(0, h - 1));
+                    row_of[(ny * w + nx) as usize] == Some(row)
+                })
+            });
+            if !steady {
+                continue;
+            }
+            seen[row] += 1;
+            let got = image.get_pixel(x as u32, y as u32).0[0] as f32;
+            assert!(
+                (got - srgb(values[row])).abs() <= 2.0,
+                "pixel ({x}, {y}) in row {row} is {got}, expected {}",
+                srgb(values[row])
+            );
+        }
+    }
+    // Row 0 (n·v < 0.25) is a ring under 2 px wide at the silhouette: the others are judged.
+    assert!(seen[1..].iter().all(|n| *n > 50), "rows seen: {seen:?}");
+}
