@@ -721,3 +721,36 @@ fn a_facing_axis_picks_the_row_by_n_dot_v() {
     // Row 0 (n·v < 0.25) is a ring under 2 px wide at the silhouette: the others are judged.
     assert!(seen[1..].iter().all(|n| *n > 50), "rows seen: {seen:?}");
 }
+
+#[test]
+fn bad_shadow_and_rim_settings_are_refused_with_where_and_what() {
+    let text = std::fs::read_to_string(
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes/tests/shadow_sphere.ron"),
+    )
+    .unwrap();
+    let parse = |t: &str| toonbox::scene::Scene::parse(t, "shadow_sphere.ron");
+    let tiny = text.replace(
+        "directional: [Directional(direction: (0.6, -1.0, 0.3), shadows: true)]",
+        "directional: [Directional(direction: (0.6, -1.0, 0.3), shadows: true,\n  shadow_map: ShadowMap(resolution: 4))]",
+    );
+    let e = parse(&tiny).unwrap_err().to_string();
+    assert!(
+        e.starts_with("shadow_sphere.ron:") && e.contains("16..=8192") && e.contains("found 4"),
+        "{e}"
+    );
+    let rim = text.replace(
+        "ka: 0.0, ks: 0.0)",
+        "ka: 0.0, ks: 0.0, rim: Rim(ramp: \"nowhere\"))",
+    );
+    let e = parse(&rim).unwrap_err().to_string();
+    assert!(
+        e.contains("rim of material \"white\"") && e.contains("nowhere"),
+        "{e}"
+    );
+    let wide = text.replace("ka: 0.0, ks: 0.0)", "ka: 0.0, ks: 0.0, feather: 2.0)");
+    let e = parse(&wide).unwrap_err().to_string();
+    assert!(
+        e.contains("shadow_sphere.ron:") && e.contains("[0, 1]"),
+        "{e}"
+    );
+}
