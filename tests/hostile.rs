@@ -1073,3 +1073,50 @@ fn a_project_shader_toonbox_never_reads_is_reported() {
     assert!(stderr(&out).contains("present.wgsl"), "{}", stderr(&out));
     assert!(stderr(&out).contains("changes nothing"), "{}", stderr(&out));
 }
+
+// ---- a 2D ramp's image goes through the same path guard as a texture ---------------------------
+
+#[test]
+fn a_ramp_image_outside_the_project_is_refused_unless_allowed() {
+    let secret = temp("ramp-secret");
+    green_png(&secret.join("secret.png"));
+    let dir = temp("ramp-image");
+    assert!(
+        run_within(toonbox().arg("init").arg(&dir), LIMIT)
+            .status
+            .success()
+    );
+    // The ball's ramp reads every row from the image; ambient only, so the ramp shows as it is.
+    let text = scene_text("Color((1.0, 1.0, 1.0))")
+        .replace(
+            r#"ramps: {"flat": Ramp(stops: [Stop(at: 0.0, value: (1.0, 1.0, 1.0))])}"#,
+            &format!(
+                r#"ramps: {{"flat": Ramp(stops: [], axis: Facing, image: "{}")}}"#,
+                secret.join("secret.png").display()
+            ),
+        )
+        .replace("ka: 1.0, kd: 0.0", "ka: 0.0, kd: 1.0")
+        .replace(
+            "lights: Lights(ambient: Ambient(color: (1.0, 1.0, 1.0), intensity: 1.0))",
+            "lights: Lights(ambient: Ambient(intensity: 0.0), directional: [Directional(direction: (0.0, 0.0, -1.0))])",
+        );
+    assert!(text.contains("secret.png"), "{text}");
+    std::fs::write(dir.join("scenes/ramp.ron"), &text).unwrap();
+    let out = render(&["scenes/ramp.ron", "-o", "out.png"], &dir);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(stderr(&out).contains("--allow-outside"), "{}", stderr(&out));
+    assert_eq!(
+        green_pixels(&dir.join("out.png")),
+        0,
+        "the ramp image outside was read"
+    );
+    let out = render(
+        &["scenes/ramp.ron", "-o", "allowed.png", "--allow-outside"],
+        &dir,
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(
+        green_pixels(&dir.join("allowed.png")) > 100,
+        "--allow-outside was ignored"
+    );
+}
