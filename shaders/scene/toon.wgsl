@@ -29,6 +29,9 @@ struct Shadows {
     enabled: vec4<u32>,
     // Bit i: light i's map is read with the PCF filter.
     pcf: vec4<u32>,
+    // x: the smallest attenuation the attenuation ramp turns into light: a point or spot light
+    // reaches where its attenuation is at least this.
+    reach: vec4<f32>,
     // The first slice of each light, four to a vec4 (a point light's six faces follow it).
     directional: array<vec4<u32>, 2>,
     point: array<vec4<u32>, 4>,
@@ -369,8 +372,8 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front: bool) -> FragmentOutp
             // The shadow scales the attenuation coordinate too: the light's own first band.
             let s = point_shadow(i, bits, in.world, surface, light.position.xyz);
             let a = clamp(attenuation(light.atten, d), 0.0, 1.0);
-            // The shadows view: only where the light reaches at all (its attenuation band is lit).
-            shadowed.y *= select(1.0, s, any(ramp(frame.mode.z, a) > vec3<f32>(0.0)));
+            // The shadows view: only where the light reaches at all.
+            shadowed.y *= select(1.0, s, a >= shadows.reach.x);
             let ic = ramp(frame.mode.z, a * s) * light.color.rgb;
             color += shade(n, to_light / max(d, 1e-6), v, ic, kd, s, feather, rows);
         }
@@ -381,15 +384,13 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front: bool) -> FragmentOutp
             let to_light = light.position.xyz - in.world;
             let d = length(to_light);
             let l = to_light / max(d, 1e-6);
-            let facing = dot(-normalize(light.direction.xyz), l);
-            let inside = facing >= light.direction.w;
-            let a = select(0.0, pow(max(facing, 0.0), light.atten.w) * attenuation(light.atten, d), inside);
+            let cone = dot(-normalize(light.direction.xyz), l);
+            let inside = cone >= light.direction.w;
+            let a = clamp(select(0.0, pow(max(cone, 0.0), light.atten.w) * attenuation(light.atten, d), inside), 0.0, 1.0);
             let s = spot_shadow(i, bits, in.world, surface);
-            // The shadows view: only where the spot gives light at all (inside its cone, its
-            // attenuation band lit).
-            let reach = inside && any(ramp(frame.mode.z, clamp(a, 0.0, 1.0)) > vec3<f32>(0.0));
-            shadowed.z *= select(1.0, s, reach);
-            let ic = ramp(frame.mode.z, clamp(a, 0.0, 1.0) * s) * light.color.rgb;
+            // The shadows view: only where the spot gives light at all (inside its cone, in reach).
+            shadowed.z *= select(1.0, s, inside && a >= shadows.reach.x);
+            let ic = ramp(frame.mode.z, a * s) * light.color.rgb;
             color += shade(n, l, v, ic, kd, s, feather, rows);
         }
     }

@@ -60,14 +60,10 @@ fn clear_only(renderer: &Renderer, encoder: &mut wgpu::CommandEncoder) {
     let _pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
         label: Some("bench::clear_only"),
         color_attachments: &[clear(&t.color_view), clear(&t.normal_view)],
-        depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-            view: &t.depth_view,
-            depth_ops: Some(wgpu::Operations {
-                load: wgpu::LoadOp::Clear(1.0),
-                store: wgpu::StoreOp::Store,
-            }),
-            stencil_ops: None,
-        }),
+        depth_stencil_attachment: crate::render::gpu_util::depth_attachment(
+            &t.depth_view,
+            wgpu::LoadOp::Clear(1.0),
+        ),
         timestamp_writes: None,
         occlusion_query_set: None,
         multiview_mask: None,

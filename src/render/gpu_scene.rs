@@ -28,6 +28,15 @@ pub struct GpuMesh {
     pub max: Vec3,
 }
 
+impl GpuMesh {
+    /// Binds the mesh's buffers and draws all of it (one instance).
+    pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>) {
+        pass.set_vertex_buffer(0, self.vertices.slice(..));
+        pass.set_index_buffer(self.indices.slice(..), wgpu::IndexFormat::Uint32);
+        pass.draw_indexed(0..self.index_count, 0, 0..1);
+    }
+}
+
 pub struct GpuMaterial {
     pub bind_group: wgpu::BindGroup,
     /// The material feathers its band edges / has a rim light (its pipeline variant keeps them).
@@ -47,6 +56,7 @@ pub struct GpuObject {
     /// The scene hides it (drawn never, culled or not).
     pub hidden: bool,
     pub cast_shadows: bool,
+    pub receive_shadows: bool,
     /// Some shadowed point / spot light reaches it (else its pipeline leaves those lookups out:
     /// the light gives it nothing, shadowed or not).
     pub point_shadowed: bool,
@@ -355,7 +365,6 @@ impl GpuScene {
         }
 
         let mut objects = Vec::new();
-        let mut receives = Vec::new();
         for o in &scene.objects {
             let (Some(&mesh), Some(&material)) = (
                 mesh_index.get(o.mesh.as_str()),
@@ -376,15 +385,17 @@ impl GpuScene {
                 normal_mapping,
                 hidden: !o.visible,
                 cast_shadows: o.cast_shadows,
+                receive_shadows: o.receive_shadows,
                 point_shadowed: false,
                 spot_shadowed: false,
             });
-            receives.push(o.receive_shadows);
         }
         let object_data: Vec<ObjectUniform> = objects
             .iter()
             .enumerate()
-            .map(|(i, o)| ObjectUniform::new(o.model, o.normal_mapping, i as u32 + 1, receives[i]))
+            .map(|(i, o)| {
+                ObjectUniform::new(o.model, o.normal_mapping, i as u32 + 1, o.receive_shadows)
+            })
             .collect();
         let object_bytes: &[u8] = if object_data.is_empty() {
             &[0; OBJECT_STRIDE as usize]
@@ -424,7 +435,7 @@ impl GpuScene {
         let shadow_maps = ShadowMaps::new(gpu, &scene.lights, &casters, floor, &mut warnings);
         for o in &mut objects {
             (o.point_shadowed, o.spot_shadowed) =
-                shadowed_by(scene, floor, (o.world_min, o.world_max));
+                shadow_maps.reached_by((o.world_min, o.world_max));
         }
         let shadows_buffer = buffer(
             gpu,
@@ -524,20 +535,6 @@ fn attenuation_floor(scene: &Scene, assets: &SceneAssets) -> f32 {
         Some(i) => i as f32 / RAMP_WIDTH as f32,
         None => f32::MAX,
     }
-}
-
-/// Whether a shadowed point light and a shadowed spot light reach a box (by range and cone).
-fn shadowed_by(scene: &Scene, floor: f32, bounds: super::shadow_fit::Bounds) -> (bool, bool) {
-    use super::shadow_fit::{reach, reaches};
-    let l = &scene.lights;
-    let range = |a: &crate::scene::Attenuation| reach(a.kc, a.kl, a.kq, floor);
-    let point = (l.point.iter().take(super::uniforms::MAX_POINT))
-        .any(|p| p.shadows && reaches(p.position, range(&p.attenuation), None, bounds));
-    let spot = (l.spot.iter().take(super::uniforms::MAX_SPOT)).any(|s| {
-        let cone = Some((s.direction, s.cone_deg));
-        s.shadows && reaches(s.position, range(&s.attenuation), cone, bounds)
-    });
-    (point, spot)
 }
 
 /// Each ramp's second axis, in name order.

@@ -53,6 +53,21 @@ pub(crate) fn uniform(
     }
 }
 
+/// A depth attachment that keeps what is drawn (`load`: clear to a value or keep the contents).
+pub(crate) fn depth_attachment(
+    view: &wgpu::TextureView,
+    load: wgpu::LoadOp<f32>,
+) -> Option<wgpu::RenderPassDepthStencilAttachment<'_>> {
+    Some(wgpu::RenderPassDepthStencilAttachment {
+        view,
+        depth_ops: Some(wgpu::Operations {
+            load,
+            store: wgpu::StoreOp::Store,
+        }),
+        stencil_ops: None,
+    })
+}
+
 /// Uploads a buffer with contents.
 pub(crate) fn buffer(
     gpu: &Gpu,

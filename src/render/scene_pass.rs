@@ -11,7 +11,7 @@ use std::collections::{BTreeMap, BTreeSet};
 
 use super::context::Gpu;
 use super::gpu_scene::GpuScene;
-use super::gpu_util::{bind_group_layouts, mesh_vertex_layout, shader_module};
+use super::gpu_util::{bind_group_layouts, depth_attachment, mesh_vertex_layout, shader_module};
 use super::pass::{Frame, Pass};
 use super::renderer::PassError;
 use super::targets::{COLOR_FORMAT, DEPTH_FORMAT, ID_FORMAT, NORMAL_FORMAT, Targets};
@@ -246,16 +246,7 @@ impl ScenePass {
             depth_only,
             shadows,
         } = draw;
-        let depth = |load| {
-            Some(wgpu::RenderPassDepthStencilAttachment {
-                view: &targets.depth_view,
-                depth_ops: Some(wgpu::Operations {
-                    load,
-                    store: wgpu::StoreOp::Store,
-                }),
-                stencil_ops: None,
-            })
-        };
+        let depth = |load| depth_attachment(&targets.depth_view, load);
         {
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("ScenePass::depth_prepass"),
@@ -334,9 +325,7 @@ impl ScenePass {
                 &scene.object_bind_group,
                 &[(i as u64 * OBJECT_STRIDE) as u32],
             );
-            pass.set_vertex_buffer(0, mesh.vertices.slice(..));
-            pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
-            pass.draw_indexed(0..mesh.index_count, 0, 0..1);
+            mesh.draw(pass);
         }
     }
 }

@@ -8,12 +8,13 @@
 //! maps depend on the lights and the objects only: the renderer draws them once per scene build
 //! and keeps them while the camera, the time, the ramps or the post chain change.
 
+use bytemuck::Zeroable;
 use glam::Mat4;
 
 use super::context::Gpu;
 use super::cull::Frustum;
 use super::gpu_scene::GpuScene;
-use super::gpu_util::{mesh_vertex_layout, shader_module, uniform};
+use super::gpu_util::{depth_attachment, mesh_vertex_layout, shader_module, uniform};
 use super::pass::{Frame, Pass};
 use super::renderer::PassError;
 use super::shadow_fit::{self, Bounds};
@@ -42,11 +43,11 @@ pub struct Slice {
     pub casters: Vec<usize>,
 }
 
-/// Places tiles of the given sides (each at most `side`) in layers of `side`², each layer holding
-/// tiles of one size: (layer, origin) per tile, in input order, and the number of layers.
 /// Where a tile sits: its layer and its top-left texel.
 type Tile = (u32, (u32, u32));
 
+/// Places tiles of the given sides (each at most `side`) in layers of `side`², each layer holding
+/// tiles of one size: (layer, origin) per tile, in input order, and the number of layers.
 fn pack(resolutions: &[u32], side: u32) -> (Vec<Tile>, u32) {
     let mut order: Vec<usize> = (0..resolutions.len()).collect();
     order.sort_by_key(|&i| std::cmp::Reverse(resolutions[i]));
@@ -80,15 +81,133 @@ pub struct ShadowMaps {
     pub sampler: wgpu::Sampler,
     /// The array's side in texels (the largest resolution asked for, within the device's limit).
     pub side: u32,
+    /// Where each point and spot light with a map gives light.
+    reaches: Vec<Reach>,
+}
+
+/// A light type's index in `ShadowsUniform`'s per-type bit masks.
+const DIRECTIONAL: usize = 0;
+const POINT: usize = 1;
+const SPOT: usize = 2;
+
+/// Where a point or spot light can give light: a sphere, and for a spot its cone (axis,
+/// half-angle in degrees). What lies wholly outside receives nothing from the light, shadowed or
+/// not, and cannot shadow anything it lights.
+#[derive(Debug, Clone, Copy)]
+pub struct Reach {
+    kind: usize,
+    position: glam::Vec3,
+    range: f32,
+    cone: Option<(glam::Vec3, f32)>,
+}
+
+impl Reach {
+    fn holds(&self, bounds: Bounds, with_cone: bool) -> bool {
+        let cone = self.cone.filter(|_| with_cone);
+        shadow_fit::reaches(self.position, self.range, cone, bounds)
+    }
+}
+
+/// The slices a light asks for, before they are placed in the array.
+struct Wanted {
+    view_proj: Mat4,
+    map: ShadowMap,
+    /// The casters it may draw (those within the light's reach), by object index.
+    casters: Vec<(usize, Bounds)>,
+}
+
+/// Fits the slices of every shadowed light, fills the uniform's per-light fields (enabled and PCF
+/// bits, first slice) and returns the slices, the reach of each light that got one, and how many
+/// lights found no room among the `MAX_SHADOW_SLICES`.
+fn fit(
+    lights: &Lights,
+    casters: &[(usize, Bounds)],
+    floor: f32,
+    uniform: &mut ShadowsUniform,
+) -> (Vec<Wanted>, Vec<Reach>, usize) {
+    let (mut wanted, mut reaches, mut dropped) = (Vec::new(), Vec::new(), 0);
+    let range = |a: &crate::scene::Attenuation| shadow_fit::reach(a.kc, a.kl, a.kq, floor);
+    let mut add = |kind: usize, i: usize, map: ShadowMap, reach: Option<Reach>| {
+        // A point or spot light's maps hold only the casters within its reach (its fit too).
+        let near: Vec<(usize, Bounds)> = (casters.iter())
+            .filter(|(_, b)| reach.is_none_or(|r| r.holds(*b, false)))
+            .copied()
+            .collect();
+        let bounds: Vec<Bounds> = near.iter().map(|(_, b)| *b).collect();
+        let l = lights;
+        let maps: Vec<Mat4> = match kind {
+            DIRECTIONAL => {
+                let d = &l.directional[i];
+                shadow_fit::directional(d.direction, &bounds, map.resolution)
+                    .into_iter()
+                    .collect()
+            }
+            POINT => shadow_fit::point(l.point[i].position, &bounds).map_or(vec![], Vec::from),
+            _ => {
+                let s = &l.spot[i];
+                shadow_fit::spot(s.position, s.direction, s.cone_deg, &bounds)
+                    .into_iter()
+                    .collect()
+            }
+        };
+        if maps.is_empty() {
+            return;
+        }
+        if wanted.len() + maps.len() > MAX_SHADOW_SLICES {
+            dropped += 1;
+            return;
+        }
+        let first = wanted.len() as u32;
+        let firsts = match kind {
+            DIRECTIONAL => uniform.directional.as_flattened_mut(),
+            POINT => uniform.point.as_flattened_mut(),
+            _ => uniform.spot.as_flattened_mut(),
+        };
+        firsts[i] = first;
+        uniform.enabled[kind] |= 1 << i;
+        uniform.pcf[kind] |= (map.pcf as u32) << i;
+        reaches.extend(reach);
+        wanted.extend(maps.into_iter().map(|view_proj| Wanted {
+            view_proj,
+            map,
+            casters: near.clone(),
+        }));
+    };
+    for (i, d) in lights.directional.iter().enumerate().take(MAX_DIRECTIONAL) {
+        if d.shadows {
+            add(DIRECTIONAL, i, d.shadow_map, None);
+        }
+    }
+    for (i, s) in lights.spot.iter().enumerate().take(MAX_SPOT) {
+        if s.shadows {
+            let reach = Reach {
+                kind: SPOT,
+                position: s.position,
+                range: range(&s.attenuation),
+                cone: Some((s.direction, s.cone_deg)),
+            };
+            add(SPOT, i, s.shadow_map, Some(reach));
+        }
+    }
+    for (i, p) in lights.point.iter().enumerate().take(MAX_POINT) {
+        if p.shadows {
+            let reach = Reach {
+                kind: POINT,
+                position: p.position,
+                range: range(&p.attenuation),
+                cone: None,
+            };
+            add(POINT, i, p.shadow_map, Some(reach));
+        }
+    }
+    (wanted, reaches, dropped)
 }
 
 impl ShadowMaps {
-    /// Fits a slice to each shadowed light (`objects`: each object's world bounds, whether it casts
-    /// and whether it is drawn at all) and makes the array; lights beyond `MAX_SHADOW_SLICES` or
-    /// with nothing to shadow get none. Warnings say what was dropped or shrunk.
-    /// `floor`: the smallest attenuation the attenuation ramp lights (see `shadow_fit::reach`):
-    /// a point or spot light's map holds only the casters within its reach — one beyond it
-    /// cannot stand between the light and anything the light reaches.
+    /// Fits a slice to each shadowed light (`objects`: each object's world bounds, and whether it
+    /// casts: drawn at all and asked to) and makes the array; lights beyond `MAX_SHADOW_SLICES` or
+    /// with nothing to shadow get none. Warnings say what was dropped or shrunk. `floor`: the
+    /// smallest attenuation the attenuation ramp lights (see `shadow_fit::reach`).
     pub fn new(
         gpu: &Gpu,
         lights: &Lights,
@@ -100,110 +219,9 @@ impl ShadowMaps {
             .filter(|(_, (_, casts))| *casts)
             .map(|(i, (b, _))| (i, *b))
             .collect();
-        let bounds: Vec<Bounds> = casters.iter().map(|(_, b)| *b).collect();
-        let mut uniform = ShadowsUniform::zeroed_uniform();
-        let mut wanted: Vec<(Mat4, ShadowMap)> = Vec::new();
-        // Per slice: the sphere its light reaches (none: a directional light reaches everywhere).
-        let mut spheres: Vec<Option<(glam::Vec3, f32)>> = Vec::new();
-        let within = |position: glam::Vec3, range: f32| -> Vec<Bounds> {
-            (bounds.iter())
-                .filter(|b| shadow_fit::reaches(position, range, None, **b))
-                .copied()
-                .collect()
-        };
-        let range = |a: &crate::scene::Attenuation| shadow_fit::reach(a.kc, a.kl, a.kq, floor);
-        let mut dropped = 0;
-        let mut add = |first: &mut u32, bits: &mut u32, i: usize, maps: Vec<Mat4>, map, sphere| {
-            if maps.is_empty() {
-                return;
-            }
-            if wanted.len() + maps.len() > MAX_SHADOW_SLICES {
-                dropped += 1;
-                return;
-            }
-            *first = wanted.len() as u32;
-            *bits |= 1 << i;
-            spheres.extend(std::iter::repeat_n(sphere, maps.len()));
-            wanted.extend(maps.into_iter().map(|m| (m, map)));
-        };
-        let [dir_bits, point_bits, spot_bits, _] = &mut uniform.enabled;
-        for (i, d) in lights.directional.iter().enumerate().take(MAX_DIRECTIONAL) {
-            if d.shadows {
-                let maps = shadow_fit::directional(d.direction, &bounds, d.shadow_map.resolution);
-                let first = &mut uniform.directional[i / 4][i % 4];
-                add(
-                    first,
-                    dir_bits,
-                    i,
-                    maps.into_iter().collect(),
-                    d.shadow_map,
-                    None,
-                );
-            }
-        }
-        for (i, s) in lights.spot.iter().enumerate().take(MAX_SPOT) {
-            if s.shadows {
-                let r = range(&s.attenuation);
-                let near = within(s.position, r);
-                let maps = shadow_fit::spot(s.position, s.direction, s.cone_deg, &near);
-                let first = &mut uniform.spot[i / 4][i % 4];
-                let maps = maps.into_iter().collect();
-                add(
-                    first,
-                    spot_bits,
-                    i,
-                    maps,
-                    s.shadow_map,
-                    Some((s.position, r)),
-                );
-            }
-        }
-        for (i, p) in lights.point.iter().enumerate().take(MAX_POINT) {
-            if p.shadows {
-                let r = range(&p.attenuation);
-                let near = within(p.position, r);
-                let maps = shadow_fit::point(p.position, &near).map_or(vec![], Vec::from);
-                let first = &mut uniform.point[i / 4][i % 4];
-                add(
-                    first,
-                    point_bits,
-                    i,
-                    maps,
-                    p.shadow_map,
-                    Some((p.position, r)),
-                );
-            }
-        }
-        for (bits, list) in [
-            (
-                0,
-                lights
-                    .directional
-                    .iter()
-                    .map(|l| (l.shadows, l.shadow_map.pcf))
-                    .collect::<Vec<_>>(),
-            ),
-            (
-                1,
-                lights
-                    .point
-                    .iter()
-                    .map(|l| (l.shadows, l.shadow_map.pcf))
-                    .collect(),
-            ),
-            (
-                2,
-                lights
-                    .spot
-                    .iter()
-                    .map(|l| (l.shadows, l.shadow_map.pcf))
-                    .collect(),
-            ),
-        ] {
-            for (i, (_, pcf)) in list.iter().enumerate().take(32) {
-                uniform.pcf[bits] |= (*pcf as u32) << i;
-            }
-        }
+        let mut uniform = ShadowsUniform::zeroed();
+        uniform.reach[0] = floor;
+        let (wanted, reaches, dropped) = fit(lights, &casters, floor, &mut uniform);
         if dropped > 0 {
             warnings.push(Diagnostic::file(
                 "scene",
@@ -216,7 +234,7 @@ impl ShadowMaps {
             ));
         }
         let limits = gpu.device.limits();
-        let asked = wanted.iter().map(|(_, m)| m.resolution).max().unwrap_or(1);
+        let asked = wanted.iter().map(|w| w.map.resolution).max().unwrap_or(1);
         let side = asked.min(limits.max_texture_dimension_2d).max(1);
         if asked > side {
             warnings.push(Diagnostic::file(
@@ -226,7 +244,7 @@ impl ShadowMaps {
                 vec![],
             ));
         }
-        let resolutions: Vec<u32> = wanted.iter().map(|(_, m)| m.resolution.min(side)).collect();
+        let resolutions: Vec<u32> = wanted.iter().map(|w| w.map.resolution.min(side)).collect();
         let (tiles, used_layers) = pack(&resolutions, side);
         let layers = array_layers(used_layers).min(limits.max_texture_array_layers);
         let texture = gpu.create_texture(&wgpu::TextureDescriptor {
@@ -259,30 +277,27 @@ impl ShadowMaps {
                 })
             })
             .collect();
-        let slices: Vec<Slice> = (wanted.iter().zip(&tiles).zip(&spheres))
-            .map(|(((view_proj, map), (layer, origin)), sphere)| {
-                let frustum = Frustum::from_view_proj(*view_proj);
-                let reached =
-                    |b: Bounds| sphere.is_none_or(|(p, r)| shadow_fit::reaches(p, r, None, b));
+        let slices: Vec<Slice> = (wanted.iter().zip(&tiles))
+            .map(|(w, (layer, origin))| {
+                let frustum = Frustum::from_view_proj(w.view_proj);
                 Slice {
-                    view_proj: *view_proj,
-                    resolution: map.resolution.min(side),
+                    view_proj: w.view_proj,
+                    resolution: w.map.resolution.min(side),
                     layer: *layer,
                     origin: *origin,
-                    casters: (casters.iter())
+                    casters: (w.casters.iter())
                         .filter(|(_, (min, max))| frustum.intersects_aabb(*min, *max))
-                        .filter(|(_, b)| reached(*b))
                         .map(|(i, _)| *i)
                         .collect(),
                 }
             })
             .collect();
-        for ((gpu_slice, slice), (_, map)) in uniform.slices.iter_mut().zip(&slices).zip(&wanted) {
+        let texel = 1.0 / side as f32;
+        for ((gpu_slice, slice), w) in uniform.slices.iter_mut().zip(&slices).zip(&wanted) {
             gpu_slice.view_proj = slice.view_proj.to_cols_array_2d();
-            let texel = 1.0 / side as f32;
             gpu_slice.params = [
                 slice.resolution as f32 * texel,
-                map.bias,
+                w.map.bias,
                 side as f32,
                 slice.layer as f32,
             ];
@@ -305,12 +320,20 @@ impl ShadowMaps {
             uniform,
             sampler,
             side,
+            reaches,
         }
     }
 
     /// Whether any light has a map to draw.
     pub fn any(&self) -> bool {
         !self.slices.is_empty()
+    }
+
+    /// Whether a point light / a spot light with a shadow map reaches a box (by range, and a
+    /// spot's cone): where neither does, the scene pass can leave their lookups out.
+    pub fn reached_by(&self, bounds: Bounds) -> (bool, bool) {
+        let by = |kind| (self.reaches.iter()).any(|r| r.kind == kind && r.holds(bounds, true));
+        (by(POINT), by(SPOT))
     }
 }
 
@@ -323,12 +346,6 @@ fn array_layers(used: u32) -> u32 {
         layers + 1
     } else {
         layers
-    }
-}
-
-impl ShadowsUniform {
-    fn zeroed_uniform() -> Self {
-        bytemuck::Zeroable::zeroed()
     }
 }
 
@@ -432,14 +449,7 @@ impl ShadowPass {
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("ShadowPass::layer"),
                 color_attachments: &[],
-                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                    view,
-                    depth_ops: Some(wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(1.0),
-                        store: wgpu::StoreOp::Store,
-                    }),
-                    stencil_ops: None,
-                }),
+                depth_stencil_attachment: depth_attachment(view, wgpu::LoadOp::Clear(1.0)),
                 timestamp_writes: None,
                 occlusion_query_set: None,
                 multiview_mask: None,
@@ -454,13 +464,9 @@ impl ShadowPass {
                 let offset = (i as u64 * SLICE_STRIDE) as u32;
                 pass.set_bind_group(0, &self.slice_bind_group, &[offset]);
                 for &o in &slice.casters {
-                    let object = &scene.objects[o];
-                    let mesh = &scene.meshes[object.mesh];
                     let object_offset = (o as u64 * OBJECT_STRIDE) as u32;
                     pass.set_bind_group(1, &scene.object_bind_group, &[object_offset]);
-                    pass.set_vertex_buffer(0, mesh.vertices.slice(..));
-                    pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
-                    pass.draw_indexed(0..mesh.index_count, 0, 0..1);
+                    scene.meshes[scene.objects[o].mesh].draw(&mut pass);
                 }
             }
         }

@@ -98,14 +98,10 @@ impl Targets {
                 resolve_target: None,
                 ops: keep,
             })],
-            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                view: &self.depth_view,
-                depth_ops: Some(wgpu::Operations {
-                    load: wgpu::LoadOp::Load,
-                    store: wgpu::StoreOp::Store,
-                }),
-                stencil_ops: None,
-            }),
+            depth_stencil_attachment: super::gpu_util::depth_attachment(
+                &self.depth_view,
+                wgpu::LoadOp::Load,
+            ),
             timestamp_writes: None,
             occlusion_query_set: None,
             multiview_mask: None,

@@ -156,7 +156,7 @@ pub struct MaterialUniform {
     pub axes: [[f32; 4]; 3],
 }
 const _: () = assert!(std::mem::size_of::<MaterialUniform>() == 144);
-const _: () = assert!(SHADOWS_UNIFORM_SIZE == 3264);
+const _: () = assert!(SHADOWS_UNIFORM_SIZE == 3280);
 
 /// Objects live in one buffer at this stride (the dynamic-offset alignment every adapter accepts).
 pub const OBJECT_STRIDE: u64 = 256;
@@ -206,11 +206,14 @@ pub struct ShadowsUniform {
     pub enabled: [u32; 4],
     /// Bit i: light i's map is read with the PCF filter.
     pub pcf: [u32; 4],
+    /// x: the smallest attenuation the attenuation ramp turns into light (a point or spot light
+    /// reaches where its attenuation is at least this).
+    pub reach: [f32; 4],
     /// The first slice of each light, four to a vec4.
     pub directional: [[u32; 4]; MAX_DIRECTIONAL / 4],
     pub point: [[u32; 4]; MAX_POINT / 4],
     pub spot: [[u32; 4]; MAX_SPOT / 4],
     pub slices: [ShadowSliceGpu; MAX_SHADOW_SLICES],
 }
-pub const SHADOWS_UNIFORM_SIZE: usize = 32 + 16 * (2 + 4 + 4) + 96 * MAX_SHADOW_SLICES;
+pub const SHADOWS_UNIFORM_SIZE: usize = 48 + 16 * (2 + 4 + 4) + 96 * MAX_SHADOW_SLICES;
 const _: () = assert!(std::mem::size_of::<ShadowsUniform>() == SHADOWS_UNIFORM_SIZE);

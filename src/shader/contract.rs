@@ -138,7 +138,7 @@ const fn uniform(max_size: u32) -> Resource {
 
 const FRAME: Resource = uniform(320);
 /// `render::uniforms::ShadowsUniform` and `MaterialUniform`.
-const SHADOWS: u32 = 3264;
+const SHADOWS: u32 = 3280;
 const MATERIAL: u32 = 144;
 
 pub const SCENE: Contract = Contract {
