@@ -44,6 +44,16 @@ fn render(doc: &Document, camera: &Camera, view: View) -> RgbaImage {
     renderer.render_rgba(camera).expect("render")
 }
 
+/// A linear value as the sRGB readback holds it, 0..255 (not rounded).
+fn srgb_255(l: f32) -> f32 {
+    255.0
+        * if l <= 0.0031308 {
+            l * 12.92
+        } else {
+            1.055 * l.powf(1.0 / 2.4) - 0.055
+        }
+}
+
 /// The world-space ray through the centre of pixel (x, y).
 fn pixel_ray(camera: &Camera, x: u32, y: u32) -> (Vec3, Vec3) {
     let aspect = SIZE.0 as f32 / SIZE.1 as f32;
@@ -193,15 +203,7 @@ fn a_shadowed_pixel_takes_the_first_band_of_the_ramp() {
     let truth = plane_truth(&camera, |p| p - sun * 100.0);
     // The ramp's first band (0.2, 0.3, 0.5) times a white light, in the sRGB readback; the lit
     // plane (N·L = 0.83) takes the band of 1.0.
-    let srgb = |l: f32| {
-        (255.0
-            * if l <= 0.0031308 {
-                l * 12.92
-            } else {
-                1.055 * l.powf(1.0 / 2.4) - 0.055
-            })
-        .round()
-    };
+    let srgb = |l: f32| srgb_255(l).round();
     let first_band = [0.2, 0.3, 0.5].map(srgb);
     let (w, h) = (SIZE.0 as i32, SIZE.1 as i32);
     let interior = |x: i32, y: i32, class: Truth| {
@@ -406,15 +408,7 @@ fn a_2d_ramp_picks_its_row_by_depth() {
     assert_golden("depth_ramp", &image);
     let coords = render(&doc, &camera, View::RampCoords);
     let view = camera.view();
-    let srgb = |l: f32| {
-        (255.0
-            * if l <= 0.0031308 {
-                l * 12.92
-            } else {
-                1.055 * l.powf(1.0 / 2.4) - 0.055
-            })
-        .round()
-    };
+    let srgb = |l: f32| srgb_255(l).round();
     let bands = [1.0, 0.75, 0.5, 0.25].map(srgb);
     // Per pixel: the row its depth picks (None off the floor).
     let mut row_of = Vec::new();
@@ -523,14 +517,7 @@ fn shading_shift_moves_the_bands_and_feather_softens_their_edges() {
     let camera = scene.camera(None).unwrap().clone();
     let ramp = &scene.ramps["three"];
     let l = -scene.lights.directional[0].direction.normalize();
-    let srgb = |l: f32| {
-        255.0
-            * if l <= 0.0031308 {
-                l * 12.92
-            } else {
-                1.055 * l.powf(1.0 / 2.4) - 0.055
-            }
-    };
+    let srgb = srgb_255;
     // The box average of the ramp over [u - f/2, u + f/2], as the shader's feather defines it.
     let averaged = |u: f32| {
         let n = 400;
@@ -670,15 +657,7 @@ fn a_facing_axis_picks_the_row_by_n_dot_v() {
         scene.materials.get_mut("white").unwrap().ramp = "facing".into();
     });
     let camera = doc.scene().camera(None).unwrap().clone();
-    let srgb = |l: f32| {
-        (255.0
-            * if l <= 0.0031308 {
-                l * 12.92
-            } else {
-                1.055 * l.powf(1.0 / 2.4) - 0.055
-            })
-        .round()
-    };
+    let srgb = |l: f32| srgb_255(l).round();
     let mut row_of = Vec::new();
     for y in 0..SIZE.1 {
         for x in 0..SIZE.0 {
