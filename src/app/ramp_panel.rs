@@ -539,15 +539,15 @@ pub fn save_png(
 ) -> Result<std::path::PathBuf, String> {
     let path = root.join("assets/ramps").join(format!("{name}.png"));
     if let Some(source) = &ramp.image {
-        let same = |a: &std::path::Path, b: &std::path::Path| {
-            a == b || matches!((a.canonicalize(), b.canonicalize()), (Ok(x), Ok(y)) if x == y)
-        };
-        if same(&root.join(source), &path) {
-            return Err(format!(
-                "{}: this is ramp \"{name}\"'s own image, which the scene reads; not overwritten",
-                path.display()
-            ));
-        }
+        // The same check as every output's (by file identity: links included).
+        crate::files::refuse_overwriting_inputs(&path, [root.join(source).as_path()]).map_err(
+            |_| {
+                format!(
+                    "{}: this is ramp \"{name}\"'s own image, which the scene reads; not overwritten",
+                    path.display()
+                )
+            },
+        )?;
     }
     let first = rows.first().cloned().unwrap_or_else(|| ramp.bake());
     let height = if ramp.axis.is_some() {
