@@ -314,23 +314,16 @@ pub fn load_with(scene: &Scene, project: &Project, mut assets: SceneAssets) -> S
             }
         }
     };
-    for material in scene.materials.values() {
-        let paths = [
-            if let super::Albedo::Texture(p) = &material.albedo {
-                Some(p)
-            } else {
-                None
-            },
-            material.normal_map.as_ref(),
-        ];
-        for path in paths.into_iter().flatten() {
-            if !assets.images.contains_key(path) {
-                let img = load_image(&mut assets, path);
-                assets.images.insert(path.clone(), img);
-            }
-        }
-    }
-    for path in scene.ramps.values().filter_map(|r| r.image.as_ref()) {
+    // Every image the scene names once: albedo textures, normal maps, 2D ramps' rows.
+    let textures = scene.materials.values().flat_map(|m| {
+        let albedo = match &m.albedo {
+            super::Albedo::Texture(p) => Some(p),
+            super::Albedo::Color(_) => None,
+        };
+        [albedo, m.normal_map.as_ref()]
+    });
+    let ramps = scene.ramps.values().map(|r| r.image.as_ref());
+    for path in textures.chain(ramps).flatten() {
         if !assets.images.contains_key(path) {
             let img = load_image(&mut assets, path);
             assets.images.insert(path.clone(), img);
