@@ -14,4 +14,6 @@ struct Frame {
     counts: vec4<u32>,
     // x: near, y: far, z: time in seconds (the clock; reloads do not move it), w: unused
     depth_range: vec4<f32>,
+    // x, y: the target's width and height in pixels; z, w: their reciprocals
+    viewport: vec4<f32>,
 };

@@ -54,6 +54,11 @@ struct Material {
     rim_shape: vec4<f32>,
     // Per ramp (diffuse, specular, rim): rows, second axis (0 none, 1 depth, 2 facing), near, far
     axes: array<vec4<f32>, 3>,
+    // The inverted hull's (shaders/scene/hull.wgsl): colour and width; space, near, far,
+    // min scale; the vertex-colour channel that scales the width
+    outline: vec4<f32>,
+    outline_shape: vec4<f32>,
+    outline_channel: vec4<f32>,
 };
 
 struct Object {

@@ -142,6 +142,7 @@ impl Document {
                     specular_shift: 0.0,
                     feather: 0.0,
                     rim: None,
+                    outline: None,
                 },
             )]
             .into(),

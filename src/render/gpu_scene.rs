@@ -15,12 +15,16 @@ use super::uniforms::{
 };
 use crate::diagnostic::{Diagnostic, Severity};
 use crate::scene::assets::{Image, SceneAssets};
+use crate::scene::mesh::MeshData;
 use crate::scene::ramp::RAMP_WIDTH;
-use crate::scene::{Albedo, RampAxis, RimMask, Scene, srgb_to_linear};
+use crate::scene::{Albedo, OutlineSpace, RampAxis, RimMask, Scene, srgb_to_linear};
 
 pub struct GpuMesh {
     pub vertices: wgpu::Buffer,
     pub indices: wgpu::Buffer,
+    /// Per vertex: the welded smooth normal (xyz, 0) and the vertex colour (rgb, 1; white when
+    /// the mesh has none), what the inverted hull pushes along and scales its width by.
+    pub hull: wgpu::Buffer,
     pub index_count: u32,
     pub vertex_count: u32,
     pub has_tangents: bool,
@@ -42,6 +46,8 @@ pub struct GpuMaterial {
     /// The material feathers its band edges / has a rim light (its pipeline variant keeps them).
     pub feather: bool,
     pub rim: bool,
+    /// The material has an inverted-hull outline (the hull pass draws its objects).
+    pub outline: bool,
     /// The material asks for normal mapping and has a normal map.
     pub normal_mapping: bool,
 }
@@ -162,6 +168,12 @@ impl GpuScene {
                     bytemuck::cast_slice(&data.indices),
                     usage | wgpu::BufferUsages::INDEX | wgpu::BufferUsages::STORAGE,
                 ),
+                hull: buffer(
+                    gpu,
+                    "GpuMesh::hull",
+                    bytemuck::cast_slice(&hull_vertices(data)),
+                    usage | wgpu::BufferUsages::VERTEX,
+                ),
                 index_count: data.indices.len() as u32,
                 vertex_count: data.vertices.len() as u32,
                 has_tangents: data.has_tangents,
@@ -279,6 +291,7 @@ impl GpuScene {
                 .as_deref()
                 .map_or(flat.clone(), |p| view_of(p, false));
             let rim = m.rim.as_ref();
+            let outline = m.outline.as_ref();
             // Each ramp's rows and second axis: [rows, axis kind (0 none), near, far].
             let axis = |name: Option<&str>| {
                 let Some(name) = name else {
@@ -331,6 +344,21 @@ impl GpuScene {
                     };
                     [r.width, mask, 0.0, 0.0]
                 }),
+                outline: outline.map_or([0.0; 4], |o| {
+                    let c = srgb_to_linear(o.color);
+                    [c[0], c[1], c[2], o.width]
+                }),
+                outline_shape: outline.map_or([0.0; 4], |o| {
+                    let space = (o.space == OutlineSpace::World) as u32 as f32;
+                    [space, o.near, o.far, o.min_scale]
+                }),
+                outline_channel: outline.map_or([0.0; 4], |o| {
+                    let mut mask = [0.0; 4];
+                    if let Some(i) = o.width_channel.index() {
+                        mask[i] = 1.0;
+                    }
+                    mask
+                }),
             };
             let ubuf = buffer(
                 gpu,
@@ -360,6 +388,7 @@ impl GpuScene {
                 bind_group,
                 feather: m.feather > 0.0,
                 rim: m.rim.is_some(),
+                outline: m.outline.as_ref().is_some_and(|o| o.width > 0.0),
                 normal_mapping: m.normal_mapping && m.normal_map.is_some(),
             });
         }
@@ -543,6 +572,17 @@ fn ramp_axes(scene: &Scene) -> Vec<Option<RampAxis>> {
 }
 
 /// The warning for a texture downscaled to fit the device.
+/// The inverted hull's vertex data for `mesh` (see `GpuMesh::hull`).
+fn hull_vertices(mesh: &MeshData) -> Vec<[f32; 4]> {
+    let normals = crate::scene::edges::smooth_vertex_normals(mesh);
+    (normals.iter().enumerate())
+        .flat_map(|(i, n)| {
+            let [r, g, b] = mesh.colors.get(i).copied().unwrap_or([1.0; 3]);
+            [n.extend(0.0).to_array(), [r, g, b, 1.0]]
+        })
+        .collect()
+}
+
 pub fn over_limit(path: &str, image: &Image, smaller: &Image, max_side: u32) -> Diagnostic {
     Diagnostic::file(
         path,

@@ -9,6 +9,7 @@ pub mod cull;
 pub mod debug_pass;
 pub mod gpu_scene;
 pub mod gpu_util;
+pub mod hull_pass;
 pub mod pass;
 pub mod pipeline_check;
 pub mod post_chain;

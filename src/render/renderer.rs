@@ -11,6 +11,7 @@ use super::context::Gpu;
 use super::cull::Frustum;
 use super::debug_pass::DebugPass;
 use super::gpu_scene::GpuScene;
+use super::hull_pass::HullPass;
 use super::pass::{Frame, Pass};
 use super::post_chain::{Output, PostChain};
 use super::reload::Compiler;
@@ -103,6 +104,8 @@ pub struct Renderer {
     pub(crate) scene_pass: ScenePass,
     /// Draws the lights' shadow maps (none if the GPU refused its pipeline: no cast shadows).
     shadow_pass: Option<ShadowPass>,
+    /// Draws inverted-hull outlines (none if the GPU refused its pipelines: no hulls).
+    hull_pass: Option<HullPass>,
     /// The scene's shadow maps hold this scene's lights and objects (drawn since the last build).
     shadow_maps_drawn: bool,
     pub(crate) sky_pass: SkyPass,
@@ -245,6 +248,16 @@ impl Renderer {
                 ))
             })
             .ok();
+        let hull_pass = HullPass::new(gpu, &scene_pass)
+            .map_err(|e| {
+                gpu_problems.push(Diagnostic::file(
+                    PassId::Hull.shader(),
+                    Severity::Warning,
+                    format!("inverted-hull outlines are unavailable on this adapter: {e}"),
+                    vec![],
+                ))
+            })
+            .ok();
         let silhouettes = build_silhouettes(gpu, &gpu_scene, inputs, &mut gpu_problems);
         let debug = build_debug(gpu, &scene_pass, &gpu_scene, &mut gpu_problems);
         let sky_faces = inputs.assets.sky.as_ref();
@@ -270,6 +283,7 @@ impl Renderer {
             solo: None,
             scene_pass,
             shadow_pass,
+            hull_pass,
             shadow_maps_drawn: false,
             sky_pass,
             scene: gpu_scene,
@@ -432,6 +446,8 @@ impl Renderer {
             shadows as u32,
         ];
         frame.depth_range[2] = self.time;
+        let (w, h) = (self.targets.width as f32, self.targets.height as f32);
+        frame.viewport = [w, h, 1.0 / w, 1.0 / h];
         self.gpu
             .queue
             .write_buffer(&s.frame_buffer, 0, bytemuck::bytes_of(&frame));
@@ -492,10 +508,11 @@ impl Renderer {
     fn passes(&self) -> impl Iterator<Item = &dyn Pass> {
         let shadows = self.shadow_pass.as_ref().map(|p| p as &dyn Pass);
         let scene: &dyn Pass = &self.scene_pass;
+        let hull = self.hull_pass.as_ref().map(|p| p as &dyn Pass);
         let sky: &dyn Pass = &self.sky_pass;
         let silhouettes = self.silhouettes.as_ref().map(|p| p as &dyn Pass);
         let debug = self.debug.as_ref().map(|p| p as &dyn Pass);
-        [shadows, Some(scene), Some(sky), silhouettes, debug]
+        [shadows, Some(scene), hull, Some(sky), silhouettes, debug]
             .into_iter()
             .flatten()
     }

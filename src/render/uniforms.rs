@@ -27,8 +27,10 @@ pub struct FrameUniforms {
     /// directional, point and spot light counts; w: shadows on (1) or off (0)
     pub counts: [u32; 4],
     pub depth_range: [f32; 4],
+    /// The target's width and height in pixels, and their reciprocals.
+    pub viewport: [f32; 4],
 }
-const _: () = assert!(std::mem::size_of::<FrameUniforms>() == 320);
+const _: () = assert!(std::mem::size_of::<FrameUniforms>() == 336);
 
 impl FrameUniforms {
     pub fn new(view: Mat4, proj: Mat4, eye: Vec3, near: f32, far: f32) -> Self {
@@ -42,6 +44,7 @@ impl FrameUniforms {
             mode: [0; 4],
             counts: [0; 4],
             depth_range: [near, far, 0.0, 0.0],
+            viewport: [1.0; 4],
         }
     }
 }
@@ -154,8 +157,14 @@ pub struct MaterialUniform {
     /// Per ramp (diffuse, specular, rim): its rows, its second axis (0 none, 1 depth, 2 facing),
     /// and the axis's near and far.
     pub axes: [[f32; 4]; 3],
+    /// Inverted hull: outline colour (linear), width (pixels or scene units; 0: no outline)
+    pub outline: [f32; 4],
+    /// Inverted hull: space (0 screen, 1 world), near, far, min scale
+    pub outline_shape: [f32; 4],
+    /// Inverted hull: the vertex-colour channel that scales the width (one 1 in rgb, or none)
+    pub outline_channel: [f32; 4],
 }
-const _: () = assert!(std::mem::size_of::<MaterialUniform>() == 144);
+const _: () = assert!(std::mem::size_of::<MaterialUniform>() == 192);
 const _: () = assert!(SHADOWS_UNIFORM_SIZE == 3280);
 
 /// Objects live in one buffer at this stride (the dynamic-offset alignment every adapter accepts).

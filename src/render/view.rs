@@ -26,6 +26,9 @@ pub enum View {
     Shadows,
     /// The rim light term alone.
     Rim,
+    /// Flat albedo with each inverted hull in false colour by its width's scale (black: full,
+    /// orange: thinned by distance or vertex colour).
+    Hull,
     /// The lit scene with silhouette and crease strokes from the geometry (Figure 9).
     Silhouettes,
     /// Only the strokes, on white (Figure 10).
@@ -41,7 +44,7 @@ pub enum View {
 }
 
 impl View {
-    pub const ALL: [View; 19] = [
+    pub const ALL: [View; 20] = [
         View::Final,
         View::Lit,
         View::Ambient,
@@ -55,6 +58,7 @@ impl View {
         View::RampCoords,
         View::Shadows,
         View::Rim,
+        View::Hull,
         View::Edges,
         View::Silhouettes,
         View::SilhouetteWireframe,
@@ -84,6 +88,7 @@ impl View {
             View::RampCoords => "ramp-coords",
             View::Shadows => "shadows",
             View::Rim => "rim",
+            View::Hull => "hull",
         }
     }
 
@@ -102,7 +107,7 @@ impl View {
             View::Directional => 2,
             View::Point => 3,
             View::Spot => 4,
-            View::Albedo => 5,
+            View::Albedo | View::Hull => 5,
             View::Normals => 6,
             View::Depth => 7,
             View::Ids => 8,

@@ -48,47 +48,14 @@ pub struct EdgeMesh {
 
 impl EdgeMesh {
     pub fn build(mesh: &MeshData) -> EdgeMesh {
-        let mut index_of: HashMap<[u32; 3], u32> = HashMap::new();
-        let mut positions: Vec<Vec3> = Vec::new();
-        let welded: Vec<u32> = mesh
-            .indices
-            .iter()
-            .map(|&i| {
-                let p = Vec3::from(mesh.vertices[i as usize].position);
-                // `+ 0.0` turns −0.0 into 0.0, so both weld together.
-                *index_of
-                    .entry(p.to_array().map(|x| (x + 0.0).to_bits()))
-                    .or_insert_with(|| {
-                        positions.push(p);
-                        positions.len() as u32 - 1
-                    })
-            })
-            .collect();
-        let mut normals = vec![Vec3::ZERO; positions.len()];
+        let (positions, welded) = weld_positions(mesh);
+        let normals = angle_weighted_normals(&positions, &welded);
         // For each undirected edge: (v0, v1, opposite) per triangle, in triangle order.
         let mut sides: HashMap<(u32, u32), Vec<Side>> = HashMap::new();
         for t in welded.chunks_exact(3) {
             let (a, b, c) = (t[0], t[1], t[2]);
             if a == b || b == c || a == c {
                 continue;
-            }
-            let (pa, pb, pc) = (
-                positions[a as usize],
-                positions[b as usize],
-                positions[c as usize],
-            );
-            let n = (pb - pa).cross(pc - pa).normalize_or_zero();
-            for (v, p, q) in [
-                (a, pb - pa, pc - pa),
-                (b, pc - pb, pa - pb),
-                (c, pa - pc, pb - pc),
-            ] {
-                let angle = p
-                    .normalize_or_zero()
-                    .dot(q.normalize_or_zero())
-                    .clamp(-1.0, 1.0)
-                    .acos();
-                normals[v as usize] += n * angle;
             }
             for (from, to, other) in [(a, b, c), (b, c, a), (c, a, b)] {
                 sides
@@ -99,10 +66,7 @@ impl EdgeMesh {
         }
         let mut out = EdgeMesh {
             positions: positions.iter().map(|p| p.extend(1.0).to_array()).collect(),
-            normals: normals
-                .iter()
-                .map(|n| n.normalize_or(Vec3::Y).extend(0.0).to_array())
-                .collect(),
+            normals: normals.iter().map(|n| n.extend(0.0).to_array()).collect(),
             ..Default::default()
         };
         let mut keys: Vec<&(u32, u32)> = sides.keys().collect();
@@ -130,6 +94,66 @@ impl EdgeMesh {
         }
         out
     }
+}
+
+/// The smooth normal of each of the mesh's vertices: the angle-weighted normal of its welded
+/// position, shared by every split copy of it (what the inverted hull pushes along, so a hard
+/// edge's two sides move together and the hull does not crack).
+pub fn smooth_vertex_normals(mesh: &MeshData) -> Vec<Vec3> {
+    let (positions, welded) = weld_positions(mesh);
+    let normals = angle_weighted_normals(&positions, &welded);
+    let mut out = vec![Vec3::Y; mesh.vertices.len()];
+    for (&vertex, &w) in mesh.indices.iter().zip(&welded) {
+        out[vertex as usize] = normals[w as usize];
+    }
+    out
+}
+
+/// The distinct positions (bit-identical ones are one) and, per index, which of them it is.
+fn weld_positions(mesh: &MeshData) -> (Vec<Vec3>, Vec<u32>) {
+    let mut index_of: HashMap<[u32; 3], u32> = HashMap::new();
+    let mut positions: Vec<Vec3> = Vec::new();
+    let welded = (mesh.indices.iter())
+        .map(|&i| {
+            let p = Vec3::from(mesh.vertices[i as usize].position);
+            // `+ 0.0` turns −0.0 into 0.0, so both weld together.
+            *index_of
+                .entry(p.to_array().map(|x| (x + 0.0).to_bits()))
+                .or_insert_with(|| {
+                    positions.push(p);
+                    positions.len() as u32 - 1
+                })
+        })
+        .collect();
+    (positions, welded)
+}
+
+/// Unit normals of the welded positions: each face's normal weighted by its angle there.
+fn angle_weighted_normals(positions: &[Vec3], welded: &[u32]) -> Vec<Vec3> {
+    let mut normals = vec![Vec3::ZERO; positions.len()];
+    for t in welded.chunks_exact(3) {
+        let (a, b, c) = (t[0], t[1], t[2]);
+        if a == b || b == c || a == c {
+            continue;
+        }
+        let (pa, pb, pc) = (
+            positions[a as usize],
+            positions[b as usize],
+            positions[c as usize],
+        );
+        let n = (pb - pa).cross(pc - pa).normalize_or_zero();
+        for (v, p, q) in [
+            (a, pb - pa, pc - pa),
+            (b, pc - pb, pa - pb),
+            (c, pa - pc, pb - pc),
+        ] {
+            let angle = (p.normalize_or_zero().dot(q.normalize_or_zero()))
+                .clamp(-1.0, 1.0)
+                .acos();
+            normals[v as usize] += n * angle;
+        }
+    }
+    normals.iter().map(|n| n.normalize_or(Vec3::Y)).collect()
 }
 
 #[cfg(test)]

@@ -35,6 +35,9 @@ pub struct MeshData {
     pub indices: Vec<u32>,
     /// Tangent space exists (the file had UVs), so normal maps can apply.
     pub has_tangents: bool,
+    /// Vertex colours as the file gives them (OBJ `v x y z r g b`), one per vertex; empty when it has
+    /// none. They drive the inverted hull's width.
+    pub colors: Vec<[f32; 3]>,
     pub min: Vec3,
     pub max: Vec3,
 }
@@ -132,6 +135,12 @@ pub fn load_obj(
     }
     let has_normals = corners.iter().all(|c| c.normal.is_some());
     let has_uvs = corners.iter().all(|c| c.uv.is_some());
+    let has_colors = corners.iter().all(|c| c.color.is_some());
+    if !has_colors && corners.iter().any(|c| c.color.is_some()) {
+        loaded.warnings.push(format!(
+            "{path}: only some `v` lines have a colour (r g b after x y z); ignoring vertex colours"
+        ));
+    }
     let mut triangles: Vec<[Corner; 3]> = corners
         .chunks_exact(3)
         .map(|t| [t[0], t[1], t[2]])
@@ -152,6 +161,12 @@ pub fn load_obj(
     if !has_normals {
         smooth_normals(&mut triangles, options.crease_angle_deg);
     }
+    let colors: Vec<[f32; 3]> = match has_colors {
+        true => (triangles.iter().flatten())
+            .map(|c| c.color.unwrap_or([1.0; 3]))
+            .collect(),
+        false => Vec::new(),
+    };
     let mut flat: Vec<MeshVertex> = triangles
         .iter()
         .flatten()
@@ -167,7 +182,7 @@ pub fn load_obj(
     } else {
         loaded.warnings.push(format!("{path}: no texture coordinates, so no tangent space: normal mapping is off for this mesh"));
     }
-    loaded.mesh = weld(flat, has_uvs);
+    loaded.mesh = weld(flat, &colors, has_uvs);
     Ok(loaded)
 }
 
@@ -176,6 +191,7 @@ struct Corner {
     position: Vec3,
     normal: Option<Vec3>,
     uv: Option<[f32; 2]>,
+    color: Option<[f32; 3]>,
 }
 
 fn collect_corners(models: &[tobj::Model]) -> Vec<Corner> {
@@ -183,8 +199,12 @@ fn collect_corners(models: &[tobj::Model]) -> Vec<Corner> {
     for model in models {
         let m = &model.mesh;
         let get3 = |v: &[f32], i: u32| Vec3::from_slice(&v[3 * i as usize..3 * i as usize + 3]);
+        // tobj keeps a colour per position when `v` lines have one; a file where only some do
+        // leaves the two lists out of step, and has no usable colours.
+        let colored = !m.vertex_color.is_empty() && m.vertex_color.len() == m.positions.len();
         for (k, &i) in m.indices.iter().enumerate() {
             out.push(Corner {
+                color: colored.then(|| get3(&m.vertex_color, i).to_array()),
                 position: get3(&m.positions, i),
                 normal: m
                     .normal_indices
@@ -375,19 +395,24 @@ impl UnionFind {
 }
 
 /// Merges bit-identical corners into an indexed mesh and computes its bounds.
-fn weld(flat: Vec<MeshVertex>, has_tangents: bool) -> MeshData {
-    let mut index_of: HashMap<[u32; 12], u32> = HashMap::new();
+/// Merges identical vertices (and colours, when `colors` has one per vertex) into an indexed mesh.
+fn weld(flat: Vec<MeshVertex>, colors: &[[f32; 3]], has_tangents: bool) -> MeshData {
+    let mut index_of: HashMap<[u32; 15], u32> = HashMap::new();
     let mut mesh = MeshData {
         has_tangents,
         min: Vec3::splat(f32::MAX),
         max: Vec3::splat(f32::MIN),
         ..Default::default()
     };
-    for v in flat {
-        let bits: [u32; 12] = bytemuck::cast(v);
+    for (k, v) in flat.into_iter().enumerate() {
+        let color = colors.get(k).copied();
+        let mut bits = [0u32; 15];
+        bits[..12].copy_from_slice(&bytemuck::cast::<MeshVertex, [u32; 12]>(v));
+        bits[12..].copy_from_slice(&color.unwrap_or_default().map(f32::to_bits));
         let next = mesh.vertices.len() as u32;
         let i = *index_of.entry(bits).or_insert_with(|| {
             mesh.vertices.push(v);
+            mesh.colors.extend(color);
             next
         });
         mesh.indices.push(i);
@@ -529,5 +554,5 @@ pub fn uv_sphere(radius: f32, rings: u32, segments: u32) -> MeshData {
         }
     }
     super::tangents::generate(&mut flat);
-    weld(flat, true)
+    weld(flat, &[], true)
 }

@@ -10,6 +10,7 @@
 pub mod assets;
 pub mod edges;
 pub mod generate;
+pub mod lines;
 pub mod mesh;
 pub mod ramp;
 pub mod shading;
@@ -25,6 +26,7 @@ pub use crate::numbers;
 pub use crate::param::ParamValue;
 use crate::project;
 pub use crate::project::Project;
+pub use lines::{Outline, OutlineSpace, WidthChannel};
 pub use ramp::{Ramp, RampAxis, RampMode, Stop};
 pub use shading::{Rim, RimMask, ShadowMap};
 
@@ -266,6 +268,9 @@ pub struct Material {
     /// A rim light (none by default).
     #[serde(default)]
     pub rim: Option<Rim>,
+    /// An inverted-hull outline (none by default).
+    #[serde(default)]
+    pub outline: Option<Outline>,
 }
 
 fn yes() -> bool {

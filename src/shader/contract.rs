@@ -136,10 +136,10 @@ const fn uniform(max_size: u32) -> Resource {
     }
 }
 
-const FRAME: Resource = uniform(320);
+const FRAME: Resource = uniform(336);
 /// `render::uniforms::ShadowsUniform` and `MaterialUniform`.
 const SHADOWS: u32 = 3280;
-const MATERIAL: u32 = 144;
+const MATERIAL: u32 = 192;
 
 pub const SCENE: Contract = Contract {
     pass: "scene pass (shaders/scene/toon.wgsl)",

@@ -16,6 +16,8 @@ pub enum PassId {
     Shadow,
     /// The toon shading of every object (`shaders/scene/toon.wgsl`).
     Scene,
+    /// Inverted-hull outlines (`shaders/scene/hull.wgsl`).
+    Hull,
     Sky,
     /// Copies the frame to the window (built in).
     Present,
@@ -50,7 +52,7 @@ pub struct Pass {
 }
 
 /// Every fixed pass, in frame order.
-pub const PASSES: [Pass; 8] = [
+pub const PASSES: [Pass; 9] = [
     Pass {
         id: PassId::Shadow,
         shader: "shaders/scene/shadow.wgsl",
@@ -64,6 +66,13 @@ pub const PASSES: [Pass; 8] = [
         contract: Some(&contract::SCENE),
         stage: Stage::Scene,
         editable: true,
+    },
+    Pass {
+        id: PassId::Hull,
+        shader: "shaders/scene/hull.wgsl",
+        contract: None,
+        stage: Stage::Scene,
+        editable: false,
     },
     Pass {
         id: PassId::Sky,
@@ -115,9 +124,10 @@ pub const POST_DIR: &str = "shaders/post";
 pub const IMPORT_DIR: &str = "shaders/common";
 
 impl PassId {
-    pub const ALL: [PassId; 8] = [
+    pub const ALL: [PassId; 9] = [
         PassId::Shadow,
         PassId::Scene,
+        PassId::Hull,
         PassId::Sky,
         PassId::Present,
         PassId::SilhouetteExtract,

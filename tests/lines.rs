@@ -1,0 +1,236 @@
+//! Lines beyond the post chain's edge passes, measured on a sphere whose outline can be worked out:
+//! - the inverted hull in Screen space is `width` pixels wide all around (±1 px), and in World
+//!   space its width in pixels halves when the camera's distance doubles;
+//! - a vertex-colour channel scales the hull's width;
+//! - the `hull` view's golden.
+
+mod common;
+
+use std::path::PathBuf;
+
+use common::{assert_golden, gpu};
+use image::RgbaImage;
+use toonbox::changes::Changes;
+use toonbox::document::{Document, SceneSource};
+use toonbox::render::{Background, Renderer, View};
+use toonbox::scene::{Outline, OutlineSpace, WidthChannel};
+
+const SIZE: (u32, u32) = (320, 192);
+
+fn open(file: &str) -> Document {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("scenes/tests")
+        .join(file);
+    Document::open(&SceneSource {
+        scene: Some(path),
+        ..Default::default()
+    })
+    .unwrap_or_else(|e| panic!("{file}: {e}"))
+}
+
+/// Renders `camera` (by name) of `doc` with every material's outline set by `outline`.
+fn render(doc: &mut Document, camera: &str, view: View, outline: Option<Outline>) -> RgbaImage {
+    doc.edit(Changes::default(), |scene| {
+        for m in scene.materials.values_mut() {
+            m.outline = outline.clone();
+        }
+        true
+    });
+    let mut renderer = Renderer::new(gpu(), doc.inputs(), SIZE.0, SIZE.1);
+    assert!(
+        renderer.diagnostics().is_empty(),
+        "{:?}",
+        renderer.diagnostics()
+    );
+    renderer.settings.view = view;
+    renderer.settings.background = Some(Background::Color([0.0; 3]));
+    let camera = doc.scene().camera(Some(camera)).unwrap().clone();
+    renderer.render_rgba(&camera).expect("render")
+}
+
+fn is_outline(p: &image::Rgba<u8>) -> bool {
+    p.0[0] > 128 && p.0[1] < 100 && p.0[2] < 100
+}
+
+/// The ring's radial width in pixels in each of 72 angular bins around the sphere's centre, from
+/// areas (so a pixel staircase does not count as width): with d disc and n ring pixels in a bin of
+/// angle Δθ, the disc's radius there is √(2d/Δθ) and the ring's outer one √(2(d + n)/Δθ).
+fn radial_widths(image: &RgbaImage, is_line: impl Fn(&image::Rgba<u8>) -> bool) -> Vec<f32> {
+    let is_disc = |p: &image::Rgba<u8>| p.0[1] > 128;
+    let covered: Vec<(f64, f64, bool)> = (image.enumerate_pixels())
+        .filter(|(_, _, p)| is_disc(p) || is_line(p))
+        .map(|(x, y, p)| (x as f64 + 0.5, y as f64 + 0.5, is_line(p)))
+        .collect();
+    let n = covered.len() as f64;
+    let cx = covered.iter().map(|c| c.0).sum::<f64>() / n;
+    let cy = covered.iter().map(|c| c.1).sum::<f64>() / n;
+    let (mut disc, mut ring) = ([0f64; 72], [0f64; 72]);
+    for (x, y, line) in covered {
+        let angle = (y - cy).atan2(x - cx) + std::f64::consts::PI;
+        let bin = (angle / std::f64::consts::TAU * 72.0) as usize % 72;
+        if line {
+            ring[bin] += 1.0;
+        } else {
+            disc[bin] += 1.0;
+        }
+    }
+    let bin_angle = std::f64::consts::TAU / 72.0;
+    (0..72)
+        .map(|k| {
+            let inner = (2.0 * disc[k] / bin_angle).sqrt();
+            ((2.0 * (disc[k] + ring[k]) / bin_angle).sqrt() - inner) as f32
+        })
+        .collect()
+}
+
+fn screen(width: f32) -> Outline {
+    Outline {
+        width,
+        color: [1.0, 0.0, 0.0],
+        space: OutlineSpace::Screen,
+        ..Default::default()
+    }
+}
+
+#[test]
+fn a_screen_space_hull_is_as_wide_as_asked_all_around_the_sphere() {
+    let mut doc = open("hull_sphere.ron");
+    for width in [2.0, 8.0] {
+        let image = render(&mut doc, "near", View::Final, Some(screen(width)));
+        if width == 8.0 {
+            assert_golden("hull_sphere_8px", &image);
+        }
+        let widths = radial_widths(&image, is_outline);
+        for (k, w) in widths.iter().enumerate() {
+            assert!(
+                (w - width).abs() <= 1.0,
+                "width {width}: the ring is {w} px wide at {}°",
+                k * 5
+            );
+        }
+    }
+    // Without an outline there is no ring at all.
+    let plain = render(&mut doc, "near", View::Final, None);
+    assert!(plain.pixels().all(|p| !is_outline(p)));
+}
+
+#[test]
+fn a_world_space_hull_halves_in_pixels_when_the_distance_doubles() {
+    let mut doc = open("hull_sphere.ron");
+    let world = Outline {
+        width: 0.16,
+        color: [1.0, 0.0, 0.0],
+        space: OutlineSpace::World,
+        ..Default::default()
+    };
+    let mean = |v: Vec<f32>| v.iter().sum::<f32>() / v.len() as f32;
+    let near = mean(radial_widths(
+        &render(&mut doc, "near", View::Final, Some(world.clone())),
+        is_outline,
+    ));
+    let far = mean(radial_widths(
+        &render(&mut doc, "far", View::Final, Some(world)),
+        is_outline,
+    ));
+    assert!(near > 6.0, "the near ring is {near} px wide");
+    assert!(
+        (far / near - 0.5).abs() < 0.08,
+        "near {near} px, far {far} px: expected half"
+    );
+    // Screen space at the same two distances: the same width.
+    let screen_near = mean(radial_widths(
+        &render(&mut doc, "near", View::Final, Some(screen(6.0))),
+        is_outline,
+    ));
+    let screen_far = mean(radial_widths(
+        &render(&mut doc, "far", View::Final, Some(screen(6.0))),
+        is_outline,
+    ));
+    assert!(
+        (screen_near - screen_far).abs() < 0.5,
+        "{screen_near} vs {screen_far}"
+    );
+}
+
+#[test]
+fn the_width_falls_off_with_distance_between_near_and_far() {
+    let mut doc = open("hull_sphere.ron");
+    // The sphere's silhouette is about 4 units from the near camera, 8.3 from the far one.
+    let fading = Outline {
+        near: 5.0,
+        far: 12.0,
+        min_scale: 0.0,
+        ..screen(8.0)
+    };
+    let mean = |v: Vec<f32>| v.iter().sum::<f32>() / v.len() as f32;
+    let near = mean(radial_widths(
+        &render(&mut doc, "near", View::Final, Some(fading.clone())),
+        is_outline,
+    ));
+    let far = mean(radial_widths(
+        &render(&mut doc, "far", View::Final, Some(fading.clone())),
+        is_outline,
+    ));
+    assert!((near - 8.0).abs() <= 1.0, "before near: {near} px");
+    let expected = 8.0 * fading.distance_scale(8.3);
+    assert!(
+        (far - expected).abs() <= 1.0,
+        "far: {far} px, expected {expected}"
+    );
+    // The hull view shows the thinned hull in false colour (not black: its scale is below 1).
+    let heat = render(&mut doc, "far", View::Hull, Some(fading));
+    let orange = |p: &image::Rgba<u8>| p.0[0] > 60 && p.0[2] < 40 && p.0[0] > p.0[1];
+    assert!(heat.pixels().filter(|p| orange(p)).count() > 200);
+}
+
+/// A unit sphere as OBJ text whose every vertex has the colour `rgb`.
+fn coloured_sphere_obj(rgb: [f32; 3]) -> String {
+    let sphere = toonbox::scene::mesh::uv_sphere(1.0, 16, 32);
+    let mut text = String::new();
+    for v in &sphere.vertices {
+        let [x, y, z] = v.position;
+        text += &format!("v {x} {y} {z} {} {} {}\n", rgb[0], rgb[1], rgb[2]);
+    }
+    for t in sphere.indices.chunks_exact(3) {
+        text += &format!("f {} {} {}\n", t[0] + 1, t[1] + 1, t[2] + 1);
+    }
+    text
+}
+
+#[test]
+fn a_vertex_colour_channel_scales_the_hull_width() {
+    let dir = std::env::temp_dir().join(format!("toonbox-lines-colour-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let obj = dir.join("coloured.obj");
+    std::fs::write(&obj, coloured_sphere_obj([0.5, 0.25, 1.0])).unwrap();
+    let mut doc = Document::open(&SceneSource {
+        mesh: Some(obj),
+        ..Default::default()
+    })
+    .unwrap();
+    let loaded = doc.assets().meshes.values().next().unwrap();
+    assert_eq!(loaded.colors.len(), loaded.vertices.len());
+    assert!(loaded.colors.iter().all(|c| *c == [0.5, 0.25, 1.0]));
+    let camera = doc.scene().camera(None).unwrap().name.clone();
+    let ring = |doc: &mut Document, channel| {
+        let outline = Outline {
+            width_channel: channel,
+            ..screen(8.0)
+        };
+        let image = render(doc, &camera, View::Final, Some(outline));
+        // Strictly the outline's red: the model's dark orange band is not it.
+        let red = |p: &&image::Rgba<u8>| p.0[0] > 200 && p.0[1] < 60 && p.0[2] < 60;
+        image.pixels().filter(red).count() as f32
+    };
+    let full = ring(&mut doc, WidthChannel::Off);
+    let red = ring(&mut doc, WidthChannel::Red);
+    let green = ring(&mut doc, WidthChannel::Green);
+    // A ring of width w around a disc of radius r ≫ w covers about 2πrw pixels.
+    assert!(full > 500.0, "{full} ring pixels");
+    assert!((red / full - 0.5).abs() < 0.1, "red {red} vs full {full}");
+    assert!(
+        (green / full - 0.25).abs() < 0.08,
+        "green {green} vs full {full}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
