@@ -2,6 +2,8 @@
 //! - the inverted hull in Screen space is `width` pixels wide all around (±1 px), and in World
 //!   space its width in pixels halves when the camera's distance doubles;
 //! - a vertex-colour channel scales the hull's width;
+//! - the jump-flood wide outline is `width` pixels wide all around (±1 px) for 8 and 64, and its
+//!   flood takes log2(width) steps;
 //! - the `hull` view's golden.
 
 mod common;
@@ -13,7 +15,7 @@ use image::RgbaImage;
 use toonbox::changes::Changes;
 use toonbox::document::{Document, SceneSource};
 use toonbox::render::{Background, Renderer, View};
-use toonbox::scene::{Outline, OutlineSpace, WidthChannel};
+use toonbox::scene::{Outline, OutlineSpace, ParamValue, PostPass, WidthChannel};
 
 const SIZE: (u32, u32) = (320, 192);
 
@@ -34,6 +36,7 @@ fn render(doc: &mut Document, camera: &str, view: View, outline: Option<Outline>
         for m in scene.materials.values_mut() {
             m.outline = outline.clone();
         }
+        scene.post.clear();
         true
     });
     let mut renderer = Renderer::new(gpu(), doc.inputs(), SIZE.0, SIZE.1);
@@ -233,4 +236,58 @@ fn a_vertex_colour_channel_scales_the_hull_width() {
         "green {green} vs full {full}"
     );
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// The chain with one wide outline pass, red, `width` px wide, hard-edged.
+fn wide_outline(width: f32) -> Vec<PostPass> {
+    vec![PostPass {
+        shader: "shaders/post/wide_outline.wgsl".into(),
+        enabled: true,
+        params: [
+            ("width".to_string(), ParamValue::F32(width)),
+            ("softness".to_string(), ParamValue::F32(0.0)),
+            ("color".to_string(), ParamValue::Color3([1.0, 0.0, 0.0])),
+        ]
+        .into(),
+    }]
+}
+
+#[test]
+fn a_jump_flood_outline_is_as_wide_as_asked_all_around_the_sphere() {
+    let mut doc = open("hull_sphere.ron");
+    for width in [8.0, 64.0] {
+        doc.edit(Changes::default(), |scene| {
+            scene.post = wide_outline(width);
+            for m in scene.materials.values_mut() {
+                m.outline = None;
+            }
+            true
+        });
+        let mut renderer = Renderer::new(gpu(), doc.inputs(), SIZE.0, SIZE.1);
+        assert!(
+            renderer.diagnostics().is_empty(),
+            "{:?}",
+            renderer.diagnostics()
+        );
+        renderer.settings.background = Some(Background::Color([0.0; 3]));
+        let camera = doc.scene().camera(Some("distant")).unwrap().clone();
+        let image = renderer.render_rgba(&camera).expect("render");
+        if width == 64.0 {
+            assert_golden("jfa_sphere_64px", &image);
+        }
+        // The seed step and log2(width) + 1 flood steps (offsets width … 1).
+        let steps = renderer.post.flood.steps_drawn;
+        assert_eq!(
+            steps,
+            2 + (width as f32).log2() as u64,
+            "flood steps for {width} px"
+        );
+        for (k, w) in radial_widths(&image, is_outline).iter().enumerate() {
+            assert!(
+                (w - width).abs() <= 1.0,
+                "width {width}: the ring is {w} px wide at {}°",
+                k * 5
+            );
+        }
+    }
 }

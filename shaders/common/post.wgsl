@@ -18,6 +18,16 @@
 @group(0) @binding(5) var scene_id: texture_2d<u32>;
 // Linear filtering, clamp to edge.
 @group(0) @binding(6) var post_sampler: sampler;
+// The jump-flood field: each pixel's nearest seed pixel (x, y), or NO_SEED. A pass that reads it
+// has it flooded, before it runs, from the objects of its `group` parameter (0: every object) as
+// far as its `width` + `softness` parameters (in pixels) reach.
+@group(0) @binding(7) var scene_flood: texture_2d<u32>;
+// Per object id (x), two rows (y) of four f32 bit patterns: row 0 its material's line colour
+// (linear rgb) and width in pixels (0: the material has no line of its own); row 1 its outline
+// group.
+@group(0) @binding(8) var scene_objects: texture_2d<u32>;
+
+const NO_SEED: u32 = 0xffffu;
 
 // The frame's size in pixels (the scene's buffers; `previous` may be smaller, e.g. the 1×1
 // white input of the edges view).
@@ -58,6 +68,22 @@ fn linear_depth(p: vec2<f32>) -> f32 {
     let n = frame.depth_range.x;
     let f = frame.depth_range.y;
     return n * f / (f - d * (f - n));
+}
+
+// The nearest seed pixel's centre to `p` and the distance to it (in pixels); a distance of
+// 1e9 where no seed was found within the flood's reach.
+fn load_flood(p: vec2<f32>) -> vec3<f32> {
+    let seed = textureLoad(scene_flood, clamp_pixel(p), 0).xy;
+    let centre = vec2<f32>(seed) + 0.5;
+    let found = seed.x != NO_SEED;
+    return vec3<f32>(centre, select(1e9, distance(centre, floor(p) + 0.5), found));
+}
+
+// Object `id`'s material line: rgb colour (linear), a width in pixels (0: none of its own).
+fn object_line(id: u32) -> vec4<f32> {
+    let size = textureDimensions(scene_objects);
+    let line = textureLoad(scene_objects, vec2<u32>(min(id, size.x - 1u), 0u), 0);
+    return select(vec4<f32>(0.0), bitcast<vec4<f32>>(line), id < size.x);
 }
 
 fn luma(c: vec3<f32>) -> f32 {

@@ -1,5 +1,6 @@
 //! The scene panels: lights (add, remove and edit every type, their shadow maps, and the global
-//! shadows toggle), materials (ramp, normal mapping, ka/kd/ks/n, band shifts, feather, rim),
+//! shadows toggle), materials (ramp, normal mapping, ka/kd/ks/n, band shifts, feather, rim,
+//! inverted-hull outline),
 //! objects (visibility, cast and receive shadows) and frame statistics (fps, a plot of frame time, drawn and
 //! culled counts). Returns whether the scene changed.
 
@@ -10,7 +11,10 @@ use glam::Vec3;
 
 use super::interactive::InteractiveScale;
 use crate::render::{FrameStats, StageTimes};
-use crate::scene::{Attenuation, Directional, Point, Rim, RimMask, Scene, ShadowMap, Spot};
+use crate::scene::{
+    Attenuation, Directional, Outline, OutlineSpace, Point, Rim, RimMask, Scene, ShadowMap, Spot,
+    WidthChannel,
+};
 
 fn vec3(ui: &mut egui::Ui, label: &str, v: &mut Vec3) -> bool {
     ui.horizontal(|ui| {
@@ -211,6 +215,7 @@ fn materials(ui: &mut egui::Ui, scene: &mut Scene) -> bool {
                     | number(ui, "specular shift", &mut m.specular_shift, -1.0..=1.0)
                     | number(ui, "feather", &mut m.feather, 0.0..=1.0);
                 changed |= rim(ui, name, &mut m.rim, &ramps);
+                changed |= outline(ui, name, &mut m.outline);
             });
     }
     changed
@@ -254,6 +259,50 @@ fn rim(ui: &mut egui::Ui, material: &str, rim: &mut Option<Rim>, ramps: &[String
             (RimMask::Up, "up"),
         ] {
             changed |= ui.selectable_value(&mut r.mask, mask, label).changed();
+        }
+    });
+    changed
+}
+
+/// A material's inverted-hull outline: on or off, its colour, width and space, the distances it
+/// thins between, and the vertex-colour channel that scales it.
+fn outline(ui: &mut egui::Ui, material: &str, outline: &mut Option<Outline>) -> bool {
+    let mut on = outline.is_some();
+    let mut changed =
+        (ui.checkbox(&mut on, format!("outline (inverted hull) on {material}"))).changed();
+    if on != outline.is_some() {
+        *outline = on.then(Outline::default);
+    }
+    let Some(o) = outline else { return changed };
+    changed |= ui.color_edit_button_rgb(&mut o.color).changed();
+    ui.horizontal(|ui| {
+        ui.label("outline width in");
+        for (space, label) in [
+            (OutlineSpace::Screen, "pixels"),
+            (OutlineSpace::World, "scene units"),
+        ] {
+            changed |= ui.selectable_value(&mut o.space, space, label).changed();
+        }
+    });
+    let widest = match o.space {
+        OutlineSpace::Screen => 32.0,
+        OutlineSpace::World => 1.0,
+    };
+    changed |= number(ui, "outline width", &mut o.width, 0.0..=widest)
+        | number(ui, "thins from", &mut o.near, 0.0..=1000.0)
+        | number(ui, "to (far)", &mut o.far, 0.0..=2000.0)
+        | number(ui, "thinnest scale", &mut o.min_scale, 0.0..=1.0);
+    ui.horizontal(|ui| {
+        ui.label("width × vertex colour");
+        for (channel, label) in [
+            (WidthChannel::Red, "red"),
+            (WidthChannel::Green, "green"),
+            (WidthChannel::Blue, "blue"),
+            (WidthChannel::Off, "off"),
+        ] {
+            changed |= ui
+                .selectable_value(&mut o.width_channel, channel, label)
+                .changed();
         }
     });
     changed

@@ -166,11 +166,7 @@ pub fn run_editor(size: (u32, u32), frames: usize) -> Result<String, CliError> {
     };
     let renderer = &mut app.renderer;
     let chain_from_node = time_gpu(&gpu, frames.min(8), |e| {
-        let (post, targets, frame) = (
-            &mut renderer.post,
-            &renderer.targets,
-            &renderer.scene.frame_buffer,
-        );
+        let (post, targets, frame) = (&mut renderer.post, &renderer.targets, &renderer.scene);
         post.record_from(&gpu, e, targets, frame, false, node, None);
     });
     renderer.invalidate();

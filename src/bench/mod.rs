@@ -131,11 +131,7 @@ pub fn run(source: &SceneSource, size: (u32, u32), frames: usize) -> Result<Stri
     let mut post_ms = Vec::new();
     for i in 0..renderer.post.nodes().len() {
         let name = renderer.post.nodes()[i].shader.clone();
-        let (post, targets, frame) = (
-            &mut renderer.post,
-            &renderer.targets,
-            &renderer.scene.frame_buffer,
-        );
+        let (post, targets, frame) = (&mut renderer.post, &renderer.targets, &renderer.scene);
         post_ms.push((
             name,
             time_gpu(&gpu, frames, |e| {

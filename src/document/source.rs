@@ -143,6 +143,7 @@ impl Document {
                     feather: 0.0,
                     rim: None,
                     outline: None,
+                    line: None,
                 },
             )]
             .into(),
@@ -157,6 +158,7 @@ impl Document {
                 visible: true,
                 cast_shadows: true,
                 receive_shadows: true,
+                outline_group: 0,
             }],
             sky: None,
             post: vec![],

@@ -67,6 +67,10 @@ pub struct GpuObject {
     /// the light gives it nothing, shadowed or not).
     pub point_shadowed: bool,
     pub spot_shadowed: bool,
+    /// Its material's line in the edge detector: linear colour and width (0: none of its own).
+    pub line: [f32; 4],
+    /// Which wide outline pass outlines it (see `Object::outline_group`).
+    pub outline_group: u32,
 }
 
 pub struct GpuScene {
@@ -89,6 +93,9 @@ pub struct GpuScene {
     /// The smallest attenuation the attenuation ramp turns into light (what the objects' reach
     /// flags were computed with).
     attenuation_floor: f32,
+    /// Per object id, the post chain's `scene_objects` (Rgba32Uint of f32 bits): row 0 each
+    /// object's line colour and width, row 1 its outline group. Column 0 is the background.
+    pub objects_table: wgpu::TextureView,
     /// The lights' shadow maps (drawn by `ShadowPass`, read by the scene pass).
     pub shadow_maps: ShadowMaps,
     /// Triangles drawn when every object is visible.
@@ -405,7 +412,17 @@ impl GpuScene {
             let (world_min, world_max) =
                 super::cull::transform_aabb(model, meshes[mesh].min, meshes[mesh].max);
             let normal_mapping = materials[material].normal_mapping && meshes[mesh].has_tangents;
+            let line = (scene
+                .materials
+                .get(&o.material)
+                .and_then(|m| m.line.as_ref()))
+            .map_or([0.0; 4], |l| {
+                let c = srgb_to_linear(l.color);
+                [c[0], c[1], c[2], l.width]
+            });
             objects.push(GpuObject {
+                line,
+                outline_group: o.outline_group,
                 mesh,
                 material,
                 model,
@@ -419,6 +436,7 @@ impl GpuScene {
                 spot_shadowed: false,
             });
         }
+        let objects_table = objects_table(gpu, &objects, max_side);
         let object_data: Vec<ObjectUniform> = objects
             .iter()
             .enumerate()
@@ -541,6 +559,7 @@ impl GpuScene {
             ramp_layout: assets.ramp_rows.clone(),
             ramp_axes: ramp_axes(scene),
             attenuation_floor: floor,
+            objects_table,
             shadow_maps,
             triangles,
             warnings,
@@ -572,6 +591,42 @@ fn ramp_axes(scene: &Scene) -> Vec<Option<RampAxis>> {
 }
 
 /// The warning for a texture downscaled to fit the device.
+/// The post chain's per-object table (`GpuScene::objects_table`); objects beyond the device's
+/// texture width get none (their lines take the pass's own colour, they join no outline group).
+fn objects_table(gpu: &Gpu, objects: &[GpuObject], max_side: u32) -> wgpu::TextureView {
+    let width = (objects.len() as u32 + 1).min(max_side);
+    let mut rows = vec![[0u32; 4]; 2 * width as usize];
+    for (i, o) in objects.iter().take(width as usize - 1).enumerate() {
+        rows[i + 1] = o.line.map(f32::to_bits);
+        rows[width as usize + i + 1] = [(o.outline_group as f32).to_bits(), 0, 0, 0];
+    }
+    let texture = gpu.create_texture(&wgpu::TextureDescriptor {
+        label: Some("GpuScene::objects_table"),
+        size: wgpu::Extent3d {
+            width,
+            height: 2,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: wgpu::TextureFormat::Rgba32Uint,
+        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+        view_formats: &[],
+    });
+    gpu.queue.write_texture(
+        texture.as_image_copy(),
+        bytemuck::cast_slice(&rows),
+        wgpu::TexelCopyBufferLayout {
+            offset: 0,
+            bytes_per_row: Some(16 * width),
+            rows_per_image: Some(2),
+        },
+        texture.size(),
+    );
+    texture.create_view(&Default::default())
+}
+
 /// The inverted hull's vertex data for `mesh` (see `GpuMesh::hull`).
 fn hull_vertices(mesh: &MeshData) -> Vec<[f32; 4]> {
     let normals = crate::scene::edges::smooth_vertex_normals(mesh);

@@ -7,6 +7,7 @@
 pub mod context;
 pub mod cull;
 pub mod debug_pass;
+pub mod flood_pass;
 pub mod gpu_scene;
 pub mod gpu_util;
 pub mod hull_pass;

@@ -12,6 +12,8 @@
 use std::collections::{BTreeMap, BTreeSet, HashMap};
 
 use super::context::Gpu;
+use super::flood_pass::FloodPass;
+use super::gpu_scene::GpuScene;
 use super::gpu_util::{bind_group_layouts, buffer, shader_module, upload_image};
 use super::targets::{COLOR_FORMAT, Targets, frame_texture};
 use super::timestamps::{GpuTimer, Span};
@@ -73,6 +75,8 @@ pub struct PostChain {
     pub buffers: usize,
     /// How many passes were drawn so far (what an incremental frame re-runs).
     pub passes_drawn: usize,
+    /// The jump-flood field for the passes that read `scene_flood`.
+    pub flood: FloodPass,
 }
 
 /// Which texture holds a recorded chain's result.
@@ -126,6 +130,7 @@ impl PostChain {
             builds: 0,
             buffers: 0,
             passes_drawn: 0,
+            flood: FloodPass::new(gpu),
         }
     }
 
@@ -317,9 +322,9 @@ impl PostChain {
     /// Makes one output per node (at least two) at `targets`' size, and the bind groups hold the
     /// current targets and frame buffer. Each node keeps its own output, so a later frame can re-run
     /// the chain from any node on the cached output of the one before it.
-    fn ensure_outputs(&mut self, gpu: &Gpu, targets: &Targets, frame: &wgpu::Buffer) {
+    fn ensure_outputs(&mut self, gpu: &Gpu, targets: &Targets, scene: &GpuScene) {
         let count = self.nodes.len().max(2);
-        let current = (targets.generation, Some(frame.clone()));
+        let current = (targets.generation, Some(scene.frame_buffer.clone()));
         if self.frame_groups_for != current {
             self.frame_groups.clear();
             self.frame_groups_for = current;
@@ -374,10 +379,10 @@ impl PostChain {
         gpu: &Gpu,
         encoder: &mut wgpu::CommandEncoder,
         targets: &Targets,
-        frame: &wgpu::Buffer,
+        scene: &GpuScene,
         edges_only: bool,
     ) -> Output {
-        self.record_from(gpu, encoder, targets, frame, edges_only, 0, None)
+        self.record_from(gpu, encoder, targets, scene, edges_only, 0, None)
     }
 
     /// Records the passes of node `from` on, over the outputs the last `record` with the same
@@ -389,12 +394,12 @@ impl PostChain {
         gpu: &Gpu,
         encoder: &mut wgpu::CommandEncoder,
         targets: &Targets,
-        frame: &wgpu::Buffer,
+        scene: &GpuScene,
         edges_only: bool,
         from: usize,
         mut timer: Option<&mut GpuTimer>,
     ) -> Output {
-        self.ensure_outputs(gpu, targets, frame);
+        self.ensure_outputs(gpu, targets, scene);
         let runnable: Vec<usize> = (0..self.nodes.len())
             .filter(|&i| {
                 let n = &self.nodes[i];
@@ -416,7 +421,7 @@ impl PostChain {
                 None if edges_only => Input::White,
                 None => Input::Scene,
             };
-            self.draw_node(gpu, encoder, targets, frame, node, previous, position);
+            self.draw_node(gpu, encoder, targets, scene, node, previous, position);
             if let Some(timer) = timer.as_deref_mut() {
                 timer.mark(encoder, Span::Post(node));
             }
@@ -430,10 +435,10 @@ impl PostChain {
         gpu: &Gpu,
         encoder: &mut wgpu::CommandEncoder,
         targets: &Targets,
-        frame: &wgpu::Buffer,
+        scene: &GpuScene,
         index: usize,
     ) -> Output {
-        self.ensure_outputs(gpu, targets, frame);
+        self.ensure_outputs(gpu, targets, scene);
         if !self
             .nodes
             .get(index)
@@ -441,7 +446,32 @@ impl PostChain {
         {
             return Output::Scene;
         }
-        self.draw_node(gpu, encoder, targets, frame, index, Input::Scene, 0);
+        self.draw_node(gpu, encoder, targets, scene, index, Input::Scene, 0);
+        Output::Ping(0)
+    }
+
+    /// The `jfa` view: the field the first enabled pass that reads `scene_flood` floods (with its
+    /// width, softness and group), or, with none, every object's field out to 64 px, drawn as a
+    /// picture. Returns where it is.
+    pub fn record_flood_view(
+        &mut self,
+        gpu: &Gpu,
+        encoder: &mut wgpu::CommandEncoder,
+        targets: &Targets,
+        scene: &GpuScene,
+    ) -> Output {
+        self.ensure_outputs(gpu, targets, scene);
+        let reader = (0..self.nodes.len()).find(|&i| {
+            let node = &self.nodes[i];
+            node.enabled
+                && (self.built.get(&node.shader))
+                    .is_some_and(|b| b.reads.contains(&FrameBuffer::Flood))
+        });
+        match reader {
+            Some(node) => self.flood_for(gpu, encoder, targets, scene, node),
+            None => (self.flood).record(gpu, encoder, targets, &scene.objects_table, 0, 0, 64.0),
+        }
+        self.flood.record_show(encoder, &self.outputs[0].1);
         Output::Ping(0)
     }
 
@@ -451,16 +481,16 @@ impl PostChain {
         gpu: &Gpu,
         encoder: &mut wgpu::CommandEncoder,
         targets: &Targets,
-        frame: &wgpu::Buffer,
+        scene: &GpuScene,
         index: usize,
     ) {
-        self.ensure_outputs(gpu, targets, frame);
+        self.ensure_outputs(gpu, targets, scene);
         if self
             .nodes
             .get(index)
             .is_some_and(|n| self.built.contains_key(&n.shader))
         {
-            self.draw_node(gpu, encoder, targets, frame, index, Input::White, 0);
+            self.draw_node(gpu, encoder, targets, scene, index, Input::White, 0);
         }
     }
 
@@ -469,9 +499,10 @@ impl PostChain {
         &mut self,
         gpu: &Gpu,
         targets: &Targets,
-        frame: &wgpu::Buffer,
+        scene: &GpuScene,
         input: Input,
     ) -> &wgpu::BindGroup {
+        let flood = self.flood.result(gpu, targets).clone();
         let previous = match input {
             Input::Scene => &targets.color_view,
             Input::Ping(i) => &self.outputs[i].1,
@@ -481,6 +512,7 @@ impl PostChain {
             binding,
             resource: wgpu::BindingResource::TextureView(view),
         };
+        let flood = &flood;
         self.frame_groups.entry(input).or_insert_with(|| {
             gpu.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("PostChain::frame_group"),
@@ -488,7 +520,7 @@ impl PostChain {
                 entries: &[
                     wgpu::BindGroupEntry {
                         binding: 0,
-                        resource: frame.as_entire_binding(),
+                        resource: scene.frame_buffer.as_entire_binding(),
                     },
                     view(1, previous),
                     view(2, &targets.color_view),
@@ -499,9 +531,39 @@ impl PostChain {
                         binding: 6,
                         resource: wgpu::BindingResource::Sampler(&self.sampler),
                     },
+                    view(7, flood),
+                    view(8, &scene.objects_table),
                 ],
             })
         })
+    }
+
+    /// Floods the field node `index` reads, if it reads one: from its `group` parameter's objects
+    /// (0: all), as far as its `width` plus `softness` (pixels) reach.
+    fn flood_for(
+        &mut self,
+        gpu: &Gpu,
+        encoder: &mut wgpu::CommandEncoder,
+        targets: &Targets,
+        scene: &GpuScene,
+        index: usize,
+    ) {
+        let reads = (self.built.get(&self.nodes[index].shader))
+            .is_some_and(|b| b.reads.contains(&FrameBuffer::Flood));
+        if !reads {
+            return;
+        }
+        let values = &self.nodes[index].values;
+        let number = |name: &str| match values.get(name) {
+            Some(ParamValue::F32(x)) => *x,
+            Some(ParamValue::U32(x)) => *x as f32,
+            Some(ParamValue::I32(x)) => *x as f32,
+            _ => 0.0,
+        };
+        let reach = number("width") + number("softness");
+        let group = number("group").max(0.0) as u32;
+        let objects = &scene.objects_table;
+        (self.flood).record(gpu, encoder, targets, objects, index, group, reach);
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -510,7 +572,7 @@ impl PostChain {
         gpu: &Gpu,
         encoder: &mut wgpu::CommandEncoder,
         targets: &Targets,
-        frame: &wgpu::Buffer,
+        scene: &GpuScene,
         index: usize,
         previous: Input,
         output: usize,
@@ -522,7 +584,8 @@ impl PostChain {
         {
             return;
         }
-        let frame_group = self.frame_group(gpu, targets, frame, previous).clone();
+        let frame_group = self.frame_group(gpu, targets, scene, previous).clone();
+        self.flood_for(gpu, encoder, targets, scene, index);
         self.passes_drawn += 1;
         let node = &self.nodes[index];
         let Some(built) = self.built.get(&node.shader) else {

@@ -644,7 +644,7 @@ impl Renderer {
 
     /// The post chain from node `from` on, over the outputs the last frame left before it.
     fn record_post_from(&mut self, encoder: &mut wgpu::CommandEncoder, from: usize) {
-        let (gpu, targets, frame) = (&self.gpu, &self.targets, &self.scene.frame_buffer);
+        let (gpu, targets, frame) = (&self.gpu, &self.targets, &self.scene);
         let timer = self.timer.as_mut().filter(|_| self.timing);
         self.output = match (self.settings.view, self.solo) {
             (View::Final, Some(i)) => self.post.record_solo(gpu, encoder, targets, frame, i),
@@ -655,6 +655,7 @@ impl Renderer {
             (View::Edges, _) => self
                 .post
                 .record_from(gpu, encoder, targets, frame, true, from, timer),
+            (View::Jfa, _) => self.post.record_flood_view(gpu, encoder, targets, frame),
             _ => Output::Scene,
         };
     }
@@ -705,7 +706,7 @@ impl Renderer {
         for i in 0..self.post.nodes().len() {
             let name = self.post.nodes()[i].shader.clone();
             let enabled = self.post.nodes()[i].enabled;
-            let (post, targets, frame) = (&mut self.post, &self.targets, &self.scene.frame_buffer);
+            let (post, targets, frame) = (&mut self.post, &self.targets, &self.scene);
             let pass_ms = if enabled {
                 ms("Renderer::post_pass", &mut |e| {
                     post.record_one(&gpu, e, targets, frame, i)

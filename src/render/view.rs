@@ -29,6 +29,9 @@ pub enum View {
     /// Flat albedo with each inverted hull in false colour by its width's scale (black: full,
     /// orange: thinned by distance or vertex colour).
     Hull,
+    /// The jump-flood distance field the wide-outline pass reads (bands 8 px apart; white: its
+    /// objects; black: out of reach).
+    Jfa,
     /// The lit scene with silhouette and crease strokes from the geometry (Figure 9).
     Silhouettes,
     /// Only the strokes, on white (Figure 10).
@@ -44,7 +47,7 @@ pub enum View {
 }
 
 impl View {
-    pub const ALL: [View; 20] = [
+    pub const ALL: [View; 21] = [
         View::Final,
         View::Lit,
         View::Ambient,
@@ -59,6 +62,7 @@ impl View {
         View::Shadows,
         View::Rim,
         View::Hull,
+        View::Jfa,
         View::Edges,
         View::Silhouettes,
         View::SilhouetteWireframe,
@@ -89,6 +93,7 @@ impl View {
             View::Shadows => "shadows",
             View::Rim => "rim",
             View::Hull => "hull",
+            View::Jfa => "jfa",
         }
     }
 
@@ -98,6 +103,7 @@ impl View {
             View::Final
             | View::Lit
             | View::Edges
+            | View::Jfa
             | View::Silhouettes
             | View::SilhouetteWireframe
             | View::Wireframe

@@ -1,6 +1,7 @@
-//! Line options beyond the post chain's edge passes: a material's inverted-hull outline (Guilty
-//! Gear Xrd, MToon, UTS). Plain data like the rest of the scene; `render::hull_pass` and
-//! `shaders/scene/hull.wgsl` give it meaning.
+//! Line options of materials: an inverted-hull outline (Guilty Gear Xrd, MToon, UTS) and the
+//! colour and width of the material's lines in the post chain's edge detector. Plain data like
+//! the rest of the scene; `render::hull_pass`, `shaders/scene/hull.wgsl` and
+//! `shaders/post/edges.wgsl` give them meaning.
 
 use serde::{Deserialize, Serialize};
 
@@ -107,6 +108,34 @@ impl Outline {
         }
         let t = ((distance - self.near) / (self.far - self.near)).clamp(0.0, 1.0);
         1.0 + (self.min_scale - 1.0) * t
+    }
+}
+
+/// A material's own line in the post chain's edge detector (`shaders/post/edges.wgsl`): the lines
+/// along this material's objects take this colour and width instead of the pass's own.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Line {
+    #[serde(default = "black", deserialize_with = "numbers::color")]
+    pub color: Srgb,
+    /// Pixels.
+    #[serde(
+        default = "default_line_width",
+        deserialize_with = "numbers::non_negative"
+    )]
+    pub width: f32,
+}
+
+fn default_line_width() -> f32 {
+    1.5
+}
+
+impl Default for Line {
+    fn default() -> Self {
+        Line {
+            color: black(),
+            width: default_line_width(),
+        }
     }
 }
 

@@ -26,7 +26,7 @@ pub use crate::numbers;
 pub use crate::param::ParamValue;
 use crate::project;
 pub use crate::project::Project;
-pub use lines::{Outline, OutlineSpace, WidthChannel};
+pub use lines::{Line, Outline, OutlineSpace, WidthChannel};
 pub use ramp::{Ramp, RampAxis, RampMode, Stop};
 pub use shading::{Rim, RimMask, ShadowMap};
 
@@ -271,6 +271,9 @@ pub struct Material {
     /// An inverted-hull outline (none by default).
     #[serde(default)]
     pub outline: Option<Outline>,
+    /// This material's line colour and width in the edge detector (none: the pass's own).
+    #[serde(default)]
+    pub line: Option<Line>,
 }
 
 fn yes() -> bool {
@@ -306,6 +309,10 @@ pub struct Object {
     /// Shadows fall on the object.
     #[serde(default = "yes")]
     pub receive_shadows: bool,
+    /// Which wide (jump-flood) outline pass outlines this object: a `wide_outline` pass whose
+    /// `group` is 0 outlines every object, one whose group is g only objects with group g.
+    #[serde(default)]
+    pub outline_group: u32,
 }
 
 fn unit_scale() -> Vec3 {

@@ -67,6 +67,12 @@ pub enum FrameBuffer {
     Depth,
     Normals,
     Ids,
+    /// The jump-flood field: each pixel's nearest seed pixel (`render::flood_pass`), flooded as
+    /// far as the reading node's `width` (and `softness`) parameters need, from the objects of its
+    /// `group` parameter.
+    Flood,
+    /// Per object id: its material's line colour and width, and its outline group.
+    Objects,
 }
 
 impl FrameBuffer {
@@ -75,7 +81,7 @@ impl FrameBuffer {
     pub fn is_geometry(self) -> bool {
         matches!(
             self,
-            FrameBuffer::Depth | FrameBuffer::Normals | FrameBuffer::Ids
+            FrameBuffer::Depth | FrameBuffer::Normals | FrameBuffer::Ids | FrameBuffer::Flood
         )
     }
 }
@@ -251,6 +257,18 @@ pub const POST: Contract = Contract {
         frame_buffer(4, "scene_normal", Resource::Texture2d, FrameBuffer::Normals),
         frame_buffer(5, "scene_id", Resource::Texture2dUint, FrameBuffer::Ids),
         slot(0, 6, "post_sampler", Resource::Sampler),
+        frame_buffer(
+            7,
+            "scene_flood",
+            Resource::Texture2dUint,
+            FrameBuffer::Flood,
+        ),
+        frame_buffer(
+            8,
+            "scene_objects",
+            Resource::Texture2dUint,
+            FrameBuffer::Objects,
+        ),
         slot(1, 0, "params", uniform(16384)),
     ],
     vertex_inputs: &[],

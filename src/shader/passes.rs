@@ -25,6 +25,8 @@ pub enum PassId {
     SilhouetteDraw,
     Wireframe,
     NormalLines,
+    /// The jump flood a post pass reads as `scene_flood` (`shaders/scene/flood.wgsl`).
+    Flood,
 }
 
 /// When a pass runs in a frame.
@@ -52,7 +54,7 @@ pub struct Pass {
 }
 
 /// Every fixed pass, in frame order.
-pub const PASSES: [Pass; 9] = [
+pub const PASSES: [Pass; 10] = [
     Pass {
         id: PassId::Shadow,
         shader: "shaders/scene/shadow.wgsl",
@@ -110,6 +112,13 @@ pub const PASSES: [Pass; 9] = [
         editable: false,
     },
     Pass {
+        id: PassId::Flood,
+        shader: "shaders/scene/flood.wgsl",
+        contract: None,
+        stage: Stage::Post,
+        editable: false,
+    },
+    Pass {
         id: PassId::Present,
         shader: "shaders/scene/present.wgsl",
         contract: Some(&contract::PRESENT),
@@ -124,7 +133,7 @@ pub const POST_DIR: &str = "shaders/post";
 pub const IMPORT_DIR: &str = "shaders/common";
 
 impl PassId {
-    pub const ALL: [PassId; 9] = [
+    pub const ALL: [PassId; 10] = [
         PassId::Shadow,
         PassId::Scene,
         PassId::Hull,
@@ -134,6 +143,7 @@ impl PassId {
         PassId::SilhouetteDraw,
         PassId::Wireframe,
         PassId::NormalLines,
+        PassId::Flood,
     ];
 
     pub fn pass(self) -> &'static Pass {
