@@ -279,7 +279,7 @@ fn a_jump_flood_outline_is_as_wide_as_asked_all_around_the_sphere() {
         let steps = renderer.post.flood.steps_drawn;
         assert_eq!(
             steps,
-            2 + (width as f32).log2() as u64,
+            2 + width.log2() as u64,
             "flood steps for {width} px"
         );
         for (k, w) in radial_widths(&image, is_outline).iter().enumerate() {
