@@ -55,8 +55,8 @@ enum Command {
         #[arg(long, value_name = "DIR", requires = "from_png", value_parser = cli::parse_path)]
         project: Option<PathBuf>,
         /// The view: final, lit, ambient, directional, point, spot, albedo, normals, depth, ids,
-        /// ramp-coords, shadows, rim, edges, silhouettes, silhouette-wireframe, wireframe, normal-lines,
-        /// wireframe-normals (default: final, or the screenshot's with --from-png).
+        /// ramp-coords, shadows, rim, hull, jfa, edges, silhouettes, silhouette-wireframe, wireframe,
+        /// normal-lines, wireframe-normals (default: final, or the screenshot's with --from-png).
         #[arg(long, value_parser = cli::parse_view)]
         view: Option<View>,
         /// A camera of the scene by name (default: its first).
@@ -106,6 +106,10 @@ enum Command {
         /// edits, ramp strokes and an orbit (--size is then the window's, in points).
         #[arg(long, conflicts_with_all = ["reload", "silhouettes"])]
         editor: bool,
+        /// Measure the line methods instead: jump-flood outlines at 4–256 px beside a brute-force
+        /// dilation, and the inverted hull beside the scene pass, on the default scene.
+        #[arg(long, conflicts_with_all = ["reload", "silhouettes", "editor"])]
+        lines: bool,
     },
     /// Write the built-in project (scene, shaders, assets) into DIR for editing.
     Init {
@@ -176,6 +180,15 @@ fn run(cli: Cli) -> Result<(), CliError> {
             ..
         }) => {
             println!("{}", toonbox::bench::run_silhouettes(size, frames)?);
+            Ok(())
+        }
+        Some(Command::Bench {
+            lines: true,
+            size,
+            frames,
+            ..
+        }) => {
+            println!("{}", toonbox::bench::run_lines(size, frames)?);
             Ok(())
         }
         Some(Command::Bench {

@@ -275,12 +275,34 @@ fn a_jump_flood_outline_is_as_wide_as_asked_all_around_the_sphere() {
         if width == 64.0 {
             assert_golden("jfa_sphere_64px", &image);
         }
-        // The seed step and log2(width) + 1 flood steps (offsets width … 1).
-        let steps = renderer.post.flood.steps_drawn;
-        assert_eq!(
-            steps,
-            2 + width.log2() as u64,
-            "flood steps for {width} px"
+        // 8 px: the seed and four steps (8, 4, 2, 1 px). 64 px: the seed, six half-resolution
+        // steps (64 … 2 px), the way down and up, and two full-resolution steps (2, 1 px).
+        let passes = renderer.post.flood.passes_drawn;
+        let expected = if width == 8.0 { 5 } else { 11 };
+        assert_eq!(passes, expected, "flood passes for {width} px");
+        // Against the exact dilation: every ring pixel is within width + 1 px of the disc, and
+        // every pixel within width − 1 px of it is ring (or disc).
+        let disc: Vec<(f32, f32)> = (image.enumerate_pixels())
+            .filter(|(_, _, p)| p.0[1] > 128)
+            .map(|(x, y, _)| (x as f32, y as f32))
+            .collect();
+        let mut wrong = Vec::new();
+        for (x, y, p) in image.enumerate_pixels() {
+            let (x, y) = (x as f32, y as f32);
+            let d2 = (disc.iter().map(|(a, b)| (a - x).powi(2) + (b - y).powi(2)))
+                .fold(f32::MAX, f32::min);
+            let d = d2.sqrt();
+            if d > 0.0
+                && ((is_outline(p) && d > width + 1.0) || (!is_outline(p) && d < width - 1.0))
+            {
+                wrong.push((x, y, d));
+            }
+        }
+        assert!(
+            wrong.is_empty(),
+            "width {width}: {} pixels off, e.g. {:?}",
+            wrong.len(),
+            &wrong[..wrong.len().min(8)]
         );
         for (k, w) in radial_widths(&image, is_outline).iter().enumerate() {
             assert!(

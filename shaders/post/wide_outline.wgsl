@@ -22,10 +22,9 @@ fn fs_main(in: FullscreenVertex) -> @location(0) vec4<f32> {
     // Sampled by uv, not loaded: in the edges view `previous` is a 1×1 white texture.
     let color = textureSampleLevel(previous, post_sampler, in.uv, 0.0);
     let d = load_flood(in.clip.xy).z;
-    // Full strength out to `width`, fading to nothing over `softness`; not on the objects.
-    let soft = max(params.softness, 1e-3);
-    let fade = clamp((params.width + params.softness - d) / soft, 0.0, 1.0);
-    let hard = select(0.0, 1.0, d <= params.width);
-    let strength = select(fade, max(fade, hard), params.softness < 1e-3) * select(0.0, 1.0, d > 0.0);
+    // Full strength out to `width`, then down to nothing over `softness` plus one pixel (the
+    // edge's own anti-aliasing: half the pixel at d = width + 0.5 is inside); not on the objects.
+    let fade = clamp((params.width + params.softness + 0.5 - d) / (params.softness + 1.0), 0.0, 1.0);
+    let strength = fade * select(0.0, 1.0, d > 0.0);
     return vec4<f32>(mix(color.rgb, params.color, strength), max(color.a, strength));
 }

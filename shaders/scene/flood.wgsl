@@ -2,7 +2,10 @@
 // ends up knowing the nearest seed pixel, in log2(reach) full-screen steps whatever the reach.
 // fs_seed: pixels of the seeded objects hold their own position, the rest NO_SEED. fs_step: each
 // pixel looks at itself and its 8 neighbours `offset` pixels away and keeps the nearest seed any
-// of them knows; offsets halve from step to step down to 1.
+// of them knows; offsets halve from step to step down to 1. Large offsets run on a half-resolution
+// field (`scale` 2: each texel stands for 2×2 pixels, positions stay full-resolution): fs_down
+// brings the seeded field down, fs_up back (each pixel keeps the nearer of its own seed and its
+// coarse texel's), and the last steps at full resolution make every pixel exact again.
 // Mirrors: src/render/flood_pass.rs.
 
 #import toonbox::fullscreen::{FullscreenVertex, fullscreen_vertex}
@@ -12,7 +15,9 @@ struct Step {
     offset: i32,
     // Seed only objects of this outline group; 0: every object (fs_seed).
     group: u32,
-    _pad: vec2<u32>,
+    // Full-resolution pixels per texel of the field drawn (1, or 2 at half resolution).
+    scale: u32,
+    _pad: u32,
 };
 
 @group(0) @binding(0) var ids: texture_2d<u32>;
@@ -21,6 +26,8 @@ struct Step {
 // The previous step's field.
 @group(0) @binding(2) var source: texture_2d<u32>;
 @group(0) @binding(3) var<uniform> step: Step;
+// The half-resolution field (fs_up).
+@group(0) @binding(4) var coarse: texture_2d<u32>;
 
 const NO_SEED: u32 = 0xffffu;
 
@@ -39,23 +46,74 @@ fn fs_seed(in: FullscreenVertex) -> @location(0) vec2<u32> {
     return select(vec2<u32>(NO_SEED), pixel, seeded);
 }
 
+// Squared distance from `here` (full-resolution pixel coordinates) to `seed`'s centre; huge for
+// NO_SEED.
+fn distance2(seed: vec2<u32>, here: vec2<f32>) -> f32 {
+    let d = vec2<f32>(seed) + 0.5 - here;
+    return select(dot(d, d), 3.0e38, seed.x == NO_SEED);
+}
+
 @fragment
 fn fs_step(in: FullscreenVertex) -> @location(0) vec2<u32> {
     let pixel = vec2<i32>(in.clip.xy);
     let size = vec2<i32>(textureDimensions(source));
+    // This texel's centre in full-resolution pixels.
+    let here = (vec2<f32>(pixel) + 0.5) * f32(step.scale);
     var best = vec2<u32>(NO_SEED);
-    var best_d2 = 0x7fffffff;
+    var best_d2 = 3.0e38;
     for (var k = 0; k < 9; k++) {
-        let at = pixel + step.offset * vec2<i32>(k % 3 - 1, k / 3 - 1);
-        let inside = all(at >= vec2<i32>(0)) & all(at < size);
-        let seed = textureLoad(source, clamp(at, vec2<i32>(0), size - 1), 0).xy;
-        let d = vec2<i32>(seed) - pixel;
-        let d2 = d.x * d.x + d.y * d.y;
-        let nearer = inside & (seed.x != NO_SEED) & (d2 < best_d2);
-        best = select(best, seed, nearer);
-        best_d2 = select(best_d2, d2, nearer);
+        // A neighbour past the border reads the border texel: a real seed (or none), so it can
+        // only offer a candidate that is really there.
+        let at = clamp(pixel + step.offset * vec2<i32>(k % 3 - 1, k / 3 - 1), vec2<i32>(0), size - 1);
+        let seed = textureLoad(source, at, 0).xy;
+        let d2 = distance2(seed, here);
+        best = select(best, seed, d2 < best_d2);
+        best_d2 = min(d2, best_d2);
     }
     return best;
+}
+
+// Half-resolution texel ← one of its 2×2 pixels' seeds: the outermost, the one farthest out
+// along the way the seeds thin out around the block (its 4×4 neighbourhood's empty side). All
+// four pixel centres are as near the texel's centre, and a far pixel must find the boundary
+// pixel, not one a pixel inside it: picking the first of equals cost wide rings up to a pixel.
+@fragment
+fn fs_down(in: FullscreenVertex) -> @location(0) vec2<u32> {
+    let texel = vec2<i32>(in.clip.xy);
+    let size = vec2<i32>(textureDimensions(source));
+    let base = 2 * texel;
+    let centre = vec2<f32>(base) + 1.0;
+    var occupied = vec2<f32>(0.0);
+    var count = 0.0;
+    for (var k = 0; k < 16; k++) {
+        let at = clamp(base + vec2<i32>(k % 4 - 1, k / 4 - 1), vec2<i32>(0), size - 1);
+        let seeded = textureLoad(source, at, 0).x != NO_SEED;
+        occupied += select(vec2<f32>(0.0), vec2<f32>(at) + 0.5, seeded);
+        count += select(0.0, 1.0, seeded);
+    }
+    let outward = centre - occupied / max(count, 1.0);
+    var best = vec2<u32>(NO_SEED);
+    var best_score = -3.0e38;
+    for (var k = 0; k < 4; k++) {
+        let at = min(base + vec2<i32>(k % 2, k / 2), size - 1);
+        let seed = textureLoad(source, at, 0).xy;
+        let score = select(dot(vec2<f32>(seed) + 0.5 - centre, outward), -3.0e38, seed.x == NO_SEED);
+        best = select(best, seed, score > best_score);
+        best_score = max(score, best_score);
+    }
+    return best;
+}
+
+// Full-resolution pixel ← the nearer of its own seed (`source`, the seeded field) and its
+// half-resolution texel's.
+@fragment
+fn fs_up(in: FullscreenVertex) -> @location(0) vec2<u32> {
+    let pixel = vec2<i32>(in.clip.xy);
+    let here = vec2<f32>(pixel) + 0.5;
+    let own = textureLoad(source, pixel, 0).xy;
+    let half = min(pixel / 2, vec2<i32>(textureDimensions(coarse)) - 1);
+    let flooded = textureLoad(coarse, half, 0).xy;
+    return select(own, flooded, distance2(flooded, here) < distance2(own, here));
 }
 
 // The `jfa` view: the field as a picture. Seeds white; elsewhere bands 8 px wide whose brightness

@@ -9,9 +9,11 @@ use std::fmt::Write;
 use std::time::{Duration, Instant};
 
 mod editor;
+mod lines;
 mod reload;
 
 pub use editor::run_editor;
+pub use lines::run_lines;
 pub use reload::run_reload;
 
 use crate::cli::CliError;

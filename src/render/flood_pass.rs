@@ -1,11 +1,23 @@
 //! The jump flood (`shaders/scene/flood.wgsl`): the distance field a post pass reads as
-//! `scene_flood`. Before a chain node that reads it, the seed step marks the pixels of the node's
-//! outline group (from the id buffer and the scene's objects table), then log2(reach) steps
-//! propagate each pixel's nearest seed, the offsets halving down to one pixel. An outline 256
-//! pixels wide costs four steps more than one 16 pixels wide, not 256² / 16² more taps.
+//! `scene_flood`. Before a chain node that reads it, the seed pass marks the pixels of the node's
+//! outline group (from the id buffer and the scene's objects table); then steps whose offsets
+//! halve from the reach down to one pixel carry each pixel's nearest seed. An outline 256 pixels
+//! wide costs four steps more than one 16 pixels wide, not 256² / 16² more taps.
 //!
-//! The field is two `Rg16Uint` targets used in turn; the seed goes into whichever one makes the
-//! last step land in the first, so the chain's bind groups always read the same texture.
+//! Offsets of `COARSE_FROM` pixels and more run at half resolution (a quarter of the pixels, still
+//! holding full-resolution seed positions): the field is brought down once, flooded coarsely,
+//! brought back up (each pixel keeps the nearer of its own seed and its coarse texel's), and the
+//! last full-resolution steps (2 and 1 px) settle the pixels near the seeds exactly; far out, a
+//! distance can come out a few hundredths of a pixel long (the seed the way down kept for its 2×2
+//! pixels), which the compose's one-pixel edge ramp hides. On a
+//! software rasteriser a full-resolution step costs as much as the compose itself, so this is
+//! what keeps a 256 px outline within 1.6× the cost of a 16 px one.
+//!
+//! Fields are `Rg16Uint` targets: two at full resolution used in turn, two at half. The plan
+//! (`plan`) puts the seed where the last step lands in the first full field, so the chain's bind
+//! groups always read the same texture.
+
+use std::collections::HashMap;
 
 use super::context::Gpu;
 use super::gpu_util::{shader_module, uniform};
@@ -15,8 +27,14 @@ use crate::shader::passes::PassId;
 use crate::shader::{Library, compile};
 
 const FLOOD_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rg16Uint;
-/// Uniform entries: one per step offset (2^i), then one seed group per flooding chain node.
-const STEP_ENTRIES: u64 = 16;
+/// Floods whose first offset is this many pixels or more run their offsets of 2 px and more at
+/// half resolution (shorter ones take at most four full-resolution steps anyway).
+pub const COARSE_FROM: i32 = 16;
+/// Uniform entries: full-resolution steps (offset 2^i), half-resolution steps (2^i half-res
+/// pixels), then one seed group per flooding chain node.
+const FULL_STEPS: u64 = 0;
+const HALF_STEPS: u64 = 16;
+const SEEDS: u64 = 32;
 /// Chain nodes past this many that read the flood share the last seed-group entry.
 pub const FLOOD_NODES: u64 = 32;
 const ENTRY_STRIDE: u64 = 256;
@@ -27,6 +45,9 @@ const NO_SEED: wgpu::Color = wgpu::Color {
     b: 0.0,
     a: 0.0,
 };
+/// The fields: full resolution 0 and 1 (the result is always 0), half resolution 2 and 3.
+const RESULT: usize = 0;
+const HALF: usize = 2;
 
 /// Mirrors `Step` in flood.wgsl.
 #[repr(C)]
@@ -34,36 +55,31 @@ const NO_SEED: wgpu::Color = wgpu::Color {
 struct StepUniform {
     offset: i32,
     group: u32,
-    _pad: [u32; 2],
+    scale: u32,
+    _pad: u32,
 }
 
-/// Seed, step, and the `jfa` view's picture of the field.
-struct Pipelines {
-    seed: wgpu::RenderPipeline,
-    step: wgpu::RenderPipeline,
-    show: wgpu::RenderPipeline,
+/// What one pass of a flood does.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    Seed,
+    /// Full field → half field: each texel the nearest of its 2×2 pixels' seeds.
+    Down,
+    Step,
+    /// Half field (`coarse`) and the seeded full field (`source`) → full field.
+    Up,
+    /// No pipelines: field 0 cleared to "no seed".
+    Clear,
 }
 
-/// The two fields at one frame size, and the bind groups that read each (for the current id
-/// buffer and objects table).
-struct Fields {
-    size: (u32, u32),
-    generation: u64,
-    views: [wgpu::TextureView; 2],
-    /// `reads[i]` reads field i as `source` (so it draws into the other one).
-    reads: Option<(wgpu::TextureView, [wgpu::BindGroup; 2])>,
-}
-
-pub struct FloodPass {
-    layout: wgpu::BindGroupLayout,
-    /// The seed and step pipelines; none when the GPU refused them (then the field holds no seed
-    /// anywhere, and `refused` says why).
-    pipelines: Option<Pipelines>,
-    pub refused: Option<PassError>,
-    uniform: wgpu::Buffer,
-    fields: Option<Fields>,
-    /// Steps drawn so far (what the tests count).
-    pub steps_drawn: u64,
+/// One pass: what it does, the field it draws into, the fields it reads, its uniform entry.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Draw {
+    pub kind: Kind,
+    pub into: usize,
+    pub source: usize,
+    pub coarse: usize,
+    entry: u64,
 }
 
 /// The step offsets, largest first, that carry every seed at least `reach` pixels: powers of two
@@ -72,6 +88,94 @@ pub fn step_offsets(reach: f32) -> Vec<i32> {
     let reach = reach.clamp(1.0, 4096.0).ceil() as u32;
     let first = (reach + 1).next_power_of_two() / 2;
     std::iter::successors(Some(first.max(1) as i32), |k| (*k > 1).then_some(k / 2)).collect()
+}
+
+/// The passes of a flood out to `reach` for the chain node in seed-group entry `seed_entry`, in
+/// order, ending in field 0.
+pub fn plan(reach: f32, seed_entry: u64) -> Vec<Draw> {
+    let offsets = step_offsets(reach);
+    // Coarse: every offset of 2 px and more, as half-resolution offsets of 1 texel and more (a
+    // flood of its own, down to one texel); then 2 and 1 px at full resolution settle the pixels
+    // near the seeds exactly. Far out, a pixel's seed is the nearest of those the way down kept
+    // (one per 2×2 pixels): its distance can be a few hundredths of a pixel long. Short reaches
+    // stay at full resolution.
+    let (coarse, fine): (Vec<i32>, Vec<i32>) = match offsets.first() {
+        Some(&first) if first >= COARSE_FROM => (
+            offsets.iter().copied().filter(|k| *k >= 2).collect(),
+            vec![2, 1],
+        ),
+        _ => (vec![], offsets),
+    };
+    let other = |field: usize| 1 - field;
+    let log2 = |k: i32| k.trailing_zeros() as u64;
+    // Full-resolution passes after the seed: the way up (if any) and the fine steps; the seed
+    // goes where that many flips end in field 0.
+    let flips = fine.len() + usize::from(!coarse.is_empty());
+    let seeded = flips % 2;
+    let draw = |kind, into, source, coarse, entry| Draw {
+        kind,
+        into,
+        source,
+        coarse,
+        entry,
+    };
+    let mut out = vec![draw(Kind::Seed, seeded, other(seeded), HALF, seed_entry)];
+    let mut current = seeded;
+    if !coarse.is_empty() {
+        out.push(draw(Kind::Down, HALF, seeded, HALF + 1, 0));
+        let mut half = HALF;
+        for k in &coarse {
+            let into = 2 * HALF + 1 - half;
+            out.push(draw(
+                Kind::Step,
+                into,
+                half,
+                half,
+                HALF_STEPS + log2(*k / 2),
+            ));
+            half = into;
+        }
+        current = other(seeded);
+        out.push(draw(Kind::Up, current, seeded, half, 0));
+    }
+    for k in &fine {
+        let into = other(current);
+        out.push(draw(Kind::Step, into, current, HALF, FULL_STEPS + log2(*k)));
+        current = into;
+    }
+    debug_assert_eq!(current, RESULT);
+    out
+}
+
+/// Seed, down, step, up, and the `jfa` view's picture of the field.
+struct Pipelines {
+    seed: wgpu::RenderPipeline,
+    down: wgpu::RenderPipeline,
+    step: wgpu::RenderPipeline,
+    up: wgpu::RenderPipeline,
+    show: wgpu::RenderPipeline,
+}
+
+/// The four fields at one frame size, and the bind groups made so far (by source and coarse
+/// field) for the current id buffer and objects table.
+struct Fields {
+    size: (u32, u32),
+    generation: u64,
+    views: [wgpu::TextureView; 4],
+    objects: Option<wgpu::TextureView>,
+    groups: HashMap<(usize, usize), wgpu::BindGroup>,
+}
+
+pub struct FloodPass {
+    layout: wgpu::BindGroupLayout,
+    /// None when the GPU refused them (then the field holds no seed anywhere, and `refused`
+    /// says why).
+    pipelines: Option<Pipelines>,
+    pub refused: Option<PassError>,
+    uniform: wgpu::Buffer,
+    fields: Option<Fields>,
+    /// Passes drawn so far (what the tests count).
+    pub passes_drawn: u64,
 }
 
 impl FloodPass {
@@ -94,6 +198,7 @@ impl FloodPass {
                 texture(1),
                 texture(2),
                 uniform(3, wgpu::ShaderStages::FRAGMENT, true),
+                texture(4),
             ],
         });
         let built = gpu
@@ -104,15 +209,18 @@ impl FloodPass {
             Ok(p) => (Some(p), None),
             Err(e) => (None, Some(e)),
         };
-        let mut entries = vec![0u8; ((STEP_ENTRIES + FLOOD_NODES) * ENTRY_STRIDE) as usize];
-        for i in 0..STEP_ENTRIES as usize {
-            let step = StepUniform {
-                offset: 1 << i,
-                group: 0,
-                _pad: [0; 2],
-            };
-            let at = i * ENTRY_STRIDE as usize;
-            entries[at..at + 16].copy_from_slice(bytemuck::bytes_of(&step));
+        let mut entries = vec![0u8; ((SEEDS + FLOOD_NODES) * ENTRY_STRIDE) as usize];
+        for (first, scale) in [(FULL_STEPS, 1), (HALF_STEPS, 2)] {
+            for i in 0..16 {
+                let step = StepUniform {
+                    offset: 1 << i,
+                    group: 0,
+                    scale,
+                    _pad: 0,
+                };
+                let at = ((first + i) * ENTRY_STRIDE) as usize;
+                entries[at..at + 16].copy_from_slice(bytemuck::bytes_of(&step));
+            }
         }
         let uniform = super::gpu_util::buffer(
             gpu,
@@ -126,11 +234,10 @@ impl FloodPass {
             refused,
             uniform,
             fields: None,
-            steps_drawn: 0,
+            passes_drawn: 0,
         }
     }
 
-    /// The seed and step pipelines.
     fn pipelines(gpu: &Gpu, layout: &wgpu::BindGroupLayout) -> Result<Pipelines, PassError> {
         let path = PassId::Flood.shader();
         let shader = compile(&Library::default(), path, None)
@@ -167,7 +274,9 @@ impl FloodPass {
         };
         Ok(Pipelines {
             seed: pipeline("FloodPass::seed", "fs_seed", FLOOD_FORMAT),
+            down: pipeline("FloodPass::down", "fs_down", FLOOD_FORMAT),
             step: pipeline("FloodPass::step", "fs_step", FLOOD_FORMAT),
+            up: pipeline("FloodPass::up", "fs_up", FLOOD_FORMAT),
             show: pipeline("FloodPass::show", "fs_show", COLOR_FORMAT),
         })
     }
@@ -175,7 +284,7 @@ impl FloodPass {
     /// The field the last flood left (what a chain node binds as `scene_flood`), made at the
     /// targets' size if it is not yet.
     pub fn result(&mut self, gpu: &Gpu, targets: &Targets) -> &wgpu::TextureView {
-        &ensure_fields(&mut self.fields, gpu, targets).views[0]
+        &ensure_fields(&mut self.fields, gpu, targets).views[RESULT]
     }
 
     /// Floods the seeds of outline `group` (0: every object) at least `reach` pixels out, into
@@ -191,72 +300,43 @@ impl FloodPass {
         group: u32,
         reach: f32,
     ) {
-        let slot = STEP_ENTRIES + (node as u64).min(FLOOD_NODES - 1);
+        let entry = SEEDS + (node as u64).min(FLOOD_NODES - 1);
         let seed = StepUniform {
             offset: 0,
             group,
-            _pad: [0; 2],
+            scale: 1,
+            _pad: 0,
         };
-        gpu.queue.write_buffer(
-            &self.uniform,
-            slot * ENTRY_STRIDE,
-            bytemuck::bytes_of(&seed),
-        );
-        let (layout, uniform) = (&self.layout, &self.uniform);
-        let pipelines = self.pipelines.as_ref();
-        let mut drawn = 0;
+        let bytes = bytemuck::bytes_of(&seed);
+        (gpu.queue).write_buffer(&self.uniform, entry * ENTRY_STRIDE, bytes);
+        let draws = match self.pipelines {
+            Some(_) => plan(reach, entry),
+            None => vec![Draw {
+                kind: Kind::Clear,
+                into: RESULT,
+                source: 1,
+                coarse: HALF,
+                entry: 0,
+            }],
+        };
         let fields = ensure_fields(&mut self.fields, gpu, targets);
-        let stale = (fields.reads.as_ref()).is_none_or(|(o, _)| o != objects);
-        if stale {
-            let group_reading = |source: &wgpu::TextureView| {
-                let view = |binding, view| wgpu::BindGroupEntry {
-                    binding,
-                    resource: wgpu::BindingResource::TextureView(view),
-                };
-                gpu.create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: Some("FloodPass::group"),
-                    layout,
-                    entries: &[
-                        view(0, &targets.id_view),
-                        view(1, objects),
-                        view(2, source),
-                        wgpu::BindGroupEntry {
-                            binding: 3,
-                            resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
-                                buffer: uniform,
-                                offset: 0,
-                                size: wgpu::BufferSize::new(16),
-                            }),
-                        },
-                    ],
-                })
-            };
-            let groups = [
-                group_reading(&fields.views[0]),
-                group_reading(&fields.views[1]),
-            ];
-            fields.reads = Some((objects.clone(), groups));
+        if fields.objects.as_ref() != Some(objects) {
+            fields.groups.clear();
+            fields.objects = Some(objects.clone());
         }
-        // Without pipelines: one pass that clears field 0 to "no seed".
-        let offsets = match pipelines {
-            Some(_) => step_offsets(reach),
-            None => vec![],
-        };
-        // The seed goes where the last step's output is field 0.
-        let mut target = offsets.len() % 2;
-        let mut draws: Vec<(usize, u64, bool)> = vec![(target, slot, true)];
-        for k in &offsets {
-            target = 1 - target;
-            draws.push((target, k.trailing_zeros() as u64, false));
+        for draw in &draws {
+            let key = (draw.source, draw.coarse);
+            if !fields.groups.contains_key(&key) {
+                let layout = (&self.layout, &self.uniform);
+                let group = bind_group(gpu, layout, targets, objects, &fields.views, key);
+                fields.groups.insert(key, group);
+            }
         }
-        let Some((_, groups)) = &fields.reads else {
-            return;
-        };
-        for (into, entry, is_seed) in draws {
+        for draw in &draws {
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("FloodPass::step"),
+                label: Some("FloodPass::pass"),
                 color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: &fields.views[into],
+                    view: &fields.views[draw.into],
                     depth_slice: None,
                     resolve_target: None,
                     ops: wgpu::Operations {
@@ -269,16 +349,20 @@ impl FloodPass {
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
-            let Some(p) = pipelines else {
+            self.passes_drawn += 1;
+            let Some(p) = &self.pipelines else {
                 continue;
             };
-            pass.set_pipeline(if is_seed { &p.seed } else { &p.step });
-            // Drawing into field `into` reads the other one.
-            pass.set_bind_group(0, &groups[1 - into], &[(entry * ENTRY_STRIDE) as u32]);
+            pass.set_pipeline(match draw.kind {
+                Kind::Seed => &p.seed,
+                Kind::Down => &p.down,
+                Kind::Up => &p.up,
+                Kind::Step | Kind::Clear => &p.step,
+            });
+            let group = &fields.groups[&(draw.source, draw.coarse)];
+            pass.set_bind_group(0, group, &[(draw.entry * ENTRY_STRIDE) as u32]);
             pass.draw(0..3, 0..1);
-            drawn += 1;
         }
-        self.steps_drawn += drawn;
     }
 
     /// Draws the last flood's field as a picture into `into` (the `jfa` view).
@@ -286,7 +370,7 @@ impl FloodPass {
         let (Some(p), Some(fields)) = (&self.pipelines, &self.fields) else {
             return;
         };
-        let Some((_, groups)) = &fields.reads else {
+        let Some(group) = fields.groups.get(&(RESULT, HALF)) else {
             return;
         };
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
@@ -306,10 +390,43 @@ impl FloodPass {
             multiview_mask: None,
         });
         pass.set_pipeline(&p.show);
-        // groups[0] reads field 0, where every flood ends.
-        pass.set_bind_group(0, &groups[0], &[0]);
+        pass.set_bind_group(0, group, &[0]);
         pass.draw(0..3, 0..1);
     }
+}
+
+/// The bind group reading field `source` and half field `coarse` (never one being drawn
+/// into: `plan` keeps them apart).
+fn bind_group(
+    gpu: &Gpu,
+    (layout, uniform): (&wgpu::BindGroupLayout, &wgpu::Buffer),
+    targets: &Targets,
+    objects: &wgpu::TextureView,
+    views: &[wgpu::TextureView; 4],
+    (source, coarse): (usize, usize),
+) -> wgpu::BindGroup {
+    let view = |binding, view| wgpu::BindGroupEntry {
+        binding,
+        resource: wgpu::BindingResource::TextureView(view),
+    };
+    gpu.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("FloodPass::group"),
+        layout,
+        entries: &[
+            view(0, &targets.id_view),
+            view(1, objects),
+            view(2, &views[source]),
+            wgpu::BindGroupEntry {
+                binding: 3,
+                resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                    buffer: uniform,
+                    offset: 0,
+                    size: wgpu::BufferSize::new(16),
+                }),
+            },
+            view(4, &views[coarse]),
+        ],
+    })
 }
 
 /// The fields at the targets' size (made again after a resize).
@@ -323,15 +440,17 @@ fn ensure_fields<'a>(
         (fields.as_ref()).is_some_and(|f| f.size == size && f.generation == targets.generation);
     if !current {
         let usage = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING;
-        let view = || {
+        let half = (size.0.div_ceil(2), size.1.div_ceil(2));
+        let view = |size| {
             frame_texture(gpu, "FloodPass::field", size, FLOOD_FORMAT, usage)
                 .create_view(&Default::default())
         };
         *fields = Some(Fields {
             size,
             generation: targets.generation,
-            views: [view(), view()],
-            reads: None,
+            views: [view(size), view(size), view(half), view(half)],
+            objects: None,
+            groups: HashMap::new(),
         });
     }
     fields.get_or_insert_with(|| unreachable!("made above"))
@@ -339,7 +458,7 @@ fn ensure_fields<'a>(
 
 #[cfg(test)]
 mod tests {
-    use super::step_offsets;
+    use super::*;
 
     #[test]
     fn the_steps_reach_at_least_as_far_as_asked_in_log2_steps() {
@@ -352,5 +471,25 @@ mod tests {
             let carried: i32 = step_offsets(reach).iter().sum();
             assert!(carried as f32 >= reach, "{reach}: {carried}");
         }
+    }
+
+    #[test]
+    fn every_plan_ends_in_field_0_and_never_reads_what_it_draws_into() {
+        for reach in [1.0, 2.0, 3.0, 4.0, 8.0, 17.0, 64.0, 256.0] {
+            let draws = plan(reach, SEEDS);
+            assert_eq!(draws.last().map(|d| d.into), Some(RESULT), "{reach}");
+            for d in &draws {
+                assert!(d.into != d.source && d.into != d.coarse, "{reach}: {d:?}");
+            }
+            let offsets = step_offsets(reach);
+            let expected = match offsets[0] >= COARSE_FROM {
+                // Seed, down, the coarse steps (all but 1 px), up, 2 and 1 px.
+                true => 1 + 1 + (offsets.len() - 1) + 1 + 2,
+                false => 1 + offsets.len(),
+            };
+            assert_eq!(draws.len(), expected, "{reach}");
+        }
+        // Four more coarse steps from 16 to 256 px, nothing else.
+        assert_eq!(plan(256.0, SEEDS).len() - plan(16.0, SEEDS).len(), 4);
     }
 }

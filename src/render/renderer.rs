@@ -612,6 +612,13 @@ impl Renderer {
         (self.scene_pass).record_objects(encoder, targets, scene, visible, draw);
     }
 
+    /// The inverted hulls alone, over the last frame (for the benchmark).
+    pub fn record_hulls(&self, encoder: &mut wgpu::CommandEncoder, visible: &[bool]) {
+        if let Some(pass) = &self.hull_pass {
+            pass.record_hulls(encoder, &self.targets, &self.scene, visible, false);
+        }
+    }
+
     /// The shadow maps alone (for the benchmark; nothing when no light casts shadows).
     pub fn record_shadow_maps(&self, encoder: &mut wgpu::CommandEncoder) {
         if let Some(pass) = &self.shadow_pass {
