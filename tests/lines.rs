@@ -4,7 +4,10 @@
 //! - a vertex-colour channel scales the hull's width;
 //! - the jump-flood wide outline is `width` pixels wide all around (±1 px) for 8 and 64, and its
 //!   flood takes log2(width) steps;
-//! - the `hull` view's golden.
+//! - the edge detector draws each object's lines in its material's colour;
+//! - a wide outline of one outline group rings only that group's objects;
+//! - goldens of the hull, the wide outline, the per-material lines, and the `hull` and `jfa`
+//!   views.
 
 mod common;
 
@@ -182,6 +185,7 @@ fn the_width_falls_off_with_distance_between_near_and_far() {
     );
     // The hull view shows the thinned hull in false colour (not black: its scale is below 1).
     let heat = render(&mut doc, "far", View::Hull, Some(fading));
+    assert_golden("hull_sphere_heat", &heat);
     let orange = |p: &image::Rgba<u8>| p.0[0] > 60 && p.0[2] < 40 && p.0[0] > p.0[1];
     assert!(heat.pixels().filter(|p| orange(p)).count() > 200);
 }
@@ -312,4 +316,101 @@ fn a_jump_flood_outline_is_as_wide_as_asked_all_around_the_sphere() {
             );
         }
     }
+}
+
+/// The sphere (left, middle, right) a pixel column belongs to, in line_colours.ron's frame: the
+/// spheres' centres are 2.6 units apart at 9 units away, about 76 px.
+fn third(x: u32) -> usize {
+    match x {
+        0..122 => 0,
+        122..198 => 1,
+        _ => 2,
+    }
+}
+
+#[test]
+fn edge_lines_take_the_colour_of_the_material_they_outline() {
+    let doc = open("line_colours.ron");
+    let mut renderer = Renderer::new(gpu(), doc.inputs(), SIZE.0, SIZE.1);
+    assert!(
+        renderer.diagnostics().is_empty(),
+        "{:?}",
+        renderer.diagnostics()
+    );
+    renderer.settings.background = Some(Background::Color([0.0; 3]));
+    let camera = doc.scene().camera(None).unwrap().clone();
+    let image = renderer.render_rgba(&camera).expect("render");
+    assert_golden("line_colours", &image);
+    // The materials' line colours are sRGB like every scene colour: brown (128, 64, 0), pale
+    // blue (153, 204, 255); the pass's green (0, 1, 0).
+    let brown = |p: &image::Rgba<u8>| {
+        (100..160).contains(&p.0[0]) && (40..90).contains(&p.0[1]) && p.0[2] < 30
+    };
+    let pale = |p: &image::Rgba<u8>| {
+        (130..180).contains(&p.0[0]) && (185..225).contains(&p.0[1]) && p.0[2] > 240
+    };
+    let green = |p: &image::Rgba<u8>| p.0[0] < 40 && p.0[1] > 200 && p.0[2] < 40;
+    let mut counts = [[0usize; 3]; 3];
+    for (x, _, p) in image.enumerate_pixels() {
+        for (c, is) in [brown as fn(&image::Rgba<u8>) -> bool, pale, green]
+            .iter()
+            .enumerate()
+        {
+            counts[third(x)][c] += is(p) as usize;
+        }
+    }
+    // Each sphere's outline (about 2π · 30 px · 3 px) in its own colour, and no other's.
+    for (sphere, own) in [(0, 0), (1, 1), (2, 2)] {
+        assert!(
+            counts[sphere][own] > 300,
+            "sphere {sphere}: {:?}",
+            counts[sphere]
+        );
+        for other in (0..3).filter(|c| *c != own) {
+            assert!(
+                counts[sphere][other] < 10,
+                "sphere {sphere} has {} pixels of colour {other}",
+                counts[sphere][other]
+            );
+        }
+    }
+}
+
+#[test]
+fn a_wide_outline_of_one_group_rings_only_its_objects() {
+    let mut doc = open("line_colours.ron");
+    doc.edit(Changes::default(), |scene| {
+        let mut pass = wide_outline(8.0).remove(0);
+        pass.params.insert("group".into(), ParamValue::U32(1));
+        scene.post = vec![pass];
+        true
+    });
+    let mut renderer = Renderer::new(gpu(), doc.inputs(), SIZE.0, SIZE.1);
+    assert!(
+        renderer.diagnostics().is_empty(),
+        "{:?}",
+        renderer.diagnostics()
+    );
+    renderer.settings.background = Some(Background::Color([0.0; 3]));
+    let camera = doc.scene().camera(None).unwrap().clone();
+    let image = renderer.render_rgba(&camera).expect("render");
+    let mut ring = [0usize; 3];
+    for (x, _, p) in image.enumerate_pixels() {
+        ring[third(x)] += is_outline(p) as usize;
+    }
+    assert!(ring[1] > 1000, "{ring:?}");
+    assert_eq!((ring[0], ring[2]), (0, 0), "{ring:?}");
+    // The jfa view shows that field: white on the middle sphere only, black out of reach.
+    renderer.settings.view = View::Jfa;
+    let field = renderer.render_rgba(&camera).expect("render");
+    assert_golden("line_colours_jfa", &field);
+    let white = |p: &image::Rgba<u8>| p.0.iter().take(3).all(|c| *c > 240);
+    let mut seeds = [0usize; 3];
+    for (x, _, p) in field.enumerate_pixels() {
+        seeds[third(x)] += white(p) as usize;
+    }
+    assert!(
+        seeds[1] > 1000 && seeds[0] == 0 && seeds[2] == 0,
+        "{seeds:?}"
+    );
 }
