@@ -34,6 +34,7 @@ pub const BUILTIN_FILES: &[(&str, &[u8])] = builtin_files![
     "scenes/tests/tone_steps.ron",
     "scenes/tests/hull_sphere.ron",
     "scenes/tests/line_colours.ron",
+    "scenes/tests/hatched_sphere.ron",
     "shaders/common/frame.wgsl",
     "shaders/common/fullscreen.wgsl",
     "shaders/common/post.wgsl",

@@ -1,6 +1,8 @@
 //! Stylised post passes (`halftone`, `hatching`) over a frame of eight known tones
 //! (`scenes/tests/tone_steps.ron`): the share of each tone's pixels that takes ink falls as the
 //! tone brightens — monotonic in luminance — from nearly all of the darkest to none of white.
+//! A material's own hatching (screen and object space) over a sphere of every ramp coordinate:
+//! the share of inked pixels falls as the coordinate rises.
 
 mod common;
 
@@ -12,7 +14,7 @@ use image::RgbaImage;
 use toonbox::changes::Changes;
 use toonbox::document::{Document, SceneSource};
 use toonbox::render::{Background, Renderer, View};
-use toonbox::scene::PostPass;
+use toonbox::scene::{HatchSpace, Hatching, PostPass};
 
 const SIZE: (u32, u32) = (320, 192);
 
@@ -99,4 +101,84 @@ fn halftone_dot_coverage_falls_with_luminance() {
 #[test]
 fn hatching_tone_falls_with_luminance() {
     assert_monotonic("hatching");
+}
+
+/// The hatched sphere (`scenes/tests/hatched_sphere.ron`) on blue, hatched in `space` or not.
+fn hatched_sphere(space: Option<HatchSpace>) -> RgbaImage {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes/tests/hatched_sphere.ron");
+    let mut doc = Document::open(&SceneSource {
+        scene: Some(path),
+        ..Default::default()
+    })
+    .unwrap();
+    doc.edit(Changes::default(), |scene| {
+        for m in scene.materials.values_mut() {
+            m.hatching = space.map(|space| Hatching {
+                spacing: if space == HatchSpace::Object {
+                    0.09
+                } else {
+                    6.0
+                },
+                space,
+                ..m.hatching.clone().unwrap_or_default()
+            });
+        }
+        true
+    });
+    let mut renderer = Renderer::new(gpu(), doc.inputs(), SIZE.0, SIZE.1);
+    assert!(
+        renderer.diagnostics().is_empty(),
+        "{:?}",
+        renderer.diagnostics()
+    );
+    renderer.settings.background = Some(Background::Color([0.0, 0.0, 1.0]));
+    let camera = doc.scene().camera(None).unwrap().clone();
+    renderer.render_rgba(&camera).unwrap()
+}
+
+/// The share of inked pixels in each tenth of the ramp coordinate (read back from the plain
+/// frame: with the linear ramp its colour is the coordinate), from dark to light; tenths with too
+/// few pixels to judge, and the unlit first, are left out.
+fn ink_by_ramp_coordinate(plain: &RgbaImage, hatched: &RgbaImage) -> Vec<(usize, f32)> {
+    let linear = |c: u8| ((c as f32 / 255.0 + 0.055) / 1.055).powf(2.4);
+    let mut bins = [(0usize, 0usize); 10];
+    for (p, h) in plain.pixels().zip(hatched.pixels()) {
+        if p.0[2] > p.0[0] + 20 {
+            continue; // the blue background
+        }
+        let u = linear(p.0[0]);
+        let bin = ((u * 10.0) as usize).min(9);
+        bins[bin].0 += 1;
+        bins[bin].1 += ((h.0[0] as f32) < 0.8 * p.0[0] as f32) as usize;
+    }
+    (bins.iter().enumerate())
+        .skip(1)
+        .filter(|(_, (n, _))| *n >= 150)
+        .map(|(i, (n, inked))| (i, *inked as f32 / *n as f32))
+        .collect()
+}
+
+#[test]
+fn material_hatching_takes_less_ink_as_the_ramp_coordinate_rises() {
+    let plain = hatched_sphere(None);
+    for space in [HatchSpace::Screen, HatchSpace::Object] {
+        let hatched = hatched_sphere(Some(space));
+        assert_golden(
+            &format!("hatched_sphere_{space:?}").to_lowercase(),
+            &hatched,
+        );
+        let ink = ink_by_ramp_coordinate(&plain, &hatched);
+        assert!(ink.len() >= 6, "{space:?}: {ink:?}");
+        for w in ink.windows(2) {
+            assert!(
+                w[1].1 <= w[0].1 + 0.05,
+                "{space:?}: more ink at a higher coordinate: {ink:?}"
+            );
+        }
+        let (darkest, lightest) = (ink[0].1, ink[ink.len() - 1].1);
+        assert!(
+            darkest > lightest + 0.25 && lightest < 0.02,
+            "{space:?}: {ink:?}"
+        );
+    }
 }

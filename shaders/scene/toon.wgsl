@@ -59,6 +59,10 @@ struct Material {
     outline: vec4<f32>,
     outline_shape: vec4<f32>,
     outline_channel: vec4<f32>,
+    // Hatching: tones (0 none), spacing (px or object units), stroke width (share of the spacing),
+    // ink; x of hatch_space: 0 screen, 1 object
+    hatching: vec4<f32>,
+    hatch_space: vec4<f32>,
 };
 
 struct Object {
@@ -89,13 +93,15 @@ struct Object {
 // SHADOWS: shadows are on and some light casts them; PCF: some light filters its map;
 // POINT_SHADOWS / SPOT_SHADOWS: a shadowed point / spot light reaches this object (beyond a light's
 // range its ramp gives nothing, shadowed or not, so the lookups are left out);
-// FEATHER / RIM: this draw's material feathers its band edges / has a rim light.
+// FEATHER / RIM / HATCHING: this draw's material feathers its band edges / has a rim light /
+// hatches.
 override SHADOWS: bool = true;
 override PCF: bool = true;
 override POINT_SHADOWS: bool = true;
 override SPOT_SHADOWS: bool = true;
 override FEATHER: bool = true;
 override RIM: bool = true;
+override HATCHING: bool = true;
 
 const NO_RAMP: u32 = 0xffffffffu;
 const MODE_ALL: u32 = 0u;
@@ -144,6 +150,8 @@ struct VertexOutput {
     @location(4) @interpolate(flat) control: vec4<u32>,
     @location(5) @interpolate(flat) shadowing: vec4<u32>,
     @location(6) @interpolate(flat) shading: vec4<f32>,
+    // The object's own coordinates (object-space hatching).
+    @location(7) local: vec3<f32>,
 };
 
 struct FragmentOutput {
@@ -158,6 +166,7 @@ fn vs_main(in: VertexInput) -> VertexOutput {
     var out: VertexOutput;
     let world = object.model * vec4<f32>(in.position, 1.0);
     out.clip = frame.view_proj * world;
+    out.local = in.position;
     out.world = world.xyz;
     out.normal = (object.normal_matrix * vec4<f32>(in.normal, 0.0)).xyz;
     out.uv = in.uv;
@@ -230,6 +239,42 @@ fn shade(n: vec3<f32>, l: vec3<f32>, v: vec3<f32>, ic: vec3<f32>, kd: vec3<f32>,
     let us = clamp(rv + material.shading.y, 0.0, 1.0) * s;
     let specular = select(vec3<f32>(0.0), ramp_feathered(rows.y, us, feather) * material.coeffs.z * ic, nl > 0.0);
     return diffuse + specular;
+}
+
+// The diffuse ramp coordinate of a light from `l`, before shadow: clamp(N·L + shift).
+fn lit_coordinate(n: vec3<f32>, l: vec3<f32>) -> f32 {
+    return clamp(dot(n, l) + material.shading.x, 0.0, 1.0);
+}
+
+// 1 on a stroke of the family `value = k` (k whole), `width` of the spacing wide, anti-aliased
+// over a pixel (by the value's screen derivative).
+fn stroke(value: f32, width: f32) -> f32 {
+    let d = abs(fract(value + 0.5) - 0.5);
+    let aa = max(fwidth(value), 1e-4);
+    return 1.0 - smoothstep(0.5 * width - 0.5 * aa, 0.5 * width + 0.5 * aa, d);
+}
+
+// How much ink a pixel of lit coordinate `tone` takes: a tonal art map of up to four stroke
+// families on the screen (`frag`, pixels) or on the object (`local`), the lightest tone none,
+// each darker tone one family more (diagonal; crossing; both again halfway between).
+fn hatch_ink(tone: f32, frag: vec2<f32>, local: vec3<f32>) -> f32 {
+    let h = material.hatching;
+    let tones = max(h.x, 1.0);
+    let on_object = material.hatch_space.x > 0.5;
+    // Two directions across the screen, or two across the object's diagonal planes.
+    let a = select(dot(frag, vec2<f32>(0.7071, 0.7071)), dot(local, vec3<f32>(0.5774, 0.5774, 0.5774)), on_object);
+    let b = select(dot(frag, vec2<f32>(0.7071, -0.7071)), dot(local, vec3<f32>(0.7071, 0.0, -0.7071)), on_object);
+    let s = max(h.y, 1e-3);
+    let families = array<f32, 4>(stroke(a / s, h.z), stroke(b / s, h.z), stroke(a / s + 0.5, h.z), stroke(b / s + 0.5, h.z));
+    // Tone level 0 (lightest) .. tones − 1 (darkest); the darkest has all four families, the
+    // ones between their share of them.
+    let level = clamp(floor((1.0 - tone) * tones), 0.0, tones - 1.0);
+    let count = round(level / max(tones - 1.0, 1.0) * 4.0);
+    var ink = 0.0;
+    for (var k = 0; k < 4; k++) {
+        ink = max(ink, families[k] * select(0.0, 1.0, f32(k) < count));
+    }
+    return ink;
 }
 
 // 1 where `world` is lit in shadow slice `slice`, 0 where a caster is nearer the light (between
@@ -358,6 +403,9 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front: bool) -> FragmentOutp
     );
 
     var color = vec3<f32>(0.0);
+    // The brightest light's diffuse ramp coordinate, shadow and attenuation included (hatching
+    // picks its tone by it).
+    var tone = 0.0;
     if mode == MODE_ALL || mode == MODE_AMBIENT {
         color += lights.ambient.rgb * material.coeffs.x * albedo;
     }
@@ -366,6 +414,7 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front: bool) -> FragmentOutp
             let light = lights.directional[i];
             let s = directional_shadow(i, bits, in.world, surface);
             shadowed.x *= s;
+            tone = max(tone, s * lit_coordinate(n, normalize(-light.direction.xyz)));
             color += shade(n, normalize(-light.direction.xyz), v, light.color.rgb, kd, s, feather, rows);
         }
     }
@@ -380,6 +429,7 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front: bool) -> FragmentOutp
             // The shadows view: only where the light reaches at all.
             shadowed.y *= select(1.0, s, a >= shadows.reach.x);
             let ic = ramp(frame.mode.z, a * s) * light.color.rgb;
+            tone = max(tone, a * s * lit_coordinate(n, to_light / max(d, 1e-6)));
             color += shade(n, to_light / max(d, 1e-6), v, ic, kd, s, feather, rows);
         }
     }
@@ -396,6 +446,7 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front: bool) -> FragmentOutp
             // The shadows view: only where the spot gives light at all (inside its cone, in reach).
             shadowed.z *= select(1.0, s, inside && a >= shadows.reach.x);
             let ic = ramp(frame.mode.z, a * s) * light.color.rgb;
+            tone = max(tone, a * s * lit_coordinate(n, l));
             color += shade(n, l, v, ic, kd, s, feather, rows);
         }
     }
@@ -404,6 +455,13 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front: bool) -> FragmentOutp
         let u = rim_coordinate(n, v, in.shading.z, directional_count);
         rim = ramp(ramp_row(material.ramps.z, material.axes[2], dist, facing), u) * material.rim.rgb;
         color += rim;
+    }
+    // Hatching, in uniform control flow (its strokes are anti-aliased with derivatives): only the
+    // finished views take ink.
+    if HATCHING {
+        let ink = hatch_ink(tone, in.clip.xy, in.local);
+        let finished = (mode == MODE_ALL) & (material.hatching.x > 0.0);
+        color = select(color, mix(color, color * material.hatching.w, ink), finished);
     }
     let view_normal = normalize((frame.view * vec4<f32>(n, 0.0)).xyz);
     if mode == MODE_SHADOWS {

@@ -67,7 +67,10 @@ fn param_widget(ui: &mut egui::Ui, p: &Param, value: &mut ParamValue) -> bool {
 }
 
 /// Draws the chain editor for `entries`; `solo` is the index shown alone, if any.
-/// `times`: each pass's measured milliseconds (profile mode), by row.
+/// `times`: each pass's measured milliseconds (profile mode), by row; `hull_ms`: what the
+/// inverted-hull outlines (drawn with the scene, before the chain) took, to set beside the
+/// chain's own line passes.
+#[allow(clippy::too_many_arguments)]
 pub fn show(
     ui: &mut egui::Ui,
     entries: &[PostPass],
@@ -76,9 +79,15 @@ pub fn show(
     available: &dyn Fn() -> Vec<String>,
     solo: Option<usize>,
     times: Option<&[(String, f32)]>,
+    hull_ms: Option<f32>,
 ) -> Vec<Action> {
     let mut actions = Vec::new();
     ui.heading("Post chain");
+    if let Some(ms) = hull_ms.filter(|ms| *ms > 0.0) {
+        ui.label(format!(
+            "inverted-hull outlines (before the chain): {ms:.1} ms"
+        ));
+    }
     let count = entries.len();
     for (i, entry) in entries.iter().enumerate() {
         let name = stem(&entry.shader);

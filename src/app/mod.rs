@@ -303,11 +303,9 @@ impl ToonApp {
         let library = self.doc.library().clone();
         // Listed only when the "add pass" menu is open (it reads the project folder).
         let available = || library.list(POST_DIR);
-        let times = self
-            .stage_history
-            .back()
-            .filter(|_| self.profile)
-            .map(|t| t.post.clone());
+        let last = self.stage_history.back().filter(|_| self.profile);
+        let times = last.map(|t| t.post.clone());
+        let hull_ms = last.map(|t| t.outlines);
         chain_panel::show(
             ui,
             &self.doc.scene().post,
@@ -316,6 +314,7 @@ impl ToonApp {
             &available,
             self.solo,
             times.as_deref(),
+            hull_ms,
         )
     }
 

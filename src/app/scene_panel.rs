@@ -1,8 +1,8 @@
 //! The scene panels: lights (add, remove and edit every type, their shadow maps, and the global
 //! shadows toggle), materials (ramp, normal mapping, ka/kd/ks/n, band shifts, feather, rim,
-//! inverted-hull outline),
-//! objects (visibility, cast and receive shadows) and frame statistics (fps, a plot of frame time, drawn and
-//! culled counts). Returns whether the scene changed.
+//! inverted-hull outline, hatching), objects (visibility, cast and receive shadows) and frame
+//! statistics (fps, a plot of frame time per stage, drawn and culled counts). Returns whether the
+//! scene changed.
 
 use std::collections::VecDeque;
 
@@ -11,9 +11,10 @@ use glam::Vec3;
 
 use super::interactive::InteractiveScale;
 use crate::render::{FrameStats, StageTimes};
+use crate::scene::shading::HATCH_TONES;
 use crate::scene::{
-    Attenuation, Directional, Outline, OutlineSpace, Point, Rim, RimMask, Scene, ShadowMap, Spot,
-    WidthChannel,
+    Attenuation, Directional, HatchSpace, Hatching, Outline, OutlineSpace, Point, Rim, RimMask,
+    Scene, ShadowMap, Spot, WidthChannel,
 };
 
 fn vec3(ui: &mut egui::Ui, label: &str, v: &mut Vec3) -> bool {
@@ -216,6 +217,7 @@ fn materials(ui: &mut egui::Ui, scene: &mut Scene) -> bool {
                     | number(ui, "feather", &mut m.feather, 0.0..=1.0);
                 changed |= rim(ui, name, &mut m.rim, &ramps);
                 changed |= outline(ui, name, &mut m.outline);
+                changed |= hatching(ui, name, &mut m.hatching);
             });
     }
     changed
@@ -308,6 +310,43 @@ fn outline(ui: &mut egui::Ui, material: &str, outline: &mut Option<Outline>) -> 
     changed
 }
 
+/// A material's hatching: on or off, its tones, spacing, stroke width, ink and space.
+fn hatching(ui: &mut egui::Ui, material: &str, hatching: &mut Option<Hatching>) -> bool {
+    let mut on = hatching.is_some();
+    let mut changed = ui
+        .checkbox(&mut on, format!("hatching on {material}"))
+        .changed();
+    if on != hatching.is_some() {
+        *hatching = on.then(Hatching::default);
+    }
+    let Some(h) = hatching else { return changed };
+    ui.horizontal(|ui| {
+        ui.label("hatching tones");
+        for tones in HATCH_TONES {
+            changed |= ui
+                .selectable_value(&mut h.tones, tones, tones.to_string())
+                .changed();
+        }
+    });
+    ui.horizontal(|ui| {
+        ui.label("strokes on the");
+        for (space, label) in [
+            (HatchSpace::Screen, "screen (px)"),
+            (HatchSpace::Object, "object (units)"),
+        ] {
+            changed |= ui.selectable_value(&mut h.space, space, label).changed();
+        }
+    });
+    let widest = match h.space {
+        HatchSpace::Screen => 32.0,
+        HatchSpace::Object => 1.0,
+    };
+    changed |= number(ui, "stroke spacing", &mut h.spacing, 0.0..=widest)
+        | number(ui, "stroke width (share)", &mut h.width, 0.0..=1.0)
+        | number(ui, "ink", &mut h.ink, 0.0..=1.0);
+    changed
+}
+
 fn objects(ui: &mut egui::Ui, scene: &mut Scene) -> bool {
     let mut changed = false;
     for o in &mut scene.objects {
@@ -369,8 +408,8 @@ fn stage_plot(ui: &mut egui::Ui, history: &VecDeque<StageTimes>) {
     let Some(last) = history.back() else { return };
     let chain = last.post.last().map_or(0.0, |p| p.1);
     ui.label(format!(
-        "scene {:.1} ms · sky {:.1} · overlays {:.1} · post chain {:.1}",
-        last.scene, last.sky, last.overlays, chain
+        "scene {:.1} ms · hull outlines {:.1} · sky {:.1} · overlays {:.1} · post chain {:.1}",
+        last.scene, last.outlines, last.sky, last.overlays, chain
     ));
     let (rect, _) =
         ui.allocate_exact_size(egui::vec2(ui.available_width(), 60.0), egui::Sense::hover());

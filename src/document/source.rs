@@ -144,6 +144,7 @@ impl Document {
                     rim: None,
                     outline: None,
                     line: None,
+                    hatching: None,
                 },
             )]
             .into(),

@@ -17,7 +17,7 @@ use crate::diagnostic::{Diagnostic, Severity};
 use crate::scene::assets::{Image, SceneAssets};
 use crate::scene::mesh::MeshData;
 use crate::scene::ramp::RAMP_WIDTH;
-use crate::scene::{Albedo, OutlineSpace, RampAxis, RimMask, Scene, srgb_to_linear};
+use crate::scene::{Albedo, HatchSpace, OutlineSpace, RampAxis, RimMask, Scene, srgb_to_linear};
 
 pub struct GpuMesh {
     pub vertices: wgpu::Buffer,
@@ -46,6 +46,8 @@ pub struct GpuMaterial {
     /// The material feathers its band edges / has a rim light (its pipeline variant keeps them).
     pub feather: bool,
     pub rim: bool,
+    /// The material hatches (its pipeline variant keeps the hatching).
+    pub hatching: bool,
     /// The material has an inverted-hull outline (the hull pass draws its objects).
     pub outline: bool,
     /// The material asks for normal mapping and has a normal map.
@@ -117,6 +119,7 @@ impl GpuScene {
             spot: shadows && o.spot_shadowed,
             feather: m.feather,
             rim: m.rim,
+            hatching: m.hatching,
         }
     }
 
@@ -359,6 +362,13 @@ impl GpuScene {
                     let space = (o.space == OutlineSpace::World) as u32 as f32;
                     [space, o.near, o.far, o.min_scale]
                 }),
+                hatching: m.hatching.as_ref().map_or([0.0; 4], |h| {
+                    let tones = h.tones.clamp(2, 4) as f32;
+                    [tones, h.spacing.max(1e-3), h.width, h.ink]
+                }),
+                hatch_space: m.hatching.as_ref().map_or([0.0; 4], |h| {
+                    [(h.space == HatchSpace::Object) as u32 as f32, 0.0, 0.0, 0.0]
+                }),
                 outline_channel: outline.map_or([0.0; 4], |o| {
                     let mut mask = [0.0; 4];
                     if let Some(i) = o.width_channel.index() {
@@ -396,6 +406,7 @@ impl GpuScene {
                 feather: m.feather > 0.0,
                 rim: m.rim.is_some(),
                 outline: m.outline.as_ref().is_some_and(|o| o.width > 0.0),
+                hatching: m.hatching.is_some(),
                 normal_mapping: m.normal_mapping && m.normal_map.is_some(),
             });
         }

@@ -153,7 +153,7 @@ fn outlined<'a>(scene: &'a GpuScene, visible: &'a [bool]) -> impl Iterator<Item 
 
 impl Pass for HullPass {
     fn stage(&self) -> Stage {
-        Stage::Scene
+        Stage::Outline
     }
 
     /// The finished views and the `hull` view have outlines; the ingredient views do not.

@@ -52,6 +52,8 @@ pub struct StageTimes {
     /// The shadow maps (0 in frames that kept the last ones).
     pub shadows: f32,
     pub scene: f32,
+    /// The inverted hulls.
+    pub outlines: f32,
     pub sky: f32,
     /// Silhouettes and debug overlays.
     pub overlays: f32,
@@ -700,6 +702,9 @@ impl Renderer {
             scene: ms("Renderer::scene", &mut |e| {
                 self.record_stage(e, Stage::Scene, &visible, camera.eye)
             }),
+            outlines: ms("Renderer::outlines", &mut |e| {
+                self.record_stage(e, Stage::Outline, &visible, camera.eye)
+            }),
             sky: ms("Renderer::sky", &mut |e| {
                 self.record_stage(e, Stage::Sky, &visible, camera.eye)
             }),
@@ -779,7 +784,7 @@ impl Renderer {
             self.record_timed_stage(&mut encoder, Stage::Shadow, &visible, camera.eye);
             self.shadow_maps_drawn = true;
         }
-        for stage in [Stage::Scene, Stage::Sky, Stage::Overlay] {
+        for stage in [Stage::Scene, Stage::Outline, Stage::Sky, Stage::Overlay] {
             self.record_timed_stage(&mut encoder, stage, &visible, camera.eye);
         }
         self.record_post(&mut encoder);

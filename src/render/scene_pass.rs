@@ -40,6 +40,7 @@ pub struct Variant {
     pub spot: bool,
     pub feather: bool,
     pub rim: bool,
+    pub hatching: bool,
 }
 
 impl Variant {
@@ -56,6 +57,7 @@ impl Variant {
             ("SPOT_SHADOWS", self.spot),
             ("FEATHER", self.feather),
             ("RIM", self.rim),
+            ("HATCHING", self.hatching),
         ]
         .into_iter()
         .filter(|(name, _)| declared.contains(name))

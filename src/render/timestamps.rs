@@ -207,6 +207,7 @@ fn merge(times: &mut StageTimes, spans: &[Span], ticks: &[u64], period_ns: f32) 
         match span {
             Span::Stage(Stage::Shadow) => times.shadows = ms,
             Span::Stage(Stage::Scene) => times.scene = ms,
+            Span::Stage(Stage::Outline) => times.outlines = ms,
             Span::Stage(Stage::Sky) => times.sky = ms,
             Span::Stage(_) => times.overlays = ms,
             Span::Post(node) => {

@@ -163,8 +163,12 @@ pub struct MaterialUniform {
     pub outline_shape: [f32; 4],
     /// Inverted hull: the vertex-colour channel that scales the width (one 1 in rgb, or none)
     pub outline_channel: [f32; 4],
+    /// Hatching: tones (0: none), spacing, stroke width (share of the spacing), ink
+    pub hatching: [f32; 4],
+    /// Hatching: space (0 screen, 1 object)
+    pub hatch_space: [f32; 4],
 }
-const _: () = assert!(std::mem::size_of::<MaterialUniform>() == 192);
+const _: () = assert!(std::mem::size_of::<MaterialUniform>() == 224);
 const _: () = assert!(SHADOWS_UNIFORM_SIZE == 3280);
 
 /// Objects live in one buffer at this stride (the dynamic-offset alignment every adapter accepts).

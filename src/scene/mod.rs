@@ -28,7 +28,7 @@ use crate::project;
 pub use crate::project::Project;
 pub use lines::{Line, Outline, OutlineSpace, WidthChannel};
 pub use ramp::{Ramp, RampAxis, RampMode, Stop};
-pub use shading::{Rim, RimMask, ShadowMap};
+pub use shading::{HatchSpace, Hatching, Rim, RimMask, ShadowMap};
 
 /// An sRGB colour as written in scene files, components 0..1.
 pub type Srgb = [f32; 3];
@@ -274,6 +274,9 @@ pub struct Material {
     /// This material's line colour and width in the edge detector (none: the pass's own).
     #[serde(default)]
     pub line: Option<Line>,
+    /// Pen hatching by the lit ramp coordinate (none by default).
+    #[serde(default)]
+    pub hatching: Option<Hatching>,
 }
 
 fn yes() -> bool {
@@ -598,6 +601,25 @@ impl Scene {
                         shading::SHADOW_RESOLUTION.start(),
                         shading::SHADOW_RESOLUTION.end(),
                         map.resolution
+                    ),
+                ));
+            }
+        }
+        for (name, m) in &self.materials {
+            if let Some(h) = m
+                .hatching
+                .as_ref()
+                .filter(|h| !shading::HATCH_TONES.contains(&h.tones))
+            {
+                return Err(located(
+                    text,
+                    "tones",
+                    path,
+                    format!(
+                        "material \"{name}\": hatching tones must be in {}..={}, found {}",
+                        shading::HATCH_TONES.start(),
+                        shading::HATCH_TONES.end(),
+                        h.tones
                     ),
                 ));
             }

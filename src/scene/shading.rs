@@ -1,5 +1,5 @@
 //! The toon-shading options beyond the reference's lighting: a light's shadow map, a material's
-//! rim light. Plain data like the rest of the scene; `render::shadow_pass` and
+//! rim light and hatching. Plain data like the rest of the scene; `render::shadow_pass` and
 //! `shaders/scene/toon.wgsl` give them meaning.
 
 use serde::{Deserialize, Serialize};
@@ -84,4 +84,68 @@ fn one() -> f32 {
 }
 fn default_width() -> f32 {
     0.3
+}
+
+/// Where a material's hatching strokes are laid out.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum HatchSpace {
+    /// On the screen: strokes stay put while the model moves under them.
+    #[default]
+    Screen,
+    /// On the model (its own coordinates): strokes move and turn with it, like ink on paper
+    /// wrapped round it.
+    Object,
+}
+
+/// Pen hatching from a procedural tonal art map, chosen by the lit ramp coordinate (the brightest
+/// light's `s · clamp(N·L + shift)`): the lightest of `tones` has no strokes, each darker one adds
+/// a family (diagonal, crossing, and both again halfway between). Strokes darken the colour under
+/// them to `ink` of itself.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Hatching {
+    /// 2 to 4 tones.
+    #[serde(default = "default_tones")]
+    pub tones: u32,
+    /// Stroke spacing: pixels (Screen) or object units (Object).
+    #[serde(
+        default = "default_spacing",
+        deserialize_with = "numbers::non_negative"
+    )]
+    pub spacing: f32,
+    /// A stroke's width as a share of the spacing.
+    #[serde(default = "default_stroke", deserialize_with = "numbers::unit")]
+    pub width: f32,
+    #[serde(default = "default_ink", deserialize_with = "numbers::unit")]
+    pub ink: f32,
+    #[serde(default)]
+    pub space: HatchSpace,
+}
+
+/// The tones a hatching may have.
+pub const HATCH_TONES: std::ops::RangeInclusive<u32> = 2..=4;
+
+fn default_tones() -> u32 {
+    4
+}
+fn default_spacing() -> f32 {
+    7.0
+}
+fn default_stroke() -> f32 {
+    0.2
+}
+fn default_ink() -> f32 {
+    0.3
+}
+
+impl Default for Hatching {
+    fn default() -> Self {
+        Hatching {
+            tones: default_tones(),
+            spacing: default_spacing(),
+            width: default_stroke(),
+            ink: default_ink(),
+            space: HatchSpace::default(),
+        }
+    }
 }

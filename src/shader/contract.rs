@@ -145,7 +145,7 @@ const fn uniform(max_size: u32) -> Resource {
 const FRAME: Resource = uniform(336);
 /// `render::uniforms::ShadowsUniform` and `MaterialUniform`.
 const SHADOWS: u32 = 3280;
-const MATERIAL: u32 = 192;
+const MATERIAL: u32 = 224;
 
 pub const SCENE: Contract = Contract {
     pass: "scene pass (shaders/scene/toon.wgsl)",

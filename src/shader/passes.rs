@@ -35,6 +35,8 @@ pub enum Stage {
     /// Shadow maps, before the scene that reads them.
     Shadow,
     Scene,
+    /// Inverted-hull outlines, over the scene and before the sky.
+    Outline,
     Sky,
     /// Strokes and debug lines over the scene.
     Overlay,
@@ -73,7 +75,7 @@ pub const PASSES: [Pass; 10] = [
         id: PassId::Hull,
         shader: "shaders/scene/hull.wgsl",
         contract: None,
-        stage: Stage::Scene,
+        stage: Stage::Outline,
         editable: false,
     },
     Pass {
