@@ -68,6 +68,7 @@ pub const BUILTIN_FILES: &[(&str, &[u8])] = builtin_files![
     "assets/textures/brick_albedo.png",
     "assets/textures/brick_normal.png",
     "assets/textures/grass_normal.png",
+    "assets/textures/dashes.png",
     "assets/sky/px.png",
     "assets/sky/nx.png",
     "assets/sky/py.png",

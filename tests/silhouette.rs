@@ -1,13 +1,15 @@
 //! Silhouettes by geometry. On a sphere: the strokes form a closed ring (every angular bin around the
 //! centre has stroke pixels), lie outside or on the rim of the filled disc, and are as wide as asked
 //! within a pixel. On every shared model: the strokes cover the outer contour of the model's mask.
+//! Styled strokes: a wobble moves them but keeps the ring closed and holds still between frames; a
+//! dashed line texture leaves about half of each stroke.
 
 mod common;
 
 use std::collections::VecDeque;
 use std::path::PathBuf;
 
-use common::{assert_golden, gpu};
+use common::{assert_golden, assert_golden_lines, gpu};
 use image::RgbaImage;
 use toonbox::changes::Changes;
 use toonbox::document::{Document, SceneSource};
@@ -217,4 +219,100 @@ fn silhouettes_view_of_the_castle() {
         changed * 100.0
     );
     assert_golden("castle_silhouettes", &with);
+}
+
+/// The sphere's strokes alone (on white) with `style` applied to the scene's silhouettes.
+fn styled_strokes(style: impl Fn(&mut toonbox::scene::Silhouettes)) -> RgbaImage {
+    let mut doc = Document::open(&sphere()).unwrap();
+    // The edit may name a texture: its assets load with it.
+    let names_files = Changes {
+        assets: true,
+        ..Default::default()
+    };
+    doc.edit(names_files, |scene| {
+        scene.silhouettes.width_px = 3.0;
+        style(&mut scene.silhouettes);
+        true
+    });
+    let mut renderer = Renderer::new(gpu(), doc.inputs(), SIZE.0, SIZE.1);
+    assert!(
+        renderer.diagnostics().is_empty(),
+        "{:?}",
+        renderer.diagnostics()
+    );
+    renderer.settings.view = View::SilhouetteWireframe;
+    let camera = doc.scene().camera(None).unwrap().clone();
+    let first = renderer.render_rgba(&camera).unwrap();
+    // Nothing moved: the next frame (drawn from scratch) is the same, wobble and all.
+    renderer.invalidate();
+    let again = renderer.render_rgba(&camera).unwrap();
+    assert!(
+        first == again,
+        "the strokes changed between two frames of the same view"
+    );
+    first
+}
+
+/// Stroke pixels in each of `N` angular bins around the image centre (the sphere's).
+fn angular_bins<const N: usize>(image: &RgbaImage) -> [u32; N] {
+    let mut bins = [0u32; N];
+    let (cx, cy) = (SIZE.0 as f64 / 2.0, SIZE.1 as f64 / 2.0);
+    for (x, y, p) in image.enumerate_pixels() {
+        if is_stroke(p) {
+            let angle = (y as f64 + 0.5 - cy).atan2(x as f64 + 0.5 - cx) + std::f64::consts::PI;
+            bins[(angle / std::f64::consts::TAU * N as f64) as usize % N] += 1;
+        }
+    }
+    bins
+}
+
+#[test]
+fn a_wobble_moves_strokes_smoothly_and_holds_still_between_frames() {
+    let plain = styled_strokes(|_| {});
+    let wobbly = styled_strokes(|s| {
+        s.wobble_px = 3.0;
+        s.wobble_scale_px = 30.0;
+    });
+    assert_golden_lines("sphere_silhouette_wobble", &wobbly);
+    let moved = (plain.pixels().zip(wobbly.pixels()))
+        .filter(|(a, b)| is_stroke(a) != is_stroke(b))
+        .count();
+    let strokes = plain.pixels().filter(|p| is_stroke(p)).count();
+    assert!(
+        moved * 4 > strokes,
+        "the wobble moved only {moved} of {strokes} stroke pixels"
+    );
+    // Still one closed line: every angular bin has stroke pixels.
+    let bins: [u32; 72] = angular_bins(&wobbly);
+    let empty: Vec<usize> = (0..72).filter(|&b| bins[b] == 0).collect();
+    assert!(
+        empty.is_empty(),
+        "the wobbly ring has gaps at bins {empty:?}"
+    );
+}
+
+#[test]
+fn a_dashed_line_texture_leaves_gaps_along_the_stroke() {
+    let plain = styled_strokes(|_| {});
+    let dashed = styled_strokes(|s| {
+        s.texture = Some("assets/textures/dashes.png".into());
+        s.texture_length_px = 12.0;
+    });
+    assert_golden_lines("sphere_silhouette_dashed", &dashed);
+    let count = |img: &RgbaImage| img.pixels().filter(|p| is_stroke(p)).count() as f32;
+    // The strip is half opaque: about half the stroke stays.
+    let share = count(&dashed) / count(&plain);
+    assert!(
+        (0.3..0.7).contains(&share),
+        "dashes keep {share:.2} of the stroke"
+    );
+    // Dashes, not a thinner line: around the ring (bins about 1.5 px of arc) the gaps take about
+    // half of it, where the plain ring has none.
+    let gaps = |img: &RgbaImage| {
+        let bins: [u32; 240] = angular_bins(img);
+        bins.iter().filter(|b| **b == 0).count()
+    };
+    assert_eq!(gaps(&plain), 0);
+    let empty = gaps(&dashed);
+    assert!((50..170).contains(&empty), "{empty} of 240 bins empty");
 }

@@ -4,6 +4,10 @@
 // miter, so two segments meeting at a vertex share that corner and leave no gap. Crease strokes
 // straddle the edge. Offsets are computed in pixels (NDC times half the resolution), so widths do
 // not depend on direction or aspect. Depth is tested against the scene with a small bias.
+// Style: a wobble moves every stroke end by a smooth noise of its screen position (the same at a
+// shared end, so joins hold; the same in every frame while nothing moves), and an optional line
+// texture runs along the stroke (u: the screen position along the segment's direction over the
+// texture's length; v: across the stroke); texels under half opaque are gaps.
 // Mirrors: src/render/silhouette_pass.rs (DrawUniform, Segment).
 
 #import toonbox::frame::Frame
@@ -20,15 +24,36 @@ struct Stroke {
     color: vec4<f32>,
     // x: width in pixels, y: depth bias (clip-space z, toward the camera), zw: target size
     params: vec4<f32>,
+    // x: texture length (px), y: wobble (px), z: wobble wavelength (px), w: textured (1) or not
+    style: vec4<f32>,
 };
 
 @group(0) @binding(0) var<uniform> frame: Frame;
 @group(0) @binding(1) var<uniform> stroke: Stroke;
 @group(0) @binding(2) var<storage, read> segments: array<Segment>;
+@group(0) @binding(3) var line_texture: texture_2d<f32>;
+@group(0) @binding(4) var line_sampler: sampler;
 
 struct VertexOutput {
     @builtin(position) clip: vec4<f32>,
+    // x: along the stroke (texture repeats), y: across it (0 on the line, 1 at its outer edge)
+    @location(0) uv: vec2<f32>,
 };
+
+fn hash(p: vec2<f32>) -> vec2<f32> {
+    let q = vec2<f32>(dot(p, vec2<f32>(127.1, 311.7)), dot(p, vec2<f32>(269.5, 183.3)));
+    return fract(sin(q) * 43758.5453) * 2.0 - 1.0;
+}
+
+// Smooth value noise in -1..1 (per axis), wavelength 1.
+fn noise(p: vec2<f32>) -> vec2<f32> {
+    let i = floor(p);
+    let f = fract(p);
+    let t = f * f * (3.0 - 2.0 * f);
+    let a = mix(hash(i), hash(i + vec2<f32>(1.0, 0.0)), t.x);
+    let b = mix(hash(i + vec2<f32>(0.0, 1.0)), hash(i + vec2<f32>(1.0, 1.0)), t.x);
+    return mix(a, b, t.y);
+}
 
 fn to_pixels(clip: vec4<f32>) -> vec2<f32> {
     return clip.xy / clip.w * 0.5 * stroke.params.zw;
@@ -67,14 +92,23 @@ fn vs_main(@builtin(vertex_index) vertex: u32, @builtin(instance_index) instance
     var offset = offset_dir * width * miter * side;
     // Creases straddle the edge along the plain perpendicular.
     offset = select(offset, perp * width * (side - 0.5), kind > 1.5 && kind < 2.5);
+    // The wobble: both corners of an end move together, by the noise at the end's own place.
+    let at = to_pixels(here);
+    offset += noise(at / stroke.style.z) * stroke.style.y;
     var clip = here;
     clip = vec4<f32>(clip.xy + offset / (0.5 * stroke.params.zw) * clip.w, clip.z - stroke.params.y * clip.w, clip.w);
+    out.uv = vec2<f32>(dot(at, dir) / stroke.style.x, side);
     // Segments behind the camera collapse.
     out.clip = select(vec4<f32>(0.0, 0.0, 2.0, 1.0), clip, a.w > 0.0 && b.w > 0.0);
     return out;
 }
 
 @fragment
-fn fs_main() -> @location(0) vec4<f32> {
-    return stroke.color;
+fn fs_main(in: VertexOutput) -> @location(0) vec4<f32> {
+    let texel = textureSample(line_texture, line_sampler, in.uv);
+    let textured = stroke.style.w > 0.5;
+    if textured && texel.a < 0.5 {
+        discard;
+    }
+    return vec4<f32>(stroke.color.rgb * select(vec3<f32>(1.0), texel.rgb, textured), 1.0);
 }

@@ -230,7 +230,10 @@ impl Document {
     pub fn edit(&mut self, what: Changes, edit: impl FnOnce(&mut Scene) -> bool) -> bool {
         let changed = edit(&mut self.scene);
         if changed {
-            if what.ramps {
+            if what.assets {
+                // The edit names other files (a texture, a mesh): load what it names now.
+                self.reload_assets();
+            } else if what.ramps {
                 // The atlas is baked from the stops: a renderer built later must see the edit too.
                 self.assets.bake_ramps(&self.scene);
             }

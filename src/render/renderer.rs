@@ -183,7 +183,9 @@ fn build_silhouettes(
     diagnostics: &mut Vec<Diagnostic>,
 ) -> Option<SilhouettePass> {
     let meshes: Vec<&crate::scene::mesh::MeshData> = inputs.assets.meshes.values().collect();
-    match SilhouettePass::new(gpu, gpu_scene, &meshes, inputs.scene.silhouettes.clone()) {
+    let settings = inputs.scene.silhouettes.clone();
+    let texture = (settings.texture.as_ref()).and_then(|p| inputs.assets.images.get(p));
+    match SilhouettePass::new(gpu, gpu_scene, &meshes, settings.clone(), texture) {
         Ok(pass) => Some(pass),
         Err(e) => {
             diagnostics.push(Diagnostic::file(

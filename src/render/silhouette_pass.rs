@@ -11,11 +11,12 @@ use glam::{Mat4, Vec3};
 
 use super::context::Gpu;
 use super::gpu_scene::GpuScene;
-use super::gpu_util::{buffer, shader_module, uniform};
+use super::gpu_util::{buffer, shader_module, uniform, upload_image};
 use super::pass::{Frame, Pass};
 use super::renderer::PassError;
 use super::targets::{Targets, overlay_pipeline};
 use super::view::View;
+use crate::scene::assets::Image;
 use crate::scene::edges::EdgeMesh;
 use crate::scene::mesh::MeshData;
 use crate::scene::{Silhouettes, srgb_to_linear};
@@ -39,6 +40,8 @@ const _: () = assert!(std::mem::size_of::<ExtractUniform>() == 160);
 struct StrokeUniform {
     color: [f32; 4],
     params: [f32; 4],
+    /// texture length (px), wobble (px), wobble wavelength (px), textured (1) or not (0)
+    style: [f32; 4],
 }
 
 /// Bytes of one `Segment` (four vec4).
@@ -98,8 +101,9 @@ impl SilhouettePass {
         scene: &GpuScene,
         meshes: &[&MeshData],
         settings: Silhouettes,
+        texture: Option<&Image>,
     ) -> Result<SilhouettePass, PassError> {
-        gpu.scoped(|_| Self::create(gpu, scene, meshes, settings))
+        gpu.scoped(|_| Self::create(gpu, scene, meshes, settings, texture))
             .and_then(|inner| inner)
             .map_err(PassError::Unsupported)
     }
@@ -109,6 +113,7 @@ impl SilhouettePass {
         scene: &GpuScene,
         meshes: &[&MeshData],
         settings: Silhouettes,
+        texture: Option<&Image>,
     ) -> Result<SilhouettePass, String> {
         let device = &gpu.device;
         let library = Library::default();
@@ -134,7 +139,40 @@ impl SilhouettePass {
                 uniform(0, vertex, false),
                 uniform(1, vertex, false),
                 storage(2, true, wgpu::ShaderStages::VERTEX),
+                wgpu::BindGroupLayoutEntry {
+                    binding: 3,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 4,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+                    count: None,
+                },
             ],
+        });
+        // The line texture (a white texel without one): repeating along the stroke, clamped
+        // across it.
+        let white = Image::solid([255; 4]);
+        let line_texture = upload_image(
+            gpu,
+            "SilhouettePass::line_texture",
+            texture.unwrap_or(&white),
+            wgpu::TextureFormat::Rgba8UnormSrgb,
+            false,
+        );
+        let line_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("SilhouettePass::line_sampler"),
+            address_mode_u: wgpu::AddressMode::Repeat,
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            ..Default::default()
         });
         let segments = gpu.create_buffer(&wgpu::BufferDescriptor {
             label: Some("SilhouettePass::segments"),
@@ -153,7 +191,7 @@ impl SilhouettePass {
         let stroke = buffer(
             gpu,
             "SilhouettePass::stroke",
-            &[0; 32],
+            &[0; std::mem::size_of::<StrokeUniform>()],
             wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
         );
         let draw_group = gpu.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -171,6 +209,14 @@ impl SilhouettePass {
                 wgpu::BindGroupEntry {
                     binding: 2,
                     resource: segments.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 3,
+                    resource: wgpu::BindingResource::TextureView(&line_texture),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 4,
+                    resource: wgpu::BindingResource::Sampler(&line_sampler),
                 },
             ],
         });
@@ -326,6 +372,12 @@ impl SilhouettePass {
                 self.settings.depth_bias,
                 targets.width as f32,
                 targets.height as f32,
+            ],
+            style: [
+                self.settings.texture_length_px.max(1.0),
+                self.settings.wobble_px,
+                self.settings.wobble_scale_px.max(1.0),
+                self.settings.texture.is_some() as u32 as f32,
             ],
         };
         gpu.queue

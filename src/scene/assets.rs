@@ -314,7 +314,8 @@ pub fn load_with(scene: &Scene, project: &Project, mut assets: SceneAssets) -> S
             }
         }
     };
-    // Every image the scene names once: albedo textures, normal maps, 2D ramps' rows.
+    // Every image the scene names once: albedo textures, normal maps, 2D ramps' rows, the
+    // strokes' line texture.
     let textures = scene.materials.values().flat_map(|m| {
         let albedo = match &m.albedo {
             super::Albedo::Texture(p) => Some(p),
@@ -323,7 +324,8 @@ pub fn load_with(scene: &Scene, project: &Project, mut assets: SceneAssets) -> S
         [albedo, m.normal_map.as_ref()]
     });
     let ramps = scene.ramps.values().map(|r| r.image.as_ref());
-    for path in textures.chain(ramps).flatten() {
+    let strokes = std::iter::once(scene.silhouettes.texture.as_ref());
+    for path in textures.chain(ramps).chain(strokes).flatten() {
         if !assets.images.contains_key(path) {
             let img = load_image(&mut assets, path);
             assets.images.insert(path.clone(), img);

@@ -375,6 +375,33 @@ pub struct Silhouettes {
     /// Clip-space depth bias toward the camera, so strokes are not eaten by their own surface.
     #[serde(default = "default_stroke_bias", deserialize_with = "numbers::bias")]
     pub depth_bias: f32,
+    /// A line texture (PNG, path relative to the project): a strip whose columns run along the
+    /// stroke and rows across it, repeating every `texture_length_px`; its colour multiplies the
+    /// stroke colour, and texels under half opaque leave gaps (dashes, pencil grain).
+    #[serde(default)]
+    pub texture: Option<String>,
+    #[serde(
+        default = "default_texture_length",
+        deserialize_with = "numbers::non_negative"
+    )]
+    pub texture_length_px: f32,
+    /// How far (pixels) strokes wander off the geometry: a smooth noise of the screen position,
+    /// so it holds still while nothing moves. 0: none.
+    #[serde(default, deserialize_with = "numbers::non_negative")]
+    pub wobble_px: f32,
+    /// The wobble's wavelength in pixels.
+    #[serde(
+        default = "default_wobble_scale",
+        deserialize_with = "numbers::non_negative"
+    )]
+    pub wobble_scale_px: f32,
+}
+
+fn default_texture_length() -> f32 {
+    16.0
+}
+fn default_wobble_scale() -> f32 {
+    24.0
 }
 
 fn default_stroke_width() -> f32 {
@@ -399,6 +426,10 @@ impl Default for Silhouettes {
             creases: true,
             color: default_stroke_color(),
             depth_bias: default_stroke_bias(),
+            texture: None,
+            texture_length_px: default_texture_length(),
+            wobble_px: 0.0,
+            wobble_scale_px: default_wobble_scale(),
         }
     }
 }
