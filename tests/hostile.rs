@@ -1120,3 +1120,45 @@ fn a_ramp_image_outside_the_project_is_refused_unless_allowed() {
         "--allow-outside was ignored"
     );
 }
+
+// ---- the strokes' line texture goes through the same path guard -------------------------------
+
+#[test]
+fn a_line_texture_outside_the_project_is_refused_unless_allowed() {
+    let secret = temp("line-secret");
+    green_png(&secret.join("secret.png"));
+    let dir = temp("line-texture");
+    assert!(
+        run_within(toonbox().arg("init").arg(&dir), LIMIT)
+            .status
+            .success()
+    );
+    // White strokes: a green texture read would make them green.
+    let text = scene_text("Color((0.0, 0.0, 0.0))").replace(
+        "objects: [",
+        &format!(
+            r#"silhouettes: Silhouettes(enabled: true, width_px: 4.0, color: (1.0, 1.0, 1.0), texture: "{}"),
+  objects: ["#,
+            secret.join("secret.png").display()
+        ),
+    );
+    assert!(text.contains("secret.png"), "{text}");
+    std::fs::write(dir.join("scenes/strokes.ron"), &text).unwrap();
+    let out = render(&["scenes/strokes.ron", "-o", "out.png"], &dir);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(stderr(&out).contains("--allow-outside"), "{}", stderr(&out));
+    assert_eq!(
+        green_pixels(&dir.join("out.png")),
+        0,
+        "the line texture outside was read"
+    );
+    let out = render(
+        &["scenes/strokes.ron", "-o", "allowed.png", "--allow-outside"],
+        &dir,
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(
+        green_pixels(&dir.join("allowed.png")) > 100,
+        "--allow-outside was ignored"
+    );
+}

@@ -1,8 +1,8 @@
 //! The scene panels: lights (add, remove and edit every type, their shadow maps, and the global
 //! shadows toggle), materials (ramp, normal mapping, ka/kd/ks/n, band shifts, feather, rim,
-//! inverted-hull outline, hatching), objects (visibility, cast and receive shadows) and frame
-//! statistics (fps, a plot of frame time per stage, drawn and culled counts). Returns whether the
-//! scene changed.
+//! inverted-hull outline, hatching, own edge line), objects (visibility, cast and receive
+//! shadows, outline group) and frame statistics (fps, a plot of frame time per stage, drawn and
+//! culled counts). Returns whether the scene changed.
 
 use std::collections::VecDeque;
 
@@ -13,8 +13,8 @@ use super::interactive::InteractiveScale;
 use crate::render::{FrameStats, StageTimes};
 use crate::scene::shading::HATCH_TONES;
 use crate::scene::{
-    Attenuation, Directional, HatchSpace, Hatching, Outline, OutlineSpace, Point, Rim, RimMask,
-    Scene, ShadowMap, Spot, WidthChannel,
+    Attenuation, Directional, HatchSpace, Hatching, Line, Outline, OutlineSpace, Point, Rim,
+    RimMask, Scene, ShadowMap, Spot, WidthChannel,
 };
 
 fn vec3(ui: &mut egui::Ui, label: &str, v: &mut Vec3) -> bool {
@@ -218,6 +218,7 @@ fn materials(ui: &mut egui::Ui, scene: &mut Scene) -> bool {
                 changed |= rim(ui, name, &mut m.rim, &ramps);
                 changed |= outline(ui, name, &mut m.outline);
                 changed |= hatching(ui, name, &mut m.hatching);
+                changed |= line(ui, name, &mut m.line);
             });
     }
     changed
@@ -310,6 +311,21 @@ fn outline(ui: &mut egui::Ui, material: &str, outline: &mut Option<Outline>) -> 
     changed
 }
 
+/// A material's own line in the edge detector: on or off, its colour and width.
+fn line(ui: &mut egui::Ui, material: &str, line: &mut Option<Line>) -> bool {
+    let mut on = line.is_some();
+    let label = format!("own edge-line colour on {material}");
+    let mut changed = ui.checkbox(&mut on, label).changed();
+    if on != line.is_some() {
+        *line = on.then(Line::default);
+    }
+    if let Some(l) = line {
+        changed |= ui.color_edit_button_rgb(&mut l.color).changed()
+            | number(ui, "edge-line width (px)", &mut l.width, 0.0..=8.0);
+    }
+    changed
+}
+
 /// A material's hatching: on or off, its tones, spacing, stroke width, ink and space.
 fn hatching(ui: &mut egui::Ui, material: &str, hatching: &mut Option<Hatching>) -> bool {
     let mut on = hatching.is_some();
@@ -355,6 +371,9 @@ fn objects(ui: &mut egui::Ui, scene: &mut Scene) -> bool {
             ui.push_id(o.name.as_str(), |ui| {
                 changed |= ui.checkbox(&mut o.cast_shadows, "casts").changed()
                     | ui.checkbox(&mut o.receive_shadows, "receives").changed();
+                changed |= (ui.add(egui::DragValue::new(&mut o.outline_group).range(0..=255)))
+                    .on_hover_text("outline group (the wide outline pass's `group`)")
+                    .changed();
             });
         });
     }
