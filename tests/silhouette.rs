@@ -14,6 +14,7 @@ use image::RgbaImage;
 use toonbox::changes::Changes;
 use toonbox::document::{Document, SceneSource};
 use toonbox::render::{Background, Renderer, View};
+use toonbox::scene::SilhouetteMethod;
 
 const SIZE: (u32, u32) = (320, 192);
 
@@ -315,4 +316,83 @@ fn a_dashed_line_texture_leaves_gaps_along_the_stroke() {
     assert_eq!(gaps(&plain), 0);
     let empty = gaps(&dashed);
     assert!((50..170).contains(&empty), "{empty} of 240 bins empty");
+}
+
+/// A coarse UV sphere (10 rings × 20 segments: 360 triangles) as OBJ text: positions and faces
+/// only, so toonbox computes its smooth normals.
+fn coarse_sphere_obj() -> String {
+    let sphere = toonbox::scene::mesh::uv_sphere(1.0, 10, 20);
+    let mut text = String::new();
+    for v in &sphere.vertices {
+        let [x, y, z] = v.position;
+        text += &format!("v {x} {y} {z}\n");
+    }
+    for t in sphere.indices.chunks_exact(3) {
+        text += &format!("f {} {} {}\n", t[0] + 1, t[1] + 1, t[2] + 1);
+    }
+    text
+}
+
+/// For the coarse sphere's strokes by `method`: the mean distance (px) of the stroked curve from
+/// the analytic silhouette circle over 72 angular bins, and how many of the bins have strokes. A
+/// stroke runs from the curve `width` pixels outward, so in each bin the curve is the stroke
+/// pixels' mean radius less half the width.
+fn contour_error(method: SilhouetteMethod) -> (f64, usize) {
+    let dir = std::env::temp_dir().join(format!("toonbox-smooth-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let obj = dir.join("coarse.obj");
+    std::fs::write(&obj, coarse_sphere_obj()).unwrap();
+    let mut doc = Document::open(&SceneSource {
+        mesh: Some(obj),
+        ..Default::default()
+    })
+    .unwrap();
+    doc.edit(Changes::default(), |scene| {
+        scene.silhouettes.method = method;
+        scene.silhouettes.width_px = 1.5;
+        true
+    });
+    let mut renderer = Renderer::new(gpu(), doc.inputs(), SIZE.0, SIZE.1);
+    renderer.settings.view = View::SilhouetteWireframe;
+    let camera = doc.scene().camera(None).unwrap().clone();
+    let image = renderer.render_rgba(&camera).unwrap();
+    assert_golden_lines(&format!("coarse_sphere_{method:?}").to_lowercase(), &image);
+    // The sphere (radius 1 at the origin, where the framing camera looks) seen from `distance`:
+    // a circle of angular radius asin(1 / distance) around the image centre.
+    let distance = camera.eye.length() as f64;
+    let half_fov = (camera.fov_y_deg as f64).to_radians() / 2.0;
+    let radius = (1.0 / distance).asin().tan() / half_fov.tan() * SIZE.1 as f64 / 2.0;
+    let (cx, cy) = (SIZE.0 as f64 / 2.0, SIZE.1 as f64 / 2.0);
+    let width = 1.5;
+    let mut sums = [(0.0f64, 0usize); 72];
+    for (x, y, p) in image.enumerate_pixels() {
+        if is_stroke(p) {
+            let (dx, dy) = (x as f64 + 0.5 - cx, y as f64 + 0.5 - cy);
+            let angle = dy.atan2(dx) + std::f64::consts::PI;
+            let bin = (angle / std::f64::consts::TAU * 72.0) as usize % 72;
+            sums[bin].0 += (dx * dx + dy * dy).sqrt();
+            sums[bin].1 += 1;
+        }
+    }
+    let curve: Vec<f64> = (sums.iter())
+        .filter(|(_, n)| *n > 0)
+        .map(|(sum, n)| sum / *n as f64 - width / 2.0)
+        .collect();
+    let mean = curve.iter().map(|r| (r - radius).abs()).sum::<f64>() / curve.len() as f64;
+    let bins = curve.len();
+    std::fs::remove_dir_all(&dir).ok();
+    (mean, bins)
+}
+
+#[test]
+fn smooth_silhouettes_follow_the_true_circle_closer_than_edges_on_a_coarse_sphere() {
+    let (edges, edges_bins) = contour_error(SilhouetteMethod::Edges);
+    let (smooth, smooth_bins) = contour_error(SilhouetteMethod::Smooth);
+    eprintln!("mean distance to the analytic circle: edges {edges:.3} px, smooth {smooth:.3} px");
+    assert_eq!(edges_bins, 72);
+    assert_eq!(smooth_bins, 72, "the smooth ring has gaps");
+    assert!(
+        smooth < edges,
+        "smooth {smooth:.3} px vs edges {edges:.3} px"
+    );
 }

@@ -69,10 +69,15 @@ fn vs_main(@builtin(vertex_index) vertex: u32, @builtin(instance_index) instance
     let sides = array<f32, 6>(0.0, 0.0, 1.0, 0.0, 1.0, 1.0);
     let end = ends[vertex];
     let side = sides[vertex];
-    let a = frame.view_proj * vec4<f32>(s.a.xyz, 1.0);
-    let b = frame.view_proj * vec4<f32>(s.b.xyz, 1.0);
+    // Smooth contours are lifted toward the eye along the view ray (same place on screen) so the
+    // front faces they run behind do not hide them; edge strokes have no lift.
+    let lift = s.normal_a.w;
+    let world_a = s.a.xyz + normalize(frame.eye.xyz - s.a.xyz) * lift;
+    let world_b = s.b.xyz + normalize(frame.eye.xyz - s.b.xyz) * lift;
+    let a = frame.view_proj * vec4<f32>(world_a, 1.0);
+    let b = frame.view_proj * vec4<f32>(world_b, 1.0);
     let here = select(a, b, end == 1u);
-    let world = select(s.a.xyz, s.b.xyz, end == 1u);
+    let world = select(world_a, world_b, end == 1u);
     let normal = select(s.normal_a.xyz, s.normal_b.xyz, end == 1u);
 
     let dir = normalize(to_pixels(b) - to_pixels(a) + vec2<f32>(1e-6, 0.0));

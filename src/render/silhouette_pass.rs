@@ -19,7 +19,7 @@ use super::view::View;
 use crate::scene::assets::Image;
 use crate::scene::edges::EdgeMesh;
 use crate::scene::mesh::MeshData;
-use crate::scene::{Silhouettes, srgb_to_linear};
+use crate::scene::{SilhouetteMethod, Silhouettes, srgb_to_linear};
 use crate::shader::passes::{PassId, Stage};
 use crate::shader::{Library, compile};
 
@@ -389,7 +389,12 @@ impl SilhouettePass {
                 model: o.model.to_cols_array_2d(),
                 normal_matrix: o.model.inverse().transpose().to_cols_array_2d(),
                 eye_object: eye_object.extend(1.0).to_array(),
-                params: [cos_crease, self.settings.creases as u32 as f32, 0.0, 0.0],
+                params: [
+                    cos_crease,
+                    self.settings.creases as u32 as f32,
+                    (self.settings.method == SilhouetteMethod::Smooth) as u32 as f32,
+                    0.0,
+                ],
             };
             if visible.get(i).copied().unwrap_or(false) {
                 gpu.queue

@@ -360,6 +360,10 @@ pub struct Silhouettes {
     /// Drawn in the final view (the `silhouettes` views always draw them).
     #[serde(default)]
     pub enabled: bool,
+    /// Where silhouette strokes run: along the mesh's edges between front and back faces, or
+    /// along the smooth contour (the zero of n·v interpolated from the vertex normals).
+    #[serde(default)]
+    pub method: SilhouetteMethod,
     #[serde(
         default = "default_stroke_width",
         deserialize_with = "numbers::non_negative"
@@ -397,6 +401,19 @@ pub struct Silhouettes {
     pub wobble_scale_px: f32,
 }
 
+/// How silhouettes are found.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum SilhouetteMethod {
+    /// Mesh edges between a front and a back face: exact for the polygons, jagged on coarse
+    /// meshes (the contour zigzags between rings of vertices).
+    #[default]
+    Edges,
+    /// The reference's smooth silhouette: in each triangle where n·v (from the vertex normals)
+    /// changes sign, the segment between the two edges' zero crossings,
+    /// y = (α_a·b − α_b·a) / (α_a − α_b): a curve as smooth as the normals.
+    Smooth,
+}
+
 fn default_texture_length() -> f32 {
     16.0
 }
@@ -421,6 +438,7 @@ impl Default for Silhouettes {
     fn default() -> Self {
         Silhouettes {
             enabled: false,
+            method: SilhouetteMethod::default(),
             width_px: default_stroke_width(),
             crease_deg: default_crease(),
             creases: true,
