@@ -38,6 +38,7 @@ pub const BUILTIN_FILES: &[(&str, &[u8])] = builtin_files![
     "shaders/common/frame.wgsl",
     "shaders/common/fullscreen.wgsl",
     "shaders/common/post.wgsl",
+    "shaders/common/scene.wgsl",
     "shaders/post/edges.wgsl",
     "shaders/post/edges_box.wgsl",
     "shaders/post/mask_multiply.wgsl",

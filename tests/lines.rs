@@ -11,27 +11,14 @@
 
 mod common;
 
-use std::path::PathBuf;
-
-use common::{assert_golden, gpu};
+use common::{assert_golden, fresh_renderer, render_frame, test_scene};
 use image::RgbaImage;
 use toonbox::changes::Changes;
 use toonbox::document::{Document, SceneSource};
-use toonbox::render::{Background, Renderer, View};
+use toonbox::render::View;
 use toonbox::scene::{Outline, OutlineSpace, ParamValue, PostPass, WidthChannel};
 
 const SIZE: (u32, u32) = (320, 192);
-
-fn open(file: &str) -> Document {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("scenes/tests")
-        .join(file);
-    Document::open(&SceneSource {
-        scene: Some(path),
-        ..Default::default()
-    })
-    .unwrap_or_else(|e| panic!("{file}: {e}"))
-}
 
 /// Renders `camera` (by name) of `doc` with every material's outline set by `outline`.
 fn render(doc: &mut Document, camera: &str, view: View, outline: Option<Outline>) -> RgbaImage {
@@ -42,16 +29,7 @@ fn render(doc: &mut Document, camera: &str, view: View, outline: Option<Outline>
         scene.post.clear();
         true
     });
-    let mut renderer = Renderer::new(gpu(), doc.inputs(), SIZE.0, SIZE.1);
-    assert!(
-        renderer.diagnostics().is_empty(),
-        "{:?}",
-        renderer.diagnostics()
-    );
-    renderer.settings.view = view;
-    renderer.settings.background = Some(Background::Color([0.0; 3]));
-    let camera = doc.scene().camera(Some(camera)).unwrap().clone();
-    renderer.render_rgba(&camera).expect("render")
+    render_frame(doc, SIZE, Some(camera), view, [0.0; 3])
 }
 
 fn is_outline(p: &image::Rgba<u8>) -> bool {
@@ -100,7 +78,7 @@ fn screen(width: f32) -> Outline {
 
 #[test]
 fn a_screen_space_hull_is_as_wide_as_asked_all_around_the_sphere() {
-    let mut doc = open("hull_sphere.ron");
+    let mut doc = test_scene("hull_sphere.ron");
     for width in [2.0, 8.0] {
         let image = render(&mut doc, "near", View::Final, Some(screen(width)));
         if width == 8.0 {
@@ -122,7 +100,7 @@ fn a_screen_space_hull_is_as_wide_as_asked_all_around_the_sphere() {
 
 #[test]
 fn a_world_space_hull_halves_in_pixels_when_the_distance_doubles() {
-    let mut doc = open("hull_sphere.ron");
+    let mut doc = test_scene("hull_sphere.ron");
     let world = Outline {
         width: 0.16,
         color: [1.0, 0.0, 0.0],
@@ -160,7 +138,7 @@ fn a_world_space_hull_halves_in_pixels_when_the_distance_doubles() {
 
 #[test]
 fn the_width_falls_off_with_distance_between_near_and_far() {
-    let mut doc = open("hull_sphere.ron");
+    let mut doc = test_scene("hull_sphere.ron");
     // The sphere's silhouette is about 4 units from the near camera, 8.3 from the far one.
     let fading = Outline {
         near: 5.0,
@@ -258,7 +236,7 @@ fn wide_outline(width: f32) -> Vec<PostPass> {
 
 #[test]
 fn a_jump_flood_outline_is_as_wide_as_asked_all_around_the_sphere() {
-    let mut doc = open("hull_sphere.ron");
+    let mut doc = test_scene("hull_sphere.ron");
     for width in [8.0, 64.0] {
         doc.edit(Changes::default(), |scene| {
             scene.post = wide_outline(width);
@@ -267,13 +245,7 @@ fn a_jump_flood_outline_is_as_wide_as_asked_all_around_the_sphere() {
             }
             true
         });
-        let mut renderer = Renderer::new(gpu(), doc.inputs(), SIZE.0, SIZE.1);
-        assert!(
-            renderer.diagnostics().is_empty(),
-            "{:?}",
-            renderer.diagnostics()
-        );
-        renderer.settings.background = Some(Background::Color([0.0; 3]));
+        let mut renderer = fresh_renderer(&doc, SIZE, [0.0; 3]);
         let camera = doc.scene().camera(Some("distant")).unwrap().clone();
         let image = renderer.render_rgba(&camera).expect("render");
         if width == 64.0 {
@@ -330,16 +302,8 @@ fn third(x: u32) -> usize {
 
 #[test]
 fn edge_lines_take_the_colour_of_the_material_they_outline() {
-    let doc = open("line_colours.ron");
-    let mut renderer = Renderer::new(gpu(), doc.inputs(), SIZE.0, SIZE.1);
-    assert!(
-        renderer.diagnostics().is_empty(),
-        "{:?}",
-        renderer.diagnostics()
-    );
-    renderer.settings.background = Some(Background::Color([0.0; 3]));
-    let camera = doc.scene().camera(None).unwrap().clone();
-    let image = renderer.render_rgba(&camera).expect("render");
+    let doc = test_scene("line_colours.ron");
+    let image = render_frame(&doc, SIZE, None, View::Final, [0.0; 3]);
     assert_golden("line_colours", &image);
     // The materials' line colours are sRGB like every scene colour: brown (128, 64, 0), pale
     // blue (153, 204, 255); the pass's green (0, 1, 0).
@@ -378,20 +342,14 @@ fn edge_lines_take_the_colour_of_the_material_they_outline() {
 
 #[test]
 fn a_wide_outline_of_one_group_rings_only_its_objects() {
-    let mut doc = open("line_colours.ron");
+    let mut doc = test_scene("line_colours.ron");
     doc.edit(Changes::default(), |scene| {
         let mut pass = wide_outline(8.0).remove(0);
         pass.params.insert("group".into(), ParamValue::U32(1));
         scene.post = vec![pass];
         true
     });
-    let mut renderer = Renderer::new(gpu(), doc.inputs(), SIZE.0, SIZE.1);
-    assert!(
-        renderer.diagnostics().is_empty(),
-        "{:?}",
-        renderer.diagnostics()
-    );
-    renderer.settings.background = Some(Background::Color([0.0; 3]));
+    let mut renderer = fresh_renderer(&doc, SIZE, [0.0; 3]);
     let camera = doc.scene().camera(None).unwrap().clone();
     let image = renderer.render_rgba(&camera).expect("render");
     let mut ring = [0usize; 3];

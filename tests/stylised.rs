@@ -7,24 +7,17 @@
 mod common;
 
 use std::collections::BTreeMap;
-use std::path::PathBuf;
 
-use common::{assert_golden, gpu};
+use common::{assert_golden, render_frame, test_scene};
 use image::RgbaImage;
 use toonbox::changes::Changes;
-use toonbox::document::{Document, SceneSource};
-use toonbox::render::{Background, Renderer, View};
+use toonbox::render::View;
 use toonbox::scene::{HatchSpace, Hatching, PostPass};
 
 const SIZE: (u32, u32) = (320, 192);
 
 fn render(pass: Option<&str>) -> RgbaImage {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes/tests/tone_steps.ron");
-    let mut doc = Document::open(&SceneSource {
-        scene: Some(path),
-        ..Default::default()
-    })
-    .unwrap();
+    let mut doc = test_scene("tone_steps.ron");
     doc.edit(Changes::default(), |scene| {
         scene.post = pass
             .map(|p| PostPass {
@@ -36,16 +29,7 @@ fn render(pass: Option<&str>) -> RgbaImage {
             .collect();
         true
     });
-    let mut renderer = Renderer::new(gpu(), doc.inputs(), SIZE.0, SIZE.1);
-    assert!(
-        renderer.diagnostics().is_empty(),
-        "{:?}",
-        renderer.diagnostics()
-    );
-    renderer.settings.view = View::Final;
-    renderer.settings.background = Some(Background::Color([0.0; 3]));
-    let camera = doc.scene().camera(None).unwrap().clone();
-    renderer.render_rgba(&camera).unwrap()
+    render_frame(&doc, SIZE, None, View::Final, [0.0; 3])
 }
 
 /// Per tone of the plain frame (its red value, background excluded): the share of its pixels that
@@ -105,12 +89,7 @@ fn hatching_tone_falls_with_luminance() {
 
 /// The hatched sphere (`scenes/tests/hatched_sphere.ron`) on blue, hatched in `space` or not.
 fn hatched_sphere(space: Option<HatchSpace>) -> RgbaImage {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes/tests/hatched_sphere.ron");
-    let mut doc = Document::open(&SceneSource {
-        scene: Some(path),
-        ..Default::default()
-    })
-    .unwrap();
+    let mut doc = test_scene("hatched_sphere.ron");
     doc.edit(Changes::default(), |scene| {
         for m in scene.materials.values_mut() {
             m.hatching = space.map(|space| Hatching {
@@ -125,15 +104,7 @@ fn hatched_sphere(space: Option<HatchSpace>) -> RgbaImage {
         }
         true
     });
-    let mut renderer = Renderer::new(gpu(), doc.inputs(), SIZE.0, SIZE.1);
-    assert!(
-        renderer.diagnostics().is_empty(),
-        "{:?}",
-        renderer.diagnostics()
-    );
-    renderer.settings.background = Some(Background::Color([0.0, 0.0, 1.0]));
-    let camera = doc.scene().camera(None).unwrap().clone();
-    renderer.render_rgba(&camera).unwrap()
+    render_frame(&doc, SIZE, None, View::Final, [0.0, 0.0, 1.0])
 }
 
 /// The share of inked pixels in each tenth of the ramp coordinate (read back from the plain

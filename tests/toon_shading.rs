@@ -11,7 +11,7 @@ mod common;
 
 use std::path::PathBuf;
 
-use common::{assert_golden, gpu};
+use common::{assert_golden, gpu, test_scene};
 use glam::{Vec3, Vec4Swizzles};
 use image::RgbaImage;
 use toonbox::document::{Document, SceneSource};
@@ -20,17 +20,6 @@ use toonbox::scene::Camera;
 
 const SIZE: (u32, u32) = (320, 192);
 const TOLERANCE_PX: i32 = 2;
-
-fn open(file: &str) -> Document {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("scenes/tests")
-        .join(file);
-    Document::open(&SceneSource {
-        scene: Some(path),
-        ..Default::default()
-    })
-    .unwrap_or_else(|e| panic!("{file}: {e}"))
-}
 
 fn render(doc: &Document, camera: &Camera, view: View) -> RgbaImage {
     let mut renderer = Renderer::new(gpu(), doc.inputs(), SIZE.0, SIZE.1);
@@ -167,7 +156,7 @@ fn plane_truth(camera: &Camera, light: impl Fn(Vec3) -> Vec3) -> Vec<Truth> {
 
 #[test]
 fn directional_and_spot_shadows_lie_on_the_analytic_projection() {
-    let doc = open("shadow_sphere.ron");
+    let doc = test_scene("shadow_sphere.ron");
     let camera = doc.scene().camera(None).unwrap().clone();
     let image = render(&doc, &camera, View::Shadows);
     assert_golden("sphere_shadows", &image);
@@ -196,7 +185,7 @@ fn directional_and_spot_shadows_lie_on_the_analytic_projection() {
 
 #[test]
 fn a_shadowed_pixel_takes_the_first_band_of_the_ramp() {
-    let doc = open("shadow_sphere.ron");
+    let doc = test_scene("shadow_sphere.ron");
     let camera = doc.scene().camera(None).unwrap().clone();
     let image = render(&doc, &camera, View::Directional);
     let sun = doc.scene().lights.directional[0].direction.normalize();
@@ -244,7 +233,7 @@ fn a_shadowed_pixel_takes_the_first_band_of_the_ramp() {
 
 #[test]
 fn a_point_light_shadows_through_all_six_faces_of_its_cube_map() {
-    let doc = open("shadow_box.ron");
+    let doc = test_scene("shadow_box.ron");
     let light = doc.scene().lights.point[0].position;
     let balls: Vec<(Vec3, f32)> = (doc.scene().objects.iter())
         .filter(|o| o.name.starts_with("ball"))
@@ -315,7 +304,7 @@ fn a_point_light_shadows_through_all_six_faces_of_its_cube_map() {
 
 #[test]
 fn the_rim_starts_at_the_analytic_threshold_and_follows_its_mask() {
-    let doc = open("rim_spheres.ron");
+    let doc = test_scene("rim_spheres.ron");
     let camera = doc.scene().camera(None).unwrap().clone();
     let image = render(&doc, &camera, View::Rim);
     assert_golden("sphere_rims", &image);
@@ -372,7 +361,7 @@ fn the_rim_starts_at_the_analytic_threshold_and_follows_its_mask() {
 
 #[test]
 fn pcf_softens_the_shadow_edge_and_hard_maps_do_not() {
-    let mut doc = open("shadow_sphere.ron");
+    let mut doc = test_scene("shadow_sphere.ron");
     let camera = doc.scene().camera(None).unwrap().clone();
     // Pixels of the directional term strictly between shadowed and lit (the edge's penumbra).
     let between = |image: &RgbaImage| {
@@ -402,7 +391,7 @@ fn pcf_softens_the_shadow_edge_and_hard_maps_do_not() {
 
 #[test]
 fn a_2d_ramp_picks_its_row_by_depth() {
-    let doc = open("depth_ramp.ron");
+    let doc = test_scene("depth_ramp.ron");
     let camera = doc.scene().camera(None).unwrap().clone();
     let image = render(&doc, &camera, View::Directional);
     assert_golden("depth_ramp", &image);
@@ -601,13 +590,13 @@ fn a_specular_shift_grows_the_highlight() {
 
 #[test]
 fn an_object_that_casts_nothing_or_receives_nothing_has_no_shadow() {
-    let camera = open("shadow_sphere.ron")
+    let camera = test_scene("shadow_sphere.ron")
         .scene()
         .camera(None)
         .unwrap()
         .clone();
     let shadowed_floor = |edit: fn(&mut toonbox::scene::Object)| {
-        let mut doc = open("shadow_sphere.ron");
+        let mut doc = test_scene("shadow_sphere.ron");
         doc.edit(toonbox::changes::Changes::default(), |scene| {
             scene.objects.iter_mut().for_each(edit);
             true

@@ -5,31 +5,10 @@
 // the silhouette, where the normal lies in the screen plane). World space: `width` scene units
 // along the normal, so the line thins with distance. Between the outline's near and far distances
 // the width falls to `min_scale` of itself; a vertex colour channel scales it too.
-// Mirrors: src/render/hull_pass.rs, src/render/uniforms.rs (MaterialUniform, ObjectUniform).
+// Mirrors: src/render/hull_pass.rs.
 
 #import toonbox::frame::Frame
-
-struct Material {
-    albedo: vec4<f32>,
-    coeffs: vec4<f32>,
-    ramps: vec4<u32>,
-    shading: vec4<f32>,
-    rim: vec4<f32>,
-    rim_shape: vec4<f32>,
-    axes: array<vec4<f32>, 3>,
-    // rgb: outline colour (linear), w: width (pixels or scene units)
-    outline: vec4<f32>,
-    // x: space (0 screen, 1 world), y: near, z: far, w: min scale
-    outline_shape: vec4<f32>,
-    // The vertex-colour channel that scales the width (a 1 in one of rgb), or none (all 0)
-    outline_channel: vec4<f32>,
-};
-
-struct Object {
-    model: mat4x4<f32>,
-    normal_matrix: mat4x4<f32>,
-    flags: vec4<u32>,
-};
+#import toonbox::scene::{Material, Object}
 
 @group(0) @binding(0) var<uniform> frame: Frame;
 @group(1) @binding(0) var<uniform> material: Material;

@@ -6,6 +6,7 @@
 // ObjectUniform).
 
 #import toonbox::frame::Frame
+#import toonbox::scene::{Material, Object}
 
 
 struct DirLight { direction: vec4<f32>, color: vec4<f32> };
@@ -37,39 +38,6 @@ struct Shadows {
     point: array<vec4<u32>, 4>,
     spot: array<vec4<u32>, 4>,
     slices: array<ShadowSlice, 32>,
-};
-
-struct Material {
-    // rgb: linear albedo colour; w: 1 when an albedo texture multiplies it
-    albedo: vec4<f32>,
-    // ka, kd, ks, shininess n
-    coeffs: vec4<f32>,
-    // diffuse ramp row, specular ramp row, rim ramp row
-    ramps: vec4<u32>,
-    // shading shift, specular shift, feather, rim on (1) or off (0)
-    shading: vec4<f32>,
-    // rim colour (linear), rim power
-    rim: vec4<f32>,
-    // rim width, rim mask (0 none, 1 toward the light, 2 up)
-    rim_shape: vec4<f32>,
-    // Per ramp (diffuse, specular, rim): rows, second axis (0 none, 1 depth, 2 facing), near, far
-    axes: array<vec4<f32>, 3>,
-    // The inverted hull's (shaders/scene/hull.wgsl): colour and width; space, near, far,
-    // min scale; the vertex-colour channel that scales the width
-    outline: vec4<f32>,
-    outline_shape: vec4<f32>,
-    outline_channel: vec4<f32>,
-    // Hatching: tones (0 none), spacing (px or object units), stroke width (share of the spacing),
-    // ink; x of hatch_space: 0 screen, 1 object
-    hatching: vec4<f32>,
-    hatch_space: vec4<f32>,
-};
-
-struct Object {
-    model: mat4x4<f32>,
-    normal_matrix: mat4x4<f32>,
-    // x: normal mapping on for this object, y: object id, z: receives shadows
-    flags: vec4<u32>,
 };
 
 @group(0) @binding(0) var<uniform> frame: Frame;

@@ -12,6 +12,7 @@ use super::{median, time_gpu};
 use crate::cli::CliError;
 use crate::document::{Document, SceneSource};
 use crate::param::ParamValue;
+use crate::render::gpu_util::{color_pass, screen_pipeline};
 use crate::render::targets::COLOR_FORMAT;
 use crate::render::{Gpu, Renderer};
 use crate::scene::{Outline, PostPass};
@@ -83,31 +84,16 @@ impl BruteForce {
         let pipelines = (WIDTHS.iter())
             .map(|&w| {
                 let constants = [("WIDTH", w as f64)];
-                let options = wgpu::PipelineCompilationOptions {
-                    constants: &constants,
-                    ..Default::default()
-                };
-                let pipeline = gpu.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                    label: Some("bench::brute_force"),
-                    layout: Some(&pipeline_layout),
-                    vertex: wgpu::VertexState {
-                        module: &module,
-                        entry_point: Some("vs_main"),
-                        compilation_options: options.clone(),
-                        buffers: &[],
-                    },
-                    primitive: Default::default(),
-                    depth_stencil: None,
-                    multisample: Default::default(),
-                    fragment: Some(wgpu::FragmentState {
-                        module: &module,
-                        entry_point: Some("fs_main"),
-                        compilation_options: options,
-                        targets: &[Some(COLOR_FORMAT.into())],
-                    }),
-                    multiview_mask: None,
-                    cache: None,
-                });
+                let stages = (&module, &module, "fs_main");
+                let label = "bench::brute_force";
+                let pipeline = screen_pipeline(
+                    gpu,
+                    label,
+                    &pipeline_layout,
+                    stages,
+                    COLOR_FORMAT,
+                    &constants,
+                );
                 (w, pipeline)
             })
             .collect();
@@ -140,22 +126,8 @@ impl BruteForce {
         let Some((_, pipeline)) = self.pipelines.iter().find(|(w, _)| *w == width) else {
             return;
         };
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("bench::brute_force"),
-            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: &self.output,
-                depth_slice: None,
-                resolve_target: None,
-                ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
-                    store: wgpu::StoreOp::Store,
-                },
-            })],
-            depth_stencil_attachment: None,
-            timestamp_writes: None,
-            occlusion_query_set: None,
-            multiview_mask: None,
-        });
+        let (label, black) = ("bench::brute_force", wgpu::Color::BLACK);
+        let mut pass = color_pass(encoder, label, &self.output, black);
         pass.set_pipeline(pipeline);
         pass.set_bind_group(0, &self.group, &[]);
         pass.draw(0..3, 0..1);

@@ -20,7 +20,7 @@
 use std::collections::HashMap;
 
 use super::context::Gpu;
-use super::gpu_util::{shader_module, uniform};
+use super::gpu_util::{color_pass, screen_pipeline, shader_module, uniform};
 use super::renderer::PassError;
 use super::targets::{COLOR_FORMAT, Targets, frame_texture};
 use crate::shader::passes::PassId;
@@ -249,28 +249,9 @@ impl FloodPass {
                 bind_group_layouts: &[Some(layout)],
                 immediate_size: 0,
             });
-        let pipeline = |label, entry, format: wgpu::TextureFormat| {
-            gpu.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some(label),
-                layout: Some(&pipeline_layout),
-                vertex: wgpu::VertexState {
-                    module: &module,
-                    entry_point: Some("vs_main"),
-                    compilation_options: Default::default(),
-                    buffers: &[],
-                },
-                primitive: Default::default(),
-                depth_stencil: None,
-                multisample: Default::default(),
-                fragment: Some(wgpu::FragmentState {
-                    module: &module,
-                    entry_point: Some(entry),
-                    compilation_options: Default::default(),
-                    targets: &[Some(format.into())],
-                }),
-                multiview_mask: None,
-                cache: None,
-            })
+        let pipeline = |label, entry, format| {
+            let stages = (&module, &module, entry);
+            screen_pipeline(gpu, label, &pipeline_layout, stages, format, &[])
         };
         Ok(Pipelines {
             seed: pipeline("FloodPass::seed", "fs_seed", FLOOD_FORMAT),
@@ -333,22 +314,8 @@ impl FloodPass {
             }
         }
         for draw in &draws {
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("FloodPass::pass"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: &fields.views[draw.into],
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(NO_SEED),
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                depth_stencil_attachment: None,
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
+            let into = &fields.views[draw.into];
+            let mut pass = color_pass(encoder, "FloodPass::pass", into, NO_SEED);
             self.passes_drawn += 1;
             let Some(p) = &self.pipelines else {
                 continue;
@@ -373,22 +340,7 @@ impl FloodPass {
         let Some(group) = fields.groups.get(&(RESULT, HALF)) else {
             return;
         };
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("FloodPass::show"),
-            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: into,
-                depth_slice: None,
-                resolve_target: None,
-                ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
-                    store: wgpu::StoreOp::Store,
-                },
-            })],
-            depth_stencil_attachment: None,
-            timestamp_writes: None,
-            occlusion_query_set: None,
-            multiview_mask: None,
-        });
+        let mut pass = color_pass(encoder, "FloodPass::show", into, wgpu::Color::BLACK);
         pass.set_pipeline(&p.show);
         pass.set_bind_group(0, group, &[0]);
         pass.draw(0..3, 0..1);

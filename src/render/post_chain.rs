@@ -14,7 +14,9 @@ use std::collections::{BTreeMap, BTreeSet, HashMap};
 use super::context::Gpu;
 use super::flood_pass::FloodPass;
 use super::gpu_scene::GpuScene;
-use super::gpu_util::{bind_group_layouts, buffer, shader_module, upload_image};
+use super::gpu_util::{
+    bind_group_layouts, buffer, color_pass, screen_pipeline, shader_module, upload_image,
+};
 use super::targets::{COLOR_FORMAT, Targets, frame_texture};
 use super::timestamps::{GpuTimer, Span};
 use crate::diagnostic::{Diagnostic, Severity};
@@ -140,27 +142,16 @@ impl PostChain {
         let pipeline = gpu
             .scoped(|device| {
                 let module = shader_module(device, "PostChain::module", &shader);
-                gpu.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                    label: Some("PostChain::pipeline"),
-                    layout: Some(&self.pipeline_layout),
-                    vertex: wgpu::VertexState {
-                        module: &self.vertex,
-                        entry_point: Some("vs_main"),
-                        compilation_options: Default::default(),
-                        buffers: &[],
-                    },
-                    primitive: Default::default(),
-                    depth_stencil: None,
-                    multisample: Default::default(),
-                    fragment: Some(wgpu::FragmentState {
-                        module: &module,
-                        entry_point: Some("fs_main"),
-                        compilation_options: Default::default(),
-                        targets: &[Some(COLOR_FORMAT.into())],
-                    }),
-                    multiview_mask: None,
-                    cache: None,
-                })
+                let stages = (&self.vertex, &module, "fs_main");
+                let layout = &self.pipeline_layout;
+                screen_pipeline(
+                    gpu,
+                    "PostChain::pipeline",
+                    layout,
+                    stages,
+                    COLOR_FORMAT,
+                    &[],
+                )
             })
             .map_err(|e| {
                 vec![Diagnostic::file(
@@ -591,22 +582,8 @@ impl PostChain {
         let Some(built) = self.built.get(&node.shader) else {
             return;
         };
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("PostChain::pass"),
-            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: &self.outputs[output].1,
-                depth_slice: None,
-                resolve_target: None,
-                ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
-                    store: wgpu::StoreOp::Store,
-                },
-            })],
-            depth_stencil_attachment: None,
-            timestamp_writes: None,
-            occlusion_query_set: None,
-            multiview_mask: None,
-        });
+        let into = &self.outputs[output].1;
+        let mut pass = color_pass(encoder, "PostChain::pass", into, wgpu::Color::TRANSPARENT);
         pass.set_pipeline(&built.pipeline);
         pass.set_bind_group(0, &frame_group, &[]);
         pass.set_bind_group(1, &node.params_group, &[]);

@@ -3,7 +3,7 @@
 //! no view formats, so the sRGB target can't simply be viewed as linear); the benchmark uses the
 //! plain copy as its fullscreen floor.
 
-use super::gpu_util::{bind_group_layouts, shader_module};
+use super::gpu_util::{bind_group_layouts, color_pass, shader_module};
 use crate::shader::contract;
 
 pub struct PresentPass {
@@ -87,22 +87,7 @@ impl PresentPass {
         let Some((_, bind_group)) = &self.group else {
             unreachable!("set above")
         };
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("PresentPass::record"),
-            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: target,
-                depth_slice: None,
-                resolve_target: None,
-                ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
-                    store: wgpu::StoreOp::Store,
-                },
-            })],
-            depth_stencil_attachment: None,
-            timestamp_writes: None,
-            occlusion_query_set: None,
-            multiview_mask: None,
-        });
+        let mut pass = color_pass(encoder, "PresentPass::record", target, wgpu::Color::BLACK);
         pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, bind_group, &[]);
         pass.draw(0..3, 0..1);

@@ -1,6 +1,6 @@
 //! GPU-side uniform structs shared by the scene and sky passes.
-//! Mirror: `shaders/common/frame.wgsl` (`Frame`, imported by every pass) and
-//! `shaders/scene/toon.wgsl` (`Lights`, `Material`, `Object`). Every field is a vec4 or mat4, so the Rust and WGSL layouts
+//! Mirror: `shaders/common/frame.wgsl` (`Frame`, imported by every pass),
+//! `shaders/common/scene.wgsl` (`Material`, `Object`) and `shaders/scene/toon.wgsl` (`Lights`). Every field is a vec4 or mat4, so the Rust and WGSL layouts
 //! agree without padding rules; the size assertions catch drift.
 
 use bytemuck::{Pod, Zeroable};

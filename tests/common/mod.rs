@@ -14,7 +14,8 @@ use std::process::Command;
 use std::sync::OnceLock;
 
 use image::RgbaImage;
-use toonbox::render::Gpu;
+use toonbox::document::{Document, SceneSource};
+use toonbox::render::{Background, Gpu, Renderer, View};
 
 /// The one GPU context of this test binary. With no adapter the tests fail, loudly.
 pub fn gpu() -> &'static Gpu {
@@ -44,6 +45,43 @@ pub fn temp(group: &str, name: &str) -> PathBuf {
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     dir
+}
+
+/// A scene of `scenes/tests/`, opened as the CLI would open it.
+pub fn test_scene(file: &str) -> Document {
+    Document::open(&SceneSource {
+        scene: Some(root().join("scenes/tests").join(file)),
+        ..Default::default()
+    })
+    .unwrap_or_else(|e| panic!("{file}: {e}"))
+}
+
+/// A renderer for `doc` at `size` on a plain `background`; the scene must build without a
+/// diagnostic.
+pub fn fresh_renderer(doc: &Document, size: (u32, u32), background: [f32; 3]) -> Renderer {
+    let mut renderer = Renderer::new(gpu(), doc.inputs(), size.0, size.1);
+    assert!(
+        renderer.diagnostics().is_empty(),
+        "{:?}",
+        renderer.diagnostics()
+    );
+    renderer.settings.background = Some(Background::Color(background));
+    renderer
+}
+
+/// One frame of `doc` by a fresh renderer at `size`, from its camera `camera` (none: the first), in
+/// `view`, on a plain `background`; the scene must build without a diagnostic.
+pub fn render_frame(
+    doc: &Document,
+    size: (u32, u32),
+    camera: Option<&str>,
+    view: View,
+    background: [f32; 3],
+) -> RgbaImage {
+    let mut renderer = fresh_renderer(doc, size, background);
+    renderer.settings.view = view;
+    let camera = doc.scene().camera(camera).expect("the camera").clone();
+    renderer.render_rgba(&camera).expect("render")
 }
 
 fn root() -> PathBuf {
