@@ -13,6 +13,8 @@ use crate::cli::CliError;
 use crate::document::{Document, SceneSource};
 use crate::param::ParamValue;
 use crate::render::gpu_util::{color_pass, screen_pipeline};
+use crate::render::post_chain::Output;
+use crate::render::readback::read_rgba8;
 use crate::render::targets::COLOR_FORMAT;
 use crate::render::{Gpu, Renderer};
 use crate::scene::{Outline, PostPass};
@@ -53,6 +55,7 @@ fn fs_main(@builtin(position) clip: vec4<f32>) -> @location(0) vec4<f32> {
 struct BruteForce {
     pipelines: Vec<(u32, wgpu::RenderPipeline)>,
     group: wgpu::BindGroup,
+    texture: wgpu::Texture,
     output: wgpu::TextureView,
 }
 
@@ -106,18 +109,19 @@ impl BruteForce {
             }],
         });
         let t = &renderer.targets;
-        let usage = wgpu::TextureUsages::RENDER_ATTACHMENT;
-        let output = crate::render::targets::frame_texture(
+        let usage = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC;
+        let texture = crate::render::targets::frame_texture(
             gpu,
             "bench::brute_force_output",
             (t.width, t.height),
             COLOR_FORMAT,
             usage,
-        )
-        .create_view(&Default::default());
+        );
+        let output = texture.create_view(&Default::default());
         BruteForce {
             pipelines,
             group,
+            texture,
             output,
         }
     }
@@ -207,6 +211,19 @@ pub fn run_lines(size: (u32, u32), frames: usize) -> Result<String, CliError> {
     let jfa: Vec<(u32, u64, f64)> = (WIDTHS.iter().zip(passes).zip(samples))
         .map(|((&w, passes), times)| (w, passes, median(times)))
         .collect();
+    // What each JFA width drew (ring pixels of its output on white), to check the brute force
+    // against: the same ring, or its timings mean nothing.
+    let mut jfa_rings = Vec::new();
+    for node in 0..WIDTHS.len() {
+        let (post, targets, scene) = (&mut renderer.post, &renderer.targets, &renderer.scene);
+        gpu.submit_timed("bench::jfa_ring", |e| {
+            post.record_one(&gpu, e, targets, scene, node)
+        });
+        let output = post.output_texture(Output::Ping(0), targets);
+        let rgba = read_rgba8(&gpu, output).map_err(CliError::User)?;
+        // Half covered or more (the compose's edge ramp gives d = width half): blue ≤ 214.
+        jfa_rings.push(rgba.chunks_exact(4).filter(|p| p[2] < 215).count());
+    }
     let brute = BruteForce::new(&gpu, &renderer);
     let mut brute_ms = Vec::new();
     for &w in &WIDTHS {
@@ -217,24 +234,42 @@ pub fn run_lines(size: (u32, u32), frames: usize) -> Result<String, CliError> {
             _ => 0,
         };
         let ms = (runs > 0).then(|| time_long(&gpu, runs, |e| brute.record(e, w)));
-        brute_ms.push((w, ms));
+        let ring = match ms {
+            Some(_) => {
+                let rgba = read_rgba8(&gpu, &brute.texture).map_err(CliError::User)?;
+                Some(rgba.chunks_exact(4).filter(|p| p[0] > 128).count())
+            }
+            None => None,
+        };
+        brute_ms.push((w, ms.zip(ring)));
     }
     if let Some(e) = gpu.error_summary() {
         return Err(CliError::User(format!("{e}; timings are not valid")));
     }
-    Ok(report(
-        size, frames, &gpu, scene_ms, hull_ms, &jfa, &brute_ms,
-    ))
+    let rings = Rings {
+        jfa: jfa_rings,
+        brute: brute_ms.iter().map(|(_, b)| b.map(|b| b.1)).collect(),
+    };
+    let brute_ms: Vec<(u32, Option<f64>)> =
+        brute_ms.iter().map(|(w, b)| (*w, b.map(|b| b.0))).collect();
+    let stages = (scene_ms, hull_ms);
+    Ok(report(size, frames, &gpu, stages, &jfa, &brute_ms, &rings))
+}
+
+/// Ring pixels each method drew, per width (none: not run).
+struct Rings {
+    jfa: Vec<usize>,
+    brute: Vec<Option<usize>>,
 }
 
 fn report(
     size: (u32, u32),
     frames: usize,
     gpu: &Gpu,
-    scene_ms: f64,
-    hull_ms: f64,
+    (scene_ms, hull_ms): (f64, f64),
     jfa: &[(u32, u64, f64)],
     brute: &[(u32, Option<f64>)],
+    rings: &Rings,
 ) -> String {
     let mut out = String::new();
     let _ = writeln!(
@@ -245,15 +280,20 @@ fn report(
     let _ = writeln!(out, "adapter: {} ({:?})\n", gpu.info.name, gpu.info.backend);
     let _ = writeln!(
         out,
-        "| width | JFA passes (flood + compose) | JFA ms | brute-force ms | brute ÷ JFA |"
+        "| width | JFA passes (flood + compose) | JFA ms | brute-force ms | brute ÷ JFA | ring px (JFA / brute) |"
     );
-    let _ = writeln!(out, "|---:|---:|---:|---:|---:|");
-    for ((w, steps, ms), (_, b)) in jfa.iter().zip(brute) {
+    let _ = writeln!(out, "|---:|---:|---:|---:|---:|---:|");
+    for (i, ((w, steps, ms), (_, b))) in jfa.iter().zip(brute).enumerate() {
         let (b, ratio) = match b {
             Some(b) => (format!("{b:.1}"), format!("{:.1}×", b / ms.max(1e-6))),
             None => ("not run (use --frames 100)".into(), "—".into()),
         };
-        let _ = writeln!(out, "| {w} px | {steps} | {ms:.2} | {b} | {ratio} |");
+        let brute_ring = rings.brute[i].map_or("—".into(), |r| r.to_string());
+        let ring = format!("{} / {brute_ring}", rings.jfa[i]);
+        let _ = writeln!(
+            out,
+            "| {w} px | {steps} | {ms:.2} | {b} | {ratio} | {ring} |"
+        );
     }
     let jfa_at = |w: u32| jfa.iter().find(|j| j.0 == w).map_or(0.0, |j| j.2);
     let brute_at = |w: u32| brute.iter().find(|b| b.0 == w).and_then(|b| b.1);
