@@ -14,6 +14,7 @@ pub mod code_editor;
 pub mod dialogs;
 mod export;
 pub mod interactive;
+mod lines_panel;
 mod orbit;
 mod overlay;
 mod persisted;

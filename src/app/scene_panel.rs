@@ -1,8 +1,8 @@
 //! The scene panels: lights (add, remove and edit every type, their shadow maps, and the global
-//! shadows toggle), materials (ramp, normal mapping, ka/kd/ks/n, band shifts, feather, rim,
-//! inverted-hull outline, hatching, own edge line), objects (visibility, cast and receive
-//! shadows, outline group) and frame statistics (fps, a plot of frame time per stage, drawn and
-//! culled counts). Returns whether the scene changed.
+//! shadows toggle), materials (ramp, normal mapping, ka/kd/ks/n, band shifts, feather, rim, and
+//! the line options of `lines_panel`), objects (visibility, cast and receive shadows, outline
+//! group), the geometry silhouettes, and frame statistics (fps, a plot of frame time per stage,
+//! drawn and culled counts). Returns whether the scene changed.
 
 use std::collections::VecDeque;
 
@@ -10,12 +10,9 @@ use eframe::egui;
 use glam::Vec3;
 
 use super::interactive::InteractiveScale;
+use super::lines_panel;
 use crate::render::{FrameStats, StageTimes};
-use crate::scene::shading::HATCH_TONES;
-use crate::scene::{
-    Attenuation, Directional, HatchSpace, Hatching, Line, Outline, OutlineSpace, Point, Rim,
-    RimMask, Scene, ShadowMap, Spot, WidthChannel,
-};
+use crate::scene::{Attenuation, Directional, Point, Rim, RimMask, Scene, ShadowMap, Spot};
 
 fn vec3(ui: &mut egui::Ui, label: &str, v: &mut Vec3) -> bool {
     ui.horizontal(|ui| {
@@ -32,7 +29,7 @@ fn vec3(ui: &mut egui::Ui, label: &str, v: &mut Vec3) -> bool {
     .inner
 }
 
-fn number(
+pub(super) fn number(
     ui: &mut egui::Ui,
     label: &str,
     v: &mut f32,
@@ -216,9 +213,9 @@ fn materials(ui: &mut egui::Ui, scene: &mut Scene) -> bool {
                     | number(ui, "specular shift", &mut m.specular_shift, -1.0..=1.0)
                     | number(ui, "feather", &mut m.feather, 0.0..=1.0);
                 changed |= rim(ui, name, &mut m.rim, &ramps);
-                changed |= outline(ui, name, &mut m.outline);
-                changed |= hatching(ui, name, &mut m.hatching);
-                changed |= line(ui, name, &mut m.line);
+                changed |= lines_panel::outline(ui, name, &mut m.outline);
+                changed |= lines_panel::hatching(ui, name, &mut m.hatching);
+                changed |= lines_panel::line(ui, name, &mut m.line);
             });
     }
     changed
@@ -264,102 +261,6 @@ fn rim(ui: &mut egui::Ui, material: &str, rim: &mut Option<Rim>, ramps: &[String
             changed |= ui.selectable_value(&mut r.mask, mask, label).changed();
         }
     });
-    changed
-}
-
-/// A material's inverted-hull outline: on or off, its colour, width and space, the distances it
-/// thins between, and the vertex-colour channel that scales it.
-fn outline(ui: &mut egui::Ui, material: &str, outline: &mut Option<Outline>) -> bool {
-    let mut on = outline.is_some();
-    let mut changed =
-        (ui.checkbox(&mut on, format!("outline (inverted hull) on {material}"))).changed();
-    if on != outline.is_some() {
-        *outline = on.then(Outline::default);
-    }
-    let Some(o) = outline else { return changed };
-    changed |= ui.color_edit_button_rgb(&mut o.color).changed();
-    ui.horizontal(|ui| {
-        ui.label("outline width in");
-        for (space, label) in [
-            (OutlineSpace::Screen, "pixels"),
-            (OutlineSpace::World, "scene units"),
-        ] {
-            changed |= ui.selectable_value(&mut o.space, space, label).changed();
-        }
-    });
-    let widest = match o.space {
-        OutlineSpace::Screen => 32.0,
-        OutlineSpace::World => 1.0,
-    };
-    changed |= number(ui, "outline width", &mut o.width, 0.0..=widest)
-        | number(ui, "thins from", &mut o.near, 0.0..=1000.0)
-        | number(ui, "to (far)", &mut o.far, 0.0..=2000.0)
-        | number(ui, "thinnest scale", &mut o.min_scale, 0.0..=1.0);
-    ui.horizontal(|ui| {
-        ui.label("width × vertex colour");
-        for (channel, label) in [
-            (WidthChannel::Red, "red"),
-            (WidthChannel::Green, "green"),
-            (WidthChannel::Blue, "blue"),
-            (WidthChannel::Off, "off"),
-        ] {
-            changed |= ui
-                .selectable_value(&mut o.width_channel, channel, label)
-                .changed();
-        }
-    });
-    changed
-}
-
-/// A material's own line in the edge detector: on or off, its colour and width.
-fn line(ui: &mut egui::Ui, material: &str, line: &mut Option<Line>) -> bool {
-    let mut on = line.is_some();
-    let label = format!("own edge-line colour on {material}");
-    let mut changed = ui.checkbox(&mut on, label).changed();
-    if on != line.is_some() {
-        *line = on.then(Line::default);
-    }
-    if let Some(l) = line {
-        changed |= ui.color_edit_button_rgb(&mut l.color).changed()
-            | number(ui, "edge-line width (px)", &mut l.width, 0.0..=8.0);
-    }
-    changed
-}
-
-/// A material's hatching: on or off, its tones, spacing, stroke width, ink and space.
-fn hatching(ui: &mut egui::Ui, material: &str, hatching: &mut Option<Hatching>) -> bool {
-    let mut on = hatching.is_some();
-    let mut changed = ui
-        .checkbox(&mut on, format!("hatching on {material}"))
-        .changed();
-    if on != hatching.is_some() {
-        *hatching = on.then(Hatching::default);
-    }
-    let Some(h) = hatching else { return changed };
-    ui.horizontal(|ui| {
-        ui.label("hatching tones");
-        for tones in HATCH_TONES {
-            changed |= ui
-                .selectable_value(&mut h.tones, tones, tones.to_string())
-                .changed();
-        }
-    });
-    ui.horizontal(|ui| {
-        ui.label("strokes on the");
-        for (space, label) in [
-            (HatchSpace::Screen, "screen (px)"),
-            (HatchSpace::Object, "object (units)"),
-        ] {
-            changed |= ui.selectable_value(&mut h.space, space, label).changed();
-        }
-    });
-    let widest = match h.space {
-        HatchSpace::Screen => 32.0,
-        HatchSpace::Object => 1.0,
-    };
-    changed |= number(ui, "stroke spacing", &mut h.spacing, 0.0..=widest)
-        | number(ui, "stroke width (share)", &mut h.width, 0.0..=1.0)
-        | number(ui, "ink", &mut h.ink, 0.0..=1.0);
     changed
 }
 
@@ -507,5 +408,8 @@ pub fn show(ui: &mut egui::Ui, scene: &mut Scene, frame: FramePanel<'_>) -> bool
         .show(ui, |ui| changed |= lights(ui, scene, frame.shadows));
     egui::CollapsingHeader::new("Materials").show(ui, |ui| changed |= materials(ui, scene));
     egui::CollapsingHeader::new("Objects").show(ui, |ui| changed |= objects(ui, scene));
+    egui::CollapsingHeader::new("Silhouettes").show(ui, |ui| {
+        changed |= lines_panel::silhouettes(ui, &mut scene.silhouettes)
+    });
     changed
 }
