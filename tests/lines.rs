@@ -2,8 +2,9 @@
 //! - the inverted hull in Screen space is `width` pixels wide all around (±1 px), and in World
 //!   space its width in pixels halves when the camera's distance doubles;
 //! - a vertex-colour channel scales the hull's width;
-//! - the jump-flood wide outline is `width` pixels wide all around (±1 px) for 8 and 64, and its
-//!   flood takes log2(width) steps;
+//! - the jump-flood wide outline is `width` pixels wide all around (±1 px) for 8 and 64, within a
+//!   pixel of the exact dilation everywhere, its flood takes log2(width) steps, and the compute and
+//!   fragment floods draw the same frame;
 //! - the edge detector draws each object's lines in its material's colour;
 //! - a wide outline of one outline group rings only that group's objects;
 //! - goldens of the hull, the wide outline, the per-material lines, and the `hull` and `jfa`
@@ -256,6 +257,19 @@ fn a_jump_flood_outline_is_as_wide_as_asked_all_around_the_sphere() {
         let passes = renderer.post.flood.passes_drawn;
         let expected = if width == 8.0 { 5 } else { 11 };
         assert_eq!(passes, expected, "flood passes for {width} px");
+        // Both software adapters flood with compute dispatches; the fragment passes (what an
+        // adapter without compute runs) give the very same frame.
+        assert!(
+            renderer.post.flood.has_compute(),
+            "no compute flood on this adapter"
+        );
+        renderer.post.flood.use_compute = false;
+        renderer.invalidate();
+        let by_fragments = renderer.render_rgba(&camera).expect("render");
+        assert!(
+            by_fragments == image,
+            "{width} px: the fragment flood differs from compute"
+        );
         // Against the exact dilation: every ring pixel is within width + 1 px of the disc, and
         // every pixel within width − 1 px of it is ring (or disc).
         let disc: Vec<(f32, f32)> = (image.enumerate_pixels())

@@ -18,7 +18,8 @@
 @group(0) @binding(5) var scene_id: texture_2d<u32>;
 // Linear filtering, clamp to edge.
 @group(0) @binding(6) var post_sampler: sampler;
-// The jump-flood field: each pixel's nearest seed pixel (x, y), or NO_SEED. A pass that reads it
+// The jump-flood field: each pixel's nearest seed pixel, packed x | y << 16 (x = NO_SEED: none; read
+// it with `load_flood`). A pass that reads it
 // has it flooded, before it runs, from the objects of its `group` parameter (0: every object) as
 // far as its `width` + `softness` parameters (in pixels) reach.
 @group(0) @binding(7) var scene_flood: texture_2d<u32>;
@@ -73,7 +74,8 @@ fn linear_depth(p: vec2<f32>) -> f32 {
 // The nearest seed pixel's centre to `p` and the distance to it (in pixels); a distance of
 // 1e9 where no seed was found within the flood's reach.
 fn load_flood(p: vec2<f32>) -> vec3<f32> {
-    let seed = textureLoad(scene_flood, clamp_pixel(p), 0).xy;
+    let packed = textureLoad(scene_flood, clamp_pixel(p), 0).x;
+    let seed = vec2<u32>(packed & 0xffffu, packed >> 16u);
     let centre = vec2<f32>(seed) + 0.5;
     let found = seed.x != NO_SEED;
     return vec3<f32>(centre, select(1e9, distance(centre, floor(p) + 0.5), found));

@@ -187,7 +187,9 @@ pub fn run_lines(size: (u32, u32), frames: usize) -> Result<String, CliError> {
     // The widths take turns, frame after frame, so a slow spell of the machine slows them all
     // alike and their ratios hold; the first two rounds warm up.
     let mut passes = Vec::new();
-    let mut samples = vec![Vec::new(); WIDTHS.len()];
+    // Per width: the flood by compute dispatches (where the adapter has them), by fragment passes.
+    let mut samples = vec![[Vec::new(), Vec::new()]; WIDTHS.len()];
+    let compute = renderer.post.flood.has_compute();
     {
         let (post, targets, scene) = (&mut renderer.post, &renderer.targets, &renderer.scene);
         for node in 0..WIDTHS.len() {
@@ -199,17 +201,27 @@ pub fn run_lines(size: (u32, u32), frames: usize) -> Result<String, CliError> {
         }
         for round in 0..frames + 2 {
             for (node, times) in samples.iter_mut().enumerate() {
-                let ms = gpu.submit_timed("bench::jfa", |e| {
-                    post.record_one(&gpu, e, targets, scene, node)
-                });
-                if round >= 2 {
-                    times.push(std::time::Duration::from_secs_f64(ms / 1e3));
+                for (mode, by_compute) in [(0, true), (1, false)] {
+                    post.flood.use_compute = by_compute && compute;
+                    let ms = gpu.submit_timed("bench::jfa", |e| {
+                        post.record_one(&gpu, e, targets, scene, node)
+                    });
+                    if round >= 2 {
+                        times[mode].push(std::time::Duration::from_secs_f64(ms / 1e3));
+                    }
                 }
             }
         }
+        post.flood.use_compute = compute;
     }
-    let jfa: Vec<(u32, u64, f64)> = (WIDTHS.iter().zip(passes).zip(samples))
-        .map(|((&w, passes), times)| (w, passes, median(times)))
+    let jfa: Vec<Jfa> = (WIDTHS.iter().zip(passes).zip(samples))
+        .map(|((&width, passes), [by_compute, by_fragments])| Jfa {
+            width,
+            passes,
+            ms: median(by_compute),
+            fragments_ms: median(by_fragments),
+            by_compute: compute,
+        })
         .collect();
     // What each JFA width drew (ring pixels of its output on white), to check the brute force
     // against: the same ring, or its timings mean nothing.
@@ -256,6 +268,17 @@ pub fn run_lines(size: (u32, u32), frames: usize) -> Result<String, CliError> {
     Ok(report(size, frames, &gpu, stages, &jfa, &brute_ms, &rings))
 }
 
+/// One width's flood: its passes (with the compose) and median times by the default path (compute
+/// where the adapter has it) and by fragment passes.
+struct Jfa {
+    width: u32,
+    passes: u64,
+    ms: f64,
+    fragments_ms: f64,
+    /// The default path is compute dispatches.
+    by_compute: bool,
+}
+
 /// Ring pixels each method drew, per width (none: not run).
 struct Rings {
     jfa: Vec<usize>,
@@ -267,7 +290,7 @@ fn report(
     frames: usize,
     gpu: &Gpu,
     (scene_ms, hull_ms): (f64, f64),
-    jfa: &[(u32, u64, f64)],
+    jfa: &[Jfa],
     brute: &[(u32, Option<f64>)],
     rings: &Rings,
 ) -> String {
@@ -280,10 +303,11 @@ fn report(
     let _ = writeln!(out, "adapter: {} ({:?})\n", gpu.info.name, gpu.info.backend);
     let _ = writeln!(
         out,
-        "| width | JFA passes (flood + compose) | JFA ms | brute-force ms | brute ÷ JFA | ring px (JFA / brute) |"
+        "| width | JFA passes (flood + compose) | JFA ms | JFA ms, fragment passes | brute-force ms | brute ÷ JFA | ring px (JFA / brute) |"
     );
-    let _ = writeln!(out, "|---:|---:|---:|---:|---:|---:|");
-    for (i, ((w, steps, ms), (_, b))) in jfa.iter().zip(brute).enumerate() {
+    let _ = writeln!(out, "|---:|---:|---:|---:|---:|---:|---:|");
+    for (i, (j, (_, b))) in jfa.iter().zip(brute).enumerate() {
+        let (w, steps, ms, fragments) = (j.width, j.passes, j.ms, j.fragments_ms);
         let (b, ratio) = match b {
             Some(b) => (format!("{b:.1}"), format!("{:.1}×", b / ms.max(1e-6))),
             None => ("not run (use --frames 100)".into(), "—".into()),
@@ -292,10 +316,15 @@ fn report(
         let ring = format!("{} / {brute_ring}", rings.jfa[i]);
         let _ = writeln!(
             out,
-            "| {w} px | {steps} | {ms:.2} | {b} | {ratio} | {ring} |"
+            "| {w} px | {steps} | {ms:.2} | {fragments:.2} | {b} | {ratio} | {ring} |"
         );
     }
-    let jfa_at = |w: u32| jfa.iter().find(|j| j.0 == w).map_or(0.0, |j| j.2);
+    let jfa_at = |w: u32| jfa.iter().find(|j| j.width == w).map_or(0.0, |j| j.ms);
+    let fragments_at = |w: u32| {
+        jfa.iter()
+            .find(|j| j.width == w)
+            .map_or(0.0, |j| j.fragments_ms)
+    };
     let brute_at = |w: u32| brute.iter().find(|b| b.0 == w).and_then(|b| b.1);
     let _ = writeln!(out, "\n| stage | median ms |\n|---|---:|");
     let _ = writeln!(out, "| scene pass | {scene_ms:.2} |");
@@ -305,10 +334,20 @@ fn report(
     );
     let verdict = |ok: bool| if ok { "met" } else { "MISSED" };
     let growth = jfa_at(256) / jfa_at(16).max(1e-6);
+    let path = if jfa.iter().all(|j| j.by_compute) {
+        "compute"
+    } else {
+        "fragment passes"
+    };
     let _ = writeln!(
         out,
-        "\ngoal: JFA 256 px ÷ JFA 16 px <= 1.6: {growth:.2}, {}",
+        "\ngoal: JFA 256 px ÷ JFA 16 px <= 1.6 ({path}): {growth:.2}, {}",
         verdict(growth <= 1.6)
+    );
+    let _ = writeln!(
+        out,
+        "  (by fragment passes: {:.2})",
+        fragments_at(256) / fragments_at(16).max(1e-6)
     );
     match brute_at(64) {
         Some(b) => {

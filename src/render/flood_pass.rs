@@ -13,7 +13,10 @@
 //! software rasteriser a full-resolution step costs as much as the compose itself, so this is
 //! what keeps a 256 px outline within 1.6× the cost of a 16 px one.
 //!
-//! Fields are `Rg16Uint` targets: two at full resolution used in turn, two at half. The plan
+//! Fields are `R32Uint` (a seed packed x | y << 16): two at full resolution used in turn, two at
+//! half. Where the adapter has compute shaders with storage textures each pass is a compute
+//! dispatch (no rasteriser set-up per pass), elsewhere a full-screen fragment pass; both run the
+//! same WGSL function per pixel and give the same field (`tests/lines.rs` compares them). The plan
 //! (`plan`) puts the seed where the last step lands in the first full field, so the chain's bind
 //! groups always read the same texture.
 
@@ -26,7 +29,7 @@ use super::targets::{COLOR_FORMAT, Targets, frame_texture};
 use crate::shader::passes::PassId;
 use crate::shader::{Library, compile};
 
-const FLOOD_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rg16Uint;
+const FLOOD_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
 /// Floods whose first offset is this many pixels or more run their offsets of 2 px and more at
 /// half resolution (shorter ones take at most four full-resolution steps anyway).
 pub const COARSE_FROM: i32 = 16;
@@ -38,10 +41,10 @@ const SEEDS: u64 = 32;
 /// Chain nodes past this many that read the flood share the last seed-group entry.
 pub const FLOOD_NODES: u64 = 32;
 const ENTRY_STRIDE: u64 = 256;
-/// What a field is cleared to: no seed anywhere (flood.wgsl's NO_SEED in both channels).
+/// What a field is cleared to: no seed anywhere (flood.wgsl's NO_SEED packed in both halves).
 const NO_SEED: wgpu::Color = wgpu::Color {
-    r: 65535.0,
-    g: 65535.0,
+    r: 4294967295.0,
+    g: 0.0,
     b: 0.0,
     a: 0.0,
 };
@@ -156,14 +159,27 @@ struct Pipelines {
     show: wgpu::RenderPipeline,
 }
 
-/// The four fields at one frame size, and the bind groups made so far (by source and coarse
-/// field) for the current id buffer and objects table.
+/// The compute versions of seed, down, step and up, and their layout (the fragment one plus the
+/// storage texture written).
+struct Compute {
+    layout: wgpu::BindGroupLayout,
+    seed: wgpu::ComputePipeline,
+    down: wgpu::ComputePipeline,
+    step: wgpu::ComputePipeline,
+    up: wgpu::ComputePipeline,
+}
+
+/// Which fields a pass's bind group reads (source, coarse) and, for a compute pass, writes.
+type GroupKey = (usize, usize, Option<usize>);
+
+/// The four fields at one frame size, and the bind groups made so far for the current id buffer
+/// and objects table.
 struct Fields {
     size: (u32, u32),
     generation: u64,
     views: [wgpu::TextureView; 4],
     objects: Option<wgpu::TextureView>,
-    groups: HashMap<(usize, usize), wgpu::BindGroup>,
+    groups: HashMap<GroupKey, wgpu::BindGroup>,
 }
 
 pub struct FloodPass {
@@ -172,6 +188,11 @@ pub struct FloodPass {
     /// says why).
     pipelines: Option<Pipelines>,
     pub refused: Option<PassError>,
+    /// None where the adapter has no compute with storage textures (or refused it).
+    compute: Option<Compute>,
+    /// Flood by compute dispatches when there are compute pipelines (on by default; the tests
+    /// and the benchmark switch it to compare).
+    pub use_compute: bool,
     uniform: wgpu::Buffer,
     fields: Option<Fields>,
     /// Passes drawn so far (what the tests count).
@@ -209,6 +230,9 @@ impl FloodPass {
             Ok(p) => (Some(p), None),
             Err(e) => (None, Some(e)),
         };
+        let compute = (device.limits().max_storage_textures_per_shader_stage >= 1)
+            .then(|| gpu.scoped(|_| Self::compute(gpu)).ok().flatten())
+            .flatten();
         let mut entries = vec![0u8; ((SEEDS + FLOOD_NODES) * ENTRY_STRIDE) as usize];
         for (first, scale) in [(FULL_STEPS, 1), (HALF_STEPS, 2)] {
             for i in 0..16 {
@@ -232,6 +256,8 @@ impl FloodPass {
             layout,
             pipelines,
             refused,
+            use_compute: compute.is_some(),
+            compute,
             uniform,
             fields: None,
             passes_drawn: 0,
@@ -262,10 +288,77 @@ impl FloodPass {
         })
     }
 
+    /// The compute pipelines, or none if the shader does not build.
+    fn compute(gpu: &Gpu) -> Option<Compute> {
+        let device = &gpu.device;
+        let shader = compile(&Library::default(), PassId::Flood.shader(), None).ok()?;
+        let module = shader_module(device, "FloodPass::compute_module", &shader);
+        let stage = wgpu::ShaderStages::COMPUTE;
+        let texture = |binding| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: stage,
+            ty: wgpu::BindingType::Texture {
+                sample_type: wgpu::TextureSampleType::Uint,
+                view_dimension: wgpu::TextureViewDimension::D2,
+                multisampled: false,
+            },
+            count: None,
+        };
+        let output = wgpu::BindGroupLayoutEntry {
+            binding: 5,
+            visibility: stage,
+            ty: wgpu::BindingType::StorageTexture {
+                access: wgpu::StorageTextureAccess::WriteOnly,
+                format: FLOOD_FORMAT,
+                view_dimension: wgpu::TextureViewDimension::D2,
+            },
+            count: None,
+        };
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("FloodPass::compute_layout"),
+            entries: &[
+                texture(0),
+                texture(1),
+                texture(2),
+                uniform(3, stage, true),
+                texture(4),
+                output,
+            ],
+        });
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("FloodPass::compute_pipeline_layout"),
+            bind_group_layouts: &[Some(&layout)],
+            immediate_size: 0,
+        });
+        let pipeline = |entry| {
+            gpu.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some("FloodPass::compute"),
+                layout: Some(&pipeline_layout),
+                module: &module,
+                entry_point: Some(entry),
+                compilation_options: Default::default(),
+                cache: None,
+            })
+        };
+        Some(Compute {
+            seed: pipeline("cs_seed"),
+            down: pipeline("cs_down"),
+            step: pipeline("cs_step"),
+            up: pipeline("cs_up"),
+            layout,
+        })
+    }
+
+    /// Whether this adapter floods with compute dispatches.
+    pub fn has_compute(&self) -> bool {
+        self.compute.is_some()
+    }
+
     /// The field the last flood left (what a chain node binds as `scene_flood`), made at the
     /// targets' size if it is not yet.
     pub fn result(&mut self, gpu: &Gpu, targets: &Targets) -> &wgpu::TextureView {
-        &ensure_fields(&mut self.fields, gpu, targets).views[RESULT]
+        let storage = self.compute.is_some();
+        &ensure_fields(&mut self.fields, gpu, targets, storage).views[RESULT]
     }
 
     /// Floods the seeds of outline `group` (0: every object) at least `reach` pixels out, into
@@ -300,18 +393,47 @@ impl FloodPass {
                 entry: 0,
             }],
         };
-        let fields = ensure_fields(&mut self.fields, gpu, targets);
+        let fields = ensure_fields(&mut self.fields, gpu, targets, self.compute.is_some());
+        let compute = self
+            .compute
+            .as_ref()
+            .filter(|_| self.use_compute && self.pipelines.is_some());
         if fields.objects.as_ref() != Some(objects) {
             fields.groups.clear();
             fields.objects = Some(objects.clone());
         }
+        let key = |d: &Draw| (d.source, d.coarse, compute.map(|_| d.into));
         for draw in &draws {
-            let key = (draw.source, draw.coarse);
-            if !fields.groups.contains_key(&key) {
-                let layout = (&self.layout, &self.uniform);
-                let group = bind_group(gpu, layout, targets, objects, &fields.views, key);
-                fields.groups.insert(key, group);
+            if !fields.groups.contains_key(&key(draw)) {
+                let layout = compute.map_or(&self.layout, |c| &c.layout);
+                let layout = (layout, &self.uniform);
+                let group = bind_group(gpu, layout, targets, objects, &fields.views, key(draw));
+                fields.groups.insert(key(draw), group);
             }
+        }
+        if let Some(c) = compute {
+            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("FloodPass::compute"),
+                timestamp_writes: None,
+            });
+            for draw in &draws {
+                pass.set_pipeline(match draw.kind {
+                    Kind::Seed => &c.seed,
+                    Kind::Down => &c.down,
+                    Kind::Up => &c.up,
+                    Kind::Step | Kind::Clear => &c.step,
+                });
+                let group = &fields.groups[&key(draw)];
+                pass.set_bind_group(0, group, &[(draw.entry * ENTRY_STRIDE) as u32]);
+                let size = fields.size;
+                let (w, h) = match draw.into >= HALF {
+                    true => (size.0.div_ceil(2), size.1.div_ceil(2)),
+                    false => size,
+                };
+                pass.dispatch_workgroups(w.div_ceil(8), h.div_ceil(8), 1);
+                self.passes_drawn += 1;
+            }
+            return;
         }
         for draw in &draws {
             let into = &fields.views[draw.into];
@@ -326,20 +448,33 @@ impl FloodPass {
                 Kind::Up => &p.up,
                 Kind::Step | Kind::Clear => &p.step,
             });
-            let group = &fields.groups[&(draw.source, draw.coarse)];
+            let group = &fields.groups[&key(draw)];
             pass.set_bind_group(0, group, &[(draw.entry * ENTRY_STRIDE) as u32]);
             pass.draw(0..3, 0..1);
         }
     }
 
     /// Draws the last flood's field as a picture into `into` (the `jfa` view).
-    pub fn record_show(&self, encoder: &mut wgpu::CommandEncoder, into: &wgpu::TextureView) {
-        let (Some(p), Some(fields)) = (&self.pipelines, &self.fields) else {
+    pub fn record_show(
+        &mut self,
+        gpu: &Gpu,
+        encoder: &mut wgpu::CommandEncoder,
+        targets: &Targets,
+        into: &wgpu::TextureView,
+    ) {
+        let (Some(p), Some(fields)) = (&self.pipelines, &mut self.fields) else {
             return;
         };
-        let Some(group) = fields.groups.get(&(RESULT, HALF)) else {
+        let Some(objects) = fields.objects.clone() else {
             return;
         };
+        let key = (RESULT, HALF, None);
+        if !fields.groups.contains_key(&key) {
+            let layout = (&self.layout, &self.uniform);
+            let group = bind_group(gpu, layout, targets, &objects, &fields.views, key);
+            fields.groups.insert(key, group);
+        }
+        let group = &fields.groups[&key];
         let mut pass = color_pass(encoder, "FloodPass::show", into, wgpu::Color::BLACK);
         pass.set_pipeline(&p.show);
         pass.set_bind_group(0, group, &[0]);
@@ -347,37 +482,39 @@ impl FloodPass {
     }
 }
 
-/// The bind group reading field `source` and half field `coarse` (never one being drawn
-/// into: `plan` keeps them apart).
+/// The bind group reading field `source` and half field `coarse` and, for a compute pass,
+/// writing `into` (never one it reads: `plan` keeps them apart).
 fn bind_group(
     gpu: &Gpu,
     (layout, uniform): (&wgpu::BindGroupLayout, &wgpu::Buffer),
     targets: &Targets,
     objects: &wgpu::TextureView,
     views: &[wgpu::TextureView; 4],
-    (source, coarse): (usize, usize),
+    (source, coarse, into): GroupKey,
 ) -> wgpu::BindGroup {
     let view = |binding, view| wgpu::BindGroupEntry {
         binding,
         resource: wgpu::BindingResource::TextureView(view),
     };
+    let mut entries = vec![
+        view(0, &targets.id_view),
+        view(1, objects),
+        view(2, &views[source]),
+        wgpu::BindGroupEntry {
+            binding: 3,
+            resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                buffer: uniform,
+                offset: 0,
+                size: wgpu::BufferSize::new(16),
+            }),
+        },
+        view(4, &views[coarse]),
+    ];
+    entries.extend(into.map(|i| view(5, &views[i])));
     gpu.create_bind_group(&wgpu::BindGroupDescriptor {
         label: Some("FloodPass::group"),
         layout,
-        entries: &[
-            view(0, &targets.id_view),
-            view(1, objects),
-            view(2, &views[source]),
-            wgpu::BindGroupEntry {
-                binding: 3,
-                resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
-                    buffer: uniform,
-                    offset: 0,
-                    size: wgpu::BufferSize::new(16),
-                }),
-            },
-            view(4, &views[coarse]),
-        ],
+        entries: &entries,
     })
 }
 
@@ -386,12 +523,17 @@ fn ensure_fields<'a>(
     fields: &'a mut Option<Fields>,
     gpu: &Gpu,
     targets: &Targets,
+    storage: bool,
 ) -> &'a mut Fields {
     let size = (targets.width, targets.height);
     let current =
         (fields.as_ref()).is_some_and(|f| f.size == size && f.generation == targets.generation);
     if !current {
-        let usage = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING;
+        let mut usage =
+            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING;
+        if storage {
+            usage |= wgpu::TextureUsages::STORAGE_BINDING;
+        }
         let half = (size.0.div_ceil(2), size.1.div_ceil(2));
         let view = |size| {
             frame_texture(gpu, "FloodPass::field", size, FLOOD_FORMAT, usage)

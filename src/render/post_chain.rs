@@ -462,7 +462,8 @@ impl PostChain {
             Some(node) => self.flood_for(gpu, encoder, targets, scene, node),
             None => (self.flood).record(gpu, encoder, targets, &scene.objects_table, 0, 0, 64.0),
         }
-        self.flood.record_show(encoder, &self.outputs[0].1);
+        let into = &self.outputs[0].1;
+        self.flood.record_show(gpu, encoder, targets, into);
         Output::Ping(0)
     }
 
