@@ -12,7 +12,7 @@ use super::{median, time_gpu};
 use crate::cli::CliError;
 use crate::document::{Document, SceneSource};
 use crate::param::ParamValue;
-use crate::render::gpu_util::{color_pass, screen_pipeline};
+use crate::render::gpu_util::{color_pass, screen_pipeline, uint_texture};
 use crate::render::post_chain::Output;
 use crate::render::readback::read_rgba8;
 use crate::render::targets::COLOR_FORMAT;
@@ -68,16 +68,7 @@ impl BruteForce {
         });
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("bench::brute_force"),
-            entries: &[wgpu::BindGroupLayoutEntry {
-                binding: 0,
-                visibility: wgpu::ShaderStages::FRAGMENT,
-                ty: wgpu::BindingType::Texture {
-                    sample_type: wgpu::TextureSampleType::Uint,
-                    view_dimension: wgpu::TextureViewDimension::D2,
-                    multisampled: false,
-                },
-                count: None,
-            }],
+            entries: &[uint_texture(0, wgpu::ShaderStages::FRAGMENT)],
         });
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("bench::brute_force"),

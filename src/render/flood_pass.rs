@@ -23,7 +23,7 @@
 use std::collections::HashMap;
 
 use super::context::Gpu;
-use super::gpu_util::{color_pass, screen_pipeline, shader_module, uniform};
+use super::gpu_util::{color_pass, screen_pipeline, shader_module, uint_texture, uniform};
 use super::renderer::PassError;
 use super::targets::{COLOR_FORMAT, Targets, frame_texture};
 use crate::shader::passes::PassId;
@@ -202,16 +202,7 @@ pub struct FloodPass {
 impl FloodPass {
     pub fn new(gpu: &Gpu) -> FloodPass {
         let device = &gpu.device;
-        let texture = |binding| wgpu::BindGroupLayoutEntry {
-            binding,
-            visibility: wgpu::ShaderStages::FRAGMENT,
-            ty: wgpu::BindingType::Texture {
-                sample_type: wgpu::TextureSampleType::Uint,
-                view_dimension: wgpu::TextureViewDimension::D2,
-                multisampled: false,
-            },
-            count: None,
-        };
+        let texture = |binding| uint_texture(binding, wgpu::ShaderStages::FRAGMENT);
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("FloodPass::layout"),
             entries: &[
@@ -294,16 +285,7 @@ impl FloodPass {
         let shader = compile(&Library::default(), PassId::Flood.shader(), None).ok()?;
         let module = shader_module(device, "FloodPass::compute_module", &shader);
         let stage = wgpu::ShaderStages::COMPUTE;
-        let texture = |binding| wgpu::BindGroupLayoutEntry {
-            binding,
-            visibility: stage,
-            ty: wgpu::BindingType::Texture {
-                sample_type: wgpu::TextureSampleType::Uint,
-                view_dimension: wgpu::TextureViewDimension::D2,
-                multisampled: false,
-            },
-            count: None,
-        };
+        let texture = |binding| uint_texture(binding, stage);
         let output = wgpu::BindGroupLayoutEntry {
             binding: 5,
             visibility: stage,

@@ -35,6 +35,24 @@ pub(crate) fn mesh_vertex_layout() -> wgpu::VertexBufferLayout<'static> {
     }
 }
 
+/// A layout entry for a 2D texture of unsigned integers read with `textureLoad` (ids, flood
+/// fields).
+pub(crate) fn uint_texture(
+    binding: u32,
+    visibility: wgpu::ShaderStages,
+) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility,
+        ty: wgpu::BindingType::Texture {
+            sample_type: wgpu::TextureSampleType::Uint,
+            view_dimension: wgpu::TextureViewDimension::D2,
+            multisampled: false,
+        },
+        count: None,
+    }
+}
+
 /// A uniform-buffer layout entry (dynamic: the offset is given at draw time).
 pub(crate) fn uniform(
     binding: u32,
