@@ -306,3 +306,42 @@ fn edge_adjacency_of_the_shared_models() {
         }
     }
 }
+
+#[test]
+fn vertex_colours_are_kept_per_vertex_and_partial_ones_are_refused_with_their_lines() {
+    let coloured =
+        "v 0 0 0 1 0 0\nv 1 0 0 0 1 0\nv 0 1 0 0 0 1\nv 1 1 0 0.5 0.5 0.5\nf 1 2 3\nf 2 4 3\n";
+    let loaded = load(coloured).unwrap();
+    let mesh = &loaded.mesh;
+    assert_eq!(mesh.colors.len(), mesh.vertices.len());
+    // Each vertex keeps its own line's colour.
+    for (v, c) in mesh.vertices.iter().zip(&mesh.colors) {
+        let expected = match v.position {
+            [0.0, 0.0, _] => [1.0, 0.0, 0.0],
+            [1.0, 0.0, _] => [0.0, 1.0, 0.0],
+            [0.0, 1.0, _] => [0.0, 0.0, 1.0],
+            _ => [0.5, 0.5, 0.5],
+        };
+        assert_eq!(*c, expected, "{v:?}");
+    }
+    assert!(
+        loaded.warnings.iter().all(|w| !w.contains("colour")),
+        "{:?}",
+        loaded.warnings
+    );
+    // Only some `v` lines with a colour: refused, naming the lines.
+    let partial = "v 0 0 0 1 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+    let message = load(partial).unwrap_err().to_string();
+    assert!(
+        message.contains("test.obj:2:") && message.contains("line 1's vertex has a colour"),
+        "{message}"
+    );
+    // Without colours: none.
+    assert!(
+        load("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+            .unwrap()
+            .mesh
+            .colors
+            .is_empty()
+    );
+}

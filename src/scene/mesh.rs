@@ -136,11 +136,6 @@ pub fn load_obj(
     let has_normals = corners.iter().all(|c| c.normal.is_some());
     let has_uvs = corners.iter().all(|c| c.uv.is_some());
     let has_colors = corners.iter().all(|c| c.color.is_some());
-    if !has_colors && corners.iter().any(|c| c.color.is_some()) {
-        loaded.warnings.push(format!(
-            "{path}: only some `v` lines have a colour (r g b after x y z); ignoring vertex colours"
-        ));
-    }
     let mut triangles: Vec<[Corner; 3]> = corners
         .chunks_exact(3)
         .map(|t| [t[0], t[1], t[2]])
@@ -199,8 +194,8 @@ fn collect_corners(models: &[tobj::Model]) -> Vec<Corner> {
     for model in models {
         let m = &model.mesh;
         let get3 = |v: &[f32], i: u32| Vec3::from_slice(&v[3 * i as usize..3 * i as usize + 3]);
-        // tobj keeps a colour per position when `v` lines have one; a file where only some do
-        // leaves the two lists out of step, and has no usable colours.
+        // tobj keeps a colour per position when `v` lines have one (the line scan refused files
+        // where only some do; the length check keeps indexing in range whatever tobj returns).
         let colored = !m.vertex_color.is_empty() && m.vertex_color.len() == m.positions.len();
         for (k, &i) in m.indices.iter().enumerate() {
             out.push(Corner {
@@ -435,12 +430,37 @@ fn scan_lines(text: &str, path: &str) -> Result<(), MeshError> {
         message,
     };
     let (mut nv, mut nt, mut nn) = (0i64, 0i64, 0i64);
+    // The first `v` line, and whether it has a colour.
+    let mut first_v: Option<(usize, bool)> = None;
     let mut faces = Vec::new();
     for (i, line) in text.lines().enumerate() {
         let line_no = i + 1;
         let mut words = line.split_whitespace();
         match words.next() {
             Some(kind @ ("v" | "vt" | "vn")) => {
+                let numbers = words.clone().count();
+                if kind == "v" {
+                    // Vertex colours (`v x y z r g b`) on every `v` line or none: tobj cannot
+                    // index colours that only some vertices have.
+                    let coloured = numbers >= 6;
+                    match first_v {
+                        None => first_v = Some((line_no, coloured)),
+                        Some((first, with)) if with != coloured => {
+                            let (has, lacks) = if coloured {
+                                (line_no, first)
+                            } else {
+                                (first, line_no)
+                            };
+                            return Err(at(
+                                line_no,
+                                format!(
+                                    "line {has}'s vertex has a colour (r g b after x y z) and line {lacks}'s has none: give every `v` line a colour, or none"
+                                ),
+                            ));
+                        }
+                        Some(_) => {}
+                    }
+                }
                 for w in words {
                     match w.parse::<f32>() {
                         Ok(x) if !x.is_finite() => {
