@@ -198,7 +198,8 @@ fn ramp_row(first: u32, axis: vec4<f32>, dist: f32, facing: f32) -> u32 {
 // ramp(s·clamp(N·L + shift))·Kd·Ic + ramp(s·clamp((R·V)^n + shift))·Ks·Ic. A shadowed pixel (s = 0)
 // takes each ramp's first band.
 // `rows`: the diffuse and specular ramps' rows at this pixel (see `ramp_row`).
-fn shade(n: vec3<f32>, l: vec3<f32>, v: vec3<f32>, ic: vec3<f32>, kd: vec3<f32>, s: f32, feather: f32, rows: vec2<u32>) -> vec3<f32> {
+// One light's diffuse and specular terms (what `shade` sums; the probe reports them apart).
+fn shade_terms(n: vec3<f32>, l: vec3<f32>, v: vec3<f32>, ic: vec3<f32>, kd: vec3<f32>, s: f32, feather: f32, rows: vec2<u32>) -> array<vec3<f32>, 2> {
     let nl = dot(n, l);
     let u = clamp(nl + material.shading.x, 0.0, 1.0) * s;
     let diffuse = ramp_feathered(rows.x, u, feather) * kd * ic;
@@ -206,7 +207,12 @@ fn shade(n: vec3<f32>, l: vec3<f32>, v: vec3<f32>, ic: vec3<f32>, kd: vec3<f32>,
     let rv = pow(max(dot(r, v), 0.0), material.coeffs.w);
     let us = clamp(rv + material.shading.y, 0.0, 1.0) * s;
     let specular = select(vec3<f32>(0.0), ramp_feathered(rows.y, us, feather) * material.coeffs.z * ic, nl > 0.0);
-    return diffuse + specular;
+    return array<vec3<f32>, 2>(diffuse, specular);
+}
+
+fn shade(n: vec3<f32>, l: vec3<f32>, v: vec3<f32>, ic: vec3<f32>, kd: vec3<f32>, s: f32, feather: f32, rows: vec2<u32>) -> vec3<f32> {
+    let terms = shade_terms(n, l, v, ic, kd, s, feather, rows);
+    return terms[0] + terms[1];
 }
 
 // The diffuse ramp coordinate of a light from `l`, before shadow: clamp(N·L + shift).
@@ -336,25 +342,59 @@ fn attenuation(atten: vec4<f32>, d: f32) -> f32 {
     return 1.0 / max(atten.x + atten.y * d + atten.z * d * d, 1e-4);
 }
 
-@fragment
-fn fs_main(in: VertexOutput, @builtin(front_facing) front: bool) -> FragmentOutput {
-    // Sample in uniform control flow, decide afterwards.
-    let albedo_texel = textureSample(albedo_map, material_sampler, in.uv).rgb;
-    let normal_texel = textureSample(normal_map, material_sampler, in.uv).xyz;
-    let albedo = material.albedo.rgb * select(vec3<f32>(1.0), albedo_texel, material.albedo.w > 0.5);
+// What a fragment's lighting starts from: the albedo, the normal before and after normal mapping,
+// the direction to the eye, the distance from the camera and n·v (2D ramps' second axes), and the
+// diffuse and specular ramp rows they pick.
+struct Surface {
+    albedo: vec3<f32>,
+    n: vec3<f32>,
+    geometric: vec3<f32>,
+    v: vec3<f32>,
+    dist: f32,
+    facing: f32,
+    rows: vec2<u32>,
+};
+
+// The textures are sampled by the caller, in uniform control flow.
+fn surface_of(in: VertexOutput, front: bool, albedo_texel: vec3<f32>, normal_texel: vec3<f32>) -> Surface {
+    var out: Surface;
+    out.albedo = material.albedo.rgb * select(vec3<f32>(1.0), albedo_texel, material.albedo.w > 0.5);
     var n = normalize(in.normal);
     if !front {
         n = -n;
     }
     // The surface normal before normal mapping: shadow lookups move the receiver along it.
-    let surface = n;
+    out.geometric = n;
     if in.control.y != 0u {
         let t = normalize(in.tangent.xyz - n * dot(n, in.tangent.xyz));
         let b = in.tangent.w * cross(n, t);
         let m = normal_texel * 2.0 - 1.0;
         n = normalize(m.x * t + m.y * b + m.z * n);
     }
-    let v = normalize(frame.eye.xyz - in.world);
+    out.n = n;
+    out.v = normalize(frame.eye.xyz - in.world);
+    out.dist = -(frame.view * vec4<f32>(in.world, 1.0)).z;
+    out.facing = clamp(dot(n, out.v), 0.0, 1.0);
+    out.rows = vec2<u32>(
+        ramp_row(material.ramps.x, material.axes[0], out.dist, out.facing),
+        ramp_row(material.ramps.y, material.axes[1], out.dist, out.facing),
+    );
+    return out;
+}
+
+@fragment
+fn fs_main(in: VertexOutput, @builtin(front_facing) front: bool) -> FragmentOutput {
+    // Sample in uniform control flow, decide afterwards.
+    let albedo_texel = textureSample(albedo_map, material_sampler, in.uv).rgb;
+    let normal_texel = textureSample(normal_map, material_sampler, in.uv).xyz;
+    return shade_fragment(in, surface_of(in, front, albedo_texel, normal_texel));
+}
+
+fn shade_fragment(in: VertexOutput, sf: Surface) -> FragmentOutput {
+    let albedo = sf.albedo;
+    let n = sf.n;
+    let surface = sf.geometric;
+    let v = sf.v;
     let mode = in.control.x & 0xffu;
     let kd = albedo * material.coeffs.y;
     let feather = in.shading.x;
@@ -363,12 +403,9 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front: bool) -> FragmentOutp
     // Each light type's shadow terms, multiplied (the `shadows` view).
     var shadowed = vec3<f32>(1.0);
     // 2D ramps: the distance from the camera and n·v pick their rows.
-    let dist = -(frame.view * vec4<f32>(in.world, 1.0)).z;
-    let facing = clamp(dot(n, v), 0.0, 1.0);
-    let rows = vec2<u32>(
-        ramp_row(material.ramps.x, material.axes[0], dist, facing),
-        ramp_row(material.ramps.y, material.axes[1], dist, facing),
-    );
+    let dist = sf.dist;
+    let facing = sf.facing;
+    let rows = sf.rows;
 
     var color = vec3<f32>(0.0);
     // The brightest light's diffuse ramp coordinate, shadow and attenuation included (hatching
