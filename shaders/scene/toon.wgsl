@@ -55,6 +55,38 @@ struct Shadows {
 @group(1) @binding(2) var normal_map: texture_2d<f32>;
 @group(2) @binding(0) var<uniform> object: Object;
 
+// The pixel inspector (fs_probe only): the probed pixel in, its terms out. Per light:
+// geometry = (N·L, R·V, attenuation, spot term), coords = (shadow term, diffuse ramp coordinate
+// u, specular coordinate, second coordinate v), ramp = the diffuse ramp's value at u (rgb),
+// diffuse and specular = the light's two terms (linear rgb).
+struct ProbeLight {
+    geometry: vec4<f32>,
+    coords: vec4<f32>,
+    ramp: vec4<f32>,
+    diffuse: vec4<f32>,
+    specular: vec4<f32>,
+};
+struct Probe {
+    // xy: the pixel to probe (in); z: 1 once a fragment wrote it, w: that object's id (out)
+    pixel: vec4<u32>,
+    // xyz: world position, w: view depth
+    position: vec4<f32>,
+    geometric_normal: vec4<f32>,
+    mapped_normal: vec4<f32>,
+    albedo: vec4<f32>,
+    ambient: vec4<f32>,
+    rim: vec4<f32>,
+    // The lit colour the scene pass wrote (linear; a: its alpha).
+    lit: vec4<f32>,
+    // Lights probed: directional, point, spot.
+    counts: vec4<u32>,
+    // Directional lights 0..8, point 8..24, spot 24..40.
+    lights: array<ProbeLight, 40>,
+};
+@group(3) @binding(0) var<storage, read_write> probe: Probe;
+// The depth the pre-pass kept (the probe draws without a depth attachment).
+@group(3) @binding(1) var probe_depth: texture_2d<f32>;
+
 // Pipeline constants, set per pipeline by the scene pass (each is true unless it says otherwise):
 // code behind a false one is compiled out. Software rasterisers run both sides of every `if` under
 // a lane mask, so what no pixel of a draw needs must not be in its shader at all.
@@ -160,9 +192,16 @@ fn ramp(row: u32, u: f32) -> vec3<f32> {
 // razor-hard (exact for one edge inside the window: the edge is found by bisection).
 fn ramp_feathered(row: u32, u: f32, feather: f32) -> vec3<f32> {
     let plain = ramp(row, u);
-    if !FEATHER {
-        return plain;
+    var result = plain;
+    // One block the FEATHER constant keeps or drops; no early return (llvmpipe's GL driver crashes
+    // on one here once the function is inlined into the probe's loops).
+    if FEATHER {
+        result = feathered(row, u, feather, plain);
     }
+    return result;
+}
+
+fn feathered(row: u32, u: f32, feather: f32, plain: vec3<f32>) -> vec3<f32> {
     // Straight-line code: early returns and branches in here crash lavapipe's compiler (Mesa 22.3).
     let f = max(feather, 1e-6);
     let a = ramp(row, u - 0.5 * f);
@@ -517,4 +556,97 @@ fn shade_fragment(in: VertexOutput, sf: Surface) -> FragmentOutput {
     out.normal = vec4<f32>(view_normal, 1.0);
     out.id = object.flags.y;
     return out;
+}
+
+// The pixel inspector: the same shading as fs_main (shade_fragment), and at the probed pixel the
+// terms of one light (`probe.counts.w`, its slot: directional 0..8, point 8..24, spot 24..40), from
+// the same functions, into `probe`; the renderer draws it once per light. (One light per draw, no
+// loop: llvmpipe's GL driver miscompiles the feathered ramp lookups inside a loop here.) A shader
+// that writes to a buffer runs for fragments the depth test then rejects, so the probe draws
+// without one and only the fragment at the depth the frame kept (`probe_depth`) writes.
+@fragment
+fn fs_probe(in: VertexOutput, @builtin(front_facing) front: bool) -> FragmentOutput {
+    let albedo_texel = textureSample(albedo_map, material_sampler, in.uv).rgb;
+    let normal_texel = textureSample(normal_map, material_sampler, in.uv).xyz;
+    let sf = surface_of(in, front, albedo_texel, normal_texel);
+    let out = shade_fragment(in, sf);
+    let kept = textureLoad(probe_depth, vec2<i32>(in.clip.xy), 0).r;
+    // The fragment the frame kept: at the depth its pre-pass stored (to a rounding: GL reads the
+    // depth back through another path than its depth test).
+    let here = all(vec2<u32>(in.clip.xy) == probe.pixel.xy) & (abs(in.clip.z - kept) <= 1e-6);
+    write_probe(in, sf, out, here);
+    return out;
+}
+
+fn probe_light(sf: Surface, l: vec3<f32>, ic: vec3<f32>, s: f32, a: f32, spot: f32) -> ProbeLight {
+    let kd = sf.albedo * material.coeffs.y;
+    let terms = shade_terms(sf.n, l, sf.v, ic, kd, s, material.shading.z, sf.rows);
+    let nl = dot(sf.n, l);
+    let rv = pow(max(dot(reflect(-l, sf.n), sf.v), 0.0), material.coeffs.w);
+    let u = clamp(nl + material.shading.x, 0.0, 1.0) * s;
+    let us = clamp(rv + material.shading.y, 0.0, 1.0) * s;
+    let v = second_coordinate(material.axes[0], sf.dist, sf.facing);
+    var light: ProbeLight;
+    light.geometry = vec4<f32>(nl, rv, a, spot);
+    light.coords = vec4<f32>(s, u, us, v);
+    light.ramp = vec4<f32>(ramp_feathered(sf.rows.x, u, material.shading.z), 0.0);
+    light.diffuse = vec4<f32>(terms[0], 0.0);
+    light.specular = vec4<f32>(terms[1], 0.0);
+    return light;
+}
+
+fn write_probe(in: VertexOutput, sf: Surface, out: FragmentOutput, here: bool) {
+    let bits = in.shadowing;
+    let directional_count = min(in.control.x >> 8u, 8u);
+    let point_count = min(in.control.z, 16u);
+    let spot_count = min(in.control.w, 16u);
+    let slot = probe.counts.w;
+    var t: ProbeLight;
+    if slot < min(directional_count, 8u) {
+        let light = lights.directional[slot];
+        let s = directional_shadow(slot, bits, in.world, sf.geometric);
+        t = probe_light(sf, normalize(-light.direction.xyz), light.color.rgb, s, 1.0, 1.0);
+    } else if (slot >= 8u) & (slot < 8u + point_count) {
+        let i = slot - 8u;
+        let light = lights.point[i];
+        let to_light = light.position.xyz - in.world;
+        let d = length(to_light);
+        let s = point_shadow(i, bits, in.world, sf.geometric, light.position.xyz);
+        let a = clamp(attenuation(light.atten, d), 0.0, 1.0);
+        let ic = ramp(frame.mode.z, a * s) * light.color.rgb;
+        t = probe_light(sf, to_light / max(d, 1e-6), ic, s, a, 1.0);
+    } else if (slot >= 24u) & (slot < 24u + spot_count) {
+        let i = slot - 24u;
+        let light = lights.spot[i];
+        let to_light = light.position.xyz - in.world;
+        let d = length(to_light);
+        let l = to_light / max(d, 1e-6);
+        let cone = dot(-normalize(light.direction.xyz), l);
+        let inside = cone >= light.direction.w;
+        let spot = select(0.0, pow(max(cone, 0.0), light.atten.w), inside);
+        let a = clamp(spot * attenuation(light.atten, d), 0.0, 1.0);
+        let s = spot_shadow(i, bits, in.world, sf.geometric);
+        let ic = ramp(frame.mode.z, a * s) * light.color.rgb;
+        t = probe_light(sf, l, ic, s, a, spot);
+    }
+    var rim = vec3<f32>(0.0);
+    if RIM && in.shading.y > 0.0 {
+        let u = rim_coordinate(sf.n, sf.v, in.shading.z, directional_count);
+        rim = ramp(ramp_row(material.ramps.z, material.axes[2], sf.dist, sf.facing), u) * material.rim.rgb;
+    }
+    if here {
+        probe.pixel.z = 1u;
+        probe.pixel.w = object.flags.y;
+        probe.position = vec4<f32>(in.world, sf.dist);
+        probe.geometric_normal = vec4<f32>(sf.geometric, 0.0);
+        probe.mapped_normal = vec4<f32>(sf.n, 0.0);
+        probe.albedo = vec4<f32>(sf.albedo, 0.0);
+        probe.ambient = vec4<f32>(lights.ambient.rgb * material.coeffs.x * sf.albedo, 0.0);
+        probe.rim = vec4<f32>(rim, 0.0);
+        probe.lit = out.color;
+        probe.counts = vec4<u32>(directional_count, point_count, spot_count, slot);
+        if slot < 40u {
+            probe.lights[slot] = t;
+        }
+    }
 }

@@ -259,6 +259,11 @@ fn binding_type(resource: Resource) -> wgpu::BindingType {
         Resource::ComparisonSampler => {
             wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Comparison)
         }
+        Resource::Probe { .. } => wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Storage { read_only: false },
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
     }
 }
 
@@ -281,7 +286,11 @@ pub fn bind_group_layouts(
                 .filter(|s| s.group == group)
                 .map(|s| wgpu::BindGroupLayoutEntry {
                     binding: s.binding,
-                    visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+                    // Vertex shaders may not write storage.
+                    visibility: match s.resource {
+                        Resource::Probe { .. } => wgpu::ShaderStages::FRAGMENT,
+                        _ => wgpu::ShaderStages::VERTEX_FRAGMENT,
+                    },
                     ty: binding_type(s.resource),
                     count: None,
                 })

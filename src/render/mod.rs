@@ -15,6 +15,7 @@ pub mod pass;
 pub mod pipeline_check;
 pub mod post_chain;
 pub mod present_pass;
+pub mod probe;
 pub mod readback;
 mod reload;
 mod renderer;

@@ -14,6 +14,7 @@ use super::gpu_scene::GpuScene;
 use super::hull_pass::HullPass;
 use super::pass::{Frame, Pass};
 use super::post_chain::{Output, PostChain};
+use super::probe::{ProbeBuffers, ProbeData};
 use super::reload::Compiler;
 use super::scene_pass::ScenePass;
 use super::shadow_pass::ShadowPass;
@@ -28,6 +29,7 @@ use crate::diagnostic::{Diagnostic, Severity};
 use crate::scene::{Camera, srgb_to_linear};
 use crate::shader::passes::{PassId, Stage};
 use crate::shader::{Compiled, Library};
+use bytemuck::Zeroable;
 
 #[derive(Debug, Error)]
 pub enum RenderError {
@@ -112,6 +114,8 @@ pub struct Renderer {
     shadow_maps_drawn: bool,
     pub(crate) sky_pass: SkyPass,
     pub(crate) scene: GpuScene,
+    /// The pixel inspector's buffers (made on the first probe).
+    probe: Option<ProbeBuffers>,
     /// The shaders of the fixed passes now drawing.
     pub(crate) shaders: BTreeMap<PassId, Compiled>,
     pub post: PostChain,
@@ -291,6 +295,7 @@ impl Renderer {
             shadow_maps_drawn: false,
             sky_pass,
             scene: gpu_scene,
+            probe: None,
             shaders: [(PassId::Scene, toon), (PassId::Sky, sky)].into(),
             post: PostChain::new(gpu),
             compiler,
@@ -841,6 +846,81 @@ impl Renderer {
         self.time = kept.3;
         self.resize(kept.0, kept.1);
         image
+    }
+
+    /// The pixel inspector: every term of the toon shading at `pixel` of the frame `camera` sees
+    /// (from the scene shader's own `fs_probe`), and the finished frame's pixel there (sRGB
+    /// RGBA8). `data.pixel[2]` is 0 where no object covers the pixel (the sky).
+    pub fn probe(
+        &mut self,
+        camera: &Camera,
+        pixel: (u32, u32),
+    ) -> Result<(ProbeData, [u8; 4]), String> {
+        let (w, h) = (self.targets.width, self.targets.height);
+        if pixel.0 >= w || pixel.1 >= h {
+            return Err(format!(
+                "pixel {},{} is outside the {w}x{h} frame",
+                pixel.0, pixel.1
+            ));
+        }
+        if !self.scene_pass.can_probe() {
+            return Err(format!(
+                "{} has no `fs_probe` entry point, so its pixels cannot be inspected \
+                 (the built-in one has it: compare with `toonbox init`)",
+                PassId::Scene.shader()
+            ));
+        }
+        let image = self.render_rgba(camera).map_err(|e| e.to_string())?;
+        let final_color = image.get_pixel(pixel.0, pixel.1).0;
+        let probes = (self.scene_pass)
+            .create_probe_pipelines(&self.gpu, &self.scene.variants())
+            .map_err(|e| e.to_string())?;
+        if self.probe.is_none() {
+            self.probe = Some(ProbeBuffers::new(&self.gpu));
+        }
+        let (visible, _) = self.prepare(camera);
+        let shading = (self.clear_color(), self.shadows_on());
+        let Some(buffers) = &self.probe else {
+            unreachable!("made above")
+        };
+        let (targets, scene) = (&self.targets, &self.scene);
+        let prepass = super::scene_pass::Draw {
+            clear: shading.0,
+            depth_only: true,
+            shadows: shading.1,
+        };
+        // One draw per light (the shader probes one light a draw, by its slot), the terms merged;
+        // a scene without lights still draws once for the rest.
+        let [d, p, s] = scene.light_counts.map(|c| c as usize);
+        let slots: Vec<u32> = (0..d.min(8))
+            .chain((0..p.min(16)).map(|i| 8 + i))
+            .chain((0..s.min(16)).map(|i| 24 + i))
+            .map(|slot| slot as u32)
+            .collect();
+        let group = buffers.bind_group(
+            &self.gpu,
+            &self.scene_pass.probe_layout,
+            &targets.depth_view,
+        );
+        let mut merged: Option<ProbeData> = None;
+        for slot in slots.iter().copied().chain(slots.is_empty().then_some(40)) {
+            buffers.ask(&self.gpu, pixel, slot);
+            let mut encoder = self.encoder("Renderer::probe");
+            (self.scene_pass).record_objects(&mut encoder, targets, scene, &visible, prepass);
+            let probe = (&probes, &group);
+            (self.scene_pass).record_probe(&mut encoder, targets, scene, &visible, shading, probe);
+            buffers.record_copy(&mut encoder);
+            self.gpu.queue.submit([encoder.finish()]);
+            let data = buffers.read(&self.gpu)?;
+            let all = merged.get_or_insert(data);
+            if let Some(i) = (slot < 40).then_some(slot as usize) {
+                all.lights[i] = data.lights[i];
+            }
+        }
+        let data = merged.unwrap_or_else(ProbeData::zeroed);
+        // The probe redrew the scene's targets: the next frame starts from scratch.
+        self.invalidate();
+        Ok((data, final_color))
     }
 
     /// Renders one frame and reads it back as tightly packed sRGB RGBA8 rows.

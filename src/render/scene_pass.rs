@@ -24,6 +24,8 @@ pub struct ScenePass {
     pub frame_layout: wgpu::BindGroupLayout,
     pub material_layout: wgpu::BindGroupLayout,
     pub object_layout: wgpu::BindGroupLayout,
+    /// Group 3 of the probe pipelines (`render::probe`): the inspector's storage buffer.
+    pub probe_layout: wgpu::BindGroupLayout,
     layout: wgpu::PipelineLayout,
     /// The shader the pipelines were built from (new variants are built from it too).
     shader: Compiled,
@@ -88,10 +90,13 @@ impl ScenePass {
         let device = &gpu.device;
         // The same layouts `toonbox check` builds its pipelines with: one builder, one contract.
         let mut layouts = bind_group_layouts(device, &contract::SCENE).into_iter();
-        let (Some(frame_layout), Some(material_layout), Some(object_layout)) =
-            (layouts.next(), layouts.next(), layouts.next())
-        else {
-            unreachable!("the scene contract has groups 0, 1 and 2")
+        let (Some(frame_layout), Some(material_layout), Some(object_layout), Some(probe_layout)) = (
+            layouts.next(),
+            layouts.next(),
+            layouts.next(),
+            layouts.next(),
+        ) else {
+            unreachable!("the scene contract has groups 0 to 3")
         };
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("ScenePass::layout"),
@@ -108,6 +113,7 @@ impl ScenePass {
             frame_layout,
             material_layout,
             object_layout,
+            probe_layout,
             layout,
             shader: shader.clone(),
             pipelines,
@@ -172,6 +178,53 @@ impl ScenePass {
         shader: &Compiled,
         variant: Option<Variant>,
     ) -> wgpu::RenderPipeline {
+        Self::create_pipeline_for(gpu, layout, shader, variant, "fs_main")
+    }
+
+    /// The probe pipelines of `variants` (entry point `fs_probe`, group 3 the probe buffer), built
+    /// from the shader now drawing, so the probe shades exactly as the frame does.
+    pub(crate) fn create_probe_pipelines(
+        &self,
+        gpu: &Gpu,
+        variants: &BTreeSet<Variant>,
+    ) -> Result<BTreeMap<Variant, wgpu::RenderPipeline>, PassError> {
+        let layout = gpu
+            .device
+            .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some("ScenePass::probe_layout"),
+                bind_group_layouts: &[
+                    Some(&self.frame_layout),
+                    Some(&self.material_layout),
+                    Some(&self.object_layout),
+                    Some(&self.probe_layout),
+                ],
+                immediate_size: 0,
+            });
+        let shader = &self.shader;
+        gpu.scoped(|_| {
+            (variants.iter())
+                .map(|v| {
+                    let p = Self::create_pipeline_for(gpu, &layout, shader, Some(*v), "fs_probe");
+                    (*v, p)
+                })
+                .collect()
+        })
+        .map_err(PassError::Refused)
+    }
+
+    /// Whether the shader now drawing has the probe's entry point (a project's older or edited
+    /// toon.wgsl may not).
+    pub fn can_probe(&self) -> bool {
+        (self.shader.module.entry_points.iter()).any(|e| e.name == "fs_probe")
+    }
+
+    fn create_pipeline_for(
+        gpu: &Gpu,
+        layout: &wgpu::PipelineLayout,
+        shader: &Compiled,
+        variant: Option<Variant>,
+        fragment_entry: &str,
+    ) -> wgpu::RenderPipeline {
         let module = shader_module(&gpu.device, "ScenePass::module", shader);
         let vertex_layout = mesh_vertex_layout();
         let constants = variant.unwrap_or_default().constants(shader);
@@ -197,7 +250,8 @@ impl ScenePass {
                 // No culling: open meshes (a teapot's rim, suzanne's eyes) show their insides,
                 // lit with the flipped normal.
                 primitive: wgpu::PrimitiveState::default(),
-                depth_stencil: Some(wgpu::DepthStencilState {
+                // The probe draws without depth: its shader compares with the frame's depth itself.
+                depth_stencil: (fragment_entry != "fs_probe").then(|| wgpu::DepthStencilState {
                     format: DEPTH_FORMAT,
                     depth_write_enabled: Some(write),
                     depth_compare: Some(compare),
@@ -207,7 +261,7 @@ impl ScenePass {
                 multisample: Default::default(),
                 fragment: color.then(|| wgpu::FragmentState {
                     module: &module,
-                    entry_point: Some("fs_main"),
+                    entry_point: Some(fragment_entry),
                     compilation_options: options.clone(),
                     targets: &targets,
                 }),
@@ -268,6 +322,23 @@ impl ScenePass {
         if depth_only {
             return;
         }
+        let mut pass = self.shade_pass(encoder, targets, clear);
+        let shade = |object: usize| {
+            let variant = scene.variant(object, shadows);
+            // A variant the GPU refused to build: the plainest one draws instead.
+            (self.pipelines.shade.get(&variant)).or_else(|| self.pipelines.shade.values().next())
+        };
+        self.draw_objects(&mut pass, shade, scene, visible);
+    }
+
+    /// The shading pass over the depth the pre-pass laid down: colour cleared to `clear`, normals
+    /// and ids to zero.
+    fn shade_pass<'e>(
+        &self,
+        encoder: &'e mut wgpu::CommandEncoder,
+        targets: &Targets,
+        clear: wgpu::Color,
+    ) -> wgpu::RenderPass<'e> {
         let attachment = |view, clear| {
             Some(wgpu::RenderPassColorAttachment {
                 view,
@@ -279,23 +350,59 @@ impl ScenePass {
                 },
             })
         };
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+        encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("ScenePass::shade"),
             color_attachments: &[
                 attachment(&targets.color_view, clear),
                 attachment(&targets.normal_view, wgpu::Color::TRANSPARENT),
                 attachment(&targets.id_view, wgpu::Color::TRANSPARENT),
             ],
-            depth_stencil_attachment: depth(wgpu::LoadOp::Load),
+            depth_stencil_attachment: depth_attachment(&targets.depth_view, wgpu::LoadOp::Load),
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        })
+    }
+
+    /// The shading pass again over the depth pre-pass just recorded, by the probe pipelines
+    /// (`probes`, by variant) with the probe's group 3: the same colours, and the probed pixel's
+    /// terms.
+    pub(crate) fn record_probe(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        targets: &Targets,
+        scene: &GpuScene,
+        visible: &[bool],
+        (clear, shadows): (wgpu::Color, bool),
+        (probes, probe_group): (&BTreeMap<Variant, wgpu::RenderPipeline>, &wgpu::BindGroup),
+    ) {
+        let attachment = |view| {
+            Some(wgpu::RenderPassColorAttachment {
+                view,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(clear),
+                    store: wgpu::StoreOp::Store,
+                },
+            })
+        };
+        // No depth attachment: the probe reads the frame's depth (group 3) to find the fragment
+        // the frame kept, since a shader with side effects runs even where a depth test fails.
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("ScenePass::probe"),
+            color_attachments: &[
+                attachment(&targets.color_view),
+                attachment(&targets.normal_view),
+                attachment(&targets.id_view),
+            ],
+            depth_stencil_attachment: None,
             timestamp_writes: None,
             occlusion_query_set: None,
             multiview_mask: None,
         });
-        let shade = |object: usize| {
-            let variant = scene.variant(object, shadows);
-            // A variant the GPU refused to build: the plainest one draws instead.
-            (self.pipelines.shade.get(&variant)).or_else(|| self.pipelines.shade.values().next())
-        };
+        pass.set_bind_group(3, probe_group, &[]);
+        let shade = |object: usize| probes.get(&scene.variant(object, shadows));
         self.draw_objects(&mut pass, shade, scene, visible);
     }
 

@@ -27,6 +27,11 @@ pub enum Resource {
     /// The lights' shadow maps: `texture_depth_2d_array`, read with a comparison sampler.
     ShadowMaps,
     ComparisonSampler,
+    /// A read-write storage buffer of at most this many bytes, fragment stage only (the pixel
+    /// inspector's probe).
+    Probe {
+        max_size: u32,
+    },
 }
 
 impl Resource {
@@ -44,6 +49,9 @@ impl Resource {
             Resource::Sampler => "sampler".into(),
             Resource::ShadowMaps => "texture_depth_2d_array".into(),
             Resource::ComparisonSampler => "sampler_comparison".into(),
+            Resource::Probe { max_size } => {
+                format!("var<storage, read_write> of a struct of at most {max_size} bytes")
+            }
         }
     }
 }
@@ -145,6 +153,8 @@ const fn uniform(max_size: u32) -> Resource {
 const FRAME: Resource = uniform(336);
 /// `render::uniforms::ShadowsUniform` and `MaterialUniform`.
 const SHADOWS: u32 = 3280;
+/// `render::probe::ProbeData` (the pixel inspector's storage buffer).
+pub const PROBE: u32 = 3344;
 const MATERIAL: u32 = 224;
 
 pub const SCENE: Contract = Contract {
@@ -182,6 +192,8 @@ pub const SCENE: Contract = Contract {
                 dynamic: true,
             },
         ),
+        slot(3, 0, "probe", Resource::Probe { max_size: PROBE }),
+        slot(3, 1, "probe_depth", Resource::DepthAsFloat),
     ],
     vertex_inputs: &[(0, 3), (1, 3), (2, 2), (3, 4)],
     shared_vertex: false,
@@ -569,6 +581,10 @@ fn matches(resource: Resource, module: &Module, var: &naga::GlobalVariable) -> R
             }
         ),
         Resource::ComparisonSampler => matches!(inner, TypeInner::Sampler { comparison: true }),
+        Resource::Probe { max_size } => {
+            matches!(var.space, AddressSpace::Storage { .. })
+                && inner.size(module.to_ctx()) <= max_size
+        }
     };
     if ok {
         Ok(())

@@ -135,7 +135,7 @@ case("entry_vertex_input_unknown_location", base(BASE_HEAD.replace("@location(1)
 case("entry_compute_instead", base(fs="\n@compute @workgroup_size(1)\nfn ⟦fs_main() {\n}\n"), "must be a Fragment entry point")
 
 # --- bindings that do not match the pass layout
-case("binding_unknown_slot", base(BASE_HEAD + "⟦@group(3) @binding(0) var<uniform> extra: vec4<f32>;\n"), "is not part of the scene pass")
+case("binding_unknown_slot", base(BASE_HEAD + "⟦@group(3) @binding(7) var<uniform> extra: vec4<f32>;\n"), "is not part of the scene pass")
 case("binding_unknown_binding_in_group", base(BASE_HEAD + "⟦@group(0) @binding(9) var extra_texture: texture_2d<f32>;\n"), "is not part of the scene pass")
 case("binding_texture_where_uniform", base(BASE_HEAD.replace("@group(0) @binding(0) var<uniform> frame: Frame;", "@group(0) @binding(0) var<uniform> frame: Frame;\n⟦@group(0) @binding(1) var lights: texture_2d<f32>;")), "must be var<uniform>")
 case("binding_cube_where_2d", base(BASE_HEAD + "⟦@group(0) @binding(2) var ramp_atlas: texture_cube<f32>;\n"), "must be texture_2d<f32>")

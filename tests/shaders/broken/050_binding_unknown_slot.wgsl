@@ -25,7 +25,7 @@ struct FsOut {
     @location(1) normal: vec4<f32>,
     @location(2) id: u32,
 };
-@group(3) @binding(0) var<uniform> extra: vec4<f32>;
+@group(3) @binding(7) var<uniform> extra: vec4<f32>;
 
 @vertex
 fn vs_main(in: VsIn) -> VsOut {
