@@ -76,6 +76,35 @@ pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
     Ok((w, h))
 }
 
+/// `X,Y`: a pixel position.
+pub fn parse_pixel(s: &str) -> Result<(u32, u32), String> {
+    let err = || format!("`{s}` is not a pixel; expected X,Y, e.g. 640,360");
+    let (x, y) = s.split_once(',').ok_or_else(err)?;
+    Ok((
+        x.trim().parse().map_err(|_| err())?,
+        y.trim().parse().map_err(|_| err())?,
+    ))
+}
+
+/// `toonbox inspect`: one pixel's breakdown, as pretty JSON.
+pub fn inspect(
+    source: &SceneSource,
+    pixel: (u32, u32),
+    size: (u32, u32),
+    camera: Option<&str>,
+) -> Result<String, CliError> {
+    let doc = Document::open(source)?;
+    let camera = find_camera(doc.scene(), camera)?.clone();
+    let gpu = Gpu::headless()?;
+    let mut renderer = crate::render::Renderer::new(&gpu, doc.inputs(), size.0, size.1);
+    for d in renderer.diagnostics() {
+        log::warn!("{d}");
+    }
+    let (data, final_color) = renderer.probe(&camera, pixel).map_err(user)?;
+    let report = crate::inspect::report(doc.scene(), &data, final_color, pixel, size);
+    serde_json::to_string_pretty(&report).map_err(|e| user(e.to_string()))
+}
+
 pub struct RenderArgs {
     pub source: SceneSource,
     pub output: PathBuf,

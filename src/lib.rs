@@ -24,6 +24,7 @@ pub mod clock;
 pub mod diagnostic;
 pub mod document;
 pub mod files;
+pub mod inspect;
 pub mod numbers;
 pub mod param;
 pub mod project;

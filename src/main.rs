@@ -88,6 +88,26 @@ enum Command {
         #[arg(long)]
         no_gpu: bool,
     },
+    /// Print one pixel's toon shading, term by term, as JSON (schema in the README).
+    Inspect {
+        /// Scene file (default: the built-in islands scene).
+        #[arg(value_parser = cli::parse_path)]
+        scene: Option<PathBuf>,
+        /// The pixel, X,Y from the top left.
+        #[arg(long, value_parser = cli::parse_pixel)]
+        pixel: (u32, u32),
+        #[arg(long, default_value = "1280x720", value_parser = cli::parse_size)]
+        size: (u32, u32),
+        /// A camera of the scene by name (default: its first).
+        #[arg(long)]
+        camera: Option<String>,
+        /// Inspect this OBJ toon-shaded, framed, with a default light rig.
+        #[arg(long, value_name = "FILE.obj", conflicts_with = "scene", value_parser = cli::parse_path)]
+        mesh: Option<PathBuf>,
+        /// Let the scene read files outside its project folder.
+        #[arg(long)]
+        allow_outside: bool,
+    },
     /// Per-stage timings beside measured floors.
     Bench {
         scene: Option<PathBuf>,
@@ -168,6 +188,22 @@ fn run(cli: Cli) -> Result<(), CliError> {
             },
             from_png,
         }),
+        Some(Command::Inspect {
+            scene,
+            pixel,
+            size,
+            camera,
+            mesh,
+            allow_outside,
+        }) => {
+            let source = SceneSource {
+                scene,
+                mesh,
+                allow_outside,
+            };
+            println!("{}", cli::inspect(&source, pixel, size, camera.as_deref())?);
+            Ok(())
+        }
         Some(Command::Check { paths, no_gpu }) => {
             let n = cli::check(&paths, no_gpu)?;
             println!("{n} shader(s) ok");

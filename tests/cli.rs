@@ -335,3 +335,56 @@ fn check_applies_pass_contracts_and_no_gpu_skips_pipelines() {
     );
     assert!(String::from_utf8_lossy(&out.stdout).contains("plain WGSL"));
 }
+
+#[test]
+fn inspect_prints_a_pixel_breakdown_that_agrees_with_render() {
+    let dir = temp("inspect");
+    let png = dir.join("frame.png");
+    let size = "320x192";
+    // The default scene: a pixel on the castle's island, one on the sea, one on the sky.
+    let out = toonbox()
+        .args(["render", "--size", size, "-o"])
+        .arg(&png)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let frame = image::open(&png).unwrap().to_rgba8();
+    for (x, y, hit) in [(160, 110, true), (60, 170, true), (10, 5, false)] {
+        let out = toonbox()
+            .args(["inspect", "--size", size, "--pixel", &format!("{x},{y}")])
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        assert_eq!(report["hit"], hit, "({x}, {y}): {report}");
+        let shown = frame.get_pixel(x, y).0;
+        for c in 0..3 {
+            let inspected = report["final"][c].as_u64().unwrap() as i64;
+            assert!(
+                (inspected - shown[c] as i64).abs() <= 1,
+                "({x}, {y}): {report} vs {shown:?}"
+            );
+        }
+        if hit {
+            assert!(report["object"].is_string(), "{report}");
+            let lights = report["lights"].as_array().unwrap();
+            assert!(!lights.is_empty() && lights[0]["u"].is_number(), "{report}");
+        }
+    }
+    // A pixel outside the frame is a user error naming it.
+    let out = toonbox()
+        .args(["inspect", "--size", size, "--pixel", "400,10"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("outside the 320x192 frame"));
+    std::fs::remove_dir_all(&dir).ok();
+}
