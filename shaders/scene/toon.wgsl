@@ -377,6 +377,27 @@ fn rim_coordinate(n: vec3<f32>, v: vec3<f32>, mask: f32, directional_count: u32)
     return u;
 }
 
+// A spot light at `world`: the direction to it, whether `world` is inside its cone, the cone
+// term max(−S·L, 0)^p (0 outside) and the attenuation coordinate clamp(cone · 1/(kc + kl·d + kq·d²)).
+struct SpotAt {
+    l: vec3<f32>,
+    inside: bool,
+    spot: f32,
+    a: f32,
+};
+
+fn spot_at(light: SpotLight, world: vec3<f32>) -> SpotAt {
+    let to_light = light.position.xyz - world;
+    let d = length(to_light);
+    var out: SpotAt;
+    out.l = to_light / max(d, 1e-6);
+    let cone = dot(-normalize(light.direction.xyz), out.l);
+    out.inside = cone >= light.direction.w;
+    out.spot = select(0.0, pow(max(cone, 0.0), light.atten.w), out.inside);
+    out.a = clamp(out.spot * attenuation(light.atten, d), 0.0, 1.0);
+    return out;
+}
+
 fn attenuation(atten: vec4<f32>, d: f32) -> f32 {
     return 1.0 / max(atten.x + atten.y * d + atten.z * d * d, 1e-4);
 }
@@ -480,12 +501,10 @@ fn shade_fragment(in: VertexOutput, sf: Surface) -> FragmentOutput {
     if mode == MODE_ALL || mode == MODE_SPOT || mode == MODE_SHADOWS {
         for (var i = 0u; i < in.control.w; i++) {
             let light = lights.spot[i];
-            let to_light = light.position.xyz - in.world;
-            let d = length(to_light);
-            let l = to_light / max(d, 1e-6);
-            let cone = dot(-normalize(light.direction.xyz), l);
-            let inside = cone >= light.direction.w;
-            let a = clamp(select(0.0, pow(max(cone, 0.0), light.atten.w) * attenuation(light.atten, d), inside), 0.0, 1.0);
+            let at = spot_at(light, in.world);
+            let l = at.l;
+            let a = at.a;
+            let inside = at.inside;
             let s = spot_shadow(i, bits, in.world, surface);
             // The shadows view: only where the spot gives light at all (inside its cone, in reach).
             shadowed.z *= select(1.0, s, inside && a >= shadows.reach.x);
@@ -618,16 +637,10 @@ fn write_probe(in: VertexOutput, sf: Surface, out: FragmentOutput, here: bool) {
     } else if (slot >= 24u) & (slot < 24u + spot_count) {
         let i = slot - 24u;
         let light = lights.spot[i];
-        let to_light = light.position.xyz - in.world;
-        let d = length(to_light);
-        let l = to_light / max(d, 1e-6);
-        let cone = dot(-normalize(light.direction.xyz), l);
-        let inside = cone >= light.direction.w;
-        let spot = select(0.0, pow(max(cone, 0.0), light.atten.w), inside);
-        let a = clamp(spot * attenuation(light.atten, d), 0.0, 1.0);
+        let at = spot_at(light, in.world);
         let s = spot_shadow(i, bits, in.world, sf.geometric);
-        let ic = ramp(frame.mode.z, a * s) * light.color.rgb;
-        t = probe_light(sf, l, ic, s, a, spot);
+        let ic = ramp(frame.mode.z, at.a * s) * light.color.rgb;
+        t = probe_light(sf, at.l, ic, s, at.a, at.spot);
     }
     var rim = vec3<f32>(0.0);
     if RIM && in.shading.y > 0.0 {

@@ -113,19 +113,7 @@ impl ProbeBuffers {
 
     /// Maps the readback buffer (after the submission holding `record_copy`) and reads it.
     pub fn read(&self, gpu: &Gpu) -> Result<ProbeData, String> {
-        let slice = self.readback.slice(..);
-        let (tx, rx) = std::sync::mpsc::channel();
-        slice.map_async(wgpu::MapMode::Read, move |r| {
-            let _ = tx.send(r);
-        });
-        gpu.wait();
-        rx.recv()
-            .map_err(|e| e.to_string())?
-            .map_err(|e| format!("mapping the probe buffer failed: {e}"))?;
-        let data = slice.get_mapped_range().map_err(|e| e.to_string())?;
-        let probe = bytemuck::pod_read_unaligned::<ProbeData>(&data);
-        drop(data);
-        self.readback.unmap();
-        Ok(probe)
+        let bytes = super::readback::map_read(gpu, &self.readback, PROBE as u64)?;
+        Ok(bytemuck::pod_read_unaligned::<ProbeData>(&bytes))
     }
 }

@@ -62,22 +62,30 @@ pub fn read_rgba8_in_stripes(
             },
         );
         gpu.queue.submit([encoder.finish()]);
-        let slice = buffer.slice(..padded as u64 * rows as u64);
-        let (tx, rx) = std::sync::mpsc::channel();
-        slice.map_async(wgpu::MapMode::Read, move |r| {
-            let _ = tx.send(r);
-        });
-        gpu.wait();
-        rx.recv()
-            .map_err(|e| e.to_string())?
-            .map_err(|e| format!("mapping the readback buffer failed: {e}"))?;
-        let data = slice.get_mapped_range().map_err(|e| e.to_string())?;
+        let data = map_read(gpu, &buffer, padded as u64 * rows as u64)?;
         for row in data.chunks(padded as usize) {
             out.extend_from_slice(&row[..unpadded as usize]);
         }
-        drop(data);
-        buffer.unmap();
         y += rows;
     }
     Ok(out)
+}
+
+/// The first `len` bytes of a MAP_READ `buffer`, once the GPU work writing it is done (it waits).
+pub fn map_read(gpu: &Gpu, buffer: &wgpu::Buffer, len: u64) -> Result<Vec<u8>, String> {
+    let slice = buffer.slice(..len);
+    let (tx, rx) = std::sync::mpsc::channel();
+    slice.map_async(wgpu::MapMode::Read, move |r| {
+        let _ = tx.send(r);
+    });
+    gpu.wait();
+    rx.recv()
+        .map_err(|e| e.to_string())?
+        .map_err(|e| format!("mapping the readback buffer failed: {e}"))?;
+    let data = slice
+        .get_mapped_range()
+        .map_err(|e| e.to_string())?
+        .to_vec();
+    buffer.unmap();
+    Ok(data)
 }

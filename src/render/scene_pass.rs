@@ -339,6 +339,19 @@ impl ScenePass {
         targets: &Targets,
         clear: wgpu::Color,
     ) -> wgpu::RenderPass<'e> {
+        let depth = depth_attachment(&targets.depth_view, wgpu::LoadOp::Load);
+        Self::colour_pass(encoder, "ScenePass::shade", targets, clear, depth)
+    }
+
+    /// A pass drawing into the colour, normal and id targets (colour cleared to `clear`, the rest
+    /// to zero), with `depth` or without.
+    fn colour_pass<'e>(
+        encoder: &'e mut wgpu::CommandEncoder,
+        label: &str,
+        targets: &Targets,
+        clear: wgpu::Color,
+        depth: Option<wgpu::RenderPassDepthStencilAttachment<'_>>,
+    ) -> wgpu::RenderPass<'e> {
         let attachment = |view, clear| {
             Some(wgpu::RenderPassColorAttachment {
                 view,
@@ -351,13 +364,13 @@ impl ScenePass {
             })
         };
         encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("ScenePass::shade"),
+            label: Some(label),
             color_attachments: &[
                 attachment(&targets.color_view, clear),
                 attachment(&targets.normal_view, wgpu::Color::TRANSPARENT),
                 attachment(&targets.id_view, wgpu::Color::TRANSPARENT),
             ],
-            depth_stencil_attachment: depth_attachment(&targets.depth_view, wgpu::LoadOp::Load),
+            depth_stencil_attachment: depth,
             timestamp_writes: None,
             occlusion_query_set: None,
             multiview_mask: None,
@@ -376,31 +389,9 @@ impl ScenePass {
         (clear, shadows): (wgpu::Color, bool),
         (probes, probe_group): (&BTreeMap<Variant, wgpu::RenderPipeline>, &wgpu::BindGroup),
     ) {
-        let attachment = |view| {
-            Some(wgpu::RenderPassColorAttachment {
-                view,
-                depth_slice: None,
-                resolve_target: None,
-                ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(clear),
-                    store: wgpu::StoreOp::Store,
-                },
-            })
-        };
         // No depth attachment: the probe reads the frame's depth (group 3) to find the fragment
         // the frame kept, since a shader with side effects runs even where a depth test fails.
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("ScenePass::probe"),
-            color_attachments: &[
-                attachment(&targets.color_view),
-                attachment(&targets.normal_view),
-                attachment(&targets.id_view),
-            ],
-            depth_stencil_attachment: None,
-            timestamp_writes: None,
-            occlusion_query_set: None,
-            multiview_mask: None,
-        });
+        let mut pass = Self::colour_pass(encoder, "ScenePass::probe", targets, clear, None);
         pass.set_bind_group(3, probe_group, &[]);
         let shade = |object: usize| probes.get(&scene.variant(object, shadows));
         self.draw_objects(&mut pass, shade, scene, visible);
