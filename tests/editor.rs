@@ -515,7 +515,10 @@ fn main_window_snapshot() {
         .output_path(std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/snapshots"))
         .threshold(2.0)
         .max_failed_pixels(egui_kittest::OsThreshold::new(2400));
-    h.snapshot_options("main_window", &options);
+    // Checked here: a result left to the harness's drop was never reported (a missing snapshot
+    // passed).
+    let result = h.try_snapshot_options("main_window", &options);
+    assert!(result.is_ok(), "main window snapshot: {result:?}");
 }
 
 #[test]
