@@ -908,7 +908,8 @@ impl Renderer {
             let mut encoder = self.encoder("Renderer::probe");
             (self.scene_pass).record_objects(&mut encoder, targets, scene, &visible, prepass);
             let probe = (&probes, &group);
-            (self.scene_pass).record_probe(&mut encoder, targets, scene, &visible, shading, probe);
+            let draw = (&mut encoder, targets, scene, visible.as_slice());
+            (self.scene_pass).record_probe(draw, shading, probe, pixel);
             buffers.record_copy(&mut encoder);
             self.gpu.queue.submit([encoder.finish()]);
             let data = buffers.read(&self.gpu)?;

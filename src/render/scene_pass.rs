@@ -382,17 +382,22 @@ impl ScenePass {
     /// terms.
     pub(crate) fn record_probe(
         &self,
-        encoder: &mut wgpu::CommandEncoder,
-        targets: &Targets,
-        scene: &GpuScene,
-        visible: &[bool],
+        (encoder, targets, scene, visible): (
+            &mut wgpu::CommandEncoder,
+            &Targets,
+            &GpuScene,
+            &[bool],
+        ),
         (clear, shadows): (wgpu::Color, bool),
         (probes, probe_group): (&BTreeMap<Variant, wgpu::RenderPipeline>, &wgpu::BindGroup),
+        (x, y): (u32, u32),
     ) {
         // No depth attachment: the probe reads the frame's depth (group 3) to find the fragment
         // the frame kept, since a shader with side effects runs even where a depth test fails.
         let mut pass = Self::colour_pass(encoder, "ScenePass::probe", targets, clear, None);
         pass.set_bind_group(3, probe_group, &[]);
+        // Only the probed pixel's fragments matter: nothing else is shaded.
+        pass.set_scissor_rect(x, y, 1, 1);
         let shade = |object: usize| probes.get(&scene.variant(object, shadows));
         self.draw_objects(&mut pass, shade, scene, visible);
     }
