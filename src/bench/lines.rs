@@ -8,7 +8,7 @@
 
 use std::fmt::Write;
 
-use super::{median, time_gpu};
+use super::{median, time_gpu, time_gpu_after};
 use crate::cli::CliError;
 use crate::document::{Document, SceneSource};
 use crate::param::ParamValue;
@@ -129,17 +129,6 @@ impl BruteForce {
     }
 }
 
-/// Median ms of `frames` runs after one warm-up run (for the brute force, whose runs are long).
-fn time_long(gpu: &Gpu, frames: usize, mut record: impl FnMut(&mut wgpu::CommandEncoder)) -> f64 {
-    let samples = (0..frames + 1)
-        .map(|_| {
-            std::time::Duration::from_secs_f64(gpu.submit_timed("bench::long", &mut record) / 1e3)
-        })
-        .skip(1)
-        .collect();
-    median(samples)
-}
-
 fn wide_outline(width: u32) -> PostPass {
     PostPass {
         shader: "shaders/post/wide_outline.wgsl".into(),
@@ -236,7 +225,7 @@ pub fn run_lines(size: (u32, u32), frames: usize) -> Result<String, CliError> {
             _ if frames >= 100 => 1,
             _ => 0,
         };
-        let ms = (runs > 0).then(|| time_long(&gpu, runs, |e| brute.record(e, w)));
+        let ms = (runs > 0).then(|| time_gpu_after(&gpu, 1, runs, |e| brute.record(e, w)));
         let ring = match ms {
             Some(_) => {
                 let rgba = read_rgba8(&gpu, &brute.texture).map_err(CliError::User)?;

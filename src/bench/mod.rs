@@ -37,11 +37,21 @@ fn peak_rss_mb() -> Option<f64> {
     Some(kb / 1024.0)
 }
 
-fn time_gpu(gpu: &Gpu, frames: usize, mut record: impl FnMut(&mut wgpu::CommandEncoder)) -> f64 {
+fn time_gpu(gpu: &Gpu, frames: usize, record: impl FnMut(&mut wgpu::CommandEncoder)) -> f64 {
     // The first two runs warm up pipelines and caches.
-    let samples: Vec<Duration> = (0..frames + 2)
+    time_gpu_after(gpu, 2, frames, record)
+}
+
+/// The median ms of `frames` runs after `warmups` untimed ones.
+fn time_gpu_after(
+    gpu: &Gpu,
+    warmups: usize,
+    frames: usize,
+    mut record: impl FnMut(&mut wgpu::CommandEncoder),
+) -> f64 {
+    let samples: Vec<Duration> = (0..frames + warmups)
         .map(|_| Duration::from_secs_f64(gpu.submit_timed("bench::stage", &mut record) / 1000.0))
-        .skip(2)
+        .skip(warmups)
         .collect();
     median(samples)
 }
