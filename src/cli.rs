@@ -100,8 +100,9 @@ pub fn inspect(
     for d in renderer.diagnostics() {
         log::warn!("{d}");
     }
-    let (data, final_color) = renderer.probe(&camera, pixel).map_err(user)?;
-    let report = crate::inspect::report(doc.scene(), &data, final_color, pixel, size);
+    let probed = renderer.probe_pixels(&camera, &[pixel]).map_err(user)?;
+    let first = probed.first().ok_or_else(|| user("nothing was probed"))?;
+    let report = crate::inspect::report(doc.scene(), first, size);
     serde_json::to_string_pretty(&report).map_err(|e| user(e.to_string()))
 }
 

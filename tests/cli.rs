@@ -341,7 +341,8 @@ fn inspect_prints_a_pixel_breakdown_that_agrees_with_render() {
     let dir = temp("inspect");
     let png = dir.join("frame.png");
     let size = "320x192";
-    // The default scene: a pixel on the castle's island, one on the sea, one on the sky.
+    // The default scene: a pixel on the castle's island, one on the sea, one on the sky, one on
+    // the castle's outline (where the roof meets the island).
     let out = toonbox()
         .args(["render", "--size", size, "-o"])
         .arg(&png)
@@ -353,7 +354,12 @@ fn inspect_prints_a_pixel_breakdown_that_agrees_with_render() {
         String::from_utf8_lossy(&out.stderr)
     );
     let frame = image::open(&png).unwrap().to_rgba8();
-    for (x, y, hit) in [(160, 110, true), (60, 170, true), (10, 5, false)] {
+    for (x, y, hit) in [
+        (160, 110, true),
+        (60, 170, true),
+        (10, 5, false),
+        (160, 96, true),
+    ] {
         let out = toonbox()
             .args(["inspect", "--size", size, "--pixel", &format!("{x},{y}")])
             .output()
@@ -373,6 +379,18 @@ fn inspect_prints_a_pixel_breakdown_that_agrees_with_render() {
                 "({x}, {y}): {report} vs {shown:?}"
             );
         }
+        // The trace: each post pass starts from what the one before left, the last ends at the
+        // final pixel, and the edge pass is named where (only where) it drew.
+        let post = report["post"].as_array().unwrap();
+        assert!(post.len() >= 2, "{report}");
+        assert_eq!(post[0]["before"], report["stages"][3]["color"], "{report}");
+        for pair in post.windows(2) {
+            assert_eq!(pair[0]["after"], pair[1]["before"], "{report}");
+        }
+        assert_eq!(post.last().unwrap()["after"], report["final"], "{report}");
+        let outlined =
+            (report["outlines"].as_array().unwrap().iter()).any(|o| o == "shaders/post/edges.wgsl");
+        assert_eq!(outlined, (x, y) == (160, 96), "({x}, {y}): {report}");
         if hit {
             assert!(report["object"].is_string(), "{report}");
             let lights = report["lights"].as_array().unwrap();

@@ -13,6 +13,7 @@ mod chain_panel;
 pub mod code_editor;
 pub mod dialogs;
 mod export;
+pub mod inspector;
 pub mod interactive;
 mod lines_panel;
 mod orbit;
@@ -69,6 +70,8 @@ pub struct ToonApp {
     /// The window was asked to close with unsaved edits.
     confirm_close: bool,
     pub ramps: ramp_panel::RampEditor,
+    /// Pinned probes and their breakdowns, the band mask.
+    pub inspector: inspector::Inspector,
     pub code: code_editor::CodeEditor,
     /// Image-sequence export settings and the run in progress.
     pub sequence: SequenceSettings,
@@ -147,6 +150,7 @@ impl ToonApp {
             shot_size: None,
             confirm_close: false,
             ramps: Default::default(),
+            inspector: Default::default(),
             code: Default::default(),
             sequence: Default::default(),
             sequence_run: None,
@@ -253,6 +257,8 @@ impl ToonApp {
         };
         // Edited in place: cloning the scene every frame would cost a copy of every object.
         let baked = self.doc.assets().baked_ramps();
+        let shown = ramps.selected.clone().unwrap_or_default();
+        ramps.markers = self.inspector.markers(&shown);
         self.doc.edit(what, |scene| ramps.show(ui, scene, &baked));
         if let (Some(_), Some(name)) = (self.doc.project().root(), self.ramps.selected.clone())
             && ui
@@ -366,6 +372,8 @@ impl eframe::App for ToonApp {
             actions.extend(self.sequence_ui(ui));
         });
         self.record_frame_interval();
+        // Set again while the pointer is on the ramp painter's strip.
+        self.ramps.hovered_band = None;
         egui::Panel::left("scene")
             .resizable(true)
             .default_size(260.0)
@@ -380,7 +388,12 @@ impl eframe::App for ToonApp {
             .resizable(true)
             .default_size(280.0)
             .show(ui, |ui| {
-                egui::ScrollArea::vertical().show(ui, |ui| actions.extend(self.chain_panel(ui)));
+                egui::ScrollArea::vertical().show(ui, |ui| {
+                    egui::CollapsingHeader::new("Pixel inspector")
+                        .default_open(true)
+                        .show(ui, |ui| self.inspector.show(ui));
+                    actions.extend(self.chain_panel(ui));
+                });
             });
         egui::Panel::bottom("code")
             .resizable(true)

@@ -32,6 +32,20 @@ pub struct RampEditor {
     /// Ramp coordinates in use, per light type (directional, point, spot), then the second
     /// coordinate of 2D ramps; 32 bins each.
     pub histogram: [[u32; 32]; 4],
+    /// The pixel inspector's probes on this ramp, for its selected light: (label, coordinate u),
+    /// drawn as markers on the strip (set by the editor before `show`).
+    pub markers: Vec<(String, f32)>,
+    /// The band under the pointer on the strip (the viewport masks the pixels in it).
+    pub hovered_band: Option<HoveredBand>,
+}
+
+/// A band of a ramp the pointer is over.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HoveredBand {
+    pub ramp: String,
+    pub band: usize,
+    /// Its coordinates [from, to).
+    pub range: (f32, f32),
 }
 
 impl Default for RampEditor {
@@ -46,6 +60,8 @@ impl Default for RampEditor {
             dragging: None,
             row: 0,
             histogram: [[0; 32]; 4],
+            markers: vec![],
+            hovered_band: None,
         }
     }
 }
@@ -152,6 +168,43 @@ impl RampEditor {
         let response = response.on_hover_text("paint with the brush");
         let painter = ui.painter_at(rect);
         painter.add(strip_mesh(&ramp.bake(), rect));
+        self.hovered_band = response.hover_pos().map(|pos| {
+            let u = ((pos.x - rect.left()) / rect.width()).clamp(0.0, 1.0);
+            let band = crate::inspect::band_of(&ramp.stops, u);
+            let range = crate::inspect::band_range(&ramp.stops, band);
+            let x = |u: f32| rect.left() + rect.width() * u;
+            let outline = egui::Rect::from_x_y_ranges(x(range.0)..=x(range.1), rect.y_range());
+            let stroke = egui::Stroke::new(2.0, egui::Color32::from_rgb(255, 0, 200));
+            painter.rect_stroke(outline, 0.0, stroke, egui::StrokeKind::Inside);
+            HoveredBand {
+                ramp: name.clone(),
+                band,
+                range,
+            }
+        });
+        for (label, u) in &self.markers {
+            let x = rect.left() + rect.width() * u.clamp(0.0, 1.0);
+            let tip = egui::pos2(x, rect.bottom() - 10.0);
+            let marker = [
+                tip,
+                egui::pos2(x - 5.0, rect.bottom()),
+                egui::pos2(x + 5.0, rect.bottom()),
+            ];
+            let stroke = egui::Stroke::new(1.0, egui::Color32::BLACK);
+            painter.add(egui::Shape::convex_polygon(
+                marker.to_vec(),
+                egui::Color32::YELLOW,
+                stroke,
+            ));
+            let font = egui::FontId::proportional(11.0);
+            painter.text(
+                tip,
+                egui::Align2::CENTER_BOTTOM,
+                label,
+                font,
+                egui::Color32::BLACK,
+            );
+        }
         if let Some(pos) = response
             .interact_pointer_pos()
             .filter(|_| response.clicked() || response.dragged())

@@ -141,8 +141,10 @@ impl ToonApp {
             (size.y * ppp).round().max(1.0) as u32,
         );
         let (rect, response) = ui.allocate_exact_size(size, egui::Sense::click_and_drag());
+        response.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Canvas, true, "viewport"));
         self.viewport_rect = rect;
         self.orbit.handle(ui, &response);
+        self.inspector.handle(ui, &response, rect);
         // The camera moving or any widget dragging (sliders, the ramp brush).
         let interacting = response.dragged() || ui.ctx().dragged_id().is_some();
         let was_scaled = self.interactive.scale > 1;
@@ -150,6 +152,10 @@ impl ToonApp {
         self.renderer
             .resize(pixels.0.div_ceil(scale), pixels.1.div_ceil(scale));
         let camera = self.orbit.camera();
+        // The band mask renders a frame of its own: before the frame shown.
+        let band = self.ramps.hovered_band.as_ref();
+        let scene = self.doc.scene();
+        (self.inspector).update_mask(&mut self.renderer, &camera, scene, band, ui.ctx());
         if self.timings.is_some() {
             // Measuring: let the GPU finish what was submitted before (the last frame's copy for
             // egui), so the renderer's share below is its own work only.
@@ -200,11 +206,15 @@ impl ToonApp {
             let interval = self.frame_ms.back().copied().unwrap_or(0.0);
             t.push((interval, started.elapsed().as_secs_f32() * 1000.0));
         }
+        // Pinned probes follow the frame (they render it again, traced, when it changed).
+        let scene = self.doc.scene();
+        (self.inspector).update(&mut self.renderer, &camera, scene, ui.ctx());
         if let Some(rs) = frame.wgpu_render_state() {
             let id = self.viewport.texture(rs, &self.renderer, scale > 1);
             let uv = egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0));
             ui.painter().image(id, rect, uv, egui::Color32::WHITE);
         }
+        self.inspector.paint(ui, rect);
         // A file that just broke shows after `SETTLE` (unless the rest of its save fixes it).
         let (shown, wait) = self.doc.problems.settled(Instant::now());
         if let Some(wait) = wait {

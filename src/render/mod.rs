@@ -31,5 +31,5 @@ pub mod view;
 
 pub use context::{Created, Gpu, GpuError};
 pub use reload::{Applied, COMPILE_WAIT, PassKey};
-pub use renderer::{FrameStats, PassError, RenderError, Renderer, StageTimes};
+pub use renderer::{FrameInputs, FrameStats, PassError, RenderError, Renderer, StageTimes};
 pub use view::{Background, RenderSettings, View};

@@ -391,16 +391,7 @@ impl PostChain {
         mut timer: Option<&mut GpuTimer>,
     ) -> Output {
         self.ensure_outputs(gpu, targets, scene);
-        let runnable: Vec<usize> = (0..self.nodes.len())
-            .filter(|&i| {
-                let n = &self.nodes[i];
-                n.enabled
-                    && self
-                        .built
-                        .get(&n.shader)
-                        .is_some_and(|b| !edges_only || b.reads.iter().any(|r| r.is_geometry()))
-            })
-            .collect();
+        let runnable = self.runnable(edges_only);
         let mut result = Output::Scene;
         for (position, &node) in runnable.iter().enumerate() {
             result = Output::Ping(position);
@@ -418,6 +409,27 @@ impl PostChain {
             }
         }
         result
+    }
+
+    /// The nodes a `record` runs, in order (the n-th writes `Output::Ping(n)`): the enabled, built
+    /// ones (`edges_only`: of those, the ones that read the scene's geometry).
+    pub fn runnable(&self, edges_only: bool) -> Vec<usize> {
+        (0..self.nodes.len())
+            .filter(|&i| {
+                let n = &self.nodes[i];
+                n.enabled
+                    && (self.built.get(&n.shader))
+                        .is_some_and(|_| !edges_only || self.reads_geometry(i))
+            })
+            .collect()
+    }
+
+    /// Whether node `index` reads the scene's geometry (depth, normals, ids, the flood field):
+    /// an outline method, to the inspector.
+    pub fn reads_geometry(&self, index: usize) -> bool {
+        (self.nodes.get(index))
+            .and_then(|n| self.built.get(&n.shader))
+            .is_some_and(|b| b.reads.iter().any(|r| r.is_geometry()))
     }
 
     /// Records node `index` alone on the scene colour (the editor's solo view).

@@ -184,6 +184,14 @@ impl Renderer {
     /// Applies `changes` (of the document that `inputs` borrows from): rebuilds exactly what
     /// depends on them, and returns what it rebuilt and the renderer's problems.
     pub fn apply(&mut self, changes: &Changes, inputs: Inputs) -> Applied {
+        let applied = self.apply_changes(changes, inputs);
+        if changes.any() || !applied.rebuilt.is_empty() {
+            self.edits += 1;
+        }
+        applied
+    }
+
+    fn apply_changes(&mut self, changes: &Changes, inputs: Inputs) -> Applied {
         let mut applied = Applied::default();
         if changes.shaders() {
             for (key, files) in self.shader_inputs() {

@@ -14,7 +14,7 @@ use super::gpu_scene::GpuScene;
 use super::hull_pass::HullPass;
 use super::pass::{Frame, Pass};
 use super::post_chain::{Output, PostChain};
-use super::probe::{ProbeBuffers, ProbeData};
+use super::probe::{ProbeBuffers, TraceCopies};
 use super::reload::Compiler;
 use super::scene_pass::ScenePass;
 use super::shadow_pass::ShadowPass;
@@ -29,7 +29,6 @@ use crate::diagnostic::{Diagnostic, Severity};
 use crate::scene::{Camera, srgb_to_linear};
 use crate::shader::passes::{PassId, Stage};
 use crate::shader::{Compiled, Library};
-use bytemuck::Zeroable;
 
 #[derive(Debug, Error)]
 pub enum RenderError {
@@ -75,6 +74,10 @@ struct FrameKey {
     solo: Option<usize>,
 }
 
+/// Everything a frame of `camera` is made of: equal inputs, equal frames (see `frame_inputs`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct FrameInputs(FrameKey, u64);
+
 /// What the last frame's outputs no longer show (set by `apply`).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub(crate) struct Stale {
@@ -114,8 +117,9 @@ pub struct Renderer {
     shadow_maps_drawn: bool,
     pub(crate) sky_pass: SkyPass,
     pub(crate) scene: GpuScene,
-    /// The pixel inspector's buffers (made on the first probe).
-    probe: Option<ProbeBuffers>,
+    /// The pixel inspector's buffers and its own targets (made on the first probe).
+    pub(crate) probe: Option<ProbeBuffers>,
+    pub(crate) probe_targets: Option<Targets>,
     /// The shaders of the fixed passes now drawing.
     pub(crate) shaders: BTreeMap<PassId, Compiled>,
     pub post: PostChain,
@@ -142,11 +146,18 @@ pub struct Renderer {
     /// Different for every frame any renderer submitted (what the editor's copy of the frame
     /// compares, so a repaint that changed nothing copies nothing).
     pub frame_id: u64,
+    /// How many times `apply` changed what frames are made of (with `frame_inputs`, what tells a
+    /// host that a frame it measured is out of date, whatever the renderer drew in between).
+    pub edits: u64,
     /// Write GPU timestamps around each stage and post pass (where the adapter has them; see
     /// `gpu_times`).
     pub timing: bool,
     timer: Option<GpuTimer>,
 }
+
+/// The stages before the post chain whose results the inspector traces, in frame order.
+pub(crate) const TRACED_STAGES: [Stage; 4] =
+    [Stage::Scene, Stage::Outline, Stage::Sky, Stage::Overlay];
 
 /// The last frame id given out.
 static FRAME_IDS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
@@ -296,6 +307,8 @@ impl Renderer {
             sky_pass,
             scene: gpu_scene,
             probe: None,
+            probe_targets: None,
+            edits: 0,
             shaders: [(PassId::Scene, toon), (PassId::Sky, sky)].into(),
             post: PostChain::new(gpu),
             compiler,
@@ -471,7 +484,7 @@ impl Renderer {
         (visible, FrameStats { drawn, culled })
     }
 
-    fn clear_color(&self) -> wgpu::Color {
+    pub(crate) fn clear_color(&self) -> wgpu::Color {
         match self.settings.effective_background() {
             Background::Transparent => wgpu::Color::TRANSPARENT,
             Background::Color(c) => {
@@ -504,7 +517,7 @@ impl Renderer {
     }
 
     /// Objects are shaded with cast shadows.
-    fn shadows_on(&self) -> bool {
+    pub(crate) fn shadows_on(&self) -> bool {
         self.settings.shadows && self.shadow_pass.is_some()
     }
 
@@ -748,13 +761,7 @@ impl Renderer {
     /// (nothing at all when nothing did; the post chain from the first edited node when only
     /// parameters did). The result is the same, byte for byte, as a frame rendered from scratch.
     pub fn render(&mut self, camera: &Camera) -> FrameStats {
-        let key = FrameKey {
-            camera: camera.clone(),
-            time_bits: self.time.to_bits(),
-            settings: self.settings,
-            targets: self.targets.generation,
-            solo: self.solo,
-        };
+        let key = self.frame_key(camera);
         // The same frame but for the post chain (its parameters, entries or solo): run just that.
         let reusable = self.last.as_ref().filter(|_| !self.stale.scene);
         let reused = reusable.and_then(|(last, stats)| {
@@ -784,6 +791,39 @@ impl Renderer {
                 Some(_) => {}
             }
         }
+        self.render_full(camera, key, None)
+    }
+
+    /// Renders `camera` from scratch, as `render` does when anything before the post chain
+    /// changed; the same frame, copying the colour at the inspector's pixels after every stage and
+    /// post pass (`trace`).
+    pub(crate) fn render_traced(&mut self, camera: &Camera, trace: &TraceCopies) -> FrameStats {
+        let key = self.frame_key(camera);
+        self.render_full(camera, key, Some(trace))
+    }
+
+    /// What a frame of `camera` would be made of now: the host's key for what it measured of a
+    /// frame (probes, masks), which stays valid while this does.
+    pub fn frame_inputs(&self, camera: &Camera) -> FrameInputs {
+        FrameInputs(self.frame_key(camera), self.edits)
+    }
+
+    fn frame_key(&self, camera: &Camera) -> FrameKey {
+        FrameKey {
+            camera: camera.clone(),
+            time_bits: self.time.to_bits(),
+            settings: self.settings,
+            targets: self.targets.generation,
+            solo: self.solo,
+        }
+    }
+
+    fn render_full(
+        &mut self,
+        camera: &Camera,
+        key: FrameKey,
+        trace: Option<&TraceCopies>,
+    ) -> FrameStats {
         let (visible, stats) = self.prepare(camera);
         let mut encoder = self.encoder("Renderer::render");
         self.start_timing(&mut encoder);
@@ -791,10 +831,26 @@ impl Renderer {
             self.record_timed_stage(&mut encoder, Stage::Shadow, &visible, camera.eye);
             self.shadow_maps_drawn = true;
         }
-        for stage in [Stage::Scene, Stage::Outline, Stage::Sky, Stage::Overlay] {
+        for (step, stage) in TRACED_STAGES.into_iter().enumerate() {
             self.record_timed_stage(&mut encoder, stage, &visible, camera.eye);
+            if let Some(trace) = trace {
+                trace.copy(&mut encoder, &self.targets.color, step);
+            }
         }
         self.record_post(&mut encoder);
+        if let Some(trace) = trace {
+            let ran = match (self.settings.view, self.solo) {
+                (View::Final, None) => self.post.runnable(false).len(),
+                _ => 0,
+            };
+            for position in 0..ran {
+                let output = self
+                    .post
+                    .output_texture(Output::Ping(position), &self.targets);
+                trace.copy(&mut encoder, output, TRACED_STAGES.len() + position);
+            }
+            trace.copy(&mut encoder, self.output_texture(), trace.final_step());
+        }
         self.submit(encoder);
         self.last = Some((key, stats));
         stats
@@ -846,82 +902,6 @@ impl Renderer {
         self.time = kept.3;
         self.resize(kept.0, kept.1);
         image
-    }
-
-    /// The pixel inspector: every term of the toon shading at `pixel` of the frame `camera` sees
-    /// (from the scene shader's own `fs_probe`), and the finished frame's pixel there (sRGB
-    /// RGBA8). `data.pixel[2]` is 0 where no object covers the pixel (the sky).
-    pub fn probe(
-        &mut self,
-        camera: &Camera,
-        pixel: (u32, u32),
-    ) -> Result<(ProbeData, [u8; 4]), String> {
-        let (w, h) = (self.targets.width, self.targets.height);
-        if pixel.0 >= w || pixel.1 >= h {
-            return Err(format!(
-                "pixel {},{} is outside the {w}x{h} frame",
-                pixel.0, pixel.1
-            ));
-        }
-        if !self.scene_pass.can_probe() {
-            return Err(format!(
-                "{} has no `fs_probe` entry point, so its pixels cannot be inspected \
-                 (the built-in one has it: compare with `toonbox init`)",
-                PassId::Scene.shader()
-            ));
-        }
-        let image = self.render_rgba(camera).map_err(|e| e.to_string())?;
-        let final_color = image.get_pixel(pixel.0, pixel.1).0;
-        let probes = (self.scene_pass)
-            .create_probe_pipelines(&self.gpu, &self.scene.variants())
-            .map_err(|e| e.to_string())?;
-        if self.probe.is_none() {
-            self.probe = Some(ProbeBuffers::new(&self.gpu));
-        }
-        let (visible, _) = self.prepare(camera);
-        let shading = (self.clear_color(), self.shadows_on());
-        let Some(buffers) = &self.probe else {
-            unreachable!("made above")
-        };
-        let (targets, scene) = (&self.targets, &self.scene);
-        let prepass = super::scene_pass::Draw {
-            clear: shading.0,
-            depth_only: true,
-            shadows: shading.1,
-        };
-        // One draw per light (the shader probes one light a draw, by its slot), the terms merged;
-        // a scene without lights still draws once for the rest.
-        let [d, p, s] = scene.light_counts.map(|c| c as usize);
-        let slots: Vec<u32> = (0..d.min(8))
-            .chain((0..p.min(16)).map(|i| 8 + i))
-            .chain((0..s.min(16)).map(|i| 24 + i))
-            .map(|slot| slot as u32)
-            .collect();
-        let group = buffers.bind_group(
-            &self.gpu,
-            &self.scene_pass.probe_layout,
-            &targets.depth_view,
-        );
-        let mut merged: Option<ProbeData> = None;
-        for slot in slots.iter().copied().chain(slots.is_empty().then_some(40)) {
-            buffers.ask(&self.gpu, pixel, slot);
-            let mut encoder = self.encoder("Renderer::probe");
-            (self.scene_pass).record_objects(&mut encoder, targets, scene, &visible, prepass);
-            let probe = (&probes, &group);
-            let draw = (&mut encoder, targets, scene, visible.as_slice());
-            (self.scene_pass).record_probe(draw, shading, probe, pixel);
-            buffers.record_copy(&mut encoder);
-            self.gpu.queue.submit([encoder.finish()]);
-            let data = buffers.read(&self.gpu)?;
-            let all = merged.get_or_insert(data);
-            if let Some(i) = (slot < 40).then_some(slot as usize) {
-                all.lights[i] = data.lights[i];
-            }
-        }
-        let data = merged.unwrap_or_else(ProbeData::zeroed);
-        // The probe redrew the scene's targets: the next frame starts from scratch.
-        self.invalidate();
-        Ok((data, final_color))
     }
 
     /// Renders one frame and reads it back as tightly packed sRGB RGBA8 rows.

@@ -82,6 +82,9 @@ struct Pipelines {
     /// Shades each pixel once: depth was laid down by `depth_only`, this pass tests Equal.
     shade: BTreeMap<Variant, wgpu::RenderPipeline>,
     depth_only: wgpu::RenderPipeline,
+    /// The inspector's probe pipelines (`fs_probe`, group 3 the probe buffer), built on the first
+    /// probe of each variant and dropped with the rest when the shader changes.
+    probe: BTreeMap<Variant, wgpu::RenderPipeline>,
 }
 
 impl ScenePass {
@@ -156,6 +159,7 @@ impl ScenePass {
         gpu.scoped(|_| Pipelines {
             shade: Self::create_shade(gpu, layout, shader, variants),
             depth_only: Self::create_pipeline(gpu, layout, shader, None),
+            probe: BTreeMap::new(),
         })
         .map_err(PassError::Refused)
     }
@@ -181,13 +185,20 @@ impl ScenePass {
         Self::create_pipeline_for(gpu, layout, shader, variant, "fs_main")
     }
 
-    /// The probe pipelines of `variants` (entry point `fs_probe`, group 3 the probe buffer), built
-    /// from the shader now drawing, so the probe shades exactly as the frame does.
-    pub(crate) fn create_probe_pipelines(
-        &self,
+    /// Builds the probe pipelines of `variants` not built yet (entry point `fs_probe`, group 3 the
+    /// probe buffer), from the shader now drawing, so the probe shades exactly as the frame does.
+    pub(crate) fn ensure_probes(
+        &mut self,
         gpu: &Gpu,
         variants: &BTreeSet<Variant>,
-    ) -> Result<BTreeMap<Variant, wgpu::RenderPipeline>, PassError> {
+    ) -> Result<(), PassError> {
+        let missing: Vec<Variant> = (variants.iter())
+            .filter(|v| !self.pipelines.probe.contains_key(v))
+            .copied()
+            .collect();
+        if missing.is_empty() {
+            return Ok(());
+        }
         let layout = gpu
             .device
             .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -201,15 +212,19 @@ impl ScenePass {
                 immediate_size: 0,
             });
         let shader = &self.shader;
-        gpu.scoped(|_| {
-            (variants.iter())
-                .map(|v| {
-                    let p = Self::create_pipeline_for(gpu, &layout, shader, Some(*v), "fs_probe");
-                    (*v, p)
-                })
-                .collect()
-        })
-        .map_err(PassError::Refused)
+        let built = gpu
+            .scoped(|_| {
+                (missing.iter())
+                    .map(|v| {
+                        let p =
+                            Self::create_pipeline_for(gpu, &layout, shader, Some(*v), "fs_probe");
+                        (*v, p)
+                    })
+                    .collect::<Vec<_>>()
+            })
+            .map_err(PassError::Refused)?;
+        self.pipelines.probe.extend(built);
+        Ok(())
     }
 
     /// Whether the shader now drawing has the probe's entry point (a project's older or edited
@@ -340,33 +355,34 @@ impl ScenePass {
         clear: wgpu::Color,
     ) -> wgpu::RenderPass<'e> {
         let depth = depth_attachment(&targets.depth_view, wgpu::LoadOp::Load);
-        Self::colour_pass(encoder, "ScenePass::shade", targets, clear, depth)
+        Self::colour_pass(encoder, "ScenePass::shade", targets, Some(clear), depth)
     }
 
     /// A pass drawing into the colour, normal and id targets (colour cleared to `clear`, the rest
-    /// to zero), with `depth` or without.
+    /// to zero; none: all kept as they are), with `depth` or without.
     fn colour_pass<'e>(
         encoder: &'e mut wgpu::CommandEncoder,
         label: &str,
         targets: &Targets,
-        clear: wgpu::Color,
+        clear: Option<wgpu::Color>,
         depth: Option<wgpu::RenderPassDepthStencilAttachment<'_>>,
     ) -> wgpu::RenderPass<'e> {
-        let attachment = |view, clear| {
+        let attachment = |view, colour: wgpu::Color| {
             Some(wgpu::RenderPassColorAttachment {
                 view,
                 depth_slice: None,
                 resolve_target: None,
                 ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(clear),
+                    load: clear.map_or(wgpu::LoadOp::Load, |_| wgpu::LoadOp::Clear(colour)),
                     store: wgpu::StoreOp::Store,
                 },
             })
         };
+        let clear_colour = clear.unwrap_or(wgpu::Color::TRANSPARENT);
         encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some(label),
             color_attachments: &[
-                attachment(&targets.color_view, clear),
+                attachment(&targets.color_view, clear_colour),
                 attachment(&targets.normal_view, wgpu::Color::TRANSPARENT),
                 attachment(&targets.id_view, wgpu::Color::TRANSPARENT),
             ],
@@ -377,9 +393,9 @@ impl ScenePass {
         })
     }
 
-    /// The shading pass again over the depth pre-pass just recorded, by the probe pipelines
-    /// (`probes`, by variant) with the probe's group 3: the same colours, and the probed pixel's
-    /// terms.
+    /// The shading pass again, over the depth pre-pass just recorded into `targets` (the
+    /// inspector's own), by the probe pipelines with the probe's group 3: the probed pixel's terms
+    /// go to its buffer. Nothing is cleared: only the pixel (x, y) is drawn at all.
     pub(crate) fn record_probe(
         &self,
         (encoder, targets, scene, visible): (
@@ -388,17 +404,17 @@ impl ScenePass {
             &GpuScene,
             &[bool],
         ),
-        (clear, shadows): (wgpu::Color, bool),
-        (probes, probe_group): (&BTreeMap<Variant, wgpu::RenderPipeline>, &wgpu::BindGroup),
+        shadows: bool,
+        probe_group: &wgpu::BindGroup,
         (x, y): (u32, u32),
     ) {
-        // No depth attachment: the probe reads the frame's depth (group 3) to find the fragment
+        // No depth attachment: the probe reads the pre-pass's depth (group 3) to find the fragment
         // the frame kept, since a shader with side effects runs even where a depth test fails.
-        let mut pass = Self::colour_pass(encoder, "ScenePass::probe", targets, clear, None);
+        let mut pass = Self::colour_pass(encoder, "ScenePass::probe", targets, None, None);
         pass.set_bind_group(3, probe_group, &[]);
         // Only the probed pixel's fragments matter: nothing else is shaded.
         pass.set_scissor_rect(x, y, 1, 1);
-        let shade = |object: usize| probes.get(&scene.variant(object, shadows));
+        let shade = |object: usize| self.pipelines.probe.get(&scene.variant(object, shadows));
         self.draw_objects(&mut pass, shade, scene, visible);
     }
 

@@ -26,6 +26,8 @@ pub struct Targets {
     pub color_view: wgpu::TextureView,
     pub normal_view: wgpu::TextureView,
     pub id_view: wgpu::TextureView,
+    /// Each pixel's object id (its index + 1; 0: no object), read back by the inspector's mask.
+    pub id: wgpu::Texture,
     pub depth_view: wgpu::TextureView,
 }
 
@@ -65,7 +67,11 @@ impl Targets {
         );
         let normal = make("Targets::normal", NORMAL_FORMAT, attach);
         let depth = make("Targets::depth", DEPTH_FORMAT, attach);
-        let id = make("Targets::id", ID_FORMAT, attach);
+        let id = make(
+            "Targets::id",
+            ID_FORMAT,
+            attach | wgpu::TextureUsages::COPY_SRC,
+        );
         static MADE: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
         Targets {
             generation: MADE.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
@@ -76,6 +82,7 @@ impl Targets {
             depth_view: depth.create_view(&Default::default()),
             id_view: id.create_view(&Default::default()),
             color,
+            id,
         }
     }
 
