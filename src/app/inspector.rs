@@ -234,6 +234,8 @@ impl Inspector {
 
     /// The inspector panel: each probe's breakdown.
     pub fn show(&mut self, ui: &mut egui::Ui) {
+        // Long vectors wrap rather than widen the side panel.
+        ui.style_mut().wrap_mode = Some(egui::TextWrapMode::Wrap);
         ui.label("click the viewport to pin a probe; hold Alt to probe under the cursor");
         if let Some(problem) = &self.problem {
             ui.colored_label(ui.visuals().warn_fg_color, problem);
@@ -273,7 +275,7 @@ impl Inspector {
                 .id_salt(("probe", label))
                 .default_open(true)
                 .show(ui, |ui| {
-                    if label != "H" && ui.small_button("remove").clicked() {
+                    if label != "H" && ui.small_button("remove probe").clicked() {
                         remove = Some(pinned - 1);
                     }
                     breakdown(ui, report, label);
@@ -298,11 +300,16 @@ fn number(v: &Value) -> String {
             let parts: Vec<String> = items.iter().map(number).collect();
             format!("({})", parts.join(", "))
         }
-        Value::Number(n) if n.is_f64() => format!("{:.4}", n.as_f64().unwrap_or(0.0)),
+        Value::Number(n) if n.is_f64() => format!("{:.3}", n.as_f64().unwrap_or(0.0)),
         Value::Null => "-".into(),
         Value::String(s) => s.clone(),
         other => other.to_string(),
     }
+}
+
+/// A term's name, on one line (the values beside it wrap instead).
+fn key_label(ui: &mut egui::Ui, key: &str) {
+    ui.add(egui::Label::new(key.replace('_', " ")).wrap_mode(egui::TextWrapMode::Extend));
 }
 
 /// A colour swatch and its sRGB bytes.
@@ -338,7 +345,7 @@ fn breakdown(ui: &mut egui::Ui, r: &Value, label: &str) {
                 "lit",
             ];
             for key in rows.iter().filter(|k| !r[**k].is_null()) {
-                ui.label(key.replace('_', " "));
+                key_label(ui, key);
                 ui.label(number(&r[*key]));
                 ui.end_row();
             }
@@ -371,7 +378,7 @@ fn breakdown(ui: &mut egui::Ui, r: &Value, label: &str) {
                         "specular",
                         "contribution",
                     ] {
-                        ui.label(key.replace('_', " "));
+                        key_label(ui, key);
                         ui.label(number(&l[key]));
                         ui.end_row();
                     }
@@ -392,7 +399,7 @@ fn breakdown(ui: &mut egui::Ui, r: &Value, label: &str) {
                 ui.label(shader.rsplit('/').next().unwrap_or(&shader).to_string());
                 ui.horizontal(|ui| {
                     swatch(ui, &p["before"]);
-                    ui.label("→");
+                    ui.label("->");
                     swatch(ui, &p["after"]);
                 });
                 ui.end_row();

@@ -9,6 +9,8 @@
 
 #![allow(dead_code)]
 
+pub mod editor;
+
 use std::path::PathBuf;
 use std::process::Command;
 use std::sync::OnceLock;
