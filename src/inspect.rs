@@ -60,11 +60,15 @@ pub fn report(scene: &Scene, probed: &Probed, size: (u32, u32)) -> Value {
     let band = |u: f32| ramp.map(|r| band_of(&r.stops, u));
     let kinds = [("directional", 0), ("point", 8), ("spot", 24)];
     let mut lights = Vec::new();
+    let mut specular = [0.0f32; 3];
     for (k, (kind, first)) in kinds.iter().enumerate() {
         let count = (data.counts[k] as usize).min(PROBE_LIGHTS[k]);
         for i in 0..count {
             let t = &data.lights[first + i];
             let contribution = [0, 1, 2].map(|c| t.diffuse[c] + t.specular[c]);
+            for (sum, s) in specular.iter_mut().zip(t.specular) {
+                *sum += s;
+            }
             lights.push(json!({
                 "type": kind,
                 "index": i,
@@ -96,6 +100,7 @@ pub fn report(scene: &Scene, probed: &Probed, size: (u32, u32)) -> Value {
         "albedo": v3(data.albedo),
         "lights": lights,
         "ambient": v3(data.ambient),
+        "specular": specular,
         "rim": v3(data.rim),
         "lit": v3(data.lit),
     });

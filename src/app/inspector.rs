@@ -341,6 +341,7 @@ fn breakdown(ui: &mut egui::Ui, r: &Value, label: &str) {
                 "mapped_normal",
                 "albedo",
                 "ambient",
+                "specular",
                 "rim",
                 "lit",
             ];

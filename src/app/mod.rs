@@ -391,7 +391,13 @@ impl eframe::App for ToonApp {
                 egui::ScrollArea::vertical().show(ui, |ui| {
                     egui::CollapsingHeader::new("Pixel inspector")
                         .default_open(true)
-                        .show(ui, |ui| self.inspector.show(ui));
+                        .show(ui, |ui| {
+                            // Wider breakdowns scroll: the panel (and so the viewport) keeps its
+                            // size as the numbers change.
+                            egui::ScrollArea::horizontal()
+                                .id_salt("inspector")
+                                .show(ui, |ui| self.inspector.show(ui));
+                        });
                     actions.extend(self.chain_panel(ui));
                 });
             });

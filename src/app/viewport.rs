@@ -185,6 +185,10 @@ impl ToonApp {
             }
             times
         };
+        // Pinned probes follow the frame (they render it again, traced, when it changed): part of
+        // the frame's cost.
+        let scene = self.doc.scene();
+        (self.inspector).update(&mut self.renderer, &camera, scene, ui.ctx());
         if let Some(times) = measured {
             self.stage_history.push_back(times);
             if self.stage_history.len() > 120 {
@@ -206,9 +210,6 @@ impl ToonApp {
             let interval = self.frame_ms.back().copied().unwrap_or(0.0);
             t.push((interval, started.elapsed().as_secs_f32() * 1000.0));
         }
-        // Pinned probes follow the frame (they render it again, traced, when it changed).
-        let scene = self.doc.scene();
-        (self.inspector).update(&mut self.renderer, &camera, scene, ui.ctx());
         if let Some(rs) = frame.wgpu_render_state() {
             let id = self.viewport.texture(rs, &self.renderer, scale > 1);
             let uv = egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0));

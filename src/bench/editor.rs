@@ -118,6 +118,22 @@ pub fn run_editor(size: (u32, u32), frames: usize) -> Result<String, CliError> {
         paint_stroke(&mut h.state_mut().doc, 0.3 + 0.01 * (i % 30) as f32);
     });
 
+    // 3b. The same strokes with four pinned probes: live as the editor keeps them (at most every
+    // `throttle`), then taken again on every frame.
+    let pins = [(0.5, 0.45), (0.3, 0.6), (0.7, 0.55), (0.5, 0.8)].map(|(x, y)| egui::vec2(x, y));
+    h.state_mut().inspector.pins = pins.to_vec();
+    let ramp_pinned = phase(&mut h, frames, |h, i| {
+        paint_stroke(&mut h.state_mut().doc, 0.3 + 0.01 * (i % 30) as f32);
+    });
+    let throttle = h.state().inspector.throttle;
+    h.state_mut().inspector.throttle = std::time::Duration::ZERO;
+    let ramp_probed = phase(&mut h, frames, |h, i| {
+        paint_stroke(&mut h.state_mut().doc, 0.3 + 0.01 * (i % 30) as f32);
+    });
+    h.state_mut().inspector.throttle = throttle;
+    h.state_mut().inspector.pins.clear();
+    h.step();
+
     // 4. Orbiting: a primary-button drag across the viewport, as the user turns the camera.
     let centre = viewport.center();
     h.drag_at(centre);
@@ -164,6 +180,18 @@ pub fn run_editor(size: (u32, u32), frames: usize) -> Result<String, CliError> {
         }
         super::median(ms)
     };
+    // Four probes alone (the traced frame and the probe draws), on the same renderer.
+    let probe_alone = {
+        let (w, h) = (app.renderer.targets.width, app.renderer.targets.height);
+        let at = pins.map(|p| ((p.x * w as f32) as u32, (p.y * h as f32) as u32));
+        let mut ms = Vec::new();
+        for _ in 0..frames.min(8) {
+            let t = std::time::Instant::now();
+            (app.renderer.probe_pixels(&camera, &at)).map_err(CliError::User)?;
+            ms.push(t.elapsed());
+        }
+        super::median(ms)
+    };
     let renderer = &mut app.renderer;
     let chain_from_node = time_gpu(&gpu, frames.min(8), |e| {
         let (post, targets, frame) = (&mut renderer.post, &renderer.targets, &renderer.scene);
@@ -186,6 +214,14 @@ pub fn run_editor(size: (u32, u32), frames: usize) -> Result<String, CliError> {
         ("UI-only repaint (pointer over the panels)", &ui_only),
         ("parameter edit on node k (color_adjust)", &drag),
         ("ramp paint stroke", &ramp),
+        (
+            "ramp paint stroke, 4 pinned probes (live, throttled)",
+            &ramp_pinned,
+        ),
+        (
+            "ramp paint stroke, 4 pinned probes taken every frame",
+            &ramp_probed,
+        ),
         ("camera orbit (viewport drag)", &orbit),
     ] {
         let per = |n: u64| n as f64 / p.frames as f64;
@@ -204,7 +240,8 @@ pub fn run_editor(size: (u32, u32), frames: usize) -> Result<String, CliError> {
     }
     let _ = writeln!(
         out,
-        "\nfull frame from scratch: {full:.2} ms; ramp stroke on the renderer alone: {ramp_alone:.2} ms; chain from node {node} alone: {chain_from_node:.2} ms; orbit: {interactive}\n"
+        "\nfull frame from scratch: {full:.2} ms; ramp stroke on the renderer alone: {ramp_alone:.2} ms; chain from node {node} alone: {chain_from_node:.2} ms; four probes alone: {probe_alone:.2} ms ({:.2}x a full frame); orbit: {interactive}\n",
+        probe_alone / full.max(1e-6)
     );
     let verdict = |met: bool| if met { "met" } else { "MISSED" };
     let _ = writeln!(

@@ -125,20 +125,19 @@ pub struct TraceCopies {
 const TRACE_SLOT: u64 = 256;
 
 impl TraceCopies {
-    /// Room for `post_passes` post passes after the traced stages, and the final pixel.
-    pub fn new(gpu: &Gpu, pixels: &[(u32, u32)], post_passes: usize) -> TraceCopies {
-        let steps = TRACED_STAGES.len() + post_passes + 1;
-        let buffer = gpu.create_buffer(&wgpu::BufferDescriptor {
+    /// Steps traced with `post_passes` post passes: the stages, each pass, the final pixel.
+    fn steps(post_passes: usize) -> usize {
+        TRACED_STAGES.len() + post_passes + 1
+    }
+
+    /// A buffer for `slots` copies.
+    fn buffer(gpu: &Gpu, slots: usize) -> wgpu::Buffer {
+        gpu.create_buffer(&wgpu::BufferDescriptor {
             label: Some("TraceCopies::buffer"),
-            size: TRACE_SLOT * (steps * pixels.len().max(1)) as u64,
+            size: TRACE_SLOT * slots.max(1) as u64,
             usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
             mapped_at_creation: false,
-        });
-        TraceCopies {
-            pixels: pixels.to_vec(),
-            steps,
-            buffer,
-        }
+        })
     }
 
     pub fn final_step(&self) -> usize {
@@ -174,7 +173,7 @@ impl TraceCopies {
 
     /// Reads the copies back (after the submission): per pixel, the colour at each step.
     fn read(&self, gpu: &Gpu) -> Result<Vec<Vec<[u8; 4]>>, String> {
-        let size = self.buffer.size();
+        let size = TRACE_SLOT * (self.steps * self.pixels.len()) as u64;
         let bytes = super::readback::map_read(gpu, &self.buffer, size)?;
         Ok((0..self.pixels.len())
             .map(|k| {
@@ -189,18 +188,23 @@ impl TraceCopies {
     }
 }
 
-/// The probe's storage buffer, the questions copied into it before each probe draw, and the
-/// answers copied out after it.
+/// The probe's storage buffer, the questions copied into it before each probe draw, the answers
+/// copied out after it, and the trace's copies: made once, and again only when a probe needs more
+/// room, so probing again creates nothing.
 pub struct ProbeBuffers {
     pub buffer: wgpu::Buffer,
     asks: wgpu::Buffer,
     answers: wgpu::Buffer,
     /// How many (pixel, light) draws the buffers hold.
     capacity: usize,
+    trace: wgpu::Buffer,
+    trace_slots: usize,
+    /// Group 3, for the inspector's targets of this generation.
+    group: Option<(u64, wgpu::BindGroup)>,
 }
 
 impl ProbeBuffers {
-    pub fn new(gpu: &Gpu, draws: usize) -> ProbeBuffers {
+    pub fn new(gpu: &Gpu, draws: usize, trace_slots: usize) -> ProbeBuffers {
         let size = PROBE as u64;
         let make = |label, size, usage| {
             gpu.create_buffer(&wgpu::BufferDescriptor {
@@ -228,11 +232,40 @@ impl ProbeBuffers {
                 U::COPY_DST | U::MAP_READ,
             ),
             capacity: draws,
+            trace: TraceCopies::buffer(gpu, trace_slots),
+            trace_slots,
+            group: None,
         }
     }
 
-    /// Group 3 of a probe draw: the buffer, and the depth the probe's pre-pass laid down.
-    pub fn bind_group(
+    /// The trace of `pixels` through a chain of `post_passes`, into this trace buffer.
+    fn trace(&self, pixels: &[(u32, u32)], post_passes: usize) -> TraceCopies {
+        TraceCopies {
+            pixels: pixels.to_vec(),
+            steps: TraceCopies::steps(post_passes),
+            buffer: self.trace.clone(),
+        }
+    }
+
+    /// Group 3 of a probe draw (made once per `targets`): the buffer, and the depth the probe's
+    /// pre-pass laid down.
+    fn bind_group(
+        &mut self,
+        gpu: &Gpu,
+        layout: &wgpu::BindGroupLayout,
+        targets: &super::targets::Targets,
+    ) -> wgpu::BindGroup {
+        if let Some((generation, group)) = &self.group
+            && *generation == targets.generation
+        {
+            return group.clone();
+        }
+        let group = self.create_bind_group(gpu, layout, &targets.depth_view);
+        self.group = Some((targets.generation, group.clone()));
+        group
+    }
+
+    fn create_bind_group(
         &self,
         gpu: &Gpu,
         layout: &wgpu::BindGroupLayout,
@@ -312,17 +345,9 @@ impl Renderer {
                 crate::shader::passes::PassId::Scene.shader()
             ));
         }
-        // The frame, traced.
-        let trace = TraceCopies::new(&self.gpu, pixels, self.post.runnable(false).len());
-        self.render_traced(camera, &trace);
-        let runnable = self.post.runnable(false);
-        let traced_post = matches!((self.settings.view, self.solo), (super::View::Final, None));
-        // The terms: a depth pre-pass into the inspector's own targets, then one probe draw per
-        // (pixel, light): the shader probes one light a draw, by its slot.
-        let variants = self.scene.variants();
-        (self.scene_pass)
-            .ensure_probes(&self.gpu, &variants)
-            .map_err(|e| e.to_string())?;
+        // The buffers first (the trace's copies among them): one probe draw per (pixel, light),
+        // as the shader probes one light a draw, by its slot.
+        let post_passes = self.post.runnable(false).len();
         let [d, p, s] = self.scene.light_counts.map(|c| c as usize);
         let mut slots: Vec<u32> = (0..d.min(PROBE_LIGHTS[0]))
             .chain((0..p.min(PROBE_LIGHTS[1])).map(|i| 8 + i))
@@ -335,15 +360,26 @@ impl Renderer {
         let draws: Vec<((u32, u32), u32)> = (pixels.iter())
             .flat_map(|&px| slots.iter().map(move |&slot| (px, slot)))
             .collect();
-        if self.probe.as_ref().is_none_or(|b| b.capacity < draws.len()) {
-            self.probe = Some(ProbeBuffers::new(&self.gpu, draws.len()));
+        let trace_slots = TraceCopies::steps(post_passes) * pixels.len();
+        let roomy = |b: &ProbeBuffers| b.capacity >= draws.len() && b.trace_slots >= trace_slots;
+        if !self.probe.as_ref().is_some_and(roomy) {
+            self.probe = Some(ProbeBuffers::new(&self.gpu, draws.len(), trace_slots));
         }
         if (self.probe_targets.as_ref()).is_none_or(|t| (t.width, t.height) != (w, h)) {
             self.probe_targets = Some(super::targets::Targets::new(&self.gpu, w, h));
         }
-        let (Some(buffers), Some(targets)) = (&self.probe, &self.probe_targets) else {
+        // The frame, traced.
+        let Some(trace) = self.probe.as_ref().map(|b| b.trace(pixels, post_passes)) else {
             unreachable!("made above")
         };
+        self.render_traced(camera, &trace);
+        let runnable = self.post.runnable(false);
+        let traced_post = matches!((self.settings.view, self.solo), (super::View::Final, None));
+        // The terms: a depth pre-pass into the inspector's own targets, then the probe draws.
+        let variants = self.scene.variants();
+        (self.scene_pass)
+            .ensure_probes(&self.gpu, &variants)
+            .map_err(|e| e.to_string())?;
         let (visible, _) = self.prepare(camera);
         let shadows = self.shadows_on();
         let prepass = super::scene_pass::Draw {
@@ -351,12 +387,11 @@ impl Renderer {
             depth_only: true,
             shadows,
         };
+        let (Some(buffers), Some(targets)) = (&mut self.probe, &self.probe_targets) else {
+            unreachable!("made above")
+        };
+        let group = buffers.bind_group(&self.gpu, &self.scene_pass.probe_layout, targets);
         buffers.ask(&self.gpu, &draws);
-        let group = buffers.bind_group(
-            &self.gpu,
-            &self.scene_pass.probe_layout,
-            &targets.depth_view,
-        );
         let mut encoder =
             (self.gpu.device).create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("Renderer::probe"),
