@@ -48,7 +48,21 @@ pub struct BandMask {
     /// Row by row, `size.0` a row.
     pub pixels: Vec<bool>,
     made_of: FrameInputs,
+    made: Instant,
     texture: egui::TextureHandle,
+}
+
+/// Whether an update last made at `last` must wait for `throttle` to pass (then a repaint is
+/// asked for when it has).
+fn throttled(last: Option<Instant>, throttle: Duration, ctx: &egui::Context) -> bool {
+    let wait = last.map(|t| throttle.saturating_sub(t.elapsed()));
+    match wait.filter(|w| !w.is_zero()) {
+        Some(wait) => {
+            ctx.request_repaint_after(wait);
+            true
+        }
+        None => false,
+    }
 }
 
 impl Default for Inspector {
@@ -117,12 +131,7 @@ impl Inspector {
         if same_frame && same_pixels {
             return;
         }
-        if same_pixels
-            && let Some(wait) = (self.last_probe)
-                .map(|t| self.throttle.saturating_sub(t.elapsed()))
-                .filter(|w| !w.is_zero())
-        {
-            ctx.request_repaint_after(wait);
+        if same_pixels && throttled(self.last_probe, self.throttle, ctx) {
             return;
         }
         match renderer.probe_pixels(camera, &pixels) {
@@ -173,9 +182,11 @@ impl Inspector {
         };
         let inputs = renderer.frame_inputs(camera);
         let kind = self.light.0;
-        let current = (self.mask.as_ref())
-            .is_some_and(|m| m.band == *band && m.made_of == inputs && m.kind == kind);
-        if current {
+        let same_band = (self.mask.as_ref()).is_some_and(|m| m.band == *band && m.kind == kind);
+        let same_frame = (self.mask.as_ref()).is_some_and(|m| m.made_of == inputs);
+        if same_band
+            && (same_frame || throttled(self.mask.as_ref().map(|m| m.made), self.throttle, ctx))
+        {
             return;
         }
         let Ok((coords, ids)) = renderer.ramp_coords_and_ids(camera) else {
@@ -204,6 +215,7 @@ impl Inspector {
             size: (size.0, size.1),
             pixels,
             made_of: renderer.frame_inputs(camera),
+            made: Instant::now(),
             texture,
         });
     }

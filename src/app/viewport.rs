@@ -171,6 +171,10 @@ impl ToonApp {
             self.renderer.invalidate();
         }
         self.renderer.timing = timing;
+        // Pinned probes follow the frame. A probe renders the frame itself, traced: when one is
+        // due it is this frame, and the render below has nothing left to do.
+        let scene = self.doc.scene();
+        (self.inspector).update(&mut self.renderer, &camera, scene, ui.ctx());
         let measured = if self.profile && !self.renderer.has_timestamps() {
             let (stats, times) = self.renderer.render_timed(&camera);
             self.stats = stats;
@@ -185,10 +189,6 @@ impl ToonApp {
             }
             times
         };
-        // Pinned probes follow the frame (they render it again, traced, when it changed): part of
-        // the frame's cost.
-        let scene = self.doc.scene();
-        (self.inspector).update(&mut self.renderer, &camera, scene, ui.ctx());
         if let Some(times) = measured {
             self.stage_history.push_back(times);
             if self.stage_history.len() > 120 {
