@@ -11,7 +11,7 @@ use crate::diagnostic::{Diagnostic, Severity};
 use crate::document::{Document, OpenError, SceneSource};
 use crate::files;
 use crate::project::{BUILTIN_FILES, DEFAULT_SCENE, Project};
-use crate::render::{Background, Gpu, GpuError, RenderSettings, Renderer, View};
+use crate::render::{Background, Gpu, GpuError, RenderSettings, View};
 use crate::scene::assets;
 use crate::scene::{Camera, Scene};
 use crate::shader::Library;
@@ -63,6 +63,14 @@ pub fn parse_path(s: &str) -> Result<PathBuf, String> {
     Ok(PathBuf::from(s))
 }
 
+/// Parses an output name (a file, a `{frame}`/`{view}` pattern, or `-`).
+pub fn parse_output(s: &str) -> Result<String, String> {
+    if s.is_empty() {
+        return Err("the output is empty: expected a file name, a pattern or `-`".into());
+    }
+    Ok(s.to_string())
+}
+
 /// Parses `WxH`.
 pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
     let err = || format!("`{s}` is not a size; expected WIDTHxHEIGHT, e.g. 1280x720");
@@ -108,9 +116,10 @@ pub fn inspect(
 
 pub struct RenderArgs {
     pub source: SceneSource,
-    pub output: PathBuf,
-    /// None: `final` (or a screenshot's own view with `from_png`).
-    pub view: Option<View>,
+    /// A file name, a pattern with `{frame}` / `{view}`, or `-` (standard output).
+    pub output: String,
+    /// None: `final` (or a screenshot's own view with `from_png`). Several: each of them.
+    pub views: Option<Vec<View>>,
     /// The project to re-render a screenshot in (default: the one around it or the current folder).
     pub project: Option<PathBuf>,
     /// None: 1280×720 (or a screenshot's own size with `from_png`).
@@ -120,6 +129,12 @@ pub struct RenderArgs {
     pub settings: RenderSettings,
     /// Reproduce this toonbox screenshot: its scene, chain, camera and view.
     pub from_png: Option<PathBuf>,
+    /// A sequence: this many frames, `fps` apart, the camera turning `orbit_deg` over it.
+    pub frames: u32,
+    pub fps: f32,
+    pub orbit_deg: f32,
+    /// Raw RGBA8 frames instead of PNG.
+    pub raw: bool,
 }
 
 /// Renders one image of a document's scene from the camera named `camera` (the library entry the
@@ -143,21 +158,7 @@ pub fn render_from(
     size: (u32, u32),
     settings: RenderSettings,
 ) -> Result<image::RgbaImage, CliError> {
-    // A size beyond the device is an error before any work.
-    let max = gpu.device.limits().max_texture_dimension_2d;
-    if size.0 > max || size.1 > max {
-        return Err(user(format!(
-            "--size {}x{}: this GPU renders at most {max}x{max}",
-            size.0, size.1
-        )));
-    }
-    let mut renderer = Renderer::new(gpu, doc.inputs(), size.0, size.1);
-    for d in doc.problems.all() {
-        log::warn!("{d}");
-    }
-    for d in renderer.diagnostics() {
-        log::warn!("{d}");
-    }
+    let mut renderer = crate::offline::renderer(gpu, doc, size)?;
     renderer.settings = settings;
     let image = renderer.render_rgba(camera).map_err(user)?;
     match gpu.error_summary() {
@@ -166,8 +167,9 @@ pub fn render_from(
     }
 }
 
+/// `toonbox render`: one image, or a sequence, of one view or several (see `offline`).
 pub fn render(args: RenderArgs) -> Result<(), CliError> {
-    let (doc, camera, settings, size, inputs) = match &args.from_png {
+    let (doc, camera, views, size, inputs) = match &args.from_png {
         Some(shot_path) => {
             let (shot, shot_size) = crate::screenshot::read(shot_path).map_err(user)?;
             let project = screenshot_project(shot_path, args.project.as_deref(), shot.project)
@@ -179,48 +181,41 @@ pub fn render(args: RenderArgs) -> Result<(), CliError> {
                 Some(name) => find_camera(doc.scene(), Some(name))?.clone(),
                 None => shot.camera,
             };
-            let mut settings = args.settings;
-            settings.view = args.view.unwrap_or(shot.view);
+            let views = args.views.clone().unwrap_or_else(|| vec![shot.view]);
             let size = args.size.unwrap_or(shot_size);
-            (doc, camera, settings, size, vec![shot_path.clone()])
+            (doc, camera, views, size, vec![shot_path.clone()])
         }
         None => {
             let doc = Document::open(&args.source)?;
             let camera = find_camera(doc.scene(), args.camera.as_deref())?.clone();
-            let mut settings = args.settings;
-            settings.view = args.view.unwrap_or(View::Final);
+            let views = args.views.clone().unwrap_or_else(|| vec![View::Final]);
             let inputs = [&args.source.scene, &args.source.mesh]
                 .into_iter()
                 .flatten()
                 .cloned()
                 .collect();
-            (
-                doc,
-                camera,
-                settings,
-                args.size.unwrap_or((1280, 720)),
-                inputs,
-            )
+            (doc, camera, views, args.size.unwrap_or((1280, 720)), inputs)
         }
     };
-    // Refuse before any GPU work, and again before writing (the shaders are read while rendering).
-    let refuse = || {
-        let read = doc.project().files_read();
-        files::refuse_overwriting_inputs(
-            &args.output,
-            inputs.iter().chain(read.iter()).map(PathBuf::as_path),
-        )
-        .map_err(user)
+    let destination = match args.output.as_str() {
+        "-" => crate::offline::pattern::Destination::Stdout,
+        name => crate::offline::pattern::Destination::Files(
+            crate::offline::pattern::Pattern::parse(name).map_err(user)?,
+        ),
     };
-    refuse()?;
-    let gpu = Gpu::headless()?;
-    let mut image = render_from(&gpu, &doc, &camera, size, settings)?;
-    if settings.effective_background() != Background::Transparent {
-        image.pixels_mut().for_each(|p| p.0[3] = 255);
-    }
-    let bytes = files::png_bytes(&image).map_err(user)?;
-    refuse()?;
-    files::write_output(&args.output, &bytes).map_err(user)
+    crate::offline::render(crate::offline::Plan {
+        doc,
+        camera,
+        settings: args.settings,
+        views,
+        size,
+        frames: args.frames.max(1),
+        fps: args.fps,
+        orbit_deg: args.orbit_deg,
+        destination,
+        raw: args.raw,
+        inputs,
+    })
 }
 
 /// The project a screenshot is re-rendered in: the one the user names, else the nearest project

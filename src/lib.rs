@@ -26,6 +26,7 @@ pub mod document;
 pub mod files;
 pub mod inspect;
 pub mod numbers;
+pub mod offline;
 pub mod param;
 pub mod project;
 pub mod render;

@@ -41,9 +41,28 @@ enum Command {
         /// Scene file (default: the built-in islands scene).
         #[arg(value_parser = cli::parse_path)]
         scene: Option<PathBuf>,
-        /// The PNG to write (atomically; never over a file the render reads).
-        #[arg(short, long, value_parser = cli::parse_path)]
-        output: PathBuf,
+        /// The PNG to write (atomically; never over a file the render reads); with --frames or
+        /// several views a pattern: `out/frame-{frame:04}.png`, `out/{view}.png`; `-`: standard
+        /// output (PNGs one after another, or raw RGBA8 frames with --raw).
+        #[arg(short, long, value_parser = cli::parse_output)]
+        output: String,
+        /// Render a sequence of N frames (frame i at i / FPS seconds).
+        #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
+        frames: u32,
+        /// Frames per second of a sequence.
+        #[arg(long, value_name = "F", default_value_t = 24.0)]
+        fps: f32,
+        /// Turn the camera this many degrees about its target over the sequence (a turntable).
+        #[arg(
+            long,
+            value_name = "DEG",
+            default_value_t = 0.0,
+            allow_hyphen_values = true
+        )]
+        orbit: f32,
+        /// Write raw RGBA8 frames (rows top to bottom, no header) instead of PNG.
+        #[arg(long)]
+        raw: bool,
         /// Image size, WIDTHxHEIGHT (default 1280x720, or the screenshot's with --from-png).
         #[arg(long, value_parser = cli::parse_size)]
         size: Option<(u32, u32)>,
@@ -57,8 +76,10 @@ enum Command {
         /// The view: final, lit, ambient, directional, point, spot, albedo, normals, depth, ids,
         /// ramp-coords, shadows, rim, hull, jfa, edges, silhouettes, silhouette-wireframe, wireframe,
         /// normal-lines, wireframe-normals (default: final, or the screenshot's with --from-png).
-        #[arg(long, value_parser = cli::parse_view)]
-        view: Option<View>,
+        /// Several, comma-separated, write each view of the same frame (name the output with
+        /// `{view}`).
+        #[arg(long, value_parser = cli::parse_view, value_delimiter = ',')]
+        view: Option<Vec<View>>,
         /// A camera of the scene by name (default: its first).
         #[arg(long)]
         camera: Option<String>,
@@ -169,6 +190,10 @@ fn run(cli: Cli) -> Result<(), CliError> {
             allow_outside,
             from_png,
             project,
+            frames,
+            fps,
+            orbit,
+            raw,
         }) => cli::render(RenderArgs {
             source: SceneSource {
                 scene,
@@ -176,7 +201,11 @@ fn run(cli: Cli) -> Result<(), CliError> {
                 allow_outside,
             },
             output,
-            view,
+            views: view,
+            frames,
+            fps,
+            orbit_deg: orbit,
+            raw,
             project,
             size,
             camera,

@@ -1,0 +1,181 @@
+//! `toonbox render` beyond one PNG: image sequences at exact time steps (`--frames`, `--fps`,
+//! `--orbit` for turntables), several views of each frame from one scene upload (`--view
+//! final,edges`), and images piped to standard output (`-o -`, `--raw`). One renderer draws every
+//! frame and view; a writer thread encodes while the next frame renders (`sink`).
+
+pub mod pattern;
+pub mod progress;
+pub mod sink;
+
+use std::path::PathBuf;
+
+use glam::{Quat, Vec3};
+
+use crate::cli::CliError;
+use crate::document::Document;
+use crate::files;
+use crate::render::{Background, Gpu, RenderSettings, Renderer, View};
+use crate::scene::Camera;
+use pattern::Destination;
+use sink::{Format, Sink, Target};
+
+/// What one `toonbox render` run makes.
+pub struct Plan {
+    pub doc: Document,
+    pub camera: Camera,
+    /// Normal maps, shadows, background (the view is each of `views`).
+    pub settings: RenderSettings,
+    pub views: Vec<View>,
+    pub size: (u32, u32),
+    /// 1: a single image.
+    pub frames: u32,
+    pub fps: f32,
+    /// Degrees the camera turns about its target (around +Y) over the sequence.
+    pub orbit_deg: f32,
+    pub destination: Destination,
+    /// Raw RGBA8 instead of PNG.
+    pub raw: bool,
+    /// Files the render reads besides the project's (scene file, mesh, screenshot): never written.
+    pub inputs: Vec<PathBuf>,
+}
+
+/// Frame `i`'s camera: `camera` turned by `orbit_deg · i / frames` about its target.
+pub fn orbit_camera(camera: &Camera, orbit_deg: f32, i: u32, frames: u32) -> Camera {
+    let angle = (orbit_deg * i as f32 / frames.max(1) as f32).to_radians();
+    let offset = Quat::from_axis_angle(Vec3::Y, angle) * (camera.eye - camera.target);
+    Camera {
+        eye: camera.target + offset,
+        ..camera.clone()
+    }
+}
+
+/// Frame `i`'s scene time: exactly i / fps seconds.
+pub fn frame_time(i: u32, fps: f32) -> f32 {
+    (i as f64 / fps as f64) as f32
+}
+
+impl Plan {
+    /// Every image of the run: (frame, view, where it goes), in the order they are made.
+    fn outputs(&self) -> Result<Vec<(u32, View, Target)>, String> {
+        let mut out = Vec::new();
+        if let Destination::Files(p) = &self.destination {
+            if self.frames > 1 && !p.has_frame() {
+                return Err(format!(
+                    "{} frames would all go to {}: put {{frame}} or {{frame:04}} in the name",
+                    self.frames,
+                    p.path(0, "").display()
+                ));
+            }
+            if self.views.len() > 1 && !p.has_view() {
+                return Err(format!(
+                    "{} views would all go to {}: put {{view}} in the name",
+                    self.views.len(),
+                    p.path(0, "").display()
+                ));
+            }
+        }
+        for frame in 0..self.frames {
+            for &view in &self.views {
+                let target = match &self.destination {
+                    Destination::Files(p) => Target::File(p.path(frame, view.name())),
+                    Destination::Stdout => Target::Stdout,
+                };
+                out.push((frame, view, target));
+            }
+        }
+        Ok(out)
+    }
+
+    /// Refuses any output that is one of the files the render reads.
+    fn refuse_inputs(&self, outputs: &[(u32, View, Target)]) -> Result<(), CliError> {
+        let read = self.doc.project().files_read();
+        let inputs: Vec<&std::path::Path> = (self.inputs.iter().chain(read.iter()))
+            .map(PathBuf::as_path)
+            .collect();
+        for (_, _, target) in outputs {
+            if let Target::File(path) = target {
+                files::refuse_overwriting_inputs(path, inputs.iter().copied())
+                    .map_err(|e| CliError::User(e.to_string()))?;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A renderer for `doc` at `size`, every problem printed as a warning; a size beyond the device
+/// is an error before any work.
+pub fn renderer(gpu: &Gpu, doc: &Document, size: (u32, u32)) -> Result<Renderer, CliError> {
+    let max = gpu.device.limits().max_texture_dimension_2d;
+    if size.0 > max || size.1 > max {
+        return Err(CliError::User(format!(
+            "--size {}x{}: this GPU renders at most {max}x{max}",
+            size.0, size.1
+        )));
+    }
+    let renderer = Renderer::new(gpu, doc.inputs(), size.0, size.1);
+    for d in doc.problems.all() {
+        log::warn!("{d}");
+    }
+    for d in renderer.diagnostics() {
+        log::warn!("{d}");
+    }
+    Ok(renderer)
+}
+
+/// Renders `plan`: every frame, every view, written as they come.
+pub fn render(plan: Plan) -> Result<(), CliError> {
+    let user = |e: String| CliError::User(e);
+    if !(plan.fps.is_finite() && plan.fps > 0.0) {
+        return Err(user(format!("--fps {}: must be above 0", plan.fps)));
+    }
+    if !plan.orbit_deg.is_finite() {
+        return Err(user("--orbit must be a number of degrees".into()));
+    }
+    let outputs = plan.outputs().map_err(user)?;
+    plan.refuse_inputs(&outputs)?;
+    let gpu = Gpu::headless()?;
+    let mut renderer = renderer(&gpu, &plan.doc, plan.size)?;
+    // The shaders are read now: check again before anything is written.
+    plan.refuse_inputs(&outputs)?;
+    let total = outputs.len() as u64;
+    let progress = progress::Progress::new(plan.frames as u64);
+    if plan.frames > 1 {
+        progress::catch_interrupts();
+    }
+    let format = if plan.raw { Format::Raw } else { Format::Png8 };
+    let mut sink = Sink::spawn(2);
+    let mut sent = 0u64;
+    for (frame, view, target) in outputs {
+        if progress::interrupted() {
+            break;
+        }
+        let camera = orbit_camera(&plan.camera, plan.orbit_deg, frame, plan.frames);
+        renderer.settings = RenderSettings {
+            view,
+            ..plan.settings
+        };
+        renderer.time = frame_time(frame, plan.fps);
+        let mut image = renderer
+            .render_rgba(&camera)
+            .map_err(|e| user(e.to_string()))?;
+        if let Some(summary) = gpu.error_summary() {
+            return Err(user(summary));
+        }
+        if renderer.settings.effective_background() != Background::Transparent {
+            image.pixels_mut().for_each(|p| p.0[3] = 255);
+        }
+        sink.send(target, image, format).map_err(user)?;
+        sent += 1;
+        if sent.is_multiple_of(plan.views.len() as u64) {
+            progress.set(sent / plan.views.len() as u64);
+        }
+    }
+    let written = sink.finish().map_err(user)?;
+    progress.finish();
+    if progress::interrupted() {
+        return Err(user(format!(
+            "interrupted: {written} of {total} images written, each complete"
+        )));
+    }
+    Ok(())
+}

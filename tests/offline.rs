@@ -1,0 +1,223 @@
+//! `toonbox render` beyond one PNG: a sequence's frames are the single renders at their exact
+//! times, several views of one frame equal their own renders, standard output carries decodable
+//! PNGs or raw frames and nothing else, and Ctrl+C leaves complete frames only.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use common::gpu;
+use toonbox::bench::patch_toon;
+use toonbox::document::{Document, SceneSource};
+use toonbox::render::{Renderer, View};
+
+fn toonbox() -> Command {
+    common::toonbox("error")
+}
+
+fn run(cmd: &mut Command) -> std::process::Output {
+    let out = cmd.output().unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
+fn png(path: &Path) -> image::RgbaImage {
+    image::open(path)
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+        .to_rgba8()
+}
+
+/// A project whose toon shader darkens with scene time (its colour times 1 − t/2), so every
+/// frame of a sequence is different and each one's time shows.
+fn timed_project(dir: &Path) -> PathBuf {
+    toonbox::cli::init(dir, false).unwrap();
+    let toon = dir.join("shaders/scene/toon.wgsl");
+    let text = std::fs::read_to_string(&toon).unwrap();
+    let line = "out.color = vec4<f32>(color * (1.0 - 0.5 * frame.depth_range.z), alpha);";
+    std::fs::write(&toon, patch_toon(&text, line).unwrap()).unwrap();
+    dir.join("scenes/islands.ron")
+}
+
+#[test]
+fn a_sequence_is_the_single_renders_at_exact_times() {
+    let dir = common::temp("offline", "sequence");
+    let scene = timed_project(&dir.join("project"));
+    let out = dir.join("out");
+    run(toonbox()
+        .arg("render")
+        .arg(&scene)
+        .args([
+            "--size", "160x96", "--frames", "5", "--fps", "4", "--orbit", "40", "-o",
+        ])
+        .arg(out.join("frame-{frame:04}.png")));
+    let mut names: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    let expected: Vec<String> = (0..5).map(|i| format!("frame-{i:04}.png")).collect();
+    assert_eq!(names, expected, "exactly the five numbered frames");
+    // Each frame is what one render of the scene at i / 4 s, the camera turned 40·i/5 degrees,
+    // gives.
+    let doc = Document::open(&SceneSource {
+        scene: Some(scene.clone()),
+        ..Default::default()
+    })
+    .unwrap();
+    let camera = doc.scene().camera(None).unwrap().clone();
+    let mut renderer = Renderer::new(gpu(), doc.inputs(), 160, 96);
+    assert!(
+        renderer.diagnostics().is_empty(),
+        "{:?}",
+        renderer.diagnostics()
+    );
+    let mut frames = Vec::new();
+    for i in 0..5u32 {
+        let angle = (40.0 * i as f32 / 5.0).to_radians();
+        let offset = glam::Quat::from_rotation_y(angle) * (camera.eye - camera.target);
+        let turned = toonbox::scene::Camera {
+            eye: camera.target + offset,
+            ..camera.clone()
+        };
+        let time = i as f32 / 4.0;
+        let mut single = renderer
+            .render_image(&turned, (160, 96), View::Final, time)
+            .unwrap();
+        single.pixels_mut().for_each(|p| p.0[3] = 255);
+        let written = png(&out.join(&expected[i as usize]));
+        assert!(
+            written == single,
+            "frame {i} differs from its single render"
+        );
+        frames.push(written);
+    }
+    assert!(frames.windows(2).all(|w| w[0] != w[1]), "frames repeat");
+    // Run again: the same bytes (deterministic).
+    let again = dir.join("again");
+    run(toonbox()
+        .arg("render")
+        .arg(&scene)
+        .args([
+            "--size", "160x96", "--frames", "5", "--fps", "4", "--orbit", "40", "-o",
+        ])
+        .arg(again.join("f{frame}.png")));
+    for (i, frame) in frames.iter().enumerate() {
+        assert!(
+            png(&again.join(format!("f{i}.png"))) == *frame,
+            "run 2, frame {i}"
+        );
+    }
+    // A sequence into one name is refused before any work.
+    let out = toonbox()
+        .arg("render")
+        .arg(&scene)
+        .args(["--frames", "3", "-o"])
+        .arg(dir.join("one.png"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("{frame}"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn several_views_of_one_frame_equal_their_own_renders() {
+    let dir = common::temp("offline", "layers");
+    run(toonbox()
+        .args([
+            "render",
+            "--size",
+            "160x96",
+            "--view",
+            "final,edges,directional,ids",
+            "-o",
+        ])
+        .arg(dir.join("{view}.png")));
+    for view in ["final", "edges", "directional", "ids"] {
+        let alone = dir.join(format!("alone-{view}.png"));
+        run(toonbox()
+            .args(["render", "--size", "160x96", "--view", view, "-o"])
+            .arg(&alone));
+        assert!(
+            png(&dir.join(format!("{view}.png"))) == png(&alone),
+            "{view} differs from its own render"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn standard_output_carries_pngs_or_raw_frames_and_nothing_else() {
+    let out = run(toonbox().args(["render", "--size", "64x40", "--frames", "3", "-o", "-"]));
+    // Three PNGs back to back (each ends with its IEND chunk and that chunk's CRC): each
+    // decodes, and together they are all of it.
+    let mut rest = out.stdout.as_slice();
+    let mut decoded = 0;
+    while !rest.is_empty() {
+        let end = rest
+            .windows(4)
+            .position(|w| w == b"IEND")
+            .expect("an IEND chunk")
+            + 8;
+        let image = image::load_from_memory_with_format(&rest[..end], image::ImageFormat::Png)
+            .expect("a whole PNG");
+        assert_eq!(image.width(), 64);
+        rest = &rest[end..];
+        decoded += 1;
+    }
+    assert_eq!(decoded, 3);
+    let raw = run(toonbox().args([
+        "render", "--size", "64x40", "--frames", "2", "--raw", "-o", "-",
+    ]));
+    assert_eq!(raw.stdout.len(), 2 * 64 * 40 * 4);
+    // Raw frame 0 is the PNG's pixels.
+    let first = image::load_from_memory(&out.stdout).unwrap().to_rgba8();
+    assert_eq!(&raw.stdout[..64 * 40 * 4], first.as_raw().as_slice());
+}
+
+#[test]
+fn ctrl_c_leaves_complete_frames_only() {
+    let dir = common::temp("offline", "interrupt");
+    let child = toonbox()
+        .args(["render", "--size", "96x64", "--frames", "100000", "-o"])
+        .arg(dir.join("f-{frame:06}.png"))
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let start = Instant::now();
+    let count = || std::fs::read_dir(&dir).unwrap().count();
+    while count() < 3 {
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "no frames written"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    // SAFETY: sending a signal to our own child process.
+    unsafe { libc::kill(child.id() as i32, libc::SIGINT) };
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(String::from_utf8_lossy(&out.stderr).contains("interrupted"));
+    let files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    assert!(files.len() >= 3 && files.len() < 100000);
+    for (i, _) in files.iter().enumerate() {
+        // Numbered from 0 with no gap, each a whole PNG; no temporary beside them.
+        let path = dir.join(format!("f-{i:06}.png"));
+        assert_eq!(png(&path).dimensions(), (96, 64), "{}", path.display());
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
