@@ -216,6 +216,7 @@ pub fn render(args: RenderArgs) -> Result<(), CliError> {
         raw: args.raw,
         inputs,
     })
+    .map(|_| ())
 }
 
 /// The project a screenshot is re-rendered in: the one the user names, else the nearest project

@@ -151,6 +151,10 @@ enum Command {
         /// dilation, and the inverted hull beside the scene pass, on the default scene.
         #[arg(long, conflicts_with_all = ["reload", "silhouettes", "editor"])]
         lines: bool,
+        /// Measure an offline sequence instead: --frames frames of the default scene written as
+        /// PNG, beside a single frame (goal: per frame / single <= 1.1).
+        #[arg(long, conflicts_with_all = ["reload", "silhouettes", "editor", "lines"])]
+        sequence: bool,
     },
     /// Write the built-in project (scene, shaders, assets) into DIR for editing.
     Init {
@@ -245,6 +249,15 @@ fn run(cli: Cli) -> Result<(), CliError> {
             ..
         }) => {
             println!("{}", toonbox::bench::run_silhouettes(size, frames)?);
+            Ok(())
+        }
+        Some(Command::Bench {
+            sequence: true,
+            size,
+            frames,
+            ..
+        }) => {
+            println!("{}", toonbox::bench::run_sequence(size, frames)?);
             Ok(())
         }
         Some(Command::Bench {

@@ -11,10 +11,12 @@ use std::time::{Duration, Instant};
 mod editor;
 mod lines;
 mod reload;
+mod sequence;
 
 pub use editor::run_editor;
 pub use lines::run_lines;
 pub use reload::run_reload;
+pub use sequence::run_sequence;
 
 use crate::cli::CliError;
 use crate::document::{Document, SceneSource};

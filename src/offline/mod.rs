@@ -122,8 +122,17 @@ pub fn renderer(gpu: &Gpu, doc: &Document, size: (u32, u32)) -> Result<Renderer,
     Ok(renderer)
 }
 
+/// What a run did (for the benchmark): images written, and what the renderer rebuilt or created
+/// after its first frame (a sequence reloads nothing and rebuilds nothing per frame).
+#[derive(Debug, Clone, Copy)]
+pub struct Ran {
+    pub written: u32,
+    pub scene_builds: u64,
+    pub created_after_first: crate::render::Created,
+}
+
 /// Renders `plan`: every frame, every view, written as they come.
-pub fn render(plan: Plan) -> Result<(), CliError> {
+pub fn render(plan: Plan) -> Result<Ran, CliError> {
     let user = |e: String| CliError::User(e);
     if !(plan.fps.is_finite() && plan.fps > 0.0) {
         return Err(user(format!("--fps {}: must be above 0", plan.fps)));
@@ -145,6 +154,7 @@ pub fn render(plan: Plan) -> Result<(), CliError> {
     let format = if plan.raw { Format::Raw } else { Format::Png8 };
     let mut sink = Sink::spawn(2);
     let mut sent = 0u64;
+    let mut after_first = None;
     for (frame, view, target) in outputs {
         if progress::interrupted() {
             break;
@@ -166,6 +176,7 @@ pub fn render(plan: Plan) -> Result<(), CliError> {
         }
         sink.send(target, image, format).map_err(user)?;
         sent += 1;
+        after_first.get_or_insert_with(|| renderer.created());
         if sent.is_multiple_of(plan.views.len() as u64) {
             progress.set(sent / plan.views.len() as u64);
         }
@@ -177,5 +188,9 @@ pub fn render(plan: Plan) -> Result<(), CliError> {
             "interrupted: {written} of {total} images written, each complete"
         )));
     }
-    Ok(())
+    Ok(Ran {
+        written,
+        scene_builds: renderer.scene_builds,
+        created_after_first: renderer.created() - after_first.unwrap_or_else(|| renderer.created()),
+    })
 }
