@@ -64,7 +64,7 @@ impl FileKind {
             Some("wgsl" | "frag" | "glsl" | "vert") => FileKind::Shader,
             Some("obj") => FileKind::Mesh,
             Some("mtl") => FileKind::Material,
-            Some("png" | "jpg" | "jpeg") => FileKind::Image,
+            Some("png" | "jpg" | "jpeg" | "tga" | "bmp" | "hdr" | "exr") => FileKind::Image,
             _ => FileKind::Other,
         }
     }

@@ -629,7 +629,7 @@ fn image_bombs_are_refused_from_their_header() {
         max_side: 32,
         max_pixels: 1024,
     };
-    assert!(Image::decode_within(&png, small).is_err());
+    assert!(Image::decode_within(&png, small, None).is_err());
     assert!(Image::decode(&png).is_ok());
 
     // Through a scene: the bomb as an albedo and as a sky face, each a warning, and the render

@@ -85,7 +85,11 @@ impl Document {
         let camera = framing_camera(min, max);
         let size = (max - min).length().max(1e-3);
         let centre = (min + max) * 0.5;
-        let albedo = loaded.diffuse.unwrap_or([0.95, 0.62, 0.35]);
+        let albedo = if loaded.materials.is_empty() {
+            loaded.diffuse.unwrap_or([0.95, 0.62, 0.35])
+        } else {
+            [0.95, 0.62, 0.35]
+        };
         let scene = Scene {
             cameras: vec![camera.clone()],
             lights: Lights {
@@ -162,9 +166,11 @@ impl Document {
                 outline_group: 0,
             }],
             sky: None,
-            post: vec![],
+            // The full final look, outlines included (`--view lit` is the bare shading).
+            post: Scene::builtin().post,
             silhouettes: Default::default(),
         };
+        let (scene, meshes) = split_by_material(scene, &name, &loaded);
         // The mesh is already loaded (its bounds framed the camera): hand it over instead of
         // reading and processing the file a second time.
         let preloaded = SceneAssets {
@@ -173,10 +179,73 @@ impl Document {
                 .iter()
                 .map(|w| assets::mesh_warning(&name, w))
                 .collect(),
-            meshes: [(name.clone(), loaded.mesh)].into(),
+            meshes,
             ..Default::default()
         };
         let assets = assets::load_with(&scene, &project, preloaded);
         Document::new(scene, project, assets)
     }
+}
+
+/// The `--mesh` scene with one object per MTL material group (`usemtl`), each with a material of
+/// its own (the default one, with the group's `Kd` colour or `map_Kd` texture), and the meshes
+/// those objects name. Without materials: the scene as it is, the whole mesh under `name`.
+fn split_by_material(
+    mut scene: Scene,
+    name: &str,
+    loaded: &LoadedObj,
+) -> (
+    Scene,
+    std::collections::BTreeMap<String, crate::scene::mesh::MeshData>,
+) {
+    let whole = || [(name.to_string(), loaded.mesh.clone())].into();
+    if loaded.materials.is_empty()
+        || loaded.triangle_materials.len() * 3 != loaded.mesh.indices.len()
+    {
+        return (scene, whole());
+    }
+    let (Some(base), Some(template)) = (
+        scene.materials.get("model").cloned(),
+        scene.objects.first().cloned(),
+    ) else {
+        return (scene, whole());
+    };
+    let mut groups: Vec<Option<usize>> = loaded.triangle_materials.clone();
+    groups.sort();
+    groups.dedup();
+    let mut meshes = std::collections::BTreeMap::new();
+    scene.objects.clear();
+    for group in groups {
+        let (material, object) = match group.and_then(|m| loaded.materials.get(m)) {
+            Some(m) => {
+                let albedo = match (&m.diffuse_texture, m.diffuse) {
+                    (Some(texture), _) => Albedo::Texture(texture.clone()),
+                    (None, Some(kd)) => Albedo::Color(kd),
+                    (None, None) => base.albedo.clone(),
+                };
+                let key = format!("mtl {}", m.name);
+                scene.materials.insert(
+                    key.clone(),
+                    Material {
+                        albedo,
+                        ..base.clone()
+                    },
+                );
+                (key, format!("{name} ({})", m.name))
+            }
+            None => ("model".to_string(), name.to_string()),
+        };
+        let mesh_key = format!("{name}#{}", meshes.len());
+        let mesh = loaded
+            .mesh
+            .subset(|t| loaded.triangle_materials[t] == group);
+        meshes.insert(mesh_key.clone(), mesh);
+        scene.objects.push(Object {
+            name: object,
+            mesh: mesh_key,
+            material,
+            ..template.clone()
+        });
+    }
+    (scene, meshes)
 }

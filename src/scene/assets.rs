@@ -6,11 +6,12 @@
 
 use std::collections::BTreeMap;
 
-use super::Scene;
 use super::mesh::{self, LoadedObj, MeshData, MeshError, MeshOptions};
 use super::ramp::RAMP_WIDTH;
+use super::{Scene, Sky};
 use crate::diagnostic::{Diagnostic, Severity};
 use crate::project::{AssetError, Project};
+use glam::Vec3;
 
 /// A decoded RGBA8 image.
 #[derive(Debug, Clone, PartialEq)]
@@ -48,18 +49,36 @@ impl Image {
         }
     }
 
-    /// Decodes a PNG or JPEG within the default [`ImageBudget`].
+    /// Decodes a PNG, JPEG, TGA, BMP, Radiance HDR or OpenEXR image within the default
+    /// [`ImageBudget`].
     pub fn decode(bytes: &[u8]) -> Result<Image, String> {
-        Image::decode_within(bytes, ImageBudget::DEFAULT)
+        Image::decode_within(bytes, ImageBudget::DEFAULT, None)
+    }
+
+    /// Like [`Image::decode`], for a file called `name` (whose extension names formats that
+    /// cannot be guessed from their bytes, as TGA).
+    pub fn decode_file(bytes: &[u8], name: &str) -> Result<Image, String> {
+        Image::decode_within(bytes, ImageBudget::DEFAULT, Some(name))
     }
 
     /// Decodes an image, refusing from its header alone one whose size is over `budget` (a tiny
     /// file can claim gigapixels).
-    pub fn decode_within(bytes: &[u8], budget: ImageBudget) -> Result<Image, String> {
+    pub fn decode_within(
+        bytes: &[u8],
+        budget: ImageBudget,
+        name: Option<&str>,
+    ) -> Result<Image, String> {
         let reader = || {
-            image::ImageReader::new(std::io::Cursor::new(bytes))
+            let mut reader = image::ImageReader::new(std::io::Cursor::new(bytes))
                 .with_guessed_format()
-                .map_err(|e| e.to_string())
+                .map_err(|e| e.to_string())?;
+            // TGA has no signature to guess from: its name says what it is.
+            if reader.format().is_none()
+                && let Some(format) = name.and_then(|n| image::ImageFormat::from_path(n).ok())
+            {
+                reader.set_format(format);
+            }
+            Ok::<_, String>(reader)
         };
         let (w, h) = reader()?.into_dimensions().map_err(|e| e.to_string())?;
         if w > budget.max_side || h > budget.max_side || w as u64 * h as u64 > budget.max_pixels {
@@ -73,10 +92,10 @@ impl Image {
         let mut limits = image::Limits::default();
         limits.max_image_width = Some(budget.max_side);
         limits.max_image_height = Some(budget.max_side);
-        // The decoder's buffer plus the RGBA8 copy.
-        limits.max_alloc = Some(budget.max_pixels * 8);
+        // The decoder's buffer (up to RGBA f32 for HDR and EXR) plus the RGBA8 copy.
+        limits.max_alloc = Some(budget.max_pixels * 20);
         reader.limits(limits);
-        let img = reader.decode().map_err(|e| e.to_string())?.to_rgba8();
+        let img = srgb8(reader.decode().map_err(|e| e.to_string())?);
         debug_assert_eq!((img.width(), img.height()), (w, h));
         Ok(Image {
             width: img.width(),
@@ -108,6 +127,44 @@ impl Image {
             rgba: out.into_raw(),
         })
     }
+}
+
+/// An image as the sRGB RGBA8 toonbox's textures hold. Float images (HDR, EXR) hold linear light:
+/// they are encoded to sRGB, values above 1 clipped; 8- and 16-bit ones are taken as sRGB already.
+fn srgb8(decoded: image::DynamicImage) -> image::RgbaImage {
+    use image::DynamicImage::{ImageRgb32F, ImageRgba32F};
+    if !matches!(decoded, ImageRgb32F(_) | ImageRgba32F(_)) {
+        return decoded.to_rgba8();
+    }
+    let linear = decoded.to_rgba32f();
+    let encode = |l: f32| {
+        let l = if l.is_finite() {
+            l.clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let s = if l <= 0.0031308 {
+            l * 12.92
+        } else {
+            1.055 * l.powf(1.0 / 2.4) - 0.055
+        };
+        (s * 255.0).round() as u8
+    };
+    let mut out = image::RgbaImage::new(linear.width(), linear.height());
+    for (o, p) in out.pixels_mut().zip(linear.pixels()) {
+        let a = if p.0[3].is_finite() {
+            p.0[3].clamp(0.0, 1.0)
+        } else {
+            1.0
+        };
+        o.0 = [
+            encode(p.0[0]),
+            encode(p.0[1]),
+            encode(p.0[2]),
+            (a * 255.0).round() as u8,
+        ];
+    }
+    out
 }
 
 /// How large an image toonbox decodes: decided from the header, before any pixel is decoded.
@@ -295,7 +352,7 @@ pub fn load_with(scene: &Scene, project: &Project, mut assets: SceneAssets) -> S
     }
     let load_image = |assets: &mut SceneAssets, path: &str| -> Image {
         let decoded = project.read(path).map_err(|e| e.reason()).and_then(|b| {
-            Image::decode(&b).map_err(|e| format!("{path}: not a readable image: {e}"))
+            Image::decode_file(&b, path).map_err(|e| format!("{path}: not a readable image: {e}"))
         });
         match decoded {
             Ok(img) => img,
@@ -331,7 +388,27 @@ pub fn load_with(scene: &Scene, project: &Project, mut assets: SceneAssets) -> S
             assets.images.insert(path.clone(), img);
         }
     }
-    if let Some(sky) = &scene.sky {
+    if let Some(Sky {
+        equirect: Some(path),
+        ..
+    }) = &scene.sky
+    {
+        let image = load_image(&mut assets, path);
+        let faces = cube_faces_from_equirect(&image);
+        let mut it = faces.into_iter();
+        assets.sky = Some(std::array::from_fn(|_| {
+            it.next().unwrap_or_else(Image::checker)
+        }));
+    } else if let Some(sky) = &scene.sky {
+        if let Some(missing) = sky.faces().iter().position(|f| f.is_empty()) {
+            let name = ["px", "nx", "py", "ny", "pz", "nz"][missing];
+            assets.warnings.push(Diagnostic::file(
+                "sky",
+                Severity::Error,
+                format!("the sky has no `{name}` face: give all six (px, nx, py, ny, pz, nz) or one `equirect` image"),
+                vec!["showing a checker sky instead".into()],
+            ));
+        }
         let mut faces: Vec<Image> = sky
             .faces()
             .iter()
@@ -367,9 +444,97 @@ pub fn load_with(scene: &Scene, project: &Project, mut assets: SceneAssets) -> S
     assets
 }
 
+/// The six cube faces (wgpu's layer order: +X, −X, +Y, −Y, +Z, −Z) an equirectangular image
+/// shows, each a quarter of its width on a side (at most 2048), sampled bilinearly (wrapping
+/// around in longitude).
+pub fn cube_faces_from_equirect(image: &Image) -> Vec<Image> {
+    let n = (image.width / 4).clamp(1, 2048);
+    let (w, h) = (image.width as f32, image.height as f32);
+    let texel = |x: i64, y: i64| {
+        let x = x.rem_euclid(image.width as i64) as usize;
+        let y = y.clamp(0, image.height as i64 - 1) as usize;
+        let at = 4 * (y * image.width as usize + x);
+        let p = &image.rgba[at..at + 4];
+        [p[0], p[1], p[2], p[3]].map(f32::from)
+    };
+    let sample = |d: Vec3| {
+        let d = d.normalize();
+        let u = 0.5 + d.x.atan2(-d.z) / std::f32::consts::TAU;
+        let v = d.y.clamp(-1.0, 1.0).acos() / std::f32::consts::PI;
+        let (x, y) = (u * w - 0.5, v * h - 0.5);
+        let (x0, y0) = (x.floor(), y.floor());
+        let (fx, fy) = (x - x0, y - y0);
+        let (x0, y0) = (x0 as i64, y0 as i64);
+        let mix =
+            |a: [f32; 4], b: [f32; 4], t: f32| std::array::from_fn(|c| a[c] + (b[c] - a[c]) * t);
+        let top = mix(texel(x0, y0), texel(x0 + 1, y0), fx);
+        let bottom = mix(texel(x0, y0 + 1), texel(x0 + 1, y0 + 1), fx);
+        mix(top, bottom, fy).map(|c: f32| c.round().clamp(0.0, 255.0) as u8)
+    };
+    // For face k, the direction through (s, t) in −1..1 (s right, t down), as cube maps look up.
+    let direction = |k: usize, s: f32, t: f32| match k {
+        0 => Vec3::new(1.0, -t, -s),
+        1 => Vec3::new(-1.0, -t, s),
+        2 => Vec3::new(s, 1.0, t),
+        3 => Vec3::new(s, -1.0, -t),
+        4 => Vec3::new(s, -t, 1.0),
+        _ => Vec3::new(-s, -t, -1.0),
+    };
+    (0..6)
+        .map(|k| {
+            let mut rgba = Vec::with_capacity(4 * (n * n) as usize);
+            for j in 0..n {
+                for i in 0..n {
+                    let s = (i as f32 + 0.5) / n as f32 * 2.0 - 1.0;
+                    let t = (j as f32 + 0.5) / n as f32 * 2.0 - 1.0;
+                    rgba.extend(sample(direction(k, s, t)));
+                }
+            }
+            Image {
+                width: n,
+                height: n,
+                rgba,
+            }
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn an_equirectangular_sky_becomes_the_faces_it_shows() {
+        // Each texel says where it is: red = longitude (0..255 across), green = latitude (top 0).
+        let (w, h) = (256u32, 128u32);
+        let mut rgba = Vec::new();
+        for y in 0..h {
+            for x in 0..w {
+                rgba.extend([x as u8, (y * 2) as u8, 0, 255]);
+            }
+        }
+        let faces = cube_faces_from_equirect(&Image {
+            width: w,
+            height: h,
+            rgba,
+        });
+        assert_eq!(faces.len(), 6);
+        let centre = |f: &Image| {
+            let at = 4 * ((f.height / 2) * f.width + f.width / 2) as usize;
+            [f.rgba[at], f.rgba[at + 1]]
+        };
+        // −Z looks at the image's centre, +X a quarter to the right, +Z at the seam; up is the
+        // top row, down the bottom one; the horizon is half way down.
+        let near = |got: u8, want: f32| (got as f32 - want).abs() <= 3.0;
+        let [r, g] = centre(&faces[5]);
+        assert!(near(r, 128.0) && near(g, 128.0), "−Z: {r}, {g}");
+        let [r, g] = centre(&faces[0]);
+        assert!(near(r, 192.0) && near(g, 128.0), "+X: {r}, {g}");
+        let [r, g] = centre(&faces[1]);
+        assert!(near(r, 64.0) && near(g, 128.0), "−X: {r}, {g}");
+        assert!(centre(&faces[2])[1] < 8, "+Y looks up");
+        assert!(centre(&faces[3])[1] > 245, "−Y looks down");
+    }
 
     #[test]
     fn an_image_ramp_bakes_one_atlas_row_per_image_row() {

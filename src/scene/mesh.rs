@@ -42,12 +42,60 @@ pub struct MeshData {
     pub max: Vec3,
 }
 
-/// A loaded OBJ: the mesh, the first material's diffuse colour if an MTL gave one, and warnings.
+/// A loaded OBJ: the mesh, the first material's diffuse colour if an MTL gave one, the MTL's
+/// materials and which triangles use each, and warnings.
 #[derive(Debug, Clone, Default)]
 pub struct LoadedObj {
     pub mesh: MeshData,
     pub diffuse: Option<[f32; 3]>,
+    /// The MTL library's materials, in its order.
+    pub materials: Vec<ObjMaterial>,
+    /// Per triangle of `mesh`, the index of its material (`usemtl`) in `materials`, if any.
+    pub triangle_materials: Vec<Option<usize>>,
     pub warnings: Vec<String>,
+}
+
+/// One material of an OBJ's MTL library: what toonbox takes from it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ObjMaterial {
+    pub name: String,
+    /// `Kd`
+    pub diffuse: Option<[f32; 3]>,
+    /// `map_Kd`, relative to the OBJ's folder (the file writes it relative to the MTL's).
+    pub diffuse_texture: Option<String>,
+}
+
+impl MeshData {
+    /// The triangles `keep` says (by triangle index) as a mesh of their own: only the vertices
+    /// they use, the bounds theirs.
+    pub fn subset(&self, keep: impl Fn(usize) -> bool) -> MeshData {
+        let mut out = MeshData {
+            has_tangents: self.has_tangents,
+            min: Vec3::splat(f32::MAX),
+            max: Vec3::splat(f32::MIN),
+            ..Default::default()
+        };
+        let mut index_of: HashMap<u32, u32> = HashMap::new();
+        for (t, triangle) in self.indices.chunks_exact(3).enumerate() {
+            if !keep(t) {
+                continue;
+            }
+            for &i in triangle {
+                let next = out.vertices.len() as u32;
+                let j = *index_of.entry(i).or_insert_with(|| {
+                    let v = self.vertices[i as usize];
+                    out.vertices.push(v);
+                    out.colors.extend(self.colors.get(i as usize));
+                    let p = Vec3::from(v.position);
+                    out.min = out.min.min(p);
+                    out.max = out.max.max(p);
+                    next
+                });
+                out.indices.push(j);
+            }
+        }
+        out
+    }
 }
 
 #[derive(Debug, Error, Clone, PartialEq)]
@@ -91,9 +139,14 @@ pub fn load_obj(
         ignore_lines: true,
     };
     let mtl_errors = std::cell::RefCell::new(Vec::new());
+    // The library's folder: its `map_Kd` paths are relative to it.
+    let mtl_dir = std::cell::RefCell::new(String::new());
     let (models, materials) =
         tobj::load_obj_buf(&mut BufReader::new(text.as_bytes()), &load_options, |p| {
             let name = p.to_string_lossy().to_string();
+            if let Some(dir) = std::path::Path::new(&name).parent() {
+                *mtl_dir.borrow_mut() = dir.to_string_lossy().to_string();
+            }
             match read_mtl(&name) {
                 Ok(mtl) => tobj::load_mtl_buf(&mut BufReader::new(mtl.as_bytes())),
                 Err(why) => {
@@ -114,7 +167,22 @@ pub fn load_obj(
         ));
     }
     match materials {
-        Ok(mats) => loaded.diffuse = mats.first().and_then(|m| m.diffuse),
+        Ok(mats) => {
+            loaded.diffuse = mats.first().and_then(|m| m.diffuse);
+            loaded.materials = (mats.iter())
+                .map(|m| ObjMaterial {
+                    name: m.name.clone(),
+                    diffuse: m.diffuse,
+                    diffuse_texture: (m.diffuse_texture.as_deref())
+                        .map(str::trim)
+                        .filter(|t| !t.is_empty())
+                        .map(|t| match mtl_dir.borrow().as_str() {
+                            "" => t.to_string(),
+                            dir => format!("{dir}/{t}"),
+                        }),
+                })
+                .collect();
+        }
         Err(e)
             if text.lines().any(|l| l.trim_start().starts_with("mtllib"))
                 && loaded.warnings.is_empty() =>
@@ -177,12 +245,18 @@ pub fn load_obj(
     } else {
         loaded.warnings.push(format!("{path}: no texture coordinates, so no tangent space: normal mapping is off for this mesh"));
     }
+    let count = loaded.materials.len();
+    loaded.triangle_materials = (triangles.iter())
+        .map(|t| t[0].material.filter(|&m| m < count))
+        .collect();
     loaded.mesh = weld(flat, &colors, has_uvs);
     Ok(loaded)
 }
 
 #[derive(Debug, Clone, Copy)]
 struct Corner {
+    /// The material (`usemtl`) of the face the corner belongs to.
+    material: Option<usize>,
     position: Vec3,
     normal: Option<Vec3>,
     uv: Option<[f32; 2]>,
@@ -199,6 +273,7 @@ fn collect_corners(models: &[tobj::Model]) -> Vec<Corner> {
         let colored = !m.vertex_color.is_empty() && m.vertex_color.len() == m.positions.len();
         for (k, &i) in m.indices.iter().enumerate() {
             out.push(Corner {
+                material: m.material_id,
                 color: colored.then(|| get3(&m.vertex_color, i).to_array()),
                 position: get3(&m.positions, i),
                 normal: m

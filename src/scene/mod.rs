@@ -335,16 +335,27 @@ impl Object {
     }
 }
 
-/// The six faces of the sky cube map, in wgpu's layer order.
+/// The sky: the six faces of a cube map, in wgpu's layer order, or one equirectangular
+/// (longitude × latitude, 2:1) image that toonbox turns into the six faces.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Sky {
+    #[serde(default, skip_serializing_if = "String::is_empty")]
     pub px: String,
+    #[serde(default, skip_serializing_if = "String::is_empty")]
     pub nx: String,
+    #[serde(default, skip_serializing_if = "String::is_empty")]
     pub py: String,
+    #[serde(default, skip_serializing_if = "String::is_empty")]
     pub ny: String,
+    #[serde(default, skip_serializing_if = "String::is_empty")]
     pub pz: String,
+    #[serde(default, skip_serializing_if = "String::is_empty")]
     pub nz: String,
+    /// One equirectangular image instead of the faces (its centre looks along −Z, its top row is
+    /// straight up).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub equirect: Option<String>,
 }
 
 impl Sky {

@@ -86,7 +86,7 @@ pub fn render_frame(
     renderer.render_rgba(&camera).expect("render")
 }
 
-fn root() -> PathBuf {
+pub fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
