@@ -176,6 +176,15 @@ pub fn render(args: RenderArgs) -> Result<(), CliError> {
                 .allow_outside(args.source.allow_outside);
             let assets = assets::load(&shot.scene, &project);
             let doc = Document::new(shot.scene, project, assets);
+            let now = crate::screenshot::shader_hashes(doc.library(), doc.scene());
+            let changed = crate::screenshot::changed_shaders(&shot.shaders, &now);
+            if !changed.is_empty() {
+                log::warn!(
+                    "{}: made with other versions of {} (the render uses the project's shaders as they are now)",
+                    shot_path.display(),
+                    changed.join(", ")
+                );
+            }
             // The command line overrides what the screenshot says.
             let camera = match &args.camera {
                 Some(name) => find_camera(doc.scene(), Some(name))?.clone(),

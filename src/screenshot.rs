@@ -4,15 +4,18 @@
 //! scene and camera are checked as a scene file's are, entries are size-limited before they are
 //! decompressed, and the project folder it names is a hint the user's own folder must match.
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use crate::render::View;
 use crate::scene::{Camera, Scene};
+use crate::shader::Library;
 
 const SCENE_KEY: &str = "toonbox:scene";
 const CAMERA_KEY: &str = "toonbox:camera";
 const VIEW_KEY: &str = "toonbox:view";
 const PROJECT_KEY: &str = "toonbox:project";
+const SHADERS_KEY: &str = "toonbox:shaders";
 
 /// How a screenshot was made.
 #[derive(Debug, Clone, PartialEq)]
@@ -23,6 +26,34 @@ pub struct Shot {
     /// The project folder its assets and shaders came from (none: the built-in project). Only a
     /// hint when read back: it never widens what toonbox may read.
     pub project: Option<PathBuf>,
+    /// The content hash of each shader that made it (`shader_hashes`), by path: `render
+    /// --from-png` warns when the project's shaders now differ.
+    pub shaders: BTreeMap<String, u64>,
+}
+
+/// The content hash of every shader a frame of `scene` reads through `library`: the fixed passes',
+/// the shared imports (`shaders/common/`) and each post pass's. A shader that cannot be read is
+/// left out.
+pub fn shader_hashes(library: &Library, scene: &Scene) -> BTreeMap<String, u64> {
+    let fixed = crate::shader::passes::PASSES
+        .iter()
+        .map(|p| p.shader.to_string());
+    let common = library.list("shaders/common");
+    let post = scene.post.iter().map(|p| p.shader.clone());
+    (fixed.chain(common).chain(post))
+        .filter_map(|path| {
+            let text = library.read(&path).ok()?;
+            Some((path, crate::files::content_hash(text.as_bytes())))
+        })
+        .collect()
+}
+
+/// The shaders whose content now differs from what made `shot` (or that are gone), by path.
+pub fn changed_shaders(shot: &BTreeMap<String, u64>, now: &BTreeMap<String, u64>) -> Vec<String> {
+    (shot.iter())
+        .filter(|(path, hash)| now.get(*path) != Some(hash))
+        .map(|(path, _)| path.clone())
+        .collect()
 }
 
 /// Encodes `image` as a PNG carrying `shot`.
@@ -39,6 +70,12 @@ pub fn encode(image: &image::RgbaImage, shot: &Shot) -> Result<Vec<u8>, String> 
     ];
     if let Some(p) = &shot.project {
         chunks.push((PROJECT_KEY, p.display().to_string()));
+    }
+    if !shot.shaders.is_empty() {
+        let lines: Vec<String> = (shot.shaders.iter())
+            .map(|(path, hash)| format!("{hash:016x} {path}"))
+            .collect();
+        chunks.push((SHADERS_KEY, lines.join("\n")));
     }
     for (key, text) in chunks {
         encoder
@@ -139,12 +176,20 @@ pub fn parse(bytes: &[u8], shown: &str) -> Result<(Shot, (u32, u32)), String> {
         .parse()
         .map_err(|e| format!("{shown} (embedded view): {e}"))?;
     let project = text(PROJECT_KEY)?.map(PathBuf::from);
+    // Only ever compared: a line that is not `HASH PATH` is skipped.
+    let shaders = (text(SHADERS_KEY)?.unwrap_or_default().lines())
+        .filter_map(|line| {
+            let (hash, path) = line.split_once(' ')?;
+            Some((path.to_string(), u64::from_str_radix(hash, 16).ok()?))
+        })
+        .collect();
     Ok((
         Shot {
             scene,
             camera,
             view,
             project,
+            shaders,
         },
         (info.width, info.height),
     ))

@@ -103,6 +103,7 @@ fn shot(scene: Scene, camera: Camera, project: Option<PathBuf>) -> Shot {
         camera,
         view: View::Albedo,
         project,
+        shaders: Default::default(),
     }
 }
 

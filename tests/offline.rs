@@ -221,3 +221,56 @@ fn ctrl_c_leaves_complete_frames_only() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn from_png_names_the_shaders_that_changed_since_the_shot() {
+    use toonbox::screenshot::{self, Shot};
+    let dir = common::temp("offline", "shader-hashes");
+    let project = dir.join("project");
+    toonbox::cli::init(&project, false).unwrap();
+    let doc = Document::open(&SceneSource {
+        scene: Some(project.join("scenes/islands.ron")),
+        ..Default::default()
+    })
+    .unwrap();
+    let shot = Shot {
+        scene: doc.scene().clone(),
+        camera: doc.scene().camera(None).unwrap().clone(),
+        view: View::Final,
+        project: None,
+        shaders: screenshot::shader_hashes(doc.library(), doc.scene()),
+    };
+    assert!(shot.shaders.contains_key("shaders/scene/toon.wgsl"));
+    assert!(shot.shaders.contains_key("shaders/post/edges.wgsl"));
+    let png = project.join("shot.png");
+    screenshot::save(&png, &image::RgbaImage::new(16, 8), &shot, false).unwrap();
+    let again = |name: &str| {
+        let out = common::toonbox("warn")
+            .args(["render", "--size", "64x32", "--from-png"])
+            .arg(&png)
+            .arg("-o")
+            .arg(dir.join(name))
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        String::from_utf8_lossy(&out.stderr).into_owned()
+    };
+    assert!(
+        !again("same.png").contains("other versions"),
+        "nothing changed yet"
+    );
+    let edges = project.join("shaders/post/edges.wgsl");
+    let text = std::fs::read_to_string(&edges).unwrap();
+    std::fs::write(&edges, text + "\n// tweaked after the shot\n").unwrap();
+    let warned = again("changed.png");
+    assert!(
+        warned.contains("other versions of shaders/post/edges.wgsl"),
+        "{warned}"
+    );
+    assert!(!warned.contains("toon.wgsl"), "{warned}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

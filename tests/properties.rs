@@ -122,6 +122,7 @@ fn valid_shot() -> Vec<u8> {
             camera,
             view: View::Final,
             project: None,
+            shaders: Default::default(),
         },
     )
     .expect("encodes")

@@ -96,6 +96,7 @@ impl ToonApp {
                 .project()
                 .root()
                 .map(|r| r.canonicalize().unwrap_or_else(|_| r.to_path_buf())),
+            shaders: crate::screenshot::shader_hashes(self.doc.library(), self.doc.scene()),
         };
         crate::screenshot::save(path, &image, &shot, true)
     }
