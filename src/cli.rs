@@ -135,6 +135,8 @@ pub struct RenderArgs {
     pub orbit_deg: f32,
     /// Raw RGBA8 frames instead of PNG.
     pub raw: bool,
+    /// Supersampling factor (1: none).
+    pub ssaa: u32,
 }
 
 /// Renders one image of a document's scene from the camera named `camera` (the library entry the
@@ -223,6 +225,7 @@ pub fn render(args: RenderArgs) -> Result<(), CliError> {
         orbit_deg: args.orbit_deg,
         destination,
         raw: args.raw,
+        ssaa: args.ssaa,
         inputs,
     })
     .map(|_| ())

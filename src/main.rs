@@ -63,6 +63,10 @@ enum Command {
         /// Write raw RGBA8 frames (rows top to bottom, no header) instead of PNG.
         #[arg(long)]
         raw: bool,
+        /// Supersample: render K times larger and average each KxK block (line widths stay in
+        /// output pixels).
+        #[arg(long, value_name = "K", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=4))]
+        ssaa: u32,
         /// Image size, WIDTHxHEIGHT (default 1280x720, or the screenshot's with --from-png).
         #[arg(long, value_parser = cli::parse_size)]
         size: Option<(u32, u32)>,
@@ -198,6 +202,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
             fps,
             orbit,
             raw,
+            ssaa,
         }) => cli::render(RenderArgs {
             source: SceneSource {
                 scene,
@@ -210,6 +215,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
             fps,
             orbit_deg: orbit,
             raw,
+            ssaa,
             project,
             size,
             camera,

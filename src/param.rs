@@ -19,3 +19,16 @@ pub enum ParamValue {
     Color3(#[serde(deserialize_with = "numbers::finite_array")] [f32; 3]),
     Color4(#[serde(deserialize_with = "numbers::finite_array")] [f32; 4]),
 }
+
+impl ParamValue {
+    /// A length scaled by `k` (floats and float vectors; integers, flags and colours as they are).
+    pub fn scaled(self, k: f32) -> ParamValue {
+        match self {
+            ParamValue::F32(x) => ParamValue::F32(x * k),
+            ParamValue::Vec2(v) => ParamValue::Vec2(v.map(|x| x * k)),
+            ParamValue::Vec3(v) => ParamValue::Vec3(v.map(|x| x * k)),
+            ParamValue::Vec4(v) => ParamValue::Vec4(v.map(|x| x * k)),
+            other => other,
+        }
+    }
+}

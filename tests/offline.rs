@@ -274,3 +274,129 @@ fn from_png_names_the_shaders_that_changed_since_the_shot() {
     assert!(!warned.contains("toon.wgsl"), "{warned}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A tall quad turned 15° about the view axis: its left edge is a long straight slanted
+/// silhouette.
+fn slanted_quad(dir: &Path) -> PathBuf {
+    let (s, c) = 15f32.to_radians().sin_cos();
+    let corners = [(-0.4, -2.0), (0.4, -2.0), (0.4, 2.0), (-0.4, 2.0)];
+    let mut obj = String::new();
+    for (x, y) in corners {
+        obj.push_str(&format!("v {} {} 0\n", x * c - y * s, x * s + y * c));
+    }
+    obj.push_str("vn 0 0 1\nf 1//1 2//1 3//1\nf 1//1 3//1 4//1\n");
+    let path = dir.join("quad.obj");
+    std::fs::write(&path, obj).unwrap();
+    path
+}
+
+fn render_quad(obj: &Path, out: &Path, view: &str, ssaa: &str) -> image::RgbaImage {
+    run(toonbox()
+        .args([
+            "render",
+            "--size",
+            "160x96",
+            "--background",
+            "#ffffff",
+            "--view",
+            view,
+        ])
+        .args(["--ssaa", ssaa, "--mesh"])
+        .arg(obj)
+        .arg("-o")
+        .arg(out));
+    png(out)
+}
+
+fn luma(p: &image::Rgba<u8>) -> f32 {
+    (p.0[0] as f32 + p.0[1] as f32 + p.0[2] as f32) / (3.0 * 255.0)
+}
+
+/// Per row of the middle half of the quad, the sub-pixel x where the row first falls below half
+/// way between the background (white) and the quad: the left silhouette's position.
+fn crossings(image: &image::RgbaImage) -> Vec<(f32, f32)> {
+    let inside = luma(image.get_pixel(image.width() / 2, image.height() / 2));
+    let half = (1.0 + inside) / 2.0;
+    let all: Vec<(f32, f32)> = (0..image.height())
+        .filter_map(|y| {
+            let row: Vec<f32> = (0..image.width())
+                .map(|x| luma(image.get_pixel(x, y)))
+                .collect();
+            let x = row.windows(2).position(|w| w[0] >= half && w[1] < half)?;
+            let t = (row[x] - half) / (row[x] - row[x + 1]);
+            Some((y as f32, x as f32 + t))
+        })
+        .collect();
+    // Away from the corners, where the first crossing is on the top or bottom edge.
+    let n = all.len();
+    all[n / 4..n - n / 4].to_vec()
+}
+
+/// The RMS distance of points from their least-squares line x = a + b·y: the stair steps.
+fn stair_steps(points: &[(f32, f32)]) -> f32 {
+    let n = points.len() as f32;
+    let (my, mx) = points
+        .iter()
+        .fold((0.0, 0.0), |a, p| (a.0 + p.0 / n, a.1 + p.1 / n));
+    let (sxy, syy) = points.iter().fold((0.0, 0.0), |a, p| {
+        (a.0 + (p.0 - my) * (p.1 - mx), a.1 + (p.0 - my) * (p.0 - my))
+    });
+    let b = sxy / syy;
+    let residual: f32 = points
+        .iter()
+        .map(|p| (p.1 - (mx + b * (p.0 - my))).powi(2))
+        .sum();
+    (residual / n).sqrt()
+}
+
+/// The outline's width in pixels per row: how much darker the final frame is than the lit one,
+/// as a share of the line's contrast, summed across the row.
+fn line_width(final_look: &image::RgbaImage, lit: &image::RgbaImage) -> f32 {
+    let rows = final_look.height() * 3 / 8..final_look.height() * 5 / 8;
+    let count = rows.len() as f32;
+    let ink = 0.09;
+    let total: f32 = rows
+        .map(|y| {
+            (0..final_look.width())
+                .map(|x| {
+                    let (f, l) = (luma(final_look.get_pixel(x, y)), luma(lit.get_pixel(x, y)));
+                    ((l - f) / (l - ink).max(0.05)).clamp(0.0, 1.0)
+                })
+                .sum::<f32>()
+        })
+        .sum();
+    total / count
+}
+
+#[test]
+fn supersampling_smooths_the_stair_steps_and_keeps_outlines_as_wide() {
+    let dir = common::temp("offline", "ssaa");
+    let obj = slanted_quad(&dir);
+    let steps = |ssaa: &str| {
+        let image = render_quad(&obj, &dir.join(format!("albedo{ssaa}.png")), "albedo", ssaa);
+        let points = crossings(&image);
+        assert!(points.len() > 30, "the edge crosses {} rows", points.len());
+        stair_steps(&points)
+    };
+    let (plain, smooth) = (steps("1"), steps("4"));
+    assert!(
+        smooth < plain * 0.5,
+        "stair steps: {smooth:.3} px with --ssaa 4 against {plain:.3} px without"
+    );
+    let width = |ssaa: &str| {
+        let f = render_quad(&obj, &dir.join(format!("final{ssaa}.png")), "final", ssaa);
+        let l = render_quad(&obj, &dir.join(format!("lit{ssaa}.png")), "lit", ssaa);
+        line_width(&f, &l)
+    };
+    let (w1, w4) = (width("1"), width("4"));
+    eprintln!("stair steps {plain:.3} -> {smooth:.3} px; outline {w1:.2} -> {w4:.2} px");
+    assert!(
+        w1 > 1.0,
+        "the outline is {w1:.2} px wide without supersampling"
+    );
+    assert!(
+        (w4 - w1).abs() <= 1.0,
+        "the outline is {w4:.2} px wide with --ssaa 4 against {w1:.2} px without"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -117,11 +117,27 @@ fn layout_follows_wgsl_alignment() {
     let mut values = BTreeMap::new();
     values.insert("a".to_string(), ParamValue::F32(2.0));
     values.insert("b".to_string(), ParamValue::Vec3([3.0, 4.0, 5.0]));
-    let bytes = reflect::pack(&l, &values);
+    let bytes = reflect::pack(&l, &values, 1.0);
     assert_eq!(bytes.len(), 64);
     let f = |at: usize| f32::from_le_bytes(bytes[at..at + 4].try_into().unwrap());
     assert_eq!((f(16), f(32), f(36), f(40)), (2.0, 3.0, 4.0, 5.0));
     assert_eq!(f(20), 0.0, "padding stays zero");
+}
+
+#[test]
+fn px_lengths_scale_with_the_pixel_scale_and_nothing_else_does() {
+    let l = layout(
+        "px",
+        "struct Params {\n    // @range(0.5, 6.0) @px\n    width: f32,\n    // @range(0.0, 1.0)\n    blend: f32,\n};\n",
+    );
+    assert!(l.params[0].pixels && !l.params[1].pixels);
+    let mut values = BTreeMap::new();
+    values.insert("width".to_string(), ParamValue::F32(6.0));
+    values.insert("blend".to_string(), ParamValue::F32(0.5));
+    let bytes = reflect::pack(&l, &values, 4.0);
+    let f = |at: usize| f32::from_le_bytes(bytes[at..at + 4].try_into().unwrap());
+    // Scaled past its range: the range bounds what the user picks, in output pixels.
+    assert_eq!((f(0), f(4)), (24.0, 0.5));
 }
 
 #[test]

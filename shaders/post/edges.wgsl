@@ -8,7 +8,7 @@
 #import toonbox::fullscreen::FullscreenVertex
 
 struct Params {
-    // @range(0.5, 6.0) @default(1.5) @step(0.25) @label("Line width (px)")
+    // @range(0.5, 6.0) @default(1.5) @step(0.25) @label("Line width (px)") @px
     width: f32,
     // @range(0.0, 0.5) @default(0.06) @label("Depth threshold (relative)")
     depth_threshold: f32,

@@ -5,7 +5,7 @@
 #import toonbox::fullscreen::FullscreenVertex
 
 struct Params {
-    // @range(0.5, 4.0) @default(1.0) @step(0.5) @label("Neighbour distance (px)")
+    // @range(0.5, 4.0) @default(1.0) @step(0.5) @label("Neighbour distance (px)") @px
     radius: f32,
     // @range(0.0, 0.5) @default(0.08) @label("Difference threshold")
     threshold: f32,

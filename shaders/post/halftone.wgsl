@@ -5,7 +5,7 @@
 #import toonbox::fullscreen::FullscreenVertex
 
 struct Params {
-    // @range(2.0, 64.0) @default(6.0) @step(1.0) @label("Cell size (px)")
+    // @range(2.0, 64.0) @default(6.0) @step(1.0) @label("Cell size (px)") @px
     cell: f32,
     // @range(0.0, 90.0) @default(45.0) @step(1.0) @label("Angle (degrees)")
     angle: f32,

@@ -5,9 +5,9 @@
 #import toonbox::fullscreen::FullscreenVertex
 
 struct Params {
-    // @range(3.0, 32.0) @default(7.0) @step(1.0) @label("Stroke spacing (px)")
+    // @range(3.0, 32.0) @default(7.0) @step(1.0) @label("Stroke spacing (px)") @px
     spacing: f32,
-    // @range(0.5, 8.0) @default(1.2) @label("Stroke width (px)")
+    // @range(0.5, 8.0) @default(1.2) @label("Stroke width (px)") @px
     width: f32,
     // @range(0.0, 1.0) @default(0.35) @label("Ink: a stroke's colour, times the colour under it")
     ink: f32,

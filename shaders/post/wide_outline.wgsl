@@ -6,9 +6,9 @@
 #import toonbox::fullscreen::FullscreenVertex
 
 struct Params {
-    // @range(1.0, 256.0) @default(12.0) @step(1.0) @label("Width (px)")
+    // @range(1.0, 256.0) @default(12.0) @step(1.0) @label("Width (px)") @px
     width: f32,
-    // @range(0.0, 32.0) @default(1.0) @label("Softness (px)")
+    // @range(0.0, 32.0) @default(1.0) @label("Softness (px)") @px
     softness: f32,
     // @range(0, 255) @default(0) @label("Outline group (0: every object)")
     group: u32,

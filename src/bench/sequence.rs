@@ -59,6 +59,7 @@ pub fn run_sequence(size: (u32, u32), frames: usize) -> Result<String, CliError>
         orbit_deg: 30.0,
         destination: Destination::Files(Pattern::parse(&pattern.to_string_lossy()).map_err(user)?),
         raw: false,
+        ssaa: 1,
         inputs: vec![],
     };
     let t = Instant::now();

@@ -6,6 +6,7 @@
 pub mod pattern;
 pub mod progress;
 pub mod sink;
+pub mod ssaa;
 
 use std::path::PathBuf;
 
@@ -35,6 +36,8 @@ pub struct Plan {
     pub destination: Destination,
     /// Raw RGBA8 instead of PNG.
     pub raw: bool,
+    /// Supersampling factor (1: none; see `ssaa`).
+    pub ssaa: u32,
     /// Files the render reads besides the project's (scene file, mesh, screenshot): never written.
     pub inputs: Vec<PathBuf>,
 }
@@ -105,6 +108,16 @@ impl Plan {
 /// A renderer for `doc` at `size`, every problem printed as a warning; a size beyond the device
 /// is an error before any work.
 pub fn renderer(gpu: &Gpu, doc: &Document, size: (u32, u32)) -> Result<Renderer, CliError> {
+    renderer_of(gpu, doc, doc.inputs(), size)
+}
+
+/// Like [`renderer`], of `inputs` (the document's, with its scene possibly replaced).
+fn renderer_of(
+    gpu: &Gpu,
+    doc: &Document,
+    inputs: crate::changes::Inputs,
+    size: (u32, u32),
+) -> Result<Renderer, CliError> {
     let max = gpu.device.limits().max_texture_dimension_2d;
     if size.0 > max || size.1 > max {
         return Err(CliError::User(format!(
@@ -112,7 +125,7 @@ pub fn renderer(gpu: &Gpu, doc: &Document, size: (u32, u32)) -> Result<Renderer,
             size.0, size.1
         )));
     }
-    let renderer = Renderer::new(gpu, doc.inputs(), size.0, size.1);
+    let renderer = Renderer::new(gpu, inputs, size.0, size.1);
     for d in doc.problems.all() {
         log::warn!("{d}");
     }
@@ -143,7 +156,24 @@ pub fn render(plan: Plan) -> Result<Ran, CliError> {
     let outputs = plan.outputs().map_err(user)?;
     plan.refuse_inputs(&outputs)?;
     let gpu = Gpu::headless()?;
-    let mut renderer = renderer(&gpu, &plan.doc, plan.size)?;
+    let k = plan.ssaa.max(1);
+    let max = gpu.device.limits().max_texture_dimension_2d;
+    let (big_w, big_h) = (plan.size.0 as u64 * k as u64, plan.size.1 as u64 * k as u64);
+    if k > 1 && (big_w > max as u64 || big_h > max as u64) {
+        return Err(user(format!(
+            "--size {}x{} with --ssaa {k} renders {big_w}x{big_h}: this GPU renders at most {max}x{max}",
+            plan.size.0, plan.size.1
+        )));
+    }
+    let scaled = ssaa::scaled_scene(plan.doc.scene(), k as f32);
+    let inputs = crate::changes::Inputs {
+        scene: if k > 1 { &scaled } else { plan.doc.scene() },
+        ..plan.doc.inputs()
+    };
+    let mut renderer = renderer_of(&gpu, &plan.doc, inputs, (big_w as u32, big_h as u32))?;
+    if k > 1 {
+        renderer.post.set_pixel_scale(&gpu, k as f32);
+    }
     // The shaders are read now: check again before anything is written.
     plan.refuse_inputs(&outputs)?;
     let total = outputs.len() as u64;
@@ -165,9 +195,24 @@ pub fn render(plan: Plan) -> Result<Ran, CliError> {
             ..plan.settings
         };
         renderer.time = frame_time(frame, plan.fps);
-        let mut image = renderer
-            .render_rgba(&camera)
-            .map_err(|e| user(e.to_string()))?;
+        let mut image = if k > 1 {
+            renderer.render(&camera);
+            let mut down = ssaa::Downsample::new(k, plan.size);
+            let stripe =
+                crate::render::readback::STRIPE_BYTES.min(gpu.device.limits().max_buffer_size);
+            (crate::render::readback::read_rgba8_rows(
+                &gpu,
+                renderer.output_texture(),
+                stripe,
+                |y, rows| down.push(y, rows),
+            ))
+            .map_err(user)?;
+            down.finish()
+        } else {
+            renderer
+                .render_rgba(&camera)
+                .map_err(|e| user(e.to_string()))?
+        };
         if let Some(summary) = gpu.error_summary() {
             return Err(user(summary));
         }

@@ -79,6 +79,9 @@ pub struct PostChain {
     pub passes_drawn: usize,
     /// The jump-flood field for the passes that read `scene_flood`.
     pub flood: FloodPass,
+    /// Output pixels per frame pixel: `@px` parameters are multiplied by it (a supersampled
+    /// render draws its lines as wide as the image it is downsampled to shows them).
+    pixel_scale: f32,
 }
 
 /// Which texture holds a recorded chain's result.
@@ -133,6 +136,7 @@ impl PostChain {
             buffers: 0,
             passes_drawn: 0,
             flood: FloodPass::new(gpu),
+            pixel_scale: 1.0,
         }
     }
 
@@ -212,7 +216,7 @@ impl PostChain {
                 .collect();
             let bytes = layout
                 .as_ref()
-                .map_or(vec![0; 16], |l| reflect::pack(l, &values));
+                .map_or(vec![0; 16], |l| reflect::pack(l, &values, self.pixel_scale));
             let params_buffer = buffer(
                 gpu,
                 "PostChain::params",
@@ -257,9 +261,23 @@ impl PostChain {
             .into_iter()
             .map(|w| Diagnostic::file(&node.shader, Severity::Warning, w, vec![]))
             .collect();
-        gpu.queue
-            .write_buffer(&node.params_buffer, 0, &reflect::pack(layout, &values));
+        gpu.queue.write_buffer(
+            &node.params_buffer,
+            0,
+            &reflect::pack(layout, &values, self.pixel_scale),
+        );
         node.values = values;
+    }
+
+    /// Sets the pixel scale (see `pixel_scale`) and writes every node's parameters again.
+    pub fn set_pixel_scale(&mut self, gpu: &Gpu, scale: f32) {
+        self.pixel_scale = scale;
+        for node in &self.nodes {
+            if let Some(layout) = self.built.get(&node.shader).and_then(|b| b.params.as_ref()) {
+                let bytes = reflect::pack(layout, &node.values, scale);
+                gpu.queue.write_buffer(&node.params_buffer, 0, &bytes);
+            }
+        }
     }
 
     /// The chain's entries as they run.
@@ -564,7 +582,7 @@ impl PostChain {
             Some(ParamValue::I32(x)) => *x as f32,
             _ => 0.0,
         };
-        let reach = number("width") + number("softness");
+        let reach = (number("width") + number("softness")) * self.pixel_scale;
         let group = number("group").max(0.0) as u32;
         let objects = &scene.objects_table;
         (self.flood).record(gpu, encoder, targets, objects, index, group, reach);

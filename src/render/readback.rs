@@ -20,6 +20,22 @@ pub fn read_rgba8_in_stripes(
     texture: &wgpu::Texture,
     max_bytes: u64,
 ) -> Result<Vec<u8>, String> {
+    let mut out = Vec::with_capacity(texture.width() as usize * 4 * texture.height() as usize);
+    read_rgba8_rows(gpu, texture, max_bytes, |_, rows| {
+        out.extend_from_slice(rows)
+    })?;
+    Ok(out)
+}
+
+/// Reads an RGBA8 texture stripe by stripe through one buffer of at most `max_bytes`, handing
+/// `each` the stripe's first row and its tightly packed rows: what a frame too large to hold
+/// twice in memory (a supersampled one) is read back through.
+pub fn read_rgba8_rows(
+    gpu: &Gpu,
+    texture: &wgpu::Texture,
+    max_bytes: u64,
+    mut each: impl FnMut(u32, &[u8]),
+) -> Result<(), String> {
     let (width, height) = (texture.width(), texture.height());
     let unpadded = width * 4;
     let padded =
@@ -31,7 +47,7 @@ pub fn read_rgba8_in_stripes(
         usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
         mapped_at_creation: false,
     });
-    let mut out = Vec::with_capacity(unpadded as usize * height as usize);
+    let mut tight = Vec::with_capacity(unpadded as usize * rows_per_stripe as usize);
     let mut y = 0;
     while y < height {
         let rows = rows_per_stripe.min(height - y);
@@ -63,12 +79,14 @@ pub fn read_rgba8_in_stripes(
         );
         gpu.queue.submit([encoder.finish()]);
         let data = map_read(gpu, &buffer, padded as u64 * rows as u64)?;
+        tight.clear();
         for row in data.chunks(padded as usize) {
-            out.extend_from_slice(&row[..unpadded as usize]);
+            tight.extend_from_slice(&row[..unpadded as usize]);
         }
+        each(y, &tight);
         y += rows;
     }
-    Ok(out)
+    Ok(())
 }
 
 /// The first `len` bytes of a MAP_READ `buffer`, once the GPU work writing it is done (it waits).

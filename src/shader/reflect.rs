@@ -5,7 +5,8 @@
 //!
 //! Annotation syntax (in a `//` comment on the field's line, or on comment lines directly above it):
 //! `@range(min, max)`, `@default(v)` or `@default(x, y, z)`, `@step(s)`, `@label("text")`,
-//! `@color` (a vec3/vec4 edited with a colour picker), `@bool` (a u32 or i32 shown as a checkbox).
+//! `@color` (a vec3/vec4 edited with a colour picker), `@bool` (a u32 or i32 shown as a checkbox),
+//! `@px` (a length in output pixels: supersampled renders scale it, so a line stays as wide).
 //!
 //! Values live in the scene file by field name. `merge` keeps a stored value while the field keeps
 //! its type, whatever else changes in the struct; a value of the wrong type is dropped with a
@@ -78,6 +79,8 @@ pub struct Param {
     pub range: Option<(f32, f32)>,
     pub step: Option<f32>,
     pub widget: Widget,
+    /// A length in output pixels (`@px`): multiplied by the render's pixel scale when packed.
+    pub pixels: bool,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -265,6 +268,7 @@ pub fn reflect(shader: &Compiled) -> Result<Option<ParamsLayout>, Vec<Diagnostic
             range,
             step,
             widget,
+            pixels: has("px").is_some(),
         });
     }
     if !errors.is_empty() {
@@ -341,14 +345,24 @@ pub fn store(stored: &mut BTreeMap<String, ParamValue>, values: &BTreeMap<String
     }
 }
 
-/// The uniform buffer's bytes for `values` (little-endian, at naga's offsets, size rounded to 16).
-pub fn pack(layout: &ParamsLayout, values: &BTreeMap<String, ParamValue>) -> Vec<u8> {
+/// The uniform buffer's bytes for `values` (little-endian, at naga's offsets, size rounded to 16),
+/// `@px` lengths multiplied by `pixel_scale` (1 but for supersampled renders).
+pub fn pack(
+    layout: &ParamsLayout,
+    values: &BTreeMap<String, ParamValue>,
+    pixel_scale: f32,
+) -> Vec<u8> {
     let mut bytes = vec![0u8; (layout.size.max(16).div_ceil(16) * 16) as usize];
     for p in &layout.params {
         let value = values
             .get(&p.name)
             .and_then(|v| v.as_type(p.ty))
             .unwrap_or_else(|| p.default.clone());
+        let value = if p.pixels {
+            value.scaled(pixel_scale)
+        } else {
+            value
+        };
         let words: Vec<[u8; 4]> = match value {
             ParamValue::F32(v) => vec![v.to_le_bytes()],
             ParamValue::I32(v) => vec![v.to_le_bytes()],

@@ -1,0 +1,135 @@
+//! Supersampling (`--ssaa k`): the frame is rendered k times larger and each k×k block averaged into
+//! one output pixel, in linear light (a box filter over the output pixel's footprint: the exact
+//! area average, so an edge's coverage becomes its grey). Lengths given in pixels — outline and
+//! line widths, stroke widths, hatching spacing, `@px` post parameters — are multiplied by k, so
+//! a line is as wide in the output as without supersampling. The large frame is read back and
+//! averaged stripe by stripe: only one output row is held beside a stripe.
+
+use crate::scene::Scene;
+use crate::scene::lines::OutlineSpace;
+use crate::scene::shading::HatchSpace;
+
+/// `scene` with every length in pixels multiplied by `k`.
+pub fn scaled_scene(scene: &Scene, k: f32) -> Scene {
+    let mut scene = scene.clone();
+    for m in scene.materials.values_mut() {
+        if let Some(o) = m
+            .outline
+            .as_mut()
+            .filter(|o| o.space == OutlineSpace::Screen)
+        {
+            o.width *= k;
+        }
+        if let Some(line) = &mut m.line {
+            line.width *= k;
+        }
+        if let Some(h) = m
+            .hatching
+            .as_mut()
+            .filter(|h| h.space == HatchSpace::Screen)
+        {
+            h.spacing *= k;
+        }
+    }
+    let s = &mut scene.silhouettes;
+    s.width_px *= k;
+    s.texture_length_px *= k;
+    s.wobble_px *= k;
+    s.wobble_scale_px *= k;
+    scene
+}
+
+/// Averages k×k blocks of sRGB RGBA8 rows (fed in order, any number at a time) into an image
+/// 1/k the size.
+pub struct Downsample {
+    k: u32,
+    width: u32,
+    /// Linear sums of the output row being filled (RGBA).
+    sums: Vec<f32>,
+    out: image::RgbaImage,
+    /// sRGB byte to linear.
+    linear: [f32; 256],
+}
+
+fn srgb_to_linear(s: f32) -> f32 {
+    if s <= 0.04045 {
+        s / 12.92
+    } else {
+        ((s + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+fn linear_to_srgb8(l: f32) -> u8 {
+    let l = l.clamp(0.0, 1.0);
+    let s = if l <= 0.0031308 {
+        l * 12.92
+    } else {
+        1.055 * l.powf(1.0 / 2.4) - 0.055
+    };
+    (s * 255.0).round() as u8
+}
+
+impl Downsample {
+    /// For a `k·w × k·h` frame.
+    pub fn new(k: u32, (w, h): (u32, u32)) -> Downsample {
+        Downsample {
+            k,
+            width: w,
+            sums: vec![0.0; 4 * w as usize],
+            out: image::RgbaImage::new(w, h),
+            linear: std::array::from_fn(|i| srgb_to_linear(i as f32 / 255.0)),
+        }
+    }
+
+    /// Rows of the large frame from row `y` on (tightly packed, `k·w` pixels each).
+    pub fn push(&mut self, y: u32, rows: &[u8]) {
+        let big_row = (4 * self.k * self.width) as usize;
+        for (i, row) in rows.chunks_exact(big_row).enumerate() {
+            let y = y + i as u32;
+            for (x, p) in row.chunks_exact(4).enumerate() {
+                let at = 4 * (x / self.k as usize);
+                for c in 0..3 {
+                    self.sums[at + c] += self.linear[p[c] as usize];
+                }
+                // Alpha is linear coverage already.
+                self.sums[at + 3] += p[3] as f32 / 255.0;
+            }
+            if (y + 1) % self.k == 0 {
+                self.finish_row(y / self.k);
+            }
+        }
+    }
+
+    fn finish_row(&mut self, out_y: u32) {
+        let n = (self.k * self.k) as f32;
+        if out_y < self.out.height() {
+            for x in 0..self.width {
+                let s = &self.sums[4 * x as usize..4 * x as usize + 4];
+                let a = (s[3] / n * 255.0).round() as u8;
+                let pixel = [0, 1, 2].map(|c| linear_to_srgb8(s[c] / n));
+                self.out
+                    .put_pixel(x, out_y, image::Rgba([pixel[0], pixel[1], pixel[2], a]));
+            }
+        }
+        self.sums.iter_mut().for_each(|s| *s = 0.0);
+    }
+
+    pub fn finish(self) -> image::RgbaImage {
+        self.out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_block_averages_in_linear_light() {
+        // A 2×2 block of black and white, half each: linear 0.5, sRGB 188 (not 128).
+        let mut d = Downsample::new(2, (1, 1));
+        d.push(0, &[0, 0, 0, 255, 255, 255, 255, 255]);
+        d.push(1, &[255, 255, 255, 255, 0, 0, 0, 255]);
+        let out = d.finish();
+        assert_eq!(out.get_pixel(0, 0).0, [188, 188, 188, 255]);
+    }
+}
