@@ -88,13 +88,13 @@ impl Downsample {
             let y = y + i as u32;
             for (x, p) in row.chunks_exact(4).enumerate() {
                 let at = 4 * (x / self.k as usize);
-                for c in 0..3 {
-                    self.sums[at + c] += self.linear[p[c] as usize];
+                for (sum, &byte) in self.sums[at..at + 3].iter_mut().zip(&p[..3]) {
+                    *sum += self.linear[byte as usize];
                 }
                 // Alpha is linear coverage already.
                 self.sums[at + 3] += p[3] as f32 / 255.0;
             }
-            if (y + 1) % self.k == 0 {
+            if (y + 1).is_multiple_of(self.k) {
                 self.finish_row(y / self.k);
             }
         }
