@@ -137,6 +137,10 @@ pub struct RenderArgs {
     pub raw: bool,
     /// Supersampling factor (1: none).
     pub ssaa: u32,
+    /// 16 bits per channel in PNG.
+    pub depth16: bool,
+    /// The lit buffer before the post chain.
+    pub linear: bool,
 }
 
 /// Renders one image of a document's scene from the camera named `camera` (the library entry the
@@ -226,6 +230,8 @@ pub fn render(args: RenderArgs) -> Result<(), CliError> {
         destination,
         raw: args.raw,
         ssaa: args.ssaa,
+        depth16: args.depth16,
+        linear: args.linear,
         inputs,
     })
     .map(|_| ())

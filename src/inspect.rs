@@ -135,13 +135,7 @@ pub fn band_range(stops: &[Stop], band: usize) -> (f32, f32) {
 /// The ramp coordinate a `ramp-coords` frame holds in one channel: the view writes the coordinate
 /// c as the linear colour c^2.2 into an sRGB target.
 pub fn ramp_coordinate(byte: u8) -> f32 {
-    let encoded = byte as f32 / 255.0;
-    let linear = if encoded <= 0.04045 {
-        encoded / 12.92
-    } else {
-        ((encoded + 0.055) / 1.055).powf(2.4)
-    };
-    linear.powf(1.0 / 2.2)
+    crate::color::srgb_to_linear(byte as f32 / 255.0).powf(1.0 / 2.2)
 }
 
 /// The band mask: for each pixel of a `ramp-coords` frame (`coords`, with each pixel's object id

@@ -21,6 +21,7 @@ pub mod bench;
 pub mod changes;
 pub mod cli;
 pub mod clock;
+pub mod color;
 pub mod diagnostic;
 pub mod document;
 pub mod files;

@@ -67,6 +67,13 @@ enum Command {
         /// output pixels).
         #[arg(long, value_name = "K", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=4))]
         ssaa: u32,
+        /// Bits per channel of PNG output: 8 or 16 (16 renders in half floats).
+        #[arg(long, default_value = "8", value_parser = ["8", "16"])]
+        depth: String,
+        /// Write the lit buffer before the post chain (its tone and colour passes): with an .exr
+        /// output, the scene's linear light.
+        #[arg(long)]
+        linear: bool,
         /// Image size, WIDTHxHEIGHT (default 1280x720, or the screenshot's with --from-png).
         #[arg(long, value_parser = cli::parse_size)]
         size: Option<(u32, u32)>,
@@ -203,6 +210,8 @@ fn run(cli: Cli) -> Result<(), CliError> {
             orbit,
             raw,
             ssaa,
+            depth,
+            linear,
         }) => cli::render(RenderArgs {
             source: SceneSource {
                 scene,
@@ -216,6 +225,8 @@ fn run(cli: Cli) -> Result<(), CliError> {
             orbit_deg: orbit,
             raw,
             ssaa,
+            depth16: depth == "16",
+            linear,
             project,
             size,
             camera,

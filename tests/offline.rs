@@ -400,3 +400,101 @@ fn supersampling_smooths_the_stair_steps_and_keeps_outlines_as_wide() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn exr_and_16_bit_png_carry_more_than_8_bits_and_alpha_stays_transparent() {
+    let dir = common::temp("offline", "formats");
+    let render = |name: &str, extra: &[&str]| {
+        let path = dir.join(name);
+        run(toonbox()
+            .args(["render", "--size", "160x96"])
+            .args(extra)
+            .arg("-o")
+            .arg(&path));
+        path
+    };
+    let png8 = png(&render("eight.png", &[]));
+    // EXR: linear floats, finite, and as sRGB the 8-bit frame (rendered in half floats, so a
+    // step or two apart in places).
+    let exr = image::open(render("frame.exr", &[])).unwrap().to_rgba32f();
+    assert_eq!(exr.dimensions(), (160, 96));
+    assert!(
+        exr.pixels()
+            .all(|p| p.0.iter().all(|v| v.is_finite() && *v >= 0.0))
+    );
+    let to_srgb = |l: f32| 255.0 * toonbox::color::linear_to_srgb(l);
+    let mut error = 0.0;
+    for (e, p) in exr.pixels().zip(png8.pixels()) {
+        for c in 0..3 {
+            error += (to_srgb(e.0[c]) - p.0[c] as f32).abs();
+        }
+    }
+    let mean = error / (3.0 * 160.0 * 96.0);
+    assert!(
+        mean < 1.5,
+        "the EXR is {mean:.2} steps from the PNG on average"
+    );
+    // The sky's blue is linear in the EXR: far below its sRGB value.
+    let (sky_exr, sky_png) = (exr.get_pixel(5, 2).0, png8.get_pixel(5, 2).0);
+    assert!(
+        sky_exr[0] < sky_png[0] as f32 / 255.0 * 0.8,
+        "{sky_exr:?} vs {sky_png:?}"
+    );
+    // --linear: the lit buffer before the post chain (no edges, no colour adjustment).
+    let lit = image::open(render("lit.exr", &["--linear"]))
+        .unwrap()
+        .to_rgba32f();
+    let differing = lit
+        .pixels()
+        .zip(exr.pixels())
+        .filter(|(a, b)| a != b)
+        .count();
+    assert!(differing > 1000, "--linear changed {differing} pixels");
+    // 16-bit PNG: more than 256 levels are used.
+    let path = render("deep.png", &["--depth", "16"]);
+    let deep = image::open(&path).unwrap();
+    assert!(
+        matches!(deep, image::DynamicImage::ImageRgba16(_)),
+        "{:?}",
+        deep.color()
+    );
+    let deep = deep.to_rgba16();
+    let fine = deep
+        .pixels()
+        .flat_map(|p| p.0[..3].to_vec())
+        .filter(|v| v % 257 != 0)
+        .count();
+    assert!(fine > 1000, "only {fine} samples between the 8-bit levels");
+    // A transparent background stays transparent in every format.
+    let transparent = ["--background", "transparent"];
+    let corner_alpha = |a: f32, name: &str| assert!(a < 0.01, "{name}: alpha {a} on the sky");
+    corner_alpha(
+        png(&render("t.png", &transparent)).get_pixel(0, 0).0[3] as f32,
+        "png",
+    );
+    let t16 = image::open(render(
+        "t16.png",
+        &["--background", "transparent", "--depth", "16"],
+    ));
+    corner_alpha(
+        t16.unwrap().to_rgba16().get_pixel(0, 0).0[3] as f32,
+        "png16",
+    );
+    let texr = image::open(render("t.exr", &transparent))
+        .unwrap()
+        .to_rgba32f();
+    corner_alpha(texr.get_pixel(0, 0).0[3], "exr");
+    assert!(texr.get_pixel(80, 60).0[3] > 0.99, "the island is opaque");
+    let raw = run(toonbox().args([
+        "render",
+        "--size",
+        "160x96",
+        "--background",
+        "transparent",
+        "--raw",
+        "-o",
+        "-",
+    ]));
+    corner_alpha(raw.stdout[3] as f32, "raw");
+    let _ = std::fs::remove_dir_all(&dir);
+}

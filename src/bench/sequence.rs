@@ -42,6 +42,7 @@ pub fn run_sequence(size: (u32, u32), frames: usize) -> Result<String, CliError>
             .render_rgba(&camera)
             .map_err(|e| user(e.to_string()))?;
         let t = Instant::now();
+        let image = offline::sink::Pixels::Srgb8(image);
         offline::sink::encode(&image, offline::sink::Format::Png8).map_err(user)?;
         t.elapsed().as_secs_f64() * 1000.0
     };
@@ -60,6 +61,8 @@ pub fn run_sequence(size: (u32, u32), frames: usize) -> Result<String, CliError>
         destination: Destination::Files(Pattern::parse(&pattern.to_string_lossy()).map_err(user)?),
         raw: false,
         ssaa: 1,
+        depth16: false,
+        linear: false,
         inputs: vec![],
     };
     let t = Instant::now();

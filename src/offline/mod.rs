@@ -18,7 +18,7 @@ use crate::files;
 use crate::render::{Background, Gpu, RenderSettings, Renderer, View};
 use crate::scene::Camera;
 use pattern::Destination;
-use sink::{Format, Sink, Target};
+use sink::{Format, Pixels, Sink, Target};
 
 /// What one `toonbox render` run makes.
 pub struct Plan {
@@ -38,6 +38,11 @@ pub struct Plan {
     pub raw: bool,
     /// Supersampling factor (1: none; see `ssaa`).
     pub ssaa: u32,
+    /// PNG with 16 bits per channel.
+    pub depth16: bool,
+    /// The lit buffer before the post chain (its tone and colour passes) instead of the final
+    /// frame.
+    pub linear: bool,
     /// Files the render reads besides the project's (scene file, mesh, screenshot): never written.
     pub inputs: Vec<PathBuf>,
 }
@@ -89,6 +94,26 @@ impl Plan {
         Ok(out)
     }
 
+    /// How the images are encoded: EXR for `.exr` names, 16-bit PNG with `depth16`, raw RGBA8
+    /// with `raw`, else PNG.
+    fn format(&self) -> Result<Format, String> {
+        let exr = match &self.destination {
+            Destination::Files(p) => {
+                (p.path(0, "final").extension()).is_some_and(|e| e.eq_ignore_ascii_case("exr"))
+            }
+            Destination::Stdout => false,
+        };
+        match (exr, self.depth16, self.raw) {
+            (true, _, true) | (_, true, true) => {
+                Err("--raw writes RGBA8 frames: it cannot be an EXR or 16 bits deep".into())
+            }
+            (true, _, _) => Ok(Format::Exr),
+            (false, true, _) => Ok(Format::Png16),
+            (false, false, true) => Ok(Format::Raw),
+            (false, false, false) => Ok(Format::Png8),
+        }
+    }
+
     /// Refuses any output that is one of the files the render reads.
     fn refuse_inputs(&self, outputs: &[(u32, View, Target)]) -> Result<(), CliError> {
         let read = self.doc.project().files_read();
@@ -103,6 +128,35 @@ impl Plan {
         }
         Ok(())
     }
+}
+
+/// The frame just rendered, read back: the final frame (or with `linear` the lit buffer before the
+/// post chain), averaged k×k when supersampled. Half-float frames come back linear.
+fn read_frame(
+    gpu: &Gpu,
+    renderer: &Renderer,
+    linear: bool,
+    k: u32,
+    size: (u32, u32),
+) -> Result<Pixels, String> {
+    use crate::render::readback;
+    let texture = match linear {
+        true => &renderer.targets.color,
+        false => renderer.output_texture(),
+    };
+    if k > 1 {
+        let mut down = ssaa::Downsample::new(k, size, texture.format());
+        let stripe = readback::STRIPE_BYTES.min(gpu.device.limits().max_buffer_size);
+        readback::read_rows(gpu, texture, stripe, |y, rows| down.push(y, rows))?;
+        return Ok(Pixels::Linear(down.finish()));
+    }
+    if texture.format() == crate::render::targets::HDR_FORMAT {
+        return Ok(Pixels::Linear(readback::read_rgba32f(gpu, texture)?));
+    }
+    let bytes = readback::read_rgba8(gpu, texture)?;
+    image::RgbaImage::from_raw(texture.width(), texture.height(), bytes)
+        .map(Pixels::Srgb8)
+        .ok_or_else(|| "the readback has the wrong size".to_string())
 }
 
 /// A renderer for `doc` at `size`, every problem printed as a warning; a size beyond the device
@@ -154,8 +208,13 @@ pub fn render(plan: Plan) -> Result<Ran, CliError> {
         return Err(user("--orbit must be a number of degrees".into()));
     }
     let outputs = plan.outputs().map_err(user)?;
+    let format = plan.format().map_err(user)?;
     plan.refuse_inputs(&outputs)?;
-    let gpu = Gpu::headless()?;
+    // 16-bit PNG and EXR are rendered in half floats: linear light beyond 1, no 8-bit steps.
+    let gpu = match format.high_precision() {
+        true => Gpu::headless()?.with_color_format(crate::render::targets::HDR_FORMAT),
+        false => Gpu::headless()?,
+    };
     let k = plan.ssaa.max(1);
     let max = gpu.device.limits().max_texture_dimension_2d;
     let (big_w, big_h) = (plan.size.0 as u64 * k as u64, plan.size.1 as u64 * k as u64);
@@ -181,7 +240,6 @@ pub fn render(plan: Plan) -> Result<Ran, CliError> {
     if plan.frames > 1 {
         progress::catch_interrupts();
     }
-    let format = if plan.raw { Format::Raw } else { Format::Png8 };
     let mut sink = Sink::spawn(2);
     let mut sent = 0u64;
     let mut after_first = None;
@@ -195,29 +253,13 @@ pub fn render(plan: Plan) -> Result<Ran, CliError> {
             ..plan.settings
         };
         renderer.time = frame_time(frame, plan.fps);
-        let mut image = if k > 1 {
-            renderer.render(&camera);
-            let mut down = ssaa::Downsample::new(k, plan.size);
-            let stripe =
-                crate::render::readback::STRIPE_BYTES.min(gpu.device.limits().max_buffer_size);
-            (crate::render::readback::read_rgba8_rows(
-                &gpu,
-                renderer.output_texture(),
-                stripe,
-                |y, rows| down.push(y, rows),
-            ))
-            .map_err(user)?;
-            down.finish()
-        } else {
-            renderer
-                .render_rgba(&camera)
-                .map_err(|e| user(e.to_string()))?
-        };
+        renderer.render(&camera);
+        let mut image = read_frame(&gpu, &renderer, plan.linear, k, plan.size).map_err(user)?;
         if let Some(summary) = gpu.error_summary() {
             return Err(user(summary));
         }
         if renderer.settings.effective_background() != Background::Transparent {
-            image.pixels_mut().for_each(|p| p.0[3] = 255);
+            image.make_opaque();
         }
         sink.send(target, image, format).map_err(user)?;
         sent += 1;

@@ -13,8 +13,51 @@ use std::thread::JoinHandle;
 pub enum Format {
     /// PNG, 8 bits per channel, sRGB.
     Png8,
+    /// PNG, 16 bits per channel, sRGB (from a half-float frame: more than 256 steps).
+    Png16,
+    /// OpenEXR, linear 32-bit float RGBA (values above 1 kept).
+    Exr,
     /// Tightly packed RGBA8 rows, no header (for `ffmpeg -f rawvideo -pix_fmt rgba`).
     Raw,
+}
+
+impl Format {
+    /// Whether the frame must be rendered with more than 8 bits (half floats).
+    pub fn high_precision(self) -> bool {
+        matches!(self, Format::Png16 | Format::Exr)
+    }
+}
+
+/// A frame's pixels as read back.
+pub enum Pixels {
+    /// sRGB RGBA8.
+    Srgb8(image::RgbaImage),
+    /// Linear RGBA.
+    Linear(image::Rgba32FImage),
+}
+
+impl Pixels {
+    /// As sRGB RGBA8.
+    pub fn to_srgb8(&self) -> image::RgbaImage {
+        match self {
+            Pixels::Srgb8(image) => image.clone(),
+            Pixels::Linear(l) => {
+                let mut out = image::RgbaImage::new(l.width(), l.height());
+                for (o, p) in out.pixels_mut().zip(l.pixels()) {
+                    o.0 = crate::color::srgb8_pixel(p.0);
+                }
+                out
+            }
+        }
+    }
+
+    /// Alpha 1 everywhere (every background but a transparent one).
+    pub fn make_opaque(&mut self) {
+        match self {
+            Pixels::Srgb8(image) => image.pixels_mut().for_each(|p| p.0[3] = 255),
+            Pixels::Linear(image) => image.pixels_mut().for_each(|p| p.0[3] = 1.0),
+        }
+    }
 }
 
 /// Where one image goes.
@@ -26,7 +69,7 @@ pub enum Target {
 
 struct Job {
     target: Target,
-    image: image::RgbaImage,
+    image: Pixels,
     format: Format,
 }
 
@@ -36,21 +79,58 @@ pub struct Sink {
     thread: Option<JoinHandle<Result<u32, String>>>,
 }
 
+fn png(width: u32, height: u32, depth: png::BitDepth, data: &[u8]) -> Result<Vec<u8>, String> {
+    let mut bytes = Vec::new();
+    let mut encoder = png::Encoder::new(&mut bytes, width, height);
+    encoder.set_color(png::ColorType::Rgba);
+    encoder.set_depth(depth);
+    // Fast: a sequence's frames are many and large; the size grows by a few percent.
+    encoder.set_compression(png::Compression::Fast);
+    let mut writer = encoder.write_header().map_err(|e| e.to_string())?;
+    writer.write_image_data(data).map_err(|e| e.to_string())?;
+    writer.finish().map_err(|e| e.to_string())?;
+    Ok(bytes)
+}
+
 /// Encodes `image` as `format`.
-pub fn encode(image: &image::RgbaImage, format: Format) -> Result<Vec<u8>, String> {
-    match format {
-        Format::Raw => Ok(image.as_raw().clone()),
-        Format::Png8 => {
-            let mut bytes = Vec::new();
-            let mut encoder = png::Encoder::new(&mut bytes, image.width(), image.height());
-            encoder.set_color(png::ColorType::Rgba);
-            encoder.set_depth(png::BitDepth::Eight);
-            // Fast: a sequence's frames are many and large; the size grows by a few percent.
-            encoder.set_compression(png::Compression::Fast);
-            let mut writer = encoder.write_header().map_err(|e| e.to_string())?;
-            (writer.write_image_data(image.as_raw())).map_err(|e| e.to_string())?;
-            writer.finish().map_err(|e| e.to_string())?;
-            Ok(bytes)
+pub fn encode(image: &Pixels, format: Format) -> Result<Vec<u8>, String> {
+    match (format, image) {
+        (Format::Raw, _) => Ok(image.to_srgb8().into_raw()),
+        (Format::Png8, _) => {
+            let image = image.to_srgb8();
+            png(
+                image.width(),
+                image.height(),
+                png::BitDepth::Eight,
+                image.as_raw(),
+            )
+        }
+        (Format::Png16, Pixels::Linear(l)) => {
+            // PNG stores 16-bit samples big-endian.
+            let data: Vec<u8> = (l.pixels())
+                .flat_map(|p| {
+                    let a = p.0[3];
+                    let s = [0, 1, 2].map(|c| crate::color::linear_to_srgb(p.0[c]));
+                    [
+                        s[0],
+                        s[1],
+                        s[2],
+                        if a.is_nan() { 1.0 } else { a.clamp(0.0, 1.0) },
+                    ]
+                })
+                .flat_map(|v| ((v * 65535.0).round() as u16).to_be_bytes())
+                .collect();
+            png(l.width(), l.height(), png::BitDepth::Sixteen, &data)
+        }
+        (Format::Exr, Pixels::Linear(l)) => {
+            let mut bytes = std::io::Cursor::new(Vec::new());
+            (image::DynamicImage::ImageRgba32F(l.clone()))
+                .write_to(&mut bytes, image::ImageFormat::OpenExr)
+                .map_err(|e| format!("cannot encode the EXR: {e}"))?;
+            Ok(bytes.into_inner())
+        }
+        (Format::Png16 | Format::Exr, Pixels::Srgb8(_)) => {
+            Err("a 16-bit PNG or an EXR needs a high-precision frame".into())
         }
     }
 }
@@ -86,12 +166,7 @@ impl Sink {
     }
 
     /// Queues an image (waits while the queue is full). An error is the writer's: it stopped.
-    pub fn send(
-        &mut self,
-        target: Target,
-        image: image::RgbaImage,
-        format: Format,
-    ) -> Result<(), String> {
+    pub fn send(&mut self, target: Target, image: Pixels, format: Format) -> Result<(), String> {
         let job = Job {
             target,
             image,

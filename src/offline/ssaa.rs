@@ -39,60 +39,41 @@ pub fn scaled_scene(scene: &Scene, k: f32) -> Scene {
     scene
 }
 
-/// Averages k×k blocks of sRGB RGBA8 rows (fed in order, any number at a time) into an image
-/// 1/k the size.
+/// Averages k×k blocks of a frame's rows (fed in order, any number at a time, in the frame's
+/// format: RGBA8 sRGB or RGBA16 float) into a linear image 1/k the size.
 pub struct Downsample {
     k: u32,
+    format: wgpu::TextureFormat,
     width: u32,
     /// Linear sums of the output row being filled (RGBA).
     sums: Vec<f32>,
-    out: image::RgbaImage,
-    /// sRGB byte to linear.
-    linear: [f32; 256],
-}
-
-fn srgb_to_linear(s: f32) -> f32 {
-    if s <= 0.04045 {
-        s / 12.92
-    } else {
-        ((s + 0.055) / 1.055).powf(2.4)
-    }
-}
-
-fn linear_to_srgb8(l: f32) -> u8 {
-    let l = l.clamp(0.0, 1.0);
-    let s = if l <= 0.0031308 {
-        l * 12.92
-    } else {
-        1.055 * l.powf(1.0 / 2.4) - 0.055
-    };
-    (s * 255.0).round() as u8
+    out: image::Rgba32FImage,
 }
 
 impl Downsample {
-    /// For a `k·w × k·h` frame.
-    pub fn new(k: u32, (w, h): (u32, u32)) -> Downsample {
+    /// For a `k·w × k·h` frame of `format`.
+    pub fn new(k: u32, (w, h): (u32, u32), format: wgpu::TextureFormat) -> Downsample {
         Downsample {
             k,
+            format,
             width: w,
             sums: vec![0.0; 4 * w as usize],
-            out: image::RgbaImage::new(w, h),
-            linear: std::array::from_fn(|i| srgb_to_linear(i as f32 / 255.0)),
+            out: image::Rgba32FImage::new(w, h),
         }
     }
 
     /// Rows of the large frame from row `y` on (tightly packed, `k·w` pixels each).
     pub fn push(&mut self, y: u32, rows: &[u8]) {
-        let big_row = (4 * self.k * self.width) as usize;
+        let texel = self.format.block_copy_size(None).unwrap_or(4) as usize;
+        let big_row = texel * (self.k * self.width) as usize;
         for (i, row) in rows.chunks_exact(big_row).enumerate() {
             let y = y + i as u32;
-            for (x, p) in row.chunks_exact(4).enumerate() {
+            let pixels = crate::render::readback::linear_pixels(self.format, row);
+            for (x, p) in pixels.enumerate() {
                 let at = 4 * (x / self.k as usize);
-                for (sum, &byte) in self.sums[at..at + 3].iter_mut().zip(&p[..3]) {
-                    *sum += self.linear[byte as usize];
+                for (sum, value) in self.sums[at..at + 4].iter_mut().zip(p) {
+                    *sum += value;
                 }
-                // Alpha is linear coverage already.
-                self.sums[at + 3] += p[3] as f32 / 255.0;
             }
             if (y + 1).is_multiple_of(self.k) {
                 self.finish_row(y / self.k);
@@ -105,16 +86,18 @@ impl Downsample {
         if out_y < self.out.height() {
             for x in 0..self.width {
                 let s = &self.sums[4 * x as usize..4 * x as usize + 4];
-                let a = (s[3] / n * 255.0).round() as u8;
-                let pixel = [0, 1, 2].map(|c| linear_to_srgb8(s[c] / n));
-                self.out
-                    .put_pixel(x, out_y, image::Rgba([pixel[0], pixel[1], pixel[2], a]));
+                self.out.put_pixel(
+                    x,
+                    out_y,
+                    image::Rgba([s[0] / n, s[1] / n, s[2] / n, s[3] / n]),
+                );
             }
         }
         self.sums.iter_mut().for_each(|s| *s = 0.0);
     }
 
-    pub fn finish(self) -> image::RgbaImage {
+    /// The averaged image, in linear light.
+    pub fn finish(self) -> image::Rgba32FImage {
         self.out
     }
 }
@@ -126,10 +109,13 @@ mod tests {
     #[test]
     fn a_block_averages_in_linear_light() {
         // A 2×2 block of black and white, half each: linear 0.5, sRGB 188 (not 128).
-        let mut d = Downsample::new(2, (1, 1));
+        let mut d = Downsample::new(2, (1, 1), wgpu::TextureFormat::Rgba8UnormSrgb);
         d.push(0, &[0, 0, 0, 255, 255, 255, 255, 255]);
         d.push(1, &[255, 255, 255, 255, 0, 0, 0, 255]);
         let out = d.finish();
-        assert_eq!(out.get_pixel(0, 0).0, [188, 188, 188, 255]);
+        assert_eq!(
+            crate::color::srgb8_pixel(out.get_pixel(0, 0).0),
+            [188, 188, 188, 255]
+        );
     }
 }

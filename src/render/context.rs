@@ -31,6 +31,10 @@ pub struct Gpu {
     /// How many GPU objects toonbox created on this device (every creation goes through the
     /// methods below, so a frame that creates nothing is seen to).
     created: Arc<Counters>,
+    /// The format of the frame's colour targets for renderers made with this context:
+    /// `targets::COLOR_FORMAT` (sRGB, 8 bits), or `targets::HDR_FORMAT` for offline renders that
+    /// keep linear light beyond 1 and more than 8 bits (`with_color_format`).
+    pub color_format: wgpu::TextureFormat,
 }
 
 /// Counts of GPU objects created, by kind.
@@ -128,6 +132,16 @@ impl Gpu {
             info,
             errors,
             created: Arc::default(),
+            color_format: super::targets::COLOR_FORMAT,
+        }
+    }
+
+    /// The same device, its renderers drawing into colour targets of `format` (see
+    /// `color_format`).
+    pub fn with_color_format(&self, format: wgpu::TextureFormat) -> Gpu {
+        Gpu {
+            color_format: format,
+            ..self.clone()
         }
     }
 

@@ -25,7 +25,7 @@ use std::collections::HashMap;
 use super::context::Gpu;
 use super::gpu_util::{color_pass, screen_pipeline, shader_module, uint_texture, uniform};
 use super::renderer::PassError;
-use super::targets::{COLOR_FORMAT, Targets, frame_texture};
+use super::targets::{Targets, frame_texture};
 use crate::shader::passes::PassId;
 use crate::shader::{Library, compile};
 
@@ -275,7 +275,7 @@ impl FloodPass {
             down: pipeline("FloodPass::down", "fs_down", FLOOD_FORMAT),
             step: pipeline("FloodPass::step", "fs_step", FLOOD_FORMAT),
             up: pipeline("FloodPass::up", "fs_up", FLOOD_FORMAT),
-            show: pipeline("FloodPass::show", "fs_show", COLOR_FORMAT),
+            show: pipeline("FloodPass::show", "fs_show", gpu.color_format),
         })
     }
 

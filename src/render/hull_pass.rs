@@ -10,7 +10,7 @@ use super::gpu_util::{depth_attachment, mesh_vertex_layout, shader_module};
 use super::pass::{Frame, Pass};
 use super::renderer::PassError;
 use super::scene_pass::ScenePass;
-use super::targets::{COLOR_FORMAT, DEPTH_FORMAT, Targets};
+use super::targets::{DEPTH_FORMAT, Targets};
 use super::uniforms::OBJECT_STRIDE;
 use super::view::View;
 use crate::shader::passes::{PassId, Stage};
@@ -88,7 +88,7 @@ impl HullPass {
                     module: &module,
                     entry_point: Some("fs_main"),
                     compilation_options: options.clone(),
-                    targets: &[Some(COLOR_FORMAT.into())],
+                    targets: &[Some(gpu.color_format.into())],
                 }),
                 multiview_mask: None,
                 cache: None,

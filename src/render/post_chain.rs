@@ -153,7 +153,7 @@ impl PostChain {
                     "PostChain::pipeline",
                     layout,
                     stages,
-                    COLOR_FORMAT,
+                    gpu.color_format,
                     &[],
                 )
             })
@@ -356,7 +356,7 @@ impl PostChain {
             | wgpu::TextureUsages::COPY_SRC;
         self.outputs.extend((made..count).map(|_| {
             let size = (width, height);
-            let texture = frame_texture(gpu, "PostChain::output", size, COLOR_FORMAT, usage);
+            let texture = frame_texture(gpu, "PostChain::output", size, gpu.color_format, usage);
             let view = texture.create_view(&Default::default());
             (texture, view)
         }));

@@ -21,23 +21,59 @@ pub fn read_rgba8_in_stripes(
     max_bytes: u64,
 ) -> Result<Vec<u8>, String> {
     let mut out = Vec::with_capacity(texture.width() as usize * 4 * texture.height() as usize);
-    read_rgba8_rows(gpu, texture, max_bytes, |_, rows| {
-        out.extend_from_slice(rows)
+    let float = texture.format() == wgpu::TextureFormat::Rgba16Float;
+    read_rows(gpu, texture, max_bytes, |_, rows| match float {
+        // A high-precision frame, as the sRGB bytes an 8-bit one would hold.
+        true => {
+            out.extend(linear_pixels(texture.format(), rows).flat_map(crate::color::srgb8_pixel))
+        }
+        false => out.extend_from_slice(rows),
     })?;
     Ok(out)
 }
 
-/// Reads an RGBA8 texture stripe by stripe through one buffer of at most `max_bytes`, handing
-/// `each` the stripe's first row and its tightly packed rows: what a frame too large to hold
-/// twice in memory (a supersampled one) is read back through.
-pub fn read_rgba8_rows(
+/// Reads a colour texture (RGBA8 sRGB or RGBA16 float) as linear RGBA floats, stripe by stripe.
+pub fn read_rgba32f(gpu: &Gpu, texture: &wgpu::Texture) -> Result<image::Rgba32FImage, String> {
+    let max = STRIPE_BYTES.min(gpu.device.limits().max_buffer_size);
+    let mut out = Vec::with_capacity(texture.width() as usize * 4 * texture.height() as usize);
+    read_rows(gpu, texture, max, |_, rows| {
+        out.extend(linear_pixels(texture.format(), rows).flatten())
+    })?;
+    image::Rgba32FImage::from_raw(texture.width(), texture.height(), out)
+        .ok_or_else(|| "the readback has the wrong size".to_string())
+}
+
+/// The linear RGBA of each pixel of tightly packed rows of `format` (RGBA8 sRGB, RGBA16 float;
+/// alpha as it is).
+pub fn linear_pixels(
+    format: wgpu::TextureFormat,
+    rows: &[u8],
+) -> impl Iterator<Item = [f32; 4]> + '_ {
+    let float = format == wgpu::TextureFormat::Rgba16Float;
+    let size = if float { 8 } else { 4 };
+    rows.chunks_exact(size).map(move |p| match float {
+        true => std::array::from_fn(|c| {
+            half::f16::from_bits(u16::from_le_bytes([p[2 * c], p[2 * c + 1]])).to_f32()
+        }),
+        false => {
+            let l = |b: u8| crate::color::srgb_to_linear(b as f32 / 255.0);
+            [l(p[0]), l(p[1]), l(p[2]), p[3] as f32 / 255.0]
+        }
+    })
+}
+
+/// Reads a texture stripe by stripe through one buffer of at most `max_bytes`, handing `each` the
+/// stripe's first row and its tightly packed rows: what a frame too large to hold twice in memory
+/// (a supersampled one) is read back through.
+pub fn read_rows(
     gpu: &Gpu,
     texture: &wgpu::Texture,
     max_bytes: u64,
     mut each: impl FnMut(u32, &[u8]),
 ) -> Result<(), String> {
     let (width, height) = (texture.width(), texture.height());
-    let unpadded = width * 4;
+    let texel = texture.format().block_copy_size(None).unwrap_or(4);
+    let unpadded = width * texel;
     let padded =
         unpadded.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
     let rows_per_stripe = (max_bytes / padded as u64).clamp(1, height as u64) as u32;

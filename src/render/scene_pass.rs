@@ -14,7 +14,7 @@ use super::gpu_scene::GpuScene;
 use super::gpu_util::{bind_group_layouts, depth_attachment, mesh_vertex_layout, shader_module};
 use super::pass::{Frame, Pass};
 use super::renderer::PassError;
-use super::targets::{COLOR_FORMAT, DEPTH_FORMAT, ID_FORMAT, NORMAL_FORMAT, Targets};
+use super::targets::{DEPTH_FORMAT, ID_FORMAT, NORMAL_FORMAT, Targets};
 use super::uniforms::OBJECT_STRIDE;
 use crate::shader::Compiled;
 use crate::shader::contract;
@@ -249,7 +249,7 @@ impl ScenePass {
         };
         let make = |label, color: bool, compare, write| {
             let targets = [
-                Some(wgpu::ColorTargetState::from(COLOR_FORMAT)),
+                Some(wgpu::ColorTargetState::from(gpu.color_format)),
                 Some(wgpu::ColorTargetState::from(NORMAL_FORMAT)),
                 Some(wgpu::ColorTargetState::from(ID_FORMAT)),
             ];

@@ -3,6 +3,8 @@
 use super::context::Gpu;
 
 pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+/// The colour targets of a high-precision offline render (16-bit PNG, EXR): linear half floats.
+pub const HDR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 pub const NORMAL_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 /// Object ids (0 = background), for outlines between objects and the `ids` view.
@@ -62,7 +64,7 @@ impl Targets {
         let attach = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING;
         let color = make(
             "Targets::color",
-            COLOR_FORMAT,
+            gpu.color_format,
             attach | wgpu::TextureUsages::COPY_SRC,
         );
         let normal = make("Targets::normal", NORMAL_FORMAT, attach);
@@ -152,7 +154,7 @@ pub fn overlay_pipeline(
             module,
             entry_point: Some("fs_main"),
             compilation_options: Default::default(),
-            targets: &[Some(COLOR_FORMAT.into())],
+            targets: &[Some(gpu.color_format.into())],
         }),
         multiview_mask: None,
         cache: None,

@@ -137,32 +137,11 @@ fn srgb8(decoded: image::DynamicImage) -> image::RgbaImage {
         return decoded.to_rgba8();
     }
     let linear = decoded.to_rgba32f();
-    let encode = |l: f32| {
-        let l = if l.is_finite() {
-            l.clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        let s = if l <= 0.0031308 {
-            l * 12.92
-        } else {
-            1.055 * l.powf(1.0 / 2.4) - 0.055
-        };
-        (s * 255.0).round() as u8
-    };
     let mut out = image::RgbaImage::new(linear.width(), linear.height());
     for (o, p) in out.pixels_mut().zip(linear.pixels()) {
-        let a = if p.0[3].is_finite() {
-            p.0[3].clamp(0.0, 1.0)
-        } else {
-            1.0
-        };
-        o.0 = [
-            encode(p.0[0]),
-            encode(p.0[1]),
-            encode(p.0[2]),
-            (a * 255.0).round() as u8,
-        ];
+        // Infinite alpha is no alpha: opaque.
+        let a = if p.0[3].is_finite() { p.0[3] } else { 1.0 };
+        o.0 = crate::color::srgb8_pixel([p.0[0], p.0[1], p.0[2], a]);
     }
     out
 }
