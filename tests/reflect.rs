@@ -128,16 +128,16 @@ fn layout_follows_wgsl_alignment() {
 fn px_lengths_scale_with_the_pixel_scale_and_nothing_else_does() {
     let l = layout(
         "px",
-        "struct Params {\n    // @range(0.5, 6.0) @px\n    width: f32,\n    // @range(0.0, 1.0)\n    blend: f32,\n};\n",
+        "struct Params {\n    first: vec4<f32>,\n    // @range(0.5, 6.0) @px\n    width: f32,\n    // @range(0.0, 1.0)\n    blend: f32,\n};\n",
     );
-    assert!(l.params[0].pixels && !l.params[1].pixels);
+    assert!(!l.params[0].pixels && l.params[1].pixels && !l.params[2].pixels);
     let mut values = BTreeMap::new();
     values.insert("width".to_string(), ParamValue::F32(6.0));
     values.insert("blend".to_string(), ParamValue::F32(0.5));
     let bytes = reflect::pack(&l, &values, 4.0);
     let f = |at: usize| f32::from_le_bytes(bytes[at..at + 4].try_into().unwrap());
     // Scaled past its range: the range bounds what the user picks, in output pixels.
-    assert_eq!((f(0), f(4)), (24.0, 0.5));
+    assert_eq!((f(16), f(20)), (24.0, 0.5));
 }
 
 #[test]
