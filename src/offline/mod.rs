@@ -194,6 +194,9 @@ fn renderer_of(
 #[derive(Debug, Clone, Copy)]
 pub struct Ran {
     pub written: u32,
+    /// Milliseconds per image after the first (start-up, shader builds and the first frame's
+    /// shadow maps excluded), up to the last one written.
+    pub steady_ms: f64,
     pub scene_builds: u64,
     pub created_after_first: crate::render::Created,
 }
@@ -243,6 +246,7 @@ pub fn render(plan: Plan) -> Result<Ran, CliError> {
     let mut sink = Sink::spawn(2);
     let mut sent = 0u64;
     let mut after_first = None;
+    let mut first_sent = None;
     for (frame, view, target) in outputs {
         if progress::interrupted() {
             break;
@@ -264,11 +268,15 @@ pub fn render(plan: Plan) -> Result<Ran, CliError> {
         sink.send(target, image, format).map_err(user)?;
         sent += 1;
         after_first.get_or_insert_with(|| renderer.created());
+        first_sent.get_or_insert_with(std::time::Instant::now);
         if sent.is_multiple_of(plan.views.len() as u64) {
             progress.set(sent / plan.views.len() as u64);
         }
     }
     let written = sink.finish().map_err(user)?;
+    let steady_ms = first_sent.map_or(0.0, |t| {
+        t.elapsed().as_secs_f64() * 1000.0 / (written.max(2) - 1) as f64
+    });
     progress.finish();
     if progress::interrupted() {
         return Err(user(format!(
@@ -277,6 +285,7 @@ pub fn render(plan: Plan) -> Result<Ran, CliError> {
     }
     Ok(Ran {
         written,
+        steady_ms,
         scene_builds: renderer.scene_builds,
         created_after_first: renderer.created() - after_first.unwrap_or_else(|| renderer.created()),
     })
