@@ -102,11 +102,17 @@ pub fn inspect(
     camera: Option<&str>,
 ) -> Result<String, CliError> {
     let doc = Document::open(source)?;
-    let camera = find_camera(doc.scene(), camera)?.clone();
+    let framed = (source.mesh.is_some() && camera.is_none())
+        .then(|| doc.framed_camera(size.0 as f32 / size.1 as f32))
+        .flatten();
+    let camera = match framed {
+        Some(c) => c,
+        None => find_camera(doc.scene(), camera)?.clone(),
+    };
     let gpu = Gpu::headless()?;
     let mut renderer = crate::render::Renderer::new(&gpu, doc.inputs(), size.0, size.1);
     for d in renderer.diagnostics() {
-        log::warn!("{d}");
+        crate::report::diagnostic(&d);
     }
     let probed = renderer.probe_pixels(&camera, &[pixel]).map_err(user)?;
     let first = probed.first().ok_or_else(|| user("nothing was probed"))?;
@@ -185,11 +191,11 @@ pub fn render(args: RenderArgs) -> Result<(), CliError> {
             let now = crate::screenshot::shader_hashes(doc.library(), doc.scene());
             let changed = crate::screenshot::changed_shaders(&shot.shaders, &now);
             if !changed.is_empty() {
-                log::warn!(
+                crate::report::warning(&format!(
                     "{}: made with other versions of {} (the render uses the project's shaders as they are now)",
                     shot_path.display(),
                     changed.join(", ")
-                );
+                ));
             }
             // The command line overrides what the screenshot says.
             let camera = match &args.camera {
@@ -202,14 +208,23 @@ pub fn render(args: RenderArgs) -> Result<(), CliError> {
         }
         None => {
             let doc = Document::open(&args.source)?;
-            let camera = find_camera(doc.scene(), args.camera.as_deref())?.clone();
+            let size = args.size.unwrap_or((1280, 720));
+            let camera = match (&args.source.mesh, &args.camera) {
+                // One model: framed for the output's shape.
+                (Some(_), None) => doc.framed_camera(size.0 as f32 / size.1 as f32),
+                _ => None,
+            };
+            let camera = match camera {
+                Some(c) => c,
+                None => find_camera(doc.scene(), args.camera.as_deref())?.clone(),
+            };
             let views = args.views.clone().unwrap_or_else(|| vec![View::Final]);
             let inputs = [&args.source.scene, &args.source.mesh]
                 .into_iter()
                 .flatten()
                 .cloned()
                 .collect();
-            (doc, camera, views, args.size.unwrap_or((1280, 720)), inputs)
+            (doc, camera, views, size, inputs)
         }
     };
     let destination = match args.output.as_str() {
@@ -253,7 +268,7 @@ fn screenshot_project(shot: &Path, explicit: Option<&Path>, hint: Option<PathBuf
     if let Some(hint) = hint
         && canonical(&hint).is_none_or(|h| chosen.as_deref().and_then(canonical) != Some(h))
     {
-        log::warn!(
+        crate::report::warning(&format!(
             "{}: the screenshot names the project {}; toonbox uses the project folder above the \
              screenshot or the current folder ({}), or --project DIR",
             shot.display(),
@@ -263,7 +278,7 @@ fn screenshot_project(shot: &Path, explicit: Option<&Path>, hint: Option<PathBuf
                 .map_or("none here: the built-in project".into(), |c| c
                     .display()
                     .to_string())
-        );
+        ));
     }
     chosen.map_or_else(Project::builtin, Project::at)
 }
@@ -425,12 +440,10 @@ pub fn check(paths: &[PathBuf], no_gpu: bool) -> Result<usize, CliError> {
                 failed += 1;
                 for d in diagnostics {
                     // The checked file as the user named it; its imports by project path.
-                    let text = if d.path == *path {
-                        d.render_as(shown)
-                    } else {
-                        d.render()
-                    };
-                    eprintln!("{text}");
+                    match d.path == *path {
+                        true => crate::report::diagnostic_as(&d, shown),
+                        false => crate::report::diagnostic(&d),
+                    }
                 }
             }
         }

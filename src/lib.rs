@@ -31,6 +31,7 @@ pub mod offline;
 pub mod param;
 pub mod project;
 pub mod render;
+pub mod report;
 pub mod scene;
 pub mod screenshot;
 pub mod shader;

@@ -12,11 +12,23 @@ use toonbox::render::{Background, RenderSettings, View};
 #[command(
     name = "toonbox",
     version,
-    about = "A playground for cartoon (cel-shaded) real-time rendering"
+    about = "A playground for cartoon (cel-shaded) real-time rendering",
+    after_help = "Examples:
+  toonbox                                       the editor on the built-in islands scene
+  toonbox render -o islands.png                 the same frame, headless, to PNG
+  toonbox render --frames 48 -o 'out/f-{frame:04}.png'   an image sequence
+  toonbox inspect --pixel 640,360               one pixel's toon shading, term by term, as JSON
+  toonbox check shaders/post/edges.wgsl         compile a shader as live reload does
+  toonbox bench --editor                        time the editor's frames
+  toonbox init my-look                          write a project to edit (then: toonbox my-look/scenes/islands.ron)
+  toonbox info                                  the GPU adapter toonbox renders with"
 )]
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
+    /// Hide warnings (errors still show).
+    #[arg(long, global = true)]
+    quiet: bool,
     #[command(flatten)]
     editor: EditorArgs,
 }
@@ -350,7 +362,8 @@ fn run(cli: Cli) -> Result<(), CliError> {
 fn main() -> ExitCode {
     env_logger::Builder::from_env(
         env_logger::Env::default()
-            .default_filter_or("warn,wgpu_core=error,wgpu_hal=error,naga=off,naga_oil=off"),
+            // What users read comes through `toonbox::report`; the log is for RUST_LOG debugging.
+            .default_filter_or("off"),
     )
     .init();
     // Usage errors exit 1 (the README's table): clap's own default, 2, means "no GPU" here.
@@ -361,6 +374,7 @@ fn main() -> ExitCode {
             return ExitCode::from(if e.use_stderr() { 1 } else { 0 });
         }
     };
+    toonbox::report::set_quiet(cli.quiet);
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

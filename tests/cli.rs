@@ -406,3 +406,83 @@ fn inspect_prints_a_pixel_breakdown_that_agrees_with_render() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("outside the 320x192 frame"));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn render_prints_diagnostics_as_check_does_without_log_prefixes() {
+    let dir = temp("messages");
+    toonbox::cli::init(&dir, false).unwrap();
+    // A broken post shader and a missing texture.
+    let edges = dir.join("shaders/post/edges.wgsl");
+    let text = std::fs::read_to_string(&edges).unwrap();
+    std::fs::write(
+        &edges,
+        text + "\nfn oops() -> f32 { return undefined_name; }\n",
+    )
+    .unwrap();
+    let scene = dir.join("scenes/islands.ron");
+    let text = std::fs::read_to_string(&scene).unwrap();
+    assert!(text.contains("assets/textures/brick_albedo.png"));
+    std::fs::write(
+        &scene,
+        text.replace(
+            "assets/textures/brick_albedo.png",
+            "assets/textures/missing.png",
+        ),
+    )
+    .unwrap();
+    // No RUST_LOG: what a user sees.
+    let plain = |args: &[&str]| {
+        let out = Command::new(env!("CARGO_BIN_EXE_toonbox"))
+            .env_remove("RUST_LOG")
+            .current_dir(&dir)
+            .args(args)
+            .output()
+            .unwrap();
+        String::from_utf8_lossy(&out.stderr).into_owned()
+    };
+    let rendered = plain(&[
+        "render",
+        "scenes/islands.ron",
+        "--size",
+        "64x32",
+        "-o",
+        "out.png",
+    ]);
+    let checked = plain(&["check", "shaders/post/edges.wgsl"]);
+    // check's block for the shader (its last line is the summary).
+    let block: String = checked
+        .lines()
+        .take_while(|l| !l.starts_with("toonbox:"))
+        .collect::<Vec<_>>()
+        .join("\n");
+    assert!(block.starts_with("error:"), "{checked}");
+    assert!(
+        rendered.contains(block.trim_end()),
+        "render said:\n{rendered}\ncheck said:\n{checked}"
+    );
+    assert!(
+        rendered.contains("warning:") && rendered.contains("assets/textures/missing.png"),
+        "{rendered}"
+    );
+    for prefix in ["WARN", "ERROR", "[20", "toonbox::"] {
+        assert!(
+            !rendered.contains(prefix),
+            "a log prefix `{prefix}`:\n{rendered}"
+        );
+    }
+    // --quiet hides the warning, not the error.
+    let quiet = plain(&[
+        "render",
+        "scenes/islands.ron",
+        "--size",
+        "64x32",
+        "-o",
+        "q.png",
+        "--quiet",
+    ]);
+    assert!(
+        !quiet.contains("warning:") && quiet.contains("error:"),
+        "{quiet}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}

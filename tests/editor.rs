@@ -460,8 +460,12 @@ fn an_image_sequence_renders_with_progress_and_can_be_cancelled() {
 #[test]
 fn main_window_snapshot() {
     let mut h = harness(None);
-    // Frame timings change from run to run: fold them away.
+    // Frame timings change from run to run: fold them away. The README shows this picture: open
+    // the lights and the ramp painter.
     h.get_by_label("Frame").click();
+    h.run();
+    h.get_by_label("Lights").click();
+    h.get_by_label("Ramp painter").click();
     h.run();
     // GL and Vulkan rasterise a few edge pixels differently: tolerate 0.5% of the window.
     let options = egui_kittest::SnapshotOptions::new()

@@ -229,3 +229,73 @@ fn a_mesh_renders_the_final_look_with_outlines() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A box `size` long on each axis, as OBJ text.
+fn box_obj(size: [f32; 3]) -> String {
+    let mut obj = String::new();
+    for i in 0..8 {
+        let c = |bit: usize, axis: usize| if i & bit == 0 { 0.0 } else { size[axis] };
+        obj.push_str(&format!("v {} {} {}\n", c(1, 0), c(2, 1), c(4, 2)));
+    }
+    for f in [
+        [1, 3, 4, 2],
+        [5, 6, 8, 7],
+        [1, 2, 6, 5],
+        [3, 7, 8, 4],
+        [1, 5, 7, 3],
+        [2, 4, 8, 6],
+    ] {
+        obj.push_str(&format!("f {} {} {} {}\n", f[0], f[1], f[2], f[3]));
+    }
+    obj
+}
+
+#[test]
+fn mesh_framing_fills_the_frame_whatever_the_models_shape() {
+    let dir = common::temp("formats", "framing");
+    let models = [
+        ("long", box_obj([20.0, 1.0, 1.0])),
+        ("tall", box_obj([1.0, 20.0, 1.0])),
+        ("deep", box_obj([1.0, 1.0, 20.0])),
+    ];
+    for (name, obj) in models {
+        let path = dir.join(format!("{name}.obj"));
+        std::fs::write(&path, obj).unwrap();
+        let png = dir.join(format!("{name}.png"));
+        let out = common::toonbox("error")
+            .args(["render", "--size", "320x192", "--view", "albedo", "--mesh"])
+            .arg(&path)
+            .arg("-o")
+            .arg(&png)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let image = image::open(&png).unwrap().to_rgba8();
+        let (mut lo, mut hi) = ((u32::MAX, u32::MAX), (0, 0));
+        for (x, y, p) in image.enumerate_pixels() {
+            if p.0[..3] != [0, 0, 0] {
+                lo = (lo.0.min(x), lo.1.min(y));
+                hi = (hi.0.max(x), hi.1.max(y));
+            }
+        }
+        let (w, h) = image.dimensions();
+        let share_x = (hi.0 - lo.0 + 1) as f32 / w as f32;
+        let share_y = (hi.1 - lo.1 + 1) as f32 / h as f32;
+        let share = share_x.max(share_y);
+        assert!(
+            (0.60..=0.85).contains(&share),
+            "{name}: the model spans {:.0}% × {:.0}% of the frame",
+            share_x * 100.0,
+            share_y * 100.0
+        );
+        assert!(
+            lo.0 > 0 && lo.1 > 0 && hi.0 < w - 1 && hi.1 < h - 1,
+            "{name}: the model touches the frame's edge ({lo:?}..{hi:?})"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -104,8 +104,9 @@ impl ToonApp {
     }
 
     /// Ctrl+S: the open shader when it has edits, the scene otherwise.
+    /// Ctrl+S: the code while typing in the code editor, the scene everywhere else.
     pub(super) fn save_focused(&mut self) {
-        if self.code.is_dirty() {
+        if self.code.focused {
             let root = self.doc.project().root().map(std::path::Path::to_path_buf);
             self.code.status = Some(
                 self.code
@@ -117,20 +118,25 @@ impl ToonApp {
         }
     }
 
-    /// Keyboard shortcuts: Ctrl+S saves, space plays or pauses, F12 takes a screenshot.
+    /// Keyboard shortcuts: Ctrl+S saves, space plays or pauses, F12 takes a screenshot — wherever
+    /// the focus is (the viewport, a panel's widget, nothing), before any widget sees the keys (a
+    /// focused button would take space as a click); while typing in a text field, space and F12
+    /// are the field's and Ctrl+S saves what is being typed (the code editor's file).
     pub(super) fn shortcuts(&mut self, ctx: &egui::Context) -> Vec<Action> {
         let save = egui::KeyboardShortcut::new(egui::Modifiers::COMMAND, egui::Key::S);
         if ctx.input_mut(|i| i.consume_shortcut(&save)) {
             self.save_focused();
         }
-        if ctx.input(|i| i.key_pressed(egui::Key::Space)) && !ctx.egui_wants_keyboard_input() {
+        let typing = ctx.text_edit_focused();
+        let pressed = |key| !typing && ctx.input_mut(|i| i.consume_key(egui::Modifiers::NONE, key));
+        if pressed(egui::Key::Space) {
             if self.clock.is_paused() {
                 self.clock.play()
             } else {
                 self.clock.pause()
             }
         }
-        if ctx.input(|i| i.key_pressed(egui::Key::F12)) {
+        if pressed(egui::Key::F12) {
             return vec![Action::Screenshot];
         }
         vec![]

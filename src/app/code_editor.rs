@@ -26,6 +26,8 @@ pub struct CodeEditor {
     disk_stamp: Option<(u64, Option<std::time::SystemTime>)>,
     /// The line the cursor was last placed on by `cursor_line` (for tests and the title).
     pub cursor_line_shown: Option<u32>,
+    /// The text had keyboard focus in the last frame (Ctrl+S then saves the code).
+    pub focused: bool,
 }
 
 const KEYWORDS: &[&str] = &[
@@ -339,6 +341,7 @@ impl CodeEditor {
                         .desired_rows(20)
                         .layouter(&mut layouter);
                     let output = editor.show(ui);
+                    self.focused = output.response.has_focus();
                     let _ = egui::Response::clone(&output.response).labelled_by(gutter.id);
                     if let Some(line) = self.cursor_line.take() {
                         let index: usize = self

@@ -25,22 +25,94 @@ pub struct SceneSource {
     pub allow_outside: bool,
 }
 
-/// A camera that frames an axis-aligned box, looking from the front-right, slightly above.
-pub fn framing_camera(min: Vec3, max: Vec3) -> Camera {
+/// A camera that frames an axis-aligned box for a frame of `aspect` (width / height), looking
+/// from the front-right, slightly above: the box's projection is centred and its larger share of
+/// the frame's width or height is `FRAMED_SHARE`, whatever the box's shape, so a long thin model
+/// fills the frame as a round one does and touches no edge.
+pub fn framing_camera(min: Vec3, max: Vec3, aspect: f32) -> Camera {
+    let aspect = if aspect.is_finite() && aspect > 0.0 {
+        aspect
+    } else {
+        16.0 / 9.0
+    };
     let centre = (min + max) * 0.5;
     let radius = ((max - min).length() * 0.5).max(1e-3);
     let fov_y_deg: f32 = 35.0;
-    let distance = radius / (fov_y_deg.to_radians() * 0.5).sin() * 1.05;
-    let eye = centre + Vec3::new(0.55, 0.35, 1.0).normalize() * distance;
-    Camera {
-        name: "framed".into(),
-        eye,
-        target: centre,
-        fov_y_deg,
-        near: (distance - radius * 1.5).max(distance * 0.01),
-        far: distance + radius * 2.0,
+    let direction = Vec3::new(0.55, 0.35, 1.0).normalize();
+    let corners: Vec<Vec3> = (0..8)
+        .map(|i| {
+            let pick = |bit: usize, lo: f32, hi: f32| if i & bit == 0 { lo } else { hi };
+            Vec3::new(
+                pick(1, min.x, max.x),
+                pick(2, min.y, max.y),
+                pick(4, min.z, max.z),
+            )
+        })
+        .collect();
+    // Far enough that the whole bounding sphere is in view, then moved in (or out) and across
+    // until the box's projection is centred at the share wanted.
+    let mut distance = radius / (fov_y_deg.to_radians() * 0.5).sin() * 1.05;
+    let mut target = centre;
+    let camera_at = |target: Vec3, distance: f32| {
+        let eye = target + direction * distance;
+        let depth = |p: &Vec3| (p - eye).dot(-direction);
+        let nearest = corners.iter().map(depth).fold(f32::MAX, f32::min);
+        let farthest = corners.iter().map(depth).fold(f32::MIN, f32::max);
+        Camera {
+            name: "framed".into(),
+            eye,
+            target,
+            fov_y_deg,
+            near: (nearest * 0.5).max(distance * 1e-3),
+            far: (farthest * 1.5).max(distance + radius * 2.0),
+        }
+    };
+    // The box's projection (NDC bounds) from `target` at `distance`; none while a corner is not
+    // in front of the eye.
+    let projected = |target: Vec3, distance: f32| {
+        let camera = camera_at(target, distance);
+        let view_proj = camera.projection(aspect) * camera.view();
+        let (mut lo, mut hi) = (glam::Vec2::splat(f32::MAX), glam::Vec2::splat(f32::MIN));
+        for c in &corners {
+            let clip = view_proj * c.extend(1.0);
+            if clip.w <= 1e-6 * distance {
+                return None;
+            }
+            let ndc = clip.truncate().truncate() / clip.w;
+            lo = lo.min(ndc);
+            hi = hi.max(ndc);
+        }
+        Some((lo, hi, camera))
+    };
+    for _ in 0..4 {
+        // The distance whose projection spans the share wanted (it shrinks as the eye backs away):
+        // bisect between the eye touching the box and far beyond it.
+        let (mut near, mut far) = (0.0, distance * 64.0 + radius * 64.0);
+        for _ in 0..48 {
+            let mid = 0.5 * (near + far);
+            match projected(target, mid) {
+                Some((lo, hi, _)) if ((hi - lo) * 0.5).max_element() < FRAMED_SHARE => far = mid,
+                _ => near = mid,
+            }
+        }
+        distance = far;
+        // Then move the target across so the projection is centred.
+        let Some((lo, hi, camera)) = projected(target, distance) else {
+            break;
+        };
+        let offset = (hi + lo) * 0.5;
+        let depth = (centre - camera.eye).dot(-direction).max(1e-6);
+        let half_height = depth * (fov_y_deg.to_radians() * 0.5).tan();
+        let to_world = camera.view().inverse();
+        let right = to_world.transform_vector3(Vec3::X);
+        let up = to_world.transform_vector3(Vec3::Y);
+        target += right * offset.x * half_height * aspect + up * offset.y * half_height;
     }
+    camera_at(target, distance)
 }
+
+/// How much of the frame's width or height (the tighter) a framed model spans.
+pub const FRAMED_SHARE: f32 = 0.72;
 
 /// Opens what `source` names (see `Document::open`).
 pub(super) fn open(source: &SceneSource) -> Result<Document, OpenError> {
@@ -78,11 +150,21 @@ fn open_mesh(mesh: &Path) -> Result<Document, OpenError> {
 }
 
 impl Document {
+    /// The camera that frames every mesh of the scene for a frame of `aspect` (what `--mesh`
+    /// renders from once the output's size is known); none without meshes.
+    pub fn framed_camera(&self, aspect: f32) -> Option<Camera> {
+        let meshes = self.assets().meshes.values();
+        let (min, max) = meshes.fold(None, |b: Option<(Vec3, Vec3)>, m| {
+            Some(b.map_or((m.min, m.max), |(lo, hi)| (lo.min(m.min), hi.max(m.max))))
+        })?;
+        Some(framing_camera(min, max, aspect))
+    }
+
     /// A scene showing one already-loaded mesh, framed, with the default light rig (what `--mesh`
     /// renders; the benchmark uses it for generated meshes).
     pub fn for_mesh(project: Project, name: String, loaded: LoadedObj) -> Document {
         let (min, max) = (loaded.mesh.min, loaded.mesh.max);
-        let camera = framing_camera(min, max);
+        let camera = framing_camera(min, max, 16.0 / 9.0);
         let size = (max - min).length().max(1e-3);
         let centre = (min + max) * 0.5;
         let albedo = if loaded.materials.is_empty() {

@@ -181,10 +181,10 @@ fn renderer_of(
     }
     let renderer = Renderer::new(gpu, inputs, size.0, size.1);
     for d in doc.problems.all() {
-        log::warn!("{d}");
+        crate::report::diagnostic(d);
     }
     for d in renderer.diagnostics() {
-        log::warn!("{d}");
+        crate::report::diagnostic(&d);
     }
     Ok(renderer)
 }
