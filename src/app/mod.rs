@@ -13,6 +13,7 @@ mod chain_panel;
 pub mod code_editor;
 pub mod dialogs;
 mod export;
+pub mod frame_plot;
 pub mod inspector;
 pub mod interactive;
 mod lines_panel;
@@ -90,6 +91,8 @@ pub struct ToonApp {
     /// Milliseconds of the last frames (for the stats plot), and the stage times in profile mode.
     frame_ms: VecDeque<f32>,
     stage_history: VecDeque<StageTimes>,
+    /// The rendered frames' times, for the frame panel's plot.
+    pub frame_plot: frame_plot::FrameHistory,
     last_frame: Instant,
     frames: u64,
     exit_after_frames: Option<u64>,
@@ -162,6 +165,7 @@ impl ToonApp {
             stats: Default::default(),
             frame_ms: Default::default(),
             stage_history: Default::default(),
+            frame_plot: frame_plot::FrameHistory::new(Instant::now()),
             last_frame: Instant::now(),
             frames: 0,
             exit_after_frames: None,
@@ -294,7 +298,7 @@ impl ToonApp {
             ..Default::default()
         };
         let frame = scene_panel::FramePanel {
-            history: &self.frame_ms,
+            plot: &self.frame_plot,
             stats: self.stats,
             profile: &mut self.profile,
             timestamps: self.renderer.has_timestamps(),
@@ -356,6 +360,8 @@ impl eframe::App for ToonApp {
     }
 
     fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
+        self.frame_plot.begin(Instant::now());
+        let submitted = self.renderer.submissions;
         self.renderer.time = self.clock.tick();
         let mut actions = self.shortcuts(&ui.ctx().clone());
         if self.doc.autosave_due()
@@ -411,6 +417,7 @@ impl eframe::App for ToonApp {
             .frame(egui::Frame::NONE)
             .show(ui, |ui| actions.extend(self.viewport_panel(ui, frame)));
         self.handle(actions);
+        (self.frame_plot).end(Instant::now(), self.renderer.submissions != submitted);
         self.frames += 1;
         let exiting = self.exit_after_frames.is_some_and(|n| self.frames >= n);
         if exiting {

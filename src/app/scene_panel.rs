@@ -4,6 +4,7 @@
 //! group), the geometry silhouettes, and frame statistics (fps, a plot of frame time per stage,
 //! drawn and culled counts). Returns whether the scene changed.
 
+use super::frame_plot::FrameHistory;
 use std::collections::VecDeque;
 
 use eframe::egui;
@@ -281,43 +282,18 @@ fn objects(ui: &mut egui::Ui, scene: &mut Scene) -> bool {
     changed
 }
 
-/// Frame statistics: fps, drawn/culled, and a plot of the last frames' milliseconds.
-fn stats(ui: &mut egui::Ui, history: &VecDeque<f32>, stats: FrameStats) {
-    let last = history.back().copied().unwrap_or(0.0);
-    ui.label(format!(
-        "{:.1} ms a frame ({:.0} fps); {} drawn, {} culled",
-        last,
-        1000.0 / last.max(0.001),
-        stats.drawn,
-        stats.culled
-    ));
-    let (rect, _) =
-        ui.allocate_exact_size(egui::vec2(ui.available_width(), 60.0), egui::Sense::hover());
-    let painter = ui.painter_at(rect);
-    painter.rect_filled(rect, 2.0, egui::Color32::from_gray(30));
-    let max = history.iter().copied().fold(1.0f32, f32::max);
-    let n = history.len().max(2) as f32;
-    let points: Vec<egui::Pos2> = history
-        .iter()
-        .enumerate()
-        .map(|(i, ms)| {
-            egui::pos2(
-                rect.left() + rect.width() * i as f32 / (n - 1.0),
-                rect.bottom() - rect.height() * ms / max,
-            )
-        })
-        .collect();
-    painter.add(egui::Shape::line(
-        points,
-        egui::Stroke::new(1.5, egui::Color32::from_rgb(120, 200, 255)),
-    ));
-    painter.text(
-        rect.left_top(),
-        egui::Align2::LEFT_TOP,
-        format!("{max:.0} ms"),
-        egui::FontId::monospace(10.0),
-        egui::Color32::GRAY,
-    );
+/// Frame statistics: fps, drawn/culled, and a plot of the rendered frames' milliseconds.
+fn stats(ui: &mut egui::Ui, plot: &FrameHistory, stats: FrameStats) {
+    match plot.last_ms() {
+        Some(last) => ui.label(format!(
+            "{last:.1} ms a frame ({:.0} fps); {} drawn, {} culled",
+            1000.0 / last.max(0.001),
+            stats.drawn,
+            stats.culled
+        )),
+        None => ui.label(format!("{} drawn, {} culled", stats.drawn, stats.culled)),
+    };
+    plot.show(ui);
 }
 
 /// One plotted stage: how to read it from a frame's times, and its colour.
@@ -366,7 +342,7 @@ fn stage_plot(ui: &mut egui::Ui, history: &VecDeque<StageTimes>) {
 
 /// What the frame panel shows and the toggles it holds.
 pub struct FramePanel<'a> {
-    pub history: &'a VecDeque<f32>,
+    pub plot: &'a FrameHistory,
     pub stats: FrameStats,
     pub profile: &'a mut bool,
     /// The adapter writes GPU timestamps (else profiling waits on each stage).
@@ -383,7 +359,7 @@ pub fn show(ui: &mut egui::Ui, scene: &mut Scene, frame: FramePanel<'_>) -> bool
     egui::CollapsingHeader::new("Frame")
         .default_open(true)
         .show(ui, |ui| {
-            stats(ui, frame.history, frame.stats);
+            stats(ui, frame.plot, frame.stats);
             ui.horizontal(|ui| {
                 ui.checkbox(&mut frame.interactive.enabled, "interactive resolution")
                     .on_hover_text(
