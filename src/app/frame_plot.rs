@@ -8,8 +8,10 @@ use std::time::{Duration, Instant};
 
 use eframe::egui;
 
-/// A wait this long between one frame's end and the next one's start is the window idling.
-const IDLE_WAIT: Duration = Duration::from_millis(100);
+/// A wait this long between one frame's end and the next one's start is the window idling (the
+/// wait also holds egui's own painting and the present, a few hundred ms at most on a software
+/// GPU).
+const IDLE_WAIT: Duration = Duration::from_millis(1000);
 
 /// How many points the plot keeps.
 const KEPT: usize = 240;
@@ -115,7 +117,7 @@ mod tests {
             h.begin(at(50 * k));
             h.end(at(50 * k + 48), true);
         }
-        // The window idles 13 s, then renders two more.
+        // The window idles 13 s (waits far beyond painting), then renders two more.
         h.begin(at(13_150));
         h.end(at(13_190), true);
         h.begin(at(13_240));
