@@ -451,14 +451,7 @@ pub fn cube_faces_from_equirect(image: &Image) -> Vec<Image> {
         mix(top, bottom, fy).map(|c: f32| c.round().clamp(0.0, 255.0) as u8)
     };
     // For face k, the direction through (s, t) in −1..1 (s right, t down), as cube maps look up.
-    let direction = |k: usize, s: f32, t: f32| match k {
-        0 => Vec3::new(1.0, -t, -s),
-        1 => Vec3::new(-1.0, -t, s),
-        2 => Vec3::new(s, 1.0, t),
-        3 => Vec3::new(s, -1.0, -t),
-        4 => Vec3::new(s, -t, 1.0),
-        _ => Vec3::new(-s, -t, -1.0),
-    };
+    let direction = super::generate::cube_direction;
     (0..6)
         .map(|k| {
             let mut rgba = Vec::with_capacity(4 * (n * n) as usize);

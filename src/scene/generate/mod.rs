@@ -9,6 +9,9 @@ mod forest;
 mod meshes;
 mod textures;
 
+/// Cube-map face texel directions, shared with the equirectangular sky's conversion.
+pub use textures::cube_direction;
+
 use std::path::Path;
 
 /// Every generated asset: project-relative path and file contents.
