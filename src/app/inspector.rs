@@ -214,7 +214,7 @@ impl Inspector {
             kind,
             size: (size.0, size.1),
             pixels,
-            made_of: renderer.frame_inputs(camera),
+            made_of: inputs,
             made: Instant::now(),
             texture,
         });

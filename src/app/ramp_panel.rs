@@ -67,13 +67,7 @@ impl Default for RampEditor {
 }
 
 fn encode(v: f32) -> u8 {
-    let v = v.clamp(0.0, 1.0);
-    let s = if v <= 0.003_130_8 {
-        v * 12.92
-    } else {
-        1.055 * v.powf(1.0 / 2.4) - 0.055
-    };
-    (s * 255.0).round() as u8
+    (crate::color::linear_to_srgb(v) * 255.0).round() as u8
 }
 
 /// Runs of equal texels become Step stops.

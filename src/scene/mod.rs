@@ -35,13 +35,7 @@ pub type Srgb = [f32; 3];
 
 /// Converts an sRGB colour to linear RGB.
 pub fn srgb_to_linear(c: Srgb) -> [f32; 3] {
-    c.map(|v| {
-        if v <= 0.04045 {
-            v / 12.92
-        } else {
-            ((v + 0.055) / 1.055).powf(2.4)
-        }
-    })
+    c.map(crate::color::srgb_to_linear)
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
