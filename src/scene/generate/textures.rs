@@ -1,5 +1,9 @@
 //! Procedural textures of the default scene: brick albedo and its normal map, and the six faces of a
 //! seamless toon sky (each texel is a function of its direction, so the cube has no seams).
+//!
+//! The sky's faces are 1024² and each texel averages 2×2 directions: a band's edge is a smooth
+//! curve at a pixel or two of softness, where 128² faces drew it as a staircase of soft steps (the
+//! "lighter rectangle" at the top of the default view). Flat bands compress to a few kilobytes.
 
 use glam::Vec3;
 use image::{Rgba, RgbaImage};
@@ -10,7 +14,16 @@ const BRICK_SIZE: u32 = 256;
 const BRICK_ROWS: u32 = 8;
 const BRICK_COLS: u32 = 4;
 const MORTAR: f32 = 0.07;
-const SKY_SIZE: u32 = 128;
+const SKY_SIZE: u32 = 1024;
+/// Directions averaged per sky texel, along each axis.
+const SKY_SAMPLES: u32 = 2;
+/// Where the sky's horizon sits: `d.y` of its lowest light band. The default scene's sea is a
+/// finite plane cut by the cameras' far planes, so its edge is seen a little below the true horizon
+/// (1.76° below at the `main` camera, 1.67° at `castle`; the `high` camera does not see it). The
+/// sky's haze band starts just below that, so the sea hides the band's foot and the band rests on
+/// the sea's edge (tests/sky.rs checks it in a render). A sea reaching the horizon itself would draw a
+/// thick depth edge there (the edges pass sees depth jump between grazing pixels).
+pub const SKY_HORIZON_Y: f32 = -0.031;
 
 /// Height of the brick wall at texel (x, y): 1 on a brick, 0 in the mortar, bevelled between.
 /// Also returns the brick's (column, row) so its colour can vary. Wraps, so the texture tiles.
@@ -84,7 +97,8 @@ pub fn cube_direction(face: usize, s: f32, t: f32) -> Vec3 {
     .normalize()
 }
 
-/// The toon sky in a direction: banded gradient, a hard-edged sun, a darker band below the horizon.
+/// The toon sky in a direction: banded gradient, a hard-edged sun, a sea-blue band below the horizon
+/// ([`SKY_HORIZON_Y`]).
 pub fn sky_color(d: Vec3) -> [f32; 3] {
     let sun = Vec3::new(0.8, 0.5, 0.25).normalize();
     if d.dot(sun) > 0.9985 {
@@ -95,7 +109,7 @@ pub fn sky_color(d: Vec3) -> [f32; 3] {
     }
     let bands = [
         (-1.0, [0.23, 0.53, 0.80]),
-        (0.0, [0.80, 0.90, 0.98]),
+        (SKY_HORIZON_Y, [0.80, 0.90, 0.98]),
         (0.08, [0.62, 0.80, 0.97]),
         (0.25, [0.45, 0.68, 0.94]),
         (0.5, [0.33, 0.56, 0.90]),
@@ -108,12 +122,19 @@ pub fn sky_color(d: Vec3) -> [f32; 3] {
 }
 
 fn sky_face(face: usize) -> RgbaImage {
+    let n = (SKY_SIZE * SKY_SAMPLES) as f32;
+    let weight = 1.0 / (SKY_SAMPLES * SKY_SAMPLES) as f32;
     RgbaImage::from_fn(SKY_SIZE, SKY_SIZE, |x, y| {
-        let s = 2.0 * (x as f32 + 0.5) / SKY_SIZE as f32 - 1.0;
-        let t = 2.0 * (y as f32 + 0.5) / SKY_SIZE as f32 - 1.0;
-        let c = sky_color(cube_direction(face, s, t));
+        let mut c = Vec3::ZERO;
+        for j in 0..SKY_SAMPLES {
+            for i in 0..SKY_SAMPLES {
+                let s = 2.0 * ((x * SKY_SAMPLES + i) as f32 + 0.5) / n - 1.0;
+                let t = 2.0 * ((y * SKY_SAMPLES + j) as f32 + 0.5) / n - 1.0;
+                c += Vec3::from(sky_color(cube_direction(face, s, t))) * weight;
+            }
+        }
         let q = |v: f32| (v * 255.0).round() as u8;
-        Rgba([q(c[0]), q(c[1]), q(c[2]), 255])
+        Rgba([q(c.x), q(c.y), q(c.z), 255])
     })
 }
 
