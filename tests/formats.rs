@@ -258,9 +258,20 @@ fn mesh_framing_fills_the_frame_whatever_the_models_shape() {
         ("tall", box_obj([1.0, 20.0, 1.0])),
         ("deep", box_obj([1.0, 1.0, 20.0])),
     ];
+    let mut paths = Vec::new();
     for (name, obj) in models {
         let path = dir.join(format!("{name}.obj"));
         std::fs::write(&path, obj).unwrap();
+        paths.push((name, path));
+    }
+    // And real models of other shapes: a long cow, a wide teapot, a fandisk.
+    for name in ["cow", "teapot", "fandisk"] {
+        paths.push((
+            name,
+            common::root().join(format!("tests/models/{name}.obj")),
+        ));
+    }
+    for (name, path) in paths {
         let png = dir.join(format!("{name}.png"));
         let out = common::toonbox("error")
             .args(["render", "--size", "320x192", "--view", "albedo", "--mesh"])

@@ -25,30 +25,31 @@ pub struct SceneSource {
     pub allow_outside: bool,
 }
 
-/// A camera that frames an axis-aligned box for a frame of `aspect` (width / height), looking
-/// from the front-right, slightly above: the box's projection is centred and its larger share of
-/// the frame's width or height is `FRAMED_SHARE`, whatever the box's shape, so a long thin model
-/// fills the frame as a round one does and touches no edge.
-pub fn framing_camera(min: Vec3, max: Vec3, aspect: f32) -> Camera {
+/// A camera that frames `points` (a model's vertices) for a frame of `aspect` (width / height),
+/// looking from the front-right, slightly above: their projection is centred and its larger share
+/// of the frame's width or height is `FRAMED_SHARE`, whatever the model's shape, so a long thin model
+/// fills the frame as a round one does and touches no edge. The points themselves are projected,
+/// not their bounding box's corners, whose projection reaches well past a rounded model's. Over
+/// `FRAMING_POINTS` points, an even sample of them and the extreme point of each axis.
+pub fn framing_camera(points: &[Vec3], aspect: f32) -> Camera {
     let aspect = if aspect.is_finite() && aspect > 0.0 {
         aspect
     } else {
         16.0 / 9.0
     };
+    let finite: Vec<Vec3> = points.iter().copied().filter(|p| p.is_finite()).collect();
+    let (min, max) = if finite.is_empty() {
+        (Vec3::splat(-1.0), Vec3::splat(1.0))
+    } else {
+        finite.iter().fold((Vec3::MAX, Vec3::MIN), |(lo, hi), p| {
+            (lo.min(*p), hi.max(*p))
+        })
+    };
     let centre = (min + max) * 0.5;
     let radius = ((max - min).length() * 0.5).max(1e-3);
     let fov_y_deg: f32 = 35.0;
     let direction = Vec3::new(0.55, 0.35, 1.0).normalize();
-    let corners: Vec<Vec3> = (0..8)
-        .map(|i| {
-            let pick = |bit: usize, lo: f32, hi: f32| if i & bit == 0 { lo } else { hi };
-            Vec3::new(
-                pick(1, min.x, max.x),
-                pick(2, min.y, max.y),
-                pick(4, min.z, max.z),
-            )
-        })
-        .collect();
+    let corners = framing_sample(&finite, min, max);
     // Far enough that the whole bounding sphere is in view, then moved in (or out) and across
     // until the box's projection is centred at the share wanted.
     let mut distance = radius / (fov_y_deg.to_radians() * 0.5).sin() * 1.05;
@@ -111,6 +112,37 @@ pub fn framing_camera(min: Vec3, max: Vec3, aspect: f32) -> Camera {
     camera_at(target, distance)
 }
 
+/// At most this many points are projected while framing.
+const FRAMING_POINTS: usize = 20_000;
+
+/// What `framing_camera` projects: every point, or over `FRAMING_POINTS` an even sample and the
+/// points at each axis's extremes; the box's corners where there are no points.
+fn framing_sample(points: &[Vec3], min: Vec3, max: Vec3) -> Vec<Vec3> {
+    if points.is_empty() {
+        return (0..8)
+            .map(|i| {
+                let pick = |bit: usize, lo: f32, hi: f32| if i & bit == 0 { lo } else { hi };
+                Vec3::new(
+                    pick(1, min.x, max.x),
+                    pick(2, min.y, max.y),
+                    pick(4, min.z, max.z),
+                )
+            })
+            .collect();
+    }
+    if points.len() <= FRAMING_POINTS {
+        return points.to_vec();
+    }
+    let stride = points.len().div_ceil(FRAMING_POINTS);
+    let mut sample: Vec<Vec3> = points.iter().step_by(stride).copied().collect();
+    for axis in 0..3 {
+        let by_axis = |a: &&Vec3, b: &&Vec3| a[axis].total_cmp(&b[axis]);
+        sample.extend(points.iter().min_by(by_axis).copied());
+        sample.extend(points.iter().max_by(by_axis).copied());
+    }
+    sample
+}
+
 /// How much of the frame's width or height (the tighter) a framed model spans.
 pub const FRAMED_SHARE: f32 = 0.72;
 
@@ -153,18 +185,24 @@ impl Document {
     /// The camera that frames every mesh of the scene for a frame of `aspect` (what `--mesh`
     /// renders from once the output's size is known); none without meshes.
     pub fn framed_camera(&self, aspect: f32) -> Option<Camera> {
-        let meshes = self.assets().meshes.values();
-        let (min, max) = meshes.fold(None, |b: Option<(Vec3, Vec3)>, m| {
-            Some(b.map_or((m.min, m.max), |(lo, hi)| (lo.min(m.min), hi.max(m.max))))
-        })?;
-        Some(framing_camera(min, max, aspect))
+        let meshes = &self.assets().meshes;
+        if meshes.is_empty() {
+            return None;
+        }
+        let points: Vec<Vec3> = (meshes.values())
+            .flat_map(|m| m.vertices.iter().map(|v| Vec3::from(v.position)))
+            .collect();
+        Some(framing_camera(&points, aspect))
     }
 
     /// A scene showing one already-loaded mesh, framed, with the default light rig (what `--mesh`
     /// renders; the benchmark uses it for generated meshes).
     pub fn for_mesh(project: Project, name: String, loaded: LoadedObj) -> Document {
         let (min, max) = (loaded.mesh.min, loaded.mesh.max);
-        let camera = framing_camera(min, max, 16.0 / 9.0);
+        let points: Vec<Vec3> = (loaded.mesh.vertices.iter())
+            .map(|v| Vec3::from(v.position))
+            .collect();
+        let camera = framing_camera(&points, 16.0 / 9.0);
         let size = (max - min).length().max(1e-3);
         let centre = (min + max) * 0.5;
         let albedo = if loaded.materials.is_empty() {
