@@ -62,7 +62,7 @@ impl FileKind {
         match ext.as_deref() {
             Some("ron") => FileKind::Scene,
             Some("wgsl" | "frag" | "glsl" | "vert") => FileKind::Shader,
-            Some("obj") => FileKind::Mesh,
+            Some("obj" | "gltf" | "glb" | "vrm" | "bin") => FileKind::Mesh,
             Some("mtl") => FileKind::Material,
             Some("png" | "jpg" | "jpeg" | "tga" | "bmp" | "hdr" | "exr") => FileKind::Image,
             _ => FileKind::Other,

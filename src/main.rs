@@ -20,6 +20,7 @@ use toonbox::render::{Background, RenderSettings, View};
   toonbox inspect --pixel 640,360               one pixel's toon shading, term by term, as JSON
   toonbox check shaders/post/edges.wgsl         compile a shader as live reload does
   toonbox bench --editor                        time the editor's frames
+  toonbox robot.glb                             the editor on a model (OBJ, glTF, GLB, VRM), framed and lit
   toonbox init my-look                          write a project to edit (then: toonbox my-look/scenes/islands.ron)
   toonbox info                                  the GPU adapter toonbox renders with"
 )]
@@ -35,7 +36,7 @@ struct Cli {
 
 #[derive(Args)]
 struct EditorArgs {
-    /// Scene file to open (default: the built-in islands scene).
+    /// Scene file or model (.obj, .gltf, .glb, .vrm) to open (default: the built-in islands scene).
     #[arg(value_parser = cli::parse_path)]
     scene: Option<PathBuf>,
     /// Let the scene read files outside its project folder.
@@ -50,7 +51,8 @@ struct EditorArgs {
 enum Command {
     /// Render a scene (or one OBJ) to a PNG file.
     Render {
-        /// Scene file (default: the built-in islands scene).
+        /// Scene file, or a model (.obj, .gltf, .glb, .vrm) as with --mesh (default: the built-in
+        /// islands scene).
         #[arg(value_parser = cli::parse_path)]
         scene: Option<PathBuf>,
         /// The PNG to write (atomically; never over a file the render reads); with --frames or
@@ -115,8 +117,9 @@ enum Command {
         /// sky, transparent (PNG with alpha) or #RRGGBB.
         #[arg(long, value_parser = cli::parse_background)]
         background: Option<Background>,
-        /// Render this OBJ toon-shaded, framed, with a default light rig.
-        #[arg(long, value_name = "FILE.obj", conflicts_with = "scene", value_parser = cli::parse_path)]
+        /// Render this model (OBJ, glTF, GLB or VRM) toon-shaded, framed, with a default light rig
+        /// (or the model's own lights and cameras).
+        #[arg(long, value_name = "MODEL", conflicts_with = "scene", value_parser = cli::parse_path)]
         mesh: Option<PathBuf>,
         /// Let the scene read files outside its project folder.
         #[arg(long)]
@@ -145,8 +148,8 @@ enum Command {
         /// A camera of the scene by name (default: its first).
         #[arg(long)]
         camera: Option<String>,
-        /// Inspect this OBJ toon-shaded, framed, with a default light rig.
-        #[arg(long, value_name = "FILE.obj", conflicts_with = "scene", value_parser = cli::parse_path)]
+        /// Inspect this model (OBJ, glTF, GLB or VRM) toon-shaded, framed, as `render --mesh` shows it.
+        #[arg(long, value_name = "MODEL", conflicts_with = "scene", value_parser = cli::parse_path)]
         mesh: Option<PathBuf>,
         /// Let the scene read files outside its project folder.
         #[arg(long)]

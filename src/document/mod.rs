@@ -12,6 +12,7 @@
 //! knows which passes they make. Nothing here touches the clock: a reload never moves time.
 
 mod autosave;
+mod model_scene;
 mod problems;
 mod source;
 

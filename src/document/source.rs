@@ -9,6 +9,7 @@ use super::{Document, OpenError};
 use crate::project::Project;
 use crate::scene::assets::{self, SceneAssets};
 use crate::scene::mesh::LoadedObj;
+use crate::scene::model::{ModelFormat, unknown_format};
 use crate::scene::{
     Albedo, Ambient, Attenuation, Camera, Directional, Lights, Material, Object, Point, Ramp,
     Scene, Spot,
@@ -151,6 +152,19 @@ pub(super) fn open(source: &SceneSource) -> Result<Document, OpenError> {
     if let Some(mesh) = &source.mesh {
         return open_mesh(mesh);
     }
+    if let Some(path) = &source.scene {
+        // A model named where a scene is expected opens as `--mesh` does; another extension is
+        // refused by name rather than parsed as RON.
+        if ModelFormat::is_model(path) {
+            return open_mesh(path);
+        }
+        let ext = path
+            .extension()
+            .map(|e| e.to_string_lossy().to_ascii_lowercase());
+        if ext.is_some_and(|e| e != "ron") {
+            return Err(OpenError::Scene(unknown_format(path)));
+        }
+    }
     let Some(path) = &source.scene else {
         let project = Project::builtin();
         let scene = Scene::builtin();
@@ -167,6 +181,7 @@ pub(super) fn open(source: &SceneSource) -> Result<Document, OpenError> {
 
 /// The scene `--mesh` renders: the OBJ alone, toon-shaded, framed, with a default light rig.
 fn open_mesh(mesh: &Path) -> Result<Document, OpenError> {
+    let format = ModelFormat::of(mesh).ok_or_else(|| OpenError::Mesh(unknown_format(mesh)))?;
     let dir = mesh
         .parent()
         .filter(|p| !p.as_os_str().is_empty())
@@ -176,9 +191,20 @@ fn open_mesh(mesh: &Path) -> Result<Document, OpenError> {
         .map(|n| n.to_string_lossy().to_string())
         .ok_or_else(|| OpenError::Mesh(format!("{}: not a file", mesh.display())))?;
     let project = Project::at(dir);
-    let loaded = assets::load_mesh(&project, &name)
-        .map_err(|d| OpenError::Mesh(d.location() + ": " + &d.message))?;
-    Ok(Document::for_mesh(project, name, loaded))
+    let failed =
+        |d: crate::diagnostic::Diagnostic| OpenError::Mesh(d.location() + ": " + &d.message);
+    match format {
+        ModelFormat::Obj => {
+            let loaded = assets::load_mesh(&project, &name).map_err(failed)?;
+            Ok(Document::for_mesh(project, name, loaded))
+        }
+        ModelFormat::Gltf | ModelFormat::Vrm => {
+            let model = assets::load_model(&project, &name).map_err(failed)?;
+            let (scene, preloaded) = super::model_scene::scene_for_model(&name, &model);
+            let assets = assets::load_with(&scene, &project, preloaded);
+            Ok(Document::new(scene, project, assets))
+        }
+    }
 }
 
 impl Document {
@@ -186,12 +212,19 @@ impl Document {
     /// renders from once the output's size is known); none without meshes.
     pub fn framed_camera(&self, aspect: f32) -> Option<Camera> {
         let meshes = &self.assets().meshes;
-        if meshes.is_empty() {
+        let mut points = Vec::new();
+        for object in &self.scene().objects {
+            if let Some(mesh) = meshes.get(&object.mesh) {
+                let to_world = object.transform();
+                points.extend(
+                    (mesh.vertices.iter())
+                        .map(|v| to_world.transform_point3(Vec3::from(v.position))),
+                );
+            }
+        }
+        if points.is_empty() {
             return None;
         }
-        let points: Vec<Vec3> = (meshes.values())
-            .flat_map(|m| m.vertices.iter().map(|v| Vec3::from(v.position)))
-            .collect();
         Some(framing_camera(&points, aspect))
     }
 
@@ -203,93 +236,19 @@ impl Document {
             .map(|v| Vec3::from(v.position))
             .collect();
         let camera = framing_camera(&points, 16.0 / 9.0);
-        let size = (max - min).length().max(1e-3);
-        let centre = (min + max) * 0.5;
         let albedo = if loaded.materials.is_empty() {
             loaded.diffuse.unwrap_or([0.95, 0.62, 0.35])
         } else {
             [0.95, 0.62, 0.35]
         };
-        let scene = Scene {
-            cameras: vec![camera.clone()],
-            lights: Lights {
-                ambient: Ambient {
-                    color: [0.55, 0.6, 0.8],
-                    intensity: 0.35,
-                },
-                directional: vec![Directional {
-                    direction: Vec3::new(-0.5, -0.8, -0.6),
-                    color: [1.0, 0.97, 0.9],
-                    intensity: 0.9,
-                    shadows: true,
-                    shadow_map: Default::default(),
-                }],
-                point: vec![Point {
-                    position: camera.eye + Vec3::new(-size, 0.2 * size, 0.0),
-                    color: [0.6, 0.7, 1.0],
-                    intensity: 0.3,
-                    attenuation: Attenuation::default(),
-                    shadows: false,
-                    shadow_map: Default::default(),
-                }],
-                spot: vec![Spot {
-                    position: centre + Vec3::new(0.0, size, -size),
-                    direction: Vec3::new(0.0, -1.0, 1.0),
-                    color: [1.0, 0.9, 0.8],
-                    intensity: 0.3,
-                    attenuation: Attenuation::default(),
-                    exponent: 4.0,
-                    cone_deg: 40.0,
-                    shadows: false,
-                    shadow_map: Default::default(),
-                }],
-                attenuation_ramp: None,
-            },
-            ramps: [
-                ("toon".to_string(), Ramp::bands(&[0.15, 0.55, 1.0])),
-                ("highlight".to_string(), Ramp::bands(&[0.0, 0.0, 1.0])),
-            ]
-            .into(),
-            materials: [(
-                "model".to_string(),
-                Material {
-                    albedo: Albedo::Color(albedo),
-                    normal_map: None,
-                    normal_mapping: false,
-                    ka: 1.0,
-                    kd: 1.0,
-                    ks: 0.4,
-                    shininess: 24.0,
-                    ramp: "toon".into(),
-                    specular_ramp: Some("highlight".into()),
-                    shading_shift: 0.0,
-                    specular_shift: 0.0,
-                    feather: 0.0,
-                    rim: None,
-                    outline: None,
-                    line: None,
-                    hatching: None,
-                },
-            )]
-            .into(),
-            objects: vec![Object {
-                name: name.clone(),
-                mesh: name.clone(),
-                // (the mesh itself is already loaded: see `preloaded` below)
-                material: "model".into(),
-                position: Vec3::ZERO,
-                rotation_deg: Vec3::ZERO,
-                scale: Vec3::ONE,
-                visible: true,
-                cast_shadows: true,
-                receive_shadows: true,
-                outline_group: 0,
-            }],
-            sky: None,
-            // The full final look, outlines included (`--view lit` is the bare shading).
-            post: Scene::builtin().post,
-            silhouettes: Default::default(),
-        };
+        let mut scene = model_rig(&camera, min, max, albedo);
+        scene.objects.push(Object {
+            name: name.clone(),
+            mesh: name.clone(),
+            // (the mesh itself is already loaded: see `preloaded` below)
+            material: "model".into(),
+            ..model_object()
+        });
         let (scene, meshes) = split_by_material(scene, &name, &loaded);
         // The mesh is already loaded (its bounds framed the camera): hand it over instead of
         // reading and processing the file a second time.
@@ -368,4 +327,96 @@ fn split_by_material(
         });
     }
     (scene, meshes)
+}
+
+/// The default placement of a model's object (at the origin, casting and receiving shadows).
+pub(super) fn model_object() -> Object {
+    Object {
+        name: String::new(),
+        mesh: String::new(),
+        material: "model".into(),
+        position: Vec3::ZERO,
+        rotation_deg: Vec3::ZERO,
+        scale: Vec3::ONE,
+        visible: true,
+        cast_shadows: true,
+        receive_shadows: true,
+        outline_group: 0,
+    }
+}
+
+/// The scene a model opens in, without its objects: `camera`, a light rig scaled to the model's
+/// bounds `min..max`, the toon and highlight ramps, one `model` material of `albedo` (sRGB), no
+/// sky, the built-in post chain.
+pub(super) fn model_rig(camera: &Camera, min: Vec3, max: Vec3, albedo: [f32; 3]) -> Scene {
+    let size = (max - min).length().max(1e-3);
+    let centre = (min + max) * 0.5;
+    Scene {
+        cameras: vec![camera.clone()],
+        lights: Lights {
+            ambient: Ambient {
+                color: [0.55, 0.6, 0.8],
+                intensity: 0.35,
+            },
+            directional: vec![Directional {
+                direction: Vec3::new(-0.5, -0.8, -0.6),
+                color: [1.0, 0.97, 0.9],
+                intensity: 0.9,
+                shadows: true,
+                shadow_map: Default::default(),
+            }],
+            point: vec![Point {
+                position: camera.eye + Vec3::new(-size, 0.2 * size, 0.0),
+                color: [0.6, 0.7, 1.0],
+                intensity: 0.3,
+                attenuation: Attenuation::default(),
+                shadows: false,
+                shadow_map: Default::default(),
+            }],
+            spot: vec![Spot {
+                position: centre + Vec3::new(0.0, size, -size),
+                direction: Vec3::new(0.0, -1.0, 1.0),
+                color: [1.0, 0.9, 0.8],
+                intensity: 0.3,
+                attenuation: Attenuation::default(),
+                exponent: 4.0,
+                cone_deg: 40.0,
+                shadows: false,
+                shadow_map: Default::default(),
+            }],
+            attenuation_ramp: None,
+        },
+        ramps: [
+            ("toon".to_string(), Ramp::bands(&[0.15, 0.55, 1.0])),
+            ("highlight".to_string(), Ramp::bands(&[0.0, 0.0, 1.0])),
+        ]
+        .into(),
+        materials: [(
+            "model".to_string(),
+            Material {
+                albedo: Albedo::Color(albedo),
+                normal_map: None,
+                normal_mapping: false,
+                ka: 1.0,
+                kd: 1.0,
+                ks: 0.4,
+                shininess: 24.0,
+                ramp: "toon".into(),
+                specular_ramp: Some("highlight".into()),
+                shading_shift: 0.0,
+                specular_shift: 0.0,
+                feather: 0.0,
+                rim: None,
+                outline: None,
+                line: None,
+                hatching: None,
+            },
+        )]
+        .into(),
+        objects: Vec::new(),
+        sky: None,
+        // The full final look, outlines included (`--view lit` is the bare shading).
+        post: Scene::builtin().post,
+        silhouettes: Default::default(),
+    }
 }

@@ -6,6 +6,7 @@
 
 use std::collections::BTreeMap;
 
+use super::gltf::{self, GltfModel};
 use super::mesh::{self, LoadedObj, MeshData, MeshError, MeshOptions};
 use super::ramp::RAMP_WIDTH;
 use super::{Scene, Sky};
@@ -288,6 +289,74 @@ pub fn load_mesh(project: &Project, path: &str) -> Result<LoadedObj, Diagnostic>
     })
 }
 
+/// Reads a glTF, GLB or VRM model through the project: the files its URIs name resolve beside it,
+/// inside the project (the path guard applies to them as to the model).
+pub fn load_model(project: &Project, path: &str) -> Result<GltfModel, Diagnostic> {
+    let bytes = project
+        .read(path)
+        .map_err(|e| Diagnostic::file(path, Severity::Error, e.reason(), vec![]))?;
+    let dir = std::path::Path::new(path)
+        .parent()
+        .map(|p| p.to_string_lossy().to_string())
+        .unwrap_or_default();
+    let read_beside = |name: &str| {
+        let joined = if dir.is_empty() {
+            name.to_string()
+        } else {
+            format!("{dir}/{name}")
+        };
+        project.read(&joined).map_err(|e: AssetError| e.to_string())
+    };
+    gltf::load(&bytes, &read_beside)
+        .map_err(|e| Diagnostic::file(path, Severity::Error, e.to_string(), vec![]))
+}
+
+/// The glTF models a scene's part keys (`file.glb#meshes[0].primitives[0]`) name, each read once
+/// per load; a model that failed to load is remembered with its error.
+#[derive(Default)]
+struct Models(BTreeMap<String, Result<std::rc::Rc<GltfModel>, Diagnostic>>);
+
+impl Models {
+    /// The model `file`, reading it (and reporting its warnings into `warnings`) the first time.
+    fn get(
+        &mut self,
+        project: &Project,
+        file: &str,
+        warnings: &mut Vec<Diagnostic>,
+    ) -> Result<std::rc::Rc<GltfModel>, Diagnostic> {
+        self.0
+            .entry(file.to_string())
+            .or_insert_with(|| {
+                let model = load_model(project, file)?;
+                warnings.extend(
+                    (model.warnings.iter())
+                        .map(|w| Diagnostic::file(file, Severity::Warning, w.clone(), vec![])),
+                );
+                Ok(std::rc::Rc::new(model))
+            })
+            .clone()
+    }
+
+    /// The mesh or image `part` of `file`.
+    fn part<T: Clone>(
+        &mut self,
+        project: &Project,
+        (file, part): (&str, &str),
+        warnings: &mut Vec<Diagnostic>,
+        of: impl Fn(&GltfModel) -> &BTreeMap<String, T>,
+    ) -> Result<T, Diagnostic> {
+        let model = self.get(project, file, warnings)?;
+        of(&model).get(part).cloned().ok_or_else(|| {
+            Diagnostic::file(
+                file,
+                Severity::Error,
+                format!("the model has no `{part}` toonbox could read"),
+                vec![],
+            )
+        })
+    }
+}
+
 /// A mesh loader's warning (they start with the path) as a diagnostic on that file.
 pub fn mesh_warning(path: &str, warning: &str) -> Diagnostic {
     let message = warning
@@ -302,11 +371,21 @@ pub fn load(scene: &Scene, project: &Project) -> SceneAssets {
 
 /// Like `load`, starting from assets already loaded (e.g. a mesh read to frame its camera).
 pub fn load_with(scene: &Scene, project: &Project, mut assets: SceneAssets) -> SceneAssets {
+    let mut models = Models::default();
     for object in &scene.objects {
         if assets.meshes.contains_key(&object.mesh) {
             continue;
         }
-        let mesh = match load_mesh(project, &object.mesh) {
+        let loaded = match gltf::split_part_key(&object.mesh) {
+            Some(part) => models
+                .part(project, part, &mut assets.warnings, |m| &m.meshes)
+                .map(|mesh| LoadedObj {
+                    mesh,
+                    ..Default::default()
+                }),
+            None => load_mesh(project, &object.mesh),
+        };
+        let mesh = match loaded {
             Ok(loaded) => {
                 assets.warnings.extend(
                     loaded
@@ -329,10 +408,16 @@ pub fn load_with(scene: &Scene, project: &Project, mut assets: SceneAssets) -> S
         };
         assets.meshes.insert(object.mesh.clone(), mesh);
     }
-    let load_image = |assets: &mut SceneAssets, path: &str| -> Image {
-        let decoded = project.read(path).map_err(|e| e.reason()).and_then(|b| {
-            Image::decode_file(&b, path).map_err(|e| format!("{path}: not a readable image: {e}"))
-        });
+    let mut load_image = |assets: &mut SceneAssets, path: &str| -> Image {
+        let decoded = match gltf::split_part_key(path) {
+            Some(part) => models
+                .part(project, part, &mut assets.warnings, |m| &m.images)
+                .map_err(|d| format!("{path}: {}", d.message)),
+            None => project.read(path).map_err(|e| e.reason()).and_then(|b| {
+                Image::decode_file(&b, path)
+                    .map_err(|e| format!("{path}: not a readable image: {e}"))
+            }),
+        };
         match decoded {
             Ok(img) => img,
             Err(why) => {

@@ -466,7 +466,7 @@ impl UnionFind {
 
 /// Merges bit-identical corners into an indexed mesh and computes its bounds.
 /// Merges identical vertices (and colours, when `colors` has one per vertex) into an indexed mesh.
-fn weld(flat: Vec<MeshVertex>, colors: &[[f32; 3]], has_tangents: bool) -> MeshData {
+pub(crate) fn weld(flat: Vec<MeshVertex>, colors: &[[f32; 3]], has_tangents: bool) -> MeshData {
     let mut index_of: HashMap<[u32; 15], u32> = HashMap::new();
     let mut mesh = MeshData {
         has_tangents,

@@ -10,8 +10,10 @@
 pub mod assets;
 pub mod edges;
 pub mod generate;
+pub mod gltf;
 pub mod lines;
 pub mod mesh;
+pub mod model;
 pub mod ramp;
 pub mod shading;
 mod tangents;

@@ -35,7 +35,7 @@ impl bevy_mikktspace::Geometry for Triangles<'_> {
 }
 
 /// Writes a tangent into every vertex of `triangles` (three vertices per face).
-pub fn generate(triangles: &mut [MeshVertex]) {
+pub(crate) fn generate(triangles: &mut [MeshVertex]) {
     // The error type has no variants: generation cannot fail.
     let _ = bevy_mikktspace::generate_tangents(&mut Triangles(triangles));
 }

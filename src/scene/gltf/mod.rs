@@ -1,0 +1,459 @@
+//! glTF 2.0 import: `.gltf` (JSON, with data URIs or files beside it), `.glb` and `.vrm` (a GLB
+//! whose materials may be MToon), read into toonbox meshes, materials, object placements, lights and
+//! cameras (`GltfModel`). The `gltf` crate parses and validates the document; this module reads every
+//! byte itself, through a caller-given `read_beside` (the project's path guard), and checks every
+//! accessor against its buffer first, so a hostile file gets an error naming its JSON path
+//! (`meshes[2].primitives[0].indices`) and never a panic.
+//!
+//! Layout: `resources` (the GLB container, buffers, images), `checks` (accessor bounds and types),
+//! `primitive` (a primitive into a `MeshData`), `mtoon` (VRM's MToon parameters).
+//!
+//! A scene names what it uses of a model by the file and the JSON path of the part:
+//! `assets/meshes/robot.glb#meshes[0].primitives[1]` for a mesh, `…#images[2]` for a texture
+//! (see `part_key`).
+
+mod checks;
+mod mtoon;
+mod primitive;
+mod resources;
+
+use std::collections::BTreeMap;
+
+use glam::{Mat4, Quat, Vec3};
+
+use super::assets::Image;
+use super::mesh::MeshData;
+pub use mtoon::{MToon, OutlineMode};
+
+/// A glTF problem: the JSON path of the offending part (empty for the whole file) and what was
+/// expected.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GltfError {
+    pub json_path: String,
+    pub message: String,
+}
+
+impl GltfError {
+    pub(crate) fn at(json_path: impl Into<String>, message: impl Into<String>) -> GltfError {
+        GltfError {
+            json_path: json_path.into(),
+            message: message.into(),
+        }
+    }
+}
+
+impl std::fmt::Display for GltfError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if self.json_path.is_empty() {
+            f.write_str(&self.message)
+        } else {
+            write!(f, "{}: {}", self.json_path, self.message)
+        }
+    }
+}
+
+/// The most triangles one model may have in all (a 1M-triangle character is large).
+pub const MAX_TRIANGLES: usize = 16 << 20;
+/// The most elements one accessor may hold.
+pub const MAX_ACCESSOR_COUNT: usize = 64 << 20;
+/// The most node placements of meshes.
+pub const MAX_INSTANCES: usize = 65_536;
+
+/// A material as the model gives it (colours linear, as glTF's are).
+#[derive(Debug, Clone, Default)]
+pub struct ModelMaterial {
+    pub name: String,
+    /// `baseColorFactor`, linear RGBA.
+    pub base_color: [f32; 4],
+    /// The base colour texture's key in `GltfModel::images` (the factor already multiplied in when
+    /// it is not white).
+    pub base_color_texture: Option<String>,
+    /// The normal map's key in `GltfModel::images`.
+    pub normal_texture: Option<String>,
+    /// VRM's MToon parameters, for a VRM material.
+    pub mtoon: Option<MToon>,
+}
+
+/// One primitive placed by one node.
+#[derive(Debug, Clone)]
+pub struct Instance {
+    /// The node's name, or `node N`.
+    pub name: String,
+    /// The primitive's key in `GltfModel::meshes`.
+    pub mesh: String,
+    /// Index into `GltfModel::materials`; none: glTF's default material.
+    pub material: Option<usize>,
+    /// The node's world transform.
+    pub world: Mat4,
+}
+
+/// A `KHR_lights_punctual` light, placed in the world.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ModelLight {
+    Directional {
+        direction: Vec3,
+        color: [f32; 3],
+        intensity: f32,
+    },
+    Point {
+        position: Vec3,
+        color: [f32; 3],
+        intensity: f32,
+        range: Option<f32>,
+    },
+    Spot {
+        position: Vec3,
+        direction: Vec3,
+        color: [f32; 3],
+        intensity: f32,
+        range: Option<f32>,
+        outer_cone_deg: f32,
+    },
+}
+
+/// A perspective glTF camera, placed in the world.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModelCamera {
+    pub name: String,
+    pub eye: Vec3,
+    pub forward: Vec3,
+    pub fov_y_deg: f32,
+    pub near: f32,
+    pub far: f32,
+}
+
+/// Everything toonbox takes from one glTF file.
+#[derive(Debug, Clone, Default)]
+pub struct GltfModel {
+    /// Meshes by part key (`meshes[i].primitives[j]`).
+    pub meshes: BTreeMap<String, MeshData>,
+    /// Decoded textures by part key (`images[k]`, or `materials[m].baseColorTexture` for a texture
+    /// with its material's factor multiplied in).
+    pub images: BTreeMap<String, Image>,
+    pub materials: Vec<ModelMaterial>,
+    pub instances: Vec<Instance>,
+    pub lights: Vec<ModelLight>,
+    pub cameras: Vec<ModelCamera>,
+    /// Whether the file is VRM (0.x or 1.0).
+    pub vrm: bool,
+    /// What was skipped or approximated, each naming its JSON path.
+    pub warnings: Vec<String>,
+}
+
+/// How a scene names part `json_path` of the model `file`: `file#json_path`.
+pub fn part_key(file: &str, json_path: &str) -> String {
+    format!("{file}#{json_path}")
+}
+
+/// The model file and the part of a part key, when `name` is one (`x.glb#meshes[0]...`).
+pub fn split_part_key(name: &str) -> Option<(&str, &str)> {
+    let (file, part) = name.split_once('#')?;
+    let ext = file.rsplit_once('.')?.1.to_ascii_lowercase();
+    matches!(ext.as_str(), "gltf" | "glb" | "vrm").then_some((file, part))
+}
+
+/// Extensions toonbox reads (the rest are named in a warning, or refused when required).
+const SUPPORTED_EXTENSIONS: [&str; 4] = [
+    "KHR_lights_punctual",
+    "VRM",
+    "VRMC_vrm",
+    "VRMC_materials_mtoon",
+];
+
+/// Reads a glTF, GLB or VRM file's `bytes`; `read_beside` reads a file its URIs name (relative to
+/// the model's folder, already percent-decoded).
+pub fn load(
+    bytes: &[u8],
+    read_beside: &dyn Fn(&str) -> Result<Vec<u8>, String>,
+) -> Result<GltfModel, GltfError> {
+    let mut model = GltfModel::default();
+    let gltf = resources::parse(bytes)?;
+    let document = &gltf.document;
+
+    if let Some(required) = document
+        .extensions_required()
+        .find(|e| !SUPPORTED_EXTENSIONS.contains(e))
+    {
+        return Err(GltfError::at(
+            "extensionsRequired",
+            format!(
+                "the model requires the extension `{required}`, which toonbox does not support \
+                 (it reads {})",
+                SUPPORTED_EXTENSIONS.join(", ")
+            ),
+        ));
+    }
+    let unsupported: Vec<&str> = document
+        .extensions_used()
+        .filter(|e| !SUPPORTED_EXTENSIONS.contains(e))
+        .collect();
+    if !unsupported.is_empty() {
+        model.warnings.push(format!(
+            "extensionsUsed: ignoring the extensions {} (the model may look different)",
+            unsupported.join(", ")
+        ));
+    }
+    model.vrm = document
+        .extensions_used()
+        .any(|e| e == "VRM" || e == "VRMC_vrm");
+
+    let buffers = resources::buffers(document, gltf.blob.as_deref(), read_beside)?;
+    checks::accessors(document, &buffers)?;
+
+    let vrm0 = mtoon::vrm0_materials(document);
+    for material in document.materials() {
+        let m = material_of(
+            document,
+            &material,
+            &vrm0,
+            &buffers,
+            read_beside,
+            &mut model,
+        );
+        model.materials.push(m);
+    }
+
+    let mut triangles = 0usize;
+    for mesh in document.meshes() {
+        for primitive in mesh.primitives() {
+            let key = format!("meshes[{}].primitives[{}]", mesh.index(), primitive.index());
+            match primitive::read(&primitive, &key, &buffers)? {
+                primitive::Read::Mesh(data, notes) => {
+                    triangles += data.indices.len() / 3;
+                    if triangles > MAX_TRIANGLES {
+                        return Err(GltfError::at(
+                            key,
+                            format!("the model has over {MAX_TRIANGLES} triangles"),
+                        ));
+                    }
+                    model.warnings.extend(notes);
+                    model.meshes.insert(key, data);
+                }
+                primitive::Read::Skipped(why) => model.warnings.push(why),
+            }
+        }
+    }
+    place_nodes(document, &mut model)?;
+
+    let animated = document.skins().len() > 0
+        || document.animations().len() > 0
+        || document
+            .meshes()
+            .flat_map(|m| m.primitives())
+            .any(|p| p.morph_targets().len() > 0);
+    if animated {
+        model.warnings.push(
+            "skins, morph targets and animations are not played: the model shows in its bind pose"
+                .into(),
+        );
+    }
+    Ok(model)
+}
+
+/// A material's colours and textures (decoding the images it uses).
+fn material_of(
+    document: &gltf::Document,
+    material: &gltf::Material,
+    vrm0: &BTreeMap<usize, MToon>,
+    buffers: &[Vec<u8>],
+    read_beside: &dyn Fn(&str) -> Result<Vec<u8>, String>,
+    model: &mut GltfModel,
+) -> ModelMaterial {
+    let index = material.index().unwrap_or(0);
+    let path = format!("materials[{index}]");
+    let pbr = material.pbr_metallic_roughness();
+    let base_color = pbr.base_color_factor();
+    let mut texture_of = |info_index: usize, tex_coord: u32, what: &str| -> Option<String> {
+        if tex_coord != 0 {
+            model.warnings.push(format!(
+                "{path}.{what}: uses TEXCOORD_{tex_coord}; toonbox reads TEXCOORD_0"
+            ));
+        }
+        let key = format!("images[{info_index}]");
+        if !model.images.contains_key(&key) {
+            let image = resources::image(document, buffers, read_beside, info_index)
+                .unwrap_or_else(|e| {
+                    model
+                        .warnings
+                        .push(format!("{e} (showing a checker instead)"));
+                    Image::checker()
+                });
+            model.images.insert(key.clone(), image);
+        }
+        Some(key)
+    };
+    let base_texture = pbr.base_color_texture().and_then(|info| {
+        let source = info.texture().source().index();
+        texture_of(
+            source,
+            info.tex_coord(),
+            "pbrMetallicRoughness.baseColorTexture",
+        )
+    });
+    let normal_texture = material.normal_texture().and_then(|info| {
+        let source = info.texture().source().index();
+        texture_of(source, info.tex_coord(), "normalTexture")
+    });
+    // A texture under a non-white factor: bake the product (textures are sRGB, the factor linear).
+    let base_color_texture = base_texture.map(|key| {
+        if base_color[..3].iter().all(|c| (c - 1.0).abs() < 1e-4) {
+            return key;
+        }
+        let baked = format!("{path}.baseColorTexture");
+        if let Some(image) = model.images.get(&key) {
+            let mut tinted = image.clone();
+            for px in tinted.rgba.chunks_exact_mut(4) {
+                for c in 0..3 {
+                    let linear = crate::color::srgb_to_linear(px[c] as f32 / 255.0) * base_color[c];
+                    px[c] = (crate::color::linear_to_srgb(linear) * 255.0).round() as u8;
+                }
+            }
+            model.images.insert(baked.clone(), tinted);
+        }
+        baked
+    });
+    let mtoon = mtoon::vrm1_material(material)
+        .or_else(|| vrm0.get(&index).cloned())
+        .map(|m| m.with_lit(base_color));
+    ModelMaterial {
+        name: material
+            .name()
+            .map(str::to_string)
+            .unwrap_or_else(|| format!("material {index}")),
+        base_color,
+        base_color_texture,
+        normal_texture,
+        mtoon,
+    }
+}
+
+/// Walks the default scene's node tree (or every root node when the file has no scene), placing
+/// each mesh primitive, light and camera with its node's world transform.
+fn place_nodes(document: &gltf::Document, model: &mut GltfModel) -> Result<(), GltfError> {
+    let roots: Vec<gltf::Node> = match document
+        .default_scene()
+        .or_else(|| document.scenes().next())
+    {
+        Some(scene) => scene.nodes().collect(),
+        None => {
+            let children: std::collections::BTreeSet<usize> = document
+                .nodes()
+                .flat_map(|n| n.children().map(|c| c.index()).collect::<Vec<_>>())
+                .collect();
+            document
+                .nodes()
+                .filter(|n| !children.contains(&n.index()))
+                .collect()
+        }
+    };
+    let mut visited = vec![false; document.nodes().len()];
+    let mut stack: Vec<(gltf::Node, Mat4)> = roots
+        .into_iter()
+        .rev()
+        .map(|n| (n, Mat4::IDENTITY))
+        .collect();
+    while let Some((node, parent)) = stack.pop() {
+        let path = format!("nodes[{}]", node.index());
+        if std::mem::replace(&mut visited[node.index()], true) {
+            return Err(GltfError::at(
+                path,
+                "the node is reached twice: the node hierarchy must be a tree",
+            ));
+        }
+        let local = Mat4::from_cols_array_2d(&node.transform().matrix());
+        let world = parent * local;
+        if !world.is_finite() {
+            return Err(GltfError::at(path, "the transform is not finite"));
+        }
+        let name = node
+            .name()
+            .map(str::to_string)
+            .unwrap_or_else(|| format!("node {}", node.index()));
+        if let Some(mesh) = node.mesh() {
+            for primitive in mesh.primitives() {
+                let key = format!("meshes[{}].primitives[{}]", mesh.index(), primitive.index());
+                if !model.meshes.contains_key(&key) {
+                    continue;
+                }
+                if model.instances.len() >= MAX_INSTANCES {
+                    return Err(GltfError::at(
+                        path,
+                        format!("the model places over {MAX_INSTANCES} meshes"),
+                    ));
+                }
+                let suffix = if mesh.primitives().len() > 1 {
+                    format!(" ({})", primitive.index())
+                } else {
+                    String::new()
+                };
+                model.instances.push(Instance {
+                    name: format!("{name}{suffix}"),
+                    mesh: key,
+                    material: primitive.material().index(),
+                    world,
+                });
+            }
+        }
+        if let Some(camera) = node.camera() {
+            place_camera(&camera, &name, world, &path, model);
+        }
+        if let Some(light) = node.light() {
+            place_light(&light, world, model);
+        }
+        for child in node.children() {
+            stack.push((child, world));
+        }
+    }
+    Ok(())
+}
+
+fn place_camera(camera: &gltf::Camera, name: &str, world: Mat4, path: &str, model: &mut GltfModel) {
+    match camera.projection() {
+        gltf::camera::Projection::Perspective(p) => {
+            let (_, rotation, eye) = world.to_scale_rotation_translation();
+            let near = p.znear().max(1e-4);
+            model.cameras.push(ModelCamera {
+                name: camera.name().unwrap_or(name).to_string(),
+                eye,
+                forward: (rotation * Vec3::NEG_Z).normalize_or(Vec3::NEG_Z),
+                fov_y_deg: p.yfov().to_degrees().clamp(1.0, 170.0),
+                near,
+                far: p.zfar().unwrap_or(near * 10_000.0).max(near * 2.0),
+            });
+        }
+        gltf::camera::Projection::Orthographic(_) => model.warnings.push(format!(
+            "{path}: an orthographic camera is skipped (toonbox's cameras are perspective)"
+        )),
+    }
+}
+
+fn place_light(light: &gltf::khr_lights_punctual::Light, world: Mat4, model: &mut GltfModel) {
+    use gltf::khr_lights_punctual::Kind;
+    let (_, rotation, position): (Vec3, Quat, Vec3) = world.to_scale_rotation_translation();
+    let direction = (rotation * Vec3::NEG_Z).normalize_or(Vec3::NEG_Y);
+    let color = light.color();
+    let intensity = light.intensity();
+    model.lights.push(match light.kind() {
+        Kind::Directional => ModelLight::Directional {
+            direction,
+            color,
+            intensity,
+        },
+        Kind::Point => ModelLight::Point {
+            position,
+            color,
+            intensity,
+            range: light.range(),
+        },
+        Kind::Spot {
+            outer_cone_angle, ..
+        } => ModelLight::Spot {
+            position,
+            direction,
+            color,
+            intensity,
+            range: light.range(),
+            outer_cone_deg: outer_cone_angle.to_degrees(),
+        },
+    });
+}
