@@ -181,6 +181,10 @@ enum Command {
         /// PNG, beside a single frame (goal: per frame / single <= 1.1).
         #[arg(long, conflicts_with_all = ["reload", "silhouettes", "editor", "lines"])]
         sequence: bool,
+        /// Measure model loading instead: a 1M-triangle mesh as GLB beside the same as OBJ
+        /// (goals: GLB <= 1.5x OBJ, under 1 s); --frames loads of each.
+        #[arg(long, conflicts_with_all = ["reload", "silhouettes", "editor", "lines", "sequence"])]
+        load: bool,
     },
     /// Write the built-in project (scene, shaders, assets) into DIR for editing.
     Init {
@@ -281,6 +285,12 @@ fn run(cli: Cli) -> Result<(), CliError> {
             ..
         }) => {
             println!("{}", toonbox::bench::run_silhouettes(size, frames)?);
+            Ok(())
+        }
+        Some(Command::Bench {
+            load: true, frames, ..
+        }) => {
+            println!("{}", toonbox::bench::run_load(frames)?);
             Ok(())
         }
         Some(Command::Bench {

@@ -1,8 +1,10 @@
-//! Property tests for the three parsers that take whatever a stranger sends: scene files, OBJ
-//! meshes and screenshot metadata. Arbitrary and mutated input never panics, and every case
+//! Property tests for the parsers that take whatever a stranger sends: scene files, OBJ meshes,
+//! glTF / GLB models and screenshot metadata. Arbitrary and mutated input never panics, and every case
 //! finishes within a time bound. A few thousand cases per parser run in CI.
 
 use std::time::{Duration, Instant};
+
+mod common;
 
 use proptest::prelude::*;
 use proptest::sample::Index;
@@ -128,8 +130,56 @@ fn valid_shot() -> Vec<u8> {
     .expect("encodes")
 }
 
+/// The Box sample's glTF JSON and the same model as a GLB.
+fn gltf_box() -> &'static (String, Vec<u8>) {
+    static BOX: std::sync::OnceLock<(String, Vec<u8>)> = std::sync::OnceLock::new();
+    BOX.get_or_init(|| {
+        let text = std::fs::read_to_string(common::root().join("tests/models/gltf/Box.gltf"))
+            .expect("the Box sample");
+        let glb = common::gltf::to_glb(&text);
+        (text, glb)
+    })
+}
+
+fn load_gltf(bytes: &[u8]) {
+    let _ = toonbox::scene::gltf::load(bytes, &|_| Err("no files here".into()));
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: CASES, failure_persistence: None, ..ProptestConfig::default() })]
+
+    #[test]
+    fn the_gltf_loader_takes_mutated_glb_bytes(edits in edits()) {
+        let bytes = mutate(&gltf_box().1, &edits);
+        bounded("gltf::load (GLB)", || load_gltf(&bytes))?;
+    }
+
+    #[test]
+    fn the_gltf_loader_takes_mutated_json(edits in edits()) {
+        let bytes = mutate(gltf_box().0.as_bytes(), &edits);
+        bounded("gltf::load (JSON)", || load_gltf(&bytes))?;
+    }
+
+    #[test]
+    fn the_gltf_loader_takes_arbitrary_numbers_in_the_json(
+        field in 0usize..8,
+        value in prop_oneof![any::<i64>().prop_map(|v| v.to_string()), Just("-1".to_string()), Just("1e30".to_string()), Just("null".to_string())],
+    ) {
+        // One of the numbers that steer reading (counts, offsets, lengths, strides, indices) set
+        // to anything.
+        let keys = ["count", "byteOffset", "byteLength", "byteStride", "bufferView", "indices", "componentType", "mesh"];
+        let text = &gltf_box().0;
+        let key = format!("\"{}\":", keys[field]);
+        let mutated = match text.find(&key) {
+            Some(at) => {
+                let start = at + key.len();
+                let end = start + text[start..].find([',', '\n', '}']).unwrap_or(0);
+                format!("{} {value}{}", &text[..start], &text[end..])
+            }
+            None => text.clone(),
+        };
+        bounded("gltf::load (numbers)", || load_gltf(mutated.as_bytes()))?;
+    }
 
     #[test]
     fn the_scene_parser_takes_arbitrary_text(text in any::<String>()) {

@@ -10,11 +10,13 @@ use std::time::{Duration, Instant};
 
 mod editor;
 mod lines;
+mod load;
 mod reload;
 mod sequence;
 
 pub use editor::run_editor;
 pub use lines::run_lines;
+pub use load::run_load;
 pub use reload::run_reload;
 pub use sequence::run_sequence;
 

@@ -199,8 +199,15 @@ pub(super) fn scene_for_model(file: &str, model: &GltfModel) -> (Scene, SceneAss
     }
 
     let assets = SceneAssets {
-        meshes: (model.meshes.iter())
-            .map(|(k, m)| (gltf::part_key(file, k), m.clone()))
+        // Each placed mesh once, with tangents where its material's normal map needs them.
+        meshes: (model.instances.iter())
+            .filter_map(|instance| {
+                let normal_mapped = (instance.material)
+                    .and_then(|i| model.materials.get(i))
+                    .is_some_and(|m| m.normal_texture.is_some());
+                let mesh = model.mesh_for(&instance.mesh, normal_mapped)?;
+                Some((gltf::part_key(file, &instance.mesh), mesh))
+            })
             .collect(),
         images: (model.images.iter())
             .map(|(k, i)| (gltf::part_key(file, k), i.clone()))

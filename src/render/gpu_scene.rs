@@ -25,6 +25,8 @@ pub struct GpuMesh {
     /// Per vertex: the welded smooth normal (xyz, 0) and the vertex colour (rgb, 1; white when
     /// the mesh has none), what the inverted hull pushes along and scales its width by.
     pub hull: wgpu::Buffer,
+    /// Per vertex: the albedo tint (linear RGBA; see `gpu_util::tint_vertex_layout`).
+    pub tint: wgpu::Buffer,
     pub index_count: u32,
     pub vertex_count: u32,
     pub has_tangents: bool,
@@ -38,6 +40,12 @@ impl GpuMesh {
         pass.set_vertex_buffer(0, self.vertices.slice(..));
         pass.set_index_buffer(self.indices.slice(..), wgpu::IndexFormat::Uint32);
         pass.draw_indexed(0..self.index_count, 0, 0..1);
+    }
+
+    /// `draw` with the albedo tint bound as the second vertex buffer (the scene pass's layout).
+    pub fn draw_tinted(&self, pass: &mut wgpu::RenderPass<'_>) {
+        pass.set_vertex_buffer(1, self.tint.slice(..));
+        self.draw(pass);
     }
 }
 
@@ -182,6 +190,12 @@ impl GpuScene {
                     gpu,
                     "GpuMesh::hull",
                     bytemuck::cast_slice(&hull_vertices(data)),
+                    usage | wgpu::BufferUsages::VERTEX,
+                ),
+                tint: buffer(
+                    gpu,
+                    "GpuMesh::tint",
+                    bytemuck::cast_slice(&tint_vertices(data)),
                     usage | wgpu::BufferUsages::VERTEX,
                 ),
                 index_count: data.indices.len() as u32,
@@ -636,6 +650,18 @@ fn objects_table(gpu: &Gpu, objects: &[GpuObject], max_side: u32) -> wgpu::Textu
         texture.size(),
     );
     texture.create_view(&Default::default())
+}
+
+/// The albedo tint of each vertex of `mesh`: its colour when its colours are albedo (glTF's
+/// `COLOR_0`), else white.
+fn tint_vertices(mesh: &MeshData) -> Vec<[f32; 4]> {
+    let colors = mesh.albedo_colors && mesh.colors.len() == mesh.vertices.len();
+    (0..mesh.vertices.len().max(1))
+        .map(|i| match mesh.colors.get(i) {
+            Some(&[r, g, b]) if colors => [r, g, b, 1.0],
+            _ => [1.0; 4],
+        })
+        .collect()
 }
 
 /// The inverted hull's vertex data for `mesh` (see `GpuMesh::hull`).

@@ -35,6 +35,18 @@ pub(crate) fn mesh_vertex_layout() -> wgpu::VertexBufferLayout<'static> {
     }
 }
 
+const TINT_ATTRIBUTES: [wgpu::VertexAttribute; 1] = wgpu::vertex_attr_array![4 => Float32x4];
+
+/// The scene pass's second vertex buffer: each vertex's albedo tint (a glTF model's `COLOR_0`,
+/// linear RGBA; white for meshes whose vertex colours are not colours, such as OBJ's hull widths).
+pub(crate) fn tint_vertex_layout() -> wgpu::VertexBufferLayout<'static> {
+    wgpu::VertexBufferLayout {
+        array_stride: 16,
+        step_mode: wgpu::VertexStepMode::Vertex,
+        attributes: &TINT_ATTRIBUTES,
+    }
+}
+
 /// A layout entry for a 2D texture of unsigned integers read with `textureLoad` (ids, flood
 /// fields).
 pub(crate) fn uint_texture(

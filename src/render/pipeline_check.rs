@@ -3,7 +3,7 @@
 //! from the contract's slots through `gpu_util::bind_group_layouts`, the builder the passes draw with.
 
 use super::context::Gpu;
-use super::gpu_util::{bind_group_layouts, mesh_vertex_layout, shader_module};
+use super::gpu_util::{bind_group_layouts, mesh_vertex_layout, shader_module, tint_vertex_layout};
 use super::targets::DEPTH_FORMAT;
 use crate::shader::Compiled;
 use crate::shader::contract::Contract;
@@ -47,7 +47,7 @@ pub fn check(gpu: &Gpu, shader: &Compiled, contract: Option<&Contract>) -> Resul
         let buffers = if contract.vertex_inputs.is_empty() {
             vec![]
         } else {
-            vec![Some(vertex_layout)]
+            vec![Some(vertex_layout), Some(tint_vertex_layout())]
         };
         for entry in contract
             .entry_points

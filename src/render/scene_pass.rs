@@ -11,7 +11,9 @@ use std::collections::{BTreeMap, BTreeSet};
 
 use super::context::Gpu;
 use super::gpu_scene::GpuScene;
-use super::gpu_util::{bind_group_layouts, depth_attachment, mesh_vertex_layout, shader_module};
+use super::gpu_util::{
+    bind_group_layouts, depth_attachment, mesh_vertex_layout, shader_module, tint_vertex_layout,
+};
 use super::pass::{Frame, Pass};
 use super::renderer::PassError;
 use super::targets::{DEPTH_FORMAT, ID_FORMAT, NORMAL_FORMAT, Targets};
@@ -260,7 +262,7 @@ impl ScenePass {
                     module: &module,
                     entry_point: Some("vs_main"),
                     compilation_options: options.clone(),
-                    buffers: &[Some(vertex_layout.clone())],
+                    buffers: &[Some(vertex_layout.clone()), Some(tint_vertex_layout())],
                 },
                 // No culling: open meshes (a teapot's rim, suzanne's eyes) show their insides,
                 // lit with the flipped normal.
@@ -446,7 +448,7 @@ impl ScenePass {
                 &scene.object_bind_group,
                 &[(i as u64 * OBJECT_STRIDE) as u32],
             );
-            mesh.draw(pass);
+            mesh.draw_tinted(pass);
         }
     }
 }

@@ -336,25 +336,16 @@ impl Models {
             })
             .clone()
     }
+}
 
-    /// The mesh or image `part` of `file`.
-    fn part<T: Clone>(
-        &mut self,
-        project: &Project,
-        (file, part): (&str, &str),
-        warnings: &mut Vec<Diagnostic>,
-        of: impl Fn(&GltfModel) -> &BTreeMap<String, T>,
-    ) -> Result<T, Diagnostic> {
-        let model = self.get(project, file, warnings)?;
-        of(&model).get(part).cloned().ok_or_else(|| {
-            Diagnostic::file(
-                file,
-                Severity::Error,
-                format!("the model has no `{part}` toonbox could read"),
-                vec![],
-            )
-        })
-    }
+/// The error for a part key whose part the model lacks (or could not read).
+fn no_part(file: &str, part: &str) -> Diagnostic {
+    Diagnostic::file(
+        file,
+        Severity::Error,
+        format!("the model has no `{part}` toonbox could read"),
+        vec![],
+    )
 }
 
 /// A mesh loader's warning (they start with the path) as a diagnostic on that file.
@@ -377,12 +368,21 @@ pub fn load_with(scene: &Scene, project: &Project, mut assets: SceneAssets) -> S
             continue;
         }
         let loaded = match gltf::split_part_key(&object.mesh) {
-            Some(part) => models
-                .part(project, part, &mut assets.warnings, |m| &m.meshes)
-                .map(|mesh| LoadedObj {
-                    mesh,
-                    ..Default::default()
-                }),
+            Some((file, part)) => {
+                let normal_mapped = (scene.materials.get(&object.material))
+                    .is_some_and(|m| m.normal_map.is_some() && m.normal_mapping);
+                models
+                    .get(project, file, &mut assets.warnings)
+                    .and_then(|model| {
+                        model
+                            .mesh_for(part, normal_mapped)
+                            .ok_or_else(|| no_part(file, part))
+                    })
+                    .map(|mesh| LoadedObj {
+                        mesh,
+                        ..Default::default()
+                    })
+            }
             None => load_mesh(project, &object.mesh),
         };
         let mesh = match loaded {
@@ -410,8 +410,15 @@ pub fn load_with(scene: &Scene, project: &Project, mut assets: SceneAssets) -> S
     }
     let mut load_image = |assets: &mut SceneAssets, path: &str| -> Image {
         let decoded = match gltf::split_part_key(path) {
-            Some(part) => models
-                .part(project, part, &mut assets.warnings, |m| &m.images)
+            Some((file, part)) => models
+                .get(project, file, &mut assets.warnings)
+                .and_then(|model| {
+                    model
+                        .images
+                        .get(part)
+                        .cloned()
+                        .ok_or_else(|| no_part(file, part))
+                })
                 .map_err(|d| format!("{path}: {}", d.message)),
             None => project.read(path).map_err(|e| e.reason()).and_then(|b| {
                 Image::decode_file(&b, path)

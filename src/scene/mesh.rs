@@ -38,6 +38,9 @@ pub struct MeshData {
     /// Vertex colours as the file gives them (OBJ `v x y z r g b`), one per vertex; empty when it has
     /// none. They drive the inverted hull's width.
     pub colors: Vec<[f32; 3]>,
+    /// The colours are colours (glTF's `COLOR_0`, linear): they multiply the albedo. OBJ's vertex
+    /// colours only set the inverted hull's width.
+    pub albedo_colors: bool,
     pub min: Vec3,
     pub max: Vec3,
 }
@@ -71,6 +74,7 @@ impl MeshData {
     pub fn subset(&self, keep: impl Fn(usize) -> bool) -> MeshData {
         let mut out = MeshData {
             has_tangents: self.has_tangents,
+            albedo_colors: self.albedo_colors,
             min: Vec3::splat(f32::MAX),
             max: Vec3::splat(f32::MIN),
             ..Default::default()

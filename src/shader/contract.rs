@@ -195,7 +195,7 @@ pub const SCENE: Contract = Contract {
         slot(3, 0, "probe", Resource::Probe { max_size: PROBE }),
         slot(3, 1, "probe_depth", Resource::DepthAsFloat),
     ],
-    vertex_inputs: &[(0, 3), (1, 3), (2, 2), (3, 4)],
+    vertex_inputs: &[(0, 3), (1, 3), (2, 2), (3, 4), (4, 4)],
     shared_vertex: false,
     depth_test: true,
 };
@@ -404,7 +404,7 @@ pub fn check(contract: &Contract, module: &Module, source: &str, path: &str) -> 
                 // WebGPU fills missing components, so any float width reads the buffer.
                 if provided.is_none() || width.is_none() {
                     let expected_text = provided.map_or(
-                        "absent: the vertex buffer has locations 0..=3".to_string(),
+                        "absent: the vertex buffers have locations 0..=4".to_string(),
                         |(_, w)| {
                             format!(
                                 "f32 or a vector of f32 (the buffer holds vec{w}<f32>), not {}",
@@ -414,7 +414,7 @@ pub fn check(contract: &Contract, module: &Module, source: &str, path: &str) -> 
                     );
                     let at = find_code(source, &format!("@location({location})")).or(at);
                     out.push(error_at(at, format!("vertex input @location({location}) is {expected_text}"), "", vec![
-                        "the vertex layout is position: vec3, normal: vec3, uv: vec2, tangent: vec4 at locations 0..=3".into(),
+                        "the vertex layout is position: vec3, normal: vec3, uv: vec2, tangent: vec4, tint: vec4 at locations 0..=4".into(),
                     ]));
                 }
             }

@@ -10,6 +10,7 @@
 #![allow(dead_code)]
 
 pub mod editor;
+pub mod gltf;
 
 use std::path::PathBuf;
 use std::process::Command;

@@ -134,10 +134,25 @@ pub struct GltfModel {
     pub instances: Vec<Instance>,
     pub lights: Vec<ModelLight>,
     pub cameras: Vec<ModelCamera>,
+    /// The meshes (part keys) with UVs but no tangents in the file: `mesh_for` makes MikkTSpace
+    /// tangents for them when a normal map needs them.
+    pub tangents_wanted: std::collections::BTreeSet<String>,
     /// Whether the file is VRM (0.x or 1.0).
     pub vrm: bool,
     /// What was skipped or approximated, each naming its JSON path.
     pub warnings: Vec<String>,
+}
+
+impl GltfModel {
+    /// Mesh `key`, with MikkTSpace tangents made when `normal_mapped` and the file gave none.
+    pub fn mesh_for(&self, key: &str, normal_mapped: bool) -> Option<MeshData> {
+        let mesh = self.meshes.get(key)?;
+        if normal_mapped && self.tangents_wanted.contains(key) {
+            Some(primitive::with_tangents(mesh))
+        } else {
+            Some(mesh.clone())
+        }
+    }
 }
 
 /// How a scene names part `json_path` of the model `file`: `file#json_path`.
@@ -218,7 +233,10 @@ pub fn load(
         for primitive in mesh.primitives() {
             let key = format!("meshes[{}].primitives[{}]", mesh.index(), primitive.index());
             match primitive::read(&primitive, &key, &buffers)? {
-                primitive::Read::Mesh(data, notes) => {
+                primitive::Read::Mesh(data, tangents_wanted, notes) => {
+                    if tangents_wanted {
+                        model.tangents_wanted.insert(key.clone());
+                    }
                     triangles += data.indices.len() / 3;
                     if triangles > MAX_TRIANGLES {
                         return Err(GltfError::at(

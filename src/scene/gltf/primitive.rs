@@ -11,8 +11,9 @@ use crate::scene::mesh::{MeshData, MeshVertex, weld};
 
 /// A primitive read, or why it was skipped.
 pub(super) enum Read {
-    /// The mesh and notes (warnings) about it.
-    Mesh(MeshData, Vec<String>),
+    /// The mesh, whether it wants MikkTSpace tangents for a normal map (it has UVs and the file
+    /// gives no tangents), and notes (warnings) about it.
+    Mesh(MeshData, bool, Vec<String>),
     Skipped(String),
 }
 
@@ -213,21 +214,24 @@ pub(super) fn read(
             tangent: tangents.as_ref().map_or([1.0, 0.0, 0.0, 1.0], |t| t[i]),
         }
     };
-    let generate_tangents = uvs.is_some() && tangents.is_none();
-    let has_tangents = uvs.is_some() || tangents.is_some();
-    if normals.is_some() && !generate_tangents {
+    // MikkTSpace tangents, when the file has none, are made only for the meshes a normal map needs
+    // them for (`GltfModel::mesh_for`): on a million triangles they cost seconds.
+    let has_tangents = tangents.is_some();
+    let tangents_wanted = uvs.is_some() && tangents.is_none();
+    if normals.is_some() {
         // Already indexed and complete: no welding needed.
         let mut mesh = MeshData {
             has_tangents,
             vertices: (0..n as u32).map(|i| vertex(i, [0.0, 1.0, 0.0])).collect(),
             indices: triangles.iter().flatten().copied().collect(),
             colors: colors.clone().unwrap_or_default(),
+            albedo_colors: colors.is_some(),
             ..Default::default()
         };
-        let (min, max) = bounds(&positions);
-        (mesh.min, mesh.max) = (min, max);
-        return Ok(Read::Mesh(mesh, notes));
+        (mesh.min, mesh.max) = bounds(&positions);
+        return Ok(Read::Mesh(mesh, tangents_wanted, notes));
     }
+    // No normals: flat ones, per face (so the corners are split, then welded again).
     let mut flat = Vec::with_capacity(triangles.len() * 3);
     let mut flat_colors = Vec::new();
     for t in &triangles {
@@ -243,10 +247,27 @@ pub(super) fn read(
             }
         }
     }
-    if generate_tangents {
-        crate::scene::tangents::generate(&mut flat);
+    let mut mesh = weld(flat, &flat_colors, has_tangents);
+    mesh.albedo_colors = colors.is_some();
+    Ok(Read::Mesh(mesh, tangents_wanted, notes))
+}
+
+/// `mesh` with MikkTSpace tangents (computed on its unwelded triangles, then welded again, as
+/// OBJ's are).
+pub(super) fn with_tangents(mesh: &MeshData) -> MeshData {
+    let flat_colors = mesh.colors.len() == mesh.vertices.len();
+    let mut flat = Vec::with_capacity(mesh.indices.len());
+    let mut colors = Vec::new();
+    for &i in &mesh.indices {
+        flat.push(mesh.vertices[i as usize]);
+        if flat_colors {
+            colors.push(mesh.colors[i as usize]);
+        }
     }
-    Ok(Read::Mesh(weld(flat, &flat_colors, has_tangents), notes))
+    crate::scene::tangents::generate(&mut flat);
+    let mut out = weld(flat, &colors, true);
+    out.albedo_colors = mesh.albedo_colors;
+    out
 }
 
 fn bounds(positions: &[[f32; 3]]) -> (glam::Vec3, glam::Vec3) {
