@@ -515,6 +515,7 @@ fn opening_a_scene_through_the_dialog_interface_and_recent_files() {
     h.state_mut().dialogs = Box::new(toonbox::app::dialogs::NoDialogs {
         open: Some(banding.clone()),
         save: Some(dir.join("exported.png")),
+        ..Default::default()
     });
     h.get_by_label("Open…").click();
     h.run();

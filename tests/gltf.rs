@@ -331,6 +331,12 @@ fn bad_input_names_the_json_path_and_never_panics() {
             "meshes[0].primitives[0].indices",
         ),
         (
+            // gltf-json's own validation would index past the accessors here (it panicked).
+            "a dangling POSITION",
+            edit(|d| d["meshes"][0]["primitives"][0]["attributes"]["POSITION"] = json!(99)),
+            "meshes[0].primitives[0].attributes.POSITION",
+        ),
+        (
             "a required extension toonbox lacks",
             edit(|d| {
                 d["extensionsUsed"] = json!(["KHR_draco_mesh_compression"]);

@@ -131,6 +131,8 @@ struct VertexInput {
     @location(1) normal: vec3<f32>,
     @location(2) uv: vec2<f32>,
     @location(3) tangent: vec4<f32>,
+    // The albedo tint: a glTF model's vertex colour (COLOR_0, linear), else white.
+    @location(4) albedo_tint: vec4<f32>,
 };
 
 // Control values for the fragment shader's branches and loops, passed as flat varyings rather than
@@ -152,6 +154,7 @@ struct VertexOutput {
     @location(6) @interpolate(flat) shading: vec4<f32>,
     // The object's own coordinates (object-space hatching).
     @location(7) local: vec3<f32>,
+    @location(8) albedo_tint: vec3<f32>,
 };
 
 struct FragmentOutput {
@@ -170,6 +173,7 @@ fn vs_main(in: VertexInput) -> VertexOutput {
     out.world = world.xyz;
     out.normal = (object.normal_matrix * vec4<f32>(in.normal, 0.0)).xyz;
     out.uv = in.uv;
+    out.albedo_tint = in.albedo_tint.rgb;
     out.tangent = vec4<f32>((object.model * vec4<f32>(in.tangent.xyz, 0.0)).xyz, in.tangent.w);
     let normal_mapping = u32((object.flags.x != 0u) & (frame.mode.y != 0u));
     out.control = vec4<u32>(frame.mode.x | (frame.counts.x << 8u), normal_mapping, frame.counts.y, frame.counts.z);
@@ -418,7 +422,7 @@ struct Surface {
 // The textures are sampled by the caller, in uniform control flow.
 fn surface_of(in: VertexOutput, front: bool, albedo_texel: vec3<f32>, normal_texel: vec3<f32>) -> Surface {
     var out: Surface;
-    out.albedo = material.albedo.rgb * select(vec3<f32>(1.0), albedo_texel, material.albedo.w > 0.5);
+    out.albedo = material.albedo.rgb * select(vec3<f32>(1.0), albedo_texel, material.albedo.w > 0.5) * in.albedo_tint;
     var n = normalize(in.normal);
     if !front {
         n = -n;

@@ -35,6 +35,17 @@ pub enum Action {
     SaveRamp(String),
     RestoreAutosave,
     DiscardAutosave,
+    /// Add a model file to the scene (copied into the project), or open it when there is no
+    /// project to add it to.
+    AddModel(PathBuf),
+    /// Ask for a model file, then `AddModel`.
+    ChooseModel,
+    RemoveObject(usize),
+    DuplicateObject(usize),
+    /// Point the viewport's camera at the selected object (F).
+    FrameSelected,
+    /// Ask for an empty folder and write the scene opened from a model there as a project.
+    SaveAsProject,
 }
 
 impl ToonApp {
@@ -100,6 +111,24 @@ impl ToonApp {
             }
             Action::RestoreAutosave => self.doc.restore(),
             Action::DiscardAutosave => self.doc.discard_restore(),
+            Action::AddModel(path) => self.add_model(&path),
+            Action::ChooseModel => {
+                if let Some(path) = self.dialogs.open_model() {
+                    self.add_model(&path);
+                }
+            }
+            Action::RemoveObject(i) => self.remove_object(i),
+            Action::DuplicateObject(i) => {
+                if let Some(at) = self.doc.duplicate_object(i) {
+                    self.selected_object = Some(at);
+                }
+            }
+            Action::FrameSelected => self.frame_selected(),
+            Action::SaveAsProject => {
+                if let Some(dir) = self.dialogs.new_project_folder() {
+                    self.save_as_project(&dir);
+                }
+            }
         }
     }
 
@@ -136,9 +165,20 @@ impl ToonApp {
                 self.clock.pause()
             }
         }
+        let mut actions = vec![];
         if pressed(egui::Key::F12) {
-            return vec![Action::Screenshot];
+            actions.push(Action::Screenshot);
         }
-        vec![]
+        if pressed(egui::Key::F) {
+            actions.push(Action::FrameSelected);
+        }
+        // Model files dropped on the window.
+        let dropped: Vec<PathBuf> = ctx.input(|i| {
+            (i.raw.dropped_files.iter())
+                .map(|f| f.path().to_path_buf())
+                .collect()
+        });
+        actions.extend(dropped.into_iter().map(Action::AddModel));
+        actions
     }
 }

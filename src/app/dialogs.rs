@@ -77,6 +77,10 @@ pub trait FileDialogs {
     fn open_scene(&self) -> Option<PathBuf>;
     /// Where to export a screenshot (`suggested`: the default file name).
     fn save_png(&self, suggested: &str) -> Option<PathBuf>;
+    /// A model file to add (OBJ, glTF, GLB, VRM).
+    fn open_model(&self) -> Option<PathBuf>;
+    /// An (empty) folder for a new project.
+    fn new_project_folder(&self) -> Option<PathBuf>;
 }
 
 /// Native dialogs (rfd). Without a desktop portal they return nothing, and the editor carries on.
@@ -97,6 +101,19 @@ impl FileDialogs for NativeDialogs {
             .set_file_name(suggested)
             .save_file()
     }
+
+    fn open_model(&self) -> Option<PathBuf> {
+        rfd::FileDialog::new()
+            .set_title("Add a model")
+            .add_filter("model", &["obj", "gltf", "glb", "vrm"])
+            .pick_file()
+    }
+
+    fn new_project_folder(&self) -> Option<PathBuf> {
+        rfd::FileDialog::new()
+            .set_title("Save as a new project (an empty folder)")
+            .pick_folder()
+    }
 }
 
 /// For tests: answers with what it was given, never opens a window.
@@ -104,6 +121,8 @@ impl FileDialogs for NativeDialogs {
 pub struct NoDialogs {
     pub open: Option<PathBuf>,
     pub save: Option<PathBuf>,
+    pub model: Option<PathBuf>,
+    pub folder: Option<PathBuf>,
 }
 
 impl FileDialogs for NoDialogs {
@@ -113,5 +132,13 @@ impl FileDialogs for NoDialogs {
 
     fn save_png(&self, _suggested: &str) -> Option<PathBuf> {
         self.save.clone()
+    }
+
+    fn open_model(&self) -> Option<PathBuf> {
+        self.model.clone()
+    }
+
+    fn new_project_folder(&self) -> Option<PathBuf> {
+        self.folder.clone()
     }
 }

@@ -17,6 +17,7 @@ pub mod frame_plot;
 pub mod inspector;
 pub mod interactive;
 mod lines_panel;
+mod models;
 mod orbit;
 mod overlay;
 mod persisted;
@@ -63,6 +64,8 @@ pub struct ToonApp {
     pub status: Status,
     pub clock: Clock,
     orbit: Orbit,
+    /// The object the Objects panel and "Frame selected" (F) act on.
+    pub selected_object: Option<usize>,
     viewport: Viewport,
     /// The post pass shown alone, if any.
     solo: Option<usize>,
@@ -149,6 +152,7 @@ impl ToonApp {
             status: Status::Idle,
             clock: Clock::paused_at(0.0),
             orbit: Orbit::from_camera(&camera),
+            selected_object: None,
             solo: None,
             shot_size: None,
             confirm_close: false,
@@ -190,7 +194,7 @@ impl ToonApp {
     }
 
     /// The viewport camera, as the camera the editor saves.
-    fn editor_camera(&self) -> Camera {
+    pub fn editor_camera(&self) -> Camera {
         Camera {
             name: EDITOR_CAMERA.into(),
             ..self.orbit.camera()
@@ -214,6 +218,7 @@ impl ToonApp {
         self.renderer = renderer_for(&self.renderer.gpu.clone(), &mut doc, &self.ctx, size);
         self.doc = doc;
         self.orbit = Orbit::from_camera(&camera);
+        self.selected_object = None;
         self.solo = None;
         self.persisted.opened(path);
         Ok(())
@@ -291,7 +296,10 @@ impl ToonApp {
         actions
     }
 
-    fn scene_panel(&mut self, ui: &mut egui::Ui) {
+    fn scene_panel(&mut self, ui: &mut egui::Ui) -> Vec<Action> {
+        let mut requests = Vec::new();
+        let can_add_models = self.doc.can_add_models();
+        let from_model = self.doc.scene_file().is_none() && self.doc.project().root().is_some();
         // Objects, lights and materials changed, not the files: the loaded assets still hold.
         let what = Changes {
             objects: true,
@@ -305,9 +313,16 @@ impl ToonApp {
             stages: &self.stage_history,
             interactive: &mut self.interactive,
             shadows: &mut self.renderer.settings.shadows,
+            objects: scene_panel::ObjectsPanel {
+                selected: &mut self.selected_object,
+                requests: &mut requests,
+                can_add_models,
+                from_model,
+            },
         };
         self.doc
             .edit(what, |scene| scene_panel::show(ui, scene, frame));
+        requests
     }
 
     fn chain_panel(&mut self, ui: &mut egui::Ui) -> Vec<Action> {
@@ -385,7 +400,7 @@ impl eframe::App for ToonApp {
             .default_size(260.0)
             .show(ui, |ui| {
                 egui::ScrollArea::vertical().show(ui, |ui| {
-                    self.scene_panel(ui);
+                    actions.extend(self.scene_panel(ui));
                     egui::CollapsingHeader::new("Ramp painter")
                         .show(ui, |ui| actions.extend(self.ramp_panel(ui)));
                 });

@@ -10,6 +10,7 @@ use std::collections::VecDeque;
 use eframe::egui;
 use glam::Vec3;
 
+use super::actions::Action;
 use super::interactive::InteractiveScale;
 use super::lines_panel;
 use crate::render::{FrameStats, StageTimes};
@@ -265,18 +266,69 @@ fn rim(ui: &mut egui::Ui, material: &str, rim: &mut Option<Rim>, ramps: &[String
     changed
 }
 
-fn objects(ui: &mut egui::Ui, scene: &mut Scene) -> bool {
+/// What the Objects panel acts on beyond the scene: the selection, and the requests it makes of
+/// the editor (add, remove, duplicate, frame, save as project).
+pub struct ObjectsPanel<'a> {
+    pub selected: &'a mut Option<usize>,
+    pub requests: &'a mut Vec<Action>,
+    /// Models added are copied into the scene's project.
+    pub can_add_models: bool,
+    /// The scene was opened from a model (it can be saved as a project).
+    pub from_model: bool,
+}
+
+fn objects(ui: &mut egui::Ui, scene: &mut Scene, panel: ObjectsPanel<'_>) -> bool {
     let mut changed = false;
-    for o in &mut scene.objects {
-        ui.horizontal(|ui| {
-            changed |= ui.checkbox(&mut o.visible, o.name.as_str()).changed();
-            ui.push_id(o.name.as_str(), |ui| {
+    ui.horizontal(|ui| {
+        let add = ui.button("Add model…").on_hover_text(if panel.can_add_models {
+            "an OBJ, glTF, GLB or VRM file, copied into the project's assets/meshes/ (or drop one on the window)"
+        } else {
+            "an OBJ, glTF, GLB or VRM file, opened as a new scene (this scene has no project to add it to)"
+        });
+        if add.clicked() {
+            panel.requests.push(Action::ChooseModel);
+        }
+        if ui.button("Frame selected").on_hover_text("F").clicked() {
+            panel.requests.push(Action::FrameSelected);
+        }
+        if panel.from_model
+            && (ui.button("Save as project…"))
+                .on_hover_text("write this scene, its model and the shaders to a new project folder")
+                .clicked()
+        {
+            panel.requests.push(Action::SaveAsProject);
+        }
+    });
+    for (i, o) in scene.objects.iter_mut().enumerate() {
+        ui.push_id(("object", i), |ui| {
+            ui.horizontal(|ui| {
+                changed |= ui
+                    .checkbox(&mut o.visible, "")
+                    .on_hover_text("visible")
+                    .changed();
+                let selected = *panel.selected == Some(i);
+                if ui.selectable_label(selected, o.name.as_str()).clicked() {
+                    *panel.selected = if selected { None } else { Some(i) };
+                }
                 changed |= ui.checkbox(&mut o.cast_shadows, "casts").changed()
                     | ui.checkbox(&mut o.receive_shadows, "receives").changed();
                 changed |= (ui.add(egui::DragValue::new(&mut o.outline_group).range(0..=255)))
                     .on_hover_text("outline group (the wide outline pass's `group`)")
                     .changed();
             });
+            if *panel.selected == Some(i) {
+                changed |= vec3(ui, "position", &mut o.position);
+                changed |= vec3(ui, "rotation (deg)", &mut o.rotation_deg);
+                changed |= vec3(ui, "scale", &mut o.scale);
+                ui.horizontal(|ui| {
+                    if ui.button("duplicate object").clicked() {
+                        panel.requests.push(Action::DuplicateObject(i));
+                    }
+                    if ui.button("remove object").clicked() {
+                        panel.requests.push(Action::RemoveObject(i));
+                    }
+                });
+            }
         });
     }
     changed
@@ -351,6 +403,7 @@ pub struct FramePanel<'a> {
     pub interactive: &'a mut InteractiveScale,
     /// The global shadows switch (a render setting, not part of the scene).
     pub shadows: &'a mut bool,
+    pub objects: ObjectsPanel<'a>,
 }
 
 /// The panels; true when the scene changed.
@@ -383,7 +436,8 @@ pub fn show(ui: &mut egui::Ui, scene: &mut Scene, frame: FramePanel<'_>) -> bool
     egui::CollapsingHeader::new("Lights")
         .show(ui, |ui| changed |= lights(ui, scene, frame.shadows));
     egui::CollapsingHeader::new("Materials").show(ui, |ui| changed |= materials(ui, scene));
-    egui::CollapsingHeader::new("Objects").show(ui, |ui| changed |= objects(ui, scene));
+    egui::CollapsingHeader::new("Objects")
+        .show(ui, |ui| changed |= objects(ui, scene, frame.objects));
     egui::CollapsingHeader::new("Silhouettes").show(ui, |ui| {
         changed |= lines_panel::silhouettes(ui, &mut scene.silhouettes)
     });

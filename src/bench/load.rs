@@ -10,28 +10,7 @@ use std::time::{Duration, Instant};
 use crate::cli::CliError;
 use crate::project::Project;
 use crate::scene::assets;
-use crate::scene::mesh::{MeshData, uv_sphere};
-
-/// The mesh as OBJ text (OBJ's v runs up: flipped from the mesh's rows-down v).
-fn obj_text(mesh: &MeshData) -> String {
-    let mut out = String::with_capacity(mesh.vertices.len() * 96 + mesh.indices.len() * 12);
-    for v in &mesh.vertices {
-        let [x, y, z] = v.position;
-        let _ = writeln!(out, "v {x} {y} {z}");
-    }
-    for v in &mesh.vertices {
-        let _ = writeln!(out, "vt {} {}", v.uv[0], 1.0 - v.uv[1]);
-    }
-    for v in &mesh.vertices {
-        let [x, y, z] = v.normal;
-        let _ = writeln!(out, "vn {x} {y} {z}");
-    }
-    for t in mesh.indices.chunks_exact(3) {
-        let [a, b, c] = [t[0] + 1, t[1] + 1, t[2] + 1];
-        let _ = writeln!(out, "f {a}/{a}/{a} {b}/{b}/{b} {c}/{c}/{c}");
-    }
-    out
-}
+use crate::scene::mesh::{MeshData, to_obj_text, uv_sphere};
 
 /// The mesh as a GLB: one buffer of positions, normals, UVs and u32 indices.
 fn glb_bytes(mesh: &MeshData) -> Vec<u8> {
@@ -107,7 +86,7 @@ pub fn run_load(runs: usize) -> Result<String, CliError> {
     let write = |name: &str, bytes: &[u8]| {
         crate::files::write_atomically(&dir.join(name), bytes).map_err(|e| user(e.to_string()))
     };
-    write("sphere.obj", obj_text(&mesh).as_bytes())?;
+    write("sphere.obj", to_obj_text(&mesh).as_bytes())?;
     write("sphere.glb", &glb_bytes(&mesh))?;
     let size = |name: &str| std::fs::metadata(dir.join(name)).map_or(0, |m| m.len()) as f64 / 1e6;
     let (obj_mb, glb_mb) = (size("sphere.obj"), size("sphere.glb"));

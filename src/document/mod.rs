@@ -13,6 +13,7 @@
 
 mod autosave;
 mod model_scene;
+mod models;
 mod problems;
 mod source;
 

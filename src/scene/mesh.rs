@@ -9,6 +9,7 @@
 //! Finally identical corners are welded into an indexed vertex buffer.
 
 use std::collections::HashMap;
+use std::fmt::Write as _;
 use std::io::BufReader;
 
 use bytemuck::{Pod, Zeroable};
@@ -654,4 +655,26 @@ pub fn uv_sphere(radius: f32, rings: u32, segments: u32) -> MeshData {
     }
     super::tangents::generate(&mut flat);
     weld(flat, &[], true)
+}
+
+/// The mesh as OBJ text: positions, UVs (OBJ's v runs up: flipped from the mesh's rows-down v),
+/// normals and faces.
+pub fn to_obj_text(mesh: &MeshData) -> String {
+    let mut out = String::with_capacity(mesh.vertices.len() * 96 + mesh.indices.len() * 12);
+    for v in &mesh.vertices {
+        let [x, y, z] = v.position;
+        let _ = writeln!(out, "v {x} {y} {z}");
+    }
+    for v in &mesh.vertices {
+        let _ = writeln!(out, "vt {} {}", v.uv[0], 1.0 - v.uv[1]);
+    }
+    for v in &mesh.vertices {
+        let [x, y, z] = v.normal;
+        let _ = writeln!(out, "vn {x} {y} {z}");
+    }
+    for t in mesh.indices.chunks_exact(3) {
+        let [a, b, c] = [t[0] + 1, t[1] + 1, t[2] + 1];
+        let _ = writeln!(out, "f {a}/{a}/{a} {b}/{b}/{b} {c}/{c}/{c}");
+    }
+    out
 }

@@ -71,9 +71,14 @@ fn check_glb(bytes: &[u8]) -> Result<(), GltfError> {
 
 /// Parses and validates the document (JSON or GLB).
 pub(super) fn parse(bytes: &[u8]) -> Result<gltf::Gltf, GltfError> {
-    if bytes.starts_with(GLB_MAGIC) {
+    let json = if bytes.starts_with(GLB_MAGIC) {
         check_glb(bytes)?;
-    }
+        let length = u32_at(bytes, 12).unwrap_or(0) as usize;
+        bytes.get(20..20 + length).unwrap_or_default()
+    } else {
+        bytes
+    };
+    check_position_references(json)?;
     gltf::Gltf::from_slice(bytes).map_err(|e| match e {
         gltf::Error::Validation(problems) => {
             let (path, what) = problems
@@ -97,6 +102,33 @@ pub(super) fn parse(bytes: &[u8]) -> Result<gltf::Gltf, GltfError> {
         gltf::Error::Binary(binary) => GltfError::at("GLB", binary.to_string()),
         other => GltfError::at("", other.to_string()),
     })
+}
+
+/// gltf-json 1.4's validation indexes the accessors by each primitive's POSITION before it checks
+/// that the index exists (a panic on a dangling one): those references are checked here first.
+fn check_position_references(json: &[u8]) -> Result<(), GltfError> {
+    use gltf::json::validation::Checked;
+    let Ok(root) = serde_json::from_slice::<gltf::json::Root>(json) else {
+        return Ok(()); // not a document: the parse that follows says why
+    };
+    for (m, mesh) in root.meshes.iter().enumerate() {
+        for (p, primitive) in mesh.primitives.iter().enumerate() {
+            let position = primitive
+                .attributes
+                .get(&Checked::Valid(gltf::json::mesh::Semantic::Positions));
+            if let Some(index) = position.filter(|i| i.value() >= root.accessors.len()) {
+                return Err(GltfError::at(
+                    format!("meshes[{m}].primitives[{p}].attributes.POSITION"),
+                    format!(
+                        "accessor {} does not exist (the file has {})",
+                        index.value(),
+                        root.accessors.len()
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// The bytes of a `data:` URI, or none when `uri` is not one.

@@ -1,0 +1,343 @@
+//! Bringing one's own model into a document: adding a model file to a project's scene (the file
+//! and every file it names copied into `assets/meshes/`, so the project stays self-contained; never
+//! over a file already there), removing and duplicating objects, and saving a scene opened from a
+//! model as a project of its own (the `init` layout, the model, the scene).
+
+use std::collections::BTreeSet;
+use std::path::{Component, Path, PathBuf};
+
+use super::Document;
+use super::source::model_object;
+use crate::changes::Changes;
+use crate::scene::model::{ModelFormat, unknown_format};
+use crate::scene::{Albedo, Object, Scene, assets, gltf, mesh};
+
+/// Where added models go in a project.
+pub const MODELS_DIR: &str = "assets/meshes";
+
+/// A name not in `taken` (then taken): `name`, else `name 2`, `name 3`, …
+fn unique(name: &str, taken: &mut BTreeSet<String>) -> String {
+    let mut candidate = name.to_string();
+    let mut n = 2;
+    while taken.contains(&candidate) {
+        candidate = format!("{name} {n}");
+        n += 1;
+    }
+    taken.insert(candidate.clone());
+    candidate
+}
+
+/// `name` relative to the model's folder, refused when it leaves it (absolute, or `..`).
+fn inside(name: &str) -> Result<PathBuf, String> {
+    let path = Path::new(name);
+    if path
+        .components()
+        .any(|c| !matches!(c, Component::Normal(_) | Component::CurDir))
+    {
+        return Err(format!(
+            "`{name}` is outside the model's folder: copy the model and its files into one folder first"
+        ));
+    }
+    Ok(path.to_path_buf())
+}
+
+/// The files model `path` names beside itself (buffers, images, MTL libraries, textures), as
+/// paths relative to its folder.
+fn model_files(path: &Path) -> Result<Vec<PathBuf>, String> {
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let project = crate::project::Project::at(dir);
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().to_string())
+        .ok_or_else(|| format!("{}: not a file", path.display()))?;
+    let format = ModelFormat::of(path).ok_or_else(|| unknown_format(path))?;
+    let named = std::cell::RefCell::new(Vec::new());
+    match format {
+        ModelFormat::Gltf | ModelFormat::Vrm => {
+            let bytes = project
+                .read(&name)
+                .map_err(|e| format!("{name}: {}", e.reason()))?;
+            let read_beside = |file: &str| {
+                named.borrow_mut().push(file.to_string());
+                project.read(file).map_err(|e| e.to_string())
+            };
+            gltf::load(&bytes, &read_beside).map_err(|e| format!("{name}: {e}"))?;
+        }
+        ModelFormat::Obj => {
+            let loaded = assets::load_mesh(&project, &name).map_err(|d| d.message)?;
+            let text =
+                String::from_utf8_lossy(&project.read(&name).unwrap_or_default()).to_string();
+            for line in text.lines() {
+                if let Some(lib) = line.trim().strip_prefix("mtllib ") {
+                    named.borrow_mut().push(lib.trim().to_string());
+                }
+            }
+            for m in &loaded.materials {
+                named.borrow_mut().extend(m.diffuse_texture.clone());
+            }
+        }
+    }
+    let mut out = vec![PathBuf::from(&name)];
+    for file in named.into_inner() {
+        let rel = inside(&file)?;
+        if dir.join(&rel).is_file() && !out.contains(&rel) {
+            out.push(rel);
+        }
+    }
+    Ok(out)
+}
+
+/// Copies model `path` and its files into a new folder under `root/MODELS_DIR` (named after the
+/// model; `-2`, `-3`… when taken), atomically file by file; returns the model's project path.
+fn copy_model(path: &Path, root: &Path) -> Result<String, String> {
+    let files = model_files(path)?;
+    let stem = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().replace(['/', '\\', '#'], "_"))
+        .unwrap_or_else(|| "model".into());
+    let base = root.join(MODELS_DIR);
+    let mut folder = stem.clone();
+    let mut n = 2;
+    while base.join(&folder).exists() {
+        folder = format!("{stem}-{n}");
+        n += 1;
+    }
+    let src_dir = path.parent().unwrap_or(Path::new("."));
+    for rel in &files {
+        let bytes = std::fs::read(src_dir.join(rel))
+            .map_err(|e| format!("{}: {e}", src_dir.join(rel).display()))?;
+        crate::files::write_atomically(&base.join(&folder).join(rel), &bytes)
+            .map_err(|e| e.to_string())?;
+    }
+    let name = files[0].to_string_lossy();
+    Ok(format!("{MODELS_DIR}/{folder}/{name}"))
+}
+
+/// The objects, materials and ramps that model `rel` (project-relative, already in the project)
+/// adds to a scene.
+fn model_parts(doc: &Document, rel: &str) -> Result<Scene, String> {
+    let project = doc.project();
+    match ModelFormat::of(Path::new(rel)) {
+        Some(ModelFormat::Gltf | ModelFormat::Vrm) => {
+            let model =
+                assets::load_model(project, rel).map_err(|d| format!("{rel}: {}", d.message))?;
+            Ok(super::model_scene::scene_for_model(rel, &model).0)
+        }
+        Some(ModelFormat::Obj) => {
+            let loaded =
+                assets::load_mesh(project, rel).map_err(|d| format!("{rel}: {}", d.message))?;
+            let points: Vec<glam::Vec3> = (loaded.mesh.vertices.iter())
+                .map(|v| glam::Vec3::from(v.position))
+                .collect();
+            let camera = super::framing_camera(&points, 16.0 / 9.0);
+            let albedo = loaded.diffuse.unwrap_or([0.95, 0.62, 0.35]);
+            let mut scene =
+                super::source::model_rig(&camera, loaded.mesh.min, loaded.mesh.max, albedo);
+            let stem = Path::new(rel)
+                .file_stem()
+                .map_or("model".into(), |s| s.to_string_lossy().to_string());
+            scene.objects.push(Object {
+                name: stem,
+                mesh: rel.to_string(),
+                ..model_object()
+            });
+            Ok(scene)
+        }
+        None => Err(unknown_format(Path::new(rel))),
+    }
+}
+
+impl Document {
+    /// Whether models added to this document are copied into its project: it was opened from a
+    /// scene file inside a project folder (not the built-in scene, not a model).
+    pub fn can_add_models(&self) -> bool {
+        self.scene_file().is_some() && self.project().root().is_some()
+    }
+
+    /// Copies model `path` (OBJ, glTF, GLB, VRM) and the files it names into the project's
+    /// `assets/meshes/` and adds its objects (with their materials and ramps, renamed where the
+    /// scene has the name already); returns the new objects' names.
+    pub fn add_model(&mut self, path: &Path) -> Result<Vec<String>, String> {
+        let root = match (self.can_add_models(), self.project().root()) {
+            (true, Some(root)) => root.to_path_buf(),
+            _ => {
+                return Err("models are added to a project's scene: open or save one first".into());
+            }
+        };
+        let rel = copy_model(path, &root)?;
+        let parts = model_parts(self, &rel)?;
+        let mut added = Vec::new();
+        self.edit(
+            Changes {
+                assets: true,
+                objects: true,
+                ramps: true,
+                ..Default::default()
+            },
+            |scene| {
+                let mut ramp_names: BTreeSet<String> = scene.ramps.keys().cloned().collect();
+                let mut ramp_renamed = std::collections::BTreeMap::new();
+                for (name, ramp) in parts.ramps {
+                    let new = if scene.ramps.get(&name) == Some(&ramp) {
+                        name.clone()
+                    } else {
+                        unique(&name, &mut ramp_names)
+                    };
+                    ramp_renamed.insert(name, new.clone());
+                    scene.ramps.insert(new, ramp);
+                }
+                let rename_ramp = |r: &String| ramp_renamed.get(r).cloned().unwrap_or(r.clone());
+                let mut material_names: BTreeSet<String> =
+                    scene.materials.keys().cloned().collect();
+                let mut material_renamed = std::collections::BTreeMap::new();
+                for (name, mut material) in parts.materials {
+                    material.ramp = rename_ramp(&material.ramp);
+                    material.specular_ramp = material.specular_ramp.as_ref().map(rename_ramp);
+                    let new = unique(&name, &mut material_names);
+                    material_renamed.insert(name, new.clone());
+                    scene.materials.insert(new, material);
+                }
+                let mut object_names: BTreeSet<String> =
+                    scene.objects.iter().map(|o| o.name.clone()).collect();
+                for mut object in parts.objects {
+                    object.name = unique(&object.name, &mut object_names);
+                    object.material = material_renamed
+                        .get(&object.material)
+                        .cloned()
+                        .unwrap_or(object.material);
+                    added.push(object.name.clone());
+                    scene.objects.push(object);
+                }
+                true
+            },
+        );
+        Ok(added)
+    }
+
+    /// Removes object `index`; false when there is none.
+    pub fn remove_object(&mut self, index: usize) -> bool {
+        self.edit(objects_changed(), |scene| {
+            (index < scene.objects.len())
+                .then(|| scene.objects.remove(index))
+                .is_some()
+        })
+    }
+
+    /// Adds a copy of object `index` (named `NAME 2`, …, placed beside it); returns its index.
+    pub fn duplicate_object(&mut self, index: usize) -> Option<usize> {
+        let mut at = None;
+        self.edit(objects_changed(), |scene| {
+            let Some(original) = scene.objects.get(index).cloned() else {
+                return false;
+            };
+            let mut names: BTreeSet<String> =
+                scene.objects.iter().map(|o| o.name.clone()).collect();
+            let size = self_size(&original);
+            scene.objects.insert(
+                index + 1,
+                Object {
+                    name: unique(&original.name, &mut names),
+                    position: original.position + glam::Vec3::X * size,
+                    ..original
+                },
+            );
+            at = Some(index + 1);
+            true
+        });
+        at
+    }
+
+    /// Writes this scene (opened from a model) as a new project in `dir`: the `init` layout, the
+    /// model's meshes and textures under `assets/meshes/NAME/`, and `scenes/NAME.ron`; returns the
+    /// scene file. `dir` must not hold files already.
+    pub fn save_as_project(
+        &self,
+        dir: &Path,
+        camera: Option<&crate::scene::Camera>,
+    ) -> Result<PathBuf, String> {
+        if std::fs::read_dir(dir).is_ok_and(|mut d| d.next().is_some()) {
+            return Err(format!(
+                "{}: is not empty; a new project needs an empty folder",
+                dir.display()
+            ));
+        }
+        let root = self
+            .project()
+            .root()
+            .map(Path::to_path_buf)
+            .ok_or("the built-in scene has no files to save: `toonbox init DIR` writes it")?;
+        crate::cli::init(dir, false).map_err(|e| e.to_string())?;
+        let name = (self.scene().objects.first())
+            .and_then(|o| o.mesh.split('#').next())
+            .and_then(|m| Path::new(m).file_stem())
+            .map_or("model".to_string(), |s| s.to_string_lossy().to_string());
+        let folder = format!("{MODELS_DIR}/{name}");
+        let mut scene = self.to_save(camera);
+        let mut copied = BTreeSet::new();
+        let mut written = BTreeSet::new();
+        let mut relocate = |path: &str| -> Result<String, String> {
+            let (file, part) = match gltf::split_part_key(path) {
+                Some((file, part)) => (file, Some(part)),
+                None => (path, None),
+            };
+            let moved = format!("{folder}/{file}");
+            if root.join(file).is_file() {
+                if copied.insert(file.to_string()) {
+                    for rel in model_files(&root.join(file))? {
+                        let from = root.join(file).parent().unwrap_or(&root).join(&rel);
+                        let to = dir.join(&moved).parent().unwrap_or(dir).join(&rel);
+                        let bytes =
+                            std::fs::read(&from).map_err(|e| format!("{}: {e}", from.display()))?;
+                        crate::files::write_atomically(&to, &bytes).map_err(|e| e.to_string())?;
+                    }
+                }
+                return Ok(match part {
+                    Some(part) => gltf::part_key(&moved, part),
+                    None => moved,
+                });
+            }
+            // A mesh with no file of its own (one of an OBJ's material groups): written out as OBJ.
+            let mesh = self
+                .assets()
+                .meshes
+                .get(path)
+                .ok_or_else(|| format!("{path}: neither a file nor a loaded mesh"))?;
+            let file = format!("{folder}/{}.obj", path.replace(['#', '/', '\\', ' '], "_"));
+            if written.insert(file.clone()) {
+                crate::files::write_atomically(
+                    &dir.join(&file),
+                    mesh::to_obj_text(mesh).as_bytes(),
+                )
+                .map_err(|e| e.to_string())?;
+            }
+            Ok(file)
+        };
+        for object in &mut scene.objects {
+            object.mesh = relocate(&object.mesh)?;
+        }
+        for material in scene.materials.values_mut() {
+            if let Albedo::Texture(t) = &material.albedo {
+                material.albedo = Albedo::Texture(relocate(t)?);
+            }
+            if let Some(n) = &material.normal_map {
+                material.normal_map = Some(relocate(n)?);
+            }
+        }
+        let file = dir.join(format!("scenes/{name}.ron"));
+        crate::files::write_atomically(&file, scene.to_ron().as_bytes())
+            .map_err(|e| e.to_string())?;
+        Ok(file)
+    }
+}
+
+fn objects_changed() -> Changes {
+    Changes {
+        objects: true,
+        ..Default::default()
+    }
+}
+
+/// A step the size of an object's scale, for placing a duplicate beside it.
+fn self_size(object: &Object) -> f32 {
+    object.scale.max_element().max(0.1) * 1.5
+}
