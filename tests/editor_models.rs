@@ -139,7 +139,13 @@ fn add_transform_duplicate_and_remove_objects_from_the_panel() {
     press(&mut h, "remove object");
     assert_eq!(h.state().doc.scene().objects.len(), before + 1);
     // F frames the selection: the camera now looks at the selected object.
-    press(&mut h, scene.objects[added].name.as_str());
+    h.get_all_by_label("edit")
+        .nth(added)
+        .expect("the object's edit toggle")
+        .focus();
+    h.run_steps(2);
+    h.key_press(Key::Enter);
+    h.run_steps(4);
     assert_eq!(h.state().selected_object, Some(added));
     h.key_press(Key::F);
     h.run_steps(4);

@@ -478,3 +478,64 @@ fn the_cli_opens_models_by_extension_and_refuses_other_files() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn khr_lights_punctual_and_cameras_become_the_scenes_lights_and_cameras() {
+    let dir = common::temp("gltf", "lights");
+    let text = common::gltf::edited(&sample_text("Box.gltf"), |d| {
+        d["extensionsUsed"] = json!(["KHR_lights_punctual"]);
+        d["extensions"] = json!({ "KHR_lights_punctual": { "lights": [
+            { "type": "directional", "color": [1.0, 0.5, 0.25], "intensity": 3.0 },
+            { "type": "spot", "intensity": 1.5, "range": 10.0,
+              "spot": { "innerConeAngle": 0.2, "outerConeAngle": 0.5 } },
+        ]}});
+        d["cameras"] = json!([{ "name": "closeup", "type": "perspective",
+            "perspective": { "yfov": 0.6, "znear": 0.05, "zfar": 50.0, "aspectRatio": 1.5 } }]);
+        let nodes = d["nodes"].as_array_mut().unwrap();
+        // A sun pointing straight down (−Z turned to −Y), a spot at (0, 3, 0), a camera at z = 5.
+        nodes.push(json!({ "rotation": [-0.70710677, 0.0, 0.0, 0.70710677],
+            "extensions": { "KHR_lights_punctual": { "light": 0 } } }));
+        nodes.push(json!({ "translation": [0.0, 3.0, 0.0],
+            "extensions": { "KHR_lights_punctual": { "light": 1 } } }));
+        nodes.push(json!({ "translation": [0.0, 0.0, 5.0], "camera": 0 }));
+        d["scenes"][0]["nodes"] = json!([0, 2, 3, 4]);
+    });
+    let path = dir.join("lit.gltf");
+    std::fs::write(&path, text).unwrap();
+    let doc = open(&path);
+    let lights = &doc.scene().lights;
+    assert_eq!(lights.directional.len(), 1);
+    assert_eq!(lights.spot.len(), 1);
+    assert!(
+        lights.point.is_empty(),
+        "the model's lights replace the rig's"
+    );
+    let sun = &lights.directional[0];
+    assert!(
+        sun.direction.abs_diff_eq(glam::Vec3::NEG_Y, 1e-5),
+        "{:?}",
+        sun.direction
+    );
+    assert!(
+        (sun.intensity - 1.0).abs() < 1e-6,
+        "the brightest light is scaled to 1"
+    );
+    let spot = &lights.spot[0];
+    assert!(
+        spot.position
+            .abs_diff_eq(glam::Vec3::new(0.0, 3.0, 0.0), 1e-5)
+    );
+    assert!((spot.cone_deg - 0.5f32.to_degrees()).abs() < 1e-3);
+    let cameras = &doc.scene().cameras;
+    assert_eq!(cameras.len(), 2, "the framing camera, then the model's");
+    let closeup = &cameras[1];
+    assert_eq!(closeup.name, "closeup");
+    assert!(
+        closeup
+            .eye
+            .abs_diff_eq(glam::Vec3::new(0.0, 0.0, 5.0), 1e-5)
+    );
+    assert!((closeup.fov_y_deg - 0.6f32.to_degrees()).abs() < 1e-3);
+    assert!(closeup.target.z < closeup.eye.z, "it looks down −Z");
+    let _ = std::fs::remove_dir_all(&dir);
+}

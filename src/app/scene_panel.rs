@@ -303,11 +303,14 @@ fn objects(ui: &mut egui::Ui, scene: &mut Scene, panel: ObjectsPanel<'_>) -> boo
         ui.push_id(("object", i), |ui| {
             ui.horizontal(|ui| {
                 changed |= ui
-                    .checkbox(&mut o.visible, "")
+                    .checkbox(&mut o.visible, o.name.as_str())
                     .on_hover_text("visible")
                     .changed();
                 let selected = *panel.selected == Some(i);
-                if ui.selectable_label(selected, o.name.as_str()).clicked() {
+                let edit = ui.selectable_label(selected, "edit");
+                let edit =
+                    edit.on_hover_text("select: its transform, duplicate, remove; F frames it");
+                if edit.clicked() {
                     *panel.selected = if selected { None } else { Some(i) };
                 }
                 changed |= ui.checkbox(&mut o.cast_shadows, "casts").changed()
