@@ -98,6 +98,9 @@ pub struct ToonApp {
     pub frame_plot: frame_plot::FrameHistory,
     last_frame: Instant,
     frames: u64,
+    /// Opened from a model: frame it once the viewport has its size (the model's framing camera
+    /// was made for a 16:9 frame).
+    frame_on_open: bool,
     exit_after_frames: Option<u64>,
     ctx: egui::Context,
 }
@@ -131,6 +134,7 @@ impl ToonApp {
     /// Builds the editor on eframe's (or the test harness's) wgpu device; a document with a scene
     /// file is watched for live reload.
     pub fn new(cc: &eframe::CreationContext<'_>, mut doc: Document) -> Result<ToonApp, String> {
+        let doc_from_model = doc.scene_file().is_none() && doc.project().root().is_some();
         let rs = cc
             .wgpu_render_state
             .as_ref()
@@ -172,6 +176,7 @@ impl ToonApp {
             frame_plot: frame_plot::FrameHistory::new(Instant::now()),
             last_frame: Instant::now(),
             frames: 0,
+            frame_on_open: doc_from_model,
             exit_after_frames: None,
             ctx: cc.egui_ctx.clone(),
         })
@@ -219,6 +224,7 @@ impl ToonApp {
         self.doc = doc;
         self.orbit = Orbit::from_camera(&camera);
         self.selected_object = None;
+        self.frame_on_open = self.doc.scene_file().is_none();
         self.solo = None;
         self.persisted.opened(path);
         Ok(())
@@ -431,6 +437,9 @@ impl eframe::App for ToonApp {
         egui::CentralPanel::default()
             .frame(egui::Frame::NONE)
             .show(ui, |ui| actions.extend(self.viewport_panel(ui, frame)));
+        if std::mem::take(&mut self.frame_on_open) {
+            actions.push(Action::FrameSelected);
+        }
         self.handle(actions);
         (self.frame_plot).end(Instant::now(), self.renderer.submissions != submitted);
         self.frames += 1;

@@ -88,7 +88,12 @@ impl ToonApp {
         let camera = self.orbit.camera();
         let centre = (lo + hi) * 0.5;
         let radius = ((hi - lo).length() * 0.5).max(1e-3);
-        let distance = radius / (camera.fov_y_deg.to_radians() * 0.5).sin() * 1.1;
+        // The bounding sphere inside the narrower of the two fields of view.
+        let aspect =
+            self.renderer.targets.width as f32 / self.renderer.targets.height.max(1) as f32;
+        let half_y = camera.fov_y_deg.to_radians() * 0.5;
+        let half_x = (half_y.tan() * aspect).atan();
+        let distance = radius / half_y.min(half_x).sin() * 1.1;
         let direction = (camera.eye - camera.target).normalize_or(Vec3::Z);
         let framed = crate::scene::Camera {
             eye: centre + direction * distance,
