@@ -385,6 +385,12 @@ fn warnings_name_what_was_skipped() {
             .push(json!({ "attributes": { "POSITION": 2 }, "mode": 1 }));
         d["extensionsUsed"] = json!(["KHR_texture_transform"]);
         d["skins"] = json!([{ "joints": [1] }]);
+        // A non-uniform scale above a rotation: a shear no object transform holds.
+        d["nodes"][0]["matrix"] = json!([
+            2.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0
+        ]);
+        d["nodes"][1].as_object_mut().unwrap().remove("matrix");
+        d["nodes"][1]["rotation"] = json!([0.0, 0.0, 0.38268343, 0.9238795]);
     });
     let model = load(lines.as_bytes()).expect("loads with warnings");
     let all = model.warnings.join("\n");
@@ -392,6 +398,7 @@ fn warnings_name_what_was_skipped() {
         "meshes[0].primitives[1]: a primitive of Lines is skipped",
         "KHR_texture_transform",
         "bind pose",
+        "nodes[1]: its world transform shears",
     ] {
         assert!(
             all.contains(expected),

@@ -50,25 +50,7 @@ fn glb_bytes(mesh: &MeshData) -> Vec<u8> {
             { "bufferView": 3, "componentType": 5125, "count": mesh.indices.len(), "type": "SCALAR" },
         ],
     });
-    let mut json = json.to_string().into_bytes();
-    while !json.len().is_multiple_of(4) {
-        json.push(b' ');
-    }
-    while !bin.len().is_multiple_of(4) {
-        bin.push(0);
-    }
-    let total = 12 + 8 + json.len() + 8 + bin.len();
-    let mut out = Vec::with_capacity(total);
-    out.extend_from_slice(b"glTF");
-    out.extend_from_slice(&2u32.to_le_bytes());
-    out.extend_from_slice(&(total as u32).to_le_bytes());
-    out.extend_from_slice(&(json.len() as u32).to_le_bytes());
-    out.extend_from_slice(b"JSON");
-    out.extend_from_slice(&json);
-    out.extend_from_slice(&(bin.len() as u32).to_le_bytes());
-    out.extend_from_slice(b"BIN\0");
-    out.extend_from_slice(&bin);
-    out
+    crate::scene::gltf::glb(json.to_string().as_bytes(), Some(&bin))
 }
 
 fn ms(d: Duration) -> f64 {

@@ -109,8 +109,8 @@ pub fn mtoon_ramp(m: &MToon) -> (Ramp, f32) {
     (ramp, feather)
 }
 
-/// A name not yet in `taken`: `name`, else `name 2`, `name 3`, …
-fn unique(name: &str, taken: &mut std::collections::BTreeSet<String>) -> String {
+/// A name not yet in `taken` (then taken): `name`, else `name 2`, `name 3`, …
+pub(super) fn unique(name: &str, taken: &mut std::collections::BTreeSet<String>) -> String {
     let mut candidate = name.to_string();
     let mut n = 2;
     while taken.contains(&candidate) {

@@ -7,6 +7,7 @@ use std::collections::BTreeSet;
 use std::path::{Component, Path, PathBuf};
 
 use super::Document;
+use super::model_scene::unique;
 use super::source::model_object;
 use crate::changes::Changes;
 use crate::scene::model::{ModelFormat, unknown_format};
@@ -14,18 +15,6 @@ use crate::scene::{Albedo, Object, Scene, assets, gltf, mesh};
 
 /// Where added models go in a project.
 pub const MODELS_DIR: &str = "assets/meshes";
-
-/// A name not in `taken` (then taken): `name`, else `name 2`, `name 3`, …
-fn unique(name: &str, taken: &mut BTreeSet<String>) -> String {
-    let mut candidate = name.to_string();
-    let mut n = 2;
-    while taken.contains(&candidate) {
-        candidate = format!("{name} {n}");
-        n += 1;
-    }
-    taken.insert(candidate.clone());
-    candidate
-}
 
 /// `name` relative to the model's folder, refused when it leaves it (absolute, or `..`).
 fn inside(name: &str) -> Result<PathBuf, String> {

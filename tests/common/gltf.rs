@@ -4,32 +4,9 @@
 use base64::Engine;
 use serde_json::Value;
 
-/// A GLB: the 12-byte header, the JSON chunk (padded with spaces) and, if any, the BIN chunk
-/// (padded with zeros).
+/// A GLB of `json` and `bin` (the library's writer).
 pub fn glb(json: &[u8], bin: Option<&[u8]>) -> Vec<u8> {
-    let pad = |bytes: &[u8], with: u8| {
-        let mut v = bytes.to_vec();
-        while !v.len().is_multiple_of(4) {
-            v.push(with);
-        }
-        v
-    };
-    let json = pad(json, b' ');
-    let bin = bin.map(|b| pad(b, 0));
-    let total = 12 + 8 + json.len() + bin.as_ref().map_or(0, |b| 8 + b.len());
-    let mut out = Vec::with_capacity(total);
-    out.extend_from_slice(b"glTF");
-    out.extend_from_slice(&2u32.to_le_bytes());
-    out.extend_from_slice(&(total as u32).to_le_bytes());
-    out.extend_from_slice(&(json.len() as u32).to_le_bytes());
-    out.extend_from_slice(b"JSON");
-    out.extend_from_slice(&json);
-    if let Some(bin) = bin {
-        out.extend_from_slice(&(bin.len() as u32).to_le_bytes());
-        out.extend_from_slice(b"BIN\0");
-        out.extend_from_slice(&bin);
-    }
-    out
+    toonbox::scene::gltf::glb(json, bin)
 }
 
 /// The same model as a GLB: buffer 0's data URI moves into the binary chunk.

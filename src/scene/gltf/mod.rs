@@ -24,6 +24,7 @@ use glam::{Mat4, Quat, Vec3};
 use super::assets::Image;
 use super::mesh::MeshData;
 pub use mtoon::{MToon, OutlineMode};
+pub use resources::glb;
 
 /// A glTF problem: the JSON path of the offending part (empty for the whole file) and what was
 /// expected.
@@ -388,6 +389,13 @@ fn place_nodes(document: &gltf::Document, model: &mut GltfModel) -> Result<(), G
             .map(str::to_string)
             .unwrap_or_else(|| format!("node {}", node.index()));
         if let Some(mesh) = node.mesh() {
+            if has_shear(world) {
+                model.warnings.push(format!(
+                    "{path}: its world transform shears (a non-uniform scale under a rotation), which \
+                     an object's position, rotation and scale cannot hold: the part is placed \
+                     approximately"
+                ));
+            }
             for primitive in mesh.primitives() {
                 let key = format!("meshes[{}].primitives[{}]", mesh.index(), primitive.index());
                 if !model.meshes.contains_key(&key) {
@@ -423,6 +431,14 @@ fn place_nodes(document: &gltf::Document, model: &mut GltfModel) -> Result<(), G
         }
     }
     Ok(())
+}
+
+/// Whether `world` is not a translation × rotation × scale (what a scene object can hold).
+fn has_shear(world: Mat4) -> bool {
+    let (scale, rotation, translation) = world.to_scale_rotation_translation();
+    let again = Mat4::from_scale_rotation_translation(scale, rotation, translation);
+    let size = scale.abs().max_element().max(1e-6);
+    (0..3).any(|c| (world.col(c) - again.col(c)).truncate().length() > 1e-3 * size)
 }
 
 fn place_camera(camera: &gltf::Camera, name: &str, world: Mat4, path: &str, model: &mut GltfModel) {

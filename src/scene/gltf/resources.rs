@@ -57,9 +57,6 @@ fn check_glb(bytes: &[u8]) -> Result<(), GltfError> {
         if index == 0 && kind != CHUNK_JSON {
             return Err(bad("the first chunk must be the JSON chunk".into()));
         }
-        if index == 1 && kind != CHUNK_BIN {
-            // Unknown chunks after the JSON one are allowed; glTF readers skip them.
-        }
         at = end;
         index += 1;
     }
@@ -67,6 +64,32 @@ fn check_glb(bytes: &[u8]) -> Result<(), GltfError> {
         return Err(bad("the file has no JSON chunk".into()));
     }
     Ok(())
+}
+
+/// A GLB file: the 12-byte header, the JSON chunk (padded with spaces) and, if given, the BIN
+/// chunk (padded with zeros). What `toonbox bench --load` and the tests write.
+pub fn glb(json: &[u8], bin: Option<&[u8]>) -> Vec<u8> {
+    let pad = |bytes: &[u8], with: u8| {
+        let mut v = bytes.to_vec();
+        v.resize(bytes.len().next_multiple_of(4), with);
+        v
+    };
+    let json = pad(json, b' ');
+    let bin = bin.map(|b| pad(b, 0));
+    let total = 12 + 8 + json.len() + bin.as_ref().map_or(0, |b| 8 + b.len());
+    let mut out = Vec::with_capacity(total);
+    out.extend_from_slice(GLB_MAGIC);
+    out.extend_from_slice(&2u32.to_le_bytes());
+    out.extend_from_slice(&(total as u32).to_le_bytes());
+    out.extend_from_slice(&(json.len() as u32).to_le_bytes());
+    out.extend_from_slice(&CHUNK_JSON.to_le_bytes());
+    out.extend_from_slice(&json);
+    if let Some(bin) = bin {
+        out.extend_from_slice(&(bin.len() as u32).to_le_bytes());
+        out.extend_from_slice(&CHUNK_BIN.to_le_bytes());
+        out.extend_from_slice(&bin);
+    }
+    out
 }
 
 /// Parses and validates the document (JSON or GLB).
