@@ -49,7 +49,7 @@ struct EditorArgs {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Render a scene (or one OBJ) to a PNG file.
+    /// Render a scene (or one model) to a PNG file.
     Render {
         /// Scene file, or a model (.obj, .gltf, .glb, .vrm) as with --mesh (default: the built-in
         /// islands scene).

@@ -131,7 +131,7 @@ pub fn scene_diagnostic(e: &SceneError, text: &str) -> Diagnostic {
 }
 
 impl Document {
-    /// Opens what `source` names: a scene file (in its project), one OBJ, or the built-in scene.
+    /// Opens what `source` names: a scene file (in its project), one model (OBJ, glTF, GLB, VRM), or the built-in scene.
     pub fn open(source: &SceneSource) -> Result<Document, OpenError> {
         source::open(source)
     }

@@ -1,4 +1,4 @@
-//! Where a document's scene comes from: a scene file, the built-in islands, or one OBJ shown alone
+//! Where a document's scene comes from: a scene file, the built-in islands, or one model shown alone
 //! (`--mesh`: framed, with a default light rig).
 
 use std::path::{Path, PathBuf};
@@ -20,7 +20,8 @@ use crate::scene::{
 pub struct SceneSource {
     /// A scene file; none = the built-in islands.
     pub scene: Option<PathBuf>,
-    /// Render this OBJ alone, framed, with the default light rig (overrides `scene`).
+    /// Render this model (OBJ, glTF, GLB, VRM) alone, framed, with the default light rig
+    /// (overrides `scene`).
     pub mesh: Option<PathBuf>,
     /// Let the scene read files outside its project folder.
     pub allow_outside: bool,
