@@ -161,6 +161,54 @@ proptest! {
     }
 
     #[test]
+    fn the_gltf_loader_takes_any_json_value_anywhere_in_the_document(
+        picks in prop::collection::vec(any::<Index>(), 1..4),
+        replacement in 0usize..9,
+        number in any::<i64>(),
+    ) {
+        // Structure-aware: walk to a random node of the Box sample's JSON (through objects and
+        // arrays) and put another value of another kind there.
+        let mut doc: serde_json::Value = serde_json::from_str(&gltf_box().0).expect("JSON");
+        let depth = 1 + (number.unsigned_abs() % 5) as usize;
+        for pick in &picks {
+            let mut pointer = String::new();
+            let mut at = &doc;
+            for _ in 0..depth {
+                let (segment, next) = match at {
+                    serde_json::Value::Object(m) if !m.is_empty() => {
+                        let key = m.keys().nth(pick.index(m.len())).cloned().unwrap_or_default();
+                        (key.replace('~', "~0").replace('/', "~1"), &m[&key])
+                    }
+                    serde_json::Value::Array(a) if !a.is_empty() => {
+                        let i = pick.index(a.len());
+                        (i.to_string(), &a[i])
+                    }
+                    _ => break,
+                };
+                pointer.push('/');
+                pointer.push_str(&segment);
+                at = next;
+            }
+            let Some(slot) = doc.pointer_mut(&pointer) else { continue };
+            *slot = match replacement {
+                0 => serde_json::json!(number),
+                1 => serde_json::json!(-1),
+                2 => serde_json::json!(u64::MAX),
+                3 => serde_json::json!(1e300),
+                4 => serde_json::json!("x"),
+                5 => serde_json::json!([]),
+                6 => serde_json::json!({}),
+                7 => serde_json::Value::Null,
+                _ => serde_json::json!([number, number, number]),
+            };
+        }
+        let text = serde_json::to_vec(&doc).expect("JSON");
+        bounded("gltf::load (values)", || load_gltf(&text))?;
+        let glb = common::gltf::to_glb_if_possible(&doc);
+        bounded("gltf::load (values, GLB)", || load_gltf(&glb))?;
+    }
+
+    #[test]
     fn the_gltf_loader_takes_arbitrary_numbers_in_the_json(
         field in 0usize..8,
         value in prop_oneof![any::<i64>().prop_map(|v| v.to_string()), Just("-1".to_string()), Just("1e30".to_string()), Just("null".to_string())],

@@ -34,3 +34,25 @@ pub fn edited(text: &str, edit: impl FnOnce(&mut Value)) -> String {
     edit(&mut doc);
     serde_json::to_string_pretty(&doc).expect("JSON")
 }
+
+/// `doc` as a GLB: its buffer 0's data URI, if it still has one, as the binary chunk; else the JSON
+/// alone.
+pub fn to_glb_if_possible(doc: &Value) -> Vec<u8> {
+    let mut doc = doc.clone();
+    let bin = (doc.pointer("/buffers/0/uri").and_then(Value::as_str))
+        .and_then(|uri| uri.split_once(','))
+        .and_then(|(_, payload)| {
+            base64::engine::general_purpose::STANDARD
+                .decode(payload)
+                .ok()
+        });
+    if bin.is_some()
+        && let Some(buffer) = doc.pointer_mut("/buffers/0").and_then(Value::as_object_mut)
+    {
+        buffer.remove("uri");
+    }
+    glb(
+        &serde_json::to_vec(&doc).unwrap_or_default(),
+        bin.as_deref(),
+    )
+}
