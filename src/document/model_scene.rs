@@ -10,6 +10,7 @@ use glam::{EulerRot, Vec3};
 
 use super::source::{framing_camera, model_object, model_rig};
 use crate::color::linear_to_srgb;
+use crate::diagnostic::{Diagnostic, Severity};
 use crate::scene::assets::SceneAssets;
 use crate::scene::gltf::{self, GltfModel, MToon, ModelLight, OutlineMode};
 use crate::scene::lines::{Outline, OutlineSpace};
@@ -121,6 +122,55 @@ pub(super) fn unique(name: &str, taken: &mut std::collections::BTreeSet<String>)
     candidate
 }
 
+/// What a model adds to a scene: its materials (with their MToon ramps) and one object per placed
+/// primitive.
+pub(super) struct ModelParts {
+    pub ramps: BTreeMap<String, Ramp>,
+    pub materials: BTreeMap<String, Material>,
+    pub objects: Vec<Object>,
+}
+
+/// The materials, ramps and objects of model `file` (project-relative). Material names are unique
+/// and never `model` (the rig's default material, which primitives without one use); `base` is
+/// the material the glTF ones start from.
+pub(super) fn model_parts(file: &str, model: &GltfModel, base: &Material) -> ModelParts {
+    let mut parts = ModelParts {
+        ramps: BTreeMap::new(),
+        materials: BTreeMap::new(),
+        objects: Vec::new(),
+    };
+    let mut names = std::collections::BTreeSet::from(["model".to_string()]);
+    let mut material_keys = Vec::new();
+    for m in &model.materials {
+        let key = unique(&m.name, &mut names);
+        let ramp_name = format!("{key} (MToon)");
+        let (material, ramp) = material_for(file, m, base, &ramp_name);
+        if let Some(ramp) = ramp {
+            parts.ramps.insert(ramp_name, ramp);
+        }
+        parts.materials.insert(key.clone(), material);
+        material_keys.push(key);
+    }
+    let mut object_names = std::collections::BTreeSet::new();
+    for instance in &model.instances {
+        let (scale, rotation, position) = instance.world.to_scale_rotation_translation();
+        let (y, x, z) = rotation.to_euler(EulerRot::YXZ);
+        let material = (instance.material)
+            .and_then(|i| material_keys.get(i).cloned())
+            .unwrap_or_else(|| "model".to_string());
+        parts.objects.push(Object {
+            name: unique(&instance.name, &mut object_names),
+            mesh: gltf::part_key(file, &instance.mesh),
+            material,
+            position,
+            rotation_deg: Vec3::new(x.to_degrees(), y.to_degrees(), z.to_degrees()),
+            scale,
+            ..model_object()
+        });
+    }
+    parts
+}
+
 /// The scene for model `file` (project-relative) and the assets already read from it (so nothing
 /// is read twice).
 pub(super) fn scene_for_model(file: &str, model: &GltfModel) -> (Scene, SceneAssets) {
@@ -133,51 +183,20 @@ pub(super) fn scene_for_model(file: &str, model: &GltfModel) -> (Scene, SceneAss
             );
         }
     }
-    let (min, max) = points.iter().fold(
-        (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)),
-        |(lo, hi), p| (lo.min(*p), hi.max(*p)),
-    );
-    let (min, max) = if points.is_empty() {
-        (Vec3::splat(-1.0), Vec3::ONE)
-    } else {
-        (min, max)
+    let (min, max) = match points.is_empty() {
+        true => (Vec3::splat(-1.0), Vec3::ONE),
+        false => points.iter().fold(
+            (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)),
+            |(lo, hi), p| (lo.min(*p), hi.max(*p)),
+        ),
     };
     let camera = framing_camera(&points, 16.0 / 9.0);
     // glTF's default material is white.
     let mut scene = model_rig(&camera, min, max, [1.0; 3]);
-    let base = scene.materials["model"].clone();
-
-    let mut names = std::collections::BTreeSet::from(["model".to_string()]);
-    let mut material_keys = Vec::new();
-    for (i, m) in model.materials.iter().enumerate() {
-        let key = unique(&m.name, &mut names);
-        let ramp_name = format!("{key} (MToon)");
-        let (material, ramp) = material_for(file, m, &base, &ramp_name);
-        if let Some(ramp) = ramp {
-            scene.ramps.insert(ramp_name, ramp);
-        }
-        scene.materials.insert(key.clone(), material);
-        material_keys.push(key);
-        let _ = i;
-    }
-
-    let mut object_names = std::collections::BTreeSet::new();
-    for instance in &model.instances {
-        let (scale, rotation, position) = instance.world.to_scale_rotation_translation();
-        let (y, x, z) = rotation.to_euler(EulerRot::YXZ);
-        let material = (instance.material)
-            .and_then(|i| material_keys.get(i).cloned())
-            .unwrap_or_else(|| "model".to_string());
-        scene.objects.push(Object {
-            name: unique(&instance.name, &mut object_names),
-            mesh: gltf::part_key(file, &instance.mesh),
-            material,
-            position,
-            rotation_deg: Vec3::new(x.to_degrees(), y.to_degrees(), z.to_degrees()),
-            scale,
-            ..model_object()
-        });
-    }
+    let parts = model_parts(file, model, &scene.materials["model"]);
+    scene.ramps.extend(parts.ramps);
+    scene.materials.extend(parts.materials);
+    scene.objects = parts.objects;
 
     if !model.lights.is_empty() {
         add_model_lights(&mut scene, &model.lights);
@@ -198,29 +217,28 @@ pub(super) fn scene_for_model(file: &str, model: &GltfModel) -> (Scene, SceneAss
         });
     }
 
+    // Each placed mesh once (a mesh two nodes place is one entry), with tangents where its
+    // material's normal map needs them.
+    let mut meshes = BTreeMap::new();
+    for instance in &model.instances {
+        let key = gltf::part_key(file, &instance.mesh);
+        if meshes.contains_key(&key) {
+            continue;
+        }
+        let normal_mapped = (instance.material)
+            .and_then(|i| model.materials.get(i))
+            .is_some_and(|m| m.normal_texture.is_some());
+        if let Some(mesh) = model.mesh_for(&instance.mesh, normal_mapped) {
+            meshes.insert(key, mesh);
+        }
+    }
     let assets = SceneAssets {
-        // Each placed mesh once, with tangents where its material's normal map needs them.
-        meshes: (model.instances.iter())
-            .filter_map(|instance| {
-                let normal_mapped = (instance.material)
-                    .and_then(|i| model.materials.get(i))
-                    .is_some_and(|m| m.normal_texture.is_some());
-                let mesh = model.mesh_for(&instance.mesh, normal_mapped)?;
-                Some((gltf::part_key(file, &instance.mesh), mesh))
-            })
-            .collect(),
+        meshes,
         images: (model.images.iter())
             .map(|(k, i)| (gltf::part_key(file, k), i.clone()))
-            .collect::<BTreeMap<_, _>>(),
+            .collect(),
         warnings: (model.warnings.iter())
-            .map(|w| {
-                crate::diagnostic::Diagnostic::file(
-                    file,
-                    crate::diagnostic::Severity::Warning,
-                    w.clone(),
-                    vec![],
-                )
-            })
+            .map(|w| Diagnostic::file(file, Severity::Warning, w.clone(), vec![]))
             .collect(),
         ..Default::default()
     };

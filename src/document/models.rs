@@ -7,11 +7,11 @@ use std::collections::BTreeSet;
 use std::path::{Component, Path, PathBuf};
 
 use super::Document;
-use super::model_scene::unique;
-use super::source::model_object;
+use super::model_scene::{ModelParts, model_parts as model_parts_of, unique};
+use super::source::{model_look, model_object};
 use crate::changes::Changes;
 use crate::scene::model::{ModelFormat, unknown_format};
-use crate::scene::{Albedo, Object, Scene, assets, gltf, mesh};
+use crate::scene::{Albedo, Object, assets, gltf, mesh};
 
 /// Where added models go in a project.
 pub const MODELS_DIR: &str = "assets/meshes";
@@ -30,54 +30,60 @@ fn inside(name: &str) -> Result<PathBuf, String> {
     Ok(path.to_path_buf())
 }
 
-/// The files model `path` names beside itself (buffers, images, MTL libraries, textures), as
-/// paths relative to its folder.
-fn model_files(path: &Path) -> Result<Vec<PathBuf>, String> {
+/// The file `path` and, for a model, the files it names beside itself (buffers, images, MTL
+/// libraries, textures): each as its path relative to `path`'s folder and its bytes, read once
+/// through the folder's path guard. A name that leaves the folder is refused.
+fn model_files(path: &Path) -> Result<Vec<(PathBuf, Vec<u8>)>, String> {
     let dir = path.parent().unwrap_or(Path::new("."));
     let project = crate::project::Project::at(dir);
     let name = path
         .file_name()
         .map(|n| n.to_string_lossy().to_string())
         .ok_or_else(|| format!("{}: not a file", path.display()))?;
-    let format = ModelFormat::of(path).ok_or_else(|| unknown_format(path))?;
-    let named = std::cell::RefCell::new(Vec::new());
-    match format {
-        ModelFormat::Gltf | ModelFormat::Vrm => {
-            let bytes = project
-                .read(&name)
-                .map_err(|e| format!("{name}: {}", e.reason()))?;
-            let read_beside = |file: &str| {
-                named.borrow_mut().push(file.to_string());
-                project.read(file).map_err(|e| e.to_string())
-            };
-            gltf::load(&bytes, &read_beside).map_err(|e| format!("{name}: {e}"))?;
+    let read = |file: &str| {
+        project
+            .read(file)
+            .map_err(|e| format!("{file}: {}", e.reason()))
+    };
+    let bytes = read(&name)?;
+    let named: Vec<String> = match ModelFormat::of(path) {
+        Some(ModelFormat::Gltf | ModelFormat::Vrm) => {
+            gltf::referenced_files(&bytes).map_err(|e| format!("{name}: {e}"))?
         }
-        ModelFormat::Obj => {
+        Some(ModelFormat::Obj) => {
             let loaded = assets::load_mesh(&project, &name).map_err(|d| d.message)?;
-            let text =
-                String::from_utf8_lossy(&project.read(&name).unwrap_or_default()).to_string();
-            for line in text.lines() {
-                if let Some(lib) = line.trim().strip_prefix("mtllib ") {
-                    named.borrow_mut().push(lib.trim().to_string());
-                }
-            }
-            for m in &loaded.materials {
-                named.borrow_mut().extend(m.diffuse_texture.clone());
-            }
+            let text = String::from_utf8_lossy(&bytes);
+            let libraries = (text.lines())
+                .filter_map(|line| line.trim().strip_prefix("mtllib "))
+                .map(|lib| lib.trim().to_string());
+            let textures = (loaded.materials.iter()).filter_map(|m| m.diffuse_texture.clone());
+            libraries.chain(textures).collect()
         }
-    }
-    let mut out = vec![PathBuf::from(&name)];
-    for file in named.into_inner() {
+        // Not a model (a texture): the file alone.
+        None => Vec::new(),
+    };
+    let mut out = vec![(PathBuf::from(&name), bytes)];
+    for file in named {
         let rel = inside(&file)?;
-        if dir.join(&rel).is_file() && !out.contains(&rel) {
-            out.push(rel);
+        if out.iter().any(|(p, _)| *p == rel) || !dir.join(&rel).is_file() {
+            continue;
         }
+        let bytes = read(&file)?;
+        out.push((rel, bytes));
     }
     Ok(out)
 }
 
+/// Writes `files` (relative paths and bytes) under `to`, atomically file by file.
+fn write_files(files: &[(PathBuf, Vec<u8>)], to: &Path) -> Result<(), String> {
+    for (rel, bytes) in files {
+        crate::files::write_atomically(&to.join(rel), bytes).map_err(|e| e.to_string())?;
+    }
+    Ok(())
+}
+
 /// Copies model `path` and its files into a new folder under `root/MODELS_DIR` (named after the
-/// model; `-2`, `-3`… when taken), atomically file by file; returns the model's project path.
+/// model; `-2`, `-3`… when taken); returns the model's project path.
 fn copy_model(path: &Path, root: &Path) -> Result<String, String> {
     let files = model_files(path)?;
     let stem = path
@@ -91,46 +97,40 @@ fn copy_model(path: &Path, root: &Path) -> Result<String, String> {
         folder = format!("{stem}-{n}");
         n += 1;
     }
-    let src_dir = path.parent().unwrap_or(Path::new("."));
-    for rel in &files {
-        let bytes = std::fs::read(src_dir.join(rel))
-            .map_err(|e| format!("{}: {e}", src_dir.join(rel).display()))?;
-        crate::files::write_atomically(&base.join(&folder).join(rel), &bytes)
-            .map_err(|e| e.to_string())?;
-    }
-    let name = files[0].to_string_lossy();
+    write_files(&files, &base.join(&folder))?;
+    let name = files[0].0.to_string_lossy();
     Ok(format!("{MODELS_DIR}/{folder}/{name}"))
 }
 
 /// The objects, materials and ramps that model `rel` (project-relative, already in the project)
 /// adds to a scene.
-fn model_parts(doc: &Document, rel: &str) -> Result<Scene, String> {
+fn model_parts(doc: &Document, rel: &str) -> Result<ModelParts, String> {
     let project = doc.project();
     match ModelFormat::of(Path::new(rel)) {
         Some(ModelFormat::Gltf | ModelFormat::Vrm) => {
             let model =
                 assets::load_model(project, rel).map_err(|d| format!("{rel}: {}", d.message))?;
-            Ok(super::model_scene::scene_for_model(rel, &model).0)
+            // glTF's default material is white.
+            let (_, materials) = model_look([1.0; 3]);
+            Ok(model_parts_of(rel, &model, &materials["model"]))
         }
         Some(ModelFormat::Obj) => {
             let loaded =
                 assets::load_mesh(project, rel).map_err(|d| format!("{rel}: {}", d.message))?;
-            let points: Vec<glam::Vec3> = (loaded.mesh.vertices.iter())
-                .map(|v| glam::Vec3::from(v.position))
-                .collect();
-            let camera = super::framing_camera(&points, 16.0 / 9.0);
-            let albedo = loaded.diffuse.unwrap_or([0.95, 0.62, 0.35]);
-            let mut scene =
-                super::source::model_rig(&camera, loaded.mesh.min, loaded.mesh.max, albedo);
+            let (ramps, materials) = model_look(loaded.diffuse.unwrap_or([0.95, 0.62, 0.35]));
             let stem = Path::new(rel)
                 .file_stem()
                 .map_or("model".into(), |s| s.to_string_lossy().to_string());
-            scene.objects.push(Object {
+            let objects = vec![Object {
                 name: stem,
                 mesh: rel.to_string(),
                 ..model_object()
-            });
-            Ok(scene)
+            }];
+            Ok(ModelParts {
+                ramps,
+                materials,
+                objects,
+            })
         }
         None => Err(unknown_format(Path::new(rel))),
     }
@@ -270,16 +270,17 @@ impl Document {
                 None => (path, None),
             };
             let moved = format!("{folder}/{file}");
-            if root.join(file).is_file() {
-                if copied.insert(file.to_string()) {
-                    for rel in model_files(&root.join(file))? {
-                        let from = root.join(file).parent().unwrap_or(&root).join(&rel);
-                        let to = dir.join(&moved).parent().unwrap_or(dir).join(&rel);
-                        let bytes =
-                            std::fs::read(&from).map_err(|e| format!("{}: {e}", from.display()))?;
-                        crate::files::write_atomically(&to, &bytes).map_err(|e| e.to_string())?;
-                    }
-                }
+            if root.join(inside(file)?).is_file() {
+                // The file, and for a model the files it names, each copied once.
+                let from = root.join(file);
+                let to = dir.join(&moved);
+                let (from_dir, to_dir) =
+                    (from.parent().unwrap_or(&root), to.parent().unwrap_or(dir));
+                let files: Vec<_> = model_files(&from)?
+                    .into_iter()
+                    .filter(|(rel, _)| copied.insert(from_dir.join(rel)))
+                    .collect();
+                write_files(&files, to_dir)?;
                 return Ok(match part {
                     Some(part) => gltf::part_key(&moved, part),
                     None => moved,

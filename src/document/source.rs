@@ -350,6 +350,7 @@ pub(super) fn model_object() -> Object {
 /// bounds `min..max`, the toon and highlight ramps, one `model` material of `albedo` (sRGB), no
 /// sky, the built-in post chain.
 pub(super) fn model_rig(camera: &Camera, min: Vec3, max: Vec3, albedo: [f32; 3]) -> Scene {
+    let (ramps, materials) = model_look(albedo);
     let size = (max - min).length().max(1e-3);
     let centre = (min + max) * 0.5;
     Scene {
@@ -387,37 +388,50 @@ pub(super) fn model_rig(camera: &Camera, min: Vec3, max: Vec3, albedo: [f32; 3])
             }],
             attenuation_ramp: None,
         },
-        ramps: [
-            ("toon".to_string(), Ramp::bands(&[0.15, 0.55, 1.0])),
-            ("highlight".to_string(), Ramp::bands(&[0.0, 0.0, 1.0])),
-        ]
-        .into(),
-        materials: [(
-            "model".to_string(),
-            Material {
-                albedo: Albedo::Color(albedo),
-                normal_map: None,
-                normal_mapping: false,
-                ka: 1.0,
-                kd: 1.0,
-                ks: 0.4,
-                shininess: 24.0,
-                ramp: "toon".into(),
-                specular_ramp: Some("highlight".into()),
-                shading_shift: 0.0,
-                specular_shift: 0.0,
-                feather: 0.0,
-                rim: None,
-                outline: None,
-                line: None,
-                hatching: None,
-            },
-        )]
-        .into(),
+        ramps,
+        materials,
         objects: Vec::new(),
         sky: None,
         // The full final look, outlines included (`--view lit` is the bare shading).
         post: Scene::builtin().post,
         silhouettes: Default::default(),
     }
+}
+
+/// The look a model gets: the `toon` and `highlight` ramps and one `model` material of `albedo`
+/// (sRGB).
+pub(super) fn model_look(
+    albedo: [f32; 3],
+) -> (
+    std::collections::BTreeMap<String, Ramp>,
+    std::collections::BTreeMap<String, Material>,
+) {
+    let ramps = [
+        ("toon".to_string(), Ramp::bands(&[0.15, 0.55, 1.0])),
+        ("highlight".to_string(), Ramp::bands(&[0.0, 0.0, 1.0])),
+    ]
+    .into();
+    let materials = [(
+        "model".to_string(),
+        Material {
+            albedo: Albedo::Color(albedo),
+            normal_map: None,
+            normal_mapping: false,
+            ka: 1.0,
+            kd: 1.0,
+            ks: 0.4,
+            shininess: 24.0,
+            ramp: "toon".into(),
+            specular_ramp: Some("highlight".into()),
+            shading_shift: 0.0,
+            specular_shift: 0.0,
+            feather: 0.0,
+            rim: None,
+            outline: None,
+            line: None,
+            hatching: None,
+        },
+    )]
+    .into();
+    (ramps, materials)
 }

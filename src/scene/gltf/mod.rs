@@ -176,6 +176,27 @@ const SUPPORTED_EXTENSIONS: [&str; 4] = [
     "VRMC_materials_mtoon",
 ];
 
+/// The files beside the model that a glTF, GLB or VRM file's `bytes` name (buffers' and images'
+/// URIs that are not `data:`), percent-decoded, without reading them.
+pub fn referenced_files(bytes: &[u8]) -> Result<Vec<String>, GltfError> {
+    let gltf = resources::parse(bytes)?;
+    let buffers = gltf.document.buffers().filter_map(|b| match b.source() {
+        gltf::buffer::Source::Uri(uri) => Some((format!("buffers[{}].uri", b.index()), uri)),
+        gltf::buffer::Source::Bin => None,
+    });
+    let images = gltf.document.images().filter_map(|i| match i.source() {
+        gltf::image::Source::Uri { uri, .. } => Some((format!("images[{}].uri", i.index()), uri)),
+        gltf::image::Source::View { .. } => None,
+    });
+    let mut files = Vec::new();
+    for (path, uri) in buffers.chain(images) {
+        if let Some(file) = resources::beside(uri).map_err(|e| GltfError::at(path, e))? {
+            files.push(file);
+        }
+    }
+    Ok(files)
+}
+
 /// Reads a glTF, GLB or VRM file's `bytes`; `read_beside` reads a file its URIs name (relative to
 /// the model's folder, already percent-decoded).
 pub fn load(
@@ -282,7 +303,7 @@ fn material_of(
     let path = format!("materials[{index}]");
     let pbr = material.pbr_metallic_roughness();
     let base_color = pbr.base_color_factor();
-    let mut texture_of = |info_index: usize, tex_coord: u32, what: &str| -> Option<String> {
+    let mut texture_of = |info_index: usize, tex_coord: u32, what: &str| -> String {
         if tex_coord != 0 {
             model.warnings.push(format!(
                 "{path}.{what}: uses TEXCOORD_{tex_coord}; toonbox reads TEXCOORD_0"
@@ -299,9 +320,9 @@ fn material_of(
                 });
             model.images.insert(key.clone(), image);
         }
-        Some(key)
+        key
     };
-    let base_texture = pbr.base_color_texture().and_then(|info| {
+    let base_texture = pbr.base_color_texture().map(|info| {
         let source = info.texture().source().index();
         texture_of(
             source,
@@ -309,7 +330,7 @@ fn material_of(
             "pbrMetallicRoughness.baseColorTexture",
         )
     });
-    let normal_texture = material.normal_texture().and_then(|info| {
+    let normal_texture = material.normal_texture().map(|info| {
         let source = info.texture().source().index();
         texture_of(source, info.tex_coord(), "normalTexture")
     });

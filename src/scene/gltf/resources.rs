@@ -199,6 +199,14 @@ fn file_of(uri: &str) -> Result<String, String> {
     String::from_utf8(out).map_err(|_| format!("`{uri}` is not UTF-8 once decoded"))
 }
 
+/// The file a URI names beside the model, or none for a `data:` URI.
+pub(super) fn beside(uri: &str) -> Result<Option<String>, String> {
+    if uri.starts_with("data:") {
+        return Ok(None);
+    }
+    file_of(uri).map(Some)
+}
+
 /// Every buffer's bytes, each at least as long as its `byteLength`.
 pub(super) fn buffers(
     document: &gltf::Document,
