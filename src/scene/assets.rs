@@ -369,8 +369,12 @@ pub fn load_with(scene: &Scene, project: &Project, mut assets: SceneAssets) -> S
         }
         let loaded = match gltf::split_part_key(&object.mesh) {
             Some((file, part)) => {
-                let normal_mapped = (scene.materials.get(&object.material))
-                    .is_some_and(|m| m.normal_map.is_some() && m.normal_mapping);
+                // Tangents when any object placing this mesh has a normal map, switched on or
+                // not: the editor switches it live without reloading the mesh.
+                let normal_mapped = (scene.objects.iter())
+                    .filter(|other| other.mesh == object.mesh)
+                    .filter_map(|other| scene.materials.get(&other.material))
+                    .any(|m| m.normal_map.is_some());
                 models
                     .get(project, file, &mut assets.warnings)
                     .and_then(|model| {
