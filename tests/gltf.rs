@@ -204,40 +204,50 @@ fn a_normal_texture_changes_the_shading() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// A scene that places one glTF mesh twice, the first time with a plain material and the second
-/// with a normal map that is switched off (as a user leaves it before switching it on in the
-/// editor, which does not reload meshes): the mesh is loaded with tangents all the same.
+/// A scene that places one mesh (a glTF part, an OBJ) twice, the first time with a plain material
+/// and the second with a normal map that is switched off (as a user leaves it before switching it
+/// on in the editor, which does not reload meshes): the mesh is loaded with tangents all the same,
+/// and without them when no material has a normal map (they cost seconds on large meshes).
 #[test]
 fn a_mesh_has_tangents_when_any_object_placing_it_has_a_normal_map() {
     use toonbox::project::Project;
     use toonbox::scene::{Scene, assets};
     let dir = common::temp("gltf", "shared-mesh");
     std::fs::copy(sample("BoxTextured.gltf"), dir.join("box.gltf")).unwrap();
-    let key = "box.gltf#meshes[0].primitives[0]";
-    let mut scene = Scene::builtin();
-    let mut plain = scene.materials.values().next().unwrap().clone();
-    plain.normal_map = None;
-    plain.normal_mapping = false;
-    let bumpy = toonbox::scene::Material {
-        normal_map: Some("box.gltf#images[0]".into()),
-        ..plain.clone()
-    };
-    scene.materials.insert("plain".into(), plain);
-    scene.materials.insert("bumpy".into(), bumpy);
-    let object = scene.objects[0].clone();
-    scene.objects = ["plain", "bumpy"]
-        .map(|material| toonbox::scene::Object {
-            mesh: key.into(),
-            material: material.into(),
-            ..object.clone()
-        })
-        .to_vec();
-    let loaded = assets::load(&scene, &Project::at(&dir));
-    assert!(loaded.meshes[key].has_tangents, "{:?}", loaded.warnings);
-    // With no normal map anywhere, none are made (they cost seconds on large meshes).
-    scene.materials.get_mut("bumpy").unwrap().normal_map = None;
-    let loaded = assets::load(&scene, &Project::at(&dir));
-    assert!(!loaded.meshes[key].has_tangents);
+    std::fs::copy(
+        common::root().join("tests/models/spot.obj"),
+        dir.join("spot.obj"),
+    )
+    .unwrap();
+    for key in ["box.gltf#meshes[0].primitives[0]", "spot.obj"] {
+        let mut scene = Scene::builtin();
+        let mut plain = scene.materials.values().next().unwrap().clone();
+        plain.normal_map = None;
+        plain.normal_mapping = false;
+        let bumpy = toonbox::scene::Material {
+            normal_map: Some("box.gltf#images[0]".into()),
+            ..plain.clone()
+        };
+        scene.materials.insert("plain".into(), plain);
+        scene.materials.insert("bumpy".into(), bumpy);
+        let object = scene.objects[0].clone();
+        scene.objects = ["plain", "bumpy"]
+            .map(|material| toonbox::scene::Object {
+                mesh: key.into(),
+                material: material.into(),
+                ..object.clone()
+            })
+            .to_vec();
+        let loaded = assets::load(&scene, &Project::at(&dir));
+        assert!(
+            loaded.meshes[key].has_tangents,
+            "{key}: {:?}",
+            loaded.warnings
+        );
+        scene.materials.get_mut("bumpy").unwrap().normal_map = None;
+        let loaded = assets::load(&scene, &Project::at(&dir));
+        assert!(!loaded.meshes[key].has_tangents, "{key}");
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }
 

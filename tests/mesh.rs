@@ -191,6 +191,7 @@ fn computed_normals_split_at_creases_and_smooth_below_the_threshold() {
         "c.obj",
         MeshOptions {
             crease_angle_deg: 100.0,
+            ..Default::default()
         },
         |_| Err(String::new()),
     )
@@ -216,6 +217,7 @@ fn normals_are_angle_weighted() {
     let whole = format!("{base}f 1 2 3\nf 1 4 6\n");
     let options = MeshOptions {
         crease_angle_deg: 120.0,
+        ..Default::default()
     };
     let normal_at_origin = |text: &str| {
         let mesh = load_obj(text, "w.obj", options, |_| Err(String::new()))

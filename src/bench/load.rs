@@ -1,8 +1,8 @@
 //! `toonbox bench --load`: loading a ~1M-triangle model as GLB beside the same mesh as OBJ (a UV
 //! sphere with positions, normals and UVs, no tangents), each read from disk through the project
-//! as `--mesh` reads it. The OBJ loader always makes MikkTSpace tangents; the glTF loader makes
-//! them only for meshes a normal map needs them for, so the GLB is timed both ways. Goals: GLB ≤
-//! 1.5× OBJ and under 1 s.
+//! as `--mesh` reads it. Both loaders make MikkTSpace tangents only for meshes a normal map needs
+//! them for, so each file is timed both ways, and like is compared with like. Goals: GLB ≤ 1.5×
+//! OBJ and under 1 s.
 
 use std::fmt::Write;
 use std::time::{Duration, Instant};
@@ -73,18 +73,28 @@ pub fn run_load(runs: usize) -> Result<String, CliError> {
     let size = |name: &str| std::fs::metadata(dir.join(name)).map_or(0, |m| m.len()) as f64 / 1e6;
     let (obj_mb, glb_mb) = (size("sphere.obj"), size("sphere.glb"));
     let project = Project::at(&dir);
-    let (mut obj, mut glb, mut glb_tangents) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut obj, mut glb) = (Vec::new(), Vec::new());
+    let (mut obj_tangents, mut glb_tangents) = (Vec::new(), Vec::new());
     for _ in 0..runs {
         let t = Instant::now();
-        let loaded = assets::load_mesh(&project, "sphere.obj").map_err(|d| user(d.message))?;
+        let loaded =
+            assets::load_mesh(&project, "sphere.obj", false).map_err(|d| user(d.message))?;
         obj.push(t.elapsed());
         let obj_triangles = loaded.mesh.indices.len() / 3;
+        drop(loaded);
+        let t = Instant::now();
+        let loaded =
+            assets::load_mesh(&project, "sphere.obj", true).map_err(|d| user(d.message))?;
+        obj_tangents.push(t.elapsed());
+        if !loaded.mesh.has_tangents {
+            return Err(user("the OBJ's mesh got no tangents".into()));
+        }
         drop(loaded);
         let t = Instant::now();
         let model = assets::load_model(&project, "sphere.glb").map_err(|d| user(d.message))?;
         glb.push(t.elapsed());
         let glb_triangles: usize = model.meshes.values().map(|m| m.indices.len() / 3).sum();
-        // As a normal-mapped material uses it: with MikkTSpace tangents, as OBJ always makes them.
+        // As a normal-mapped material uses it: with MikkTSpace tangents.
         let t = Instant::now();
         let model = assets::load_model(&project, "sphere.glb").map_err(|d| user(d.message))?;
         let with_tangents = model.mesh_for("meshes[0].primitives[0]", true);
@@ -108,8 +118,10 @@ pub fn run_load(runs: usize) -> Result<String, CliError> {
     };
     let (obj50, obj95) = stats(obj);
     let (glb50, glb95) = stats(glb);
+    let (obj_tan50, obj_tan95) = stats(obj_tangents);
     let (tan50, tan95) = stats(glb_tangents);
     let ratio = glb50 / obj50.max(1e-9);
+    let ratio_tangents = tan50 / obj_tan50.max(1e-9);
     let mut out = String::new();
     let _ = writeln!(
         out,
@@ -127,13 +139,18 @@ pub fn run_load(runs: usize) -> Result<String, CliError> {
     );
     let _ = writeln!(
         out,
+        "| sphere.obj, MikkTSpace tangents made (a normal-mapped material) | {obj_mb:.1} | {obj_tan50:.1} | {obj_tan95:.1} |"
+    );
+    let _ = writeln!(
+        out,
         "| sphere.glb, MikkTSpace tangents made (a normal-mapped material) | {glb_mb:.1} | {tan50:.1} | {tan95:.1} |"
     );
     let verdict = |ok: bool| if ok { "met" } else { "MISSED" };
     let _ = writeln!(
         out,
-        "  GLB load <= 1.5x OBJ: {ratio:.2}x, {}",
-        verdict(ratio <= 1.5)
+        "  GLB load <= 1.5x OBJ: {ratio:.2}x, {} (with tangents made: {ratio_tangents:.2}x, {})",
+        verdict(ratio <= 1.5),
+        verdict(ratio_tangents <= 1.5)
     );
     let _ = writeln!(
         out,

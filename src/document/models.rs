@@ -51,7 +51,7 @@ fn model_files(path: &Path) -> Result<Vec<(PathBuf, Vec<u8>)>, String> {
             gltf::referenced_files(&bytes).map_err(|e| format!("{name}: {e}"))?
         }
         Some(ModelFormat::Obj) => {
-            let loaded = assets::load_mesh(&project, &name).map_err(|d| d.message)?;
+            let loaded = assets::load_mesh(&project, &name, false).map_err(|d| d.message)?;
             let text = String::from_utf8_lossy(&bytes);
             let libraries = (text.lines())
                 .filter_map(|line| line.trim().strip_prefix("mtllib "))
@@ -115,8 +115,8 @@ fn model_parts(doc: &Document, rel: &str) -> Result<ModelParts, String> {
             Ok(model_parts_of(rel, &model, &materials["model"]))
         }
         Some(ModelFormat::Obj) => {
-            let loaded =
-                assets::load_mesh(project, rel).map_err(|d| format!("{rel}: {}", d.message))?;
+            let loaded = assets::load_mesh(project, rel, false)
+                .map_err(|d| format!("{rel}: {}", d.message))?;
             let (ramps, materials) = model_look(loaded.diffuse.unwrap_or([0.95, 0.62, 0.35]));
             let stem = Path::new(rel)
                 .file_stem()

@@ -196,7 +196,8 @@ fn open_mesh(mesh: &Path) -> Result<Document, OpenError> {
         |d: crate::diagnostic::Diagnostic| OpenError::Mesh(d.location() + ": " + &d.message);
     match format {
         ModelFormat::Obj => {
-            let loaded = assets::load_mesh(&project, &name).map_err(failed)?;
+            // The scene made for it has no normal maps (an MTL's are not read).
+            let loaded = assets::load_mesh(&project, &name, false).map_err(failed)?;
             Ok(Document::for_mesh(project, name, loaded))
         }
         ModelFormat::Gltf | ModelFormat::Vrm => {

@@ -260,8 +260,9 @@ pub fn unit_cube() -> MeshData {
     .unwrap_or_default()
 }
 
-/// Loads one OBJ through the project (MTL libraries resolve beside it, inside the project).
-pub fn load_mesh(project: &Project, path: &str) -> Result<LoadedObj, Diagnostic> {
+/// Loads one OBJ through the project (MTL libraries resolve beside it, inside the project), with
+/// MikkTSpace tangents when `tangents` (a normal map will use the mesh).
+pub fn load_mesh(project: &Project, path: &str, tangents: bool) -> Result<LoadedObj, Diagnostic> {
     let bytes = project
         .read(path)
         .map_err(|e| Diagnostic::file(path, Severity::Error, e.reason(), vec![]))?;
@@ -270,7 +271,11 @@ pub fn load_mesh(project: &Project, path: &str) -> Result<LoadedObj, Diagnostic>
         .parent()
         .map(|p| p.to_string_lossy().to_string())
         .unwrap_or_default();
-    mesh::load_obj(&text, path, MeshOptions::default(), |mtl| {
+    let options = MeshOptions {
+        tangents,
+        ..Default::default()
+    };
+    mesh::load_obj(&text, path, options, |mtl| {
         let joined = if dir.is_empty() {
             mtl.to_string()
         } else {
@@ -367,27 +372,25 @@ pub fn load_with(scene: &Scene, project: &Project, mut assets: SceneAssets) -> S
         if assets.meshes.contains_key(&object.mesh) {
             continue;
         }
+        // Tangents when any object placing this mesh has a normal map, switched on or not: the
+        // editor switches it live without reloading the mesh.
+        let normal_mapped = (scene.objects.iter())
+            .filter(|other| other.mesh == object.mesh)
+            .filter_map(|other| scene.materials.get(&other.material))
+            .any(|m| m.normal_map.is_some());
         let loaded = match gltf::split_part_key(&object.mesh) {
-            Some((file, part)) => {
-                // Tangents when any object placing this mesh has a normal map, switched on or
-                // not: the editor switches it live without reloading the mesh.
-                let normal_mapped = (scene.objects.iter())
-                    .filter(|other| other.mesh == object.mesh)
-                    .filter_map(|other| scene.materials.get(&other.material))
-                    .any(|m| m.normal_map.is_some());
-                models
-                    .get(project, file, &mut assets.warnings)
-                    .and_then(|model| {
-                        model
-                            .mesh_for(part, normal_mapped)
-                            .ok_or_else(|| no_part(file, part))
-                    })
-                    .map(|mesh| LoadedObj {
-                        mesh,
-                        ..Default::default()
-                    })
-            }
-            None => load_mesh(project, &object.mesh),
+            Some((file, part)) => models
+                .get(project, file, &mut assets.warnings)
+                .and_then(|model| {
+                    model
+                        .mesh_for(part, normal_mapped)
+                        .ok_or_else(|| no_part(file, part))
+                })
+                .map(|mesh| LoadedObj {
+                    mesh,
+                    ..Default::default()
+                }),
+            None => load_mesh(project, &object.mesh, normal_mapped),
         };
         let mesh = match loaded {
             Ok(loaded) => {

@@ -4,8 +4,9 @@
 //! rejects what tobj would silently accept or report without a position: NaN/inf coordinates and
 //! out-of-range face indices, each named with its line. After it: degenerate triangles are dropped;
 //! if the file has no normals, angle-weighted smooth normals are computed and split where the faces
-//! around a vertex differ by more than the crease angle; if it has UVs, MikkTSpace tangents
-//! (bevy_mikktspace) are generated, otherwise normal mapping is off for the mesh, with a note.
+//! around a vertex differ by more than the crease angle; if it has UVs and tangents are asked for
+//! (a normal map will use them), MikkTSpace tangents (bevy_mikktspace) are generated, otherwise
+//! normal mapping is off for the mesh (with a note when a normal map wanted it).
 //! Finally identical corners are welded into an indexed vertex buffer.
 
 use std::collections::HashMap;
@@ -119,12 +120,16 @@ pub enum MeshError {
 pub struct MeshOptions {
     /// Faces meeting at more than this angle get split normals (when normals are computed).
     pub crease_angle_deg: f32,
+    /// Make MikkTSpace tangents (when the file has UVs): a normal map needs them, and on a million
+    /// triangles they cost seconds, so loaders ask only when a material has one.
+    pub tangents: bool,
 }
 
 impl Default for MeshOptions {
     fn default() -> Self {
         MeshOptions {
             crease_angle_deg: 50.0,
+            tangents: true,
         }
     }
 }
@@ -245,16 +250,17 @@ pub fn load_obj(
             tangent: [1.0, 0.0, 0.0, 1.0],
         })
         .collect();
-    if has_uvs {
+    let has_tangents = has_uvs && options.tangents;
+    if has_tangents {
         super::tangents::generate(&mut flat);
-    } else {
+    } else if options.tangents {
         loaded.warnings.push(format!("{path}: no texture coordinates, so no tangent space: normal mapping is off for this mesh"));
     }
     let count = loaded.materials.len();
     loaded.triangle_materials = (triangles.iter())
         .map(|t| t[0].material.filter(|&m| m < count))
         .collect();
-    loaded.mesh = weld(flat, &colors, has_uvs);
+    loaded.mesh = weld(flat, &colors, has_tangents);
     Ok(loaded)
 }
 
