@@ -3,13 +3,15 @@
 //! sparse indices and values likewise. The `gltf` crate's validation checks references, not byte
 //! ranges; after this, its readers cannot run out of data.
 
+use std::borrow::Cow;
+
 use super::{GltfError, MAX_ACCESSOR_COUNT};
 
 /// Whether `offset + stride * (count - 1) + element` bytes fit in `view` of `buffers`.
 fn check_range(
     path: &str,
     view: &gltf::buffer::View,
-    buffers: &[Vec<u8>],
+    buffers: &[Cow<[u8]>],
     offset: usize,
     count: usize,
     element: usize,
@@ -57,7 +59,7 @@ fn check_range(
 }
 
 /// Checks every accessor of the document against `buffers`.
-pub(super) fn accessors(document: &gltf::Document, buffers: &[Vec<u8>]) -> Result<(), GltfError> {
+pub(super) fn accessors(document: &gltf::Document, buffers: &[Cow<[u8]>]) -> Result<(), GltfError> {
     for accessor in document.accessors() {
         let path = format!("accessors[{}]", accessor.index());
         let count = accessor.count();

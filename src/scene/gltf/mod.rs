@@ -161,6 +161,11 @@ pub fn part_key(file: &str, json_path: &str) -> String {
     format!("{file}#{json_path}")
 }
 
+/// A primitive's part key within its model: `meshes[i].primitives[j]`.
+fn primitive_key(mesh: &gltf::Mesh, primitive: &gltf::Primitive) -> String {
+    format!("meshes[{}].primitives[{}]", mesh.index(), primitive.index())
+}
+
 /// The model file and the part of a part key, when `name` is one (`x.glb#meshes[0]...`).
 pub fn split_part_key(name: &str) -> Option<(&str, &str)> {
     let (file, part) = name.split_once('#')?;
@@ -253,7 +258,7 @@ pub fn load(
     let mut triangles = 0usize;
     for mesh in document.meshes() {
         for primitive in mesh.primitives() {
-            let key = format!("meshes[{}].primitives[{}]", mesh.index(), primitive.index());
+            let key = primitive_key(&mesh, &primitive);
             match primitive::read(&primitive, &key, &buffers)? {
                 primitive::Read::Mesh(data, tangents_wanted, notes) => {
                     if tangents_wanted {
@@ -295,7 +300,7 @@ fn material_of(
     document: &gltf::Document,
     material: &gltf::Material,
     vrm0: &BTreeMap<usize, MToon>,
-    buffers: &[Vec<u8>],
+    buffers: &[std::borrow::Cow<[u8]>],
     read_beside: &dyn Fn(&str) -> Result<Vec<u8>, String>,
     model: &mut GltfModel,
 ) -> ModelMaterial {
@@ -418,7 +423,7 @@ fn place_nodes(document: &gltf::Document, model: &mut GltfModel) -> Result<(), G
                 ));
             }
             for primitive in mesh.primitives() {
-                let key = format!("meshes[{}].primitives[{}]", mesh.index(), primitive.index());
+                let key = primitive_key(&mesh, &primitive);
                 if !model.meshes.contains_key(&key) {
                     continue;
                 }

@@ -160,36 +160,34 @@ pub(super) fn vrm0_materials(document: &gltf::Document) -> BTreeMap<usize, MToon
         if index >= names.len() {
             continue;
         }
-        let floats = p.get("floatProperties").cloned().unwrap_or(Value::Null);
-        let vectors = p.get("vectorProperties").cloned().unwrap_or(Value::Null);
+        let floats = p.get("floatProperties").unwrap_or(&Value::Null);
+        let vectors = p.get("vectorProperties").unwrap_or(&Value::Null);
         let mut m = MToon::default();
-        if let Some(c) = color3(&vectors, "_ShadeColor") {
+        if let Some(c) = color3(vectors, "_ShadeColor") {
             m.shade = linear(c);
         }
-        m.shading_shift = number(&floats, "_ShadeShift")
+        m.shading_shift = number(floats, "_ShadeShift")
             .unwrap_or(0.0)
             .clamp(-1.0, 1.0);
-        m.shading_toony = number(&floats, "_ShadeToony")
-            .unwrap_or(0.9)
-            .clamp(0.0, 1.0);
-        if let Some(c) = color3(&vectors, "_RimColor") {
+        m.shading_toony = number(floats, "_ShadeToony").unwrap_or(0.9).clamp(0.0, 1.0);
+        if let Some(c) = color3(vectors, "_RimColor") {
             m.rim_color = linear(c);
         }
-        m.rim_fresnel_power = number(&floats, "_RimFresnelPower")
+        m.rim_fresnel_power = number(floats, "_RimFresnelPower")
             .unwrap_or(1.0)
             .clamp(0.0, 100.0);
-        m.rim_lift = number(&floats, "_RimLift").unwrap_or(0.0).clamp(-1.0, 1.0);
+        m.rim_lift = number(floats, "_RimLift").unwrap_or(0.0).clamp(-1.0, 1.0);
         // _OutlineWidth is in centimetres (world) or percent of the screen (screen).
-        let width = number(&floats, "_OutlineWidth")
+        let width = number(floats, "_OutlineWidth")
             .unwrap_or(0.0)
             .clamp(0.0, 100.0)
             * 0.01;
-        m.outline = match number(&floats, "_OutlineWidthMode").map(|f| f.round() as i32) {
+        m.outline = match number(floats, "_OutlineWidthMode").map(|f| f.round() as i32) {
             Some(1) if width > 0.0 => OutlineMode::World(width),
             Some(2) if width > 0.0 => OutlineMode::Screen(width),
             _ => OutlineMode::None,
         };
-        if let Some(c) = color3(&vectors, "_OutlineColor") {
+        if let Some(c) = color3(vectors, "_OutlineColor") {
             m.outline_color = linear(c);
         }
         let textures = p.get("textureProperties");
@@ -199,7 +197,7 @@ pub(super) fn vrm0_materials(document: &gltf::Document) -> BTreeMap<usize, MToon
         let scrolls = ["_UvAnimScrollX", "_UvAnimScrollY", "_UvAnimRotation"];
         if scrolls
             .iter()
-            .any(|k| number(&floats, k).is_some_and(|s| s != 0.0))
+            .any(|k| number(floats, k).is_some_and(|s| s != 0.0))
         {
             m.ignored.push("UV animation");
         }

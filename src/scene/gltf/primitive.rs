@@ -55,7 +55,7 @@ fn check_type(
 pub(super) fn read(
     primitive: &gltf::Primitive,
     key: &str,
-    buffers: &[Vec<u8>],
+    buffers: &[std::borrow::Cow<[u8]>],
 ) -> Result<Read, GltfError> {
     let mode = primitive.mode();
     if matches!(
@@ -125,7 +125,7 @@ pub(super) fn read(
         )?;
     }
 
-    let reader = primitive.reader(|b| buffers.get(b.index()).map(Vec::as_slice));
+    let reader = primitive.reader(|b| buffers.get(b.index()).map(|b| &**b));
     let missing = |what: &str| GltfError::at(format!("{key}.attributes"), format!("no {what}"));
     let positions: Vec<[f32; 3]> = reader
         .read_positions()

@@ -2,6 +2,8 @@
 //! `gltf` crate sees them), each buffer (the GLB's binary chunk, a `data:` URI or a file beside the
 //! model) and each image (a buffer view, a `data:` URI or a file).
 
+use std::borrow::Cow;
+
 use base64::Engine;
 
 use super::GltfError;
@@ -92,17 +94,33 @@ pub fn glb(json: &[u8], bin: Option<&[u8]>) -> Vec<u8> {
     out
 }
 
-/// Parses and validates the document (JSON or GLB).
-pub(super) fn parse(bytes: &[u8]) -> Result<gltf::Gltf, GltfError> {
-    let json = if bytes.starts_with(GLB_MAGIC) {
-        check_glb(bytes)?;
-        let length = u32_at(bytes, 12).unwrap_or(0) as usize;
-        bytes.get(20..20 + length).unwrap_or_default()
-    } else {
-        bytes
+/// A parsed, validated document and the GLB's binary chunk (borrowed from the file's bytes).
+pub(super) struct Parsed<'a> {
+    pub document: gltf::Document,
+    pub blob: Option<Cow<'a, [u8]>>,
+}
+
+/// Parses and validates the document (JSON or GLB): the JSON is deserialized once, its POSITION
+/// references checked, then validated by the `gltf` crate.
+pub(super) fn parse(bytes: &[u8]) -> Result<Parsed<'_>, GltfError> {
+    let deserialize = |json: &[u8]| -> Result<gltf::json::Root, GltfError> {
+        serde_json::from_slice(json).map_err(|e| gltf_error(gltf::Error::Deserialize(e)))
     };
-    check_position_references(json)?;
-    gltf::Gltf::from_slice(bytes).map_err(|e| match e {
+    let (root, blob) = if bytes.starts_with(GLB_MAGIC) {
+        check_glb(bytes)?;
+        let glb = gltf::Glb::from_slice(bytes).map_err(gltf_error)?;
+        (deserialize(&glb.json)?, glb.bin)
+    } else {
+        (deserialize(bytes)?, None)
+    };
+    check_position_references(&root)?;
+    let document = gltf::Document::from_json(root).map_err(gltf_error)?;
+    Ok(Parsed { document, blob })
+}
+
+/// The `gltf` crate's error as toonbox's: validation problems by their JSON path.
+fn gltf_error(e: gltf::Error) -> GltfError {
+    match e {
         gltf::Error::Validation(problems) => {
             let (path, what) = problems
                 .first()
@@ -124,16 +142,13 @@ pub(super) fn parse(bytes: &[u8]) -> Result<gltf::Gltf, GltfError> {
         ),
         gltf::Error::Binary(binary) => GltfError::at("GLB", binary.to_string()),
         other => GltfError::at("", other.to_string()),
-    })
+    }
 }
 
 /// gltf-json 1.4's validation indexes the accessors by each primitive's POSITION before it checks
 /// that the index exists (a panic on a dangling one): those references are checked here first.
-fn check_position_references(json: &[u8]) -> Result<(), GltfError> {
+fn check_position_references(root: &gltf::json::Root) -> Result<(), GltfError> {
     use gltf::json::validation::Checked;
-    let Ok(root) = serde_json::from_slice::<gltf::json::Root>(json) else {
-        return Ok(()); // not a document: the parse that follows says why
-    };
     for (m, mesh) in root.meshes.iter().enumerate() {
         for (p, primitive) in mesh.primitives.iter().enumerate() {
             let position = primitive
@@ -207,29 +222,30 @@ pub(super) fn beside(uri: &str) -> Result<Option<String>, String> {
     file_of(uri).map(Some)
 }
 
-/// Every buffer's bytes, each at least as long as its `byteLength`.
-pub(super) fn buffers(
+/// Every buffer's bytes, each at least as long as its `byteLength` (the GLB's binary chunk borrowed,
+/// not copied).
+pub(super) fn buffers<'a>(
     document: &gltf::Document,
-    blob: Option<&[u8]>,
+    blob: Option<&'a [u8]>,
     read_beside: &dyn Fn(&str) -> Result<Vec<u8>, String>,
-) -> Result<Vec<Vec<u8>>, GltfError> {
+) -> Result<Vec<Cow<'a, [u8]>>, GltfError> {
     let mut out = Vec::new();
     for buffer in document.buffers() {
         let path = format!("buffers[{}]", buffer.index());
         let data = match buffer.source() {
-            gltf::buffer::Source::Bin => blob.map(<[u8]>::to_vec).ok_or_else(|| {
+            gltf::buffer::Source::Bin => Cow::Borrowed(blob.ok_or_else(|| {
                 GltfError::at(
                     &path,
                     "refers to the GLB's binary chunk, which the file lacks",
                 )
-            })?,
-            gltf::buffer::Source::Uri(uri) => match data_uri(uri) {
+            })?),
+            gltf::buffer::Source::Uri(uri) => Cow::Owned(match data_uri(uri) {
                 Some(decoded) => decoded.map_err(|e| GltfError::at(format!("{path}.uri"), e))?,
                 None => {
                     let file = file_of(uri).map_err(|e| GltfError::at(format!("{path}.uri"), e))?;
                     read_beside(&file).map_err(|e| GltfError::at(format!("{path}.uri"), e))?
                 }
-            },
+            }),
         };
         if data.len() < buffer.length() {
             return Err(GltfError::at(
@@ -249,7 +265,7 @@ pub(super) fn buffers(
 /// Image `index`, decoded.
 pub(super) fn image(
     document: &gltf::Document,
-    buffers: &[Vec<u8>],
+    buffers: &[Cow<[u8]>],
     read_beside: &dyn Fn(&str) -> Result<Vec<u8>, String>,
     index: usize,
 ) -> Result<Image, GltfError> {
