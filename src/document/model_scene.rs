@@ -10,8 +10,6 @@ use glam::{EulerRot, Vec3};
 
 use super::source::{framing_camera, model_object, model_rig};
 use crate::color::linear_to_srgb;
-use crate::diagnostic::{Diagnostic, Severity};
-use crate::scene::assets::SceneAssets;
 use crate::scene::gltf::{self, GltfModel, MToon, ModelLight, OutlineMode};
 use crate::scene::lines::{Outline, OutlineSpace};
 use crate::scene::ramp::{Ramp, RampMode, Stop};
@@ -171,9 +169,9 @@ pub(super) fn model_parts(file: &str, model: &GltfModel, base: &Material) -> Mod
     parts
 }
 
-/// The scene for model `file` (project-relative) and the assets already read from it (so nothing
-/// is read twice).
-pub(super) fn scene_for_model(file: &str, model: &GltfModel) -> (Scene, SceneAssets) {
+/// The scene for model `file` (project-relative); `assets::load_with_model` takes its parts from
+/// the model already read.
+pub(super) fn scene_for_model(file: &str, model: &GltfModel) -> Scene {
     let mut points = Vec::new();
     for instance in &model.instances {
         if let Some(mesh) = model.meshes.get(&instance.mesh) {
@@ -217,32 +215,7 @@ pub(super) fn scene_for_model(file: &str, model: &GltfModel) -> (Scene, SceneAss
         });
     }
 
-    // Each placed mesh once (a mesh two nodes place is one entry), with tangents where its
-    // material's normal map needs them.
-    let mut meshes = BTreeMap::new();
-    for instance in &model.instances {
-        let key = gltf::part_key(file, &instance.mesh);
-        if meshes.contains_key(&key) {
-            continue;
-        }
-        let normal_mapped = (instance.material)
-            .and_then(|i| model.materials.get(i))
-            .is_some_and(|m| m.normal_texture.is_some());
-        if let Some(mesh) = model.mesh_for(&instance.mesh, normal_mapped) {
-            meshes.insert(key, mesh);
-        }
-    }
-    let assets = SceneAssets {
-        meshes,
-        images: (model.images.iter())
-            .map(|(k, i)| (gltf::part_key(file, k), i.clone()))
-            .collect(),
-        warnings: (model.warnings.iter())
-            .map(|w| Diagnostic::file(file, Severity::Warning, w.clone(), vec![]))
-            .collect(),
-        ..Default::default()
-    };
-    (scene, assets)
+    scene
 }
 
 /// The model's `KHR_lights_punctual` lights in place of the rig's (the rig's ambient stays). Their

@@ -202,8 +202,8 @@ fn open_mesh(mesh: &Path) -> Result<Document, OpenError> {
         }
         ModelFormat::Gltf | ModelFormat::Vrm => {
             let model = assets::load_model(&project, &name).map_err(failed)?;
-            let (scene, preloaded) = super::model_scene::scene_for_model(&name, &model);
-            let assets = assets::load_with(&scene, &project, preloaded);
+            let scene = super::model_scene::scene_for_model(&name, &model);
+            let assets = assets::load_with_model(&scene, &project, &name, model);
             Ok(Document::new(scene, project, assets))
         }
     }

@@ -329,17 +329,24 @@ impl Models {
         file: &str,
         warnings: &mut Vec<Diagnostic>,
     ) -> Result<std::rc::Rc<GltfModel>, Diagnostic> {
-        self.0
-            .entry(file.to_string())
-            .or_insert_with(|| {
-                let model = load_model(project, file)?;
-                warnings.extend(
-                    (model.warnings.iter())
-                        .map(|w| Diagnostic::file(file, Severity::Warning, w.clone(), vec![])),
-                );
-                Ok(std::rc::Rc::new(model))
-            })
-            .clone()
+        if !self.0.contains_key(file) {
+            match load_model(project, file) {
+                Ok(model) => self.insert(file, model, warnings),
+                Err(why) => {
+                    self.0.insert(file.to_string(), Err(why));
+                }
+            }
+        }
+        self.0[file].clone()
+    }
+
+    /// Model `file`, already read; its warnings go into `warnings`.
+    fn insert(&mut self, file: &str, model: GltfModel, warnings: &mut Vec<Diagnostic>) {
+        warnings.extend(
+            (model.warnings.iter())
+                .map(|w| Diagnostic::file(file, Severity::Warning, w.clone(), vec![])),
+        );
+        self.0.insert(file.to_string(), Ok(std::rc::Rc::new(model)));
     }
 }
 
@@ -366,8 +373,30 @@ pub fn load(scene: &Scene, project: &Project) -> SceneAssets {
 }
 
 /// Like `load`, starting from assets already loaded (e.g. a mesh read to frame its camera).
-pub fn load_with(scene: &Scene, project: &Project, mut assets: SceneAssets) -> SceneAssets {
+pub fn load_with(scene: &Scene, project: &Project, assets: SceneAssets) -> SceneAssets {
+    load_from(scene, project, assets, Models::default())
+}
+
+/// Like `load`, with the glTF model `file` already read (a scene made from it): its parts are
+/// taken from `model`, not read again.
+pub fn load_with_model(
+    scene: &Scene,
+    project: &Project,
+    file: &str,
+    model: GltfModel,
+) -> SceneAssets {
+    let mut assets = SceneAssets::default();
     let mut models = Models::default();
+    models.insert(file, model, &mut assets.warnings);
+    load_from(scene, project, assets, models)
+}
+
+fn load_from(
+    scene: &Scene,
+    project: &Project,
+    mut assets: SceneAssets,
+    mut models: Models,
+) -> SceneAssets {
     for object in &scene.objects {
         if assets.meshes.contains_key(&object.mesh) {
             continue;
