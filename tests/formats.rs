@@ -159,6 +159,40 @@ fn spot_with_mtl(dir: &Path) -> PathBuf {
     dir.join("spot.obj")
 }
 
+/// Adding an OBJ to a project copies its MTL library and the library's texture beside it; a model
+/// that does not load is refused before anything is copied.
+#[test]
+fn adding_an_obj_copies_its_mtl_and_texture_and_a_broken_one_nothing() {
+    let dir = common::temp("formats", "add-obj");
+    let source = dir.join("source");
+    std::fs::create_dir_all(&source).unwrap();
+    let obj = spot_with_mtl(&source);
+    let root = dir.join("project");
+    toonbox::cli::init(&root, true).unwrap();
+    let mut doc = Document::open(&toonbox::document::SceneSource {
+        scene: Some(root.join("scenes/islands.ron")),
+        ..Default::default()
+    })
+    .unwrap();
+    let added = doc.add_model(&obj).expect("the OBJ is added");
+    assert_eq!(added.len(), 1, "{added:?}");
+    for file in ["spot.obj", "spot.mtl", "skin.jpg"] {
+        let copied = root.join("assets/meshes/spot").join(file);
+        assert!(copied.is_file(), "{} was not copied", copied.display());
+    }
+    let broken = source.join("broken.obj");
+    std::fs::write(&broken, "mtllib spot.mtl\nv 0 0 0\n").unwrap();
+    assert!(
+        doc.add_model(&broken).is_err(),
+        "an OBJ without faces was added"
+    );
+    assert!(
+        !root.join("assets/meshes/broken").exists(),
+        "a model that does not load was copied"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[test]
 fn an_mtl_gives_each_material_group_its_kd_colour_or_map_kd_texture() {
     let dir = common::temp("formats", "mtl");

@@ -30,16 +30,22 @@ fn inside(name: &str) -> Result<PathBuf, String> {
     Ok(path.to_path_buf())
 }
 
+/// The folder of file `path` as a project (its path guard) and the file's name in it.
+fn folder_of(path: &Path) -> Result<(crate::project::Project, String), String> {
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().to_string())
+        .ok_or_else(|| format!("{}: not a file", path.display()))?;
+    Ok((crate::project::Project::at(dir), name))
+}
+
 /// The file `path` and, for a model, the files it names beside itself (buffers, images, MTL
 /// libraries, textures): each as its path relative to `path`'s folder and its bytes, read once
 /// through the folder's path guard. A name that leaves the folder is refused.
 fn model_files(path: &Path) -> Result<Vec<(PathBuf, Vec<u8>)>, String> {
     let dir = path.parent().unwrap_or(Path::new("."));
-    let project = crate::project::Project::at(dir);
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().to_string())
-        .ok_or_else(|| format!("{}: not a file", path.display()))?;
+    let (project, name) = folder_of(path)?;
     let read = |file: &str| {
         project
             .read(file)
@@ -51,7 +57,7 @@ fn model_files(path: &Path) -> Result<Vec<(PathBuf, Vec<u8>)>, String> {
             gltf::referenced_files(&bytes).map_err(|e| format!("{name}: {e}"))?
         }
         Some(ModelFormat::Obj) => {
-            let loaded = assets::load_mesh(&project, &name, false).map_err(|d| d.message)?;
+            let loaded = assets::load_obj_materials(&project, &name).map_err(|d| d.message)?;
             let text = String::from_utf8_lossy(&bytes);
             let libraries = (text.lines())
                 .filter_map(|line| line.trim().strip_prefix("mtllib "))
@@ -82,10 +88,9 @@ fn write_files(files: &[(PathBuf, Vec<u8>)], to: &Path) -> Result<(), String> {
     Ok(())
 }
 
-/// Copies model `path` and its files into a new folder under `root/MODELS_DIR` (named after the
-/// model; `-2`, `-3`… when taken); returns the model's project path.
-fn copy_model(path: &Path, root: &Path) -> Result<String, String> {
-    let files = model_files(path)?;
+/// A new folder under `root/MODELS_DIR` for model `path` (named after the model; `-2`, `-3`… when
+/// taken), as a project path.
+fn new_model_folder(path: &Path, root: &Path) -> String {
     let stem = path
         .file_stem()
         .map(|s| s.to_string_lossy().replace(['/', '\\', '#'], "_"))
@@ -97,26 +102,25 @@ fn copy_model(path: &Path, root: &Path) -> Result<String, String> {
         folder = format!("{stem}-{n}");
         n += 1;
     }
-    write_files(&files, &base.join(&folder))?;
-    let name = files[0].0.to_string_lossy();
-    Ok(format!("{MODELS_DIR}/{folder}/{name}"))
+    format!("{MODELS_DIR}/{folder}")
 }
 
-/// The objects, materials and ramps that model `rel` (project-relative, already in the project)
-/// adds to a scene.
-fn model_parts(doc: &Document, rel: &str) -> Result<ModelParts, String> {
-    let project = doc.project();
-    match ModelFormat::of(Path::new(rel)) {
+/// The objects, materials and ramps that model `path` adds to a scene, read where it is (so a
+/// model that does not load is refused before anything is copied), naming its parts by `rel`, the
+/// project path it will have.
+fn model_parts(path: &Path, rel: &str) -> Result<ModelParts, String> {
+    let (project, name) = folder_of(path)?;
+    match ModelFormat::of(path) {
         Some(ModelFormat::Gltf | ModelFormat::Vrm) => {
-            let model =
-                assets::load_model(project, rel).map_err(|d| format!("{rel}: {}", d.message))?;
+            let model = assets::load_model(&project, &name)
+                .map_err(|d| format!("{}: {}", path.display(), d.message))?;
             // glTF's default material is white.
             let (_, materials) = model_look([1.0; 3]);
             Ok(model_parts_of(rel, &model, &materials["model"]))
         }
         Some(ModelFormat::Obj) => {
-            let loaded = assets::load_mesh(project, rel, false)
-                .map_err(|d| format!("{rel}: {}", d.message))?;
+            let loaded = assets::load_mesh(&project, &name, false)
+                .map_err(|d| format!("{}: {}", path.display(), d.message))?;
             let (ramps, materials) = model_look(loaded.diffuse.unwrap_or([0.95, 0.62, 0.35]));
             let stem = Path::new(rel)
                 .file_stem()
@@ -132,7 +136,7 @@ fn model_parts(doc: &Document, rel: &str) -> Result<ModelParts, String> {
                 objects,
             })
         }
-        None => Err(unknown_format(Path::new(rel))),
+        None => Err(unknown_format(path)),
     }
 }
 
@@ -153,8 +157,11 @@ impl Document {
                 return Err("models are added to a project's scene: open or save one first".into());
             }
         };
-        let rel = copy_model(path, &root)?;
-        let parts = model_parts(self, &rel)?;
+        let folder = new_model_folder(path, &root);
+        let (_, name) = folder_of(path)?;
+        let rel = format!("{folder}/{name}");
+        let parts = model_parts(path, &rel)?;
+        write_files(&model_files(path)?, &root.join(&folder))?;
         let mut added = Vec::new();
         self.edit(
             Changes {

@@ -263,6 +263,29 @@ pub fn unit_cube() -> MeshData {
 /// Loads one OBJ through the project (MTL libraries resolve beside it, inside the project), with
 /// MikkTSpace tangents when `tangents` (a normal map will use the mesh).
 pub fn load_mesh(project: &Project, path: &str, tangents: bool) -> Result<LoadedObj, Diagnostic> {
+    let options = MeshOptions {
+        tangents,
+        ..Default::default()
+    };
+    read_obj(project, path, |text, read_mtl| {
+        mesh::load_obj(text, path, options, read_mtl)
+    })
+}
+
+/// One OBJ's MTL materials through the project, as `load_mesh` reads them, without its geometry.
+pub fn load_obj_materials(project: &Project, path: &str) -> Result<LoadedObj, Diagnostic> {
+    read_obj(project, path, |text, read_mtl| {
+        mesh::obj_materials(text, path, read_mtl)
+    })
+}
+
+/// Reads OBJ `path` through the project and hands its text and an MTL reader (libraries resolve
+/// beside it, inside the project) to `parse`; errors name the file and line.
+fn read_obj(
+    project: &Project,
+    path: &str,
+    parse: impl FnOnce(&str, &dyn Fn(&str) -> Result<String, String>) -> Result<LoadedObj, MeshError>,
+) -> Result<LoadedObj, Diagnostic> {
     let bytes = project
         .read(path)
         .map_err(|e| Diagnostic::file(path, Severity::Error, e.reason(), vec![]))?;
@@ -271,11 +294,7 @@ pub fn load_mesh(project: &Project, path: &str, tangents: bool) -> Result<Loaded
         .parent()
         .map(|p| p.to_string_lossy().to_string())
         .unwrap_or_default();
-    let options = MeshOptions {
-        tangents,
-        ..Default::default()
-    };
-    mesh::load_obj(&text, path, options, |mtl| {
+    let read_mtl = |mtl: &str| {
         let joined = if dir.is_empty() {
             mtl.to_string()
         } else {
@@ -285,8 +304,8 @@ pub fn load_mesh(project: &Project, path: &str, tangents: bool) -> Result<Loaded
             .read(&joined)
             .map_err(|e: AssetError| e.to_string())?;
         String::from_utf8(bytes).map_err(|_| "not UTF-8 text".to_string())
-    })
-    .map_err(|e| match e {
+    };
+    parse(&text, &read_mtl).map_err(|e| match e {
         MeshError::AtLine { line, message, .. } => {
             Diagnostic::at_line(path, &text, line as u32, 1, Severity::Error, message)
         }

@@ -142,6 +142,35 @@ pub fn load_obj(
     read_mtl: impl Fn(&str) -> Result<String, String>,
 ) -> Result<LoadedObj, MeshError> {
     scan_lines(text, path)?;
+    let mut loaded = LoadedObj::default();
+    let models = parse_with_materials(text, path, read_mtl, &mut loaded)?;
+    finish_mesh(&models, path, options, loaded)
+}
+
+/// An OBJ's materials (its MTL libraries, read as `load_obj` reads them, with their warnings), its
+/// geometry not parsed: what copying a model or naming its colour needs.
+pub fn obj_materials(
+    text: &str,
+    path: &str,
+    read_mtl: impl Fn(&str) -> Result<String, String>,
+) -> Result<LoadedObj, MeshError> {
+    let libraries: String = (text.lines())
+        .filter(|l| l.trim_start().starts_with("mtllib"))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    let mut loaded = LoadedObj::default();
+    parse_with_materials(&libraries, path, read_mtl, &mut loaded)?;
+    Ok(loaded)
+}
+
+/// tobj's parse of `text`, its MTL libraries read through `read_mtl` into `loaded`'s materials
+/// (and what went wrong with them into its warnings).
+fn parse_with_materials(
+    text: &str,
+    path: &str,
+    read_mtl: impl Fn(&str) -> Result<String, String>,
+    loaded: &mut LoadedObj,
+) -> Result<Vec<tobj::Model>, MeshError> {
     let load_options = tobj::LoadOptions {
         triangulate: true,
         single_index: false,
@@ -170,7 +199,6 @@ pub fn load_obj(
             message: format!("not a valid OBJ file: {e}"),
         })?;
 
-    let mut loaded = LoadedObj::default();
     for e in mtl_errors.into_inner() {
         loaded.warnings.push(format!(
             "{path}: material library {e}; using the default material"
@@ -203,8 +231,17 @@ pub fn load_obj(
         }
         Err(_) => {}
     }
+    Ok(models)
+}
 
-    let corners = collect_corners(&models);
+/// The mesh of tobj's `models`: triangles, normals, tangents, colours, welded.
+fn finish_mesh(
+    models: &[tobj::Model],
+    path: &str,
+    options: MeshOptions,
+    mut loaded: LoadedObj,
+) -> Result<LoadedObj, MeshError> {
+    let corners = collect_corners(models);
     if corners.is_empty() {
         return Err(MeshError::File {
             path: path.into(),
