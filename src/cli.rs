@@ -1,58 +1,22 @@
 //! What the command-line subcommands do (`main.rs` only parses arguments and calls these).
 //!
-//! Errors are split by who can fix them: `CliError::User` (a bad path, file or option: exit 1, one
-//! line, no backtrace) and `CliError::NoGpu` (exit 2: no adapter on this machine).
+//! Errors are `error::HostError`, split by who can fix them.
 
 use std::path::{Path, PathBuf};
 
-use thiserror::Error;
-
 use crate::diagnostic::{Diagnostic, Severity};
-use crate::document::{Document, OpenError, SceneSource};
-use crate::files;
-use crate::project::{BUILTIN_FILES, DEFAULT_SCENE, Project};
-use crate::render::{Background, Gpu, GpuError, RenderSettings, View};
+use crate::document::{Document, SceneSource};
+use crate::error::HostError;
+use crate::project::{DEFAULT_SCENE, Project};
+use crate::render::{Background, Gpu, RenderSettings, View};
 use crate::scene::assets;
 use crate::scene::{Camera, Scene};
 use crate::shader::Library;
 use crate::shader::contract::Contract;
-use crate::shader::library::is_shader;
 use crate::shader::passes::{self, PASSES};
 
-#[derive(Debug, Error)]
-pub enum CliError {
-    #[error("{0}")]
-    User(String),
-    #[error("{0}")]
-    NoGpu(String),
-}
-
-impl CliError {
-    pub fn exit_code(&self) -> u8 {
-        match self {
-            CliError::User(_) => 1,
-            CliError::NoGpu(_) => 2,
-        }
-    }
-}
-
-impl From<GpuError> for CliError {
-    fn from(e: GpuError) -> Self {
-        match e {
-            GpuError::NoAdapter(_) => CliError::NoGpu(e.to_string()),
-            GpuError::Device(_) => CliError::NoGpu(e.to_string()),
-        }
-    }
-}
-
-impl From<OpenError> for CliError {
-    fn from(e: OpenError) -> Self {
-        CliError::User(e.to_string())
-    }
-}
-
-fn user(e: impl ToString) -> CliError {
-    CliError::User(e.to_string())
+fn user(e: impl ToString) -> HostError {
+    HostError::user(e)
 }
 
 /// A path argument: anything but the empty string (for clap).
@@ -100,7 +64,7 @@ pub fn inspect(
     pixel: (u32, u32),
     size: (u32, u32),
     camera: Option<&str>,
-) -> Result<String, CliError> {
+) -> Result<String, HostError> {
     let doc = Document::open(source)?;
     let framed = (source.mesh.is_some() && camera.is_none())
         .then(|| doc.framed_camera(size.0 as f32 / size.1 as f32))
@@ -157,7 +121,7 @@ pub fn render_image(
     camera: Option<&str>,
     size: (u32, u32),
     settings: RenderSettings,
-) -> Result<image::RgbaImage, CliError> {
+) -> Result<image::RgbaImage, HostError> {
     let camera = find_camera(doc.scene(), camera)?;
     render_from(gpu, doc, camera, size, settings)
 }
@@ -169,7 +133,7 @@ pub fn render_from(
     camera: &Camera,
     size: (u32, u32),
     settings: RenderSettings,
-) -> Result<image::RgbaImage, CliError> {
+) -> Result<image::RgbaImage, HostError> {
     let mut renderer = crate::offline::renderer(gpu, doc, size)?;
     renderer.settings = settings;
     let image = renderer.render_rgba(camera).map_err(user)?;
@@ -180,7 +144,7 @@ pub fn render_from(
 }
 
 /// `toonbox render`: one image, or a sequence, of one view or several (see `offline`).
-pub fn render(args: RenderArgs) -> Result<(), CliError> {
+pub fn render(args: RenderArgs) -> Result<(), HostError> {
     let (doc, camera, views, size, inputs) = match &args.from_png {
         Some(shot_path) => {
             let (shot, shot_size) = crate::screenshot::read(shot_path).map_err(user)?;
@@ -283,7 +247,7 @@ fn screenshot_project(shot: &Path, explicit: Option<&Path>, hint: Option<PathBuf
     chosen.map_or_else(Project::builtin, Project::at)
 }
 
-fn find_camera<'a>(scene: &'a Scene, name: Option<&str>) -> Result<&'a Camera, CliError> {
+fn find_camera<'a>(scene: &'a Scene, name: Option<&str>) -> Result<&'a Camera, HostError> {
     scene.camera(name).ok_or_else(|| {
         let names: Vec<&str> = scene.cameras.iter().map(|c| c.name.as_str()).collect();
         user(format!(
@@ -294,82 +258,11 @@ fn find_camera<'a>(scene: &'a Scene, name: Option<&str>) -> Result<&'a Camera, C
     })
 }
 
-/// `toonbox init DIR`: writes the built-in project; refuses to overwrite unless `force`. Nothing
-/// is written through a symlink inside DIR (a link in the way is replaced with `force`, a linked
-/// folder refuses), and it is all or nothing: every file is staged beside its target first and
-/// only then renamed into place.
-pub fn init(dir: &Path, force: bool) -> Result<Vec<PathBuf>, CliError> {
-    // Built-in-only shaders are not copied: editing them in a project would change nothing.
-    let targets: Vec<(PathBuf, &[u8])> = BUILTIN_FILES
-        .iter()
-        .filter(|(p, _)| !is_shader(p) || passes::is_editable(p))
-        .map(|(p, b)| (dir.join(p), *b))
-        .collect();
-    let mut existing = Vec::new();
-    for (path, _) in &targets {
-        // Every folder between DIR and the file must be a real folder (or not exist yet).
-        let rel = path.strip_prefix(dir).unwrap_or(path);
-        let mut at = dir.to_path_buf();
-        for part in rel.parent().into_iter().flat_map(Path::components) {
-            at.push(part);
-            match std::fs::symlink_metadata(&at) {
-                Ok(m) if m.is_symlink() => {
-                    return Err(user(format!(
-                        "{}: is a symbolic link; init never writes through links. Nothing was written",
-                        at.display()
-                    )));
-                }
-                Ok(m) if !m.is_dir() => {
-                    return Err(user(format!(
-                        "{}: is a file where init needs a folder. Nothing was written",
-                        at.display()
-                    )));
-                }
-                _ => {}
-            }
-        }
-        match std::fs::symlink_metadata(path) {
-            Ok(m) if m.is_file() || m.is_symlink() => existing.push(path.display().to_string()),
-            Ok(_) => {
-                return Err(user(format!(
-                    "{}: is not a regular file; init replaces only files. Nothing was written",
-                    path.display()
-                )));
-            }
-            Err(_) => {}
-        }
-    }
-    if !force && !existing.is_empty() {
-        return Err(user(format!(
-            "{} file(s) already exist (e.g. {}); nothing was written. Pass --force to overwrite them",
-            existing.len(),
-            existing[0]
-        )));
-    }
-    let mut staged = Vec::with_capacity(targets.len());
-    for (path, bytes) in &targets {
-        // On failure the staged files are dropped: no target changes, no temporary stays.
-        staged.push(files::stage(path, bytes).map_err(user)?);
-    }
-    for file in staged {
-        file.commit().map_err(user)?;
-    }
-    for sub in [
-        "shaders/common",
-        "shaders/post",
-        "shaders/debug",
-        "assets/ramps",
-    ] {
-        let _ = std::fs::create_dir_all(dir.join(sub));
-    }
-    Ok(targets.into_iter().map(|(p, _)| p).collect())
-}
-
 /// `toonbox check [PATH...]`: compiles shaders the way live reload does — imports, naga, the pass
 /// contract for files that are passes (plain WGSL/GLSL otherwise) and, unless `no_gpu`, the
 /// pipelines. No paths: every pass shader of the project in the current folder (or the built-in
 /// one). Prints every diagnostic; `Ok(n)` when all `n` are clean.
-pub fn check(paths: &[PathBuf], no_gpu: bool) -> Result<usize, CliError> {
+pub fn check(paths: &[PathBuf], no_gpu: bool) -> Result<usize, HostError> {
     // (project, project-relative path, contract, the path as the user named it)
     let mut jobs: Vec<(Project, String, Option<&'static Contract>, String)> = Vec::new();
     if paths.is_empty() {

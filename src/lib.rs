@@ -24,6 +24,7 @@ pub mod clock;
 pub mod color;
 pub mod diagnostic;
 pub mod document;
+pub mod error;
 pub mod files;
 pub mod inspect;
 pub mod numbers;

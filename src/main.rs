@@ -4,8 +4,9 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand};
-use toonbox::cli::{self, CliError, RenderArgs};
+use toonbox::cli::{self, RenderArgs};
 use toonbox::document::SceneSource;
+use toonbox::error::HostError;
 use toonbox::render::{Background, RenderSettings, View};
 
 #[derive(Parser)]
@@ -201,7 +202,7 @@ enum Command {
     GenerateAssets { dir: Option<PathBuf> },
 }
 
-fn run(cli: Cli) -> Result<(), CliError> {
+fn run(cli: Cli) -> Result<(), HostError> {
     match cli.command {
         None => {
             let source = SceneSource {
@@ -348,7 +349,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
             Ok(())
         }
         Some(Command::Init { dir, force }) => {
-            let written = cli::init(&dir, force)?;
+            let written = toonbox::document::scaffold::init(&dir, force)?;
             println!(
                 "wrote {} files to {}; open it with: toonbox {}",
                 written.len(),
@@ -365,7 +366,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
         Some(Command::GenerateAssets { dir }) => {
             let dir = dir.unwrap_or_else(|| PathBuf::from("."));
             let written = toonbox::scene::generate::write_all(&dir)
-                .map_err(|e| CliError::User(e.to_string()))?;
+                .map_err(|e| HostError::User(e.to_string()))?;
             println!("wrote {} assets to {}", written.len(), dir.display());
             Ok(())
         }

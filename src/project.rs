@@ -21,7 +21,7 @@ macro_rules! builtin_files {
 }
 
 /// Every file of the built-in project, embedded so toonbox runs from any directory.
-/// `tests/builtin.rs` checks this table against the files in the repository.
+/// `tests/library/builtin.rs` checks this table against the files in the repository.
 pub const BUILTIN_FILES: &[(&str, &[u8])] = builtin_files![
     "scenes/islands.ron",
     "scenes/banding.ron",

@@ -35,6 +35,9 @@ pub enum Action {
     SaveRamp(String),
     RestoreAutosave,
     DiscardAutosave,
+    /// Undo or redo the last edit of the scene (any kind: see `document::history`).
+    Undo,
+    Redo,
     /// Add a model file to the scene (copied into the project), or open it when there is no
     /// project to add it to.
     AddModel(PathBuf),
@@ -97,17 +100,15 @@ impl ToonApp {
             Action::CancelSequence => self.sequence_run = None,
             Action::OpenCode { path, line } => self.open_code(&path, line),
             Action::SaveRamp(name) => {
-                let root = self.doc.project().root().map(std::path::Path::to_path_buf);
-                if let (Some(root), Some(ramp)) = (root, self.doc.scene().ramps.get(&name)) {
-                    let rows = self
-                        .doc
-                        .assets()
-                        .baked_ramps()
-                        .remove(&name)
-                        .unwrap_or_default();
-                    let written = super::ramp_panel::save_png(&root, &name, ramp, &rows);
+                if let Some(written) = self.doc.save_ramp_png(&name) {
                     self.status = Status::from_write(written);
                 }
+            }
+            Action::Undo => {
+                self.doc.undo();
+            }
+            Action::Redo => {
+                self.doc.redo();
             }
             Action::RestoreAutosave => self.doc.restore(),
             Action::DiscardAutosave => self.doc.discard_restore(),
@@ -147,7 +148,8 @@ impl ToonApp {
         }
     }
 
-    /// Keyboard shortcuts: Ctrl+S saves, space plays or pauses, F12 takes a screenshot — wherever
+    /// Keyboard shortcuts: Ctrl+S saves, Ctrl+Z / Ctrl+Shift+Z undo and redo, space plays or
+    /// pauses, F12 takes a screenshot — wherever
     /// the focus is (the viewport, a panel's widget, nothing), before any widget sees the keys (a
     /// focused button would take space as a click); while typing in a text field, space and F12
     /// are the field's and Ctrl+S saves what is being typed (the code editor's file).
@@ -157,6 +159,19 @@ impl ToonApp {
             self.save_focused();
         }
         let typing = ctx.text_edit_focused();
+        // Undo and redo of the scene's edits; while typing, the field's own (checked shifted
+        // first: Ctrl+Z would also match Ctrl+Shift+Z).
+        let mut actions = vec![];
+        let redo = egui::KeyboardShortcut::new(
+            egui::Modifiers::COMMAND | egui::Modifiers::SHIFT,
+            egui::Key::Z,
+        );
+        let undo = egui::KeyboardShortcut::new(egui::Modifiers::COMMAND, egui::Key::Z);
+        if !typing && ctx.input_mut(|i| i.consume_shortcut(&redo)) {
+            actions.push(Action::Redo);
+        } else if !typing && ctx.input_mut(|i| i.consume_shortcut(&undo)) {
+            actions.push(Action::Undo);
+        }
         let pressed = |key| !typing && ctx.input_mut(|i| i.consume_key(egui::Modifiers::NONE, key));
         if pressed(egui::Key::Space) {
             if self.clock.is_paused() {
@@ -165,7 +180,6 @@ impl ToonApp {
                 self.clock.pause()
             }
         }
-        let mut actions = vec![];
         if pressed(egui::Key::F12) {
             actions.push(Action::Screenshot);
         }

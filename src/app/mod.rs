@@ -40,10 +40,10 @@ pub use persisted::Persisted;
 pub use status::Status;
 
 use crate::changes::Changes;
-use crate::cli::CliError;
 use crate::clock::Clock;
 use crate::diagnostic::Diagnostic;
 use crate::document::{Document, SceneSource};
+use crate::error::HostError;
 use crate::render::{FrameStats, Gpu, Renderer, StageTimes, View};
 use crate::scene::{Camera, Scene};
 use crate::shader::passes::{IMPORT_DIR, POST_DIR};
@@ -441,6 +441,10 @@ impl eframe::App for ToonApp {
             actions.push(Action::FrameSelected);
         }
         self.handle(actions);
+        // A drag or a brush stroke is one undo step: the step ends once no button is held.
+        if !ui.ctx().input(|i| i.pointer.any_down()) {
+            self.doc.close_step();
+        }
         (self.frame_plot).end(Instant::now(), self.renderer.submissions != submitted);
         self.frames += 1;
         let exiting = self.exit_after_frames.is_some_and(|n| self.frames >= n);
@@ -466,7 +470,7 @@ pub fn wgpu_options() -> egui_wgpu::WgpuConfiguration {
     setup.device_descriptor = std::sync::Arc::new(|adapter| wgpu::DeviceDescriptor {
         label: Some("toonbox editor device"),
         required_limits: adapter.limits(),
-        required_features: adapter.features() & crate::render::timestamps::FEATURES,
+        required_features: adapter.features() & crate::render::context::TIMESTAMP_FEATURES,
         ..Default::default()
     });
     egui_wgpu::WgpuConfiguration {
@@ -481,7 +485,7 @@ pub fn wgpu_setup() -> egui_wgpu::WgpuSetup {
 }
 
 /// Opens the editor window on `source` (blocks until it closes).
-pub fn run(source: SceneSource, exit_after_frames: Option<u64>) -> Result<(), CliError> {
+pub fn run(source: SceneSource, exit_after_frames: Option<u64>) -> Result<(), HostError> {
     let doc = Document::open(&source)?;
     let errors: GpuErrors = Default::default();
     let errors_out = errors.clone();
@@ -507,7 +511,7 @@ pub fn run(source: SceneSource, exit_after_frames: Option<u64>) -> Result<(), Cl
             Ok(Box::new(app))
         }),
     )
-    .map_err(|e| CliError::NoGpu(format!("the editor window could not start: {e}")))?;
+    .map_err(|e| HostError::NoGpu(format!("the editor window could not start: {e}")))?;
     // A GPU error while the window ran (caught by the handler, so nothing crashed) still means
     // something was drawn wrong: say so, and fail the smoke test.
     let list = errors
@@ -517,7 +521,7 @@ pub fn run(source: SceneSource, exit_after_frames: Option<u64>) -> Result<(), Cl
         .and_then(|e| e.lock().ok().map(|l| l.clone()))
         .unwrap_or_default();
     match crate::render::context::summarize_errors(&list) {
-        Some(summary) => Err(CliError::User(format!("while the window ran, {summary}"))),
+        Some(summary) => Err(HostError::User(format!("while the window ran, {summary}"))),
         None => Ok(()),
     }
 }

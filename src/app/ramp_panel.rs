@@ -1,6 +1,6 @@
 //! The ramp painter: the selected shade ramp shown large; paint on it with a brush (colour, size,
 //! hard or soft edge), drag its stops (double-click adds one, right-click removes), presets (2, 3, 4
-//! bands, soft), nearest (Step) or linear sampling, undo and redo. Under it, a histogram of the ramp
+//! bands, soft), nearest (Step) or linear sampling (a stroke is one step of the editor's undo). Under it, a histogram of the ramp
 //! coordinates the current frame actually uses, per light type. The scene updates live.
 //!
 //! A 2D ramp (one with a second axis) is edited row by row: pick the row, paint it as a 1D ramp;
@@ -24,8 +24,6 @@ pub struct RampEditor {
     /// Brush width in texels.
     pub size: f32,
     pub soft: bool,
-    undo: Vec<(String, Ramp)>,
-    redo: Vec<(String, Ramp)>,
     dragging: Option<usize>,
     /// The row of a 2D ramp being painted.
     pub row: usize,
@@ -55,8 +53,6 @@ impl Default for RampEditor {
             brush: [1.0; 3],
             size: 24.0,
             soft: false,
-            undo: vec![],
-            redo: vec![],
             dragging: None,
             row: 0,
             histogram: [[0; 32]; 4],
@@ -85,11 +81,6 @@ fn from_texels(texels: &[[f32; 3]]) -> Ramp {
 }
 
 impl RampEditor {
-    fn push_undo(&mut self, name: &str, ramp: &Ramp) {
-        self.undo.push((name.to_string(), ramp.clone()));
-        self.redo.clear();
-    }
-
     /// Paints the brush centred at `u` (0..1) into `ramp`.
     pub fn paint(&self, ramp: &mut Ramp, u: f32) {
         let mut texels: Vec<[f32; 3]> = (0..RAMP_WIDTH)
@@ -203,9 +194,6 @@ impl RampEditor {
             .interact_pointer_pos()
             .filter(|_| response.clicked() || response.dragged())
         {
-            if response.drag_started() || response.clicked() {
-                self.push_undo(&name, &before);
-            }
             self.paint(
                 &mut ramp,
                 ((pos.x - rect.left()) / rect.width()).clamp(0.0, 1.0),
@@ -222,7 +210,6 @@ impl RampEditor {
         if lane_response.double_clicked()
             && let Some(pos) = lane_response.interact_pointer_pos()
         {
-            self.push_undo(&name, &before);
             let at = ((pos.x - lane.left()) / lane.width()).clamp(0.0, 1.0);
             ramp.stops.push(Stop {
                 at,
@@ -254,8 +241,6 @@ impl RampEditor {
             );
             if r.drag_started() {
                 self.dragging = Some(i);
-                self.undo.push((name.clone(), before.clone()));
-                self.redo.clear();
             }
             if r.dragged() {
                 stop.at = (stop.at + r.drag_delta().x / lane.width()).clamp(0.0, 1.0);
@@ -266,7 +251,6 @@ impl RampEditor {
             }
         }
         if let Some(i) = remove.filter(|_| ramp.stops.len() > 1) {
-            self.push_undo(&name, &before);
             ramp.stops.remove(i);
             changed = true;
         }
@@ -278,13 +262,11 @@ impl RampEditor {
                 ("4 bands", &[0.2, 0.45, 0.7, 1.0][..]),
             ] {
                 if ui.button(label).clicked() {
-                    self.push_undo(&name, &before);
                     ramp = Ramp::bands(values);
                     changed = true;
                 }
             }
             if ui.button("soft").clicked() {
-                self.push_undo(&name, &before);
                 ramp = Ramp::new(
                     RampMode::Linear,
                     vec![
@@ -306,7 +288,6 @@ impl RampEditor {
             if ui.radio_value(&mut linear, false, "nearest").clicked()
                 | ui.radio_value(&mut linear, true, "linear").clicked()
             {
-                self.push_undo(&name, &before);
                 ramp.mode = if linear {
                     RampMode::Linear
                 } else {
@@ -323,29 +304,6 @@ impl RampEditor {
                 .labelled_by(size_label);
             ui.checkbox(&mut self.soft, "soft edge");
         });
-        let undo_key = egui::KeyboardShortcut::new(egui::Modifiers::COMMAND, egui::Key::Z);
-        let redo_key = egui::KeyboardShortcut::new(
-            egui::Modifiers::COMMAND | egui::Modifiers::SHIFT,
-            egui::Key::Z,
-        );
-        let redo_now = ui.ctx().input_mut(|i| i.consume_shortcut(&redo_key));
-        let undo_now = ui.ctx().input_mut(|i| i.consume_shortcut(&undo_key));
-        ui.horizontal(|ui| {
-            if ui
-                .add_enabled(!self.undo.is_empty(), egui::Button::new("undo"))
-                .clicked()
-                || undo_now
-            {
-                changed |= swap_in(&mut self.undo, &mut self.redo, scene);
-            }
-            if ui
-                .add_enabled(!self.redo.is_empty(), egui::Button::new("redo"))
-                .clicked()
-                || redo_now
-            {
-                changed |= swap_in(&mut self.redo, &mut self.undo, scene);
-            }
-        });
         if ramp != row_before {
             full = Ramp {
                 axis: full.axis,
@@ -354,9 +312,6 @@ impl RampEditor {
             full.set_row(self.row, ramp);
         }
         if full != before && scene.ramps.get(&name) == Some(&before) {
-            if !changed {
-                self.push_undo(&name, &before);
-            }
             scene.ramps.insert(name, full);
             changed = true;
         }
@@ -575,84 +530,9 @@ fn strip_mesh(row: &[[u8; 4]], rect: egui::Rect) -> egui::Mesh {
     mesh
 }
 
-/// Writes a ramp as a PNG under the project's `assets/ramps/`: a 1D ramp as 256×16, a 2D ramp one
-/// image row per ramp row (what `image:` reads back). `rows`: the ramp's baked rows. Refuses to
-/// write over the ramp's own source image (an output never replaces an input).
-pub fn save_png(
-    root: &std::path::Path,
-    name: &str,
-    ramp: &Ramp,
-    rows: &[Vec<[u8; 4]>],
-) -> Result<std::path::PathBuf, String> {
-    let path = root.join("assets/ramps").join(format!("{name}.png"));
-    if let Some(source) = &ramp.image {
-        // The same check as every output's (by file identity: links included).
-        crate::files::refuse_overwriting_inputs(&path, [root.join(source).as_path()]).map_err(
-            |_| {
-                format!(
-                    "{}: this is ramp \"{name}\"'s own image, which the scene reads; not overwritten",
-                    path.display()
-                )
-            },
-        )?;
-    }
-    let first = rows.first().cloned().unwrap_or_else(|| ramp.bake());
-    let height = if ramp.axis.is_some() {
-        rows.len().max(1) as u32
-    } else {
-        16
-    };
-    let image = image::RgbaImage::from_fn(RAMP_WIDTH, height, |x, y| {
-        let row = if ramp.axis.is_some() {
-            rows.get(y as usize).unwrap_or(&first)
-        } else {
-            &first
-        };
-        image::Rgba(row.get(x as usize).copied().unwrap_or([255; 4]))
-    });
-    crate::files::write_png_atomically(&path, &image)?;
-    Ok(path)
-}
-
-/// Undo or redo one ramp edit: puts the newest ramp of `from` into the scene and keeps the one it
-/// replaces on `to`. Returns whether anything changed.
-fn swap_in(
-    from: &mut Vec<(String, Ramp)>,
-    to: &mut Vec<(String, Ramp)>,
-    scene: &mut Scene,
-) -> bool {
-    let Some((name, ramp)) = from.pop() else {
-        return false;
-    };
-    if let Some(current) = scene.ramps.insert(name.clone(), ramp) {
-        to.push((name, current));
-    }
-    true
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn saving_a_ramp_never_overwrites_its_own_image() {
-        let root = std::env::temp_dir().join(format!("toonbox-ramp-save-{}", std::process::id()));
-        std::fs::create_dir_all(root.join("assets/ramps")).unwrap();
-        let source = root.join("assets/ramps/fade.png");
-        std::fs::write(&source, b"the user's image").unwrap();
-        let mut ramp = Ramp::bands(&[0.2, 1.0]);
-        ramp.axis = Some(RampAxis::Facing);
-        ramp.image = Some("assets/ramps/fade.png".into());
-        let rows = vec![ramp.bake(), ramp.bake()];
-        let e = save_png(&root, "fade", &ramp, &rows).unwrap_err();
-        assert!(e.contains("own image"), "{e}");
-        assert_eq!(std::fs::read(&source).unwrap(), b"the user's image");
-        // Under another name it is written, one image row per ramp row.
-        let written = save_png(&root, "copy", &ramp, &rows).unwrap();
-        let image = image::open(&written).unwrap();
-        assert_eq!((image.width(), image.height()), (RAMP_WIDTH, 2));
-        std::fs::remove_dir_all(&root).ok();
-    }
 
     #[test]
     fn the_strip_is_abutting_quads_one_per_texel() {

@@ -102,6 +102,21 @@ impl ToonApp {
             if self.doc.is_watched() {
                 ui.label("· live reload on");
             }
+            ui.separator();
+            if ui
+                .add_enabled(self.doc.can_undo(), egui::Button::new("undo"))
+                .on_hover_text("undo the last edit (Ctrl+Z)")
+                .clicked()
+            {
+                actions.push(Action::Undo);
+            }
+            if ui
+                .add_enabled(self.doc.can_redo(), egui::Button::new("redo"))
+                .on_hover_text("redo (Ctrl+Shift+Z)")
+                .clicked()
+            {
+                actions.push(Action::Redo);
+            }
             if self.doc.scene_file().is_some() {
                 ui.separator();
                 let label = if self.doc.is_dirty() { "Save*" } else { "Save" };

@@ -13,8 +13,8 @@ use egui_kittest::Harness;
 use super::{percentile, time_gpu};
 use crate::app::ToonApp;
 use crate::changes::Changes;
-use crate::cli::CliError;
 use crate::document::{ChainEdit, Document, SceneSource};
+use crate::error::HostError;
 use crate::param::ParamValue;
 use crate::render::{Created, Gpu};
 
@@ -69,7 +69,7 @@ fn phase(
 }
 
 /// `toonbox bench --editor`: see the module documentation. `size`: the window, in points.
-pub fn run_editor(size: (u32, u32), frames: usize) -> Result<String, CliError> {
+pub fn run_editor(size: (u32, u32), frames: usize) -> Result<String, HostError> {
     let frames = frames.max(3);
     // Say clearly when there is no adapter, before the harness starts.
     let probe = Gpu::headless()?;
@@ -104,7 +104,7 @@ pub fn run_editor(size: (u32, u32), frames: usize) -> Result<String, CliError> {
     // 2. A parameter edit of node k per frame (color_adjust's brightness, as its slider does).
     let node = (h.state().doc.scene().post.iter())
         .position(|p| p.shader.ends_with("color_adjust.wgsl"))
-        .ok_or_else(|| CliError::User("the default chain has no color_adjust".into()))?;
+        .ok_or_else(|| HostError::User("the default chain has no color_adjust".into()))?;
     let drag = phase(&mut h, frames, |h, i| {
         h.state_mut().doc.edit_chain(ChainEdit::SetParam {
             node,
@@ -187,7 +187,7 @@ pub fn run_editor(size: (u32, u32), frames: usize) -> Result<String, CliError> {
         let mut ms = Vec::new();
         for _ in 0..frames.min(8) {
             let t = std::time::Instant::now();
-            (app.renderer.probe_pixels(&camera, &at)).map_err(CliError::User)?;
+            (app.renderer.probe_pixels(&camera, &at)).map_err(HostError::User)?;
             ms.push(t.elapsed());
         }
         super::median(ms)

@@ -9,8 +9,8 @@
 use std::fmt::Write;
 
 use super::{median, time_gpu, time_gpu_after};
-use crate::cli::CliError;
 use crate::document::{Document, SceneSource};
+use crate::error::HostError;
 use crate::param::ParamValue;
 use crate::render::gpu_util::{color_pass, screen_pipeline, uint_texture};
 use crate::render::post_chain::Output;
@@ -141,7 +141,7 @@ fn wide_outline(width: u32) -> PostPass {
     }
 }
 
-pub fn run_lines(size: (u32, u32), frames: usize) -> Result<String, CliError> {
+pub fn run_lines(size: (u32, u32), frames: usize) -> Result<String, HostError> {
     let frames = frames.max(1);
     let mut doc = Document::open(&SceneSource::default())?;
     // Every material outlined (2 px), and the chain: one wide outline per width.
@@ -155,7 +155,7 @@ pub fn run_lines(size: (u32, u32), frames: usize) -> Result<String, CliError> {
     let gpu = Gpu::headless()?;
     let mut renderer = Renderer::new(&gpu, doc.inputs(), size.0, size.1);
     let camera = (doc.scene().camera(None).cloned())
-        .ok_or_else(|| CliError::User("the default scene has no camera".into()))?;
+        .ok_or_else(|| HostError::User("the default scene has no camera".into()))?;
     renderer.render(&camera);
     gpu.wait();
     let (visible, _) = renderer.prepare(&camera);
@@ -212,7 +212,7 @@ pub fn run_lines(size: (u32, u32), frames: usize) -> Result<String, CliError> {
             post.record_one(&gpu, e, targets, scene, node)
         });
         let output = post.output_texture(Output::Ping(0), targets);
-        let rgba = read_rgba8(&gpu, output).map_err(CliError::User)?;
+        let rgba = read_rgba8(&gpu, output).map_err(HostError::User)?;
         // Half covered or more (the compose's edge ramp gives d = width half): blue ≤ 214.
         jfa_rings.push(rgba.chunks_exact(4).filter(|p| p[2] < 215).count());
     }
@@ -228,7 +228,7 @@ pub fn run_lines(size: (u32, u32), frames: usize) -> Result<String, CliError> {
         let ms = (runs > 0).then(|| time_gpu_after(&gpu, 1, runs, |e| brute.record(e, w)));
         let ring = match ms {
             Some(_) => {
-                let rgba = read_rgba8(&gpu, &brute.texture).map_err(CliError::User)?;
+                let rgba = read_rgba8(&gpu, &brute.texture).map_err(HostError::User)?;
                 Some(rgba.chunks_exact(4).filter(|p| p[0] > 128).count())
             }
             None => None,
@@ -236,7 +236,7 @@ pub fn run_lines(size: (u32, u32), frames: usize) -> Result<String, CliError> {
         brute_ms.push((w, ms.zip(ring)));
     }
     if let Some(e) = gpu.error_summary() {
-        return Err(CliError::User(format!("{e}; timings are not valid")));
+        return Err(HostError::User(format!("{e}; timings are not valid")));
     }
     let rings = Rings {
         jfa: jfa_rings,

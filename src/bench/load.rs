@@ -7,10 +7,11 @@
 use std::fmt::Write;
 use std::time::{Duration, Instant};
 
-use crate::cli::CliError;
+use crate::error::HostError;
 use crate::project::Project;
 use crate::scene::assets;
-use crate::scene::mesh::{MeshData, to_obj_text, uv_sphere};
+use crate::scene::mesh::{MeshData, uv_sphere};
+use crate::scene::obj::to_obj_text;
 
 /// The mesh as a GLB: one buffer of positions, normals, UVs and u32 indices.
 fn glb_bytes(mesh: &MeshData) -> Vec<u8> {
@@ -57,9 +58,9 @@ fn ms(d: Duration) -> f64 {
     d.as_secs_f64() * 1000.0
 }
 
-pub fn run_load(runs: usize) -> Result<String, CliError> {
+pub fn run_load(runs: usize) -> Result<String, HostError> {
     let runs = runs.clamp(3, 15);
-    let user = |e: String| CliError::User(e);
+    let user = |e: String| HostError::User(e);
     // 708 × 708 rings and segments: about a million triangles.
     let mesh = uv_sphere(1.0, 708, 708);
     let triangles = mesh.indices.len() / 3;

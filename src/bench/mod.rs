@@ -20,8 +20,8 @@ pub use load::run_load;
 pub use reload::run_reload;
 pub use sequence::run_sequence;
 
-use crate::cli::CliError;
 use crate::document::{Document, SceneSource};
+use crate::error::HostError;
 use crate::render::present_pass::PresentPass;
 use crate::render::targets::COLOR_FORMAT;
 use crate::render::{Gpu, Renderer};
@@ -86,7 +86,7 @@ fn clear_only(renderer: &Renderer, encoder: &mut wgpu::CommandEncoder) {
     });
 }
 
-pub fn run(source: &SceneSource, size: (u32, u32), frames: usize) -> Result<String, CliError> {
+pub fn run(source: &SceneSource, size: (u32, u32), frames: usize) -> Result<String, HostError> {
     let started = Instant::now();
     let frames = frames.max(1);
     let doc = Document::open(source)?;
@@ -95,11 +95,11 @@ pub fn run(source: &SceneSource, size: (u32, u32), frames: usize) -> Result<Stri
         .scene()
         .camera(None)
         .cloned()
-        .ok_or_else(|| CliError::User("the scene has no camera".into()))?;
+        .ok_or_else(|| HostError::User("the scene has no camera".into()))?;
     let mut renderer = Renderer::new(&gpu, doc.inputs(), size.0, size.1);
     renderer
         .render_rgba(&camera)
-        .map_err(|e| CliError::User(e.to_string()))?;
+        .map_err(|e| HostError::User(e.to_string()))?;
     let startup = started.elapsed().as_secs_f64();
 
     let mut cull = Vec::new();
@@ -126,7 +126,7 @@ pub fn run(source: &SceneSource, size: (u32, u32), frames: usize) -> Result<Stri
     for _ in 0..frames {
         let t = Instant::now();
         crate::render::readback::read_rgba8(&gpu, &renderer.targets.color)
-            .map_err(CliError::User)?;
+            .map_err(HostError::User)?;
         readback.push(t.elapsed());
     }
     let readback_ms = median(readback);
@@ -159,7 +159,7 @@ pub fn run(source: &SceneSource, size: (u32, u32), frames: usize) -> Result<Stri
 
     let errors = gpu.errors.lock().map(|e| e.len()).unwrap_or(0);
     if errors > 0 {
-        return Err(CliError::User(format!(
+        return Err(HostError::User(format!(
             "the GPU reported {errors} error(s) during the benchmark; timings are not valid"
         )));
     }
@@ -498,11 +498,11 @@ pub fn patch_toon(toon: &str, line: &str) -> Option<String> {
 
 /// `toonbox bench --silhouettes`: silhouette extraction + strokes on a generated mesh of over 100k
 /// triangles (a UV sphere), beside that mesh's scene pass, at `size`.
-pub fn run_silhouettes(size: (u32, u32), frames: usize) -> Result<String, CliError> {
+pub fn run_silhouettes(size: (u32, u32), frames: usize) -> Result<String, HostError> {
     let frames = frames.max(1);
     let mesh = crate::scene::mesh::uv_sphere(1.0, 230, 230);
     let triangles = mesh.indices.len() / 3;
-    let loaded = crate::scene::mesh::LoadedObj {
+    let loaded = crate::scene::obj::LoadedObj {
         mesh,
         ..Default::default()
     };
@@ -518,7 +518,7 @@ pub fn run_silhouettes(size: (u32, u32), frames: usize) -> Result<String, CliErr
         .scene()
         .camera(None)
         .cloned()
-        .ok_or_else(|| CliError::User("no camera".into()))?;
+        .ok_or_else(|| HostError::User("no camera".into()))?;
     renderer.render(&camera);
     gpu.wait();
     let (visible, _) = renderer.prepare(&camera);
@@ -528,7 +528,7 @@ pub fn run_silhouettes(size: (u32, u32), frames: usize) -> Result<String, CliErr
     });
     let errors = gpu.errors.lock().map(|e| e.len()).unwrap_or(0);
     if errors > 0 {
-        return Err(CliError::User(format!(
+        return Err(HostError::User(format!(
             "the GPU reported {errors} error(s); timings are not valid"
         )));
     }

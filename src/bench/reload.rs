@@ -1,26 +1,31 @@
 //! `toonbox bench --reload`: write a changed shader file, time until the first completed frame
 //! that uses it, through the real watcher; p50 and p95 of each step, and of the wait beyond that
-//! frame's own render.
+//! frame's own render. Two rows in one run: a scene shader (`toon.wgsl`, which redraws the scene)
+//! and a post shader (`edges.wgsl`, which redraws only the chain from its node).
 
 use std::fmt::Write;
+use std::path::Path;
 use std::time::{Duration, Instant};
 
 use super::{TOON_COLOR_LINE, patch_toon, percentile, sorted_ms};
-use crate::cli::CliError;
 use crate::document::{Document, SceneSource};
+use crate::error::HostError;
 use crate::render::{Gpu, Renderer};
 use crate::shader::passes::PassId;
 
 /// `toonbox bench --reload`: the time from writing a changed shader file to the first completed
 /// frame that uses it, through the real watcher, on a fresh project written to a temp folder.
-/// Each sample paints the castle a new flat colour and checks the frame shows it.
-pub fn run_reload(size: (u32, u32), samples: usize) -> Result<String, CliError> {
-    let user = |e: String| CliError::User(e);
+/// The scene row paints the castle a new flat colour and checks the frame shows it; the post row
+/// changes the edge lines' strength and checks the frame changed and equals one from scratch.
+pub fn run_reload(size: (u32, u32), samples: usize) -> Result<String, HostError> {
+    let user = |e: String| HostError::User(e);
     let dir = std::env::temp_dir().join(format!("toonbox-bench-reload-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
-    crate::cli::init(&dir, false)?;
+    crate::document::scaffold::init(&dir, false)?;
     let toon = dir.join("shaders/scene/toon.wgsl");
     let original = std::fs::read_to_string(&toon).map_err(|e| user(e.to_string()))?;
+    let edges = dir.join(EDGES);
+    let edges_original = std::fs::read_to_string(&edges).map_err(|e| user(e.to_string()))?;
     let gpu = Gpu::headless()?;
     let mut doc = Document::open(&SceneSource {
         scene: Some(dir.join("scenes/islands.ron")),
@@ -28,16 +33,21 @@ pub fn run_reload(size: (u32, u32), samples: usize) -> Result<String, CliError> 
     })?;
     doc.watch(|| {})?;
     let mut renderer = Renderer::new(&gpu, doc.inputs(), size.0, size.1);
-    renderer.settings.view = crate::render::View::Lit;
     let camera = doc
         .scene()
         .camera(Some("castle"))
         .cloned()
         .ok_or_else(|| user("no castle camera".into()))?;
-    renderer.render(&camera);
+    let mut session = Session {
+        gpu: &gpu,
+        doc: &mut doc,
+        renderer: &mut renderer,
+        camera: &camera,
+    };
+    // The final view, as the editor shows it: the scene pass, then the chain.
+    session.renderer.render(&camera);
     gpu.wait();
-    let (mut total, mut waiting, mut compiling, mut drawing) =
-        (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let mut scene_row = Row::default();
     for i in 0..samples.max(1) {
         let level = (i % 2) as f32;
         let line = format!(
@@ -46,35 +56,14 @@ pub fn run_reload(size: (u32, u32), samples: usize) -> Result<String, CliError> 
         );
         let shader = patch_toon(&original, &line)
             .ok_or_else(|| user(format!("{}: no `{TOON_COLOR_LINE}`", toon.display())))?;
-        let written = Instant::now();
-        std::fs::write(&toon, shader).map_err(|e| user(e.to_string()))?;
-        loop {
-            let before = Instant::now();
-            let changes = doc.poll();
-            let applied = renderer.apply(&changes, doc.inputs());
-            if applied.rebuilt.iter().any(|s| s == PassId::Scene.shader()) {
-                let compiled = Instant::now();
-                renderer.render(&camera);
-                gpu.wait();
-                let done = Instant::now();
-                total.push(done - written);
-                waiting.push(before - written);
-                compiling.push(compiled - before);
-                drawing.push(done - compiled);
-                break;
-            }
-            if written.elapsed() > Duration::from_secs(10) {
-                return Err(user(format!(
-                    "sample {i}: no reload within 10 s; diagnostics: {:?}",
-                    renderer.diagnostics()
-                )));
-            }
-            std::thread::sleep(Duration::from_millis(1));
-        }
-        // The frame really uses the new shader.
+        scene_row.push(session.save(&toon, &shader, PassId::Scene.shader(), i)?);
+        // The frame really uses the new shader (in the lit view, before the chain).
+        let renderer = &mut *session.renderer;
+        renderer.settings.view = crate::render::View::Lit;
         let image = renderer
             .render_rgba(&camera)
             .map_err(|e| user(e.to_string()))?;
+        renderer.settings.view = crate::render::View::Final;
         let centre = image.get_pixel(size.0 / 2, size.1 / 2).0;
         let want = [(level * 255.0) as u8, ((1.0 - level) * 255.0) as u8, 255];
         if centre[..3] != want {
@@ -83,13 +72,46 @@ pub fn run_reload(size: (u32, u32), samples: usize) -> Result<String, CliError> 
             )));
         }
     }
-    // Beyond the frame: what the user waits for that is not the new frame's own render.
-    let beyond: Vec<Duration> = total.iter().zip(&drawing).map(|(t, d)| *t - *d).collect();
+    session.renderer.render(&camera);
+    gpu.wait();
+    let mut post_row = Row::default();
+    let mut last_frame = None;
+    for i in 0..samples.max(1) {
+        let level = if i % 2 == 0 { 0.5 } else { 1.0 };
+        let shader = edges_original.replacen(EDGES_LINE, &edges_line(level), 1);
+        if !edges_original.contains(EDGES_LINE) {
+            return Err(user(format!("{}: no `{EDGES_LINE}`", edges.display())));
+        }
+        post_row.push(session.save(&edges, &shader, EDGES, i)?);
+        // The frame really uses the new shader: it changed, and (for the first two samples) it
+        // is the frame a renderer built now from scratch draws.
+        let image = (session.renderer)
+            .render_rgba(&camera)
+            .map_err(|e| user(e.to_string()))?;
+        if last_frame.as_ref() == Some(&image) {
+            return Err(user(format!(
+                "sample {i}: the edges change did not change the frame"
+            )));
+        }
+        if i < 2 {
+            let mut fresh = Renderer::new(&gpu, session.doc.inputs(), size.0, size.1);
+            if fresh
+                .render_rgba(&camera)
+                .map_err(|e| user(e.to_string()))?
+                != image
+            {
+                return Err(user(format!(
+                    "sample {i}: the frame after saving {EDGES} differs from one from scratch"
+                )));
+            }
+        }
+        last_frame = Some(image);
+    }
     let mut out = String::new();
     let _ = writeln!(
         out,
-        "toonbox bench --reload: {} samples, {}x{}, adapter {} ({:?})",
-        total.len(),
+        "toonbox bench --reload: {} samples a row, {}x{}, final view, adapter {} ({:?})",
+        scene_row.total.len(),
         size.0,
         size.1,
         gpu.info.name,
@@ -98,36 +120,136 @@ pub fn run_reload(size: (u32, u32), samples: usize) -> Result<String, CliError> 
     let _ = writeln!(
         out,
         "watcher: leading edge (debounce {} ms)\n",
-        crate::shader::watcher::DEBOUNCE.as_millis()
+        crate::document::watcher::DEBOUNCE.as_millis()
     );
-    let _ = writeln!(out, "| step | p50 ms | p95 ms | min ms | max ms |");
-    let _ = writeln!(out, "|---|---:|---:|---:|---:|");
-    for (name, v) in [
-        ("write -> watcher event drained", &waiting),
-        ("read + compile + pipeline swap", &compiling),
-        ("first frame with the new shader", &drawing),
-        ("total: write -> frame completed", &total),
-        ("total minus that frame's render", &beyond),
-    ] {
-        let ms = sorted_ms(v);
-        let _ = writeln!(
-            out,
-            "| {name} | {:.1} | {:.1} | {:.1} | {:.1} |",
-            percentile(&ms, 0.5),
-            percentile(&ms, 0.95),
-            ms[0],
-            ms[ms.len() - 1]
-        );
+    let _ = writeln!(out, "| saved | step | p50 ms | p95 ms | min ms | max ms |");
+    let _ = writeln!(out, "|---|---|---:|---:|---:|---:|");
+    for (file, row) in [("toon.wgsl", &scene_row), ("edges.wgsl", &post_row)] {
+        let beyond = row.beyond();
+        for (name, v) in [
+            ("write -> watcher event drained", &row.waiting),
+            ("read + compile + pipeline swap", &row.compiling),
+            ("first frame with the new shader", &row.drawing),
+            ("total: write -> frame completed", &row.total),
+            ("total minus that frame's render", &beyond),
+        ] {
+            let ms = sorted_ms(v);
+            let _ = writeln!(
+                out,
+                "| {file} | {name} | {:.1} | {:.1} | {:.1} | {:.1} |",
+                percentile(&ms, 0.5),
+                percentile(&ms, 0.95),
+                ms[0],
+                ms[ms.len() - 1]
+            );
+        }
     }
-    let ms = sorted_ms(&beyond);
-    let (p50, p95) = (percentile(&ms, 0.5), percentile(&ms, 0.95));
     let verdict = |met: bool| if met { "met" } else { "MISSED" };
+    let ms = sorted_ms(&scene_row.beyond());
+    let (p50, p95) = (percentile(&ms, 0.5), percentile(&ms, 0.95));
     let _ = writeln!(
         out,
-        "\ngoal beyond the frame: p50 <= 30 ms: {p50:.1} ms, {}; p95 <= 60 ms: {p95:.1} ms, {}",
+        "\ngoal beyond the frame (toon.wgsl): p50 <= 30 ms: {p50:.1} ms, {}; p95 <= 60 ms: {p95:.1} ms, {}",
         verdict(p50 <= 30.0),
         verdict(p95 <= 60.0)
     );
+    let scene_frame = percentile(&sorted_ms(&scene_row.drawing), 0.5);
+    let post_frame = percentile(&sorted_ms(&post_row.drawing), 0.5);
+    let _ = writeln!(
+        out,
+        "goal: the frame after saving edges.wgsl costs under half the frame after saving \
+         toon.wgsl (p50): {post_frame:.1} ms vs {scene_frame:.1} ms ({:.2}x), {}",
+        post_frame / scene_frame.max(1e-3),
+        verdict(post_frame < 0.5 * scene_frame)
+    );
     let _ = std::fs::remove_dir_all(&dir);
     Ok(out)
+}
+
+/// The post shader the bench saves, and the line it changes (the line colour's strength).
+const EDGES: &str = "shaders/post/edges.wgsl";
+const EDGES_LINE: &str = "return vec4<f32>(mix(color.rgb, line_color, e), max(color.a, e));";
+
+fn edges_line(level: f32) -> String {
+    format!("return vec4<f32>(mix(color.rgb, line_color * {level:.1}, e), max(color.a, e));")
+}
+
+/// The times of one row's samples.
+#[derive(Default)]
+struct Row {
+    total: Vec<Duration>,
+    waiting: Vec<Duration>,
+    compiling: Vec<Duration>,
+    drawing: Vec<Duration>,
+}
+
+/// One save: write, watcher event drained, compiled and swapped in, first frame done.
+struct Times {
+    written: Instant,
+    drained: Instant,
+    compiled: Instant,
+    done: Instant,
+}
+
+impl Row {
+    fn push(&mut self, t: Times) {
+        self.total.push(t.done - t.written);
+        self.waiting.push(t.drained - t.written);
+        self.compiling.push(t.compiled - t.drained);
+        self.drawing.push(t.done - t.compiled);
+    }
+
+    /// Beyond the frame: what the user waits for that is not the new frame's own render.
+    fn beyond(&self) -> Vec<Duration> {
+        (self.total.iter().zip(&self.drawing))
+            .map(|(t, d)| *t - *d)
+            .collect()
+    }
+}
+
+struct Session<'a> {
+    gpu: &'a Gpu,
+    doc: &'a mut Document,
+    renderer: &'a mut Renderer,
+    camera: &'a crate::scene::Camera,
+}
+
+impl Session<'_> {
+    /// Writes `text` to `file` and runs editor frames until the pass of `shader` is rebuilt and
+    /// a frame with it has completed.
+    fn save(
+        &mut self,
+        file: &Path,
+        text: &str,
+        shader: &str,
+        i: usize,
+    ) -> Result<Times, HostError> {
+        let user = |e: String| HostError::User(e);
+        let written = Instant::now();
+        std::fs::write(file, text).map_err(|e| user(e.to_string()))?;
+        loop {
+            let drained = Instant::now();
+            let changes = self.doc.poll();
+            let applied = self.renderer.apply(&changes, self.doc.inputs());
+            if applied.rebuilt.iter().any(|s| s == shader) {
+                let compiled = Instant::now();
+                self.renderer.render(self.camera);
+                self.gpu.wait();
+                let done = Instant::now();
+                return Ok(Times {
+                    written,
+                    drained,
+                    compiled,
+                    done,
+                });
+            }
+            if written.elapsed() > Duration::from_secs(10) {
+                return Err(user(format!(
+                    "sample {i}: no reload of {shader} within 10 s; diagnostics: {:?}",
+                    self.renderer.diagnostics()
+                )));
+            }
+            std::thread::sleep(Duration::from_millis(1));
+        }
+    }
 }

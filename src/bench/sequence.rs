@@ -6,15 +6,15 @@
 use std::fmt::Write;
 use std::time::Instant;
 
-use crate::cli::CliError;
 use crate::document::{Document, SceneSource};
+use crate::error::HostError;
 use crate::offline::pattern::{Destination, Pattern};
 use crate::offline::{self, Plan};
 use crate::render::{Gpu, RenderSettings, View};
 
-pub fn run_sequence(size: (u32, u32), frames: usize) -> Result<String, CliError> {
+pub fn run_sequence(size: (u32, u32), frames: usize) -> Result<String, HostError> {
     let frames = frames.max(2) as u32;
-    let user = |e: String| CliError::User(e);
+    let user = |e: String| HostError::User(e);
     let doc = Document::open(&SceneSource::default())?;
     let camera = (doc.scene().camera(None))
         .ok_or_else(|| user("the built-in scene has no camera".into()))?

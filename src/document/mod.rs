@@ -12,10 +12,14 @@
 //! knows which passes they make. Nothing here touches the clock: a reload never moves time.
 
 mod autosave;
+mod history;
 mod model_scene;
 mod models;
 mod problems;
+mod ramp_png;
+pub mod scaffold;
 mod source;
+pub mod watcher;
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -34,7 +38,7 @@ use crate::project::Project;
 use crate::scene::assets::{self, SceneAssets};
 use crate::scene::{PostPass, Scene, SceneError};
 use crate::shader::Library;
-use crate::shader::watcher::Watcher;
+use watcher::Watcher;
 
 /// Why a scene could not be opened.
 #[derive(Debug, Clone, Error, PartialEq)]
@@ -48,6 +52,13 @@ pub enum OpenError {
     /// The file watcher could not start.
     #[error("live reload is off: {0}")]
     Watch(String),
+}
+
+/// A scene that will not open is the user's to fix (exit 1).
+impl From<OpenError> for crate::error::HostError {
+    fn from(e: OpenError) -> Self {
+        crate::error::HostError::user(e)
+    }
 }
 
 /// One edit of the post chain, as the editor's node list asks for it.
@@ -91,6 +102,8 @@ pub struct Document {
     dirty: bool,
     last_autosave: Instant,
     restore_offer: Option<Scene>,
+    /// Undo and redo of the edits (`history.rs`).
+    history: history::History,
     /// Every current problem, by where it comes from.
     pub problems: Problems,
 }
@@ -142,6 +155,7 @@ impl Document {
         problems.set(Source::Assets, assets.warnings.clone());
         Document {
             library: Library::new(project),
+            history: history::History::new(&scene),
             scene,
             assets,
             file: None,
@@ -232,17 +246,24 @@ impl Document {
     pub fn edit(&mut self, what: Changes, edit: impl FnOnce(&mut Scene) -> bool) -> bool {
         let changed = edit(&mut self.scene);
         if changed {
-            if what.assets {
-                // The edit names other files (a texture, a mesh): load what it names now.
-                self.reload_assets();
-            } else if what.ramps {
-                // The atlas is baked from the stops: a renderer built later must see the edit too.
-                self.assets.bake_ramps(&self.scene);
-            }
-            self.dirty = true;
-            self.pending.merge(what);
+            self.history.edited(&what);
+            self.changed(what);
         }
         changed
+    }
+
+    /// The scene changed by `what` (an edit, an undo): what depends on it follows, and the next
+    /// `poll` reports it.
+    fn changed(&mut self, what: Changes) {
+        if what.assets {
+            // The edit names other files (a texture, a mesh): load what it names now.
+            self.reload_assets();
+        } else if what.ramps {
+            // The atlas is baked from the stops: a renderer built later must see the edit too.
+            self.assets.bake_ramps(&self.scene);
+        }
+        self.dirty = true;
+        self.pending.merge(what);
     }
 
     /// Applies one edit of the post chain; false when it named no node.
@@ -290,14 +311,15 @@ impl Document {
                 chain_changed(post.len() - 1)
             }
         };
-        self.dirty = true;
-        self.pending.merge(what);
+        self.history.edited(&what);
+        self.changed(what);
         true
     }
 
     /// Replaces the whole scene (a restored autosave); its assets are reloaded.
     pub fn replace_scene(&mut self, scene: Scene) {
         self.scene = scene;
+        self.restart_history();
         self.reload_assets();
         self.dirty = true;
         self.pending.scene = true;
@@ -367,6 +389,7 @@ impl Document {
         match parsed.and_then(|text| Scene::parse(&text, &file.relative)) {
             Ok(scene) => {
                 self.scene = scene;
+                self.restart_history();
                 self.problems.set(source, vec![]);
                 true
             }

@@ -11,7 +11,7 @@ use super::model_scene::{ModelParts, model_parts as model_parts_of, unique};
 use super::source::{model_look, model_object};
 use crate::changes::Changes;
 use crate::scene::model::{ModelFormat, unknown_format};
-use crate::scene::{Albedo, Object, assets, gltf, mesh};
+use crate::scene::{Albedo, Object, assets, gltf, obj};
 
 /// Where added models go in a project.
 pub const MODELS_DIR: &str = "assets/meshes";
@@ -262,7 +262,7 @@ impl Document {
             .root()
             .map(Path::to_path_buf)
             .ok_or("the built-in scene has no files to save: `toonbox init DIR` writes it")?;
-        crate::cli::init(dir, false).map_err(|e| e.to_string())?;
+        crate::document::scaffold::init(dir, false).map_err(|e| e.to_string())?;
         let name = (self.scene().objects.first())
             .and_then(|o| o.mesh.split('#').next())
             .and_then(|m| Path::new(m).file_stem())
@@ -301,11 +301,8 @@ impl Document {
                 .ok_or_else(|| format!("{path}: neither a file nor a loaded mesh"))?;
             let file = format!("{folder}/{}.obj", path.replace(['#', '/', '\\', ' '], "_"));
             if written.insert(file.clone()) {
-                crate::files::write_atomically(
-                    &dir.join(&file),
-                    mesh::to_obj_text(mesh).as_bytes(),
-                )
-                .map_err(|e| e.to_string())?;
+                crate::files::write_atomically(&dir.join(&file), obj::to_obj_text(mesh).as_bytes())
+                    .map_err(|e| e.to_string())?;
             }
             Ok(file)
         };

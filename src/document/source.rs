@@ -8,8 +8,8 @@ use glam::Vec3;
 use super::{Document, OpenError};
 use crate::project::Project;
 use crate::scene::assets::{self, SceneAssets};
-use crate::scene::mesh::LoadedObj;
 use crate::scene::model::{ModelFormat, unknown_format};
+use crate::scene::obj::LoadedObj;
 use crate::scene::{
     Albedo, Ambient, Attenuation, Camera, Directional, Lights, Material, Object, Point, Ramp,
     Scene, Spot,

@@ -12,8 +12,8 @@ use std::path::PathBuf;
 
 use glam::{Quat, Vec3};
 
-use crate::cli::CliError;
 use crate::document::Document;
+use crate::error::HostError;
 use crate::files;
 use crate::render::{Background, Gpu, RenderSettings, Renderer, View};
 use crate::scene::Camera;
@@ -115,7 +115,7 @@ impl Plan {
     }
 
     /// Refuses any output that is one of the files the render reads.
-    fn refuse_inputs(&self, outputs: &[(u32, View, Target)]) -> Result<(), CliError> {
+    fn refuse_inputs(&self, outputs: &[(u32, View, Target)]) -> Result<(), HostError> {
         let read = self.doc.project().files_read();
         let inputs: Vec<&std::path::Path> = (self.inputs.iter().chain(read.iter()))
             .map(PathBuf::as_path)
@@ -123,7 +123,7 @@ impl Plan {
         for (_, _, target) in outputs {
             if let Target::File(path) = target {
                 files::refuse_overwriting_inputs(path, inputs.iter().copied())
-                    .map_err(|e| CliError::User(e.to_string()))?;
+                    .map_err(|e| HostError::User(e.to_string()))?;
             }
         }
         Ok(())
@@ -161,7 +161,7 @@ fn read_frame(
 
 /// A renderer for `doc` at `size`, every problem printed as a warning; a size beyond the device
 /// is an error before any work.
-pub fn renderer(gpu: &Gpu, doc: &Document, size: (u32, u32)) -> Result<Renderer, CliError> {
+pub fn renderer(gpu: &Gpu, doc: &Document, size: (u32, u32)) -> Result<Renderer, HostError> {
     renderer_of(gpu, doc, doc.inputs(), size)
 }
 
@@ -171,10 +171,10 @@ fn renderer_of(
     doc: &Document,
     inputs: crate::changes::Inputs,
     size: (u32, u32),
-) -> Result<Renderer, CliError> {
+) -> Result<Renderer, HostError> {
     let max = gpu.device.limits().max_texture_dimension_2d;
     if size.0 > max || size.1 > max {
-        return Err(CliError::User(format!(
+        return Err(HostError::User(format!(
             "--size {}x{}: this GPU renders at most {max}x{max}",
             size.0, size.1
         )));
@@ -202,8 +202,8 @@ pub struct Ran {
 }
 
 /// Renders `plan`: every frame, every view, written as they come.
-pub fn render(plan: Plan) -> Result<Ran, CliError> {
-    let user = |e: String| CliError::User(e);
+pub fn render(plan: Plan) -> Result<Ran, HostError> {
+    let user = |e: String| HostError::User(e);
     if !(plan.fps.is_finite() && plan.fps > 0.0) {
         return Err(user(format!("--fps {}: must be above 0", plan.fps)));
     }

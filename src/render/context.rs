@@ -10,6 +10,20 @@ use std::sync::{Arc, Mutex};
 
 use thiserror::Error;
 
+/// The formats of the frame's targets (`targets.rs`), here at the bottom of `render/` because
+/// the context, the targets and every pass share them.
+pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+/// The colour targets of a high-precision offline render (16-bit PNG, EXR): linear half floats.
+pub const HDR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
+pub const NORMAL_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
+pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+/// Object ids (0 = background), for outlines between objects and the `ids` view.
+pub const ID_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
+
+/// The features timestamps need.
+pub const TIMESTAMP_FEATURES: wgpu::Features =
+    wgpu::Features::TIMESTAMP_QUERY.union(wgpu::Features::TIMESTAMP_QUERY_INSIDE_ENCODERS);
+
 #[derive(Debug, Error)]
 pub enum GpuError {
     #[error(
@@ -18,6 +32,13 @@ pub enum GpuError {
     NoAdapter(String),
     #[error("the GPU adapter refused to create a device: {0}")]
     Device(String),
+}
+
+/// A host reports a missing or refusing adapter as "no GPU" (exit 2).
+impl From<GpuError> for crate::error::HostError {
+    fn from(e: GpuError) -> Self {
+        crate::error::HostError::NoGpu(e.to_string())
+    }
 }
 
 /// A device and queue, plus what the adapter is.
@@ -94,7 +115,7 @@ impl Gpu {
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("Gpu::device"),
             // Timestamps where the adapter has them (the editor's per-pass GPU times).
-            required_features: adapter.features() & super::timestamps::FEATURES,
+            required_features: adapter.features() & TIMESTAMP_FEATURES,
             required_limits: {
                 let mut limits =
                     wgpu::Limits::downlevel_defaults().using_resolution(adapter.limits());
@@ -132,7 +153,7 @@ impl Gpu {
             info,
             errors,
             created: Arc::default(),
-            color_format: super::targets::COLOR_FORMAT,
+            color_format: COLOR_FORMAT,
         }
     }
 

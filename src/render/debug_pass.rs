@@ -7,9 +7,8 @@ use bytemuck::{Pod, Zeroable};
 use super::context::Gpu;
 use super::gpu_scene::GpuScene;
 use super::gpu_util::{buffer, shader_module, uniform};
-use super::pass::{Frame, Pass};
-use super::renderer::PassError;
-use super::scene_pass::ScenePass;
+use super::pass::{Frame, Pass, PassError};
+use super::scene_layouts::SceneLayouts;
 use super::targets::{Targets, overlay_pipeline};
 use super::uniforms::OBJECT_STRIDE;
 use super::view::View;
@@ -37,15 +36,15 @@ pub struct DebugPass {
 impl DebugPass {
     pub fn new(
         gpu: &Gpu,
-        scene_pass: &ScenePass,
+        layouts: &SceneLayouts,
         scene: &GpuScene,
     ) -> Result<DebugPass, PassError> {
-        gpu.scoped(|_| Self::create(gpu, scene_pass, scene))
+        gpu.scoped(|_| Self::create(gpu, layouts, scene))
             .and_then(|inner| inner)
             .map_err(PassError::Unsupported)
     }
 
-    fn create(gpu: &Gpu, scene_pass: &ScenePass, scene: &GpuScene) -> Result<DebugPass, String> {
+    fn create(gpu: &Gpu, layouts: &SceneLayouts, scene: &GpuScene) -> Result<DebugPass, String> {
         let device = &gpu.device;
         let library = Library::default();
         let compiled =
@@ -127,7 +126,7 @@ impl DebugPass {
             bind_group_layouts: &[
                 Some(&overlay_layout),
                 Some(&mesh_layout),
-                Some(&scene_pass.object_layout),
+                Some(&layouts.object),
             ],
             immediate_size: 0,
         });

@@ -16,7 +16,7 @@
 //! Fields are `R32Uint` (a seed packed x | y << 16): two at full resolution used in turn, two at
 //! half. Where the adapter has compute shaders with storage textures each pass is a compute
 //! dispatch (no rasteriser set-up per pass), elsewhere a full-screen fragment pass; both run the
-//! same WGSL function per pixel and give the same field (`tests/lines.rs` compares them). The plan
+//! same WGSL function per pixel and give the same field (`tests/library/lines.rs` compares them). The plan
 //! (`plan`) puts the seed where the last step lands in the first full field, so the chain's bind
 //! groups always read the same texture.
 
@@ -24,7 +24,7 @@ use std::collections::HashMap;
 
 use super::context::Gpu;
 use super::gpu_util::{color_pass, screen_pipeline, shader_module, uint_texture, uniform};
-use super::renderer::PassError;
+use super::pass::PassError;
 use super::targets::{Targets, frame_texture};
 use crate::shader::passes::PassId;
 use crate::shader::{Library, compile};

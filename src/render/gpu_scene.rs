@@ -7,47 +7,18 @@ use std::collections::{BTreeMap, BTreeSet};
 use glam::{Mat4, Vec3};
 
 use super::context::Gpu;
+use super::gpu_mesh::GpuMesh;
 use super::gpu_util::{buffer, upload_image};
-use super::scene_pass::{ScenePass, Variant};
-use super::shadow_pass::ShadowMaps;
+use super::scene_layouts::SceneLayouts;
+use super::shadow_maps::ShadowMaps;
 use super::uniforms::{
     FrameUniforms, LightsUniform, MaterialUniform, NO_RAMP, OBJECT_STRIDE, ObjectUniform,
 };
+use super::variant::Variant;
 use crate::diagnostic::{Diagnostic, Severity};
 use crate::scene::assets::{Image, SceneAssets};
-use crate::scene::mesh::MeshData;
 use crate::scene::ramp::RAMP_WIDTH;
 use crate::scene::{Albedo, HatchSpace, OutlineSpace, RampAxis, RimMask, Scene, srgb_to_linear};
-
-pub struct GpuMesh {
-    pub vertices: wgpu::Buffer,
-    pub indices: wgpu::Buffer,
-    /// Per vertex: the welded smooth normal (xyz, 0) and the vertex colour (rgb, 1; white when
-    /// the mesh has none), what the inverted hull pushes along and scales its width by.
-    pub hull: wgpu::Buffer,
-    /// Per vertex: the albedo tint (linear RGBA; see `gpu_util::tint_vertex_layout`).
-    pub tint: wgpu::Buffer,
-    pub index_count: u32,
-    pub vertex_count: u32,
-    pub has_tangents: bool,
-    pub min: Vec3,
-    pub max: Vec3,
-}
-
-impl GpuMesh {
-    /// Binds the mesh's buffers and draws all of it (one instance).
-    pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>) {
-        pass.set_vertex_buffer(0, self.vertices.slice(..));
-        pass.set_index_buffer(self.indices.slice(..), wgpu::IndexFormat::Uint32);
-        pass.draw_indexed(0..self.index_count, 0, 0..1);
-    }
-
-    /// `draw` with the albedo tint bound as the second vertex buffer (the scene pass's layout).
-    pub fn draw_tinted(&self, pass: &mut wgpu::RenderPass<'_>) {
-        pass.set_vertex_buffer(1, self.tint.slice(..));
-        self.draw(pass);
-    }
-}
 
 pub struct GpuMaterial {
     pub bind_group: wgpu::BindGroup,
@@ -166,44 +137,14 @@ impl GpuScene {
         true
     }
 
-    pub fn new(gpu: &Gpu, pass: &ScenePass, scene: &Scene, assets: &SceneAssets) -> GpuScene {
+    pub fn new(gpu: &Gpu, layouts: &SceneLayouts, scene: &Scene, assets: &SceneAssets) -> GpuScene {
         let device = &gpu.device;
         let usage = wgpu::BufferUsages::COPY_DST;
         let mut mesh_index = BTreeMap::new();
         let mut meshes = Vec::new();
         for (path, data) in &assets.meshes {
             mesh_index.insert(path.as_str(), meshes.len());
-            meshes.push(GpuMesh {
-                vertices: buffer(
-                    gpu,
-                    "GpuMesh::vertices",
-                    bytemuck::cast_slice(&data.vertices),
-                    usage | wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::STORAGE,
-                ),
-                indices: buffer(
-                    gpu,
-                    "GpuMesh::indices",
-                    bytemuck::cast_slice(&data.indices),
-                    usage | wgpu::BufferUsages::INDEX | wgpu::BufferUsages::STORAGE,
-                ),
-                hull: buffer(
-                    gpu,
-                    "GpuMesh::hull",
-                    bytemuck::cast_slice(&hull_vertices(data)),
-                    usage | wgpu::BufferUsages::VERTEX,
-                ),
-                tint: buffer(
-                    gpu,
-                    "GpuMesh::tint",
-                    bytemuck::cast_slice(&tint_vertices(data)),
-                    usage | wgpu::BufferUsages::VERTEX,
-                ),
-                index_count: data.indices.len() as u32,
-                vertex_count: data.vertices.len() as u32,
-                has_tangents: data.has_tangents,
-                min: data.min,
-                max: data.max,
-            });
+            meshes.push(GpuMesh::upload(gpu, data));
         }
 
         let linear_repeat = device.create_sampler(&wgpu::SamplerDescriptor {
@@ -399,7 +340,7 @@ impl GpuScene {
             );
             let bind_group = gpu.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("GpuMaterial::bind_group"),
-                layout: &pass.material_layout,
+                layout: &layouts.material,
                 entries: &[
                     wgpu::BindGroupEntry {
                         binding: 0,
@@ -482,7 +423,7 @@ impl GpuScene {
         );
         let object_bind_group = gpu.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("GpuScene::object_bind_group"),
-            layout: &pass.object_layout,
+            layout: &layouts.object,
             entries: &[wgpu::BindGroupEntry {
                 binding: 0,
                 resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
@@ -524,7 +465,7 @@ impl GpuScene {
         );
         let frame_bind_group = gpu.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("GpuScene::frame_bind_group"),
-            layout: &pass.frame_layout,
+            layout: &layouts.frame,
             entries: &[
                 wgpu::BindGroupEntry {
                     binding: 0,
@@ -650,29 +591,6 @@ fn objects_table(gpu: &Gpu, objects: &[GpuObject], max_side: u32) -> wgpu::Textu
         texture.size(),
     );
     texture.create_view(&Default::default())
-}
-
-/// The albedo tint of each vertex of `mesh`: its colour when its colours are albedo (glTF's
-/// `COLOR_0`), else white.
-fn tint_vertices(mesh: &MeshData) -> Vec<[f32; 4]> {
-    let colors = mesh.albedo_colors && mesh.colors.len() == mesh.vertices.len();
-    (0..mesh.vertices.len().max(1))
-        .map(|i| match mesh.colors.get(i) {
-            Some(&[r, g, b]) if colors => [r, g, b, 1.0],
-            _ => [1.0; 4],
-        })
-        .collect()
-}
-
-/// The inverted hull's vertex data for `mesh` (see `GpuMesh::hull`).
-fn hull_vertices(mesh: &MeshData) -> Vec<[f32; 4]> {
-    let normals = crate::scene::edges::smooth_vertex_normals(mesh);
-    (normals.iter().enumerate())
-        .flat_map(|(i, n)| {
-            let [r, g, b] = mesh.colors.get(i).copied().unwrap_or([1.0; 3]);
-            [n.extend(0.0).to_array(), [r, g, b, 1.0]]
-        })
-        .collect()
 }
 
 pub fn over_limit(path: &str, image: &Image, smaller: &Image, max_side: u32) -> Diagnostic {

@@ -7,9 +7,8 @@
 use super::context::Gpu;
 use super::gpu_scene::GpuScene;
 use super::gpu_util::{depth_attachment, mesh_vertex_layout, shader_module};
-use super::pass::{Frame, Pass};
-use super::renderer::PassError;
-use super::scene_pass::ScenePass;
+use super::pass::{Frame, Pass, PassError};
+use super::scene_layouts::SceneLayouts;
 use super::targets::{DEPTH_FORMAT, Targets};
 use super::uniforms::OBJECT_STRIDE;
 use super::view::View;
@@ -29,13 +28,13 @@ pub struct HullPass {
 
 impl HullPass {
     /// Builds both pipelines against the scene pass's layouts; fails with wgpu's message.
-    pub fn new(gpu: &Gpu, scene_pass: &ScenePass) -> Result<HullPass, PassError> {
-        gpu.scoped(|_| Self::create(gpu, scene_pass))
+    pub fn new(gpu: &Gpu, layouts: &SceneLayouts) -> Result<HullPass, PassError> {
+        gpu.scoped(|_| Self::create(gpu, layouts))
             .map_err(PassError::Refused)
             .and_then(|built| built)
     }
 
-    fn create(gpu: &Gpu, scene_pass: &ScenePass) -> Result<HullPass, PassError> {
+    fn create(gpu: &Gpu, layouts: &SceneLayouts) -> Result<HullPass, PassError> {
         let path = PassId::Hull.shader();
         let shader = compile(&Library::default(), path, None)
             .map_err(|d| PassError::Refused(format!("{path}: {}", d[0])))?;
@@ -45,9 +44,9 @@ impl HullPass {
             .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
                 label: Some("HullPass::layout"),
                 bind_group_layouts: &[
-                    Some(&scene_pass.frame_layout),
-                    Some(&scene_pass.material_layout),
-                    Some(&scene_pass.object_layout),
+                    Some(&layouts.frame),
+                    Some(&layouts.material),
+                    Some(&layouts.object),
                 ],
                 immediate_size: 0,
             });

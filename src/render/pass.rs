@@ -5,12 +5,24 @@
 //! every pass that wants to, stage by stage, with one `Frame` describing what is being drawn.
 
 use glam::Vec3;
+use thiserror::Error;
 
 use super::context::Gpu;
 use super::gpu_scene::GpuScene;
 use super::targets::Targets;
 use super::view::{Background, View};
 use crate::shader::passes::Stage;
+
+/// Why a pass could not be built.
+#[derive(Debug, Clone, Error, PartialEq)]
+pub enum PassError {
+    /// wgpu refused a shader that naga validated (its message).
+    #[error("the GPU refused the shader: {0}")]
+    Refused(String),
+    /// The adapter lacks what the pass needs (compute, vertex storage buffers).
+    #[error("{0}")]
+    Unsupported(String),
+}
 
 /// What a pass records against: the targets, the scene on the GPU, what the camera sees, the view.
 pub struct Frame<'a> {

@@ -204,11 +204,10 @@ impl Renderer {
         }
         for (key, result) in self.compiler.finished() {
             let path = key.shader().to_string();
-            match result.and_then(|compiled| self.install(&key, compiled, inputs.library)) {
+            match result.and_then(|compiled| self.install(&key, compiled)) {
                 Ok(()) => {
                     self.compiler.succeeded(&path);
                     applied.rebuilt.push(path);
-                    self.stale.scene = true;
                 }
                 Err(found) => self.compiler.failed(&path, found),
             }
@@ -247,19 +246,16 @@ impl Renderer {
     }
 
     /// Builds the pipelines of a pass shader compiled on a worker and swaps them in; the last good
-    /// pipeline keeps drawing when they fail.
-    fn install(
-        &mut self,
-        key: &PassKey,
-        compiled: Compiled,
-        library: &Library,
-    ) -> Result<(), Vec<Diagnostic>> {
+    /// pipeline keeps drawing when they fail. What the frame must redraw: a post shader, the chain
+    /// from the first node that uses it (its nodes' values merged again, the others untouched); a
+    /// scene-side shader, the scene pass onward.
+    fn install(&mut self, key: &PassKey, compiled: Compiled) -> Result<(), Vec<Diagnostic>> {
         match key {
             PassKey::Post(path) => {
                 self.post.install(&self.gpu, path, compiled)?;
-                // Re-merge the stored values against the new parameter layout.
-                let entries = self.post.entries();
-                self.set_post_entries(library, &entries);
+                if let Some(first) = self.post.remerge(&self.gpu, path) {
+                    self.stale.post_from(first);
+                }
                 Ok(())
             }
             PassKey::Fixed(id) => {
@@ -270,6 +266,7 @@ impl Renderer {
                 };
                 built.map_err(|e| vec![refused(id.shader(), &e, vec![])])?;
                 self.shaders.insert(*id, compiled);
+                self.stale.scene = true;
                 Ok(())
             }
         }

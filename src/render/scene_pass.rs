@@ -1,6 +1,6 @@
 //! The scene pass (`shaders/scene/toon.wgsl`): draws every visible object with the reference's
-//! ramp lighting into the colour and normal targets, with depth. Owns the pipelines and the three
-//! bind group layouts (frame, material, object) that `GpuScene` builds its bind groups against.
+//! ramp lighting into the colour and normal targets, with depth. Owns the pipelines; the bind
+//! group layouts are the renderer's `SceneLayouts`, which `GpuScene` builds its bind groups against.
 //!
 //! The shade pipeline comes in variants (`Variant`): the shader's `override` constants say which
 //! optional features the draw needs (shadows, PCF, feather, rim), and code behind a false one is
@@ -11,63 +11,22 @@ use std::collections::{BTreeMap, BTreeSet};
 
 use super::context::Gpu;
 use super::gpu_scene::GpuScene;
-use super::gpu_util::{
-    bind_group_layouts, depth_attachment, mesh_vertex_layout, shader_module, tint_vertex_layout,
-};
-use super::pass::{Frame, Pass};
-use super::renderer::PassError;
+use super::gpu_util::{depth_attachment, mesh_vertex_layout, shader_module, tint_vertex_layout};
+use super::pass::{Frame, Pass, PassError};
+use super::scene_layouts::SceneLayouts;
 use super::targets::{DEPTH_FORMAT, ID_FORMAT, NORMAL_FORMAT, Targets};
 use super::uniforms::OBJECT_STRIDE;
+use super::variant::Variant;
 use crate::shader::Compiled;
-use crate::shader::contract;
 use crate::shader::passes::Stage;
 
 pub struct ScenePass {
-    pub frame_layout: wgpu::BindGroupLayout,
-    pub material_layout: wgpu::BindGroupLayout,
-    pub object_layout: wgpu::BindGroupLayout,
-    /// Group 3 of the probe pipelines (`render::probe`): the inspector's storage buffer.
-    pub probe_layout: wgpu::BindGroupLayout,
+    /// The scene contract's layouts (the renderer's, shared).
+    pub layouts: SceneLayouts,
     layout: wgpu::PipelineLayout,
     /// The shader the pipelines were built from (new variants are built from it too).
     shader: Compiled,
     pipelines: Pipelines,
-}
-
-/// Which of the toon shader's optional features a shade pipeline keeps (its `override` constants).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Default)]
-pub struct Variant {
-    pub shadows: bool,
-    pub pcf: bool,
-    /// The object is within reach of a shadowed point / spot light.
-    pub point: bool,
-    pub spot: bool,
-    pub feather: bool,
-    pub rim: bool,
-    pub hatching: bool,
-}
-
-impl Variant {
-    /// The constants to set: those of `shader`'s overrides that it declares (a project's older
-    /// toon shader may declare none: it then draws as it always did).
-    fn constants(self, shader: &Compiled) -> Vec<(&'static str, f64)> {
-        let declared: BTreeSet<&str> = (shader.module.overrides.iter())
-            .filter_map(|(_, o)| o.name.as_deref())
-            .collect();
-        [
-            ("SHADOWS", self.shadows),
-            ("PCF", self.pcf),
-            ("POINT_SHADOWS", self.point),
-            ("SPOT_SHADOWS", self.spot),
-            ("FEATHER", self.feather),
-            ("RIM", self.rim),
-            ("HATCHING", self.hatching),
-        ]
-        .into_iter()
-        .filter(|(name, _)| declared.contains(name))
-        .map(|(name, on)| (name, on as u8 as f64))
-        .collect()
-    }
 }
 
 /// How `record_objects` draws: the colour cleared to, whether it stops after the depth pre-pass
@@ -91,34 +50,25 @@ struct Pipelines {
 
 impl ScenePass {
     /// Builds the layouts and the pipelines; fails (with wgpu's message) if the shader does.
-    pub fn new(gpu: &Gpu, shader: &Compiled) -> Result<ScenePass, PassError> {
+    pub fn new(
+        gpu: &Gpu,
+        layouts: &SceneLayouts,
+        shader: &Compiled,
+    ) -> Result<ScenePass, PassError> {
         let device = &gpu.device;
-        // The same layouts `toonbox check` builds its pipelines with: one builder, one contract.
-        let mut layouts = bind_group_layouts(device, &contract::SCENE).into_iter();
-        let (Some(frame_layout), Some(material_layout), Some(object_layout), Some(probe_layout)) = (
-            layouts.next(),
-            layouts.next(),
-            layouts.next(),
-            layouts.next(),
-        ) else {
-            unreachable!("the scene contract has groups 0 to 3")
-        };
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("ScenePass::layout"),
             bind_group_layouts: &[
-                Some(&frame_layout),
-                Some(&material_layout),
-                Some(&object_layout),
+                Some(&layouts.frame),
+                Some(&layouts.material),
+                Some(&layouts.object),
             ],
             immediate_size: 0,
         });
         let variants = BTreeSet::from([Variant::default()]);
         let pipelines = Self::build(gpu, &layout, shader, &variants)?;
         Ok(ScenePass {
-            frame_layout,
-            material_layout,
-            object_layout,
-            probe_layout,
+            layouts: layouts.clone(),
             layout,
             shader: shader.clone(),
             pipelines,
@@ -206,10 +156,10 @@ impl ScenePass {
             .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
                 label: Some("ScenePass::probe_layout"),
                 bind_group_layouts: &[
-                    Some(&self.frame_layout),
-                    Some(&self.material_layout),
-                    Some(&self.object_layout),
-                    Some(&self.probe_layout),
+                    Some(&self.layouts.frame),
+                    Some(&self.layouts.material),
+                    Some(&self.layouts.object),
+                    Some(&self.layouts.probe),
                 ],
                 immediate_size: 0,
             });

@@ -4,8 +4,7 @@
 use super::context::Gpu;
 use super::gpu_scene::GpuScene;
 use super::gpu_util::{bind_group_layouts, shader_module};
-use super::pass::{Frame, Pass};
-use super::renderer::PassError;
+use super::pass::{Frame, Pass, PassError};
 use super::targets::overlay_pipeline;
 use super::view::Background;
 use crate::diagnostic::{Diagnostic, Severity};

@@ -2,13 +2,7 @@
 
 use super::context::Gpu;
 
-pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
-/// The colour targets of a high-precision offline render (16-bit PNG, EXR): linear half floats.
-pub const HDR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
-pub const NORMAL_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
-pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
-/// Object ids (0 = background), for outlines between objects and the `ids` view.
-pub const ID_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
+pub use super::context::{COLOR_FORMAT, DEPTH_FORMAT, HDR_FORMAT, ID_FORMAT, NORMAL_FORMAT};
 
 /// The format of the scene pass's colour target at `location` (colour, normal, id).
 pub fn format_at(location: u32) -> wgpu::TextureFormat {

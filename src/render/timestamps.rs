@@ -10,13 +10,23 @@
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU8, Ordering};
 
-use super::context::Gpu;
-use super::renderer::StageTimes;
+use super::context::{Gpu, TIMESTAMP_FEATURES};
 use crate::shader::passes::Stage;
 
-/// The features timestamps need.
-pub const FEATURES: wgpu::Features =
-    wgpu::Features::TIMESTAMP_QUERY.union(wgpu::Features::TIMESTAMP_QUERY_INSIDE_ENCODERS);
+/// Milliseconds per stage of a profiled frame (see `Renderer::render_timed`).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct StageTimes {
+    /// The shadow maps (0 in frames that kept the last ones).
+    pub shadows: f32,
+    pub scene: f32,
+    /// The inverted hulls.
+    pub outlines: f32,
+    pub sky: f32,
+    /// Silhouettes and debug overlays.
+    pub overlays: f32,
+    /// Each post pass alone (0 when disabled), then ("chain", the whole chain).
+    pub post: Vec<(String, f32)>,
+}
 
 /// At most this many timestamps a frame (start, three stages, the post passes).
 const CAPACITY: u32 = 64;
@@ -63,7 +73,7 @@ pub struct GpuTimer {
 
 /// Whether `gpu`'s device can write timestamps between passes.
 pub fn supported(gpu: &Gpu) -> bool {
-    gpu.device.features().contains(FEATURES)
+    gpu.device.features().contains(TIMESTAMP_FEATURES)
 }
 
 impl GpuTimer {

@@ -11,11 +11,15 @@ pub mod assets;
 pub mod edges;
 pub mod generate;
 pub mod gltf;
+pub mod image;
+pub mod lights;
 pub mod lines;
 pub mod mesh;
 pub mod model;
+pub mod obj;
 pub mod ramp;
 pub mod shading;
+pub mod silhouettes;
 mod tangents;
 
 use std::collections::BTreeMap;
@@ -28,9 +32,11 @@ pub use crate::numbers;
 pub use crate::param::ParamValue;
 use crate::project;
 pub use crate::project::Project;
+pub use lights::{Ambient, Attenuation, Directional, Lights, Point, Spot};
 pub use lines::{Line, Outline, OutlineSpace, WidthChannel};
 pub use ramp::{Ramp, RampAxis, RampMode, Stop};
 pub use shading::{HatchSpace, Hatching, Rim, RimMask, ShadowMap};
+pub use silhouettes::{SilhouetteMethod, Silhouettes};
 
 /// An sRGB colour as written in scene files, components 0..1.
 pub type Srgb = [f32; 3];
@@ -102,118 +108,6 @@ impl Camera {
     pub fn projection(&self, aspect: f32) -> Mat4 {
         Mat4::perspective_rh(self.fov_y_deg.to_radians(), aspect, self.near, self.far)
     }
-}
-
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Ambient {
-    #[serde(default = "white", deserialize_with = "numbers::color")]
-    pub color: Srgb,
-    #[serde(default = "one", deserialize_with = "numbers::non_negative")]
-    pub intensity: f32,
-}
-
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Directional {
-    /// The direction the light travels (from the light toward the scene).
-    #[serde(deserialize_with = "numbers::direction")]
-    pub direction: Vec3,
-    #[serde(default = "white", deserialize_with = "numbers::color")]
-    pub color: Srgb,
-    #[serde(default = "one", deserialize_with = "numbers::non_negative")]
-    pub intensity: f32,
-    /// Cast shadows (see `shadow_map`); `--shadows off` turns every light's off.
-    #[serde(default)]
-    pub shadows: bool,
-    #[serde(default)]
-    pub shadow_map: ShadowMap,
-}
-
-/// Attenuation `1 / (kc + kl·d + kq·d²)`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Attenuation {
-    #[serde(deserialize_with = "numbers::non_negative")]
-    pub kc: f32,
-    #[serde(deserialize_with = "numbers::non_negative")]
-    pub kl: f32,
-    #[serde(deserialize_with = "numbers::non_negative")]
-    pub kq: f32,
-}
-
-impl Default for Attenuation {
-    fn default() -> Self {
-        Attenuation {
-            kc: 1.0,
-            kl: 0.0,
-            kq: 0.0,
-        }
-    }
-}
-
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Point {
-    #[serde(deserialize_with = "numbers::vec3")]
-    pub position: Vec3,
-    #[serde(default = "white", deserialize_with = "numbers::color")]
-    pub color: Srgb,
-    #[serde(default = "one", deserialize_with = "numbers::non_negative")]
-    pub intensity: f32,
-    #[serde(default)]
-    pub attenuation: Attenuation,
-    /// Cast shadows (see `shadow_map`); `--shadows off` turns every light's off.
-    #[serde(default)]
-    pub shadows: bool,
-    #[serde(default)]
-    pub shadow_map: ShadowMap,
-}
-
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Spot {
-    #[serde(deserialize_with = "numbers::vec3")]
-    pub position: Vec3,
-    /// The direction the spot points (S).
-    #[serde(deserialize_with = "numbers::direction")]
-    pub direction: Vec3,
-    #[serde(default = "white", deserialize_with = "numbers::color")]
-    pub color: Srgb,
-    #[serde(default = "one", deserialize_with = "numbers::non_negative")]
-    pub intensity: f32,
-    #[serde(default)]
-    pub attenuation: Attenuation,
-    /// Spot exponent p in `max(−S·L, 0)^p`.
-    #[serde(default = "one", deserialize_with = "numbers::non_negative")]
-    pub exponent: f32,
-    /// Half-angle of the cone in degrees; outside it the spot gives nothing.
-    #[serde(default = "default_cone", deserialize_with = "numbers::angle")]
-    pub cone_deg: f32,
-    /// Cast shadows (see `shadow_map`); `--shadows off` turns every light's off.
-    #[serde(default)]
-    pub shadows: bool,
-    #[serde(default)]
-    pub shadow_map: ShadowMap,
-}
-
-fn default_cone() -> f32 {
-    30.0
-}
-
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Lights {
-    pub ambient: Ambient,
-    #[serde(default)]
-    pub directional: Vec<Directional>,
-    #[serde(default)]
-    pub point: Vec<Point>,
-    #[serde(default)]
-    pub spot: Vec<Spot>,
-    /// The ramp point and spot attenuation goes through (`ramp(clamp(a))`); none = identity.
-    #[serde(default)]
-    pub attenuation_ramp: Option<String>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -357,105 +251,6 @@ pub struct Sky {
 impl Sky {
     pub fn faces(&self) -> [&str; 6] {
         [&self.px, &self.nx, &self.py, &self.ny, &self.pz, &self.nz]
-    }
-}
-
-/// Silhouette and crease strokes drawn from the meshes' edges (see `render::silhouette_pass`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Silhouettes {
-    /// Drawn in the final view (the `silhouettes` views always draw them).
-    #[serde(default)]
-    pub enabled: bool,
-    /// Where silhouette strokes run: along the mesh's edges between front and back faces, or
-    /// along the smooth contour (the zero of n·v interpolated from the vertex normals).
-    #[serde(default)]
-    pub method: SilhouetteMethod,
-    #[serde(
-        default = "default_stroke_width",
-        deserialize_with = "numbers::non_negative"
-    )]
-    pub width_px: f32,
-    /// Creases: edges whose faces meet at more than this angle.
-    #[serde(default = "default_crease", deserialize_with = "numbers::crease")]
-    pub crease_deg: f32,
-    #[serde(default = "yes")]
-    pub creases: bool,
-    #[serde(default = "default_stroke_color", deserialize_with = "numbers::color")]
-    pub color: Srgb,
-    /// Clip-space depth bias toward the camera, so strokes are not eaten by their own surface.
-    #[serde(default = "default_stroke_bias", deserialize_with = "numbers::bias")]
-    pub depth_bias: f32,
-    /// A line texture (PNG, path relative to the project): a strip whose columns run along the
-    /// stroke and rows across it, repeating every `texture_length_px`; its colour multiplies the
-    /// stroke colour, and texels under half opaque leave gaps (dashes, pencil grain).
-    #[serde(default)]
-    pub texture: Option<String>,
-    #[serde(
-        default = "default_texture_length",
-        deserialize_with = "numbers::non_negative"
-    )]
-    pub texture_length_px: f32,
-    /// How far (pixels) strokes wander off the geometry: a smooth noise of the screen position,
-    /// so it holds still while nothing moves. 0: none.
-    #[serde(default, deserialize_with = "numbers::non_negative")]
-    pub wobble_px: f32,
-    /// The wobble's wavelength in pixels.
-    #[serde(
-        default = "default_wobble_scale",
-        deserialize_with = "numbers::non_negative"
-    )]
-    pub wobble_scale_px: f32,
-}
-
-/// How silhouettes are found.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-pub enum SilhouetteMethod {
-    /// Mesh edges between a front and a back face: exact for the polygons, jagged on coarse
-    /// meshes (the contour zigzags between rings of vertices).
-    #[default]
-    Edges,
-    /// The reference's smooth silhouette: in each triangle where n·v (from the vertex normals)
-    /// changes sign, the segment between the two edges' zero crossings,
-    /// y = (α_a·b − α_b·a) / (α_a − α_b): a curve as smooth as the normals.
-    Smooth,
-}
-
-fn default_texture_length() -> f32 {
-    16.0
-}
-fn default_wobble_scale() -> f32 {
-    24.0
-}
-
-fn default_stroke_width() -> f32 {
-    2.0
-}
-fn default_crease() -> f32 {
-    40.0
-}
-fn default_stroke_color() -> Srgb {
-    [0.08, 0.06, 0.1]
-}
-fn default_stroke_bias() -> f32 {
-    0.0005
-}
-
-impl Default for Silhouettes {
-    fn default() -> Self {
-        Silhouettes {
-            enabled: false,
-            method: SilhouetteMethod::default(),
-            width_px: default_stroke_width(),
-            crease_deg: default_crease(),
-            creases: true,
-            color: default_stroke_color(),
-            depth_bias: default_stroke_bias(),
-            texture: None,
-            texture_length_px: default_texture_length(),
-            wobble_px: 0.0,
-            wobble_scale_px: default_wobble_scale(),
-        }
     }
 }
 

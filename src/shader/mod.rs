@@ -13,13 +13,12 @@ mod guards;
 pub mod library;
 pub mod passes;
 pub mod reflect;
-pub mod watcher;
 
 pub use compile::{Compiled, compile};
 pub use library::Library;
 
 /// A built-in shader, compiled against `contract`. The built-in shaders are tested to compile
-/// (`tests/builtin.rs`), so a failure here is a defect of the build, never of user input.
+/// (`tests/library/builtin.rs`), so a failure here is a defect of the build, never of user input.
 pub fn builtin(path: &str, contract: Option<&contract::Contract>) -> Compiled {
     compile(&Library::default(), path, contract)
         .unwrap_or_else(|d| panic!("the built-in {path} is tested to compile: {d:?}"))

@@ -109,14 +109,29 @@ fn annotations(comment: &str) -> Vec<Annotation> {
         rest = &rest[name.len()..];
         let mut args = Vec::new();
         if let Some(inner) = rest.strip_prefix('(') {
-            let end = inner.find(')').unwrap_or(inner.len());
-            args = inner[..end]
-                .split(',')
-                .map(|a| a.trim().trim_matches('"').to_string())
-                .filter(|a| !a.is_empty())
-                .collect();
-            rest = &inner[end.min(inner.len())..];
+            // Up to the `)` outside quotes; commas inside quotes are the text's own.
+            let (mut quoted, mut start, mut end) = (false, 0, inner.len());
+            for (i, c) in inner.char_indices() {
+                match c {
+                    '"' => quoted = !quoted,
+                    ',' if !quoted => {
+                        args.push(&inner[start..i]);
+                        start = i + 1;
+                    }
+                    ')' if !quoted => {
+                        end = i;
+                        break;
+                    }
+                    _ => {}
+                }
+            }
+            args.push(&inner[start..end]);
+            rest = &inner[end..];
         }
+        let args: Vec<String> = (args.into_iter())
+            .map(|a| a.trim().trim_matches('"').to_string())
+            .filter(|a| !a.is_empty())
+            .collect();
         if !name.is_empty() {
             out.push(Annotation { name, args });
         }

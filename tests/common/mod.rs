@@ -35,6 +35,19 @@ pub fn gpu() -> &'static Gpu {
     })
 }
 
+/// The device of the tests that count the GPU objects they create (`Gpu::created`), and the turn
+/// to use it: nothing else in the binary creates objects on it, and one counting test runs at a
+/// time, so the counts are the test's own while other tests run on `gpu()`.
+pub fn counting_gpu() -> (std::sync::MutexGuard<'static, ()>, &'static Gpu) {
+    static TURN: std::sync::Mutex<()> = std::sync::Mutex::new(());
+    static GPU: OnceLock<Gpu> = OnceLock::new();
+    let turn = TURN.lock().unwrap_or_else(|e| e.into_inner());
+    let gpu = GPU.get_or_init(|| {
+        Gpu::headless().unwrap_or_else(|e| panic!("GPU tests need an adapter: {e}"))
+    });
+    (turn, gpu)
+}
+
 /// The `toonbox` binary, quiet but for errors and warnings.
 pub fn toonbox(log: &str) -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_toonbox"));

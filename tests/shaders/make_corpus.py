@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Writes tests/shaders/broken/: the corpus of broken shaders for tests/shader_corpus.rs.
+"""Writes tests/shaders/broken/: the corpus of broken shaders for tests/library/shader_corpus.rs.
 
 Each case is a toon-pass shader (it replaces shaders/scene/toon.wgsl in a test project) with the
 marker `⟦` where the diagnostic must point. The marker is removed and its line:column (1-based,

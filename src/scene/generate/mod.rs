@@ -2,7 +2,7 @@
 //!
 //! The default scene's meshes and textures are made here, procedurally, and the output is committed
 //! under `assets/`, so the scene loads through tobj and image exactly like user content. The same
-//! seed always gives the same files; `tests/builtin.rs` regenerates them and compares with the
+//! seed always gives the same files; `tests/library/builtin.rs` regenerates them and compares with the
 //! committed copies, so the generator and the assets cannot drift apart.
 
 mod forest;

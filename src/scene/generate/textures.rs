@@ -21,7 +21,7 @@ const SKY_SAMPLES: u32 = 2;
 /// finite plane cut by the cameras' far planes, so its edge is seen a little below the true horizon
 /// (1.76° below at the `main` camera, 1.67° at `castle`; the `high` camera does not see it). The
 /// sky's haze band starts just below that, so the sea hides the band's foot and the band rests on
-/// the sea's edge (tests/sky.rs checks it in a render). A sea reaching the horizon itself would draw a
+/// the sea's edge (tests/library/sky.rs checks it in a render). A sea reaching the horizon itself would draw a
 /// thick depth edge there (the edges pass sees depth jump between grazing pixels).
 pub const SKY_HORIZON_Y: f32 = -0.031;
 

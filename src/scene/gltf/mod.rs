@@ -21,7 +21,7 @@ use std::collections::BTreeMap;
 
 use glam::{Mat4, Quat, Vec3};
 
-use super::assets::Image;
+use super::image::Image;
 use super::mesh::MeshData;
 pub use mtoon::{MToon, OutlineMode};
 pub use resources::glb;

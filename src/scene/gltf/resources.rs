@@ -7,7 +7,7 @@ use std::borrow::Cow;
 use base64::Engine;
 
 use super::GltfError;
-use crate::scene::assets::Image;
+use crate::scene::image::Image;
 
 const GLB_MAGIC: &[u8; 4] = b"glTF";
 const CHUNK_JSON: u32 = 0x4E4F_534A;

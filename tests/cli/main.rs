@@ -1,0 +1,10 @@
+//! Tests that run the `toonbox` binary: its subcommands, messages and exit codes, hostile files and outputs, offline sequences.
+//!
+//! One binary per area keeps the build to a few links (see `.ci/run`); each file is a module.
+
+#[path = "../common/mod.rs"]
+mod common;
+
+mod cli;
+mod hostile;
+mod offline;
