@@ -7,31 +7,17 @@ use std::collections::{BTreeMap, BTreeSet};
 use glam::{Mat4, Vec3};
 
 use super::context::Gpu;
+use super::gpu_material::GpuMaterial;
 use super::gpu_mesh::GpuMesh;
 use super::gpu_util::{buffer, upload_image};
 use super::scene_layouts::SceneLayouts;
 use super::shadow_maps::ShadowMaps;
-use super::uniforms::{
-    FrameUniforms, LightsUniform, MaterialUniform, NO_RAMP, OBJECT_STRIDE, ObjectUniform,
-};
+use super::uniforms::{FrameUniforms, LightsUniform, NO_RAMP, OBJECT_STRIDE, ObjectUniform};
 use super::variant::Variant;
 use crate::diagnostic::{Diagnostic, Severity};
 use crate::scene::assets::{Image, SceneAssets};
 use crate::scene::ramp::RAMP_WIDTH;
-use crate::scene::{Albedo, HatchSpace, OutlineSpace, RampAxis, RimMask, Scene, srgb_to_linear};
-
-pub struct GpuMaterial {
-    pub bind_group: wgpu::BindGroup,
-    /// The material feathers its band edges / has a rim light (its pipeline variant keeps them).
-    pub feather: bool,
-    pub rim: bool,
-    /// The material hatches (its pipeline variant keeps the hatching).
-    pub hatching: bool,
-    /// The material has an inverted-hull outline (the hull pass draws its objects).
-    pub outline: bool,
-    /// The material asks for normal mapping and has a normal map.
-    pub normal_mapping: bool,
-}
+use crate::scene::{RampAxis, Scene, srgb_to_linear};
 
 pub struct GpuObject {
     pub mesh: usize,
@@ -165,274 +151,18 @@ impl GpuScene {
         // downscaled, ramps beyond the atlas's height use the first row; each with a warning.
         let max_side = device.limits().max_texture_dimension_2d;
         let mut warnings = Vec::new();
-        let ramp_rows = (assets.ramp_rows.len().max(1) as u32).min(max_side);
-        if assets.ramp_rows.len() as u32 > max_side {
-            warnings.push(Diagnostic::file(
-                "scene",
-                Severity::Warning,
-                format!(
-                    "the scene has {} ramps; this GPU's ramp atlas holds {max_side}",
-                    assets.ramp_rows.len()
-                ),
-                vec!["materials using the ramps beyond it use the first ramp".into()],
-            ));
-        }
+        let (ramp_view, ramp_rows) = ramp_atlas(gpu, assets, max_side, &mut warnings);
         let ramp_row = |name: &str| {
             Some(assets.ramp_row(name))
                 .filter(|r| *r < ramp_rows)
                 .unwrap_or(0)
         };
-        let atlas = Image {
-            width: RAMP_WIDTH,
-            height: ramp_rows,
-            rgba: assets
-                .ramp_atlas
-                .iter()
-                .take((RAMP_WIDTH * ramp_rows) as usize)
-                .flatten()
-                .copied()
-                .collect(),
-        };
-        let ramp_view = upload_image(
-            gpu,
-            "GpuScene::ramp_atlas",
-            &atlas,
-            wgpu::TextureFormat::Rgba8Unorm,
-            false,
-        );
+        let (materials, material_index) =
+            GpuMaterial::build_all(gpu, layouts, scene, assets, &ramp_row, &mut warnings);
 
-        let white = upload_image(
-            gpu,
-            "GpuScene::white",
-            &Image::solid([255; 4]),
-            wgpu::TextureFormat::Rgba8UnormSrgb,
-            false,
-        );
-        let flat = upload_image(
-            gpu,
-            "GpuScene::flat_normal",
-            &Image::solid([128, 128, 255, 255]),
-            wgpu::TextureFormat::Rgba8Unorm,
-            false,
-        );
-        let mut views: BTreeMap<(String, bool), wgpu::TextureView> = BTreeMap::new();
-        let mut view_of = |path: &str, srgb: bool| -> wgpu::TextureView {
-            let key = (path.to_string(), srgb);
-            if let Some(v) = views.get(&key) {
-                return v.clone();
-            }
-            let image = assets
-                .images
-                .get(path)
-                .cloned()
-                .unwrap_or_else(Image::checker);
-            let image = match image.fit_within(max_side) {
-                Some(smaller) => {
-                    warnings.push(over_limit(path, &image, &smaller, max_side));
-                    smaller
-                }
-                None => image,
-            };
-            let format = if srgb {
-                wgpu::TextureFormat::Rgba8UnormSrgb
-            } else {
-                wgpu::TextureFormat::Rgba8Unorm
-            };
-            let v = upload_image(gpu, "GpuScene::texture", &image, format, true);
-            views.insert(key, v.clone());
-            v
-        };
-
-        let mut material_index = BTreeMap::new();
-        let mut materials = Vec::new();
-        for (name, m) in &scene.materials {
-            material_index.insert(name.as_str(), materials.len());
-            let (color, albedo_view) = match &m.albedo {
-                Albedo::Color(c) => (srgb_to_linear(*c), white.clone()),
-                Albedo::Texture(p) => ([1.0; 3], view_of(p, true)),
-            };
-            let normal_view = m
-                .normal_map
-                .as_deref()
-                .map_or(flat.clone(), |p| view_of(p, false));
-            let rim = m.rim.as_ref();
-            let outline = m.outline.as_ref();
-            // Each ramp's rows and second axis: [rows, axis kind (0 none), near, far].
-            let axis = |name: Option<&str>| {
-                let Some(name) = name else {
-                    return [1.0, 0.0, 0.0, 1.0];
-                };
-                let rows = assets.ramp_row_count(name) as f32;
-                let kind = scene
-                    .ramps
-                    .get(name)
-                    .and_then(|r| r.axis)
-                    .map_or([0.0, 0.0, 1.0], |a| a.gpu());
-                [rows, kind[0], kind[1], kind[2]]
-            };
-            let axes = [
-                axis(Some(&m.ramp)),
-                axis(m.specular_ramp.as_deref()),
-                axis(rim.and_then(|r| r.ramp.as_deref())),
-            ];
-            let uniform = MaterialUniform {
-                axes,
-                albedo: [
-                    color[0],
-                    color[1],
-                    color[2],
-                    matches!(m.albedo, Albedo::Texture(_)) as u32 as f32,
-                ],
-                coeffs: [m.ka, m.kd, m.ks, m.shininess.max(0.0)],
-                ramps: [
-                    ramp_row(&m.ramp),
-                    m.specular_ramp.as_deref().map_or(NO_RAMP, ramp_row),
-                    rim.and_then(|r| r.ramp.as_deref())
-                        .map_or(NO_RAMP, ramp_row),
-                    0,
-                ],
-                shading: [
-                    m.shading_shift,
-                    m.specular_shift,
-                    m.feather,
-                    rim.is_some() as u32 as f32,
-                ],
-                rim: rim.map_or([0.0; 4], |r| {
-                    let c = srgb_to_linear(r.color);
-                    [c[0], c[1], c[2], r.power]
-                }),
-                rim_shape: rim.map_or([0.0; 4], |r| {
-                    let mask = match r.mask {
-                        RimMask::None => 0.0,
-                        RimMask::Light => 1.0,
-                        RimMask::Up => 2.0,
-                    };
-                    [r.width, mask, 0.0, 0.0]
-                }),
-                outline: outline.map_or([0.0; 4], |o| {
-                    let c = srgb_to_linear(o.color);
-                    [c[0], c[1], c[2], o.width]
-                }),
-                outline_shape: outline.map_or([0.0; 4], |o| {
-                    let space = (o.space == OutlineSpace::World) as u32 as f32;
-                    [space, o.near, o.far, o.min_scale]
-                }),
-                hatching: m.hatching.as_ref().map_or([0.0; 4], |h| {
-                    let tones = h.tones.clamp(2, 4) as f32;
-                    [tones, h.spacing.max(1e-3), h.width, h.ink]
-                }),
-                hatch_space: m.hatching.as_ref().map_or([0.0; 4], |h| {
-                    [(h.space == HatchSpace::Object) as u32 as f32, 0.0, 0.0, 0.0]
-                }),
-                outline_channel: outline.map_or([0.0; 4], |o| {
-                    let mut mask = [0.0; 4];
-                    if let Some(i) = o.width_channel.index() {
-                        mask[i] = 1.0;
-                    }
-                    mask
-                }),
-            };
-            let ubuf = buffer(
-                gpu,
-                "GpuMaterial::uniform",
-                bytemuck::bytes_of(&uniform),
-                wgpu::BufferUsages::UNIFORM,
-            );
-            let bind_group = gpu.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("GpuMaterial::bind_group"),
-                layout: &layouts.material,
-                entries: &[
-                    wgpu::BindGroupEntry {
-                        binding: 0,
-                        resource: ubuf.as_entire_binding(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 1,
-                        resource: wgpu::BindingResource::TextureView(&albedo_view),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 2,
-                        resource: wgpu::BindingResource::TextureView(&normal_view),
-                    },
-                ],
-            });
-            materials.push(GpuMaterial {
-                bind_group,
-                feather: m.feather > 0.0,
-                rim: m.rim.is_some(),
-                outline: m.outline.as_ref().is_some_and(|o| o.width > 0.0),
-                hatching: m.hatching.is_some(),
-                normal_mapping: m.normal_mapping && m.normal_map.is_some(),
-            });
-        }
-
-        let mut objects = Vec::new();
-        for o in &scene.objects {
-            let (Some(&mesh), Some(&material)) = (
-                mesh_index.get(o.mesh.as_str()),
-                material_index.get(o.material.as_str()),
-            ) else {
-                continue;
-            };
-            let model = o.transform();
-            let (world_min, world_max) =
-                super::cull::transform_aabb(model, meshes[mesh].min, meshes[mesh].max);
-            let normal_mapping = materials[material].normal_mapping && meshes[mesh].has_tangents;
-            let line = (scene
-                .materials
-                .get(&o.material)
-                .and_then(|m| m.line.as_ref()))
-            .map_or([0.0; 4], |l| {
-                let c = srgb_to_linear(l.color);
-                [c[0], c[1], c[2], l.width]
-            });
-            objects.push(GpuObject {
-                line,
-                outline_group: o.outline_group,
-                mesh,
-                material,
-                model,
-                world_min,
-                world_max,
-                normal_mapping,
-                hidden: !o.visible,
-                cast_shadows: o.cast_shadows,
-                receive_shadows: o.receive_shadows,
-                point_shadowed: false,
-                spot_shadowed: false,
-            });
-        }
+        let mut objects = place_objects(scene, &meshes, &mesh_index, &materials, &material_index);
         let objects_table = objects_table(gpu, &objects, max_side);
-        let object_data: Vec<ObjectUniform> = objects
-            .iter()
-            .enumerate()
-            .map(|(i, o)| {
-                ObjectUniform::new(o.model, o.normal_mapping, i as u32 + 1, o.receive_shadows)
-            })
-            .collect();
-        let object_bytes: &[u8] = if object_data.is_empty() {
-            &[0; OBJECT_STRIDE as usize]
-        } else {
-            bytemuck::cast_slice(&object_data)
-        };
-        let object_buffer = buffer(
-            gpu,
-            "GpuScene::objects",
-            object_bytes,
-            wgpu::BufferUsages::UNIFORM | usage,
-        );
-        let object_bind_group = gpu.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("GpuScene::object_bind_group"),
-            layout: &layouts.object,
-            entries: &[wgpu::BindGroupEntry {
-                binding: 0,
-                resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
-                    buffer: &object_buffer,
-                    offset: 0,
-                    size: wgpu::BufferSize::new(OBJECT_STRIDE),
-                }),
-            }],
-        });
+        let (object_buffer, object_bind_group) = object_binding(gpu, layouts, &objects);
 
         let (lights, light_counts) = LightsUniform::from_lights(&scene.lights);
         let lights_buffer = buffer(
@@ -533,30 +263,135 @@ impl GpuScene {
     }
 }
 
-/// The smallest attenuation that gives any light through the scene's attenuation ramp: where its
-/// baked row turns non-zero (0: it is lit from the start, so the light reaches everywhere). With
-/// no ramp (the identity), 1/1024: below it a light adds less than a tenth of an 8-bit step.
-fn attenuation_floor(scene: &Scene, assets: &SceneAssets) -> f32 {
-    let Some(name) = scene.lights.attenuation_ramp.as_deref() else {
-        return 1.0 / 1024.0;
-    };
-    let first = assets.ramp_row(name) as usize * RAMP_WIDTH as usize;
-    let row = assets
-        .ramp_atlas
-        .get(first..first + RAMP_WIDTH as usize)
-        .unwrap_or(&[]);
-    match row.iter().position(|t| t[..3] != [0, 0, 0]) {
-        Some(i) => i as f32 / RAMP_WIDTH as f32,
-        None => f32::MAX,
+/// The ramp atlas: every ramp's rows, as many as the device holds (the rest use the first row,
+/// with a warning), and how many rows it has.
+fn ramp_atlas(
+    gpu: &Gpu,
+    assets: &SceneAssets,
+    max_side: u32,
+    warnings: &mut Vec<Diagnostic>,
+) -> (wgpu::TextureView, u32) {
+    let ramp_rows = (assets.ramp_rows.len().max(1) as u32).min(max_side);
+    if assets.ramp_rows.len() as u32 > max_side {
+        warnings.push(Diagnostic::file(
+            "scene",
+            Severity::Warning,
+            format!(
+                "the scene has {} ramps; this GPU's ramp atlas holds {max_side}",
+                assets.ramp_rows.len()
+            ),
+            vec!["materials using the ramps beyond it use the first ramp".into()],
+        ));
     }
+    let atlas = Image {
+        width: RAMP_WIDTH,
+        height: ramp_rows,
+        rgba: assets
+            .ramp_atlas
+            .iter()
+            .take((RAMP_WIDTH * ramp_rows) as usize)
+            .flatten()
+            .copied()
+            .collect(),
+    };
+    let ramp_view = upload_image(
+        gpu,
+        "GpuScene::ramp_atlas",
+        &atlas,
+        wgpu::TextureFormat::Rgba8Unorm,
+        false,
+    );
+    (ramp_view, ramp_rows)
 }
 
-/// Each ramp's second axis, in name order.
-fn ramp_axes(scene: &Scene) -> Vec<Option<RampAxis>> {
-    scene.ramps.values().map(|r| r.axis).collect()
+/// The per-object uniform buffer (one `ObjectUniform` per object, at `OBJECT_STRIDE`; bound at a
+/// dynamic offset) and its bind group.
+fn object_binding(
+    gpu: &Gpu,
+    layouts: &SceneLayouts,
+    objects: &[GpuObject],
+) -> (wgpu::Buffer, wgpu::BindGroup) {
+    let object_data: Vec<ObjectUniform> = objects
+        .iter()
+        .enumerate()
+        .map(|(i, o)| {
+            ObjectUniform::new(o.model, o.normal_mapping, i as u32 + 1, o.receive_shadows)
+        })
+        .collect();
+    let object_bytes: &[u8] = if object_data.is_empty() {
+        &[0; OBJECT_STRIDE as usize]
+    } else {
+        bytemuck::cast_slice(&object_data)
+    };
+    let object_buffer = buffer(
+        gpu,
+        "GpuScene::objects",
+        object_bytes,
+        wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+    );
+    let object_bind_group = gpu.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("GpuScene::object_bind_group"),
+        layout: &layouts.object,
+        entries: &[wgpu::BindGroupEntry {
+            binding: 0,
+            resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                buffer: &object_buffer,
+                offset: 0,
+                size: wgpu::BufferSize::new(OBJECT_STRIDE),
+            }),
+        }],
+    });
+    (object_buffer, object_bind_group)
 }
 
-/// The warning for a texture downscaled to fit the device.
+/// The scene's objects that name a loaded mesh and a known material, with their world bounds
+/// (the shadow reach flags are set once the shadow maps are fitted).
+fn place_objects(
+    scene: &Scene,
+    meshes: &[GpuMesh],
+    mesh_index: &BTreeMap<&str, usize>,
+    materials: &[GpuMaterial],
+    material_index: &BTreeMap<&str, usize>,
+) -> Vec<GpuObject> {
+    let mut objects = Vec::new();
+    for o in &scene.objects {
+        let (Some(&mesh), Some(&material)) = (
+            mesh_index.get(o.mesh.as_str()),
+            material_index.get(o.material.as_str()),
+        ) else {
+            continue;
+        };
+        let model = o.transform();
+        let (world_min, world_max) =
+            super::cull::transform_aabb(model, meshes[mesh].min, meshes[mesh].max);
+        let normal_mapping = materials[material].normal_mapping && meshes[mesh].has_tangents;
+        let line = (scene
+            .materials
+            .get(&o.material)
+            .and_then(|m| m.line.as_ref()))
+        .map_or([0.0; 4], |l| {
+            let c = srgb_to_linear(l.color);
+            [c[0], c[1], c[2], l.width]
+        });
+        objects.push(GpuObject {
+            line,
+            outline_group: o.outline_group,
+            mesh,
+            material,
+            model,
+            world_min,
+            world_max,
+            normal_mapping,
+            hidden: !o.visible,
+            cast_shadows: o.cast_shadows,
+            receive_shadows: o.receive_shadows,
+            point_shadowed: false,
+            spot_shadowed: false,
+        });
+    }
+    objects
+}
+
 /// The post chain's per-object table (`GpuScene::objects_table`); objects beyond the device's
 /// texture width get none (their lines take the pass's own colour, they join no outline group).
 fn objects_table(gpu: &Gpu, objects: &[GpuObject], max_side: u32) -> wgpu::TextureView {
@@ -593,14 +428,25 @@ fn objects_table(gpu: &Gpu, objects: &[GpuObject], max_side: u32) -> wgpu::Textu
     texture.create_view(&Default::default())
 }
 
-pub fn over_limit(path: &str, image: &Image, smaller: &Image, max_side: u32) -> Diagnostic {
-    Diagnostic::file(
-        path,
-        Severity::Warning,
-        format!(
-            "{}×{} is over this GPU's texture limit ({max_side}); downscaled to {}×{}",
-            image.width, image.height, smaller.width, smaller.height
-        ),
-        vec![],
-    )
+/// The smallest attenuation that gives any light through the scene's attenuation ramp: where its
+/// baked row turns non-zero (0: it is lit from the start, so the light reaches everywhere). With
+/// no ramp (the identity), 1/1024: below it a light adds less than a tenth of an 8-bit step.
+fn attenuation_floor(scene: &Scene, assets: &SceneAssets) -> f32 {
+    let Some(name) = scene.lights.attenuation_ramp.as_deref() else {
+        return 1.0 / 1024.0;
+    };
+    let first = assets.ramp_row(name) as usize * RAMP_WIDTH as usize;
+    let row = assets
+        .ramp_atlas
+        .get(first..first + RAMP_WIDTH as usize)
+        .unwrap_or(&[]);
+    match row.iter().position(|t| t[..3] != [0, 0, 0]) {
+        Some(i) => i as f32 / RAMP_WIDTH as f32,
+        None => f32::MAX,
+    }
+}
+
+/// Each ramp's second axis, in name order.
+fn ramp_axes(scene: &Scene) -> Vec<Option<RampAxis>> {
+    scene.ramps.values().map(|r| r.axis).collect()
 }

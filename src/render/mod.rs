@@ -9,6 +9,7 @@ pub mod cull;
 pub mod debug_pass;
 pub mod flood_pass;
 mod frame;
+pub mod gpu_material;
 pub mod gpu_mesh;
 pub mod gpu_scene;
 pub mod gpu_util;

@@ -390,7 +390,7 @@ impl Renderer {
         let (Some(buffers), Some(targets)) = (&mut self.probe, &self.probe_targets) else {
             unreachable!("made above")
         };
-        let group = buffers.bind_group(&self.gpu, &self.scene_pass.layouts.probe, targets);
+        let group = buffers.bind_group(&self.gpu, &self.layouts.probe, targets);
         buffers.ask(&self.gpu, &draws);
         let mut encoder =
             (self.gpu.device).create_command_encoder(&wgpu::CommandEncoderDescriptor {

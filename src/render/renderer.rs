@@ -62,6 +62,8 @@ pub struct Renderer {
     pub(super) shadow_maps_drawn: bool,
     pub(crate) sky_pass: SkyPass,
     pub(crate) scene: GpuScene,
+    /// The scene contract's bind group layouts, built once (`scene_layouts.rs`).
+    pub(super) layouts: SceneLayouts,
     /// The pixel inspector's buffers and its own targets (made on the first probe).
     pub(crate) probe: Option<ProbeBuffers>,
     pub(crate) probe_targets: Option<Targets>,
@@ -74,6 +76,8 @@ pub struct Renderer {
     /// the adapter cannot run).
     pub(super) scene_problems: Vec<Diagnostic>,
     pub(super) gpu_problems: Vec<Diagnostic>,
+    /// The passes the adapter cannot run, whatever the scene (part of `gpu_problems`).
+    pub(super) device_problems: Vec<Diagnostic>,
     /// Strokes from the geometry's edges (none if the adapter cannot run the compute pass).
     pub(super) silhouettes: Option<SilhouettePass>,
     /// Wireframe and normal-line overlays (none if the adapter lacks vertex storage buffers).
@@ -184,6 +188,50 @@ fn build_debug(
         .ok()
 }
 
+/// Everything built from the scene — its GPU side and the passes made for it — and their
+/// problems: what `Renderer::new` builds and `set_scene` rebuilds, in one place.
+struct SceneSide {
+    scene: GpuScene,
+    silhouettes: Option<SilhouettePass>,
+    debug: Option<DebugPass>,
+    sky: Result<SkyPass, PassError>,
+    gpu_problems: Vec<Diagnostic>,
+    scene_problems: Vec<Diagnostic>,
+}
+
+impl SceneSide {
+    /// Builds the scene's GPU side, the scene pass's variants it needs, its silhouettes, debug
+    /// overlays and sky (with `sky`, the sky shader now drawing).
+    fn build(
+        gpu: &Gpu,
+        layouts: &SceneLayouts,
+        scene_pass: &mut ScenePass,
+        sky: &Compiled,
+        inputs: Inputs,
+    ) -> SceneSide {
+        let scene = GpuScene::new(gpu, layouts, inputs.scene, inputs.assets);
+        let mut gpu_problems = Vec::new();
+        if let Err(e) = scene_pass.ensure(gpu, &scene.variants()) {
+            gpu_problems.push(refused(PassId::Scene.shader(), &e, vec![]));
+        }
+        let silhouettes = build_silhouettes(gpu, &scene, inputs, &mut gpu_problems);
+        let debug = build_debug(gpu, layouts, &scene, &mut gpu_problems);
+        let sky = SkyPass::new(gpu, sky, &scene, inputs.assets.sky.as_ref());
+        let scene_problems = LightsUniform::overflow_warnings(inputs.scene)
+            .into_iter()
+            .map(|w| Diagnostic::file("scene", Severity::Warning, w, vec![]))
+            .collect();
+        SceneSide {
+            scene,
+            silhouettes,
+            debug,
+            sky,
+            gpu_problems,
+            scene_problems,
+        }
+    }
+}
+
 impl Renderer {
     /// Builds every pass for `inputs` at `width`×`height`. A project shader that fails falls back
     /// to the built-in one, with its diagnostics in `problems()`.
@@ -204,15 +252,12 @@ impl Renderer {
                 (pass, fallback)
             }
         };
-        let gpu_scene = GpuScene::new(gpu, &layouts, inputs.scene, inputs.assets);
-        let mut gpu_problems = Vec::new();
         let mut scene_pass = scene_pass;
-        if let Err(e) = scene_pass.ensure(gpu, &gpu_scene.variants()) {
-            gpu_problems.push(refused(PassId::Scene.shader(), &e, vec![]));
-        }
+        // What the adapter cannot run, whatever the scene.
+        let mut device_problems = Vec::new();
         let shadow_pass = ShadowPass::new(gpu, &layouts.object)
             .map_err(|e| {
-                gpu_problems.push(Diagnostic::file(
+                device_problems.push(Diagnostic::file(
                     PassId::Shadow.shader(),
                     Severity::Warning,
                     format!("cast shadows are unavailable on this adapter: {e}"),
@@ -222,7 +267,7 @@ impl Renderer {
             .ok();
         let hull_pass = HullPass::new(gpu, &layouts)
             .map_err(|e| {
-                gpu_problems.push(Diagnostic::file(
+                device_problems.push(Diagnostic::file(
                     PassId::Hull.shader(),
                     Severity::Warning,
                     format!("inverted-hull outlines are unavailable on this adapter: {e}"),
@@ -230,15 +275,14 @@ impl Renderer {
                 ))
             })
             .ok();
-        let silhouettes = build_silhouettes(gpu, &gpu_scene, inputs, &mut gpu_problems);
-        let debug = build_debug(gpu, &layouts, &gpu_scene, &mut gpu_problems);
-        let sky_faces = inputs.assets.sky.as_ref();
-        let (sky_pass, sky) = match SkyPass::new(gpu, &sky, &gpu_scene, sky_faces) {
+        let side = SceneSide::build(gpu, &layouts, &mut scene_pass, &sky, inputs);
+        let (sky_pass, sky) = match side.sky {
             Ok(pass) => (pass, sky),
             Err(e) => {
                 failed.push(refused(PassId::Sky.shader(), &e, note()));
                 let fallback = builtin_shader(PassId::Sky);
-                let pass = SkyPass::new(gpu, &fallback, &gpu_scene, sky_faces)
+                let faces = inputs.assets.sky.as_ref();
+                let pass = SkyPass::new(gpu, &fallback, &side.scene, faces)
                     .unwrap_or_else(|e| panic!("the built-in sky pass is tested to build: {e}"));
                 (pass, fallback)
             }
@@ -258,20 +302,19 @@ impl Renderer {
             hull_pass,
             shadow_maps_drawn: false,
             sky_pass,
-            scene: gpu_scene,
+            scene: side.scene,
+            layouts,
             probe: None,
             probe_targets: None,
             edits: 0,
             shaders: [(PassId::Scene, toon), (PassId::Sky, sky)].into(),
             post: PostChain::new(gpu),
             compiler,
-            scene_problems: LightsUniform::overflow_warnings(inputs.scene)
-                .into_iter()
-                .map(|w| Diagnostic::file("scene", Severity::Warning, w, vec![]))
-                .collect(),
-            gpu_problems,
-            silhouettes,
-            debug,
+            scene_problems: side.scene_problems,
+            gpu_problems: [device_problems.clone(), side.gpu_problems].concat(),
+            device_problems,
+            silhouettes: side.silhouettes,
+            debug: side.debug,
             output: Output::Scene,
             last: None,
             stale: Stale::default(),
@@ -335,40 +378,21 @@ impl Renderer {
     /// shaders.
     pub(crate) fn set_scene(&mut self, inputs: Inputs) {
         self.scene_builds += 1;
-        self.scene = GpuScene::new(
-            &self.gpu,
-            &self.scene_pass.layouts,
-            inputs.scene,
-            inputs.assets,
-        );
+        let sky = &self.shaders[&PassId::Sky];
+        let side = SceneSide::build(&self.gpu, &self.layouts, &mut self.scene_pass, sky, inputs);
+        self.scene = side.scene;
         self.shadow_maps_drawn = false;
-        let mut gpu_problems = Vec::new();
-        if let Err(e) = self.scene_pass.ensure(&self.gpu, &self.scene.variants()) {
-            gpu_problems.push(refused(PassId::Scene.shader(), &e, vec![]));
-        }
-        self.silhouettes = build_silhouettes(&self.gpu, &self.scene, inputs, &mut gpu_problems);
-        self.debug = build_debug(
-            &self.gpu,
-            &self.scene_pass.layouts,
-            &self.scene,
-            &mut gpu_problems,
-        );
-        self.set_post_entries(inputs.library, &inputs.scene.post);
-        match SkyPass::new(
-            &self.gpu,
-            &self.shaders[&PassId::Sky],
-            &self.scene,
-            inputs.assets.sky.as_ref(),
-        ) {
+        self.silhouettes = side.silhouettes;
+        self.debug = side.debug;
+        let mut gpu_problems = [self.device_problems.clone(), side.gpu_problems].concat();
+        match side.sky {
             Ok(pass) => self.sky_pass = pass,
             Err(e) => gpu_problems.push(refused(PassId::Sky.shader(), &e, vec![])),
         }
+        self.set_post_entries(inputs.library, &inputs.scene.post);
         gpu_problems.extend(self.limit_warnings());
         self.gpu_problems = gpu_problems;
-        self.scene_problems = LightsUniform::overflow_warnings(inputs.scene)
-            .into_iter()
-            .map(|w| Diagnostic::file("scene", Severity::Warning, w, vec![]))
-            .collect();
+        self.scene_problems = side.scene_problems;
     }
 
     /// Re-bakes the ramps after their stops changed (live ramp painting); rebuilds the scene when

@@ -22,7 +22,7 @@ use crate::shader::passes::Stage;
 
 pub struct ScenePass {
     /// The scene contract's layouts (the renderer's, shared).
-    pub layouts: SceneLayouts,
+    layouts: SceneLayouts,
     layout: wgpu::PipelineLayout,
     /// The shader the pipelines were built from (new variants are built from it too).
     shader: Compiled,

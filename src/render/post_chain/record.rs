@@ -1,0 +1,261 @@
+//! Recording the chain: each runnable node drawn into the next ping-pong target over the
+//! previous one (from a given node on, over what the last frame left before it), one node alone
+//! (solo, bench), and the jump-flood field view.
+
+use super::*;
+
+impl PostChain {
+    /// Makes one output per node (at least two) at `targets`' size, and the bind groups hold the
+    /// current targets and frame buffer. Each node keeps its own output, so a later frame can re-run
+    /// the chain from any node on the cached output of the one before it.
+    pub(super) fn ensure_outputs(&mut self, gpu: &Gpu, targets: &Targets, scene: &GpuScene) {
+        let count = self.nodes.len().max(2);
+        let current = (targets.generation, Some(scene.frame_buffer.clone()));
+        if self.frame_groups_for != current {
+            self.frame_groups.clear();
+            self.frame_groups_for = current;
+        }
+        let (width, height) = (targets.width, targets.height);
+        if self
+            .outputs
+            .first()
+            .is_some_and(|(t, _)| (t.width(), t.height()) != (width, height))
+        {
+            self.outputs.clear();
+            self.frame_groups.clear();
+        }
+        if self.outputs.len() >= count {
+            return;
+        }
+        let made = self.outputs.len();
+        let usage = wgpu::TextureUsages::RENDER_ATTACHMENT
+            | wgpu::TextureUsages::TEXTURE_BINDING
+            | wgpu::TextureUsages::COPY_SRC;
+        self.outputs.extend((made..count).map(|_| {
+            let size = (width, height);
+            let texture = frame_texture(gpu, "PostChain::output", size, gpu.color_format, usage);
+            let view = texture.create_view(&Default::default());
+            (texture, view)
+        }));
+    }
+
+    /// Records every enabled, built pass in order. `edges_only`: run just the passes that read the
+    /// scene's geometry (depth, normals, ids), starting from white (the `edges` view). Returns where
+    /// the result is.
+    pub fn record(
+        &mut self,
+        gpu: &Gpu,
+        encoder: &mut wgpu::CommandEncoder,
+        targets: &Targets,
+        scene: &GpuScene,
+        edges_only: bool,
+    ) -> Output {
+        self.record_from(gpu, encoder, targets, scene, edges_only, 0, None)
+    }
+
+    /// Records the passes of node `from` on, over the outputs the last `record` with the same
+    /// targets, nodes and `edges_only` left for the nodes before it (what a parameter edit re-runs).
+    /// `timer` marks the end of each pass drawn.
+    #[allow(clippy::too_many_arguments)]
+    pub fn record_from(
+        &mut self,
+        gpu: &Gpu,
+        encoder: &mut wgpu::CommandEncoder,
+        targets: &Targets,
+        scene: &GpuScene,
+        edges_only: bool,
+        from: usize,
+        mut timer: Option<&mut GpuTimer>,
+    ) -> Output {
+        self.ensure_outputs(gpu, targets, scene);
+        let runnable = self.runnable(edges_only);
+        let mut result = Output::Scene;
+        for (position, &node) in runnable.iter().enumerate() {
+            result = Output::Ping(position);
+            if node < from {
+                continue;
+            }
+            let previous = match position.checked_sub(1) {
+                Some(before) => Input::Ping(before),
+                None if edges_only => Input::White,
+                None => Input::Scene,
+            };
+            self.draw_node(gpu, encoder, targets, scene, node, previous, position);
+            if let Some(timer) = timer.as_deref_mut() {
+                timer.mark(encoder, Span::Post(node));
+            }
+        }
+        result
+    }
+
+    /// Records node `index` alone on the scene colour (the editor's solo view).
+    pub fn record_solo(
+        &mut self,
+        gpu: &Gpu,
+        encoder: &mut wgpu::CommandEncoder,
+        targets: &Targets,
+        scene: &GpuScene,
+        index: usize,
+    ) -> Output {
+        self.ensure_outputs(gpu, targets, scene);
+        if !self
+            .nodes
+            .get(index)
+            .is_some_and(|n| self.built.contains_key(&n.shader))
+        {
+            return Output::Scene;
+        }
+        self.draw_node(gpu, encoder, targets, scene, index, Input::Scene, 0);
+        Output::Ping(0)
+    }
+
+    /// The `jfa` view: the field the first enabled pass that reads `scene_flood` floods (with its
+    /// width, softness and group), or, with none, every object's field out to 64 px, drawn as a
+    /// picture. Returns where it is.
+    pub fn record_flood_view(
+        &mut self,
+        gpu: &Gpu,
+        encoder: &mut wgpu::CommandEncoder,
+        targets: &Targets,
+        scene: &GpuScene,
+    ) -> Output {
+        self.ensure_outputs(gpu, targets, scene);
+        let reader = (0..self.nodes.len()).find(|&i| {
+            let node = &self.nodes[i];
+            node.enabled
+                && (self.built.get(&node.shader))
+                    .is_some_and(|b| b.reads.contains(&FrameBuffer::Flood))
+        });
+        match reader {
+            Some(node) => self.flood_for(gpu, encoder, targets, scene, node),
+            None => (self.flood).record(gpu, encoder, targets, &scene.objects_table, 0, 0, 64.0),
+        }
+        let into = &self.outputs[0].1;
+        self.flood.record_show(gpu, encoder, targets, into);
+        Output::Ping(0)
+    }
+
+    /// Records node `index` alone on a white input, enabled or not (for the benchmark).
+    pub fn record_one(
+        &mut self,
+        gpu: &Gpu,
+        encoder: &mut wgpu::CommandEncoder,
+        targets: &Targets,
+        scene: &GpuScene,
+        index: usize,
+    ) {
+        self.ensure_outputs(gpu, targets, scene);
+        if self
+            .nodes
+            .get(index)
+            .is_some_and(|n| self.built.contains_key(&n.shader))
+        {
+            self.draw_node(gpu, encoder, targets, scene, index, Input::White, 0);
+        }
+    }
+
+    /// Group 0 with `input` as `previous`, made on first use for the current targets.
+    pub(super) fn frame_group(
+        &mut self,
+        gpu: &Gpu,
+        targets: &Targets,
+        scene: &GpuScene,
+        input: Input,
+    ) -> &wgpu::BindGroup {
+        let flood = self.flood.result(gpu, targets).clone();
+        let previous = match input {
+            Input::Scene => &targets.color_view,
+            Input::Ping(i) => &self.outputs[i].1,
+            Input::White => &self.white,
+        };
+        let view = |binding, view| wgpu::BindGroupEntry {
+            binding,
+            resource: wgpu::BindingResource::TextureView(view),
+        };
+        let flood = &flood;
+        self.frame_groups.entry(input).or_insert_with(|| {
+            gpu.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("PostChain::frame_group"),
+                layout: &self.frame_layout,
+                entries: &[
+                    wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: scene.frame_buffer.as_entire_binding(),
+                    },
+                    view(1, previous),
+                    view(2, &targets.color_view),
+                    view(3, &targets.depth_view),
+                    view(4, &targets.normal_view),
+                    view(5, &targets.id_view),
+                    wgpu::BindGroupEntry {
+                        binding: 6,
+                        resource: wgpu::BindingResource::Sampler(&self.sampler),
+                    },
+                    view(7, flood),
+                    view(8, &scene.objects_table),
+                ],
+            })
+        })
+    }
+
+    /// Floods the field node `index` reads, if it reads one: from its `group` parameter's objects
+    /// (0: all), as far as its `width` plus `softness` (pixels) reach.
+    pub(super) fn flood_for(
+        &mut self,
+        gpu: &Gpu,
+        encoder: &mut wgpu::CommandEncoder,
+        targets: &Targets,
+        scene: &GpuScene,
+        index: usize,
+    ) {
+        let reads = (self.built.get(&self.nodes[index].shader))
+            .is_some_and(|b| b.reads.contains(&FrameBuffer::Flood));
+        if !reads {
+            return;
+        }
+        let values = &self.nodes[index].values;
+        let number = |name: &str| match values.get(name) {
+            Some(ParamValue::F32(x)) => *x,
+            Some(ParamValue::U32(x)) => *x as f32,
+            Some(ParamValue::I32(x)) => *x as f32,
+            _ => 0.0,
+        };
+        let reach = (number("width") + number("softness")) * self.pixel_scale;
+        let group = number("group").max(0.0) as u32;
+        let objects = &scene.objects_table;
+        (self.flood).record(gpu, encoder, targets, objects, index, group, reach);
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn draw_node(
+        &mut self,
+        gpu: &Gpu,
+        encoder: &mut wgpu::CommandEncoder,
+        targets: &Targets,
+        scene: &GpuScene,
+        index: usize,
+        previous: Input,
+        output: usize,
+    ) {
+        if !self
+            .nodes
+            .get(index)
+            .is_some_and(|n| self.built.contains_key(&n.shader))
+        {
+            return;
+        }
+        let frame_group = self.frame_group(gpu, targets, scene, previous).clone();
+        self.flood_for(gpu, encoder, targets, scene, index);
+        self.passes_drawn += 1;
+        let node = &self.nodes[index];
+        let Some(built) = self.built.get(&node.shader) else {
+            return;
+        };
+        let into = &self.outputs[output].1;
+        let mut pass = color_pass(encoder, "PostChain::pass", into, wgpu::Color::TRANSPARENT);
+        pass.set_pipeline(&built.pipeline);
+        pass.set_bind_group(0, &frame_group, &[]);
+        pass.set_bind_group(1, &node.params_group, &[]);
+        pass.draw(0..3, 0..1);
+    }
+}
