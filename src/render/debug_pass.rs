@@ -12,7 +12,7 @@ use super::scene_layouts::SceneLayouts;
 use super::targets::{Targets, overlay_pipeline};
 use super::uniforms::OBJECT_STRIDE;
 use super::view::View;
-use crate::shader::passes::{PassId, Stage};
+use crate::shader::passes::PassId;
 use crate::shader::{Library, compile};
 
 /// Mirrors `Overlay` in both debug shaders.
@@ -201,8 +201,8 @@ fn lines_of(view: View) -> (bool, bool) {
 }
 
 impl Pass for DebugPass {
-    fn stage(&self) -> Stage {
-        Stage::Overlay
+    fn id(&self) -> PassId {
+        PassId::Wireframe
     }
 
     /// In the wireframe and normal-line views.

@@ -12,7 +12,7 @@ use super::scene_layouts::SceneLayouts;
 use super::targets::{DEPTH_FORMAT, Targets};
 use super::uniforms::OBJECT_STRIDE;
 use super::view::View;
-use crate::shader::passes::{PassId, Stage};
+use crate::shader::passes::PassId;
 use crate::shader::{Library, compile};
 
 /// `GpuMesh::hull`: smooth normal (location 4) and vertex colour (location 5).
@@ -151,8 +151,8 @@ fn outlined<'a>(scene: &'a GpuScene, visible: &'a [bool]) -> impl Iterator<Item 
 }
 
 impl Pass for HullPass {
-    fn stage(&self) -> Stage {
-        Stage::Outline
+    fn id(&self) -> PassId {
+        PassId::Hull
     }
 
     /// The finished views and the `hull` view have outlines; the ingredient views do not.

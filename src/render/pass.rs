@@ -1,8 +1,9 @@
 //! One shape for the passes of a frame. Each pass is one file and one struct owning its pipelines
-//! and layouts; it is built with `new` (from what it needs), swaps shaders with `rebuild` when its
-//! shader is user-editable, and implements `Pass`: which stage of the registry it is, whether it
-//! draws in this frame, and `record`, which opens its own labelled passes. The renderer records
-//! every pass that wants to, stage by stage, with one `Frame` describing what is being drawn.
+//! and layouts; it is built with `new` (from what it needs) and implements `Pass`: which row of
+//! the registry it is (`shader::passes`: shader, contract, stage), whether it draws in this frame,
+//! `record`, which opens its own labelled passes, and `rebuild` when the registry marks its shader
+//! editable. The renderer records every pass that wants to, in the registry's order, stage by
+//! stage, with one `Frame` describing what is being drawn.
 
 use glam::Vec3;
 use thiserror::Error;
@@ -11,7 +12,8 @@ use super::context::Gpu;
 use super::gpu_scene::GpuScene;
 use super::targets::Targets;
 use super::view::{Background, View};
-use crate::shader::passes::Stage;
+use crate::shader::Compiled;
+use crate::shader::passes::{PassId, Stage};
 
 /// Why a pass could not be built.
 #[derive(Debug, Clone, Error, PartialEq)]
@@ -44,10 +46,23 @@ pub struct Frame<'a> {
 }
 
 pub trait Pass {
+    /// The registry's row for this pass (`shader::passes::PASSES`): its shader, its contract and
+    /// the stage it runs in.
+    fn id(&self) -> PassId;
     /// When the pass runs (the registry's stage).
-    fn stage(&self) -> Stage;
+    fn stage(&self) -> Stage {
+        self.id().pass().stage
+    }
     /// Whether the pass draws in `frame`.
     fn wanted(&self, frame: &Frame) -> bool;
     /// Records the pass into `encoder`.
     fn record(&self, encoder: &mut wgpu::CommandEncoder, frame: &Frame);
+    /// Swaps in pipelines built from `shader` — only a pass the registry marks `editable` is ever
+    /// asked (a project's copy of its shader draws) — keeping the last good ones when they fail.
+    fn rebuild(&mut self, _gpu: &Gpu, _shader: &Compiled) -> Result<(), PassError> {
+        Err(PassError::Unsupported(format!(
+            "{} is built in: a project's copy is never drawn",
+            self.id().shader()
+        )))
+    }
 }

@@ -259,12 +259,12 @@ impl Renderer {
                 Ok(())
             }
             PassKey::Fixed(id) => {
-                let built = match id {
-                    PassId::Scene => self.scene_pass.rebuild(&self.gpu, &compiled),
-                    PassId::Sky => self.sky_pass.rebuild(&self.gpu, &compiled),
-                    _ => return Ok(()),
+                let gpu = self.gpu.clone();
+                let Some(pass) = self.pass_mut(*id).filter(|_| id.pass().editable) else {
+                    return Ok(());
                 };
-                built.map_err(|e| vec![refused(id.shader(), &e, vec![])])?;
+                (pass.rebuild(&gpu, &compiled))
+                    .map_err(|e| vec![refused(id.shader(), &e, vec![])])?;
                 self.shaders.insert(*id, compiled);
                 self.stale.scene = true;
                 Ok(())

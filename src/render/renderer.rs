@@ -29,7 +29,7 @@ use super::view::{Background, RenderSettings};
 use crate::changes::{Inputs, Source};
 use crate::diagnostic::{Diagnostic, Severity};
 use crate::scene::{Camera, srgb_to_linear};
-use crate::shader::passes::{PassId, Stage};
+use crate::shader::passes::{PASSES, PassId, Stage};
 use crate::shader::{Compiled, Library};
 
 #[derive(Debug, Error)]
@@ -516,15 +516,34 @@ impl Renderer {
 
     /// Every pass before the post chain, in frame order (the registry's stages).
     pub(super) fn passes(&self) -> impl Iterator<Item = &dyn Pass> {
-        let shadows = self.shadow_pass.as_ref().map(|p| p as &dyn Pass);
-        let scene: &dyn Pass = &self.scene_pass;
-        let hull = self.hull_pass.as_ref().map(|p| p as &dyn Pass);
-        let sky: &dyn Pass = &self.sky_pass;
-        let silhouettes = self.silhouettes.as_ref().map(|p| p as &dyn Pass);
-        let debug = self.debug.as_ref().map(|p| p as &dyn Pass);
-        [shadows, Some(scene), hull, Some(sky), silhouettes, debug]
-            .into_iter()
-            .flatten()
+        PASSES.iter().filter_map(|row| self.pass(row.id))
+    }
+
+    /// The pass that draws registry row `id`: none where the adapter cannot run it, and for the
+    /// rows another pass or host owns (the silhouettes' extraction is the silhouette pass's
+    /// compute half, the normal lines the debug pass's, the flood the post chain's, present the
+    /// editor's). A new row must say here which it is.
+    pub(super) fn pass(&self, id: PassId) -> Option<&dyn Pass> {
+        match id {
+            PassId::Shadow => self.shadow_pass.as_ref().map(|p| p as &dyn Pass),
+            PassId::Scene => Some(&self.scene_pass),
+            PassId::Hull => self.hull_pass.as_ref().map(|p| p as &dyn Pass),
+            PassId::Sky => Some(&self.sky_pass),
+            PassId::SilhouetteDraw => self.silhouettes.as_ref().map(|p| p as &dyn Pass),
+            PassId::Wireframe => self.debug.as_ref().map(|p| p as &dyn Pass),
+            PassId::SilhouetteExtract | PassId::NormalLines | PassId::Flood | PassId::Present => {
+                None
+            }
+        }
+    }
+
+    /// `pass`, to rebuild: the registry's editable rows.
+    pub(super) fn pass_mut(&mut self, id: PassId) -> Option<&mut dyn Pass> {
+        match id {
+            PassId::Scene => Some(&mut self.scene_pass),
+            PassId::Sky => Some(&mut self.sky_pass),
+            _ => None,
+        }
     }
 
     /// Records the passes of `stage` that want to draw in this frame.

@@ -18,7 +18,7 @@ use super::targets::{DEPTH_FORMAT, ID_FORMAT, NORMAL_FORMAT, Targets};
 use super::uniforms::OBJECT_STRIDE;
 use super::variant::Variant;
 use crate::shader::Compiled;
-use crate::shader::passes::Stage;
+use crate::shader::passes::PassId;
 
 pub struct ScenePass {
     /// The scene contract's layouts (the renderer's, shared).
@@ -73,16 +73,6 @@ impl ScenePass {
             shader: shader.clone(),
             pipelines,
         })
-    }
-
-    /// Swaps in pipelines built from `shader` (every variant built so far) — only if they build
-    /// without any wgpu error; otherwise the last good pipelines keep drawing and the error comes
-    /// back.
-    pub fn rebuild(&mut self, gpu: &Gpu, shader: &Compiled) -> Result<(), PassError> {
-        let variants: BTreeSet<Variant> = self.pipelines.shade.keys().copied().collect();
-        self.pipelines = Self::build(gpu, &self.layout, shader, &variants)?;
-        self.shader = shader.clone();
-        Ok(())
     }
 
     /// Builds the variants a scene draws with that are not built yet.
@@ -404,8 +394,18 @@ impl ScenePass {
 }
 
 impl Pass for ScenePass {
-    fn stage(&self) -> Stage {
-        Stage::Scene
+    /// Swaps in pipelines built from `shader` (every variant built so far) — only if they build
+    /// without any wgpu error; otherwise the last good pipelines keep drawing and the error comes
+    /// back.
+    fn rebuild(&mut self, gpu: &Gpu, shader: &Compiled) -> Result<(), PassError> {
+        let variants: BTreeSet<Variant> = self.pipelines.shade.keys().copied().collect();
+        self.pipelines = Self::build(gpu, &self.layout, shader, &variants)?;
+        self.shader = shader.clone();
+        Ok(())
+    }
+
+    fn id(&self) -> PassId {
+        PassId::Scene
     }
 
     fn wanted(&self, _: &Frame) -> bool {

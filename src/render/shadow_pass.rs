@@ -14,7 +14,7 @@ use super::gpu_util::{depth_attachment, mesh_vertex_layout, shader_module, unifo
 use super::pass::{Frame, Pass, PassError};
 use super::shadow_maps::{SHADOW_FORMAT, SLICE_STRIDE};
 use super::uniforms::{MAX_SHADOW_SLICES, OBJECT_STRIDE};
-use crate::shader::passes::{PassId, Stage};
+use crate::shader::passes::PassId;
 use crate::shader::{Library, compile};
 
 /// The depth-only pipeline that draws casters into the slices.
@@ -142,8 +142,8 @@ impl ShadowPass {
 }
 
 impl Pass for ShadowPass {
-    fn stage(&self) -> Stage {
-        Stage::Shadow
+    fn id(&self) -> PassId {
+        PassId::Shadow
     }
 
     fn wanted(&self, frame: &Frame) -> bool {

@@ -19,7 +19,7 @@ use crate::scene::assets::Image;
 use crate::scene::edges::EdgeMesh;
 use crate::scene::mesh::MeshData;
 use crate::scene::{SilhouetteMethod, Silhouettes, srgb_to_linear};
-use crate::shader::passes::{PassId, Stage};
+use crate::shader::passes::PassId;
 use crate::shader::{Library, compile};
 
 /// Mirrors `Extract` in silhouette_extract.wgsl.
@@ -421,8 +421,8 @@ impl SilhouettePass {
 }
 
 impl Pass for SilhouettePass {
-    fn stage(&self) -> Stage {
-        Stage::Overlay
+    fn id(&self) -> PassId {
+        PassId::SilhouetteDraw
     }
 
     /// In the silhouette views and, when the scene enables strokes, the final one.

@@ -11,7 +11,7 @@ use crate::diagnostic::{Diagnostic, Severity};
 use crate::scene::assets::Image;
 use crate::shader::Compiled;
 use crate::shader::contract;
-use crate::shader::passes::Stage;
+use crate::shader::passes::PassId;
 
 pub struct SkyPass {
     pipeline: wgpu::RenderPipeline,
@@ -155,14 +155,6 @@ impl SkyPass {
         })
     }
 
-    /// Swaps in a pipeline built from `shader` only if it builds cleanly (see `ScenePass::rebuild`).
-    pub fn rebuild(&mut self, gpu: &Gpu, shader: &Compiled) -> Result<(), PassError> {
-        self.pipeline = gpu
-            .scoped(|_| Self::create_pipeline(gpu, &self.pipeline_layout, shader))
-            .map_err(PassError::Refused)?;
-        Ok(())
-    }
-
     fn create_pipeline(
         gpu: &Gpu,
         layout: &wgpu::PipelineLayout,
@@ -180,8 +172,16 @@ impl SkyPass {
 }
 
 impl Pass for SkyPass {
-    fn stage(&self) -> Stage {
-        Stage::Sky
+    /// Swaps in a pipeline built from `shader` only if it builds cleanly (see `ScenePass::rebuild`).
+    fn rebuild(&mut self, gpu: &Gpu, shader: &Compiled) -> Result<(), PassError> {
+        self.pipeline = gpu
+            .scoped(|_| Self::create_pipeline(gpu, &self.pipeline_layout, shader))
+            .map_err(PassError::Refused)?;
+        Ok(())
+    }
+
+    fn id(&self) -> PassId {
+        PassId::Sky
     }
 
     /// When the background is the sky and the scene has one.
