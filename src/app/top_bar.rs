@@ -1,5 +1,5 @@
-//! The top bar: play / pause / step and speed of scene time, the view, the screenshot size, open
-//! and recent scenes, export, the frame's draw counts, and save. Settings of the editor itself
+//! The top bar: undo, redo and save, play / pause / step and speed of scene time, the view, the
+//! screenshot size, open and recent scenes, export, the frame's draw counts. Settings of the editor itself
 //! change in place; everything that touches files comes back as actions.
 
 use eframe::egui;
@@ -12,6 +12,32 @@ impl ToonApp {
     pub(super) fn top_bar(&mut self, ui: &mut egui::Ui) -> Vec<Action> {
         let mut actions = Vec::new();
         ui.horizontal(|ui| {
+            // Edits and the file first: they stay in sight however narrow the window.
+            if ui
+                .add_enabled(self.doc.can_undo(), egui::Button::new("undo"))
+                .on_hover_text("undo the last edit (Ctrl+Z)")
+                .clicked()
+            {
+                actions.push(Action::Undo);
+            }
+            if ui
+                .add_enabled(self.doc.can_redo(), egui::Button::new("redo"))
+                .on_hover_text("redo (Ctrl+Shift+Z)")
+                .clicked()
+            {
+                actions.push(Action::Redo);
+            }
+            if self.doc.scene_file().is_some() {
+                let label = if self.doc.is_dirty() { "Save*" } else { "Save" };
+                if ui
+                    .button(label)
+                    .on_hover_text("write the scene file (Ctrl+S)")
+                    .clicked()
+                {
+                    actions.push(Action::Save);
+                }
+            }
+            ui.separator();
             let playing = !self.clock.is_paused();
             if ui.button(if playing { "Pause" } else { "Play" }).clicked() {
                 if playing {
@@ -101,32 +127,6 @@ impl ToonApp {
             ));
             if self.doc.is_watched() {
                 ui.label("· live reload on");
-            }
-            ui.separator();
-            if ui
-                .add_enabled(self.doc.can_undo(), egui::Button::new("undo"))
-                .on_hover_text("undo the last edit (Ctrl+Z)")
-                .clicked()
-            {
-                actions.push(Action::Undo);
-            }
-            if ui
-                .add_enabled(self.doc.can_redo(), egui::Button::new("redo"))
-                .on_hover_text("redo (Ctrl+Shift+Z)")
-                .clicked()
-            {
-                actions.push(Action::Redo);
-            }
-            if self.doc.scene_file().is_some() {
-                ui.separator();
-                let label = if self.doc.is_dirty() { "Save*" } else { "Save" };
-                if ui
-                    .button(label)
-                    .on_hover_text("write the scene file (Ctrl+S)")
-                    .clicked()
-                {
-                    actions.push(Action::Save);
-                }
             }
         });
         actions
