@@ -70,6 +70,12 @@ impl Document {
         let text = self.to_save(camera).to_ron();
         crate::files::write_atomically(&file, text.as_bytes()).map_err(|e| e.to_string())?;
         let _ = std::fs::remove_file(autosave_path(&file));
+        // The watcher will report this write: it is the document's own, not a change from
+        // outside (which would re-read the scene and start the undo history again).
+        if let Some(f) = &self.file {
+            let hash = crate::files::content_hash(text.as_bytes());
+            self.hashes.insert(f.relative.clone(), hash);
+        }
         self.dirty = false;
         Ok(file)
     }

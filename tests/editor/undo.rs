@@ -163,3 +163,32 @@ fn undo_of_a_brush_stroke_is_one_step() {
         h.get_by_label("3 bands").click();
     });
 }
+
+/// Saving (Ctrl+S) is no edit from outside: the history stays and the edit before it undoes.
+#[test]
+fn undo_survives_a_save() {
+    let dir = common::temp("undo", "save");
+    toonbox::document::scaffold::init(&dir, true).unwrap();
+    let mut h = harness(Some(dir.join("scenes/islands.ron")));
+    h.run();
+    let before = h.state().scene().post.clone();
+    h.get_by_label("posterize").click();
+    h.run();
+    assert!(
+        h.state().scene().post != before,
+        "the toggle changed nothing"
+    );
+    h.key_press_modifiers(Modifiers::COMMAND, Key::S);
+    h.run();
+    // Let the watcher report the save.
+    for _ in 0..20 {
+        std::thread::sleep(std::time::Duration::from_millis(25));
+        h.run();
+    }
+    assert!(!h.state().doc.is_dirty(), "Ctrl+S did not save");
+    assert!(h.state().doc.can_undo(), "nothing to undo after the save");
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.run();
+    assert_eq!(h.state().scene().post, before, "the save ended the history");
+    std::fs::remove_dir_all(&dir).ok();
+}
