@@ -44,7 +44,7 @@ use crate::clock::Clock;
 use crate::diagnostic::Diagnostic;
 use crate::document::{Document, SceneSource};
 use crate::error::HostError;
-use crate::render::{FrameStats, Gpu, Renderer, StageTimes, View};
+use crate::render::{FrameStats, Gpu, Renderer, StageTimes};
 use crate::scene::{Camera, Scene};
 use crate::shader::passes::{IMPORT_DIR, POST_DIR};
 use orbit::Orbit;
@@ -283,22 +283,14 @@ impl ToonApp {
         {
             actions.push(Action::SaveRamp(name));
         }
-        // Every 15 frames, the coordinates the frame uses (a small ramp-coords render).
+        // Every 15 frames, the coordinates the frame uses: measured where the frame renders
+        // (`viewport`), after the panels, not in the middle of laying them out.
         let never_measured = self
             .ramps
             .histogram
             .iter()
             .all(|b| b.iter().all(|&c| c == 0));
-        if self.frames.is_multiple_of(15) || never_measured {
-            let camera = self.orbit.camera();
-            let time = self.renderer.time;
-            if let Ok(image) =
-                self.renderer
-                    .render_image(&camera, (160, 90), View::RampCoords, time)
-            {
-                self.ramps.measure(&image);
-            }
-        }
+        self.ramps.measure_due |= self.frames.is_multiple_of(15) || never_measured;
         actions
     }
 

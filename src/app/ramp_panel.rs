@@ -30,6 +30,9 @@ pub struct RampEditor {
     /// Ramp coordinates in use, per light type (directional, point, spot), then the second
     /// coordinate of 2D ramps; 32 bins each.
     pub histogram: [[u32; 32]; 4],
+    /// The histogram wants a new measurement (a small ramp-coordinates render, made where the
+    /// frame renders).
+    pub measure_due: bool,
     /// The pixel inspector's probes on this ramp, for its selected light: (label, coordinate u),
     /// drawn as markers on the strip (set by the editor before `show`).
     pub markers: Vec<(String, f32)>,
@@ -56,6 +59,7 @@ impl Default for RampEditor {
             dragging: None,
             row: 0,
             histogram: [[0; 32]; 4],
+            measure_due: false,
             markers: vec![],
             hovered_band: None,
         }

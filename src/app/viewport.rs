@@ -189,6 +189,14 @@ impl ToonApp {
             }
             times
         };
+        // The ramp painter's histogram, when it asked: the coordinates this frame uses.
+        if std::mem::take(&mut self.ramps.measure_due) {
+            let time = self.renderer.time;
+            let view = crate::render::View::RampCoords;
+            if let Ok(image) = self.renderer.render_image(&camera, (160, 90), view, time) {
+                self.ramps.measure(&image);
+            }
+        }
         if let Some(times) = measured {
             self.stage_history.push_back(times);
             if self.stage_history.len() > 120 {

@@ -16,6 +16,7 @@ use crate::changes::Changes;
 use crate::document::{ChainEdit, Document, SceneSource};
 use crate::error::HostError;
 use crate::param::ParamValue;
+use crate::render::pass::Drawing;
 use crate::render::{Created, Gpu};
 
 /// What one phase of driven frames measured.
@@ -194,8 +195,13 @@ pub fn run_editor(size: (u32, u32), frames: usize) -> Result<String, HostError> 
     };
     let renderer = &mut app.renderer;
     let chain_from_node = time_gpu(&gpu, frames.min(8), |e| {
-        let (post, targets, frame) = (&mut renderer.post, &renderer.targets, &renderer.scene);
-        post.record_from(&gpu, e, targets, frame, false, node, None);
+        let (post, targets, scene) = (&mut renderer.post, &renderer.targets, &renderer.scene);
+        let at = Drawing {
+            gpu: &gpu,
+            targets,
+            scene,
+        };
+        post.record_from(e, at, false, node, None);
     });
     renderer.invalidate();
 

@@ -13,6 +13,7 @@ use crate::document::{Document, SceneSource};
 use crate::error::HostError;
 use crate::param::ParamValue;
 use crate::render::gpu_util::{color_pass, screen_pipeline, uint_texture};
+use crate::render::pass::Drawing;
 use crate::render::post_chain::Output;
 use crate::render::readback::read_rgba8;
 use crate::render::targets::COLOR_FORMAT;
@@ -172,20 +173,21 @@ pub fn run_lines(size: (u32, u32), frames: usize) -> Result<String, HostError> {
     let compute = renderer.post.flood.has_compute();
     {
         let (post, targets, scene) = (&mut renderer.post, &renderer.targets, &renderer.scene);
+        let at = Drawing {
+            gpu: &gpu,
+            targets,
+            scene,
+        };
         for node in 0..WIDTHS.len() {
             let before = post.flood.passes_drawn;
-            gpu.submit_timed("bench::count", |e| {
-                post.record_one(&gpu, e, targets, scene, node)
-            });
+            gpu.submit_timed("bench::count", |e| post.record_one(e, at, node));
             passes.push(post.flood.passes_drawn - before + 1);
         }
         for round in 0..frames + 2 {
             for (node, times) in samples.iter_mut().enumerate() {
                 for (mode, by_compute) in [(0, true), (1, false)] {
                     post.flood.use_compute = by_compute && compute;
-                    let ms = gpu.submit_timed("bench::jfa", |e| {
-                        post.record_one(&gpu, e, targets, scene, node)
-                    });
+                    let ms = gpu.submit_timed("bench::jfa", |e| post.record_one(e, at, node));
                     if round >= 2 {
                         times[mode].push(std::time::Duration::from_secs_f64(ms / 1e3));
                     }
@@ -208,9 +210,12 @@ pub fn run_lines(size: (u32, u32), frames: usize) -> Result<String, HostError> {
     let mut jfa_rings = Vec::new();
     for node in 0..WIDTHS.len() {
         let (post, targets, scene) = (&mut renderer.post, &renderer.targets, &renderer.scene);
-        gpu.submit_timed("bench::jfa_ring", |e| {
-            post.record_one(&gpu, e, targets, scene, node)
-        });
+        let at = Drawing {
+            gpu: &gpu,
+            targets,
+            scene,
+        };
+        gpu.submit_timed("bench::jfa_ring", |e| post.record_one(e, at, node));
         let output = post.output_texture(Output::Ping(0), targets);
         let rgba = read_rgba8(&gpu, output).map_err(HostError::User)?;
         // Half covered or more (the compose's edge ramp gives d = width half): blue ≤ 214.

@@ -22,6 +22,7 @@ pub use sequence::run_sequence;
 
 use crate::document::{Document, SceneSource};
 use crate::error::HostError;
+use crate::render::pass::Drawing;
 use crate::render::present_pass::PresentPass;
 use crate::render::targets::COLOR_FORMAT;
 use crate::render::{Gpu, Renderer};
@@ -147,13 +148,13 @@ pub fn run(source: &SceneSource, size: (u32, u32), frames: usize) -> Result<Stri
     let mut post_ms = Vec::new();
     for i in 0..renderer.post.nodes().len() {
         let name = renderer.post.nodes()[i].shader.clone();
-        let (post, targets, frame) = (&mut renderer.post, &renderer.targets, &renderer.scene);
-        post_ms.push((
-            name,
-            time_gpu(&gpu, frames, |e| {
-                post.record_one(&gpu, e, targets, frame, i)
-            }),
-        ));
+        let (post, targets, scene) = (&mut renderer.post, &renderer.targets, &renderer.scene);
+        let at = Drawing {
+            gpu: &gpu,
+            targets,
+            scene,
+        };
+        post_ms.push((name, time_gpu(&gpu, frames, |e| post.record_one(e, at, i))));
     }
     let peak = peak_rss_mb();
 

@@ -3,6 +3,7 @@
 //! last frame — nothing, the post chain from the first edited node, or everything — so that an
 //! incremental frame is byte-identical to one rendered from scratch. Readback of the result too.
 
+use super::pass::Drawing;
 use super::post_chain::Output;
 use super::probe::TraceCopies;
 use super::renderer::{FrameStats, RenderError, Renderer, TRACED_STAGES, next_frame_id};
@@ -49,18 +50,18 @@ impl Renderer {
 
     /// The post chain from node `from` on, over the outputs the last frame left before it.
     pub(super) fn record_post_from(&mut self, encoder: &mut wgpu::CommandEncoder, from: usize) {
-        let (gpu, targets, frame) = (&self.gpu, &self.targets, &self.scene);
+        let at = Drawing {
+            gpu: &self.gpu,
+            targets: &self.targets,
+            scene: &self.scene,
+        };
         let timer = self.timer.as_mut().filter(|_| self.timing);
         self.output = match (self.settings.view, self.solo) {
-            (View::Final, Some(i)) => self.post.record_solo(gpu, encoder, targets, frame, i),
-            (View::Final, None) => self
-                .post
-                .record_from(gpu, encoder, targets, frame, false, from, timer),
+            (View::Final, Some(i)) => self.post.record_solo(encoder, at, i),
+            (View::Final, None) => self.post.record_from(encoder, at, false, from, timer),
             // The edges view: the passes that read the scene's geometry, on white.
-            (View::Edges, _) => self
-                .post
-                .record_from(gpu, encoder, targets, frame, true, from, timer),
-            (View::Jfa, _) => self.post.record_flood_view(gpu, encoder, targets, frame),
+            (View::Edges, _) => self.post.record_from(encoder, at, true, from, timer),
+            (View::Jfa, _) => self.post.record_flood_view(encoder, at),
             _ => Output::Scene,
         };
     }

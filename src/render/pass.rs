@@ -26,11 +26,19 @@ pub enum PassError {
     Unsupported(String),
 }
 
-/// What a pass records against: the targets, the scene on the GPU, what the camera sees, the view.
-pub struct Frame<'a> {
+/// What every pass draws with: the device, the frame's targets and the scene on the GPU. The post
+/// chain records over this alone; a `Frame` is one of these and what the camera sees.
+#[derive(Clone, Copy)]
+pub struct Drawing<'a> {
     pub gpu: &'a Gpu,
     pub targets: &'a Targets,
     pub scene: &'a GpuScene,
+}
+
+/// What a pass records against: the targets, the scene on the GPU (`frame.gpu`, `frame.targets`,
+/// `frame.scene`, through `Drawing`), what the camera sees, the view.
+pub struct Frame<'a> {
+    pub drawing: Drawing<'a>,
     /// Which of the scene's objects the camera sees (by object index).
     pub visible: &'a [bool],
     pub eye: Vec3,
@@ -43,6 +51,13 @@ pub struct Frame<'a> {
     pub shadow_maps_due: bool,
     /// Objects are shaded with their shadows (on, and some light casts them).
     pub shadows: bool,
+}
+
+impl<'a> std::ops::Deref for Frame<'a> {
+    type Target = Drawing<'a>;
+    fn deref(&self) -> &Drawing<'a> {
+        &self.drawing
+    }
 }
 
 pub trait Pass {

@@ -2,6 +2,7 @@
 //! `toonbox bench` measures (`render_timed`), and the single stages it records on their own to
 //! measure floors (`record_scene`, `record_hulls`, …).
 
+use super::pass::Drawing;
 use super::renderer::{FrameStats, Renderer, next_frame_id};
 use super::timestamps::{GpuTimer, Span, StageTimes};
 use crate::scene::Camera;
@@ -159,11 +160,14 @@ impl Renderer {
         for i in 0..self.post.nodes().len() {
             let name = self.post.nodes()[i].shader.clone();
             let enabled = self.post.nodes()[i].enabled;
-            let (post, targets, frame) = (&mut self.post, &self.targets, &self.scene);
+            let post = &mut self.post;
+            let at = Drawing {
+                gpu: &gpu,
+                targets: &self.targets,
+                scene: &self.scene,
+            };
             let pass_ms = if enabled {
-                ms("Renderer::post_pass", &mut |e| {
-                    post.record_one(&gpu, e, targets, frame, i)
-                })
+                ms("Renderer::post_pass", &mut |e| post.record_one(e, at, i))
             } else {
                 0.0
             };

@@ -13,7 +13,7 @@ use super::debug_pass::DebugPass;
 use super::frame::{FrameKey, Stale};
 use super::gpu_scene::GpuScene;
 use super::hull_pass::HullPass;
-use super::pass::{Frame, Pass, PassError};
+use super::pass::{Drawing, Frame, Pass, PassError};
 use super::post_chain::{Output, PostChain};
 use super::probe::ProbeBuffers;
 use super::reload::Compiler;
@@ -489,11 +489,18 @@ impl Renderer {
     }
 
     /// What the passes record against, for `visible` objects seen from `eye`.
-    pub(crate) fn frame<'a>(&'a self, visible: &'a [bool], eye: glam::Vec3) -> Frame<'a> {
-        Frame {
+    /// The device, targets and scene passes draw with (what the post chain records over).
+    pub fn drawing(&self) -> Drawing<'_> {
+        Drawing {
             gpu: &self.gpu,
             targets: &self.targets,
             scene: &self.scene,
+        }
+    }
+
+    pub(crate) fn frame<'a>(&'a self, visible: &'a [bool], eye: glam::Vec3) -> Frame<'a> {
+        Frame {
+            drawing: self.drawing(),
             visible,
             eye,
             view: self.settings.view,

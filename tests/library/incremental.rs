@@ -263,6 +263,24 @@ fn a_toggle_reruns_the_chain_from_that_node_and_nothing_else() {
     s.assert_as_from_scratch(&image, "enabling it again");
 }
 
+/// Editor frames' `apply` until the watcher's report of a save of `shader` has rebuilt its pass.
+fn reload(doc: &mut Document, renderer: &mut Renderer, shader: &str) {
+    let waited = std::time::Instant::now();
+    loop {
+        let changes = doc.poll();
+        let applied = renderer.apply(&changes, doc.inputs());
+        if applied.rebuilt.iter().any(|p| p == shader) {
+            return;
+        }
+        assert!(
+            waited.elapsed() < std::time::Duration::from_secs(10),
+            "no reload of {shader}: {:?}",
+            renderer.diagnostics()
+        );
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+}
+
 /// Saving a post shader (`edges.wgsl`, through the real watcher) rebuilds its pipeline and
 /// re-runs the chain from its node: no scene pass, one pipeline, no buffer or bind group, and the
 /// frame a renderer built from scratch draws.
@@ -292,24 +310,7 @@ fn a_post_shader_save_costs_only_its_chain() {
     );
     let created_before = renderer.created();
     std::fs::write(&edges, text.replacen(line, pale, 1)).unwrap();
-    let waited = std::time::Instant::now();
-    loop {
-        let changes = doc.poll();
-        let applied = renderer.apply(&changes, doc.inputs());
-        if applied
-            .rebuilt
-            .iter()
-            .any(|p| p == "shaders/post/edges.wgsl")
-        {
-            break;
-        }
-        assert!(
-            waited.elapsed() < std::time::Duration::from_secs(10),
-            "no reload of edges.wgsl: {:?}",
-            renderer.diagnostics()
-        );
-        std::thread::sleep(std::time::Duration::from_millis(5));
-    }
+    reload(&mut doc, &mut renderer, "shaders/post/edges.wgsl");
     renderer.render(&camera);
     let created = renderer.created() - created_before;
     assert_eq!(
@@ -336,20 +337,7 @@ fn a_post_shader_save_costs_only_its_chain() {
     let toon = dir.join("shaders/scene/toon.wgsl");
     let toon_text = std::fs::read_to_string(&toon).unwrap();
     std::fs::write(&toon, format!("{toon_text}\n// saved again\n")).unwrap();
-    let waited = std::time::Instant::now();
-    loop {
-        let changes = doc.poll();
-        let applied = renderer.apply(&changes, doc.inputs());
-        if applied
-            .rebuilt
-            .iter()
-            .any(|p| p == "shaders/scene/toon.wgsl")
-        {
-            break;
-        }
-        assert!(waited.elapsed() < std::time::Duration::from_secs(10));
-        std::thread::sleep(std::time::Duration::from_millis(5));
-    }
+    reload(&mut doc, &mut renderer, "shaders/scene/toon.wgsl");
     let frames = renderer.scene_frames;
     renderer.render(&camera);
     assert_eq!(

@@ -20,10 +20,10 @@ use std::collections::{BTreeMap, BTreeSet, HashMap};
 
 use super::context::Gpu;
 use super::flood_pass::FloodPass;
-use super::gpu_scene::GpuScene;
 use super::gpu_util::{
     bind_group_layouts, buffer, color_pass, screen_pipeline, shader_module, upload_image,
 };
+use super::pass::Drawing;
 use super::targets::{COLOR_FORMAT, Targets, frame_texture};
 use super::timestamps::{GpuTimer, Span};
 use crate::diagnostic::{Diagnostic, Severity};

@@ -7,9 +7,10 @@ use super::*;
 
 impl PostChain {
     /// Makes the chain run `entries` (in order): compiles shaders not seen yet, merges stored
-    /// parameter values, uploads the parameter buffers. A node of the chain before whose shader and
-    /// parameter size an entry shares keeps its buffer and bind group (enabling, disabling or
-    /// moving a node creates none for the others). Returns each compile it tried.
+    /// parameter values, uploads the parameter buffers. An entry whose shader a node of the last
+    /// chain ran takes over that node's parameter buffer and bind group while their size fits, so
+    /// enabling, disabling or moving a node creates none for the others. Returns each compile it
+    /// tried.
     pub fn set_entries(
         &mut self,
         gpu: &Gpu,

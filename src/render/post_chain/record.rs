@@ -8,14 +8,14 @@ impl PostChain {
     /// Makes one output per node (at least two) at `targets`' size, and the bind groups hold the
     /// current targets and frame buffer. Each node keeps its own output, so a later frame can re-run
     /// the chain from any node on the cached output of the one before it.
-    pub(super) fn ensure_outputs(&mut self, gpu: &Gpu, targets: &Targets, scene: &GpuScene) {
+    pub(super) fn ensure_outputs(&mut self, at: Drawing<'_>) {
         let count = self.nodes.len().max(2);
-        let current = (targets.generation, Some(scene.frame_buffer.clone()));
+        let current = (at.targets.generation, Some(at.scene.frame_buffer.clone()));
         if self.frame_groups_for != current {
             self.frame_groups.clear();
             self.frame_groups_for = current;
         }
-        let (width, height) = (targets.width, targets.height);
+        let (width, height) = (at.targets.width, at.targets.height);
         if self
             .outputs
             .first()
@@ -33,7 +33,13 @@ impl PostChain {
             | wgpu::TextureUsages::COPY_SRC;
         self.outputs.extend((made..count).map(|_| {
             let size = (width, height);
-            let texture = frame_texture(gpu, "PostChain::output", size, gpu.color_format, usage);
+            let texture = frame_texture(
+                at.gpu,
+                "PostChain::output",
+                size,
+                at.gpu.color_format,
+                usage,
+            );
             let view = texture.create_view(&Default::default());
             (texture, view)
         }));
@@ -44,30 +50,25 @@ impl PostChain {
     /// the result is.
     pub fn record(
         &mut self,
-        gpu: &Gpu,
         encoder: &mut wgpu::CommandEncoder,
-        targets: &Targets,
-        scene: &GpuScene,
+        at: Drawing<'_>,
         edges_only: bool,
     ) -> Output {
-        self.record_from(gpu, encoder, targets, scene, edges_only, 0, None)
+        self.record_from(encoder, at, edges_only, 0, None)
     }
 
     /// Records the passes of node `from` on, over the outputs the last `record` with the same
     /// targets, nodes and `edges_only` left for the nodes before it (what a parameter edit re-runs).
     /// `timer` marks the end of each pass drawn.
-    #[allow(clippy::too_many_arguments)]
     pub fn record_from(
         &mut self,
-        gpu: &Gpu,
         encoder: &mut wgpu::CommandEncoder,
-        targets: &Targets,
-        scene: &GpuScene,
+        at: Drawing<'_>,
         edges_only: bool,
         from: usize,
         mut timer: Option<&mut GpuTimer>,
     ) -> Output {
-        self.ensure_outputs(gpu, targets, scene);
+        self.ensure_outputs(at);
         let runnable = self.runnable(edges_only);
         let mut result = Output::Scene;
         for (position, &node) in runnable.iter().enumerate() {
@@ -80,7 +81,7 @@ impl PostChain {
                 None if edges_only => Input::White,
                 None => Input::Scene,
             };
-            self.draw_node(gpu, encoder, targets, scene, node, previous, position);
+            self.draw_node(encoder, at, node, previous, position);
             if let Some(timer) = timer.as_deref_mut() {
                 timer.mark(encoder, Span::Post(node));
             }
@@ -91,13 +92,11 @@ impl PostChain {
     /// Records node `index` alone on the scene colour (the editor's solo view).
     pub fn record_solo(
         &mut self,
-        gpu: &Gpu,
         encoder: &mut wgpu::CommandEncoder,
-        targets: &Targets,
-        scene: &GpuScene,
+        at: Drawing<'_>,
         index: usize,
     ) -> Output {
-        self.ensure_outputs(gpu, targets, scene);
+        self.ensure_outputs(at);
         if !self
             .nodes
             .get(index)
@@ -105,7 +104,7 @@ impl PostChain {
         {
             return Output::Scene;
         }
-        self.draw_node(gpu, encoder, targets, scene, index, Input::Scene, 0);
+        self.draw_node(encoder, at, index, Input::Scene, 0);
         Output::Ping(0)
     }
 
@@ -114,12 +113,10 @@ impl PostChain {
     /// picture. Returns where it is.
     pub fn record_flood_view(
         &mut self,
-        gpu: &Gpu,
         encoder: &mut wgpu::CommandEncoder,
-        targets: &Targets,
-        scene: &GpuScene,
+        at: Drawing<'_>,
     ) -> Output {
-        self.ensure_outputs(gpu, targets, scene);
+        self.ensure_outputs(at);
         let reader = (0..self.nodes.len()).find(|&i| {
             let node = &self.nodes[i];
             node.enabled
@@ -127,44 +124,44 @@ impl PostChain {
                     .is_some_and(|b| b.reads.contains(&FrameBuffer::Flood))
         });
         match reader {
-            Some(node) => self.flood_for(gpu, encoder, targets, scene, node),
-            None => (self.flood).record(gpu, encoder, targets, &scene.objects_table, 0, 0, 64.0),
+            Some(node) => self.flood_for(encoder, at, node),
+            None => (self.flood).record(
+                at.gpu,
+                encoder,
+                at.targets,
+                &at.scene.objects_table,
+                0,
+                0,
+                64.0,
+            ),
         }
         let into = &self.outputs[0].1;
-        self.flood.record_show(gpu, encoder, targets, into);
+        self.flood.record_show(at.gpu, encoder, at.targets, into);
         Output::Ping(0)
     }
 
     /// Records node `index` alone on a white input, enabled or not (for the benchmark).
     pub fn record_one(
         &mut self,
-        gpu: &Gpu,
         encoder: &mut wgpu::CommandEncoder,
-        targets: &Targets,
-        scene: &GpuScene,
+        at: Drawing<'_>,
         index: usize,
     ) {
-        self.ensure_outputs(gpu, targets, scene);
+        self.ensure_outputs(at);
         if self
             .nodes
             .get(index)
             .is_some_and(|n| self.built.contains_key(&n.shader))
         {
-            self.draw_node(gpu, encoder, targets, scene, index, Input::White, 0);
+            self.draw_node(encoder, at, index, Input::White, 0);
         }
     }
 
     /// Group 0 with `input` as `previous`, made on first use for the current targets.
-    pub(super) fn frame_group(
-        &mut self,
-        gpu: &Gpu,
-        targets: &Targets,
-        scene: &GpuScene,
-        input: Input,
-    ) -> &wgpu::BindGroup {
-        let flood = self.flood.result(gpu, targets).clone();
+    pub(super) fn frame_group(&mut self, at: Drawing<'_>, input: Input) -> &wgpu::BindGroup {
+        let flood = self.flood.result(at.gpu, at.targets).clone();
         let previous = match input {
-            Input::Scene => &targets.color_view,
+            Input::Scene => &at.targets.color_view,
             Input::Ping(i) => &self.outputs[i].1,
             Input::White => &self.white,
         };
@@ -174,25 +171,25 @@ impl PostChain {
         };
         let flood = &flood;
         self.frame_groups.entry(input).or_insert_with(|| {
-            gpu.create_bind_group(&wgpu::BindGroupDescriptor {
+            at.gpu.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("PostChain::frame_group"),
                 layout: &self.frame_layout,
                 entries: &[
                     wgpu::BindGroupEntry {
                         binding: 0,
-                        resource: scene.frame_buffer.as_entire_binding(),
+                        resource: at.scene.frame_buffer.as_entire_binding(),
                     },
                     view(1, previous),
-                    view(2, &targets.color_view),
-                    view(3, &targets.depth_view),
-                    view(4, &targets.normal_view),
-                    view(5, &targets.id_view),
+                    view(2, &at.targets.color_view),
+                    view(3, &at.targets.depth_view),
+                    view(4, &at.targets.normal_view),
+                    view(5, &at.targets.id_view),
                     wgpu::BindGroupEntry {
                         binding: 6,
                         resource: wgpu::BindingResource::Sampler(&self.sampler),
                     },
                     view(7, flood),
-                    view(8, &scene.objects_table),
+                    view(8, &at.scene.objects_table),
                 ],
             })
         })
@@ -202,10 +199,8 @@ impl PostChain {
     /// (0: all), as far as its `width` plus `softness` (pixels) reach.
     pub(super) fn flood_for(
         &mut self,
-        gpu: &Gpu,
         encoder: &mut wgpu::CommandEncoder,
-        targets: &Targets,
-        scene: &GpuScene,
+        at: Drawing<'_>,
         index: usize,
     ) {
         let reads = (self.built.get(&self.nodes[index].shader))
@@ -222,17 +217,14 @@ impl PostChain {
         };
         let reach = (number("width") + number("softness")) * self.pixel_scale;
         let group = number("group").max(0.0) as u32;
-        let objects = &scene.objects_table;
-        (self.flood).record(gpu, encoder, targets, objects, index, group, reach);
+        let objects = &at.scene.objects_table;
+        (self.flood).record(at.gpu, encoder, at.targets, objects, index, group, reach);
     }
 
-    #[allow(clippy::too_many_arguments)]
     pub(super) fn draw_node(
         &mut self,
-        gpu: &Gpu,
         encoder: &mut wgpu::CommandEncoder,
-        targets: &Targets,
-        scene: &GpuScene,
+        at: Drawing<'_>,
         index: usize,
         previous: Input,
         output: usize,
@@ -244,8 +236,8 @@ impl PostChain {
         {
             return;
         }
-        let frame_group = self.frame_group(gpu, targets, scene, previous).clone();
-        self.flood_for(gpu, encoder, targets, scene, index);
+        let frame_group = self.frame_group(at, previous).clone();
+        self.flood_for(encoder, at, index);
         self.passes_drawn += 1;
         let node = &self.nodes[index];
         let Some(built) = self.built.get(&node.shader) else {
