@@ -13,7 +13,9 @@
 //!
 //! One renderer, three hosts: the editor (`app`, eframe), the command line (`cli`, `bench`), and
 //! the tests. `render` imports no host and no `document`; `shader` imports no `scene`; the shared
-//! types live in leaf modules (`changes`, `param`, `project`, `numbers`, `diagnostic`, `files`).
+//! types live in leaf modules (`changes`, `param`, `project`, `numbers`, `diagnostic`, `files`,
+//! `error`: the hosts' one error type). The README's `**Layers, lowest first**` line is the order
+//! `tests/library/architecture.rs` holds every import to.
 //! `render` and `shader` never depend on egui.
 
 pub mod app;

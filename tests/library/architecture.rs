@@ -35,7 +35,12 @@ fn sources() -> Vec<(String, String)> {
     let mut paths = Vec::new();
     walk(&root().join("src"), &mut paths);
     paths.sort();
-    let rel = |p: &Path| p.strip_prefix(root()).unwrap().to_string_lossy().replace('\\', "/");
+    let rel = |p: &Path| {
+        p.strip_prefix(root())
+            .unwrap()
+            .to_string_lossy()
+            .replace('\\', "/")
+    };
     paths
         .iter()
         .map(|p| (rel(p), std::fs::read_to_string(p).unwrap()))
@@ -44,9 +49,16 @@ fn sources() -> Vec<(String, String)> {
 
 /// `src/render/pass.rs` → `["render", "pass"]`; `src/render/mod.rs` → `["render"]`.
 fn module_of(file: &str) -> Vec<String> {
-    let inner = file.strip_prefix("src/").unwrap().strip_suffix(".rs").unwrap();
+    let inner = file
+        .strip_prefix("src/")
+        .unwrap()
+        .strip_suffix(".rs")
+        .unwrap();
     let mut parts: Vec<String> = inner.split('/').map(String::from).collect();
-    if matches!(parts.last().map(String::as_str), Some("mod" | "lib" | "main")) {
+    if matches!(
+        parts.last().map(String::as_str),
+        Some("mod" | "lib" | "main")
+    ) {
         parts.pop();
     }
     parts
@@ -167,8 +179,10 @@ fn expand(tree: &str) -> Vec<String> {
     out
 }
 
-/// The paths `code` names that start with `crate`, `super` or `self`.
-fn paths_in(code: &str) -> Vec<String> {
+/// The paths `code` names that start with `crate`, `super` or `self`, or with one of the file's
+/// own child modules (`children`: a parent naming `child::x` imports the child), the latter as
+/// `self::child::x`.
+fn paths_in(code: &str, children: &BTreeSet<String>) -> Vec<String> {
     let mut out = Vec::new();
     // Use declarations, trees expanded.
     let mut rest = code;
@@ -183,25 +197,63 @@ fn paths_in(code: &str) -> Vec<String> {
     }
     // Paths in code.
     let bytes = code.as_bytes();
-    for start in ["crate::", "super::", "self::"] {
-        for (at, _) in code.match_indices(start) {
+    let starts = ["crate", "super", "self"].into_iter().map(String::from);
+    for start in starts.chain(children.iter().cloned()) {
+        let start = format!("{start}::");
+        for (at, _) in code.match_indices(&start) {
             if at > 0 && (bytes[at - 1].is_ascii_alphanumeric() || bytes[at - 1] == b'_') {
                 continue;
             }
             let end = code[at..]
                 .find(|c: char| !(c.is_alphanumeric() || c == '_' || c == ':'))
                 .map_or(code.len(), |e| at + e);
-            out.push(code[at..end].trim_end_matches(':').to_string());
+            // `a::{…}` and `a::*` are use trees: the `use` pass above expanded them.
+            if !code[at..end].ends_with("::") {
+                out.push(code[at..end].to_string());
+            }
         }
     }
-    out.retain(|p| p.starts_with("crate") || p.starts_with("super") || p.starts_with("self"));
-    out
+    let first = |p: &str| p.split("::").next().unwrap_or("").to_string();
+    out.into_iter()
+        .filter_map(|p| match first(&p).as_str() {
+            "crate" | "super" | "self" => Some(p),
+            child if children.contains(child) => Some(format!("self::{p}")),
+            _ => None,
+        })
+        .collect()
 }
 
 /// The files each file imports.
 fn import_graph(files: &[(String, String)]) -> BTreeMap<String, BTreeSet<String>> {
-    let modules: BTreeMap<Vec<String>, &str> =
-        files.iter().map(|(f, _)| (module_of(f), f.as_str())).collect();
+    let modules: BTreeMap<Vec<String>, &str> = files
+        .iter()
+        .map(|(f, _)| (module_of(f), f.as_str()))
+        .collect();
+    // What each module re-exports from its children (`pub use child::Name;`): a path through the
+    // re-export is an import of the child, not of the module that re-exports it.
+    let mut reexports: BTreeMap<Vec<String>, BTreeMap<String, Vec<String>>> = BTreeMap::new();
+    for (file, text) in files {
+        let me = module_of(file);
+        let code = code_only(text);
+        let mut rest = code.as_str();
+        while let Some(at) = rest.find("pub use ") {
+            rest = &rest[at + 8..];
+            let end = rest.find(';').unwrap_or(rest.len());
+            for path in expand(&rest[..end]) {
+                let segs: Vec<&str> = path.split("::").collect();
+                if segs.len() < 2 || matches!(segs[0], "crate" | "super" | "self") {
+                    continue;
+                }
+                let mut target = me.clone();
+                target.extend(segs.iter().map(|s| s.to_string()));
+                let name = segs[segs.len() - 1].to_string();
+                reexports
+                    .entry(me.clone())
+                    .or_default()
+                    .insert(name, target);
+            }
+        }
+    }
     let mut graph = BTreeMap::new();
     for (file, text) in files {
         let me = module_of(file);
@@ -209,7 +261,16 @@ fn import_graph(files: &[(String, String)]) -> BTreeMap<String, BTreeSet<String>
         // `super` of a file is its folder's module; of a mod.rs, the folder above.
         let parent = me[..me.len().saturating_sub(1)].to_vec();
         let mut targets = BTreeSet::new();
-        for path in paths_in(&code_only(text)) {
+        // Modules declared inside this one (a folder's files, for a mod.rs).
+        let children: BTreeSet<String> = (modules.keys())
+            .filter(|m| is_dir && m.len() == me.len() + 1 && m.starts_with(&me))
+            .map(|m| m[me.len()].clone())
+            .collect();
+        // A file's unit tests (`#[cfg(test)] mod tests`, at its end) are no part of the
+        // architecture, and their `super` is the file itself.
+        let code = code_only(text);
+        let code = code.split("#[cfg(test)]").next().unwrap_or_default();
+        for path in paths_in(code, &children) {
             let mut segs: Vec<&str> = path.split("::").collect();
             let mut base = match segs[0] {
                 "crate" => vec![],
@@ -223,9 +284,7 @@ fn import_graph(files: &[(String, String)]) -> BTreeMap<String, BTreeSet<String>
                 segs.remove(0);
             }
             base.extend(segs.iter().map(|s| s.to_string()));
-            let found = (0..=base.len())
-                .rev()
-                .find_map(|n| modules.get(&base[..n]).copied());
+            let found = resolve(&modules, &reexports, base);
             if let Some(target) = found.filter(|t| *t != file) {
                 targets.insert(target.to_string());
             }
@@ -233,6 +292,30 @@ fn import_graph(files: &[(String, String)]) -> BTreeMap<String, BTreeSet<String>
         graph.insert(file.clone(), targets);
     }
     graph
+}
+
+/// The file a module path names: the longest module prefix, followed through its re-exports.
+fn resolve<'a>(
+    modules: &BTreeMap<Vec<String>, &'a str>,
+    reexports: &BTreeMap<Vec<String>, BTreeMap<String, Vec<String>>>,
+    mut path: Vec<String>,
+) -> Option<&'a str> {
+    for _ in 0..8 {
+        let n = (0..=path.len())
+            .rev()
+            .find(|n| modules.contains_key(&path[..*n]))?;
+        let through = (path.get(n))
+            .and_then(|name| reexports.get(&path[..n])?.get(name))
+            .cloned();
+        match through {
+            Some(mut target) => {
+                target.extend(path[n + 1..].iter().cloned());
+                path = target;
+            }
+            None => return modules.get(&path[..n]).copied(),
+        }
+    }
+    None
 }
 
 /// The layers, lowest first, from the README's line `**Layers, lowest first**: …` (modules in
@@ -250,7 +333,10 @@ fn layers() -> BTreeMap<String, usize> {
             rank.insert(name.to_string(), k);
         }
     }
-    assert!(rank.len() > 10, "the layers line names too few modules: {line}");
+    assert!(
+        rank.len() > 10,
+        "the layers line names too few modules: {line}"
+    );
     rank
 }
 
@@ -330,7 +416,9 @@ fn no_import_runs_up_the_layers() {
             continue; // lib.rs declares the modules
         }
         let Some(&mine) = rank.get(&from) else {
-            wrong.push(format!("{file}: module `{from}` is in no layer of the README"));
+            wrong.push(format!(
+                "{file}: module `{from}` is in no layer of the README"
+            ));
             continue;
         };
         for target in targets {
@@ -339,14 +427,18 @@ fn no_import_runs_up_the_layers() {
                 Some(&theirs) if theirs > mine => {
                     wrong.push(format!("{file} imports {target}: `{from}` is below `{to}`"))
                 }
-                None if !to.is_empty() => {
-                    wrong.push(format!("{target}: module `{to}` is in no layer of the README"))
-                }
+                None if !to.is_empty() => wrong.push(format!(
+                    "{target}: module `{to}` is in no layer of the README"
+                )),
                 _ => {}
             }
         }
     }
-    assert!(wrong.is_empty(), "imports that run up the layers:\n{}", wrong.join("\n"));
+    assert!(
+        wrong.is_empty(),
+        "imports that run up the layers:\n{}",
+        wrong.join("\n")
+    );
 }
 
 #[test]
@@ -375,7 +467,9 @@ fn no_import_circle_crosses_folders() {
                 );
             }
         }
-        more => wrong.push(format!("src/render/ has more than the renderer's circle: {more:?}")),
+        more => wrong.push(format!(
+            "src/render/ has more than the renderer's circle: {more:?}"
+        )),
     }
     assert!(wrong.is_empty(), "{}", wrong.join("\n"));
 }
@@ -389,13 +483,18 @@ fn no_source_file_is_over_650_lines() {
         .filter(|(_, n)| *n > MAX_LINES)
         .map(|(f, n)| format!("{f}: {n} lines"))
         .collect();
-    assert!(long.is_empty(), "split these by responsibility:\n{}", long.join("\n"));
+    assert!(
+        long.is_empty(),
+        "split these by responsibility:\n{}",
+        long.join("\n")
+    );
 }
 
 /// The checker itself: a knot it must see, in files made for the purpose.
 #[test]
 fn the_checker_sees_an_upward_import_and_a_circle() {
-    let files = vec![
+    let files =
+        vec![
         ("src/a/mod.rs".to_string(), "use crate::b::Thing;".to_string()),
         (
             "src/b/mod.rs".to_string(),
@@ -405,13 +504,36 @@ fn the_checker_sees_an_upward_import_and_a_circle() {
         ("src/c/one.rs".to_string(), "use super::{two::{self, T}};".to_string()),
         ("src/c/two.rs".to_string(), "use super::one::U;".to_string()),
         ("src/c/mod.rs".to_string(), "mod one; mod two;".to_string()),
+        // A parent naming its child (`inner::f`) imports it: with the child naming a file of
+        // another folder that imports the parent, a circle across folders.
+        ("src/d/mod.rs".to_string(), "mod inner; fn g() { inner::f(); }".to_string()),
+        ("src/d/inner.rs".to_string(), "use crate::e::H;".to_string()),
+        ("src/e/mod.rs".to_string(), "use crate::d::g;".to_string()),
     ];
     let graph = import_graph(&files);
-    assert_eq!(graph["src/a/mod.rs"], BTreeSet::from(["src/b/mod.rs".to_string()]));
-    assert_eq!(graph["src/b/mod.rs"], BTreeSet::from(["src/a/mod.rs".to_string()]));
-    assert_eq!(graph["src/c/one.rs"], BTreeSet::from(["src/c/two.rs".to_string()]));
+    assert_eq!(
+        graph["src/a/mod.rs"],
+        BTreeSet::from(["src/b/mod.rs".to_string()])
+    );
+    assert_eq!(
+        graph["src/b/mod.rs"],
+        BTreeSet::from(["src/a/mod.rs".to_string()])
+    );
+    assert_eq!(
+        graph["src/c/one.rs"],
+        BTreeSet::from(["src/c/two.rs".to_string()])
+    );
+    assert_eq!(
+        graph["src/d/mod.rs"],
+        BTreeSet::from(["src/d/inner.rs".to_string()])
+    );
     let found = circles(&graph);
-    assert_eq!(found.len(), 2, "{found:?}");
+    assert_eq!(found.len(), 3, "{found:?}");
+    assert!(
+        found
+            .iter()
+            .any(|c| c == &["src/d/inner.rs", "src/d/mod.rs", "src/e/mod.rs"])
+    );
     assert!(found.iter().any(|c| c == &["src/a/mod.rs", "src/b/mod.rs"]));
     assert!(found.iter().any(|c| c == &["src/c/one.rs", "src/c/two.rs"]));
 }
