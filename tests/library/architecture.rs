@@ -223,6 +223,42 @@ fn paths_in(code: &str, children: &BTreeSet<String>) -> Vec<String> {
         .collect()
 }
 
+/// `code` without its `#[cfg(test)] mod NAME { … }` blocks (comments and strings already blanked,
+/// so the braces balance).
+fn without_test_modules(code: &str) -> String {
+    let mut out = String::with_capacity(code.len());
+    let mut rest = code;
+    while let Some(at) = rest.find("#[cfg(test)]") {
+        let after = &rest[at + "#[cfg(test)]".len()..];
+        let is_module = after.trim_start().starts_with("mod ");
+        let open = after.find('{').filter(|_| is_module);
+        let Some(open) = open else {
+            out.push_str(&rest[..at + "#[cfg(test)]".len()]);
+            rest = after;
+            continue;
+        };
+        let mut depth = 0;
+        let mut end = after.len();
+        for (i, c) in after[open..].char_indices() {
+            match c {
+                '{' => depth += 1,
+                '}' => {
+                    depth -= 1;
+                    if depth == 0 {
+                        end = open + i + 1;
+                        break;
+                    }
+                }
+                _ => {}
+            }
+        }
+        out.push_str(&rest[..at]);
+        rest = &after[end..];
+    }
+    out.push_str(rest);
+    out
+}
+
 /// The files each file imports.
 fn import_graph(files: &[(String, String)]) -> BTreeMap<String, BTreeSet<String>> {
     let modules: BTreeMap<Vec<String>, &str> = files
@@ -266,11 +302,10 @@ fn import_graph(files: &[(String, String)]) -> BTreeMap<String, BTreeSet<String>
             .filter(|m| is_dir && m.len() == me.len() + 1 && m.starts_with(&me))
             .map(|m| m[me.len()].clone())
             .collect();
-        // A file's unit tests (`#[cfg(test)] mod tests`, at its end) are no part of the
-        // architecture, and their `super` is the file itself.
-        let code = code_only(text);
-        let code = code.split("#[cfg(test)]").next().unwrap_or_default();
-        for path in paths_in(code, &children) {
+        // A file's unit tests (`#[cfg(test)] mod tests { … }`) are no part of the architecture,
+        // and their `super` is the file itself.
+        let code = without_test_modules(&code_only(text));
+        for path in paths_in(&code, &children) {
             let mut segs: Vec<&str> = path.split("::").collect();
             let mut base = match segs[0] {
                 "crate" => vec![],
@@ -509,6 +544,11 @@ fn the_checker_sees_an_upward_import_and_a_circle() {
         ("src/d/mod.rs".to_string(), "mod inner; fn g() { inner::f(); }".to_string()),
         ("src/d/inner.rs".to_string(), "use crate::e::H;".to_string()),
         ("src/e/mod.rs".to_string(), "use crate::d::g;".to_string()),
+        // A unit-test module's imports are left out; what follows it still counts.
+        (
+            "src/f/mod.rs".to_string(),
+            "#[cfg(test)]\nmod tests { use crate::a::x; }\nfn h() { crate::b::y(); }".to_string(),
+        ),
     ];
     let graph = import_graph(&files);
     assert_eq!(
