@@ -100,19 +100,20 @@ impl PostChain {
     /// parameters, the other nodes untouched. Returns the first node that uses it.
     pub fn remerge(&mut self, gpu: &Gpu, path: &str) -> Option<usize> {
         let first = self.nodes.iter().position(|n| n.shader == path)?;
-        for index in first..self.nodes.len() {
-            if self.nodes[index].shader != path {
-                continue;
-            }
-            let old = self.nodes.remove(index);
-            let entry = PostPass {
-                shader: old.shader.clone(),
-                enabled: old.enabled,
-                params: old.stored.clone(),
-            };
-            let node = self.node(gpu, &entry, Some(old));
-            self.nodes.insert(index, node);
-        }
+        let nodes = std::mem::take(&mut self.nodes);
+        self.nodes = (nodes.into_iter())
+            .map(|old| {
+                if old.shader != path {
+                    return old;
+                }
+                let entry = PostPass {
+                    shader: old.shader.clone(),
+                    enabled: old.enabled,
+                    params: old.stored.clone(),
+                };
+                self.node(gpu, &entry, Some(old))
+            })
+            .collect();
         Some(first)
     }
 
