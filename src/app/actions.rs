@@ -9,6 +9,7 @@ use eframe::egui;
 use super::ToonApp;
 use super::status::Status;
 use crate::document::ChainEdit;
+use crate::render::View;
 
 #[derive(Debug, Clone, PartialEq)]
 pub enum Action {
@@ -20,6 +21,22 @@ pub enum Action {
     Open(PathBuf),
     /// Save the scene file.
     Save,
+    /// Write the code editor's text to its file (through the document).
+    SaveCode,
+    /// Ask for a scene file, then `Open`.
+    ChooseScene,
+    /// Ask where, then `ExportPng`.
+    ChoosePng,
+    /// Play or pause scene time.
+    PlayPause,
+    /// Advance scene time by this many seconds.
+    Step(f64),
+    /// Scene time's speed.
+    Speed(f64),
+    /// What the viewport shows.
+    View(View),
+    /// The global shadows switch (a render setting, not part of the scene).
+    Shadows(bool),
     /// A screenshot under the project's `screenshots/`.
     Screenshot,
     /// A screenshot where the user chose.
@@ -63,33 +80,48 @@ impl ToonApp {
         match action {
             Action::Chain(edit) => {
                 // The solo view follows its pass when the chain moves under it.
-                self.solo = match (&edit, self.solo) {
+                self.renderer.solo = match (&edit, self.renderer.solo) {
                     (ChainEdit::Move { from, to }, Some(s)) if s == *from => Some(*to),
                     (ChainEdit::Move { from, to }, Some(s)) if s == *to => Some(*from),
                     (ChainEdit::Remove(i), Some(s)) if s == *i => None,
                     (ChainEdit::Remove(i), Some(s)) if s > *i => Some(s - 1),
                     (_, solo) => solo,
                 };
-                self.renderer.solo = self.solo;
                 self.doc.edit_chain(edit);
             }
-            Action::Solo(solo) => {
-                self.solo = solo;
-                self.renderer.solo = solo;
-            }
+            Action::Solo(solo) => self.renderer.solo = solo,
             Action::Open(path) => {
                 if let Err(e) = self.open_scene(&path) {
                     self.status = Status::failed(e);
                 }
             }
             Action::Save => self.status = Status::from_write(self.save()),
+            Action::SaveCode => {
+                let _ = self.save_code();
+            }
+            Action::ChooseScene => {
+                if let Some(path) = self.dialogs.open_scene() {
+                    self.handle_one(Action::Open(path));
+                }
+            }
+            Action::ChoosePng => {
+                if let Some(path) = self.dialogs.save_png("shot.png") {
+                    self.handle_one(Action::ExportPng(path));
+                }
+            }
+            Action::PlayPause if self.clock.is_paused() => self.clock.play(),
+            Action::PlayPause => self.clock.pause(),
+            Action::Step(seconds) => self.clock.step(seconds),
+            Action::Speed(speed) => self.clock.speed = speed,
+            Action::View(view) => self.renderer.settings.view = view,
+            Action::Shadows(on) => self.renderer.settings.shadows = on,
             Action::Screenshot => {
-                self.status = Status::from_write(self.export_screenshot(self.shot_size));
+                let size = self.panels.top.shot_size;
+                self.status = Status::from_write(self.export_screenshot(size));
             }
             Action::ExportPng(path) => {
-                let written = self
-                    .export_screenshot_to(&path, self.shot_size)
-                    .map(|_| path);
+                let size = self.panels.top.shot_size;
+                let written = self.export_screenshot_to(&path, size).map(|_| path);
                 self.status = Status::from_write(written);
             }
             Action::StartSequence => {
@@ -97,7 +129,7 @@ impl ToonApp {
                     self.status = Status::failed(e);
                 }
             }
-            Action::CancelSequence => self.sequence_run = None,
+            Action::CancelSequence => self.panels.sequence.run = None,
             Action::OpenCode { path, line } => self.open_code(&path, line),
             Action::SaveRamp(name) => {
                 if let Some(written) = self.doc.save_ramp_png(&name) {
@@ -121,7 +153,7 @@ impl ToonApp {
             Action::RemoveObject(i) => self.remove_object(i),
             Action::DuplicateObject(i) => {
                 if let Some(at) = self.doc.duplicate_object(i) {
-                    self.selected_object = Some(at);
+                    self.panels.scene.selected = Some(at);
                 }
             }
             Action::FrameSelected => self.frame_selected(),
@@ -133,16 +165,28 @@ impl ToonApp {
         }
     }
 
-    /// Ctrl+S: the open shader when it has edits, the scene otherwise.
+    /// Writes the code editor's text to its file through the document; its status line says how
+    /// that went.
+    pub fn save_code(&mut self) -> Result<PathBuf, String> {
+        let code = &mut self.panels.code;
+        let Some(path) = code.path.clone() else {
+            return Err("no file is open in the code editor".into());
+        };
+        let written = self.doc.write_source(&path, &code.text);
+        match &written {
+            Ok(full) => {
+                code.mark_saved();
+                code.status = Some(format!("saved {}", full.display()));
+            }
+            Err(e) => code.status = Some(e.clone()),
+        }
+        written
+    }
+
     /// Ctrl+S: the code while typing in the code editor, the scene everywhere else.
     pub(super) fn save_focused(&mut self) {
-        if self.code.focused {
-            let root = self.doc.project().root().map(std::path::Path::to_path_buf);
-            self.code.status = Some(
-                self.code
-                    .save(root.as_deref())
-                    .map_or_else(|e| e, |p| format!("saved {}", p.display())),
-            );
+        if self.panels.code.focused {
+            let _ = self.save_code();
         } else {
             self.status = Status::from_write(self.save());
         }
@@ -174,11 +218,7 @@ impl ToonApp {
         }
         let pressed = |key| !typing && ctx.input_mut(|i| i.consume_key(egui::Modifiers::NONE, key));
         if pressed(egui::Key::Space) {
-            if self.clock.is_paused() {
-                self.clock.play()
-            } else {
-                self.clock.pause()
-            }
+            actions.push(Action::PlayPause);
         }
         if pressed(egui::Key::F12) {
             actions.push(Action::Screenshot);

@@ -5,11 +5,11 @@
 use eframe::egui;
 
 use super::actions::Action;
+use super::panel::{Editor, Panel};
 use crate::changes::Source;
-use crate::document::{ChainEdit, Problems};
+use crate::document::ChainEdit;
 use crate::param::ParamValue;
-use crate::render::post_chain::PostChain;
-use crate::scene::PostPass;
+use crate::shader::passes::POST_DIR;
 use crate::shader::reflect::{Param, Widget};
 
 fn stem(path: &str) -> String {
@@ -66,127 +66,133 @@ fn param_widget(ui: &mut egui::Ui, p: &Param, value: &mut ParamValue) -> bool {
     changed
 }
 
-/// Draws the chain editor for `entries`; `solo` is the index shown alone, if any.
-/// `times`: each pass's measured milliseconds (profile mode), by row; `hull_ms`: what the
-/// inverted-hull outlines (drawn with the scene, before the chain) took, to set beside the
-/// chain's own line passes.
-#[allow(clippy::too_many_arguments)]
-pub fn show(
-    ui: &mut egui::Ui,
-    entries: &[PostPass],
-    chain: &PostChain,
-    problems: &Problems,
-    available: &dyn Fn() -> Vec<String>,
-    solo: Option<usize>,
-    times: Option<&[(String, f32)]>,
-    hull_ms: Option<f32>,
-) -> Vec<Action> {
-    let mut actions = Vec::new();
-    ui.heading("Post chain");
-    if let Some(ms) = hull_ms.filter(|ms| *ms > 0.0) {
-        ui.label(format!(
-            "inverted-hull outlines (before the chain): {ms:.1} ms"
-        ));
-    }
-    let count = entries.len();
-    for (i, entry) in entries.iter().enumerate() {
-        let name = stem(&entry.shader);
-        ui.group(|ui| {
-            ui.horizontal(|ui| {
-                // A drag handle: dragging it onto the neighbouring row moves the pass.
-                let handle = ui
-                    .add(egui::Label::new("::").sense(egui::Sense::drag()))
-                    .on_hover_text("drag to reorder");
-                if handle.dragged() {
-                    let dy = handle.drag_delta().y;
-                    if dy > 12.0 && i + 1 < count {
-                        actions.push(moved(i, i + 1));
-                    } else if dy < -12.0 && i > 0 {
+/// The chain panel. Its one piece of state, the pass shown alone, is the renderer's (`solo`):
+/// `Action::Solo` sets it.
+#[derive(Default)]
+pub struct ChainPanel;
+
+impl Panel for ChainPanel {
+    /// Each node's row (enable, solo, move, remove, its measured milliseconds in profile mode,
+    /// its errors) and parameters, and "add pass".
+    fn ui(&mut self, ui: &mut egui::Ui, editor: &mut Editor<'_>) -> Vec<Action> {
+        let entries = &editor.doc.scene().post;
+        let chain = &editor.renderer.post;
+        let problems = &editor.doc.problems;
+        let solo = editor.renderer.solo;
+        let last = editor.times.last_stages(editor.profiling);
+        let times = last.map(|t| t.post.as_slice());
+        // The inverted-hull outlines are drawn with the scene, before the chain: their cost is
+        // set beside the chain's own line passes.
+        let hull_ms = last.map(|t| t.outlines);
+        let mut actions = Vec::new();
+        ui.heading("Post chain");
+        if let Some(ms) = hull_ms.filter(|ms| *ms > 0.0) {
+            ui.label(format!(
+                "inverted-hull outlines (before the chain): {ms:.1} ms"
+            ));
+        }
+        let count = entries.len();
+        for (i, entry) in entries.iter().enumerate() {
+            let name = stem(&entry.shader);
+            ui.group(|ui| {
+                ui.horizontal(|ui| {
+                    // A drag handle: dragging it onto the neighbouring row moves the pass.
+                    let handle = ui
+                        .add(egui::Label::new("::").sense(egui::Sense::drag()))
+                        .on_hover_text("drag to reorder");
+                    if handle.dragged() {
+                        let dy = handle.drag_delta().y;
+                        if dy > 12.0 && i + 1 < count {
+                            actions.push(moved(i, i + 1));
+                        } else if dy < -12.0 && i > 0 {
+                            actions.push(moved(i, i - 1));
+                        }
+                    }
+                    let mut enabled = entry.enabled;
+                    if ui.checkbox(&mut enabled, &name).changed() {
+                        actions.push(Action::Chain(ChainEdit::Toggle(i)));
+                    }
+                    let is_solo = solo == Some(i);
+                    if ui
+                        .selectable_label(is_solo, "solo")
+                        .on_hover_text("view only this pass's output")
+                        .clicked()
+                    {
+                        actions.push(Action::Solo((!is_solo).then_some(i)));
+                    }
+                    if ui.add_enabled(i > 0, egui::Button::new("up")).clicked() {
                         actions.push(moved(i, i - 1));
                     }
-                }
-                let mut enabled = entry.enabled;
-                if ui.checkbox(&mut enabled, &name).changed() {
-                    actions.push(Action::Chain(ChainEdit::Toggle(i)));
-                }
-                let is_solo = solo == Some(i);
-                if ui
-                    .selectable_label(is_solo, "solo")
-                    .on_hover_text("view only this pass's output")
-                    .clicked()
+                    if ui
+                        .add_enabled(i + 1 < count, egui::Button::new("down"))
+                        .clicked()
+                    {
+                        actions.push(moved(i, i + 1));
+                    }
+                    if ui.button("remove").clicked() {
+                        actions.push(Action::Chain(ChainEdit::Remove(i)));
+                    }
+                    if let Some((_, ms)) = times
+                        .and_then(|t| t.get(i))
+                        .filter(|(s, _)| *s == entry.shader)
+                    {
+                        ui.label(format!("{ms:.1} ms"));
+                    }
+                });
+                for d in problems
+                    .of(&Source::File(entry.shader.clone()))
+                    .into_iter()
+                    .filter(|d| d.is_error())
                 {
-                    actions.push(Action::Solo((!is_solo).then_some(i)));
+                    ui.colored_label(
+                        egui::Color32::from_rgb(240, 120, 80),
+                        format!("{}: {}", d.location(), d.message),
+                    );
                 }
-                if ui.add_enabled(i > 0, egui::Button::new("up")).clicked() {
-                    actions.push(moved(i, i - 1));
-                }
-                if ui
-                    .add_enabled(i + 1 < count, egui::Button::new("down"))
-                    .clicked()
-                {
-                    actions.push(moved(i, i + 1));
-                }
-                if ui.button("remove").clicked() {
-                    actions.push(Action::Chain(ChainEdit::Remove(i)));
-                }
-                if let Some((_, ms)) = times
-                    .and_then(|t| t.get(i))
-                    .filter(|(s, _)| *s == entry.shader)
-                {
-                    ui.label(format!("{ms:.1} ms"));
+                if let Some(layout) = chain.params_layout(&entry.shader) {
+                    egui::CollapsingHeader::new("parameters")
+                        .id_salt(("params", i, &entry.shader))
+                        .show(ui, |ui| {
+                            for p in &layout.params {
+                                let current = chain
+                                    .nodes()
+                                    .get(i)
+                                    .filter(|n| n.shader == entry.shader)
+                                    .and_then(|n| n.values.get(&p.name))
+                                    .cloned()
+                                    .unwrap_or_else(|| p.default.clone());
+                                let mut value = entry
+                                    .params
+                                    .get(&p.name)
+                                    .cloned()
+                                    .filter(|v| {
+                                        std::mem::discriminant(v)
+                                            == std::mem::discriminant(&current)
+                                    })
+                                    .unwrap_or(current);
+                                if param_widget(ui, p, &mut value) {
+                                    actions.push(Action::Chain(ChainEdit::SetParam {
+                                        node: i,
+                                        name: p.name.clone(),
+                                        value,
+                                    }));
+                                }
+                            }
+                        });
                 }
             });
-            for d in problems
-                .of(&Source::File(entry.shader.clone()))
-                .into_iter()
-                .filter(|d| d.is_error())
-            {
-                ui.colored_label(
-                    egui::Color32::from_rgb(240, 120, 80),
-                    format!("{}: {}", d.location(), d.message),
-                );
-            }
-            if let Some(layout) = chain.params_layout(&entry.shader) {
-                egui::CollapsingHeader::new("parameters")
-                    .id_salt(("params", i, &entry.shader))
-                    .show(ui, |ui| {
-                        for p in &layout.params {
-                            let current = chain
-                                .nodes()
-                                .get(i)
-                                .filter(|n| n.shader == entry.shader)
-                                .and_then(|n| n.values.get(&p.name))
-                                .cloned()
-                                .unwrap_or_else(|| p.default.clone());
-                            let mut value = entry
-                                .params
-                                .get(&p.name)
-                                .cloned()
-                                .filter(|v| {
-                                    std::mem::discriminant(v) == std::mem::discriminant(&current)
-                                })
-                                .unwrap_or(current);
-                            if param_widget(ui, p, &mut value) {
-                                actions.push(Action::Chain(ChainEdit::SetParam {
-                                    node: i,
-                                    name: p.name.clone(),
-                                    value,
-                                }));
-                            }
-                        }
-                    });
+        }
+        ui.menu_button("add pass", |ui| {
+            // Listed only while the menu is open (it reads the project folder).
+            for shader in &editor.doc.library().list(POST_DIR) {
+                if ui.button(stem(shader)).clicked() {
+                    actions.push(Action::Chain(ChainEdit::Add(shader.clone())));
+                    ui.close();
+                }
             }
         });
+        actions
     }
-    ui.menu_button("add pass", |ui| {
-        for shader in &available() {
-            if ui.button(stem(shader)).clicked() {
-                actions.push(Action::Chain(ChainEdit::Add(shader.clone())));
-                ui.close();
-            }
-        }
-    });
-    actions
 }
 
 fn moved(from: usize, to: usize) -> Action {

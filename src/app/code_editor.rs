@@ -3,12 +3,15 @@
 //! takes it from there, exactly as for an external editor), and an external change to the open file
 //! reloads it — unless there are unsaved edits, then it asks.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use eframe::egui;
 
+use super::actions::Action;
+use super::panel::{Editor, Panel};
 use crate::diagnostic::Diagnostic;
 use crate::files::content_hash as hash;
+use crate::shader::passes::{IMPORT_DIR, POST_DIR};
 
 #[derive(Default)]
 pub struct CodeEditor {
@@ -202,20 +205,11 @@ impl CodeEditor {
         self.text != self.saved
     }
 
-    /// Writes the file into the project (atomically); live reload picks it up.
-    pub fn save(&mut self, root: Option<&Path>) -> Result<PathBuf, String> {
-        let (Some(root), Some(path)) = (root, &self.path) else {
-            return Err(
-                "the built-in project is read-only: `toonbox init DIR` makes an editable copy"
-                    .into(),
-            );
-        };
-        let full = root.join(path);
-        crate::files::write_atomically(&full, self.text.as_bytes()).map_err(|e| e.to_string())?;
+    /// The open file was written with the text now in the editor (`Document::write_source`).
+    pub fn mark_saved(&mut self) {
         self.saved = self.text.clone();
         self.disk_hash = hash(self.text.as_bytes());
         self.conflict = false;
-        Ok(full)
     }
 
     /// Follows the file on disk: reloads when it changed and nothing is unsaved, else flags a conflict.
@@ -248,14 +242,23 @@ impl CodeEditor {
             self.text = text;
         }
     }
+}
 
-    pub fn show(
-        &mut self,
-        ui: &mut egui::Ui,
-        root: Option<&Path>,
-        files: &dyn Fn() -> Vec<String>,
-        diagnostics: &[&Diagnostic],
-    ) {
+impl Panel for CodeEditor {
+    /// The file menu (the project's shaders), "Save file", the conflict question, and the text
+    /// with line numbers and squiggles.
+    fn ui(&mut self, ui: &mut egui::Ui, editor: &mut Editor<'_>) -> Vec<Action> {
+        let mut actions = Vec::new();
+        let root = editor.doc.project().root().map(Path::to_path_buf);
+        let root = root.as_deref();
+        let library = editor.doc.library();
+        // Listed only while the file menu is open (it reads the project folder).
+        let files = || {
+            ["shaders/scene", POST_DIR, IMPORT_DIR, "shaders/debug"]
+                .iter()
+                .flat_map(|dir| library.list(dir))
+                .collect::<Vec<_>>()
+        };
         ui.horizontal(|ui| {
             let shown = self.path.clone().unwrap_or_else(|| "open a shader…".into());
             let mut chosen = None;
@@ -283,17 +286,14 @@ impl CodeEditor {
                     })
                     .clicked()
             {
-                self.status = Some(
-                    self.save(root)
-                        .map_or_else(|e| e, |p| format!("saved {}", p.display())),
-                );
+                actions.push(Action::SaveCode);
             }
             if let Some(s) = &self.status {
                 ui.label(s);
             }
         });
         if self.path.is_none() {
-            return;
+            return actions;
         }
         self.follow_disk(root);
         if self.conflict {
@@ -311,9 +311,7 @@ impl CodeEditor {
                 }
             });
         }
-        let mine: Vec<&Diagnostic> = diagnostics
-            .iter()
-            .copied()
+        let mine: Vec<&Diagnostic> = (editor.doc.problems.all().into_iter())
             .filter(|d| Some(d.path.as_str()) == self.path.as_deref())
             .collect();
         let marks = squiggles(&self.text, &mine);
@@ -370,5 +368,6 @@ impl CodeEditor {
                     }
                 });
             });
+        actions
     }
 }

@@ -9,6 +9,7 @@ use eframe::egui;
 
 use super::ToonApp;
 use super::actions::Action;
+use super::panel::{Editor, Panel};
 
 /// What an image sequence renders: `frames` frames, `fps` apart in scene time.
 #[derive(Debug, Clone)]
@@ -24,6 +25,13 @@ impl Default for SequenceSettings {
             fps: 24.0,
         }
     }
+}
+
+/// The sequence controls: what to render, and the run in progress.
+#[derive(Default)]
+pub struct SequencePanel {
+    pub settings: SequenceSettings,
+    pub run: Option<SequenceRun>,
 }
 
 /// A sequence being written, one frame per editor frame.
@@ -107,22 +115,24 @@ impl ToonApp {
         let dir = first_free(|n| root.join("sequences").join(format!("seq-{n:04}")))
             .ok_or("no free folder name in sequences/")?;
         std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-        self.sequence_run = Some(SequenceRun {
+        let settings = &self.panels.sequence.settings;
+        let run = SequenceRun {
             dir: dir.clone(),
             next: 0,
-            total: self.sequence.frames.max(1),
+            total: settings.frames.max(1),
             start_time: self.clock.seconds(),
-            dt: 1.0 / self.sequence.fps.max(0.001),
-            size: self.shot_size.unwrap_or(self.viewport_size()),
+            dt: 1.0 / settings.fps.max(0.001),
+            size: self.panels.top.shot_size.unwrap_or(self.viewport_size()),
             error: None,
-        });
+        };
+        self.panels.sequence.run = Some(run);
         Ok(dir)
     }
 
     /// Writes the next frame of the running sequence (scene time = start + i·dt; the clock itself
     /// does not move). Returns false when the sequence is done, cancelled or failed.
     pub fn sequence_step(&mut self) -> bool {
-        let Some(run) = self.sequence_run.clone().filter(SequenceRun::running) else {
+        let Some(run) = (self.panels.sequence.run.clone()).filter(SequenceRun::running) else {
             return false;
         };
         let camera = self.orbit.camera();
@@ -134,33 +144,36 @@ impl ToonApp {
             img.pixels_mut().for_each(|p| p.0[3] = 255);
             crate::files::write_png_atomically(&path, &img)
         });
-        if let Some(r) = &mut self.sequence_run {
+        let sequence = &mut self.panels.sequence.run;
+        if let Some(r) = sequence {
             r.next += 1;
             if let Err(e) = result {
                 r.error = Some(e);
             }
         }
-        self.sequence_run.as_ref().is_some_and(SequenceRun::running)
+        sequence.as_ref().is_some_and(SequenceRun::running)
     }
+}
 
+impl Panel for SequencePanel {
     /// The sequence controls and progress.
-    pub(super) fn sequence_ui(&mut self, ui: &mut egui::Ui) -> Vec<Action> {
+    fn ui(&mut self, ui: &mut egui::Ui, _editor: &mut Editor<'_>) -> Vec<Action> {
         let mut actions = Vec::new();
         ui.horizontal(|ui| {
             let frames_label = ui.label("frames").id;
-            ui.add(egui::DragValue::new(&mut self.sequence.frames).range(1..=100_000))
+            ui.add(egui::DragValue::new(&mut self.settings.frames).range(1..=100_000))
                 .labelled_by(frames_label);
             let fps_label = ui.label("fps").id;
-            ui.add(egui::DragValue::new(&mut self.sequence.fps).range(1.0..=240.0))
+            ui.add(egui::DragValue::new(&mut self.settings.fps).range(1.0..=240.0))
                 .labelled_by(fps_label);
-            let running = self.sequence_run.as_ref().is_some_and(SequenceRun::running);
+            let running = self.run.as_ref().is_some_and(SequenceRun::running);
             if !running && ui.button("Render sequence").clicked() {
                 actions.push(Action::StartSequence);
             }
             if running && ui.button("Cancel").clicked() {
                 actions.push(Action::CancelSequence);
             }
-            if let Some(run) = &self.sequence_run {
+            if let Some(run) = &self.run {
                 let progress = run.next as f32 / run.total as f32;
                 ui.add(
                     egui::ProgressBar::new(progress)

@@ -11,6 +11,8 @@ use std::time::{Duration, Instant};
 use eframe::egui;
 use serde_json::Value;
 
+use super::actions::Action;
+use super::panel::{Editor, Panel};
 use super::ramp_panel::HoveredBand;
 use crate::render::probe::Probed;
 use crate::render::{FrameInputs, Renderer};
@@ -86,6 +88,17 @@ fn pixel_at(at: egui::Vec2, (w, h): (u32, u32)) -> (u32, u32) {
     let x = (at.x * w as f32).floor().clamp(0.0, w as f32 - 1.0) as u32;
     let y = (at.y * h as f32).floor().clamp(0.0, h as f32 - 1.0) as u32;
     (x, y)
+}
+
+impl Panel for Inspector {
+    /// Each probe's breakdown; wider breakdowns scroll, so the side panel (and so the viewport)
+    /// keeps its size as the numbers change.
+    fn ui(&mut self, ui: &mut egui::Ui, _editor: &mut Editor<'_>) -> Vec<Action> {
+        egui::ScrollArea::horizontal()
+            .id_salt("inspector")
+            .show(ui, |ui| self.show(ui));
+        vec![]
+    }
 }
 
 impl Inspector {
@@ -245,7 +258,7 @@ impl Inspector {
     }
 
     /// The inspector panel: each probe's breakdown.
-    pub fn show(&mut self, ui: &mut egui::Ui) {
+    fn show(&mut self, ui: &mut egui::Ui) {
         // Long vectors wrap rather than widen the side panel.
         ui.style_mut().wrap_mode = Some(egui::TextWrapMode::Wrap);
         ui.label("click the viewport to pin a probe; hold Alt to probe under the cursor");

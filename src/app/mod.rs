@@ -3,16 +3,19 @@
 //! selector; play/pause/step of scene time; live reload of the scene's project (the watcher wakes
 //! the UI) with an error overlay over the last good frame.
 //!
-//! `ToonApp` is a `Document` (the scene and its files), a `Renderer`, and the state of the UI.
-//! Panels return `Action`s (`actions.rs`) handled in one place; once per frame, right before the
-//! viewport draws, the document's changes go to `Renderer::apply`. The editor owns no GPU objects
-//! beyond what showing the frame needs (`viewport`).
+//! `ToonApp` is a `Document` (the scene and its files), a `Renderer`, the panels and what the
+//! whole window needs (the clock, the camera, the frame times). Every panel has one shape
+//! (`panel.rs`): a struct owning its state whose `ui` returns `Action`s (`actions.rs`), handled
+//! in one place; once per frame, after the panels and right before the viewport renders the one
+//! frame, the document's changes go to `Renderer::apply`. The editor owns no GPU objects beyond
+//! what showing the frame needs (`viewport`).
 
 mod actions;
 mod chain_panel;
 pub mod code_editor;
 pub mod dialogs;
 mod export;
+pub mod frame_panel;
 pub mod frame_plot;
 pub mod inspector;
 pub mod interactive;
@@ -20,6 +23,7 @@ mod lines_panel;
 mod models;
 mod orbit;
 mod overlay;
+pub mod panel;
 mod persisted;
 pub mod ramp_panel;
 mod scene_panel;
@@ -27,7 +31,6 @@ mod status;
 mod top_bar;
 mod viewport;
 
-use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -35,18 +38,17 @@ use eframe::egui;
 use eframe::egui_wgpu;
 
 pub use actions::Action;
-pub use export::{SequenceRun, SequenceSettings};
+pub use export::{SequencePanel, SequenceRun, SequenceSettings};
+pub use panel::{Editor, FrameTimes, Panel, Panels};
 pub use persisted::Persisted;
 pub use status::Status;
 
-use crate::changes::Changes;
 use crate::clock::Clock;
 use crate::diagnostic::Diagnostic;
 use crate::document::{Document, SceneSource};
 use crate::error::HostError;
-use crate::render::{FrameStats, Gpu, Renderer, StageTimes};
+use crate::render::{Gpu, Renderer};
 use crate::scene::{Camera, Scene};
-use crate::shader::passes::{IMPORT_DIR, POST_DIR};
 use orbit::Orbit;
 use viewport::Viewport;
 
@@ -58,45 +60,23 @@ pub struct ToonApp {
     /// The scene being edited, its files and its problems.
     pub doc: Document,
     pub renderer: Renderer,
+    /// Every panel, each with its own state (`panel.rs`).
+    pub panels: Panels,
     /// Remembered between runs.
     pub persisted: Persisted,
     /// The one status line: what the last file operation came to.
     pub status: Status,
     pub clock: Clock,
     orbit: Orbit,
-    /// The object the Objects panel and "Frame selected" (F) act on.
-    pub selected_object: Option<usize>,
     viewport: Viewport,
-    /// The post pass shown alone, if any.
-    solo: Option<usize>,
-    /// Screenshot size: none = the viewport's.
-    shot_size: Option<(u32, u32)>,
-    /// The window was asked to close with unsaved edits.
-    confirm_close: bool,
-    pub ramps: ramp_panel::RampEditor,
-    /// Pinned probes and their breakdowns, the band mask.
-    pub inspector: inspector::Inspector,
-    pub code: code_editor::CodeEditor,
-    /// Image-sequence export settings and the run in progress.
-    pub sequence: SequenceSettings,
-    pub sequence_run: Option<SequenceRun>,
-    /// Where file dialogs come from (native; tests put in `dialogs::NoDialogs`).
-    pub dialogs: Box<dyn dialogs::FileDialogs>,
-    /// Profile mode: every stage timed on its own.
-    pub profile: bool,
-    /// Lower resolution while interacting with a slow frame.
-    pub interactive: interactive::InteractiveScale,
     /// Where the viewport was last drawn, in points (what `bench --editor` drags across).
     pub viewport_rect: egui::Rect,
-    /// When measuring the editor's overhead: (frame interval ms, renderer ms incl. GPU wait).
-    pub timings: Option<Vec<(f32, f32)>>,
-    stats: FrameStats,
-    /// Milliseconds of the last frames (for the stats plot), and the stage times in profile mode.
-    frame_ms: VecDeque<f32>,
-    stage_history: VecDeque<StageTimes>,
-    /// The rendered frames' times, for the frame panel's plot.
-    pub frame_plot: frame_plot::FrameHistory,
-    last_frame: Instant,
+    /// The frames' draw counts and times.
+    pub times: FrameTimes,
+    /// Where file dialogs come from (native; tests put in `dialogs::NoDialogs`).
+    pub dialogs: Box<dyn dialogs::FileDialogs>,
+    /// The window was asked to close with unsaved edits.
+    confirm_close: bool,
     frames: u64,
     /// Opened from a model: frame it once the viewport has its size (the model's framing camera
     /// was made for a 16:9 frame).
@@ -152,29 +132,15 @@ impl ToonApp {
             viewport: Viewport::new(&gpu.device),
             doc,
             renderer,
+            panels: Panels::default(),
             persisted,
             status: Status::Idle,
             clock: Clock::paused_at(0.0),
             orbit: Orbit::from_camera(&camera),
-            selected_object: None,
-            solo: None,
-            shot_size: None,
-            confirm_close: false,
-            ramps: Default::default(),
-            inspector: Default::default(),
-            code: Default::default(),
-            sequence: Default::default(),
-            sequence_run: None,
-            dialogs: Box::new(dialogs::NativeDialogs),
-            profile: false,
-            interactive: Default::default(),
             viewport_rect: egui::Rect::NOTHING,
-            timings: None,
-            stats: Default::default(),
-            frame_ms: Default::default(),
-            stage_history: Default::default(),
-            frame_plot: frame_plot::FrameHistory::new(Instant::now()),
-            last_frame: Instant::now(),
+            times: FrameTimes::new(Instant::now()),
+            dialogs: Box::new(dialogs::NativeDialogs),
+            confirm_close: false,
             frames: 0,
             frame_on_open: doc_from_model,
             exit_after_frames: None,
@@ -223,9 +189,8 @@ impl ToonApp {
         self.renderer = renderer_for(&self.renderer.gpu.clone(), &mut doc, &self.ctx, size);
         self.doc = doc;
         self.orbit = Orbit::from_camera(&camera);
-        self.selected_object = None;
+        self.panels.scene.selected = None;
         self.frame_on_open = self.doc.scene_file().is_none();
-        self.solo = None;
         self.persisted.opened(path);
         Ok(())
     }
@@ -245,7 +210,7 @@ impl ToonApp {
     /// Opens a project file in the built-in code editor at `line`.
     pub fn open_code(&mut self, path: &str, line: Option<u32>) {
         let root = self.doc.project().root().map(Path::to_path_buf);
-        self.code.open(root.as_deref(), path, line);
+        self.panels.code.open(root.as_deref(), path, line);
     }
 
     /// Every current problem, for the overlay.
@@ -261,100 +226,6 @@ impl ToonApp {
             let applied = self.renderer.apply(&changes, self.doc.inputs());
             self.doc.problems.set_renderer(applied.problems);
         }
-    }
-
-    fn ramp_panel(&mut self, ui: &mut egui::Ui) -> Vec<Action> {
-        let mut actions = Vec::new();
-        let ramps = &mut self.ramps;
-        let what = Changes {
-            ramps: true,
-            ..Default::default()
-        };
-        // Edited in place: cloning the scene every frame would cost a copy of every object.
-        let baked = self.doc.assets().baked_ramps();
-        let shown = ramps.selected.clone().unwrap_or_default();
-        ramps.markers = self.inspector.markers(&shown);
-        self.doc.edit(what, |scene| ramps.show(ui, scene, &baked));
-        if let (Some(_), Some(name)) = (self.doc.project().root(), self.ramps.selected.clone())
-            && ui
-                .button("save ramp as PNG")
-                .on_hover_text("assets/ramps/NAME.png; the stops are saved with the scene")
-                .clicked()
-        {
-            actions.push(Action::SaveRamp(name));
-        }
-        // Every 15 frames, the coordinates the frame uses: measured where the frame renders
-        // (`viewport`), after the panels, not in the middle of laying them out.
-        let never_measured = self
-            .ramps
-            .histogram
-            .iter()
-            .all(|b| b.iter().all(|&c| c == 0));
-        self.ramps.measure_due |= self.frames.is_multiple_of(15) || never_measured;
-        actions
-    }
-
-    fn scene_panel(&mut self, ui: &mut egui::Ui) -> Vec<Action> {
-        let mut requests = Vec::new();
-        let can_add_models = self.doc.can_add_models();
-        let from_model = self.doc.scene_file().is_none() && self.doc.project().root().is_some();
-        // Objects, lights and materials changed, not the files: the loaded assets still hold.
-        let what = Changes {
-            objects: true,
-            ..Default::default()
-        };
-        let frame = scene_panel::FramePanel {
-            plot: &self.frame_plot,
-            stats: self.stats,
-            profile: &mut self.profile,
-            timestamps: self.renderer.has_timestamps(),
-            stages: &self.stage_history,
-            interactive: &mut self.interactive,
-            shadows: &mut self.renderer.settings.shadows,
-            objects: scene_panel::ObjectsPanel {
-                selected: &mut self.selected_object,
-                requests: &mut requests,
-                can_add_models,
-                from_model,
-            },
-        };
-        self.doc
-            .edit(what, |scene| scene_panel::show(ui, scene, frame));
-        requests
-    }
-
-    fn chain_panel(&mut self, ui: &mut egui::Ui) -> Vec<Action> {
-        let library = self.doc.library().clone();
-        // Listed only when the "add pass" menu is open (it reads the project folder).
-        let available = || library.list(POST_DIR);
-        let last = self.stage_history.back().filter(|_| self.profile);
-        let times = last.map(|t| t.post.clone());
-        let hull_ms = last.map(|t| t.outlines);
-        chain_panel::show(
-            ui,
-            &self.doc.scene().post,
-            &self.renderer.post,
-            &self.doc.problems,
-            &available,
-            self.solo,
-            times.as_deref(),
-            hull_ms,
-        )
-    }
-
-    fn code_panel(&mut self, ui: &mut egui::Ui) {
-        let root = self.doc.project().root().map(Path::to_path_buf);
-        let library = self.doc.library().clone();
-        // Listed only while the file menu is open (it reads the project folder).
-        let files = || {
-            ["shaders/scene", POST_DIR, IMPORT_DIR, "shaders/debug"]
-                .iter()
-                .flat_map(|dir| library.list(dir))
-                .collect::<Vec<_>>()
-        };
-        let diagnostics: Vec<Diagnostic> = self.diagnostics().into_iter().cloned().collect();
-        let refs: Vec<&Diagnostic> = diagnostics.iter().collect();
-        self.code.show(ui, root.as_deref(), &files, &refs);
     }
 }
 
@@ -373,7 +244,7 @@ impl eframe::App for ToonApp {
     }
 
     fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
-        self.frame_plot.begin(Instant::now());
+        self.times.plot.begin(Instant::now());
         let submitted = self.renderer.submissions;
         self.renderer.time = self.clock.tick();
         let mut actions = self.shortcuts(&ui.ctx().clone());
@@ -386,44 +257,8 @@ impl eframe::App for ToonApp {
         if self.sequence_step() {
             ui.ctx().request_repaint();
         }
-        egui::Panel::top("top_bar").show(ui, |ui| {
-            actions.extend(self.top_bar(ui));
-            actions.extend(self.sequence_ui(ui));
-        });
-        self.record_frame_interval();
-        // Set again while the pointer is on the ramp painter's strip.
-        self.ramps.hovered_band = None;
-        egui::Panel::left("scene")
-            .resizable(true)
-            .default_size(260.0)
-            .show(ui, |ui| {
-                egui::ScrollArea::vertical().show(ui, |ui| {
-                    actions.extend(self.scene_panel(ui));
-                    egui::CollapsingHeader::new("Ramp painter")
-                        .show(ui, |ui| actions.extend(self.ramp_panel(ui)));
-                });
-            });
-        egui::Panel::right("chain")
-            .resizable(true)
-            .default_size(280.0)
-            .show(ui, |ui| {
-                egui::ScrollArea::vertical().show(ui, |ui| {
-                    egui::CollapsingHeader::new("Pixel inspector")
-                        .default_open(true)
-                        .show(ui, |ui| {
-                            // Wider breakdowns scroll: the panel (and so the viewport) keeps its
-                            // size as the numbers change.
-                            egui::ScrollArea::horizontal()
-                                .id_salt("inspector")
-                                .show(ui, |ui| self.inspector.show(ui));
-                        });
-                    actions.extend(self.chain_panel(ui));
-                });
-            });
-        egui::Panel::bottom("code")
-            .resizable(true)
-            .default_size(220.0)
-            .show(ui, |ui| self.code_panel(ui));
+        self.times.record_interval(Instant::now());
+        actions.extend(self.panels_ui(ui));
         self.handle(std::mem::take(&mut actions));
         self.sync();
         egui::CentralPanel::default()
@@ -437,14 +272,12 @@ impl eframe::App for ToonApp {
         if !ui.ctx().input(|i| i.pointer.any_down()) {
             self.doc.close_step();
         }
-        (self.frame_plot).end(Instant::now(), self.renderer.submissions != submitted);
+        (self.times.plot).end(Instant::now(), self.renderer.submissions != submitted);
         self.frames += 1;
         let exiting = self.exit_after_frames.is_some_and(|n| self.frames >= n);
         if exiting {
-            if let Some(report) = self
-                .timings
-                .take()
-                .and_then(|t| viewport::overhead_report(&t))
+            if let Some(report) =
+                (self.times.overhead.take()).and_then(|t| viewport::overhead_report(&t))
             {
                 println!("{report}");
             }
@@ -452,6 +285,62 @@ impl eframe::App for ToonApp {
         } else if self.exit_after_frames.is_some() || !self.clock.is_paused() {
             ui.ctx().request_repaint();
         }
+    }
+}
+
+impl ToonApp {
+    /// Lays out every panel around the viewport; what they ask for comes back.
+    fn panels_ui(&mut self, ui: &mut egui::Ui) -> Vec<Action> {
+        let mut actions = Vec::new();
+        let panels = &mut self.panels;
+        // The pixel inspector's probes on the ramp shown, as markers on the painter's strip; set
+        // again while the pointer is on the strip.
+        let shown = panels.ramps.selected.clone().unwrap_or_default();
+        panels.ramps.markers = panels.inspector.markers(&shown);
+        panels.ramps.hovered_band = None;
+        let mut editor = Editor {
+            doc: &mut self.doc,
+            renderer: &self.renderer,
+            clock: &self.clock,
+            times: &self.times,
+            persisted: &self.persisted,
+            status: &self.status,
+            frames: self.frames,
+            profiling: panels.frame.profile,
+        };
+        egui::Panel::top("top_bar").show(ui, |ui| {
+            actions.extend(panels.top.ui(ui, &mut editor));
+            actions.extend(panels.sequence.ui(ui, &mut editor));
+        });
+        egui::Panel::left("scene")
+            .resizable(true)
+            .default_size(260.0)
+            .show(ui, |ui| {
+                egui::ScrollArea::vertical().show(ui, |ui| {
+                    actions.extend(panels.frame.ui(ui, &mut editor));
+                    actions.extend(panels.scene.ui(ui, &mut editor));
+                    egui::CollapsingHeader::new("Ramp painter")
+                        .show(ui, |ui| actions.extend(panels.ramps.ui(ui, &mut editor)));
+                });
+            });
+        egui::Panel::right("chain")
+            .resizable(true)
+            .default_size(280.0)
+            .show(ui, |ui| {
+                egui::ScrollArea::vertical().show(ui, |ui| {
+                    egui::CollapsingHeader::new("Pixel inspector")
+                        .default_open(true)
+                        .show(ui, |ui| {
+                            actions.extend(panels.inspector.ui(ui, &mut editor))
+                        });
+                    actions.extend(panels.chain.ui(ui, &mut editor));
+                });
+            });
+        egui::Panel::bottom("code")
+            .resizable(true)
+            .default_size(220.0)
+            .show(ui, |ui| actions.extend(panels.code.ui(ui, &mut editor)));
+        actions
     }
 }
 
@@ -497,7 +386,7 @@ pub fn run(source: SceneSource, exit_after_frames: Option<u64>) -> Result<(), Ho
             let doc = doc.take().ok_or("the editor was started twice")?;
             let mut app = ToonApp::new(cc, doc)?.exit_after(exit_after_frames);
             if std::env::var_os("TOONBOX_FRAME_TIMES").is_some() {
-                app.timings = Some(Vec::new());
+                app.times.overhead = Some(Vec::new());
             }
             *errors_out.lock().map_err(|_| "poisoned")? = Some(app.renderer.gpu.errors.clone());
             Ok(Box::new(app))

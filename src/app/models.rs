@@ -34,7 +34,7 @@ impl ToonApp {
                     .objects
                     .iter()
                     .position(|o| added.first() == Some(&o.name));
-                self.selected_object = first;
+                self.panels.scene.selected = first;
                 let copied = (first.and_then(|i| self.doc.scene().objects.get(i)))
                     .map(|o| o.mesh.split('#').next().unwrap_or_default().to_string());
                 let root = self
@@ -56,7 +56,7 @@ impl ToonApp {
 
     pub(super) fn remove_object(&mut self, index: usize) {
         if self.doc.remove_object(index) {
-            self.selected_object = match self.selected_object {
+            self.panels.scene.selected = match self.panels.scene.selected {
                 Some(s) if s == index => None,
                 Some(s) if s > index => Some(s - 1),
                 s => s,
@@ -69,7 +69,7 @@ impl ToonApp {
     pub(super) fn frame_selected(&mut self) {
         let scene = self.doc.scene();
         let meshes = &self.doc.assets().meshes;
-        let picked: Vec<usize> = match self.selected_object {
+        let picked: Vec<usize> = match self.panels.scene.selected {
             Some(i) if i < scene.objects.len() => vec![i],
             _ => (0..scene.objects.len()).collect(),
         };

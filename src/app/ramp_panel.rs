@@ -11,6 +11,9 @@ use std::collections::BTreeMap;
 
 use eframe::egui;
 
+use super::actions::Action;
+use super::panel::{Editor, Panel};
+use crate::changes::Changes;
 use crate::scene::ramp::{MAX_RAMP_ROWS, RAMP_WIDTH};
 use crate::scene::{Ramp, RampAxis, RampMode, Scene, Stop};
 
@@ -84,6 +87,33 @@ fn from_texels(texels: &[[f32; 3]]) -> Ramp {
     Ramp::new(RampMode::Step, stops)
 }
 
+impl Panel for RampEditor {
+    /// The painter over the scene's ramps (edited in place: cloning the scene every frame would
+    /// cost a copy of every object), and "save ramp as PNG".
+    fn ui(&mut self, ui: &mut egui::Ui, editor: &mut Editor<'_>) -> Vec<Action> {
+        let mut actions = Vec::new();
+        let what = Changes {
+            ramps: true,
+            ..Default::default()
+        };
+        let baked = editor.doc.assets().baked_ramps();
+        editor.doc.edit(what, |scene| self.show(ui, scene, &baked));
+        if let (Some(_), Some(name)) = (editor.doc.project().root(), self.selected.clone())
+            && ui
+                .button("save ramp as PNG")
+                .on_hover_text("assets/ramps/NAME.png; the stops are saved with the scene")
+                .clicked()
+        {
+            actions.push(Action::SaveRamp(name));
+        }
+        // Every 15 frames, the coordinates the frame uses: measured where the frame renders
+        // (`viewport`), after the panels, not in the middle of laying them out.
+        let never_measured = self.histogram.iter().all(|b| b.iter().all(|&c| c == 0));
+        self.measure_due |= editor.frames.is_multiple_of(15) || never_measured;
+        actions
+    }
+}
+
 impl RampEditor {
     /// Paints the brush centred at `u` (0..1) into `ramp`.
     pub fn paint(&self, ramp: &mut Ramp, u: f32) {
@@ -108,7 +138,7 @@ impl RampEditor {
         };
     }
 
-    /// Draws the painter; true when the scene's ramps changed. `baked`: the atlas's rows (what an
+    /// Draws the painter on `scene`; true when its ramps changed. `baked`: the atlas's rows (what an
     /// image ramp looks like).
     pub fn show(&mut self, ui: &mut egui::Ui, scene: &mut Scene, baked: &BakedRamps) -> bool {
         if scene.ramps.is_empty() {

@@ -1,19 +1,16 @@
 //! The scene panels: lights (add, remove and edit every type, their shadow maps, and the global
 //! shadows toggle), materials (ramp, normal mapping, ka/kd/ks/n, band shifts, feather, rim, and
 //! the line options of `lines_panel`), objects (visibility, cast and receive shadows, outline
-//! group), the geometry silhouettes, and frame statistics (fps, a plot of frame time per stage,
-//! drawn and culled counts). Returns whether the scene changed.
-
-use super::frame_plot::FrameHistory;
-use std::collections::VecDeque;
+//! group, the selected one's transform), the geometry silhouettes. The panel edits the scene in
+//! place through `Document::edit`; the shadows switch and what touches files are actions.
 
 use eframe::egui;
 use glam::Vec3;
 
 use super::actions::Action;
-use super::interactive::InteractiveScale;
 use super::lines_panel;
-use crate::render::{FrameStats, StageTimes};
+use super::panel::{Editor, Panel};
+use crate::changes::Changes;
 use crate::scene::{Attenuation, Directional, Point, Rim, RimMask, Scene, ShadowMap, Spot};
 
 fn vec3(ui: &mut egui::Ui, label: &str, v: &mut Vec3) -> bool {
@@ -73,9 +70,7 @@ fn shadow(ui: &mut egui::Ui, on: &mut bool, map: &mut ShadowMap) -> bool {
     changed
 }
 
-fn lights(ui: &mut egui::Ui, scene: &mut Scene, shadows: &mut bool) -> bool {
-    ui.checkbox(shadows, "shadows")
-        .on_hover_text("cast shadows from the lights that ask for them (--shadows on|off)");
+fn lights(ui: &mut egui::Ui, scene: &mut Scene) -> bool {
     let l = &mut scene.lights;
     let mut changed = false;
     ui.label("ambient");
@@ -266,37 +261,43 @@ fn rim(ui: &mut egui::Ui, material: &str, rim: &mut Option<Rim>, ramps: &[String
     changed
 }
 
-/// What the Objects panel acts on beyond the scene: the selection, and the requests it makes of
-/// the editor (add, remove, duplicate, frame, save as project).
-pub struct ObjectsPanel<'a> {
-    pub selected: &'a mut Option<usize>,
-    pub requests: &'a mut Vec<Action>,
+/// What the Objects section knows of the editor beyond the scene.
+struct ObjectsContext {
     /// Models added are copied into the scene's project.
-    pub can_add_models: bool,
+    can_add_models: bool,
     /// The scene was opened from a model (it can be saved as a project).
-    pub from_model: bool,
+    from_model: bool,
 }
 
-fn objects(ui: &mut egui::Ui, scene: &mut Scene, panel: ObjectsPanel<'_>) -> bool {
+/// The Objects section: visibility, shadows and outline group of each object, the selected
+/// one's transform; what it asks of the editor (add, remove, duplicate, frame, save as project)
+/// goes to `requests`.
+fn objects(
+    ui: &mut egui::Ui,
+    scene: &mut Scene,
+    selected: &mut Option<usize>,
+    context: &ObjectsContext,
+    requests: &mut Vec<Action>,
+) -> bool {
     let mut changed = false;
     ui.horizontal(|ui| {
-        let add = ui.button("Add model…").on_hover_text(if panel.can_add_models {
+        let add = ui.button("Add model…").on_hover_text(if context.can_add_models {
             "an OBJ, glTF, GLB or VRM file, copied into the project's assets/meshes/ (or drop one on the window)"
         } else {
             "an OBJ, glTF, GLB or VRM file, opened as a new scene (this scene has no project to add it to)"
         });
         if add.clicked() {
-            panel.requests.push(Action::ChooseModel);
+            requests.push(Action::ChooseModel);
         }
         if ui.button("Frame selected").on_hover_text("F").clicked() {
-            panel.requests.push(Action::FrameSelected);
+            requests.push(Action::FrameSelected);
         }
-        if panel.from_model
+        if context.from_model
             && (ui.button("Save as project…"))
                 .on_hover_text("write this scene, its model and the shaders to a new project folder")
                 .clicked()
         {
-            panel.requests.push(Action::SaveAsProject);
+            requests.push(Action::SaveAsProject);
         }
     });
     for (i, o) in scene.objects.iter_mut().enumerate() {
@@ -306,12 +307,12 @@ fn objects(ui: &mut egui::Ui, scene: &mut Scene, panel: ObjectsPanel<'_>) -> boo
                     .checkbox(&mut o.visible, o.name.as_str())
                     .on_hover_text("visible")
                     .changed();
-                let selected = *panel.selected == Some(i);
-                let edit = ui.selectable_label(selected, "edit");
+                let is_selected = *selected == Some(i);
+                let edit = ui.selectable_label(is_selected, "edit");
                 let edit =
                     edit.on_hover_text("select: its transform, duplicate, remove; F frames it");
                 if edit.clicked() {
-                    *panel.selected = if selected { None } else { Some(i) };
+                    *selected = if is_selected { None } else { Some(i) };
                 }
                 changed |= ui.checkbox(&mut o.cast_shadows, "casts").changed()
                     | ui.checkbox(&mut o.receive_shadows, "receives").changed();
@@ -319,16 +320,16 @@ fn objects(ui: &mut egui::Ui, scene: &mut Scene, panel: ObjectsPanel<'_>) -> boo
                     .on_hover_text("outline group (the wide outline pass's `group`)")
                     .changed();
             });
-            if *panel.selected == Some(i) {
+            if *selected == Some(i) {
                 changed |= vec3(ui, "position", &mut o.position);
                 changed |= vec3(ui, "rotation (deg)", &mut o.rotation_deg);
                 changed |= vec3(ui, "scale", &mut o.scale);
                 ui.horizontal(|ui| {
                     if ui.button("duplicate object").clicked() {
-                        panel.requests.push(Action::DuplicateObject(i));
+                        requests.push(Action::DuplicateObject(i));
                     }
                     if ui.button("remove object").clicked() {
-                        panel.requests.push(Action::RemoveObject(i));
+                        requests.push(Action::RemoveObject(i));
                     }
                 });
             }
@@ -337,112 +338,49 @@ fn objects(ui: &mut egui::Ui, scene: &mut Scene, panel: ObjectsPanel<'_>) -> boo
     changed
 }
 
-/// Frame statistics: fps, drawn/culled, and a plot of the rendered frames' milliseconds.
-fn stats(ui: &mut egui::Ui, plot: &FrameHistory, stats: FrameStats) {
-    match plot.last_ms() {
-        Some(last) => ui.label(format!(
-            "{last:.1} ms a frame ({:.0} fps); {} drawn, {} culled",
-            1000.0 / last.max(0.001),
-            stats.drawn,
-            stats.culled
-        )),
-        None => ui.label(format!("{} drawn, {} culled", stats.drawn, stats.culled)),
-    };
-    plot.show(ui);
+/// The scene panel's own state: the object the Objects section and "Frame selected" (F) act on.
+#[derive(Default)]
+pub struct ScenePanel {
+    pub selected: Option<usize>,
 }
 
-/// One plotted stage: how to read it from a frame's times, and its colour.
-type Series = (fn(&StageTimes) -> f32, egui::Color32);
-
-/// Milliseconds per stage over the last profiled frames, one line per stage.
-fn stage_plot(ui: &mut egui::Ui, history: &VecDeque<StageTimes>) {
-    let Some(last) = history.back() else { return };
-    let chain = last.post.last().map_or(0.0, |p| p.1);
-    ui.label(format!(
-        "scene {:.1} ms · hull outlines {:.1} · sky {:.1} · overlays {:.1} · post chain {:.1}",
-        last.scene, last.outlines, last.sky, last.overlays, chain
-    ));
-    let (rect, _) =
-        ui.allocate_exact_size(egui::vec2(ui.available_width(), 60.0), egui::Sense::hover());
-    let painter = ui.painter_at(rect);
-    painter.rect_filled(rect, 2.0, egui::Color32::from_gray(30));
-    let series: [Series; 4] = [
-        (|t| t.scene, egui::Color32::from_rgb(240, 140, 90)),
-        (|t| t.sky, egui::Color32::from_rgb(120, 200, 255)),
-        (|t| t.overlays, egui::Color32::from_rgb(200, 200, 120)),
-        (
-            |t| t.post.last().map_or(0.0, |p| p.1),
-            egui::Color32::from_rgb(160, 230, 140),
-        ),
-    ];
-    let max = history
-        .iter()
-        .flat_map(|t| series.iter().map(move |(f, _)| f(t)))
-        .fold(1.0f32, f32::max);
-    let n = history.len().max(2) as f32;
-    for (f, color) in series {
-        let points: Vec<egui::Pos2> = history
-            .iter()
-            .enumerate()
-            .map(|(i, t)| {
-                egui::pos2(
-                    rect.left() + rect.width() * i as f32 / (n - 1.0),
-                    rect.bottom() - rect.height() * f(t) / max,
-                )
-            })
-            .collect();
-        painter.add(egui::Shape::line(points, egui::Stroke::new(1.5, color)));
-    }
-}
-
-/// What the frame panel shows and the toggles it holds.
-pub struct FramePanel<'a> {
-    pub plot: &'a FrameHistory,
-    pub stats: FrameStats,
-    pub profile: &'a mut bool,
-    /// The adapter writes GPU timestamps (else profiling waits on each stage).
-    pub timestamps: bool,
-    pub stages: &'a VecDeque<StageTimes>,
-    pub interactive: &'a mut InteractiveScale,
-    /// The global shadows switch (a render setting, not part of the scene).
-    pub shadows: &'a mut bool,
-    pub objects: ObjectsPanel<'a>,
-}
-
-/// The panels; true when the scene changed.
-pub fn show(ui: &mut egui::Ui, scene: &mut Scene, frame: FramePanel<'_>) -> bool {
-    let mut changed = false;
-    egui::CollapsingHeader::new("Frame")
-        .default_open(true)
-        .show(ui, |ui| {
-            stats(ui, frame.plot, frame.stats);
-            ui.horizontal(|ui| {
-                ui.checkbox(&mut frame.interactive.enabled, "interactive resolution")
-                    .on_hover_text(
-                        "while the camera moves or a slider drags, and a full frame takes over 50 ms, render at 1/2 or 1/4 scale",
-                    );
-                let full = match frame.interactive.full_frame_ms() {
-                    Some(ms) => format!("a full frame took {ms:.0} ms"),
-                    None => "no interaction measured yet".into(),
-                };
-                ui.label(frame.interactive.readout()).on_hover_text(full);
+impl Panel for ScenePanel {
+    fn ui(&mut self, ui: &mut egui::Ui, editor: &mut Editor<'_>) -> Vec<Action> {
+        let mut requests = Vec::new();
+        let doc = &mut *editor.doc;
+        let context = ObjectsContext {
+            can_add_models: doc.can_add_models(),
+            from_model: doc.scene_file().is_none() && doc.project().root().is_some(),
+        };
+        // The global shadows switch is a render setting, not part of the scene.
+        let shadows = editor.renderer.settings.shadows;
+        // Objects, lights and materials changed, not the files: the loaded assets still hold.
+        let what = Changes {
+            objects: true,
+            ..Default::default()
+        };
+        let selected = &mut self.selected;
+        doc.edit(what, |scene| {
+            let mut changed = false;
+            egui::CollapsingHeader::new("Lights").show(ui, |ui| {
+                let mut on = shadows;
+                ui.checkbox(&mut on, "shadows").on_hover_text(
+                    "cast shadows from the lights that ask for them (--shadows on|off)",
+                );
+                if on != shadows {
+                    requests.push(Action::Shadows(on));
+                }
+                changed |= lights(ui, scene)
             });
-            ui.checkbox(frame.profile, "profile stages").on_hover_text(if frame.timestamps {
-                "GPU timestamps per stage and per post pass (read a frame or two late)"
-            } else {
-                "this adapter has no GPU timestamps: each stage is submitted and waited for alone (slower frames)"
+            egui::CollapsingHeader::new("Materials").show(ui, |ui| changed |= materials(ui, scene));
+            egui::CollapsingHeader::new("Objects").show(ui, |ui| {
+                changed |= objects(ui, scene, selected, &context, &mut requests)
             });
-            if *frame.profile {
-                stage_plot(ui, frame.stages);
-            }
+            egui::CollapsingHeader::new("Silhouettes").show(ui, |ui| {
+                changed |= lines_panel::silhouettes(ui, &mut scene.silhouettes)
+            });
+            changed
         });
-    egui::CollapsingHeader::new("Lights")
-        .show(ui, |ui| changed |= lights(ui, scene, frame.shadows));
-    egui::CollapsingHeader::new("Materials").show(ui, |ui| changed |= materials(ui, scene));
-    egui::CollapsingHeader::new("Objects")
-        .show(ui, |ui| changed |= objects(ui, scene, frame.objects));
-    egui::CollapsingHeader::new("Silhouettes").show(ui, |ui| {
-        changed |= lines_panel::silhouettes(ui, &mut scene.silhouettes)
-    });
-    changed
+        requests
+    }
 }

@@ -1,34 +1,43 @@
 //! The top bar: undo, redo and save, play / pause / step and speed of scene time, the view, the
-//! screenshot size, open and recent scenes, export, the frame's draw counts. Settings of the editor itself
-//! change in place; everything that touches files comes back as actions.
+//! screenshot size, open and recent scenes, export, the frame's draw counts. The screenshot size
+//! is the bar's own; the clock, the view and everything that touches files come back as actions.
 
 use eframe::egui;
 
-use super::ToonApp;
 use super::actions::Action;
+use super::panel::{Editor, Panel};
 use crate::render::View;
 
-impl ToonApp {
-    pub(super) fn top_bar(&mut self, ui: &mut egui::Ui) -> Vec<Action> {
+/// The top bar's own state.
+#[derive(Default)]
+pub struct TopBar {
+    /// Screenshot and sequence size: none = the viewport's.
+    pub shot_size: Option<(u32, u32)>,
+}
+
+impl Panel for TopBar {
+    fn ui(&mut self, ui: &mut egui::Ui, editor: &mut Editor<'_>) -> Vec<Action> {
         let mut actions = Vec::new();
+        let doc = &*editor.doc;
+        let clock = editor.clock;
         ui.horizontal(|ui| {
             // Edits and the file first: they stay in sight however narrow the window.
             if ui
-                .add_enabled(self.doc.can_undo(), egui::Button::new("undo"))
+                .add_enabled(doc.can_undo(), egui::Button::new("undo"))
                 .on_hover_text("undo the last edit (Ctrl+Z)")
                 .clicked()
             {
                 actions.push(Action::Undo);
             }
             if ui
-                .add_enabled(self.doc.can_redo(), egui::Button::new("redo"))
+                .add_enabled(doc.can_redo(), egui::Button::new("redo"))
                 .on_hover_text("redo (Ctrl+Shift+Z)")
                 .clicked()
             {
                 actions.push(Action::Redo);
             }
-            if self.doc.scene_file().is_some() {
-                let label = if self.doc.is_dirty() { "Save*" } else { "Save" };
+            if doc.scene_file().is_some() {
+                let label = if doc.is_dirty() { "Save*" } else { "Save" };
                 if ui
                     .button(label)
                     .on_hover_text("write the scene file (Ctrl+S)")
@@ -38,26 +47,27 @@ impl ToonApp {
                 }
             }
             ui.separator();
-            let playing = !self.clock.is_paused();
+            let playing = !clock.is_paused();
             if ui.button(if playing { "Pause" } else { "Play" }).clicked() {
-                if playing {
-                    self.clock.pause()
-                } else {
-                    self.clock.play()
-                }
+                actions.push(Action::PlayPause);
             }
             if ui.button("Step").on_hover_text("advance 1/30 s").clicked() {
-                self.clock.step(1.0 / 30.0);
+                actions.push(Action::Step(1.0 / 30.0));
             }
+            let mut speed = clock.speed;
             ui.add(
-                egui::DragValue::new(&mut self.clock.speed)
+                egui::DragValue::new(&mut speed)
                     .speed(0.05)
                     .range(0.0..=8.0)
                     .prefix("speed "),
             );
-            ui.label(format!("t = {:.2} s", self.clock.seconds()));
+            if speed != clock.speed {
+                actions.push(Action::Speed(speed));
+            }
+            ui.label(format!("t = {:.2} s", clock.seconds()));
             ui.separator();
-            let mut view = self.renderer.settings.view;
+            let shown = editor.renderer.settings.view;
+            let mut view = shown;
             egui::ComboBox::from_label("view")
                 .selected_text(view.name())
                 .show_ui(ui, |ui| {
@@ -65,7 +75,9 @@ impl ToonApp {
                         ui.selectable_value(&mut view, v, v.name());
                     }
                 });
-            self.renderer.settings.view = view;
+            if view != shown {
+                actions.push(Action::View(view));
+            }
             ui.separator();
             let sizes = [
                 (None, "viewport size"),
@@ -87,15 +99,14 @@ impl ToonApp {
                 .button("Open…")
                 .on_hover_text("open a scene file")
                 .clicked()
-                && let Some(path) = self.dialogs.open_scene()
             {
-                actions.push(Action::Open(path));
+                actions.push(Action::ChooseScene);
             }
             ui.menu_button("Recent", |ui| {
-                if self.persisted.recent.is_empty() {
+                if editor.persisted.recent.is_empty() {
                     ui.label("no recent scenes");
                 }
-                for r in &self.persisted.recent {
+                for r in &editor.persisted.recent {
                     if ui.button(r.display().to_string()).clicked() {
                         actions.push(Action::Open(r.clone()));
                         ui.close();
@@ -106,9 +117,8 @@ impl ToonApp {
                 .button("Export PNG…")
                 .on_hover_text("a screenshot, where you choose")
                 .clicked()
-                && let Some(path) = self.dialogs.save_png("shot.png")
             {
-                actions.push(Action::ExportPng(path));
+                actions.push(Action::ChoosePng);
             }
             if ui
                 .button("Screenshot")
@@ -119,13 +129,13 @@ impl ToonApp {
             {
                 actions.push(Action::Screenshot);
             }
-            self.status.show(ui);
+            editor.status.show(ui);
             ui.separator();
             ui.label(format!(
                 "{} drawn, {} culled",
-                self.stats.drawn, self.stats.culled
+                editor.times.stats.drawn, editor.times.stats.culled
             ));
-            if self.doc.is_watched() {
+            if doc.is_watched() {
                 ui.label("· live reload on");
             }
         });

@@ -144,19 +144,19 @@ impl ToonApp {
         response.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Canvas, true, "viewport"));
         self.viewport_rect = rect;
         self.orbit.handle(ui, &response);
-        self.inspector.handle(ui, &response, rect);
+        self.panels.inspector.handle(ui, &response, rect);
         // The camera moving or any widget dragging (sliders, the ramp brush).
         let interacting = response.dragged() || ui.ctx().dragged_id().is_some();
-        let was_scaled = self.interactive.scale > 1;
-        let scale = self.interactive.choose(interacting);
+        let was_scaled = self.panels.frame.interactive.scale > 1;
+        let scale = self.panels.frame.interactive.choose(interacting);
         self.renderer
             .resize(pixels.0.div_ceil(scale), pixels.1.div_ceil(scale));
         let camera = self.orbit.camera();
         // The band mask renders a frame of its own: before the frame shown.
-        let band = self.ramps.hovered_band.as_ref();
+        let band = self.panels.ramps.hovered_band.as_ref();
         let scene = self.doc.scene();
-        (self.inspector).update_mask(&mut self.renderer, &camera, scene, band, ui.ctx());
-        if self.timings.is_some() {
+        (self.panels.inspector).update_mask(&mut self.renderer, &camera, scene, band, ui.ctx());
+        if self.times.overhead.is_some() {
             // Measuring: let the GPU finish what was submitted before (the last frame's copy for
             // egui), so the renderer's share below is its own work only.
             self.renderer.gpu.wait();
@@ -165,7 +165,7 @@ impl ToonApp {
         let submitted_before = self.renderer.submissions;
         // Profiling: GPU timestamps read back a frame or two late where the adapter has them;
         // elsewhere each stage is submitted and waited for alone.
-        let timing = self.profile && self.renderer.has_timestamps();
+        let timing = self.panels.frame.profile && self.renderer.has_timestamps();
         if timing && !self.renderer.timing {
             // Turning profiling on measures the whole frame once, even if nothing changes.
             self.renderer.invalidate();
@@ -174,14 +174,17 @@ impl ToonApp {
         // Pinned probes follow the frame. A probe renders the frame itself, traced: when one is
         // due it is this frame, and the render below has nothing left to do.
         let scene = self.doc.scene();
-        (self.inspector).update(&mut self.renderer, &camera, scene, ui.ctx());
-        let measured = if self.profile && !self.renderer.has_timestamps() {
+        (self.panels.inspector).update(&mut self.renderer, &camera, scene, ui.ctx());
+        let measured = if self.panels.frame.profile && !self.renderer.has_timestamps() {
             let (stats, times) = self.renderer.render_timed(&camera);
-            self.stats = stats;
+            self.times.stats = stats;
             Some(times)
         } else {
-            self.stats = self.renderer.render(&camera);
-            let times = self.renderer.new_gpu_times().filter(|_| self.profile);
+            self.times.stats = self.renderer.render(&camera);
+            let times = self
+                .renderer
+                .new_gpu_times()
+                .filter(|_| self.panels.frame.profile);
             if self.renderer.gpu_times_pending() {
                 // Come back for the timestamps on their way.
                 ui.ctx()
@@ -190,18 +193,15 @@ impl ToonApp {
             times
         };
         // The ramp painter's histogram, when it asked: the coordinates this frame uses.
-        if std::mem::take(&mut self.ramps.measure_due) {
+        if std::mem::take(&mut self.panels.ramps.measure_due) {
             let time = self.renderer.time;
             let view = crate::render::View::RampCoords;
             if let Ok(image) = self.renderer.render_image(&camera, (160, 90), view, time) {
-                self.ramps.measure(&image);
+                self.panels.ramps.measure(&image);
             }
         }
         if let Some(times) = measured {
-            self.stage_history.push_back(times);
-            if self.stage_history.len() > 120 {
-                self.stage_history.pop_front();
-            }
+            self.times.record_stages(times);
         }
         // A full-resolution frame during (or just after) an interaction: what it costs decides the
         // scale of the next interactive frames.
@@ -210,12 +210,12 @@ impl ToonApp {
             && self.renderer.submissions != submitted_before
         {
             self.renderer.gpu.wait();
-            (self.interactive).measured_full(started.elapsed().as_secs_f32() * 1000.0);
+            (self.panels.frame.interactive).measured_full(started.elapsed().as_secs_f32() * 1000.0);
         }
-        if let Some(t) = &mut self.timings {
+        if let Some(t) = &mut self.times.overhead {
             // Measuring: wait for the GPU so the renderer's share is its real cost.
             self.renderer.gpu.wait();
-            let interval = self.frame_ms.back().copied().unwrap_or(0.0);
+            let interval = self.times.intervals.back().copied().unwrap_or(0.0);
             t.push((interval, started.elapsed().as_secs_f32() * 1000.0));
         }
         if let Some(rs) = frame.wgpu_render_state() {
@@ -223,7 +223,7 @@ impl ToonApp {
             let uv = egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0));
             ui.painter().image(id, rect, uv, egui::Color32::WHITE);
         }
-        self.inspector.paint(ui, rect);
+        self.panels.inspector.paint(ui, rect);
         // A file that just broke shows after `SETTLE` (unless the rest of its save fixes it).
         let (shown, wait) = self.doc.problems.settled(Instant::now());
         if let Some(wait) = wait {
@@ -235,16 +235,6 @@ impl ToonApp {
                 line: Some(line),
             }],
             None => vec![],
-        }
-    }
-
-    pub(super) fn record_frame_interval(&mut self) {
-        let now = Instant::now();
-        self.frame_ms
-            .push_back(now.duration_since(self.last_frame).as_secs_f32() * 1000.0);
-        self.last_frame = now;
-        if self.frame_ms.len() > 120 {
-            self.frame_ms.pop_front();
         }
     }
 }

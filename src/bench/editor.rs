@@ -48,14 +48,14 @@ fn phase(
         h.step();
     }
     let app = h.state_mut();
-    app.timings = Some(Vec::new());
+    app.times.overhead = Some(Vec::new());
     let (submissions, created) = (app.renderer.submissions, app.renderer.created());
     for i in 0..frames {
         drive(h, i + 2);
         h.step();
     }
     let app = h.state_mut();
-    let timings = app.timings.take().unwrap_or_default();
+    let timings = app.times.overhead.take().unwrap_or_default();
     let mut renderer_ms: Vec<f64> = timings.iter().map(|t| t.1 as f64).collect();
     renderer_ms.sort_by(f64::total_cmp);
     if renderer_ms.is_empty() {
@@ -122,17 +122,17 @@ pub fn run_editor(size: (u32, u32), frames: usize) -> Result<String, HostError> 
     // 3b. The same strokes with four pinned probes: live as the editor keeps them (at most every
     // `throttle`), then taken again on every frame.
     let pins = [(0.5, 0.45), (0.3, 0.6), (0.7, 0.55), (0.5, 0.8)].map(|(x, y)| egui::vec2(x, y));
-    h.state_mut().inspector.pins = pins.to_vec();
+    h.state_mut().panels.inspector.pins = pins.to_vec();
     let ramp_pinned = phase(&mut h, frames, |h, i| {
         paint_stroke(&mut h.state_mut().doc, 0.3 + 0.01 * (i % 30) as f32);
     });
-    let throttle = h.state().inspector.throttle;
-    h.state_mut().inspector.throttle = std::time::Duration::ZERO;
+    let throttle = h.state().panels.inspector.throttle;
+    h.state_mut().panels.inspector.throttle = std::time::Duration::ZERO;
     let ramp_probed = phase(&mut h, frames, |h, i| {
         paint_stroke(&mut h.state_mut().doc, 0.3 + 0.01 * (i % 30) as f32);
     });
-    h.state_mut().inspector.throttle = throttle;
-    h.state_mut().inspector.pins.clear();
+    h.state_mut().panels.inspector.throttle = throttle;
+    h.state_mut().panels.inspector.pins.clear();
     h.step();
 
     // 4. Orbiting: a primary-button drag across the viewport, as the user turns the camera.
@@ -143,8 +143,13 @@ pub fn run_editor(size: (u32, u32), frames: usize) -> Result<String, HostError> 
     });
     let interactive = format!(
         "{} while dragging (a full frame took {:.0} ms)",
-        h.state().interactive.readout(),
-        h.state().interactive.full_frame_ms().unwrap_or(0.0)
+        h.state().panels.frame.interactive.readout(),
+        h.state()
+            .panels
+            .frame
+            .interactive
+            .full_frame_ms()
+            .unwrap_or(0.0)
     );
     h.drop_at(centre);
     h.step();

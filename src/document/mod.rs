@@ -16,7 +16,7 @@ mod history;
 mod model_scene;
 mod models;
 mod problems;
-mod ramp_png;
+mod project_writes;
 pub mod scaffold;
 mod source;
 pub mod watcher;

@@ -275,6 +275,7 @@ fn painting_on_the_ramp_changes_it_live_and_undo_restores_it() {
     h.run();
     let name = h
         .state()
+        .panels
         .ramps
         .selected
         .clone()
@@ -302,7 +303,7 @@ fn painting_on_the_ramp_changes_it_live_and_undo_restores_it() {
     );
     // The histogram saw the frame's ramp coordinates.
     assert!(
-        h.state().ramps.histogram[0].iter().sum::<u32>() > 0,
+        h.state().panels.ramps.histogram[0].iter().sum::<u32>() > 0,
         "no directional coordinates measured"
     );
     h.get_by_label("undo").click();
@@ -361,23 +362,22 @@ fn clicking_an_overlay_entry_opens_the_code_editor_there_and_saving_reloads() {
     entry.click();
     h.run();
     assert_eq!(
-        h.state().code.path.as_deref(),
+        h.state().panels.code.path.as_deref(),
         Some("shaders/scene/toon.wgsl")
     );
     assert_eq!(
-        h.state().code.cursor_line_shown,
+        h.state().panels.code.cursor_line_shown,
         Some(line),
         "the editor shows the diagnostic's line"
     );
     assert_eq!(
-        h.state().code.text,
+        h.state().panels.code.text,
         broken,
         "the editor holds the file as on disk"
     );
     // Fix it in the editor and save: the file is written and the overlay goes away.
-    h.state_mut().code.text = good.clone();
-    let root = dir.clone();
-    h.state_mut().code.save(Some(&root)).unwrap();
+    h.state_mut().panels.code.text = good.clone();
+    h.state_mut().save_code().unwrap();
     assert_eq!(std::fs::read_to_string(&toon).unwrap(), good);
     let start = Instant::now();
     while h.query_all_by_label_contains("problem(s)").next().is_some() {
@@ -396,18 +396,22 @@ fn clicking_an_overlay_entry_opens_the_code_editor_there_and_saving_reloads() {
     .unwrap();
     h.run();
     assert!(
-        h.state().code.text.contains("edited outside"),
+        h.state().panels.code.text.contains("edited outside"),
         "a clean buffer follows the disk"
     );
-    h.state_mut().code.text.push_str("\n// my unsaved edit\n");
+    h.state_mut()
+        .panels
+        .code
+        .text
+        .push_str("\n// my unsaved edit\n");
     std::fs::write(&toon, &good).unwrap();
     h.run();
     assert!(
-        h.state().code.conflict,
+        h.state().panels.code.conflict,
         "unsaved edits and an external change must ask"
     );
     assert!(
-        h.state().code.text.contains("my unsaved edit"),
+        h.state().panels.code.text.contains("my unsaved edit"),
         "unsaved edits are never thrown away silently"
     );
 }
@@ -418,10 +422,16 @@ fn an_image_sequence_renders_with_progress_and_can_be_cancelled() {
     let _ = std::fs::remove_dir_all(&dir);
     toonbox::document::scaffold::init(&dir, false).unwrap();
     let mut h = harness(Some(dir.join("scenes/islands.ron")));
-    h.state_mut().sequence.frames = 3;
+    h.state_mut().panels.sequence.settings.frames = 3;
     h.get_by_label("Render sequence").click();
     h.run();
-    let run = h.state().sequence_run.clone().expect("a sequence started");
+    let run = h
+        .state()
+        .panels
+        .sequence
+        .run
+        .clone()
+        .expect("a sequence started");
     assert_eq!(
         (run.next, run.total, run.error.clone()),
         (3, 3, None),
@@ -445,13 +455,16 @@ fn an_image_sequence_renders_with_progress_and_can_be_cancelled() {
         "rendering a sequence does not move the clock"
     );
     // A long one, cancelled after it started.
-    h.state_mut().sequence.frames = 500;
+    h.state_mut().panels.sequence.settings.frames = 500;
     h.get_by_label("Render sequence").click();
     h.step();
     h.step();
     h.get_by_label("Cancel").click();
     h.run();
-    assert!(h.state().sequence_run.is_none(), "cancel stops the run");
+    assert!(
+        h.state().panels.sequence.run.is_none(),
+        "cancel stops the run"
+    );
     let second = dir.join("sequences/seq-0002");
     let written = std::fs::read_dir(&second).map(|d| d.count()).unwrap_or(0);
     assert!(written < 500, "cancel came too late: {written} frames");
@@ -483,7 +496,7 @@ fn profile_mode_times_every_stage_and_each_post_pass() {
     let mut h = harness(None);
     h.get_by_label("profile stages").click();
     h.run();
-    assert!(h.state().profile);
+    assert!(h.state().panels.frame.profile);
     // The node list shows a time beside each enabled pass: frame time, the stage summary, and one
     // per pass row (six rows in the default chain). GPU timestamps come back a frame or two late.
     let start = Instant::now();

@@ -22,19 +22,23 @@ fn first_light(report: &Value) -> &Value {
 #[test]
 fn clicking_the_viewport_pins_a_probe_and_the_panel_shows_its_terms() {
     let mut h = harness(None);
-    h.state_mut().inspector.throttle = Duration::ZERO;
+    h.state_mut().panels.inspector.throttle = Duration::ZERO;
     // The default scene's castle is in the middle of the viewport.
     h.get_by_label("viewport").click();
     // The breakdown's grids take a few frames to size themselves.
     h.run_steps(10);
     let app = h.state();
-    assert_eq!(app.inspector.pins.len(), 1, "the click pinned no probe");
-    assert!(
-        app.inspector.problem.is_none(),
-        "{:?}",
-        app.inspector.problem
+    assert_eq!(
+        app.panels.inspector.pins.len(),
+        1,
+        "the click pinned no probe"
     );
-    let report = &app.inspector.reports[0];
+    assert!(
+        app.panels.inspector.problem.is_none(),
+        "{:?}",
+        app.panels.inspector.problem
+    );
+    let report = &app.panels.inspector.reports[0];
     assert_eq!(report["hit"], true, "{report}");
     assert!(report["object"].is_string(), "{report}");
     let n_dot_l = first_light(report)["n_dot_l"].as_f64().unwrap();
@@ -49,26 +53,26 @@ fn clicking_the_viewport_pins_a_probe_and_the_panel_shows_its_terms() {
     // Removing it empties the panel.
     h.get_by_label("remove probe").click();
     h.run();
-    assert!(h.state().inspector.pins.is_empty());
+    assert!(h.state().panels.inspector.pins.is_empty());
     assert!(h.query_by_label_contains("probe 1 at").is_none());
 }
 
 #[test]
 fn a_pinned_probe_follows_a_ramp_edit_and_alt_probes_under_the_cursor() {
     let mut h = harness(None);
-    h.state_mut().inspector.throttle = Duration::ZERO;
+    h.state_mut().panels.inspector.throttle = Duration::ZERO;
     h.get_by_label("viewport").click();
     // The breakdown's grids take a few frames to size themselves.
     h.run_steps(10);
-    let before = h.state().inspector.reports[0].clone();
+    let before = h.state().panels.inspector.reports[0].clone();
     let ramp = before["ramp"].as_str().unwrap().to_string();
     // Paint that probe's ramp: the 2-band preset (greys 0.3 and 1.0).
-    h.state_mut().ramps.selected = Some(ramp.clone());
+    h.state_mut().panels.ramps.selected = Some(ramp.clone());
     h.get_by_label("Ramp painter").click();
     h.run();
     h.get_by_label("2 bands").click();
     h.run_steps(10);
-    let after = h.state().inspector.reports[0].clone();
+    let after = h.state().panels.inspector.reports[0].clone();
     let (was, now) = (
         &first_light(&before)["ramp_value"],
         &first_light(&after)["ramp_value"],
@@ -86,7 +90,7 @@ fn a_pinned_probe_follows_a_ramp_edit_and_alt_probes_under_the_cursor() {
     }
     assert_ne!(before["final"], after["final"], "the pixel did not change");
     // The ramp strip marks the probe's coordinate.
-    assert_eq!(h.state().ramps.markers, vec![("1".to_string(), u)]);
+    assert_eq!(h.state().panels.ramps.markers, vec![("1".to_string(), u)]);
     // Alt over the viewport: a second, unpinned probe (reported first).
     let rect = h.state().viewport_rect;
     let at = rect.min + egui::vec2(rect.width() * 0.2, rect.height() * 0.8);
@@ -94,9 +98,13 @@ fn a_pinned_probe_follows_a_ramp_edit_and_alt_probes_under_the_cursor() {
     h.hover_at(at);
     h.run_steps(10);
     let app = h.state();
-    assert!(app.inspector.hover.is_some(), "Alt did not probe");
-    assert_eq!(app.inspector.reports.len(), 2);
-    assert_eq!(app.inspector.pins.len(), 1, "hovering pinned a probe");
+    assert!(app.panels.inspector.hover.is_some(), "Alt did not probe");
+    assert_eq!(app.panels.inspector.reports.len(), 2);
+    assert_eq!(
+        app.panels.inspector.pins.len(),
+        1,
+        "hovering pinned a probe"
+    );
     h.get_by_label_contains("probe H at");
 }
 
@@ -126,6 +134,7 @@ fn hovering_a_band_masks_exactly_the_pixels_in_it() {
     let masked = shot(&mut h);
     let app = h.state_mut();
     let mask = app
+        .panels
         .inspector
         .mask
         .as_ref()
@@ -184,7 +193,7 @@ fn hovering_a_band_masks_exactly_the_pixels_in_it() {
     // Off the strip, the mask goes.
     h.hover_at(rect.center());
     h.run();
-    assert!(h.state().inspector.mask.is_none());
+    assert!(h.state().panels.inspector.mask.is_none());
 }
 
 #[test]
@@ -198,28 +207,34 @@ fn a_toon_shader_without_the_probe_says_so_in_the_panel_and_still_draws() {
     // A project's edit that renames the probe's entry point away.
     std::fs::write(&toon, good.replace("fn fs_probe(", "fn fs_probe_renamed(")).unwrap();
     let mut h = harness(Some(dir.join("scenes/islands.ron")));
-    h.state_mut().inspector.throttle = Duration::ZERO;
+    h.state_mut().panels.inspector.throttle = Duration::ZERO;
     h.get_by_label("viewport").click();
     h.run_steps(10);
-    let problem = h.state().inspector.problem.clone().expect("no message");
+    let problem = h
+        .state()
+        .panels
+        .inspector
+        .problem
+        .clone()
+        .expect("no message");
     assert!(problem.contains("fs_probe"), "{problem}");
     h.get_by_label_contains("has no `fs_probe` entry point");
-    assert!(h.state().inspector.reports.is_empty());
+    assert!(h.state().panels.inspector.reports.is_empty());
     // The frame still draws.
     let frame = h.state_mut().frame_image().unwrap();
     assert!(frame.pixels().any(|p| p.0 != frame.get_pixel(0, 0).0));
     // Put it back: the pinned probe comes back to life.
     std::fs::write(&toon, &good).unwrap();
     let start = std::time::Instant::now();
-    while h.state().inspector.reports.is_empty() {
+    while h.state().panels.inspector.reports.is_empty() {
         assert!(
             start.elapsed() < Duration::from_secs(20),
             "the probe did not come back: {:?}",
-            h.state().inspector.problem
+            h.state().panels.inspector.problem
         );
         std::thread::sleep(Duration::from_millis(30));
         h.step();
     }
-    assert!(h.state().inspector.problem.is_none());
+    assert!(h.state().panels.inspector.problem.is_none());
     let _ = std::fs::remove_dir_all(&dir);
 }

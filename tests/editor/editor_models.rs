@@ -113,7 +113,7 @@ fn add_transform_duplicate_and_remove_objects_from_the_panel() {
     assert_eq!(scene.objects.len(), before + 1);
     let added = scene.objects.len() - 1;
     assert_eq!(
-        h.state().selected_object,
+        h.state().panels.scene.selected,
         Some(added),
         "the added object is selected"
     );
@@ -146,7 +146,7 @@ fn add_transform_duplicate_and_remove_objects_from_the_panel() {
     h.run_steps(2);
     h.key_press(Key::Enter);
     h.run_steps(4);
-    assert_eq!(h.state().selected_object, Some(added));
+    assert_eq!(h.state().panels.scene.selected, Some(added));
     h.key_press(Key::F);
     h.run_steps(4);
     let camera = h.state().editor_camera();

@@ -85,7 +85,10 @@ fn ctrl_s_saves_the_scene_but_the_code_while_typing_in_it() {
     h.run_steps(6);
     h.key_press(Key::Space);
     h.run_steps(6);
-    assert!(h.state().code.focused, "the code editor has the focus");
+    assert!(
+        h.state().panels.code.focused,
+        "the code editor has the focus"
+    );
     h.state_mut().doc.edit(
         toonbox::changes::Changes {
             objects: true,

@@ -1,6 +1,7 @@
-//! Saving a ramp as a PNG under the project's `assets/ramps/` (the ramp painter's "Save as
-//! PNG"): a file write, so it goes through the document, which knows the project and the ramp's
-//! baked rows.
+//! The project files the editor writes, through the document, which knows the project: a ramp
+//! as a PNG under `assets/ramps/` (the ramp painter's "save ramp as PNG", from the ramp's baked
+//! rows) and a source file from the built-in code editor. Both are atomic; neither leaves the
+//! project folder.
 
 use std::path::PathBuf;
 
@@ -9,6 +10,24 @@ use crate::scene::Ramp;
 use crate::scene::ramp::RAMP_WIDTH;
 
 impl Document {
+    /// Writes `text` as the project file `path` (project-relative: the code editor's Ctrl+S),
+    /// atomically; live reload takes it from there, as for an external editor. Refused in the
+    /// built-in project (read-only) and for a path that leads outside the project folder.
+    pub fn write_source(&self, path: &str, text: &str) -> Result<PathBuf, String> {
+        let full = match self.project().resolve(path) {
+            Ok(Some(full)) => full,
+            Ok(None) => {
+                return Err(
+                    "the built-in project is read-only: `toonbox init DIR` makes an editable copy"
+                        .into(),
+                );
+            }
+            Err(e) => return Err(e.to_string()),
+        };
+        crate::files::write_atomically(&full, text.as_bytes()).map_err(|e| e.to_string())?;
+        Ok(full)
+    }
+
     /// Writes ramp `name` as `assets/ramps/NAME.png` of the project; `None` when there is no
     /// project or no such ramp.
     pub fn save_ramp_png(&self, name: &str) -> Option<Result<PathBuf, String>> {
