@@ -277,7 +277,8 @@ pub fn check(paths: &[PathBuf], no_gpu: bool) -> Result<usize, HostError> {
         let mut shaders: Vec<String> = PASSES
             .iter()
             .filter(|p| p.editable)
-            .map(|p| p.shader.to_string())
+            .filter_map(|p| p.file())
+            .map(str::to_string)
             .collect();
         shaders.extend(library.list(passes::POST_DIR));
         for path in shaders {

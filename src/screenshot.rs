@@ -35,9 +35,9 @@ pub struct Shot {
 /// the shared imports (`shaders/common/`) and each post pass's. A shader that cannot be read is
 /// left out.
 pub fn shader_hashes(library: &Library, scene: &Scene) -> BTreeMap<String, u64> {
-    let fixed = crate::shader::passes::PASSES
-        .iter()
-        .map(|p| p.shader.to_string());
+    let fixed = (crate::shader::passes::PASSES.iter())
+        .filter_map(|p| p.file())
+        .map(str::to_string);
     let common = library.list("shaders/common");
     let post = scene.post.iter().map(|p| p.shader.clone());
     (fixed.chain(common).chain(post))

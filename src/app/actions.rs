@@ -37,6 +37,8 @@ pub enum Action {
     View(View),
     /// The global shadows switch (a render setting, not part of the scene).
     Shadows(bool),
+    /// Light gizmos over the frame (a render setting).
+    Gizmos(bool),
     /// A screenshot under the project's `screenshots/`.
     Screenshot,
     /// A screenshot where the user chose.
@@ -115,6 +117,7 @@ impl ToonApp {
             Action::Speed(speed) => self.clock.speed = speed,
             Action::View(view) => self.renderer.settings.view = view,
             Action::Shadows(on) => self.renderer.settings.shadows = on,
+            Action::Gizmos(on) => self.renderer.settings.gizmos = on,
             Action::Screenshot => {
                 let size = self.panels.top.shot_size;
                 self.status = Status::from_write(self.export_screenshot(size));

@@ -1,5 +1,6 @@
 //! The frame panel: fps and draw counts, a plot of the rendered frames' milliseconds, the
-//! interactive-resolution switch and, in profile mode, a plot of each stage's milliseconds.
+//! interactive-resolution switch, in profile mode a plot of each stage's milliseconds, and the
+//! light gizmos' switch.
 
 use std::collections::VecDeque;
 
@@ -22,6 +23,7 @@ pub struct FramePanel {
 
 impl Panel for FramePanel {
     fn ui(&mut self, ui: &mut egui::Ui, editor: &mut Editor<'_>) -> Vec<Action> {
+        let mut actions = Vec::new();
         egui::CollapsingHeader::new("Frame")
             .default_open(true)
             .show(ui, |ui| {
@@ -47,8 +49,17 @@ impl Panel for FramePanel {
                 if self.profile {
                     stage_plot(ui, &editor.times.stages);
                 }
+                // A render setting: the renderer's, set through an action.
+                let gizmos = editor.renderer.settings.gizmos;
+                let mut shown = gizmos;
+                ui.checkbox(&mut shown, "light gizmos").on_hover_text(
+                    "mark where the point and spot lights are, over the frame (a disc: point, a ring: spot)",
+                );
+                if shown != gizmos {
+                    actions.push(Action::Gizmos(shown));
+                }
             });
-        vec![]
+        actions
     }
 }
 

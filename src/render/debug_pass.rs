@@ -210,7 +210,7 @@ impl Pass for DebugPass {
         lines_of(frame.view) != (false, false)
     }
 
-    fn record(&self, encoder: &mut wgpu::CommandEncoder, frame: &Frame) {
+    fn record(&mut self, encoder: &mut wgpu::CommandEncoder, frame: &mut Frame) {
         let (wire, normals) = lines_of(frame.view);
         let (targets, scene) = (frame.targets, frame.scene);
         self.record_lines(encoder, targets, scene, frame.visible, wire, normals);

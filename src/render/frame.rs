@@ -3,7 +3,6 @@
 //! last frame — nothing, the post chain from the first edited node, or everything — so that an
 //! incremental frame is byte-identical to one rendered from scratch. Readback of the result too.
 
-use super::pass::Drawing;
 use super::post_chain::Output;
 use super::probe::TraceCopies;
 use super::renderer::{FrameStats, RenderError, Renderer, TRACED_STAGES, next_frame_id};
@@ -48,31 +47,19 @@ impl Renderer {
         self.record_post_from(encoder, 0);
     }
 
-    /// The post chain from node `from` on, over the outputs the last frame left before it.
+    /// The post chain from node `from` on, over the outputs the last frame left before it (the
+    /// chain reads no camera: it is recorded with no objects visible).
     pub(super) fn record_post_from(&mut self, encoder: &mut wgpu::CommandEncoder, from: usize) {
-        let at = Drawing {
-            gpu: &self.gpu,
-            targets: &self.targets,
-            scene: &self.scene,
-        };
-        let timer = self.timer.as_mut().filter(|_| self.timing);
-        self.output = match (self.settings.view, self.solo) {
-            (View::Final, Some(i)) => self.post.record_solo(encoder, at, i),
-            (View::Final, None) => self.post.record_from(encoder, at, false, from, timer),
-            // The edges view: the passes that read the scene's geometry, on white.
-            (View::Edges, _) => self.post.record_from(encoder, at, true, from, timer),
-            (View::Jfa, _) => self.post.record_flood_view(encoder, at),
-            _ => Output::Scene,
-        };
+        self.record_stage_from(encoder, Stage::Post, &[], glam::Vec3::ZERO, from);
     }
 
     /// The texture holding the last frame's result (after the post chain, when it ran).
     pub fn output_texture(&self) -> &wgpu::Texture {
-        self.post.output_texture(self.output, &self.targets)
+        self.post.output_texture(self.post.output(), &self.targets)
     }
 
     pub fn output_view(&self) -> &wgpu::TextureView {
-        self.post.output_view(self.output, &self.targets)
+        self.post.output_view(self.post.output(), &self.targets)
     }
 
     /// Renders one frame into `targets` and submits it: only what changed since the last frame

@@ -160,7 +160,7 @@ impl Pass for HullPass {
         matches!(frame.view, View::Final | View::Lit | View::Hull)
     }
 
-    fn record(&self, encoder: &mut wgpu::CommandEncoder, frame: &Frame) {
+    fn record(&mut self, encoder: &mut wgpu::CommandEncoder, frame: &mut Frame) {
         let heat = frame.view == View::Hull;
         self.record_hulls(encoder, frame.targets, frame.scene, frame.visible, heat);
     }

@@ -14,6 +14,7 @@ pub mod gpu_mesh;
 pub mod gpu_scene;
 pub mod gpu_util;
 pub mod hull_pass;
+pub mod light_gizmo_pass;
 pub mod pass;
 pub mod pipeline_check;
 pub mod post_chain;

@@ -13,8 +13,9 @@ use super::debug_pass::DebugPass;
 use super::frame::{FrameKey, Stale};
 use super::gpu_scene::GpuScene;
 use super::hull_pass::HullPass;
+use super::light_gizmo_pass::LightGizmoPass;
 use super::pass::{Drawing, Frame, Pass, PassError};
-use super::post_chain::{Output, PostChain};
+use super::post_chain::PostChain;
 use super::probe::ProbeBuffers;
 use super::reload::Compiler;
 use super::scene_layouts::SceneLayouts;
@@ -82,8 +83,8 @@ pub struct Renderer {
     pub(super) silhouettes: Option<SilhouettePass>,
     /// Wireframe and normal-line overlays (none if the adapter lacks vertex storage buffers).
     pub(super) debug: Option<DebugPass>,
-    /// Where the last frame's result is.
-    pub(super) output: Output,
+    /// Markers where the lights are (none if the GPU refused its pipeline: no gizmos).
+    pub(super) light_gizmos: Option<LightGizmoPass>,
     /// What the last submitted frame was made of, and what it drew.
     pub(super) last: Option<(FrameKey, FrameStats)>,
     pub(crate) stale: Stale,
@@ -275,6 +276,16 @@ impl Renderer {
                 ))
             })
             .ok();
+        let light_gizmos = LightGizmoPass::new(gpu, &layouts)
+            .map_err(|e| {
+                device_problems.push(Diagnostic::file(
+                    PassId::LightGizmos.shader(),
+                    Severity::Warning,
+                    format!("light gizmos are unavailable on this adapter: {e}"),
+                    vec![],
+                ))
+            })
+            .ok();
         let side = SceneSide::build(gpu, &layouts, &mut scene_pass, &sky, inputs);
         let (sky_pass, sky) = match side.sky {
             Ok(pass) => (pass, sky),
@@ -300,6 +311,7 @@ impl Renderer {
             scene_pass,
             shadow_pass,
             hull_pass,
+            light_gizmos,
             shadow_maps_drawn: false,
             sky_pass,
             scene: side.scene,
@@ -315,7 +327,6 @@ impl Renderer {
             device_problems,
             silhouettes: side.silhouettes,
             debug: side.debug,
-            output: Output::Scene,
             last: None,
             stale: Stale::default(),
             submissions: 0,
@@ -421,7 +432,7 @@ impl Renderer {
         }
         // A pass taken out of the chain takes its problems with it.
         self.compiler.retain(|path| {
-            PassId::ALL.iter().any(|id| id.shader() == path)
+            PassId::ALL.iter().any(|id| id.pass().file() == Some(path))
                 || entries.iter().any(|e| e.shader == path)
         });
     }
@@ -488,26 +499,12 @@ impl Renderer {
         }
     }
 
-    /// What the passes record against, for `visible` objects seen from `eye`.
-    /// The device, targets and scene passes draw with (what the post chain records over).
+    /// The device, targets and scene that passes draw with.
     pub fn drawing(&self) -> Drawing<'_> {
         Drawing {
             gpu: &self.gpu,
             targets: &self.targets,
             scene: &self.scene,
-        }
-    }
-
-    pub(crate) fn frame<'a>(&'a self, visible: &'a [bool], eye: glam::Vec3) -> Frame<'a> {
-        Frame {
-            drawing: self.drawing(),
-            visible,
-            eye,
-            view: self.settings.view,
-            background: self.settings.effective_background(),
-            clear: self.clear_color(),
-            shadow_maps_due: self.shadow_maps_due(),
-            shadows: self.shadows_on(),
         }
     }
 
@@ -521,51 +518,129 @@ impl Renderer {
         self.settings.shadows && !self.shadow_maps_drawn && self.scene.shadow_maps.any()
     }
 
-    /// Every pass before the post chain, in frame order (the registry's stages).
-    pub(super) fn passes(&self) -> impl Iterator<Item = &dyn Pass> {
-        PASSES.iter().filter_map(|row| self.pass(row.id))
+    /// The renderer borrowed in two: what passes draw with (device, targets, scene, the timer when
+    /// profiling) and the passes themselves, so that a pass can record, and change itself, while
+    /// the frame it records is read.
+    fn split(&mut self) -> (Drawing<'_>, Option<&mut GpuTimer>, FramePasses<'_>) {
+        let timing = self.timing;
+        let drawing = Drawing {
+            gpu: &self.gpu,
+            targets: &self.targets,
+            scene: &self.scene,
+        };
+        let passes = FramePasses {
+            shadow: self.shadow_pass.as_mut(),
+            scene: &mut self.scene_pass,
+            hull: self.hull_pass.as_mut(),
+            sky: &mut self.sky_pass,
+            silhouettes: self.silhouettes.as_mut(),
+            debug: self.debug.as_mut(),
+            light_gizmos: self.light_gizmos.as_mut(),
+            post: &mut self.post,
+        };
+        (drawing, self.timer.as_mut().filter(|_| timing), passes)
     }
 
+    /// The pass of registry row `id`, to rebuild (the registry's editable rows).
+    pub(super) fn pass_mut(&mut self, id: PassId) -> Option<&mut dyn Pass> {
+        self.split().2.pass(id)
+    }
+
+    /// Records the passes of `stage` that want to draw in this frame, in the registry's order.
+    pub fn record_stage(
+        &mut self,
+        encoder: &mut wgpu::CommandEncoder,
+        stage: Stage,
+        visible: &[bool],
+        eye: glam::Vec3,
+    ) {
+        self.record_stage_from(encoder, stage, visible, eye, 0);
+    }
+
+    /// `record_stage`, the post chain running from node `post_from` on.
+    pub(super) fn record_stage_from(
+        &mut self,
+        encoder: &mut wgpu::CommandEncoder,
+        stage: Stage,
+        visible: &[bool],
+        eye: glam::Vec3,
+        post_from: usize,
+    ) {
+        let view = self.settings.view;
+        let background = self.settings.effective_background();
+        let clear = self.clear_color();
+        let (shadow_maps_due, shadows) = (self.shadow_maps_due(), self.shadows_on());
+        let (solo, gizmos) = (self.solo, self.settings.gizmos);
+        let (drawing, timer, mut passes) = self.split();
+        let mut frame = Frame {
+            drawing,
+            visible,
+            eye,
+            view,
+            background,
+            clear,
+            shadow_maps_due,
+            shadows,
+            gizmos,
+            solo,
+            post_from,
+            timer,
+        };
+        for row in PASSES.iter().filter(|row| row.stage == stage) {
+            if let Some(pass) = passes.reborrow().pass(row.id)
+                && pass.wanted(&frame)
+            {
+                pass.record(encoder, &mut frame);
+            }
+        }
+    }
+}
+
+/// Every pass a renderer records, borrowed apart from what they draw with.
+struct FramePasses<'a> {
+    shadow: Option<&'a mut ShadowPass>,
+    scene: &'a mut ScenePass,
+    hull: Option<&'a mut HullPass>,
+    sky: &'a mut SkyPass,
+    silhouettes: Option<&'a mut SilhouettePass>,
+    debug: Option<&'a mut DebugPass>,
+    light_gizmos: Option<&'a mut LightGizmoPass>,
+    post: &'a mut PostChain,
+}
+
+impl<'a> FramePasses<'a> {
     /// The pass that draws registry row `id`: none where the adapter cannot run it, and for the
     /// rows another pass or host owns (the silhouettes' extraction is the silhouette pass's
-    /// compute half, the normal lines the debug pass's, the flood the post chain's, present the
-    /// editor's). A new row must say here which it is.
-    pub(super) fn pass(&self, id: PassId) -> Option<&dyn Pass> {
+    /// compute half, the normal lines the debug pass's, the flood the post chain's — it runs
+    /// before each node that reads it, with that node's parameters —, present the hosts': it
+    /// copies a finished frame into a window's texture). A new row must say here which it is.
+    fn pass(self, id: PassId) -> Option<&'a mut dyn Pass> {
         match id {
-            PassId::Shadow => self.shadow_pass.as_ref().map(|p| p as &dyn Pass),
-            PassId::Scene => Some(&self.scene_pass),
-            PassId::Hull => self.hull_pass.as_ref().map(|p| p as &dyn Pass),
-            PassId::Sky => Some(&self.sky_pass),
-            PassId::SilhouetteDraw => self.silhouettes.as_ref().map(|p| p as &dyn Pass),
-            PassId::Wireframe => self.debug.as_ref().map(|p| p as &dyn Pass),
+            PassId::Shadow => self.shadow.map(|p| p as &mut dyn Pass),
+            PassId::Scene => Some(self.scene),
+            PassId::Hull => self.hull.map(|p| p as &mut dyn Pass),
+            PassId::Sky => Some(self.sky),
+            PassId::SilhouetteDraw => self.silhouettes.map(|p| p as &mut dyn Pass),
+            PassId::Wireframe => self.debug.map(|p| p as &mut dyn Pass),
+            PassId::LightGizmos => self.light_gizmos.map(|p| p as &mut dyn Pass),
+            PassId::Post => Some(self.post),
             PassId::SilhouetteExtract | PassId::NormalLines | PassId::Flood | PassId::Present => {
                 None
             }
         }
     }
 
-    /// `pass`, to rebuild: the registry's editable rows.
-    pub(super) fn pass_mut(&mut self, id: PassId) -> Option<&mut dyn Pass> {
-        match id {
-            PassId::Scene => Some(&mut self.scene_pass),
-            PassId::Sky => Some(&mut self.sky_pass),
-            _ => None,
-        }
-    }
-
-    /// Records the passes of `stage` that want to draw in this frame.
-    pub fn record_stage(
-        &self,
-        encoder: &mut wgpu::CommandEncoder,
-        stage: Stage,
-        visible: &[bool],
-        eye: glam::Vec3,
-    ) {
-        let frame = self.frame(visible, eye);
-        for pass in self.passes().filter(|p| p.stage() == stage) {
-            if pass.wanted(&frame) {
-                pass.record(encoder, &frame);
-            }
+    /// The same passes, borrowed again for one `pass` call.
+    fn reborrow(&mut self) -> FramePasses<'_> {
+        FramePasses {
+            shadow: self.shadow.as_deref_mut(),
+            scene: self.scene,
+            hull: self.hull.as_deref_mut(),
+            sky: self.sky,
+            silhouettes: self.silhouettes.as_deref_mut(),
+            debug: self.debug.as_deref_mut(),
+            light_gizmos: self.light_gizmos.as_deref_mut(),
+            post: self.post,
         }
     }
 }

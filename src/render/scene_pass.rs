@@ -412,7 +412,7 @@ impl Pass for ScenePass {
         true
     }
 
-    fn record(&self, encoder: &mut wgpu::CommandEncoder, frame: &Frame) {
+    fn record(&mut self, encoder: &mut wgpu::CommandEncoder, frame: &mut Frame) {
         let (targets, scene) = (frame.targets, frame.scene);
         let shadows = frame.shadows;
         let draw = Draw {

@@ -150,7 +150,7 @@ impl Pass for ShadowPass {
         frame.shadow_maps_due && frame.scene.shadow_maps.any()
     }
 
-    fn record(&self, encoder: &mut wgpu::CommandEncoder, frame: &Frame) {
+    fn record(&mut self, encoder: &mut wgpu::CommandEncoder, frame: &mut Frame) {
         self.record_maps(frame.gpu, encoder, frame.scene);
     }
 }

@@ -434,7 +434,7 @@ impl Pass for SilhouettePass {
         }
     }
 
-    fn record(&self, encoder: &mut wgpu::CommandEncoder, frame: &Frame) {
+    fn record(&mut self, encoder: &mut wgpu::CommandEncoder, frame: &mut Frame) {
         if frame.view == View::SilhouetteWireframe {
             // Strokes alone on white, still hidden behind the surfaces in front of them.
             let _clear = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {

@@ -189,7 +189,7 @@ impl Pass for SkyPass {
         self.has_faces && frame.background == Background::Sky
     }
 
-    fn record(&self, encoder: &mut wgpu::CommandEncoder, frame: &Frame) {
+    fn record(&mut self, encoder: &mut wgpu::CommandEncoder, frame: &mut Frame) {
         let mut pass = frame.targets.overlay_pass(encoder, "SkyPass::record");
         pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, &self.bind_group, &[]);

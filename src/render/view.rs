@@ -192,6 +192,8 @@ pub struct RenderSettings {
     /// Cast shadows from the lights that ask for them (`--shadows off` and the editor's toggle
     /// turn them all off).
     pub shadows: bool,
+    /// Draw markers where the point and spot lights are (the editor's "light gizmos").
+    pub gizmos: bool,
 }
 
 impl Default for RenderSettings {
@@ -201,6 +203,7 @@ impl Default for RenderSettings {
             normal_maps: true,
             background: None,
             shadows: true,
+            gizmos: false,
         }
     }
 }

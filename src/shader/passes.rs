@@ -25,7 +25,13 @@ pub enum PassId {
     SilhouetteDraw,
     Wireframe,
     NormalLines,
-    /// The jump flood a post pass reads as `scene_flood` (`shaders/scene/flood.wgsl`).
+    /// Markers where the point and spot lights are (`shaders/debug/light_gizmos.wgsl`).
+    LightGizmos,
+    /// The post chain: the scene's list of post passes, each a file of `shaders/post/` with the
+    /// post contract, drawn one over the other's output.
+    Post,
+    /// The jump flood a post pass reads as `scene_flood` (`shaders/scene/flood.wgsl`), drawn by the
+    /// post chain before each node that reads it.
     Flood,
 }
 
@@ -47,6 +53,7 @@ pub enum Stage {
 #[derive(Debug, Clone, Copy)]
 pub struct Pass {
     pub id: PassId,
+    /// Its shader file; for the post chain, the folder of its passes (`file` tells which).
     pub shader: &'static str,
     /// None: an internal pass with its own fixed layouts (checked as plain WGSL).
     pub contract: Option<&'static Contract>,
@@ -56,7 +63,7 @@ pub struct Pass {
 }
 
 /// Every fixed pass, in frame order.
-pub const PASSES: [Pass; 10] = [
+pub const PASSES: [Pass; 12] = [
     Pass {
         id: PassId::Shadow,
         shader: "shaders/scene/shadow.wgsl",
@@ -114,6 +121,20 @@ pub const PASSES: [Pass; 10] = [
         editable: false,
     },
     Pass {
+        id: PassId::LightGizmos,
+        shader: "shaders/debug/light_gizmos.wgsl",
+        contract: None,
+        stage: Stage::Overlay,
+        editable: false,
+    },
+    Pass {
+        id: PassId::Post,
+        shader: POST_DIR,
+        contract: Some(&contract::POST),
+        stage: Stage::Post,
+        editable: true,
+    },
+    Pass {
         id: PassId::Flood,
         shader: "shaders/scene/flood.wgsl",
         contract: None,
@@ -129,13 +150,21 @@ pub const PASSES: [Pass; 10] = [
     },
 ];
 
+impl Pass {
+    /// The pass's one shader file; none for the post chain, whose passes are the files of its
+    /// folder (`POST_DIR`).
+    pub fn file(&self) -> Option<&'static str> {
+        (self.id != PassId::Post).then_some(self.shader)
+    }
+}
+
 /// The folder of post passes (one contract, any number of files).
 pub const POST_DIR: &str = "shaders/post";
 /// The folder of importable modules.
 pub const IMPORT_DIR: &str = "shaders/common";
 
 impl PassId {
-    pub const ALL: [PassId; 10] = [
+    pub const ALL: [PassId; 12] = [
         PassId::Shadow,
         PassId::Scene,
         PassId::Hull,
@@ -145,6 +174,8 @@ impl PassId {
         PassId::SilhouetteDraw,
         PassId::Wireframe,
         PassId::NormalLines,
+        PassId::LightGizmos,
+        PassId::Post,
         PassId::Flood,
     ];
 
@@ -192,7 +223,7 @@ impl Role {
 /// The role of a project-relative shader path; none for any other file.
 pub fn role_of(path: &str) -> Option<Role> {
     let path = path.trim_start_matches("./");
-    if let Some(pass) = PASSES.iter().find(|p| p.shader == path) {
+    if let Some(pass) = PASSES.iter().find(|p| p.file() == Some(path)) {
         return Some(Role::Pass(pass.id));
     }
     let (dir, name) = path.rsplit_once('/')?;

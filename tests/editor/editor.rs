@@ -547,3 +547,27 @@ fn opening_a_scene_through_the_dialog_interface_and_recent_files() {
     let (shot, _) = toonbox::screenshot::read(&dir.join("exported.png")).unwrap();
     assert_eq!(shot.scene.objects.len(), 1);
 }
+
+#[test]
+fn the_light_gizmos_switch_marks_the_lights_and_leaves_no_trace_when_off() {
+    let mut h = harness(None);
+    let before = h.state_mut().frame_image().unwrap();
+    h.get_by_label("light gizmos").click();
+    h.run();
+    assert!(h.state().renderer.settings.gizmos, "the switch did nothing");
+    let marked = h.state_mut().frame_image().unwrap();
+    // The default scene's point and spot light: two markers of 9 px in radius at most.
+    let changed = (marked.pixels().zip(before.pixels()))
+        .filter(|(a, b)| a != b)
+        .count();
+    assert!(
+        (100..2 * 300).contains(&changed),
+        "{changed} pixels changed: not two light markers"
+    );
+    h.get_by_label("light gizmos").click();
+    h.run();
+    assert!(
+        h.state_mut().frame_image().unwrap() == before,
+        "switching the gizmos off must restore the frame"
+    );
+}

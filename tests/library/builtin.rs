@@ -35,7 +35,7 @@ fn embedded_table_matches_the_files_in_the_repository() {
     let embedded: BTreeSet<String> = BUILTIN_FILES.iter().map(|(p, _)| p.to_string()).collect();
     assert_eq!(
         embedded, on_disk,
-        "add new files to BUILTIN_FILES in src/scene/project.rs (or remove stale ones)"
+        "add new files to BUILTIN_FILES in src/project.rs (or remove stale ones)"
     );
     for (path, bytes) in BUILTIN_FILES {
         assert_eq!(

@@ -9,6 +9,7 @@ mod architecture;
 mod builtin;
 mod document;
 mod formats;
+mod gizmos;
 mod gltf;
 mod golden;
 mod incremental;

@@ -9,8 +9,10 @@
 //! `write_buffer` into its node's buffer; bind groups are made once per node and per input, and
 //! again only when the targets they hold are replaced.
 //!
-//! This file holds the chain's state and what it tells; `pipelines.rs` its pipeline cache,
-//! `nodes.rs` its nodes and their parameters, `record.rs` its recording.
+//! The chain is the registry's `PassId::Post` row and records as every pass does (`pass::Pass`,
+//! over the frame: its view, its solo node, the node it re-runs from). This file holds the chain's
+//! state and what it tells; `pipelines.rs` its pipeline cache, `nodes.rs` its nodes and their
+//! parameters, `record.rs` its recording.
 
 mod nodes;
 mod pipelines;
@@ -23,13 +25,15 @@ use super::flood_pass::FloodPass;
 use super::gpu_util::{
     bind_group_layouts, buffer, color_pass, screen_pipeline, shader_module, upload_image,
 };
-use super::pass::Drawing;
+use super::pass::{Drawing, Frame, Pass};
 use super::targets::{COLOR_FORMAT, Targets, frame_texture};
 use super::timestamps::{GpuTimer, Span};
+use super::view::View;
 use crate::diagnostic::{Diagnostic, Severity};
 use crate::param::ParamValue;
 use crate::scene::PostPass;
 use crate::shader::contract::{FrameBuffer, POST};
+use crate::shader::passes::PassId;
 use crate::shader::reflect::{self, ParamsLayout};
 use crate::shader::{Compiled, Library, compile};
 
@@ -89,6 +93,8 @@ pub struct PostChain {
     /// Output pixels per frame pixel: `@px` parameters are multiplied by it (a supersampled
     /// render draws its lines as wide as the image it is downsampled to shows them).
     pixel_scale: f32,
+    /// Where the last recording left the frame's result.
+    output: Output,
 }
 
 /// Which texture holds a recorded chain's result.
@@ -144,6 +150,7 @@ impl PostChain {
             passes_drawn: 0,
             flood: FloodPass::new(gpu),
             pixel_scale: 1.0,
+            output: Output::Scene,
         }
     }
 
@@ -193,6 +200,11 @@ impl PostChain {
 
     pub fn is_built(&self, path: &str) -> bool {
         self.built.contains_key(path)
+    }
+
+    /// Where the last recorded frame's result is.
+    pub fn output(&self) -> Output {
+        self.output
     }
 
     pub fn output_texture<'a>(&'a self, output: Output, targets: &'a Targets) -> &'a wgpu::Texture {

@@ -1,8 +1,34 @@
 //! Recording the chain: each runnable node drawn into the next ping-pong target over the
 //! previous one (from a given node on, over what the last frame left before it), one node alone
-//! (solo, bench), and the jump-flood field view.
+//! (solo, bench), and the jump-flood field view — which of them, the frame says (`Pass::record`).
 
 use super::*;
+
+impl Pass for PostChain {
+    fn id(&self) -> PassId {
+        PassId::Post
+    }
+
+    /// Always: in a view that shows no post pass, recording says the result is the scene colour.
+    fn wanted(&self, _frame: &Frame) -> bool {
+        true
+    }
+
+    /// The final view: the chain (from `frame.post_from` on), or its solo node alone; the edges
+    /// view: the nodes that read the scene's geometry, on white; the `jfa` view: the flood field.
+    fn record(&mut self, encoder: &mut wgpu::CommandEncoder, frame: &mut Frame) {
+        let at = frame.drawing;
+        let from = frame.post_from;
+        let timer = frame.timer.as_deref_mut();
+        self.output = match (frame.view, frame.solo) {
+            (View::Final, Some(i)) => self.record_solo(encoder, at, i),
+            (View::Final, None) => self.record_from(encoder, at, false, from, timer),
+            (View::Edges, _) => self.record_from(encoder, at, true, from, timer),
+            (View::Jfa, _) => self.record_flood_view(encoder, at),
+            _ => Output::Scene,
+        };
+    }
+}
 
 impl PostChain {
     /// Makes one output per node (at least two) at `targets`' size, and the bind groups hold the
@@ -45,19 +71,9 @@ impl PostChain {
         }));
     }
 
-    /// Records every enabled, built pass in order. `edges_only`: run just the passes that read the
-    /// scene's geometry (depth, normals, ids), starting from white (the `edges` view). Returns where
-    /// the result is.
-    pub fn record(
-        &mut self,
-        encoder: &mut wgpu::CommandEncoder,
-        at: Drawing<'_>,
-        edges_only: bool,
-    ) -> Output {
-        self.record_from(encoder, at, edges_only, 0, None)
-    }
-
-    /// Records the passes of node `from` on, over the outputs the last `record` with the same
+    /// Records every enabled, built pass of node `from` on in order (`edges_only`: just the passes
+    /// that read the scene's geometry, starting from white: the `edges` view), over the outputs
+    /// the last recording with the same
     /// targets, nodes and `edges_only` left for the nodes before it (what a parameter edit re-runs).
     /// `timer` marks the end of each pass drawn.
     pub fn record_from(
@@ -90,7 +106,7 @@ impl PostChain {
     }
 
     /// Records node `index` alone on the scene colour (the editor's solo view).
-    pub fn record_solo(
+    fn record_solo(
         &mut self,
         encoder: &mut wgpu::CommandEncoder,
         at: Drawing<'_>,
@@ -111,11 +127,7 @@ impl PostChain {
     /// The `jfa` view: the field the first enabled pass that reads `scene_flood` floods (with its
     /// width, softness and group), or, with none, every object's field out to 64 px, drawn as a
     /// picture. Returns where it is.
-    pub fn record_flood_view(
-        &mut self,
-        encoder: &mut wgpu::CommandEncoder,
-        at: Drawing<'_>,
-    ) -> Output {
+    fn record_flood_view(&mut self, encoder: &mut wgpu::CommandEncoder, at: Drawing<'_>) -> Output {
         self.ensure_outputs(at);
         let reader = (0..self.nodes.len()).find(|&i| {
             let node = &self.nodes[i];
