@@ -1,7 +1,7 @@
 // FXAA (after Lottes' FXAA 3.11, reduced): finds the local luma gradient, blurs along the edge
 // with two pairs of taps, and keeps the wider blur only where it stays within the neighbourhood's
 // luma range. Constant loop bounds and no uniform-driven branches (cheap on software GPUs).
-#import toonbox::post::{previous, post_sampler, target_size, luma}
+#import toonbox::post::{previous, post_sampler, target_size, load_previous, luma}
 #import toonbox::fullscreen::FullscreenVertex
 
 struct Params {
@@ -18,11 +18,14 @@ fn sample_at(uv: vec2<f32>) -> vec3<f32> {
 fn fs_main(in: FullscreenVertex) -> @location(0) vec4<f32> {
     let px = 1.0 / target_size();
     let uv = in.uv;
-    let centre = textureSampleLevel(previous, post_sampler, uv, 0.0);
-    let l_nw = luma(sample_at(uv + vec2<f32>(-px.x, -px.y)));
-    let l_ne = luma(sample_at(uv + vec2<f32>(px.x, -px.y)));
-    let l_sw = luma(sample_at(uv + vec2<f32>(-px.x, px.y)));
-    let l_se = luma(sample_at(uv + vec2<f32>(px.x, px.y)));
+    // The centre and its four diagonal neighbours sit on texel centres: loaded, not filtered
+    // (the same values, at a fraction of a filtered sample's cost on a software GPU).
+    let p = in.clip.xy;
+    let centre = load_previous(p);
+    let l_nw = luma(load_previous(p + vec2<f32>(-1.0, -1.0)).rgb);
+    let l_ne = luma(load_previous(p + vec2<f32>(1.0, -1.0)).rgb);
+    let l_sw = luma(load_previous(p + vec2<f32>(-1.0, 1.0)).rgb);
+    let l_se = luma(load_previous(p + vec2<f32>(1.0, 1.0)).rgb);
     let l_m = luma(centre.rgb);
     let l_min = min(l_m, min(min(l_nw, l_ne), min(l_sw, l_se)));
     let l_max = max(l_m, max(max(l_nw, l_ne), max(l_sw, l_se)));
