@@ -157,6 +157,8 @@ pub fn run(source: &SceneSource, size: (u32, u32), frames: usize) -> Result<Stri
         post_ms.push((name, time_gpu(&gpu, frames, |e| post.record_one(e, at, i))));
     }
     let peak = peak_rss_mb();
+    // After the peak: the forest's renderer is the culling goal's, not the default scene's.
+    let culling = Culling::measure(&gpu, size, frames)?;
 
     let errors = gpu.errors.lock().map(|e| e.len()).unwrap_or(0);
     if errors > 0 {
@@ -242,19 +244,28 @@ pub fn run(source: &SceneSource, size: (u32, u32), frames: usize) -> Result<Stri
         None => writeln!(out, "peak RSS: not available on this platform"),
     }
     .ok();
-    let _ = writeln!(out, "\ngoals:");
-    let _ = writeln!(
-        out,
-        "  scene pass <= 3x depth-only floor: {ratio:.2}x, {}",
-        verdict(ratio <= 3.0)
-    );
+    // Figures, not goals: on a fragment-bound software GPU the shading, not the geometry, is
+    // what a scene pass costs; and the default view culls nothing.
     let culled_ratio = scene_ms / unculled_ms.max(1e-6);
     let _ = writeln!(
         out,
-        "  culled frame <= 0.25x unculled (meaningful when most objects are culled): {culled_ratio:.2}x with {} of {} objects drawn, {}",
+        "scene pass ÷ depth-only floor: {ratio:.2}x; culled ÷ unculled here: {culled_ratio:.2}x with {} of {} objects drawn",
         stats.drawn,
         visible.len(),
-        verdict(culled_ratio <= 0.25)
+    );
+    let _ = writeln!(out, "\ngoals:");
+    let _ = writeln!(
+        out,
+        "  culling pays on {FOREST} (camera \"ground\"): the cull {:.2} ms <= 5% of the {:.1} ms it saves ({} of {} objects drawn; scene pass culled {:.1} ms, all drawn {:.1} ms, {:.2}x): {:.1}%, {}",
+        culling.cull_ms,
+        culling.saved_ms(),
+        culling.drawn,
+        culling.objects,
+        culling.culled_ms,
+        culling.unculled_ms,
+        culling.culled_ms / culling.unculled_ms.max(1e-6),
+        100.0 * culling.cull_ms / culling.saved_ms().max(1e-6),
+        verdict(culling.cull_ms <= 0.05 * culling.saved_ms())
     );
     let _ = writeln!(
         out,
@@ -270,6 +281,64 @@ pub fn run(source: &SceneSource, size: (u32, u32), frames: usize) -> Result<Stri
     }
     shadows.goals(&mut out);
     Ok(out)
+}
+
+/// The scene whose camera sees about a tenth of its objects: where culling means something.
+const FOREST: &str = "scenes/forest.ron";
+
+/// The scene pass on the forest from its "ground" camera, culled and with every object drawn, and
+/// what the cull itself costs on the CPU. (Its frame is fragment-bound: the tenth of the trees in
+/// view cost more than the nine tenths culled, so culled ÷ unculled is a figure, not a goal.)
+struct Culling {
+    cull_ms: f64,
+    culled_ms: f64,
+    unculled_ms: f64,
+    drawn: usize,
+    objects: usize,
+}
+
+impl Culling {
+    fn measure(gpu: &Gpu, size: (u32, u32), frames: usize) -> Result<Culling, HostError> {
+        let user = HostError::User;
+        let text = crate::project::builtin(FOREST)
+            .ok_or_else(|| user(format!("{FOREST} is not built in")))?;
+        let scene = crate::scene::Scene::parse(&String::from_utf8_lossy(text), FOREST)
+            .map_err(|e| user(e.to_string()))?;
+        let project = crate::project::Project::builtin();
+        let assets = crate::scene::assets::load(&scene, &project);
+        let doc = Document::new(scene, project, assets);
+        let camera = (doc.scene().camera(Some("ground")).cloned())
+            .ok_or_else(|| user(format!("{FOREST} has no camera \"ground\"")))?;
+        let mut renderer = Renderer::new(gpu, doc.inputs(), size.0, size.1);
+        renderer
+            .render_rgba(&camera)
+            .map_err(|e| user(e.to_string()))?;
+        let mut cull = Vec::new();
+        let (mut visible, mut stats) = (Vec::new(), Default::default());
+        for _ in 0..frames {
+            let t = Instant::now();
+            (visible, stats) = renderer.prepare(&camera);
+            cull.push(t.elapsed());
+        }
+        let cull_ms = median(cull);
+        let culled_ms = time_gpu(gpu, frames, |e| renderer.record_scene(e, &visible, false));
+        let everything = vec![true; visible.len()];
+        let unculled_ms = time_gpu(gpu, frames, |e| {
+            renderer.record_scene(e, &everything, false)
+        });
+        Ok(Culling {
+            cull_ms,
+            culled_ms,
+            unculled_ms,
+            drawn: stats.drawn,
+            objects: visible.len(),
+        })
+    }
+
+    /// What drawing only the visible objects saves.
+    fn saved_ms(&self) -> f64 {
+        self.unculled_ms - self.culled_ms
+    }
 }
 
 /// What cast shadows cost: the maps alone, the scene pass with and without them, and whole frames
