@@ -129,6 +129,7 @@ pub fn run_reload(size: (u32, u32), samples: usize) -> Result<String, HostError>
         for (name, v) in [
             ("write -> watcher event drained", &row.waiting),
             ("read + compile + pipeline swap", &row.compiling),
+            ("  of which the swap (pipelines built)", &row.swapping),
             ("first frame with the new shader", &row.drawing),
             ("total: write -> frame completed", &row.total),
             ("total minus that frame's render", &beyond),
@@ -143,6 +144,20 @@ pub fn run_reload(size: (u32, u32), samples: usize) -> Result<String, HostError>
                 ms[ms.len() - 1]
             );
         }
+    }
+    for (file, row) in [("toon.wgsl", &scene_row), ("edges.wgsl", &post_row)] {
+        let (fewest, most) = (row.pipelines.iter().min(), row.pipelines.iter().max());
+        let _ = writeln!(
+            out,
+            "{file}: each save rebuilt {} to {} pipelines{}",
+            fewest.unwrap_or(&0),
+            most.unwrap_or(&0),
+            if file == "toon.wgsl" {
+                " (one per variant the scene draws, and the depth-only one: built at once, on every core)"
+            } else {
+                ""
+            }
+        );
     }
     let verdict = |met: bool| if met { "met" } else { "MISSED" };
     let ms = sorted_ms(&scene_row.beyond());
@@ -181,14 +196,19 @@ struct Row {
     waiting: Vec<Duration>,
     compiling: Vec<Duration>,
     drawing: Vec<Duration>,
+    swapping: Vec<Duration>,
+    pipelines: Vec<u64>,
 }
 
-/// One save: write, watcher event drained, compiled and swapped in, first frame done.
+/// One save: write, watcher event drained, compiled and swapped in, first frame done; how long
+/// the `apply` that swapped the pipelines in took, and how many pipelines it built.
 struct Times {
     written: Instant,
     drained: Instant,
     compiled: Instant,
     done: Instant,
+    swap: Duration,
+    pipelines: u64,
 }
 
 impl Row {
@@ -197,6 +217,8 @@ impl Row {
         self.waiting.push(t.drained - t.written);
         self.compiling.push(t.compiled - t.drained);
         self.drawing.push(t.done - t.compiled);
+        self.swapping.push(t.swap);
+        self.pipelines.push(t.pipelines);
     }
 
     /// Beyond the frame: what the user waits for that is not the new frame's own render.
@@ -230,7 +252,11 @@ impl Session<'_> {
         loop {
             let drained = Instant::now();
             let changes = self.doc.poll();
+            let before = self.gpu.created().pipelines;
+            let applying = Instant::now();
             let applied = self.renderer.apply(&changes, self.doc.inputs());
+            let swap = applying.elapsed();
+            let pipelines = self.gpu.created().pipelines - before;
             if applied.rebuilt.iter().any(|s| s == shader) {
                 let compiled = Instant::now();
                 self.renderer.render(self.camera);
@@ -241,6 +267,8 @@ impl Session<'_> {
                     drained,
                     compiled,
                     done,
+                    swap,
+                    pipelines,
                 });
             }
             if written.elapsed() > Duration::from_secs(10) {

@@ -84,37 +84,89 @@ impl ScenePass {
         if missing.is_empty() {
             return Ok(());
         }
-        let (layout, shader) = (&self.layout, &self.shader);
-        let built = gpu
-            .scoped(|_| Self::create_shade(gpu, layout, shader, &missing))
-            .map_err(PassError::Refused)?;
-        self.pipelines.shade.extend(built);
+        let jobs: Vec<Option<Variant>> = missing.into_iter().map(Some).collect();
+        let built = Self::create_concurrently(gpu, &self.layout, &self.shader, &jobs)?;
+        (self.pipelines.shade).extend(built.into_iter().filter_map(|(v, p)| Some((v?, p))));
         Ok(())
     }
 
+    /// Every pipeline of `variants` and the depth-only one, built together: the swap that follows
+    /// replaces all of them at once, so no frame draws some objects with the old shader and some
+    /// with the new.
     fn build(
         gpu: &Gpu,
         layout: &wgpu::PipelineLayout,
         shader: &Compiled,
         variants: &BTreeSet<Variant>,
     ) -> Result<Pipelines, PassError> {
-        gpu.scoped(|_| Pipelines {
-            shade: Self::create_shade(gpu, layout, shader, variants),
-            depth_only: Self::create_pipeline(gpu, layout, shader, None),
+        // The shade variants first, the (cheaper) depth-only pipeline last.
+        let jobs: Vec<Option<Variant>> = (variants.iter().copied().map(Some))
+            .chain(std::iter::once(None))
+            .collect();
+        let mut shade = BTreeMap::new();
+        let mut depth_only = None;
+        for (variant, pipeline) in Self::create_concurrently(gpu, layout, shader, &jobs)? {
+            match variant {
+                Some(v) => {
+                    shade.insert(v, pipeline);
+                }
+                None => depth_only = Some(pipeline),
+            }
+        }
+        let depth_only = depth_only
+            .ok_or_else(|| PassError::Refused("the depth-only pipeline was not built".into()))?;
+        Ok(Pipelines {
+            shade,
+            depth_only,
             probe: BTreeMap::new(),
         })
-        .map_err(PassError::Refused)
     }
 
-    fn create_shade(
+    /// The pipelines of `jobs` (a variant's shade pipeline, or none: the depth-only one), built on
+    /// as many threads as the machine has cores: the driver compiles each pipeline when it is
+    /// created (lavapipe: 10-15 ms each for the toon shader), and wgpu's device takes pipelines
+    /// from several threads at once. Each thread catches its own errors (error scopes are per
+    /// thread); any error fails the whole build, and the caller keeps the pipelines it had.
+    fn create_concurrently(
         gpu: &Gpu,
         layout: &wgpu::PipelineLayout,
         shader: &Compiled,
-        variants: &BTreeSet<Variant>,
-    ) -> BTreeMap<Variant, wgpu::RenderPipeline> {
-        (variants.iter())
-            .map(|v| (*v, Self::create_pipeline(gpu, layout, shader, Some(*v))))
-            .collect()
+        jobs: &[Option<Variant>],
+    ) -> Result<Vec<(Option<Variant>, wgpu::RenderPipeline)>, PassError> {
+        if jobs.is_empty() {
+            return Ok(Vec::new());
+        }
+        let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+        let threads = threads.clamp(1, jobs.len());
+        // Each thread takes the next job not taken yet, so a slow pipeline never holds up the
+        // ones queued behind it on its thread.
+        let next = std::sync::atomic::AtomicUsize::new(0);
+        let work = || {
+            gpu.scoped(|_| {
+                let mut built = Vec::new();
+                loop {
+                    let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                    let Some(v) = jobs.get(k) else { break };
+                    built.push((*v, Self::create_pipeline(gpu, layout, shader, *v)));
+                }
+                built
+            })
+        };
+        let results: Vec<Result<Vec<_>, String>> = std::thread::scope(|scope| {
+            let others: Vec<_> = (1..threads).map(|_| scope.spawn(work)).collect();
+            // One share on this thread, the rest on their own.
+            let mut results = vec![work()];
+            for handle in others {
+                let joined = handle.join();
+                results.push(joined.unwrap_or_else(|_| Err("a pipeline build panicked".into())));
+            }
+            results
+        });
+        let mut built = Vec::with_capacity(jobs.len());
+        for result in results {
+            built.extend(result.map_err(PassError::Refused)?);
+        }
+        Ok(built)
     }
 
     /// The shade pipeline of `variant`, or (none) the depth-only one.
