@@ -119,6 +119,26 @@ pub(super) fn next_frame_id() -> u64 {
     FRAME_IDS.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1
 }
 
+/// A pass the adapter may be unable to run: none then, and a warning in `problems` saying what is
+/// unavailable and why.
+fn optional<P>(
+    built: Result<P, PassError>,
+    id: PassId,
+    what: &str,
+    problems: &mut Vec<Diagnostic>,
+) -> Option<P> {
+    built
+        .map_err(|e| {
+            problems.push(Diagnostic::file(
+                id.shader(),
+                Severity::Warning,
+                format!("{what} are unavailable on this adapter: {e}"),
+                vec![],
+            ))
+        })
+        .ok()
+}
+
 /// A pass's shader from the project; if it fails, the built-in one and the project's diagnostics.
 pub(super) fn initial_shader(
     library: &Library,
@@ -256,36 +276,13 @@ impl Renderer {
         let mut scene_pass = scene_pass;
         // What the adapter cannot run, whatever the scene.
         let mut device_problems = Vec::new();
-        let shadow_pass = ShadowPass::new(gpu, &layouts.object)
-            .map_err(|e| {
-                device_problems.push(Diagnostic::file(
-                    PassId::Shadow.shader(),
-                    Severity::Warning,
-                    format!("cast shadows are unavailable on this adapter: {e}"),
-                    vec![],
-                ))
-            })
-            .ok();
-        let hull_pass = HullPass::new(gpu, &layouts)
-            .map_err(|e| {
-                device_problems.push(Diagnostic::file(
-                    PassId::Hull.shader(),
-                    Severity::Warning,
-                    format!("inverted-hull outlines are unavailable on this adapter: {e}"),
-                    vec![],
-                ))
-            })
-            .ok();
-        let light_gizmos = LightGizmoPass::new(gpu, &layouts)
-            .map_err(|e| {
-                device_problems.push(Diagnostic::file(
-                    PassId::LightGizmos.shader(),
-                    Severity::Warning,
-                    format!("light gizmos are unavailable on this adapter: {e}"),
-                    vec![],
-                ))
-            })
-            .ok();
+        let problems = &mut device_problems;
+        let shadow_pass = ShadowPass::new(gpu, &layouts.object);
+        let shadow_pass = optional(shadow_pass, PassId::Shadow, "cast shadows", problems);
+        let hull_pass = HullPass::new(gpu, &layouts);
+        let hull_pass = optional(hull_pass, PassId::Hull, "inverted-hull outlines", problems);
+        let light_gizmos = LightGizmoPass::new(gpu, &layouts);
+        let light_gizmos = optional(light_gizmos, PassId::LightGizmos, "light gizmos", problems);
         let side = SceneSide::build(gpu, &layouts, &mut scene_pass, &sky, inputs);
         let (sky_pass, sky) = match side.sky {
             Ok(pass) => (pass, sky),
