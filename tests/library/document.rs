@@ -254,3 +254,32 @@ fn a_parameter_edit_through_the_document_creates_no_buffer_and_no_pipeline() {
         "the brighter value did not reach the shader"
     );
 }
+
+#[test]
+fn the_code_editor_writes_through_the_document_only_inside_its_project() {
+    let (dir, doc) = project("write-source", |_| {});
+    let path = "shaders/post/posterize.wgsl";
+    let text = "// edited in the code editor\n";
+    let written = doc
+        .write_source(path, text)
+        .expect("a project file is written");
+    assert_eq!(written, dir.join(path));
+    assert_eq!(std::fs::read_to_string(&written).unwrap(), text);
+    // A path that leads out of the project is refused, and nothing is written there.
+    let outside = dir
+        .parent()
+        .unwrap()
+        .join("toonbox-write-source-outside.wgsl");
+    let _ = std::fs::remove_file(&outside);
+    let err = doc
+        .write_source("../toonbox-write-source-outside.wgsl", text)
+        .expect_err("a path outside the project must be refused");
+    assert!(err.contains("outside the project"), "{err}");
+    assert!(!outside.exists(), "a file was written outside the project");
+    // The built-in project is read-only.
+    let builtin = Document::open(&SceneSource::default()).unwrap();
+    let err = builtin
+        .write_source(path, text)
+        .expect_err("built-in is read-only");
+    assert!(err.contains("read-only"), "{err}");
+}
