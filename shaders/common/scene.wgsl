@@ -1,6 +1,7 @@
 // The per-material and per-object uniforms of the passes that draw the scene's objects (the toon
-// shader and the inverted hull). Include with `#import toonbox::scene::{Material, Object}`.
-// Mirrors: src/render/uniforms.rs (MaterialUniform, ObjectUniform).
+// shader and the inverted hull), and the lights uniform (the toon shader, the light gizmos).
+// Include with `#import toonbox::scene::{Material, Object}` or `{Lights, ...}`.
+// Mirrors: src/render/uniforms.rs (MaterialUniform, ObjectUniform, LightsUniform).
 #define_import_path toonbox::scene
 
 struct Material {
@@ -34,4 +35,17 @@ struct Object {
     normal_matrix: mat4x4<f32>,
     // x: normal mapping on for this object, y: object id, z: receives shadows
     flags: vec4<u32>,
+};
+
+// The scene frame group's lights (binding 1).
+struct DirLight { direction: vec4<f32>, color: vec4<f32> };
+struct PointLight { position: vec4<f32>, color: vec4<f32>, atten: vec4<f32> };
+// direction.w: cos(cone half-angle); atten.w: spot exponent p
+struct SpotLight { position: vec4<f32>, direction: vec4<f32>, color: vec4<f32>, atten: vec4<f32> };
+
+struct Lights {
+    ambient: vec4<f32>,
+    directional: array<DirLight, 8>,
+    point: array<PointLight, 16>,
+    spot: array<SpotLight, 16>,
 };

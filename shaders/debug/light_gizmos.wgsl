@@ -2,20 +2,10 @@
 // markers (a disc for a point light, a ring for a spot light, in the light's colour with a dark
 // outline), a fixed size in pixels and never hidden by geometry. One instance per light, six
 // vertices each; nothing but the scene's frame group (camera and lights) is read.
-// Mirrors: src/render/uniforms.rs (LightsUniform), src/render/light_gizmo_pass.rs (RADIUS_PX).
+// Mirrors: src/render/light_gizmo_pass.rs (RADIUS_PX); the lights are `toonbox::scene::Lights`.
 
 #import toonbox::frame::Frame
-
-struct DirLight { direction: vec4<f32>, color: vec4<f32> };
-struct PointLight { position: vec4<f32>, color: vec4<f32>, atten: vec4<f32> };
-struct SpotLight { position: vec4<f32>, direction: vec4<f32>, color: vec4<f32>, atten: vec4<f32> };
-
-struct Lights {
-    ambient: vec4<f32>,
-    directional: array<DirLight, 8>,
-    point: array<PointLight, 16>,
-    spot: array<SpotLight, 16>,
-};
+#import toonbox::scene::Lights
 
 @group(0) @binding(0) var<uniform> frame: Frame;
 @group(0) @binding(1) var<uniform> lights: Lights;

@@ -6,20 +6,7 @@
 // ObjectUniform).
 
 #import toonbox::frame::Frame
-#import toonbox::scene::{Material, Object}
-
-
-struct DirLight { direction: vec4<f32>, color: vec4<f32> };
-struct PointLight { position: vec4<f32>, color: vec4<f32>, atten: vec4<f32> };
-// direction.w: cos(cone half-angle); atten.w: spot exponent p
-struct SpotLight { position: vec4<f32>, direction: vec4<f32>, color: vec4<f32>, atten: vec4<f32> };
-
-struct Lights {
-    ambient: vec4<f32>,
-    directional: array<DirLight, 8>,
-    point: array<PointLight, 16>,
-    spot: array<SpotLight, 16>,
-};
+#import toonbox::scene::{Material, Object, DirLight, PointLight, SpotLight, Lights}
 
 // params: x: the part of the layer the map fills, y: normal-offset bias, z: the array's side,
 // w: the layer; tile.xy: the map's corner in its layer (maps smaller than the array share one)
