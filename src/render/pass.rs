@@ -15,7 +15,7 @@ use super::targets::Targets;
 use super::timestamps::GpuTimer;
 use super::view::{Background, View};
 use crate::shader::Compiled;
-use crate::shader::passes::{PassId, Stage};
+use crate::shader::passes::PassId;
 
 /// Why a pass could not be built.
 #[derive(Debug, Clone, Error, PartialEq)]
@@ -75,12 +75,8 @@ impl<'a> std::ops::Deref for Frame<'a> {
 
 pub trait Pass {
     /// The registry's row for this pass (`shader::passes::PASSES`): its shader, its contract and
-    /// the stage it runs in.
+    /// the stage it runs in (the renderer records a stage's rows in the registry's order).
     fn id(&self) -> PassId;
-    /// When the pass runs (the registry's stage).
-    fn stage(&self) -> Stage {
-        self.id().pass().stage
-    }
     /// Whether the pass draws in `frame`.
     fn wanted(&self, frame: &Frame) -> bool;
     /// Records the pass into `encoder`.

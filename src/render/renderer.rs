@@ -496,15 +496,6 @@ impl Renderer {
         }
     }
 
-    /// The device, targets and scene that passes draw with.
-    pub fn drawing(&self) -> Drawing<'_> {
-        Drawing {
-            gpu: &self.gpu,
-            targets: &self.targets,
-            scene: &self.scene,
-        }
-    }
-
     /// Objects are shaded with cast shadows.
     pub(crate) fn shadows_on(&self) -> bool {
         self.settings.shadows && self.shadow_pass.is_some()
