@@ -195,8 +195,17 @@ enum Command {
         #[arg(long)]
         force: bool,
     },
-    /// Print the GPU adapter, backend, driver and features.
-    Info,
+    /// Print the GPU adapter, backend, driver and features (with --memory: what a scene's
+    /// renderer holds on the GPU, by kind, after one frame).
+    Info {
+        /// Render one frame of SCENE (default: the project's) and print its GPU memory by kind.
+        #[arg(long)]
+        memory: bool,
+        #[arg(requires = "memory")]
+        scene: Option<PathBuf>,
+        #[arg(long, default_value = "1280x720", value_parser = cli::parse_size, requires = "memory")]
+        size: (u32, u32),
+    },
     /// Regenerate the built-in assets into DIR (a project folder; default: the current one).
     #[command(hide = true)]
     GenerateAssets { dir: Option<PathBuf> },
@@ -358,9 +367,22 @@ fn run(cli: Cli) -> Result<(), HostError> {
             );
             Ok(())
         }
-        Some(Command::Info) => {
-            let gpu = toonbox::render::Gpu::headless()?;
-            println!("{}", gpu.describe());
+        Some(Command::Info {
+            memory,
+            scene,
+            size,
+        }) => {
+            if memory {
+                let source = SceneSource {
+                    scene,
+                    mesh: None,
+                    allow_outside: false,
+                };
+                println!("{}", toonbox::bench::memory_report(&source, size)?);
+            } else {
+                let gpu = toonbox::render::Gpu::headless()?;
+                println!("{}", gpu.describe());
+            }
             Ok(())
         }
         Some(Command::GenerateAssets { dir }) => {

@@ -46,6 +46,7 @@ pub const BUILTIN_FILES: &[(&str, &[u8])] = builtin_files![
     "shaders/post/color_adjust.wgsl",
     "shaders/post/posterize.wgsl",
     "shaders/post/fxaa.wgsl",
+    "shaders/post/cross_aa.wgsl",
     "shaders/post/halftone.wgsl",
     "shaders/post/hatching.wgsl",
     "shaders/post/wide_outline.wgsl",

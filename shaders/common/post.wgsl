@@ -14,7 +14,8 @@
 @group(0) @binding(3) var scene_depth: texture_2d<f32>;
 // View-space normals in xyz (w = 0 on the background).
 @group(0) @binding(4) var scene_normal: texture_2d<f32>;
-// Object ids, 1-based; 0 is the background.
+// Object ids in x, 1-based; 0 is the background. y, z, w hold what an edge detector needs beside
+// the id, so that one load returns all of it: read them with `load_surface`.
 @group(0) @binding(5) var scene_id: texture_2d<u32>;
 // Linear filtering, clamp to edge.
 @group(0) @binding(6) var post_sampler: sampler;
@@ -61,6 +62,33 @@ fn load_normal(p: vec2<f32>) -> vec4<f32> {
 
 fn load_id(p: vec2<f32>) -> u32 {
     return textureLoad(scene_id, clamp_pixel(p), 0).r;
+}
+
+// Everything the scene pass wrote at a pixel that an edge detector compares, from one load.
+struct Surface {
+    // The object's id (0: the background).
+    id: u32,
+    // The view-space normal (unit length to about 0.2%; 0 on the background).
+    normal: vec3<f32>,
+    // Linear view-space depth, as `linear_depth` computes it (the far plane on the background).
+    depth: f32,
+    // The object's material line: rgb colour (linear), w its width in pixels (0: none of its own).
+    line: vec4<f32>,
+};
+
+fn load_surface(p: vec2<f32>) -> Surface {
+    let s = textureLoad(scene_id, clamp_pixel(p), 0);
+    let background = s.x == 0u;
+    // Three unorm10 components of n * 0.5 + 0.5 (toon.wgsl's `pack_surface`).
+    let n10 = vec3<u32>(s.y, s.y >> 10u, s.y >> 20u) & vec3<u32>(1023u);
+    let n = (vec3<f32>(n10) * (2.0 / 1023.0) - 1.0) * select(1.0, 0.0, background);
+    let line = unpack4x8unorm(s.w);
+    return Surface(
+        s.x,
+        n,
+        select(bitcast<f32>(s.z), frame.depth_range.y, background),
+        vec4<f32>(line.rgb, line.a * (255.0 / 16.0)),
+    );
 }
 
 // Linear view-space depth from the 0..1 depth buffer: n·f / (f − d·(f − n)).

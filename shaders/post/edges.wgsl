@@ -4,7 +4,8 @@
 // Per-material lines: a line takes the colour and width of the material on its near side (the
 // nearest of the four taps: the surface in front owns the silhouette) when that material has a
 // `line` of its own, so rocks get brown lines and clouds pale ones.
-#import toonbox::post::{previous, post_sampler, load_normal, load_id, linear_depth, object_line}
+// Each tap is one load (`load_surface`: id, normal, depth and line together), five in all.
+#import toonbox::post::{previous, Surface, load_surface}
 #import toonbox::fullscreen::FullscreenVertex
 
 struct Params {
@@ -23,65 +24,72 @@ struct Params {
 };
 @group(1) @binding(0) var<uniform> params: Params;
 
-// The line of the material in front near `p`: rgb its colour, w its width (0: no line of its
-// own), from the nearest of the four taps `width` apart.
-fn near_line(p: vec2<f32>) -> vec4<f32> {
-    let h = 0.5 * params.width;
-    let taps = array<vec2<f32>, 4>(
-        p + vec2<f32>(-h, -h), p + vec2<f32>(h, h), p + vec2<f32>(h, -h), p + vec2<f32>(-h, h)
+// The four taps of a Roberts cross `width` pixels wide around `p`: a–b and c–d are the diagonals.
+struct Cross {
+    a: Surface,
+    b: Surface,
+    c: Surface,
+    d: Surface,
+};
+
+fn cross_at(p: vec2<f32>, width: f32) -> Cross {
+    let h = 0.5 * width;
+    return Cross(
+        load_surface(p + vec2<f32>(-h, -h)),
+        load_surface(p + vec2<f32>(h, h)),
+        load_surface(p + vec2<f32>(h, -h)),
+        load_surface(p + vec2<f32>(-h, h)),
     );
-    var nearest = taps[0];
-    var nearest_z = linear_depth(taps[0]);
-    for (var k = 1; k < 4; k++) {
-        let z = linear_depth(taps[k]);
-        nearest = select(nearest, taps[k], z < nearest_z);
-        nearest_z = min(z, nearest_z);
-    }
-    return object_line(load_id(nearest));
 }
 
-// 1 where the pixel at `p` sits on an edge `width` pixels wide, 0 elsewhere.
-fn edge(p: vec2<f32>, width: f32) -> f32 {
-    let h = 0.5 * width;
-    let a = p + vec2<f32>(-h, -h);
-    let b = p + vec2<f32>(h, h);
-    let c = p + vec2<f32>(h, -h);
-    let d = p + vec2<f32>(-h, h);
+fn nearer(x: Surface, y: Surface) -> Surface {
+    var n = x;
+    if y.depth < x.depth {
+        n = y;
+    }
+    return n;
+}
 
-    let za = linear_depth(a);
-    let zb = linear_depth(b);
-    let zc = linear_depth(c);
-    let zd = linear_depth(d);
-    let dz = max(abs(za - zb), abs(zc - zd)) / max(min(min(za, zb), min(zc, zd)), 1e-4);
+// The surface in front among the taps: it owns the line between them.
+fn nearest(t: Cross) -> Surface {
+    return nearer(nearer(t.a, t.b), nearer(t.c, t.d));
+}
+
+// 1 where the taps straddle an edge, 0 elsewhere; `centre` is the surface at the pixel itself.
+fn edge(t: Cross, centre: Surface) -> f32 {
+    let dz = max(abs(t.a.depth - t.b.depth), abs(t.c.depth - t.d.depth))
+        / max(min(min(t.a.depth, t.b.depth), min(t.c.depth, t.d.depth)), 1e-4);
     // Grazing compensation: a surface seen edge-on (normal.z near 0) changes depth fast.
-    let n = load_normal(p);
-    let facing = max(abs(n.z), 0.15);
+    let facing = max(abs(centre.normal.z), 0.15);
     let depth_edge = step(params.depth_threshold / facing, dz);
 
-    let na = load_normal(a);
-    let nb = load_normal(b);
-    let nc = load_normal(c);
-    let nd = load_normal(d);
-    let dn = max(1.0 - dot(na.xyz, nb.xyz), 1.0 - dot(nc.xyz, nd.xyz));
-    // Only between surfaces (w = 1): the background has no normal; ids and depth outline it.
-    let on_geometry = min(min(na.w, nb.w), min(nc.w, nd.w));
-    let normal_edge = step(params.normal_threshold, dn) * on_geometry;
+    let dn = max(1.0 - dot(t.a.normal, t.b.normal), 1.0 - dot(t.c.normal, t.d.normal));
+    // Only between surfaces: the background has no normal; ids and depth outline it.
+    let on_geometry = (t.a.id != 0u) & (t.b.id != 0u) & (t.c.id != 0u) & (t.d.id != 0u);
+    let normal_edge = step(params.normal_threshold, dn) * select(0.0, 1.0, on_geometry);
 
     // `|` and `&`, not `||` and `&&`: no branch on a uniform (see shared/notes/platform.md).
-    let ids_differ = (load_id(a) != load_id(b)) | (load_id(c) != load_id(d));
+    let ids_differ = (t.a.id != t.b.id) | (t.c.id != t.d.id);
     let id_edge = select(0.0, 1.0, ids_differ & (params.object_edges != 0u));
     return max(max(depth_edge, normal_edge), id_edge);
 }
 
 @fragment
 fn fs_main(in: FullscreenVertex) -> @location(0) vec4<f32> {
-    // Sampled by uv, not loaded: in the edges view `previous` is a 1×1 white texture.
-    let color = textureSampleLevel(previous, post_sampler, in.uv, 0.0);
-    let line = near_line(in.clip.xy);
-    let own = line.w > 0.0;
-    let width = select(params.width, line.w, own);
-    let line_color = select(params.line_color, line.rgb, own);
+    // Clamped to `previous`'s own size: in the edges view it is a 1×1 white texture.
+    let here = min(vec2<u32>(in.clip.xy), textureDimensions(previous) - 1u);
+    let color = textureLoad(previous, here, 0);
+    // The pixel's own material sets how far apart the taps are; the nearest tap (the surface in
+    // front) gives the line its colour. Across a silhouette between a material with its own
+    // width and one without, the line reaches that width into the first and the pass's width
+    // into the second.
+    let centre = load_surface(in.clip.xy);
+    let width = select(params.width, centre.line.w, centre.line.w > 0.0);
+    let taps = cross_at(in.clip.xy, width);
+    let front = nearest(taps);
+    let own = front.line.w > 0.0;
+    let line_color = select(params.line_color, front.line.rgb, own);
     let wanted = select(1.0, select(0.0, 1.0, own), params.material_lines_only != 0u);
-    let e = edge(in.clip.xy, width) * wanted;
+    let e = edge(taps, centre) * wanted;
     return vec4<f32>(mix(color.rgb, line_color, e), max(color.a, e));
 }

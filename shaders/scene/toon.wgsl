@@ -147,8 +147,10 @@ struct VertexOutput {
 struct FragmentOutput {
     @location(0) color: vec4<f32>,
     @location(1) normal: vec4<f32>,
-    // The object's id (1-based; 0 is the background), for outlines between objects.
-    @location(2) id: u32,
+    // What the post chain's edge detector reads in one load: x the object's id (1-based; 0 is the
+    // background), y the view normal (three unorm10 of n * 0.5 + 0.5), z the linear depth (f32 bits),
+    // w the material's own line (rgb unorm8, width in 1/16 px; 0: none). See `pack_surface`.
+    @location(2) id: vec4<u32>,
 };
 
 @vertex
@@ -441,6 +443,17 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front: bool) -> FragmentOutp
     return shade_fragment(in, surface_of(in, front, albedo_texel, normal_texel));
 }
 
+// The id target's four channels (FragmentOutput::id): `depth` is the 0..1 depth buffer value,
+// stored linear (what `linear_depth` in toonbox::post computes from it); `line` is already packed
+// (ObjectUniform's flags.w).
+fn pack_surface(id: u32, normal: vec3<f32>, depth: f32, line: u32) -> vec4<u32> {
+    let n10 = vec3<u32>(round(clamp(normal * 0.5 + 0.5, vec3<f32>(0.0), vec3<f32>(1.0)) * 1023.0));
+    let near = frame.depth_range.x;
+    let far = frame.depth_range.y;
+    let linear = near * far / (far - depth * (far - near));
+    return vec4<u32>(id, n10.x | (n10.y << 10u) | (n10.z << 20u), bitcast<u32>(linear), line);
+}
+
 fn shade_fragment(in: VertexOutput, sf: Surface) -> FragmentOutput {
     let albedo = sf.albedo;
     let n = sf.n;
@@ -564,7 +577,7 @@ fn shade_fragment(in: VertexOutput, sf: Surface) -> FragmentOutput {
     var out: FragmentOutput;
     out.color = vec4<f32>(color, alpha);
     out.normal = vec4<f32>(view_normal, 1.0);
-    out.id = object.flags.y;
+    out.id = pack_surface(object.flags.y, view_normal, in.clip.z, object.flags.w);
     return out;
 }
 

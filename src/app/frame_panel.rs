@@ -28,6 +28,12 @@ impl Panel for FramePanel {
             .default_open(true)
             .show(ui, |ui| {
                 stats(ui, &editor.times.plot, editor.times.stats);
+                let memory = editor.renderer.memory();
+                ui.label(format!(
+                    "GPU memory: {:.0} MB",
+                    crate::render::memory::mb(memory.total())
+                ))
+                .on_hover_text(memory.table());
                 ui.horizontal(|ui| {
                     ui.checkbox(&mut self.interactive.enabled, "interactive resolution")
                         .on_hover_text(

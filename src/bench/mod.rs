@@ -11,12 +11,14 @@ use std::time::{Duration, Instant};
 mod editor;
 mod lines;
 mod load;
+mod memory;
 mod reload;
 mod sequence;
 
 pub use editor::run_editor;
 pub use lines::run_lines;
 pub use load::run_load;
+pub use memory::report as memory_report;
 pub use reload::run_reload;
 pub use sequence::run_sequence;
 
@@ -114,7 +116,6 @@ pub fn run(source: &SceneSource, size: (u32, u32), frames: usize) -> Result<Stri
     let cull_ms = median(cull);
     let scene_ms = time_gpu(&gpu, frames, |e| renderer.record_scene(e, &visible, false));
     let mut shadows = Shadows::measure(&gpu, &mut renderer, &camera, frames);
-    shadows.every_map_2048 = Shadows::every_map_2048(&gpu, &doc, &camera, size, frames);
     // The same frame with culling off: every object drawn.
     let everything = vec![true; visible.len()];
     let unculled_ms = time_gpu(&gpu, frames, |e| {
@@ -134,14 +135,17 @@ pub fn run(source: &SceneSource, size: (u32, u32), frames: usize) -> Result<Stri
 
     let clear_ms = time_gpu(&gpu, frames, |e| clear_only(&renderer, e));
     let mut copy = PresentPass::new(&gpu.device, COLOR_FORMAT, false);
-    let copy_target = crate::render::targets::Targets::new(&gpu, size.0, size.1);
+    // Only a colour target: the copy writes nothing else.
+    let copy_target = crate::render::targets::frame_texture(
+        &gpu,
+        "bench::copy_target",
+        size,
+        COLOR_FORMAT,
+        wgpu::TextureUsages::RENDER_ATTACHMENT,
+    )
+    .create_view(&Default::default());
     let copy_ms = time_gpu(&gpu, frames, |e| {
-        copy.record(
-            &gpu.device,
-            e,
-            &renderer.targets.color_view,
-            &copy_target.color_view,
-        )
+        copy.record(&gpu.device, e, &renderer.targets.color_view, &copy_target)
     });
     let depth_ms = time_gpu(&gpu, frames, |e| renderer.record_scene(e, &visible, true));
     // Each post pass alone, beside the fullscreen copy floor.
@@ -157,7 +161,10 @@ pub fn run(source: &SceneSource, size: (u32, u32), frames: usize) -> Result<Stri
         post_ms.push((name, time_gpu(&gpu, frames, |e| post.record_one(e, at, i))));
     }
     let peak = peak_rss_mb();
-    // After the peak: the forest's renderer is the culling goal's, not the default scene's.
+    let memory = renderer.memory();
+    // After the peak: the every-map renderer (each light's map at 2048²) and the forest's are
+    // experiments beside the default scene, not its memory.
+    shadows.every_map_2048 = Shadows::every_map_2048(&gpu, &doc, &camera, size, frames);
     let culling = Culling::measure(&gpu, size, frames)?;
 
     let errors = gpu.errors.lock().map(|e| e.len()).unwrap_or(0);
@@ -238,6 +245,7 @@ pub fn run(source: &SceneSource, size: (u32, u32), frames: usize) -> Result<Stri
     let _ = writeln!(out, "| floor: depth-only draw | {depth_ms:.3} | | | |");
     let verdict = |ok: bool| if ok { "met" } else { "MISSED" };
     let ratio = scene_ms / depth_ms.max(1e-6);
+    let _ = write!(out, "\n{}", memory.table());
     let _ = writeln!(out, "\nstartup to first frame: {startup:.3} s");
     match peak {
         Some(mb) => writeln!(out, "peak RSS: {mb:.0} MB"),
@@ -275,8 +283,8 @@ pub fn run(source: &SceneSource, size: (u32, u32), frames: usize) -> Result<Stri
     if let Some(mb) = peak {
         let _ = writeln!(
             out,
-            "  peak RSS <= 400 MB: {mb:.0} MB, {}",
-            verdict(mb <= 400.0)
+            "  peak RSS <= 300 MB: {mb:.0} MB, {}",
+            verdict(mb <= 300.0)
         );
     }
     shadows.goals(&mut out);

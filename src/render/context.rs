@@ -17,8 +17,12 @@ pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrg
 pub const HDR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 pub const NORMAL_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
-/// Object ids (0 = background), for outlines between objects and the `ids` view.
-pub const ID_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
+/// The id target: x each pixel's object id (0 = background), for outlines between objects and
+/// the `ids` view; y, z, w what the edge detector needs beside it, so that one load per tap
+/// fetches all of it: the view normal (three unorm10), the linear depth (f32 bits) and
+/// the material's own line (see `uniforms::pack_line`). Written by `toon.wgsl`'s `pack_surface`,
+/// read by `toonbox::post`'s `load_surface`.
+pub const ID_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Uint;
 
 /// The features timestamps need.
 pub const TIMESTAMP_FEATURES: wgpu::Features =

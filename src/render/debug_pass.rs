@@ -34,6 +34,12 @@ pub struct DebugPass {
 }
 
 impl DebugPass {
+    pub fn memory(&self, m: &mut super::memory::MemoryUse) {
+        for b in [&self.wire_overlay, &self.normal_overlay] {
+            m.buffer(super::memory::MemoryKind::Other, b);
+        }
+    }
+
     pub fn new(
         gpu: &Gpu,
         layouts: &SceneLayouts,

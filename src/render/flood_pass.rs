@@ -200,6 +200,15 @@ pub struct FloodPass {
 }
 
 impl FloodPass {
+    /// The fields, while they exist (made on the first flood, at the frame's size).
+    pub fn memory(&self, m: &mut super::memory::MemoryUse) {
+        use super::memory::MemoryKind;
+        for view in self.fields.iter().flat_map(|f| &f.views) {
+            m.view(MemoryKind::Flood, view);
+        }
+        m.buffer(MemoryKind::Other, &self.uniform);
+    }
+
     pub fn new(gpu: &Gpu) -> FloodPass {
         let device = &gpu.device;
         let texture = |binding| uint_texture(binding, wgpu::ShaderStages::FRAGMENT);
@@ -338,6 +347,11 @@ impl FloodPass {
 
     /// The field the last flood left (what a chain node binds as `scene_flood`), made at the
     /// targets' size if it is not yet.
+    /// Lets the fields go (the next `result` or `record` makes them again).
+    pub fn release(&mut self) {
+        self.fields = None;
+    }
+
     pub fn result(&mut self, gpu: &Gpu, targets: &Targets) -> &wgpu::TextureView {
         let storage = self.compute.is_some();
         &ensure_fields(&mut self.fields, gpu, targets, storage).views[RESULT]

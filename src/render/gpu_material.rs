@@ -27,7 +27,7 @@ pub struct GpuMaterial {
 }
 
 impl GpuMaterial {
-    /// Every material of `scene`, and each one's index by name. `ramp_row`: the atlas row a ramp
+    /// Every material of `scene`, each one's index by name, and the textures they bind. `ramp_row`: the atlas row a ramp
     /// name starts at.
     pub fn build_all<'a>(
         gpu: &Gpu,
@@ -36,7 +36,11 @@ impl GpuMaterial {
         assets: &SceneAssets,
         ramp_row: &dyn Fn(&str) -> u32,
         warnings: &mut Vec<Diagnostic>,
-    ) -> (Vec<GpuMaterial>, BTreeMap<&'a str, usize>) {
+    ) -> (
+        Vec<GpuMaterial>,
+        BTreeMap<&'a str, usize>,
+        Vec<wgpu::TextureView>,
+    ) {
         let max_side = gpu.device.limits().max_texture_dimension_2d;
         let white = upload_image(
             gpu,
@@ -202,7 +206,12 @@ impl GpuMaterial {
                 normal_mapping: m.normal_mapping && m.normal_map.is_some(),
             });
         }
-        (materials, material_index)
+        // Every texture made, once each (what the memory table counts).
+        let textures = [white, flat]
+            .into_iter()
+            .chain(views.into_values())
+            .collect();
+        (materials, material_index, textures)
     }
 }
 

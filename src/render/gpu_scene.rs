@@ -10,6 +10,7 @@ use super::context::Gpu;
 use super::gpu_material::GpuMaterial;
 use super::gpu_mesh::GpuMesh;
 use super::gpu_util::{buffer, upload_image};
+use super::memory::{MemoryKind, MemoryUse};
 use super::scene_layouts::SceneLayouts;
 use super::shadow_maps::ShadowMaps;
 use super::uniforms::{FrameUniforms, LightsUniform, NO_RAMP, OBJECT_STRIDE, ObjectUniform};
@@ -53,6 +54,8 @@ pub struct GpuScene {
     pub ramp_rows: u32,
     /// The ramp atlas (each ramp's rows, in the scene's ramp-name order).
     ramp_atlas: wgpu::TextureView,
+    /// The materials' albedo and normal maps (each once; the bind groups hold them too).
+    textures: Vec<wgpu::TextureView>,
     /// Which ramp each atlas row holds (`SceneAssets::ramp_rows` when it was built), and each
     /// ramp's second axis (the material uniforms hold them).
     ramp_layout: Vec<String>,
@@ -72,6 +75,25 @@ pub struct GpuScene {
 }
 
 impl GpuScene {
+    /// What the scene's GPU side holds: meshes, textures, the shadow maps, uniforms.
+    pub fn memory(&self, m: &mut MemoryUse) {
+        for mesh in &self.meshes {
+            for b in [&mesh.vertices, &mesh.indices, &mesh.hull, &mesh.tint] {
+                m.buffer(MemoryKind::Meshes, b);
+            }
+        }
+        for t in self
+            .textures
+            .iter()
+            .chain([&self.ramp_atlas, &self.objects_table])
+        {
+            m.view(MemoryKind::Textures, t);
+        }
+        m.view(MemoryKind::ShadowMaps, &self.shadow_maps.array_view);
+        m.buffer(MemoryKind::Other, &self.object_buffer);
+        m.buffer(MemoryKind::Other, &self.frame_buffer);
+    }
+
     /// The scene-pass variant that draws object `index` with shadows on or off.
     pub fn variant(&self, index: usize, shadows: bool) -> Variant {
         let o = &self.objects[index];
@@ -157,7 +179,7 @@ impl GpuScene {
                 .filter(|r| *r < ramp_rows)
                 .unwrap_or(0)
         };
-        let (materials, material_index) =
+        let (materials, material_index, textures) =
             GpuMaterial::build_all(gpu, layouts, scene, assets, &ramp_row, &mut warnings);
 
         let mut objects = place_objects(scene, &meshes, &mesh_index, &materials, &material_index);
@@ -252,6 +274,7 @@ impl GpuScene {
             attenuation_row,
             ramp_rows,
             ramp_atlas: ramp_view.clone(),
+            textures,
             ramp_layout: assets.ramp_rows.clone(),
             ramp_axes: ramp_axes(scene),
             attenuation_floor: floor,
@@ -315,7 +338,13 @@ fn object_binding(
         .iter()
         .enumerate()
         .map(|(i, o)| {
-            ObjectUniform::new(o.model, o.normal_mapping, i as u32 + 1, o.receive_shadows)
+            ObjectUniform::new(
+                o.model,
+                o.normal_mapping,
+                i as u32 + 1,
+                o.receive_shadows,
+                o.line,
+            )
         })
         .collect();
     let object_bytes: &[u8] = if object_data.is_empty() {

@@ -15,6 +15,7 @@ pub mod gpu_scene;
 pub mod gpu_util;
 pub mod hull_pass;
 pub mod light_gizmo_pass;
+pub mod memory;
 pub mod pass;
 pub mod pipeline_check;
 pub mod post_chain;

@@ -204,6 +204,12 @@ pub struct ProbeBuffers {
 }
 
 impl ProbeBuffers {
+    pub fn memory(&self, m: &mut super::memory::MemoryUse) {
+        for b in [&self.buffer, &self.asks, &self.answers, &self.trace] {
+            m.buffer(super::memory::MemoryKind::Probe, b);
+        }
+    }
+
     pub fn new(gpu: &Gpu, draws: usize, trace_slots: usize) -> ProbeBuffers {
         let size = PROBE as u64;
         let make = |label, size, usage| {
@@ -473,7 +479,8 @@ impl Renderer {
             .map_err(|e| e.to_string())?;
         // The targets still hold that frame (same size: nothing was made anew).
         let bytes = super::readback::read_rgba8(&self.gpu, &self.targets.id)?;
-        let ids = (bytes.chunks_exact(4))
+        // Four u32 channels per pixel; the id is the first.
+        let ids = (bytes.chunks_exact(16))
             .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
             .collect();
         Ok((coords, ids))

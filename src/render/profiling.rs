@@ -71,6 +71,29 @@ impl Renderer {
         self.gpu.created()
     }
 
+    /// The GPU memory this renderer holds now, by kind (see `memory.rs`).
+    pub fn memory(&self) -> super::memory::MemoryUse {
+        use super::memory::{MemoryKind, MemoryUse};
+        let mut m = MemoryUse::default();
+        self.targets.memory(&mut m, MemoryKind::Targets);
+        self.scene.memory(&mut m);
+        self.sky_pass.memory(&mut m);
+        self.post.memory(&mut m);
+        if let Some(t) = &self.probe_targets {
+            t.memory(&mut m, MemoryKind::Probe);
+        }
+        if let Some(p) = &self.probe {
+            p.memory(&mut m);
+        }
+        if let Some(s) = &self.silhouettes {
+            s.memory(&mut m);
+        }
+        if let Some(d) = &self.debug {
+            d.memory(&mut m);
+        }
+        m
+    }
+
     /// The scene pass (or, for the benchmark's floor, the same geometry depth-only).
     pub fn record_scene(
         &self,

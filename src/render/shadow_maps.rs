@@ -33,25 +33,30 @@ pub struct Slice {
 /// Where a tile sits: its layer and its top-left texel.
 type Tile = (u32, (u32, u32));
 
-/// Places tiles of the given sides (each at most `side`) in layers of `side`², each layer holding
-/// tiles of one size: (layer, origin) per tile, in input order, and the number of layers.
+/// Places square tiles of the given sides (each at most `side`) in layers of `side`²: (layer,
+/// origin) per tile, in input order, and the number of layers. Largest first, in shelves: a row of
+/// tiles as tall as its first, the next row below it, the next layer when a row would not fit. A
+/// 1024² spot map and a point light's six 512² faces share one 2048² layer (the default scene:
+/// two layers beside the sun's, not three).
 fn pack(resolutions: &[u32], side: u32) -> (Vec<Tile>, u32) {
     let mut order: Vec<usize> = (0..resolutions.len()).collect();
     order.sort_by_key(|&i| std::cmp::Reverse(resolutions[i]));
     let mut placed = vec![(0, (0, 0)); resolutions.len()];
-    let (mut layer, mut used, mut current) = (0u32, 0u32, None);
-    for i in order {
+    // The current layer, the top of its current shelf, that shelf's height, and the next free x.
+    let (mut layer, mut shelf_y, mut shelf_h, mut x) = (0u32, 0u32, 0u32, 0u32);
+    for (n, i) in order.into_iter().enumerate() {
         let res = resolutions[i].clamp(1, side);
-        let per_row = side / res;
-        if current != Some(res) || used == per_row * per_row {
-            if current.is_some() {
-                layer += 1;
+        if n > 0 && x + res > side {
+            // A new shelf below, or a new layer when it would not fit.
+            (shelf_y, x) = (shelf_y + shelf_h, 0);
+            if shelf_y + res > side {
+                (layer, shelf_y) = (layer + 1, 0);
             }
-            current = Some(res);
-            used = 0;
+            shelf_h = 0;
         }
-        placed[i] = (layer, ((used % per_row) * res, (used / per_row) * res));
-        used += 1;
+        shelf_h = shelf_h.max(res);
+        placed[i] = (layer, (x, shelf_y));
+        x += res;
     }
     let layers = if resolutions.is_empty() { 0 } else { layer + 1 };
     (placed, layers)
@@ -360,5 +365,29 @@ mod tests {
             }
         }
         assert_eq!(pack(&[], 2048).1, 0);
+    }
+
+    #[test]
+    fn tiles_of_different_sizes_share_a_layer() {
+        // The default scene: the sun at 2048², a spot at 1024², a point light's six 512² faces.
+        let res = [2048, 1024, 512, 512, 512, 512, 512, 512];
+        let (tiles, layers) = pack(&res, 2048);
+        assert_eq!(layers, 2);
+        assert_eq!(tiles[0], (0, (0, 0)));
+        assert!(tiles[1..].iter().all(|t| t.0 == 1));
+        for (i, a) in tiles.iter().enumerate() {
+            assert!(
+                a.1.0 + res[i] <= 2048 && a.1.1 + res[i] <= 2048,
+                "tile {i} leaves its layer"
+            );
+            for (j, b) in tiles.iter().enumerate().skip(i + 1) {
+                let overlap = a.0 == b.0
+                    && a.1.0 < b.1.0 + res[j]
+                    && b.1.0 < a.1.0 + res[i]
+                    && a.1.1 < b.1.1 + res[j]
+                    && b.1.1 < a.1.1 + res[i];
+                assert!(!overlap, "tiles {i} and {j} overlap");
+            }
+        }
     }
 }

@@ -92,6 +92,16 @@ fn storage(
 }
 
 impl SilhouettePass {
+    /// The stroke and segment buffers (the edge lists live in the objects' bind groups).
+    pub fn memory(&self, m: &mut super::memory::MemoryUse) {
+        for b in [&self.stroke, &self.args, &self.segments] {
+            m.buffer(super::memory::MemoryKind::Other, b);
+        }
+        for o in &self.objects {
+            m.buffer(super::memory::MemoryKind::Other, &o.uniform);
+        }
+    }
+
     /// Builds the edge buffers of every mesh the scene draws; `meshes` are in `GpuScene` order.
     /// Everything is created inside error scopes: an adapter that lacks something (compute,
     /// storage buffers in vertex shaders) gives an error, not a crash.
@@ -173,9 +183,15 @@ impl SilhouettePass {
             min_filter: wgpu::FilterMode::Linear,
             ..Default::default()
         });
+        // Room for a stroke per edge of every object (an edge is at most one stroke; a mesh has
+        // fewer edges than indices), at most MAX_SEGMENTS: 1.4 MB for the default scene, not 16.
+        let capacity = (scene.objects.iter())
+            .map(|o| scene.meshes[o.mesh].index_count as u64)
+            .sum::<u64>()
+            .clamp(1, MAX_SEGMENTS);
         let segments = gpu.create_buffer(&wgpu::BufferDescriptor {
             label: Some("SilhouettePass::segments"),
-            size: SEGMENT_SIZE * MAX_SEGMENTS,
+            size: SEGMENT_SIZE * capacity,
             usage: wgpu::BufferUsages::STORAGE,
             mapped_at_creation: false,
         });

@@ -21,9 +21,15 @@ pub struct SkyPass {
     pub warnings: Vec<Diagnostic>,
     /// The scene has a sky (otherwise the placeholder checker is bound, and never drawn).
     has_faces: bool,
+    /// The cube the bind group holds (what the memory table counts).
+    cube: wgpu::TextureView,
 }
 
 impl SkyPass {
+    pub fn memory(&self, m: &mut super::memory::MemoryUse) {
+        m.view(super::memory::MemoryKind::Sky, &self.cube);
+    }
+
     /// `faces`: six square images in +X, −X, +Y, −Y, +Z, −Z order (the placeholder checker if none).
     pub fn new(
         gpu: &Gpu,
@@ -108,6 +114,10 @@ impl SkyPass {
                     depth_or_array_layers: 1,
                 },
             );
+            // One face's staging copy at a time (4 MB for a 1024² face, not 24 MB for six):
+            // submitted and waited for before the next is written.
+            gpu.queue.submit([]);
+            let _ = device.poll(wgpu::PollType::wait_indefinitely());
         }
         let view = cube.create_view(&wgpu::TextureViewDescriptor {
             label: Some("SkyPass::cube_view"),
@@ -148,6 +158,7 @@ impl SkyPass {
             .map_err(PassError::Refused)?;
         Ok(SkyPass {
             has_faces,
+            cube: view,
             warnings,
             pipeline,
             pipeline_layout,

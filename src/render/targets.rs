@@ -52,6 +52,14 @@ pub fn frame_texture(
 }
 
 impl Targets {
+    /// The four targets' bytes, as `kind` (the frame's, or the inspector's own).
+    pub fn memory(&self, m: &mut super::memory::MemoryUse, kind: super::memory::MemoryKind) {
+        m.texture(kind, &self.color);
+        m.view(kind, &self.normal_view);
+        m.texture(kind, &self.id);
+        m.view(kind, &self.depth_view);
+    }
+
     pub fn new(gpu: &Gpu, width: u32, height: u32) -> Targets {
         let (width, height) = (width.max(1), height.max(1));
         let make = |label, format, usage| frame_texture(gpu, label, (width, height), format, usage);

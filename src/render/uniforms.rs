@@ -185,14 +185,39 @@ pub struct ObjectUniform {
 const _: () = assert!(std::mem::size_of::<ObjectUniform>() == OBJECT_STRIDE as usize);
 
 impl ObjectUniform {
-    pub fn new(model: Mat4, normal_mapping: bool, id: u32, receive_shadows: bool) -> Self {
+    /// `line`: its material's line in the edge detector, linear rgb and width in pixels (0: none
+    /// of its own), packed into flags.w by [`pack_line`] for the id target.
+    pub fn new(
+        model: Mat4,
+        normal_mapping: bool,
+        id: u32,
+        receive_shadows: bool,
+        line: [f32; 4],
+    ) -> Self {
         ObjectUniform {
             model: model.to_cols_array_2d(),
             normal_matrix: model.inverse().transpose().to_cols_array_2d(),
-            flags: [normal_mapping as u32, id, receive_shadows as u32, 0],
+            flags: [
+                normal_mapping as u32,
+                id,
+                receive_shadows as u32,
+                pack_line(line),
+            ],
             _pad: [0; 28],
         }
     }
+}
+
+/// A line (linear rgb, width in pixels) as the id target's w channel: rgb unorm8 in the low three
+/// bytes (`unpack4x8unorm` order), the width in sixteenths of a pixel in the top byte (at most
+/// 255/16 ≈ 15.9 px; a width above 0 keeps at least 1/16, so it still reads as a line of its own).
+pub fn pack_line([r, g, b, width]: [f32; 4]) -> u32 {
+    let byte = |v: f32| (v.clamp(0.0, 1.0) * 255.0).round() as u32;
+    let width = match width {
+        w if w > 0.0 => ((w * 16.0).round() as u32).clamp(1, 255),
+        _ => 0,
+    };
+    byte(r) | byte(g) << 8 | byte(b) << 16 | width << 24
 }
 
 /// The most shadow slices a scene has (a directional or spot light takes one, a point light six);

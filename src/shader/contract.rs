@@ -168,7 +168,7 @@ pub const SCENE: Contract = Contract {
         EntryPoint {
             name: "fs_main",
             stage: ShaderStage::Fragment,
-            outputs: &[(0, "vec4<f32>"), (1, "vec4<f32>"), (2, "u32")],
+            outputs: &[(0, "vec4<f32>"), (1, "vec4<f32>"), (2, "vec4<u32>")],
         },
     ],
     slots: &[

@@ -53,8 +53,8 @@ fn reordering_passes_in_the_node_list_changes_the_image_and_back() {
     h.run();
     let original_order = stems(h.state());
     let before = h.state_mut().frame_image().unwrap();
-    // posterize is row 5 (0-based): its "up" button is the sixth.
-    for _ in 0..4 {
+    // posterize is row 6 (0-based): five moves up put it at row 1.
+    for _ in 0..5 {
         let ups: Vec<_> = h.get_all_by_label("up").collect();
         let row = stems(h.state())
             .iter()
@@ -70,7 +70,7 @@ fn reordering_passes_in_the_node_list_changes_the_image_and_back() {
         common::fraction_differing(&before, &after, 0.02) > 0.01,
         "reordering changed nothing"
     );
-    for _ in 0..4 {
+    for _ in 0..5 {
         let downs: Vec<_> = h.get_all_by_label("down").collect();
         let row = stems(h.state())
             .iter()

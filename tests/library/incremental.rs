@@ -102,7 +102,7 @@ fn a_repaint_with_nothing_changed_submits_nothing() {
 #[test]
 fn a_parameter_edit_reruns_only_the_chain_from_its_node_and_builds_nothing() {
     let mut s = session();
-    // The default chain runs edges, color_adjust, fxaa: color_adjust (node 1) is the second of three.
+    // The default chain runs edges, color_adjust, cross_aa: color_adjust (node 1) is the second of three.
     let shaders: Vec<String> = s
         .doc
         .scene()
@@ -238,8 +238,8 @@ fn a_toggle_reruns_the_chain_from_that_node_and_nothing_else() {
     let mut s = session();
     let drawn = s.renderer.post.passes_drawn;
     let scenes = s.renderer.scene_builds;
-    // fxaa is node 2 of the default chain, the last enabled one.
-    assert!(s.doc.scene().post[2].shader.ends_with("fxaa.wgsl"));
+    // The anti-aliasing is node 2 of the default chain, the last enabled one.
+    assert!(s.doc.scene().post[2].shader.ends_with("cross_aa.wgsl"));
     assert!(s.doc.edit_chain(ChainEdit::Toggle(2)));
     let image = s.frame();
     assert_eq!(

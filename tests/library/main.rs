@@ -15,6 +15,7 @@ mod golden;
 mod incremental;
 mod inspect;
 mod lines;
+mod memory;
 mod mesh;
 mod post_chain;
 mod properties;

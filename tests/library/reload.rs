@@ -344,7 +344,7 @@ fn editing_a_post_pass_reloads_the_chain() {
     );
     assert_ne!(original, edited);
     std::fs::write(&adjust, edited).unwrap();
-    // Everything after color_adjust (fxaa) keeps a flat magenta flat.
+    // Everything after color_adjust (the anti-aliasing) keeps a flat magenta flat.
     fx.wait_for([255, 0, 255]);
     // A broken post pass keeps its last good pipeline and reports where it broke.
     std::fs::write(

@@ -34,7 +34,7 @@ struct VsOut {
 struct FsOut {
     @location(0) color: vec4<f32>,
     @location(1) normal: vec4<f32>,
-    @location(2) id: u32,
+    @location(2) id: vec4<u32>,
 };
 """
 
@@ -127,7 +127,7 @@ case("entry_fragment_declared_vertex", base(vs="", fs=VS + FS.replace("@fragment
     out.clip = vec4<f32>(in.position, 1.0);
     out.normal = in.normal;
     return out;""")), "must be a Fragment entry point")
-case("entry_single_output", base(fs="\n@fragment\nfn ⟦fs_main(in: VsOut) -> @location(0) vec4<f32> {\n    return vec4<f32>(1.0);\n}\n"), "must return @location(0) vec4<f32>, @location(1) vec4<f32>, @location(2) u32")
+case("entry_single_output", base(fs="\n@fragment\nfn ⟦fs_main(in: VsOut) -> @location(0) vec4<f32> {\n    return vec4<f32>(1.0);\n}\n"), "must return @location(0) vec4<f32>, @location(1) vec4<f32>, @location(2) vec4<u32>")
 case("entry_output_vec3", base(BASE_HEAD.replace("@location(0) color: vec4<f32>,", "@location(0) color: vec3<f32>,"), fs=FS.replace("fn fs_main", "fn ⟦fs_main").replace("out.color = vec4<f32>(n * 0.5 + 0.5, 1.0);", "out.color = n;")), "must return")
 case("entry_output_wrong_location", base(BASE_HEAD.replace("@location(1) normal: vec4<f32>,", "@location(3) normal: vec4<f32>,"), fs=FS.replace("fn fs_main", "fn ⟦fs_main")), "must return")
 case("entry_vertex_input_wrong_type", base(BASE_HEAD.replace("@location(1) normal: vec3<f32>,", "⟦@location(1) normal: vec3<i32>,"), vs=VS.replace("out.normal = in.normal;", "out.normal = vec3<f32>(in.normal);")), "vertex input @location(1) is f32 or a vector of f32")

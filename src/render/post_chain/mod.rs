@@ -74,13 +74,17 @@ pub struct PostChain {
     vertex: wgpu::ShaderModule,
     sampler: wgpu::Sampler,
     white: wgpu::TextureView,
-    /// Two ping-pong targets at the frame's size.
+    /// What a pass that does not read `scene_flood` has bound there (1×1), so the flood's fields
+    /// are made only while a pass reads them.
+    no_flood: wgpu::TextureView,
+    /// One output per enabled pass, at the frame's size (each pass's result stays for an
+    /// incremental frame to start from).
     outputs: Vec<(wgpu::Texture, wgpu::TextureView)>,
     built: HashMap<String, Built>,
     nodes: Vec<Node>,
-    /// Group 0 for each input, for the targets and frame buffer of `frame_groups_for` (new ones
-    /// replace them).
-    frame_groups: HashMap<Input, wgpu::BindGroup>,
+    /// Group 0 for each input (and whether it binds the flood's field), for the targets and
+    /// frame buffer of `frame_groups_for` (new ones replace them).
+    frame_groups: HashMap<(Input, bool), wgpu::BindGroup>,
     frame_groups_for: (u64, Option<wgpu::Buffer>),
     /// How many pipelines were built so far (chain edits must not rebuild unrelated ones).
     pub builds: usize,
@@ -106,6 +110,19 @@ pub enum Output {
 }
 
 impl PostChain {
+    /// The ping-pong outputs and parameter buffers, and the flood's fields.
+    pub fn memory(&self, m: &mut crate::render::memory::MemoryUse) {
+        use crate::render::memory::MemoryKind;
+        for (texture, _) in &self.outputs {
+            m.texture(MemoryKind::Post, texture);
+        }
+        m.view(MemoryKind::Post, &self.white);
+        for node in &self.nodes {
+            m.buffer(MemoryKind::Post, &node.params_buffer);
+        }
+        self.flood.memory(m);
+    }
+
     pub fn new(gpu: &Gpu) -> PostChain {
         let device = &gpu.device;
         let mut layouts = bind_group_layouts(device, &POST).into_iter();
@@ -133,8 +150,17 @@ impl PostChain {
             COLOR_FORMAT,
             false,
         );
+        let no_flood = crate::render::targets::frame_texture(
+            gpu,
+            "PostChain::no_flood",
+            (1, 1),
+            wgpu::TextureFormat::R32Uint,
+            wgpu::TextureUsages::TEXTURE_BINDING,
+        )
+        .create_view(&Default::default());
         PostChain {
             frame_layout,
+            no_flood,
             params_layout,
             pipeline_layout,
             vertex,

@@ -35,7 +35,8 @@ impl PostChain {
     /// current targets and frame buffer. Each node keeps its own output, so a later frame can re-run
     /// the chain from any node on the cached output of the one before it.
     pub(super) fn ensure_outputs(&mut self, at: Drawing<'_>) {
-        let count = self.nodes.len().max(2);
+        // One per enabled pass (the solo and flood views use the first).
+        let count = self.runnable(false).len().max(1);
         let current = (at.targets.generation, Some(at.scene.frame_buffer.clone()));
         if self.frame_groups_for != current {
             self.frame_groups.clear();
@@ -49,6 +50,11 @@ impl PostChain {
         {
             self.outputs.clear();
             self.frame_groups.clear();
+        }
+        if self.outputs.len() > count {
+            self.outputs.truncate(count);
+            self.frame_groups
+                .retain(|(input, _), _| !matches!(input, Input::Ping(i) if *i >= count));
         }
         if self.outputs.len() >= count {
             return;
@@ -84,6 +90,11 @@ impl PostChain {
         from: usize,
         mut timer: Option<&mut GpuTimer>,
     ) -> Output {
+        if !(0..self.nodes.len()).any(|i| self.nodes[i].enabled && self.reads_flood(i)) {
+            // No pass reads the field now: its textures go (and the groups that bind them).
+            self.frame_groups.retain(|(_, flood), _| !flood);
+            self.flood.release();
+        }
         self.ensure_outputs(at);
         let runnable = self.runnable(edges_only);
         let mut result = Output::Scene;
@@ -170,8 +181,16 @@ impl PostChain {
     }
 
     /// Group 0 with `input` as `previous`, made on first use for the current targets.
-    pub(super) fn frame_group(&mut self, at: Drawing<'_>, input: Input) -> &wgpu::BindGroup {
-        let flood = self.flood.result(at.gpu, at.targets).clone();
+    pub(super) fn frame_group(
+        &mut self,
+        at: Drawing<'_>,
+        input: Input,
+        reads_flood: bool,
+    ) -> &wgpu::BindGroup {
+        let flood = match reads_flood {
+            true => self.flood.result(at.gpu, at.targets).clone(),
+            false => self.no_flood.clone(),
+        };
         let previous = match input {
             Input::Scene => &at.targets.color_view,
             Input::Ping(i) => &self.outputs[i].1,
@@ -182,29 +201,31 @@ impl PostChain {
             resource: wgpu::BindingResource::TextureView(view),
         };
         let flood = &flood;
-        self.frame_groups.entry(input).or_insert_with(|| {
-            at.gpu.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("PostChain::frame_group"),
-                layout: &self.frame_layout,
-                entries: &[
-                    wgpu::BindGroupEntry {
-                        binding: 0,
-                        resource: at.scene.frame_buffer.as_entire_binding(),
-                    },
-                    view(1, previous),
-                    view(2, &at.targets.color_view),
-                    view(3, &at.targets.depth_view),
-                    view(4, &at.targets.normal_view),
-                    view(5, &at.targets.id_view),
-                    wgpu::BindGroupEntry {
-                        binding: 6,
-                        resource: wgpu::BindingResource::Sampler(&self.sampler),
-                    },
-                    view(7, flood),
-                    view(8, &at.scene.objects_table),
-                ],
+        self.frame_groups
+            .entry((input, reads_flood))
+            .or_insert_with(|| {
+                at.gpu.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("PostChain::frame_group"),
+                    layout: &self.frame_layout,
+                    entries: &[
+                        wgpu::BindGroupEntry {
+                            binding: 0,
+                            resource: at.scene.frame_buffer.as_entire_binding(),
+                        },
+                        view(1, previous),
+                        view(2, &at.targets.color_view),
+                        view(3, &at.targets.depth_view),
+                        view(4, &at.targets.normal_view),
+                        view(5, &at.targets.id_view),
+                        wgpu::BindGroupEntry {
+                            binding: 6,
+                            resource: wgpu::BindingResource::Sampler(&self.sampler),
+                        },
+                        view(7, flood),
+                        view(8, &at.scene.objects_table),
+                    ],
+                })
             })
-        })
     }
 
     /// Floods the field node `index` reads, if it reads one: from its `group` parameter's objects
@@ -215,9 +236,7 @@ impl PostChain {
         at: Drawing<'_>,
         index: usize,
     ) {
-        let reads = (self.built.get(&self.nodes[index].shader))
-            .is_some_and(|b| b.reads.contains(&FrameBuffer::Flood));
-        if !reads {
+        if !self.reads_flood(index) {
             return;
         }
         let values = &self.nodes[index].values;
@@ -231,6 +250,13 @@ impl PostChain {
         let group = number("group").max(0.0) as u32;
         let objects = &at.scene.objects_table;
         (self.flood).record(at.gpu, encoder, at.targets, objects, index, group, reach);
+    }
+
+    /// Whether node `index`'s shader reads `scene_flood`.
+    pub(super) fn reads_flood(&self, index: usize) -> bool {
+        (self.nodes.get(index))
+            .and_then(|n| self.built.get(&n.shader))
+            .is_some_and(|b| b.reads.contains(&FrameBuffer::Flood))
     }
 
     pub(super) fn draw_node(
@@ -248,7 +274,9 @@ impl PostChain {
         {
             return;
         }
-        let frame_group = self.frame_group(at, previous).clone();
+        let frame_group = self
+            .frame_group(at, previous, self.reads_flood(index))
+            .clone();
         self.flood_for(encoder, at, index);
         self.passes_drawn += 1;
         let node = &self.nodes[index];

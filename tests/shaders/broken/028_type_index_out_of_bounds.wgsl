@@ -23,7 +23,7 @@ struct VsOut {
 struct FsOut {
     @location(0) color: vec4<f32>,
     @location(1) normal: vec4<f32>,
-    @location(2) id: u32,
+    @location(2) id: vec4<u32>,
 };
 
 @vertex

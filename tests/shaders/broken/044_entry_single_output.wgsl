@@ -1,4 +1,4 @@
-// expect: shaders/scene/toon.wgsl:37:4 must return @location(0) vec4<f32>, @location(1) vec4<f32>, @location(2) u32
+// expect: shaders/scene/toon.wgsl:37:4 must return @location(0) vec4<f32>, @location(1) vec4<f32>, @location(2) vec4<u32>
 #import toonbox::frame::Frame
 
 struct Object {
@@ -23,7 +23,7 @@ struct VsOut {
 struct FsOut {
     @location(0) color: vec4<f32>,
     @location(1) normal: vec4<f32>,
-    @location(2) id: u32,
+    @location(2) id: vec4<u32>,
 };
 
 @vertex
