@@ -72,6 +72,7 @@ fn phase(
 /// `toonbox bench --editor`: see the module documentation. `size`: the window, in points.
 pub fn run_editor(size: (u32, u32), frames: usize) -> Result<String, HostError> {
     let frames = frames.max(3);
+    let started = std::time::Instant::now();
     // Say clearly when there is no adapter, before the harness starts.
     let probe = Gpu::headless()?;
     let adapter = format!("{} ({:?})", probe.info.name, probe.info.backend);
@@ -293,6 +294,16 @@ pub fn run_editor(size: (u32, u32), frames: usize) -> Result<String, HostError> 
         "the orbit created {} textures and {} bind groups in {} frames: the targets and the chain's outputs at the interactive resolution, made once when it began",
         c.textures, c.bind_groups, orbit.frames
     );
+    let memory = h.state().renderer.memory();
+    let _ = write!(out, "\n{}", memory.table());
+    if let Some(mb) = super::peak_rss_mb() {
+        let _ = writeln!(
+            out,
+            "goal peak RSS after {:.0} s of use <= 350 MB: {mb:.0} MB, {}",
+            started.elapsed().as_secs_f64(),
+            verdict(mb <= 350.0)
+        );
+    }
     Ok(out)
 }
 
