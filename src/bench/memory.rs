@@ -4,24 +4,13 @@
 use std::fmt::Write;
 
 use super::peak_rss_mb;
-use crate::document::{Document, SceneSource};
+use crate::document::SceneSource;
 use crate::error::HostError;
-use crate::render::{Gpu, Renderer};
 
 /// `toonbox info --memory`: one frame of the scene at `size`, then what its renderer holds on
 /// the GPU, by kind, and the process's peak RSS.
 pub fn report(source: &SceneSource, size: (u32, u32)) -> Result<String, HostError> {
-    let doc = Document::open(source)?;
-    let gpu = Gpu::headless()?;
-    let camera = doc
-        .scene()
-        .camera(None)
-        .cloned()
-        .ok_or_else(|| HostError::User("the scene has no camera".into()))?;
-    let mut renderer = Renderer::new(&gpu, doc.inputs(), size.0, size.1);
-    renderer
-        .render_rgba(&camera)
-        .map_err(|e| HostError::User(e.to_string()))?;
+    let (_doc, gpu, _camera, renderer) = super::first_frame(source, size)?;
     let name = source
         .scene
         .as_ref()

@@ -89,9 +89,12 @@ fn clear_only(renderer: &Renderer, encoder: &mut wgpu::CommandEncoder) {
     });
 }
 
-pub fn run(source: &SceneSource, size: (u32, u32), frames: usize) -> Result<String, HostError> {
-    let started = Instant::now();
-    let frames = frames.max(1);
+/// The scene opened, a device, its first camera and a renderer that has drawn one frame with it
+/// (what `bench` times from and `info --memory` reports on).
+pub(crate) fn first_frame(
+    source: &SceneSource,
+    size: (u32, u32),
+) -> Result<(Document, Gpu, crate::scene::Camera, Renderer), HostError> {
     let doc = Document::open(source)?;
     let gpu = Gpu::headless()?;
     let camera = doc
@@ -103,6 +106,13 @@ pub fn run(source: &SceneSource, size: (u32, u32), frames: usize) -> Result<Stri
     renderer
         .render_rgba(&camera)
         .map_err(|e| HostError::User(e.to_string()))?;
+    Ok((doc, gpu, camera, renderer))
+}
+
+pub fn run(source: &SceneSource, size: (u32, u32), frames: usize) -> Result<String, HostError> {
+    let started = Instant::now();
+    let frames = frames.max(1);
+    let (doc, gpu, camera, mut renderer) = first_frame(source, size)?;
     let startup = started.elapsed().as_secs_f64();
 
     let mut cull = Vec::new();

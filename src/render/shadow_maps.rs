@@ -343,38 +343,10 @@ fn array_layers(used: u32) -> u32 {
 
 #[cfg(test)]
 mod tests {
-    use super::pack;
+    use super::{Tile, pack};
 
-    #[test]
-    fn smaller_maps_share_a_layer_and_never_overlap() {
-        // A 2048 sun, a 2048 spot, six 1024 faces: four layers, the faces four to a layer.
-        let res = [2048, 2048, 1024, 1024, 1024, 1024, 1024, 1024];
-        let (tiles, layers) = pack(&res, 2048);
-        assert_eq!(layers, 4);
-        assert_eq!(&tiles[..2], &[(0, (0, 0)), (1, (0, 0))]);
-        assert_eq!(tiles[2..6].iter().filter(|t| t.0 == 2).count(), 4);
-        assert_eq!(tiles[6].0, 3);
-        for (i, a) in tiles.iter().enumerate() {
-            for (j, b) in tiles.iter().enumerate().skip(i + 1) {
-                let overlap = a.0 == b.0
-                    && a.1.0 < b.1.0 + res[j]
-                    && b.1.0 < a.1.0 + res[i]
-                    && a.1.1 < b.1.1 + res[j]
-                    && b.1.1 < a.1.1 + res[i];
-                assert!(!overlap, "tiles {i} and {j} overlap");
-            }
-        }
-        assert_eq!(pack(&[], 2048).1, 0);
-    }
-
-    #[test]
-    fn tiles_of_different_sizes_share_a_layer() {
-        // The default scene: the sun at 2048², a spot at 1024², a point light's six 512² faces.
-        let res = [2048, 1024, 512, 512, 512, 512, 512, 512];
-        let (tiles, layers) = pack(&res, 2048);
-        assert_eq!(layers, 2);
-        assert_eq!(tiles[0], (0, (0, 0)));
-        assert!(tiles[1..].iter().all(|t| t.0 == 1));
+    /// No two tiles of a layer overlap, and each stays inside its 2048² layer.
+    fn assert_no_overlap(tiles: &[Tile], res: &[u32]) {
         for (i, a) in tiles.iter().enumerate() {
             assert!(
                 a.1.0 + res[i] <= 2048 && a.1.1 + res[i] <= 2048,
@@ -389,5 +361,29 @@ mod tests {
                 assert!(!overlap, "tiles {i} and {j} overlap");
             }
         }
+    }
+
+    #[test]
+    fn smaller_maps_share_a_layer_and_never_overlap() {
+        // A 2048 sun, a 2048 spot, six 1024 faces: four layers, the faces four to a layer.
+        let res = [2048, 2048, 1024, 1024, 1024, 1024, 1024, 1024];
+        let (tiles, layers) = pack(&res, 2048);
+        assert_eq!(layers, 4);
+        assert_eq!(&tiles[..2], &[(0, (0, 0)), (1, (0, 0))]);
+        assert_eq!(tiles[2..6].iter().filter(|t| t.0 == 2).count(), 4);
+        assert_eq!(tiles[6].0, 3);
+        assert_no_overlap(&tiles, &res);
+        assert_eq!(pack(&[], 2048).1, 0);
+    }
+
+    #[test]
+    fn tiles_of_different_sizes_share_a_layer() {
+        // The default scene: the sun at 2048², a spot at 1024², a point light's six 512² faces.
+        let res = [2048, 1024, 512, 512, 512, 512, 512, 512];
+        let (tiles, layers) = pack(&res, 2048);
+        assert_eq!(layers, 2);
+        assert_eq!(tiles[0], (0, (0, 0)));
+        assert!(tiles[1..].iter().all(|t| t.0 == 1));
+        assert_no_overlap(&tiles, &res);
     }
 }
