@@ -17,3 +17,11 @@ struct Frame {
     // x, y: the target's width and height in pixels; z, w: their reciprocals
     viewport: vec4<f32>,
 };
+
+// Linear view-space depth of a 0..1 depth-buffer value `d` for the frame's near/far:
+// n·f / (f − d·(f − n)).
+fn linear_depth_of(f: Frame, d: f32) -> f32 {
+    let near = f.depth_range.x;
+    let far = f.depth_range.y;
+    return near * far / (far - d * (far - near));
+}

@@ -3,7 +3,7 @@
 // Mirrors: src/render/post_chain.rs (the bind group), src/shader/contract.rs (POST).
 #define_import_path toonbox::post
 
-#import toonbox::frame::Frame
+#import toonbox::frame::{Frame, linear_depth_of}
 
 @group(0) @binding(0) var<uniform> frame: Frame;
 // The previous pass's output (the lit scene for the first pass).
@@ -93,10 +93,7 @@ fn load_surface(p: vec2<f32>) -> Surface {
 
 // Linear view-space depth from the 0..1 depth buffer: n·f / (f − d·(f − n)).
 fn linear_depth(p: vec2<f32>) -> f32 {
-    let d = textureLoad(scene_depth, clamp_pixel(p), 0).r;
-    let n = frame.depth_range.x;
-    let f = frame.depth_range.y;
-    return n * f / (f - d * (f - n));
+    return linear_depth_of(frame, textureLoad(scene_depth, clamp_pixel(p), 0).r);
 }
 
 // The nearest seed pixel's centre to `p` and the distance to it (in pixels); a distance of

@@ -6,6 +6,7 @@
 // ObjectUniform).
 
 #import toonbox::frame::Frame
+#import toonbox::frame::linear_depth_of
 #import toonbox::scene::{Material, Object, DirLight, PointLight, SpotLight, Lights}
 
 // params: x: the part of the layer the map fills, y: normal-offset bias, z: the array's side,
@@ -448,9 +449,7 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front: bool) -> FragmentOutp
 // (ObjectUniform's flags.w).
 fn pack_surface(id: u32, normal: vec3<f32>, depth: f32, line: u32) -> vec4<u32> {
     let n10 = vec3<u32>(round(clamp(normal * 0.5 + 0.5, vec3<f32>(0.0), vec3<f32>(1.0)) * 1023.0));
-    let near = frame.depth_range.x;
-    let far = frame.depth_range.y;
-    let linear = near * far / (far - depth * (far - near));
+    let linear = linear_depth_of(frame, depth);
     return vec4<u32>(id, n10.x | (n10.y << 10u) | (n10.z << 20u), bitcast<u32>(linear), line);
 }
 
