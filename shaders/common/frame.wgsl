@@ -18,10 +18,10 @@ struct Frame {
     viewport: vec4<f32>,
 };
 
-// Linear view-space depth of a 0..1 depth-buffer value `d` for the frame's near/far:
-// n·f / (f − d·(f − n)).
-fn linear_depth_of(f: Frame, d: f32) -> f32 {
-    let near = f.depth_range.x;
-    let far = f.depth_range.y;
+// Linear view-space depth of a 0..1 depth-buffer value `d`, for `depth_range` (the frame's:
+// x near, y far): n·f / (f − d·(f − n)).
+fn linear_depth_of(depth_range: vec4<f32>, d: f32) -> f32 {
+    let near = depth_range.x;
+    let far = depth_range.y;
     return near * far / (far - d * (far - near));
 }

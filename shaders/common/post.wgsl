@@ -93,7 +93,7 @@ fn load_surface(p: vec2<f32>) -> Surface {
 
 // Linear view-space depth from the 0..1 depth buffer: n·f / (f − d·(f − n)).
 fn linear_depth(p: vec2<f32>) -> f32 {
-    return linear_depth_of(frame, textureLoad(scene_depth, clamp_pixel(p), 0).r);
+    return linear_depth_of(frame.depth_range, textureLoad(scene_depth, clamp_pixel(p), 0).r);
 }
 
 // The nearest seed pixel's centre to `p` and the distance to it (in pixels); a distance of

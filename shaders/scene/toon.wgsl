@@ -449,7 +449,7 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front: bool) -> FragmentOutp
 // (ObjectUniform's flags.w).
 fn pack_surface(id: u32, normal: vec3<f32>, depth: f32, line: u32) -> vec4<u32> {
     let n10 = vec3<u32>(round(clamp(normal * 0.5 + 0.5, vec3<f32>(0.0), vec3<f32>(1.0)) * 1023.0));
-    let linear = linear_depth_of(frame, depth);
+    let linear = linear_depth_of(frame.depth_range, depth);
     return vec4<u32>(id, n10.x | (n10.y << 10u) | (n10.z << 20u), bitcast<u32>(linear), line);
 }
 
