@@ -153,7 +153,7 @@ pub fn run_reload(size: (u32, u32), samples: usize) -> Result<String, HostError>
             fewest.unwrap_or(&0),
             most.unwrap_or(&0),
             if file == "toon.wgsl" {
-                " (one per variant the scene draws, and the depth-only one: built at once, on every core)"
+                " (one per variant the last frame drew, and the depth-only one: built at once, on every core; the others are built when a frame first draws them)"
             } else {
                 ""
             }

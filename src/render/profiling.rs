@@ -96,13 +96,14 @@ impl Renderer {
 
     /// The scene pass (or, for the benchmark's floor, the same geometry depth-only).
     pub fn record_scene(
-        &self,
+        &mut self,
         encoder: &mut wgpu::CommandEncoder,
         visible: &[bool],
         depth_only: bool,
     ) {
         let (clear, shadows) = (self.clear_color(), self.shadows_on());
         let (targets, scene) = (&self.targets, &self.scene);
+        (self.scene_pass).ensure_drawn(&self.gpu, scene, visible, shadows);
         let draw = super::scene_pass::Draw {
             clear,
             depth_only,

@@ -363,6 +363,10 @@ impl Renderer {
                 out.insert(source, list.clone());
             }
         }
+        if let Some(e) = self.scene_pass.refused_late() {
+            let found = refused(PassId::Scene.shader(), e, vec![]);
+            out.entry(Source::Gpu).or_default().push(found);
+        }
         out
     }
 

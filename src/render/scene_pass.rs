@@ -27,6 +27,10 @@ pub struct ScenePass {
     /// The shader the pipelines were built from (new variants are built from it too).
     shader: Compiled,
     pipelines: Pipelines,
+    /// The variants the last frame drew: what a new shader builds before its first frame.
+    drawn: BTreeSet<Variant>,
+    /// A variant built on first use that the GPU refused (the plainest one draws for it).
+    refused_late: Option<PassError>,
 }
 
 /// How `record_objects` draws: the colour cleared to, whether it stops after the depth pre-pass
@@ -72,7 +76,27 @@ impl ScenePass {
             layout,
             shader: shader.clone(),
             pipelines,
+            drawn: BTreeSet::new(),
+            refused_late: None,
         })
+    }
+
+    /// Builds the variants the visible objects draw with that are not built yet (after a shader
+    /// save, those the last frame did not draw), and remembers them as the frame's.
+    pub fn ensure_drawn(&mut self, gpu: &Gpu, scene: &GpuScene, visible: &[bool], shadows: bool) {
+        let drawn: BTreeSet<Variant> = (0..scene.objects.len())
+            .filter(|&i| visible.get(i).copied().unwrap_or(false))
+            .map(|i| scene.variant(i, shadows))
+            .collect();
+        if let Err(e) = self.ensure(gpu, &drawn) {
+            self.refused_late = Some(e);
+        }
+        self.drawn = drawn;
+    }
+
+    /// A variant built on first use that the GPU refused, since the last rebuild.
+    pub fn refused_late(&self) -> Option<&PassError> {
+        self.refused_late.as_ref()
     }
 
     /// Builds the variants a scene draws with that are not built yet.
@@ -446,13 +470,20 @@ impl ScenePass {
 }
 
 impl Pass for ScenePass {
-    /// Swaps in pipelines built from `shader` (every variant built so far) — only if they build
-    /// without any wgpu error; otherwise the last good pipelines keep drawing and the error comes
-    /// back.
+    /// Swaps in pipelines built from `shader` — only if they build without any wgpu error;
+    /// otherwise the last good pipelines keep drawing and the error comes back. Only the variants
+    /// the last frame drew are built now (every one built so far when none was drawn yet): the
+    /// others are built from the new shader when a frame first draws them (`ensure_drawn`). The
+    /// old pipelines all go in the swap, so no frame mixes two versions of the shader.
     fn rebuild(&mut self, gpu: &Gpu, shader: &Compiled) -> Result<(), PassError> {
-        let variants: BTreeSet<Variant> = self.pipelines.shade.keys().copied().collect();
+        let variants: BTreeSet<Variant> = if self.drawn.is_empty() {
+            self.pipelines.shade.keys().copied().collect()
+        } else {
+            self.drawn.clone()
+        };
         self.pipelines = Self::build(gpu, &self.layout, shader, &variants)?;
         self.shader = shader.clone();
+        self.refused_late = None;
         Ok(())
     }
 
@@ -467,6 +498,7 @@ impl Pass for ScenePass {
     fn record(&mut self, encoder: &mut wgpu::CommandEncoder, frame: &mut Frame) {
         let (targets, scene) = (frame.targets, frame.scene);
         let shadows = frame.shadows;
+        self.ensure_drawn(frame.gpu, scene, frame.visible, shadows);
         let draw = Draw {
             clear: frame.clear,
             depth_only: false,

@@ -334,35 +334,67 @@ fn compose_and_validate(
     source: &str,
     deps: &[CommonModule],
 ) -> Result<(naga::Module, naga::valid::ModuleInfo), Vec<Diagnostic>> {
-    let mut composer = Composer::default();
-    for m in deps {
-        let added = composer
-            .add_composable_module(ComposableModuleDescriptor {
-                source: &m.source,
-                file_path: &m.path,
-                ..Default::default()
-            })
-            .map(|_| ());
-        if let Err(e) = added {
-            return Err(vec![composer_diagnostic(&composer, &e, path, source, deps)]);
-        }
-    }
-    let module = composer
+    let modules = deps.iter().map(|m| (&*m.name, &*m.path, &*m.source));
+    let mut borrowed = super::composers::borrow(modules).map_err(|failed| {
+        vec![composer_diagnostic(
+            &failed.0.composer,
+            &failed.1,
+            path,
+            source,
+            deps,
+        )]
+    })?;
+    let module = (borrowed.composer)
         .make_naga_module(NagaModuleDescriptor {
             source,
             file_path: path,
             ..Default::default()
         })
-        .map_err(|e| vec![composer_diagnostic(&composer, &e, path, source, deps)])?;
-    let info = validator().validate(&module).map_err(|e| {
-        vec![Diagnostic::file(
-            path,
-            Severity::Error,
-            e.as_inner().to_string(),
-            vec![],
-        )]
-    })?;
-    Ok((module, info))
+        .map_err(|e| {
+            vec![composer_diagnostic(
+                &borrowed.composer,
+                &e,
+                path,
+                source,
+                deps,
+            )]
+        })?;
+    super::composers::give_back(borrowed);
+    match validator().validate(&module) {
+        Ok(info) => Ok((module, info)),
+        Err(e) => Err(vec![validation_failure(path, source, deps, &e)]),
+    }
+}
+
+/// A composed module that failed validation, as a diagnostic: composed again by a validating
+/// composer, whose error maps back to the line the user wrote (rare, so the second compose costs
+/// nothing that matters); naga's plain message where that one does not fail.
+fn validation_failure(
+    path: &str,
+    source: &str,
+    deps: &[CommonModule],
+    e: &naga::WithSpan<naga::valid::ValidationError>,
+) -> Diagnostic {
+    let mut composer = Composer::default();
+    for m in deps {
+        let added = composer.add_composable_module(ComposableModuleDescriptor {
+            source: &m.source,
+            file_path: &m.path,
+            ..Default::default()
+        });
+        if let Err(e) = added {
+            return composer_diagnostic(&composer, &e, path, source, deps);
+        }
+    }
+    let composed = composer.make_naga_module(NagaModuleDescriptor {
+        source,
+        file_path: path,
+        ..Default::default()
+    });
+    match composed {
+        Err(e) => composer_diagnostic(&composer, &e, path, source, deps),
+        Ok(_) => Diagnostic::file(path, Severity::Error, e.as_inner().to_string(), vec![]),
+    }
 }
 
 /// Maps a naga_oil error to the file the user wrote: the module it arose in (an import) or the

@@ -7,6 +7,7 @@
 //! A shader reaches wgpu only after it composed, parsed, validated and matched its pass contract.
 
 pub mod compile;
+mod composers;
 pub mod contract;
 mod guarded;
 mod guards;

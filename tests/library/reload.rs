@@ -12,7 +12,7 @@ use toonbox::changes::Source;
 use toonbox::clock::Clock;
 use toonbox::diagnostic::Diagnostic;
 use toonbox::document::{Document, SceneSource};
-use toonbox::render::{Applied, Renderer, View};
+use toonbox::render::{Applied, Gpu, Renderer, View};
 use toonbox::scene::Camera;
 
 const WAIT: Duration = Duration::from_secs(10);
@@ -27,6 +27,10 @@ struct Fixture {
 }
 
 fn fixture(name: &str, prepare: impl FnOnce(&Path)) -> Fixture {
+    fixture_on(common::gpu(), name, prepare)
+}
+
+fn fixture_on(gpu: &Gpu, name: &str, prepare: impl FnOnce(&Path)) -> Fixture {
     let dir = std::env::temp_dir().join(format!("toonbox-reload-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     toonbox::document::scaffold::init(&dir, false).unwrap();
@@ -39,7 +43,7 @@ fn fixture(name: &str, prepare: impl FnOnce(&Path)) -> Fixture {
     })
     .unwrap();
     doc.watch(|| {}).unwrap();
-    let mut renderer = Renderer::new(common::gpu(), doc.inputs(), 32, 32);
+    let mut renderer = Renderer::new(gpu, doc.inputs(), 32, 32);
     renderer.settings.view = View::Lit;
     let camera = doc.scene().camera(Some("castle")).unwrap().clone();
     Fixture {
@@ -113,6 +117,40 @@ impl Fixture {
 const RED: [u8; 3] = [255, 0, 0];
 const GREEN: [u8; 3] = [0, 255, 0];
 const BLUE: [u8; 3] = [0, 0, 255];
+
+/// A save of the toon shader builds, before its first frame, only the variants the last frame drew
+/// (and the depth-only pipeline); a variant first drawn after the save (shadows turned off) is
+/// built then, from the new shader: that frame shows the new colour too.
+#[test]
+fn a_toon_save_builds_the_drawn_variants_first_and_the_rest_from_the_new_shader() {
+    let (_turn, gpu) = common::counting_gpu();
+    let mut fx = fixture_on(gpu, "drawn-variants", |_| {});
+    fx.centre();
+    let before = gpu.created().pipelines;
+    std::fs::write(fx.path(TOON), flat(&fx.original, RED)).unwrap();
+    fx.wait_for(RED);
+    let built = gpu.created().pipelines - before;
+    // The objects the castle view sees draw with two of the scene's four shade variants (shadowed,
+    // and shadowed within reach of a shadowed local light), the depth-only pipeline besides; the
+    // scene's other variants wait until a frame draws them.
+    assert_eq!(built, 3, "pipelines built for the save");
+    fx.renderer.settings.shadows = false;
+    assert_eq!(
+        fx.centre()[..3],
+        RED,
+        "the variant built later is the new shader's"
+    );
+    assert_eq!(
+        gpu.created().pipelines - before,
+        built + 1,
+        "the shadows-off variant is built when first drawn"
+    );
+    assert!(
+        fx.renderer.diagnostics().is_empty(),
+        "{:?}",
+        fx.renderer.diagnostics()
+    );
+}
 
 #[test]
 fn save_in_place() {
