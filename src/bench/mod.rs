@@ -12,6 +12,7 @@ mod editor;
 mod lines;
 mod load;
 mod memory;
+mod post;
 mod reload;
 mod sequence;
 
@@ -24,9 +25,6 @@ pub use sequence::run_sequence;
 
 use crate::document::{Document, SceneSource};
 use crate::error::HostError;
-use crate::render::pass::Drawing;
-use crate::render::present_pass::PresentPass;
-use crate::render::targets::COLOR_FORMAT;
 use crate::render::{Gpu, Renderer};
 
 fn median(mut samples: Vec<Duration>) -> f64 {
@@ -144,32 +142,16 @@ pub fn run(source: &SceneSource, size: (u32, u32), frames: usize) -> Result<Stri
     let readback_ms = median(readback);
 
     let clear_ms = time_gpu(&gpu, frames, |e| clear_only(&renderer, e));
-    let mut copy = PresentPass::new(&gpu.device, COLOR_FORMAT, false);
-    // Only a colour target: the copy writes nothing else.
-    let copy_target = crate::render::targets::frame_texture(
-        &gpu,
-        "bench::copy_target",
-        size,
-        COLOR_FORMAT,
-        wgpu::TextureUsages::RENDER_ATTACHMENT,
-    )
-    .create_view(&Default::default());
-    let copy_ms = time_gpu(&gpu, frames, |e| {
-        copy.record(&gpu.device, e, &renderer.targets.color_view, &copy_target)
-    });
+    let mut copy = post::CopyFloor::new(&gpu, size);
+    let copy_ms = time_gpu(&gpu, frames, |e| copy.record(&gpu, e));
     let depth_ms = time_gpu(&gpu, frames, |e| renderer.record_scene(e, &visible, true));
-    // Each post pass alone, beside the fullscreen copy floor.
-    let mut post_ms = Vec::new();
-    for i in 0..renderer.post.nodes().len() {
-        let name = renderer.post.nodes()[i].shader.clone();
-        let (post, targets, scene) = (&mut renderer.post, &renderer.targets, &renderer.scene);
-        let at = Drawing {
-            gpu: &gpu,
-            targets,
-            scene,
-        };
-        post_ms.push((name, time_gpu(&gpu, frames, |e| post.record_one(e, at, i))));
-    }
+    let post = post::Post::measure(
+        &gpu,
+        &mut renderer,
+        &mut copy,
+        (&visible, camera.eye),
+        frames,
+    );
     let peak = peak_rss_mb();
     let memory = renderer.memory();
     // After the peak: the every-map renderer (each light's map at 2048²) and the forest's are
@@ -241,14 +223,7 @@ pub fn run(source: &SceneSource, size: (u32, u32), frames: usize) -> Result<Stri
         readback_ms,
         Some(("clear-only pass", clear_ms)),
     );
-    for (name, ms) in &post_ms {
-        row(
-            &mut out,
-            &format!("post: {name}"),
-            *ms,
-            Some(("fullscreen copy", copy_ms)),
-        );
-    }
+    post.rows(&mut out);
     shadows.rows(&mut out);
     let _ = writeln!(out, "| floor: clear-only pass | {clear_ms:.3} | | | |");
     let _ = writeln!(out, "| floor: fullscreen copy | {copy_ms:.3} | | | |");
@@ -297,6 +272,7 @@ pub fn run(source: &SceneSource, size: (u32, u32), frames: usize) -> Result<Stri
             verdict(mb <= 300.0)
         );
     }
+    post.goals(&mut out);
     shadows.goals(&mut out);
     Ok(out)
 }
