@@ -9,8 +9,8 @@ use crate::document::{Document, SceneSource};
 use crate::error::HostError;
 use crate::project::{DEFAULT_SCENE, Project};
 use crate::render::{Background, Gpu, RenderSettings, View};
+use crate::scene::Camera;
 use crate::scene::assets;
-use crate::scene::{Camera, Scene};
 use crate::shader::Library;
 use crate::shader::contract::Contract;
 use crate::shader::passes::{self, PASSES};
@@ -71,14 +71,20 @@ pub fn inspect(
         .flatten();
     let camera = match framed {
         Some(c) => c,
-        None => find_camera(doc.scene(), camera)?.clone(),
+        None => find_camera(&doc, camera)?.clone(),
     };
+    // The frame and the probe's own targets of the same size, checked before any GPU work, as a
+    // render's are; then the device's size limit and, after the probe, its errors.
+    let need =
+        2 * crate::offline::fits::frame_need(size, 1, crate::render::targets::COLOR_FORMAT, 4);
+    crate::offline::fits::check(need, &format!("inspecting a {}x{} frame", size.0, size.1))
+        .map_err(user)?;
     let gpu = Gpu::headless()?;
-    let mut renderer = crate::render::Renderer::new(&gpu, doc.inputs(), size.0, size.1);
-    for d in renderer.diagnostics() {
-        crate::report::diagnostic(&d);
-    }
+    let mut renderer = crate::offline::renderer(&gpu, &doc, size)?;
     let probed = renderer.probe_pixels(&camera, &[pixel]).map_err(user)?;
+    if let Some(summary) = gpu.error_summary() {
+        return Err(user(summary));
+    }
     let first = probed.first().ok_or_else(|| user("nothing was probed"))?;
     let report = crate::inspect::report(doc.scene(), first, size);
     serde_json::to_string_pretty(&report).map_err(|e| user(e.to_string()))
@@ -111,6 +117,9 @@ pub struct RenderArgs {
     pub depth16: bool,
     /// The lit buffer before the post chain.
     pub linear: bool,
+    /// `--shadows on`: every light casts shadows, whatever the scene says (`settings.shadows`
+    /// false is `--shadows off`; neither: the scene's own choice per light).
+    pub every_light_casts_shadows: bool,
 }
 
 /// Renders one image of a document's scene from the camera named `camera` (the library entry the
@@ -122,7 +131,7 @@ pub fn render_image(
     size: (u32, u32),
     settings: RenderSettings,
 ) -> Result<image::RgbaImage, HostError> {
-    let camera = find_camera(doc.scene(), camera)?;
+    let camera = find_camera(doc, camera)?;
     render_from(gpu, doc, camera, size, settings)
 }
 
@@ -163,7 +172,7 @@ pub fn render(args: RenderArgs) -> Result<(), HostError> {
             }
             // The command line overrides what the screenshot says.
             let camera = match &args.camera {
-                Some(name) => find_camera(doc.scene(), Some(name))?.clone(),
+                Some(name) => find_camera(&doc, Some(name))?.clone(),
                 None => shot.camera,
             };
             let views = args.views.clone().unwrap_or_else(|| vec![shot.view]);
@@ -180,7 +189,7 @@ pub fn render(args: RenderArgs) -> Result<(), HostError> {
             };
             let camera = match camera {
                 Some(c) => c,
-                None => find_camera(doc.scene(), args.camera.as_deref())?.clone(),
+                None => find_camera(&doc, args.camera.as_deref())?.clone(),
             };
             let views = args.views.clone().unwrap_or_else(|| vec![View::Final]);
             let inputs = [&args.source.scene, &args.source.mesh]
@@ -191,6 +200,10 @@ pub fn render(args: RenderArgs) -> Result<(), HostError> {
             (doc, camera, views, size, inputs)
         }
     };
+    let mut doc = doc;
+    if args.every_light_casts_shadows {
+        cast_every_shadow(&mut doc);
+    }
     let destination = match args.output.as_str() {
         "-" => crate::offline::pattern::Destination::Stdout,
         name => crate::offline::pattern::Destination::Files(
@@ -214,6 +227,21 @@ pub fn render(args: RenderArgs) -> Result<(), HostError> {
         inputs,
     })
     .map(|_| ())
+}
+
+/// `--shadows on`: every light of the scene casts shadows (its `shadows: false` overridden).
+fn cast_every_shadow(doc: &mut Document) {
+    let what = crate::changes::Changes {
+        objects: true,
+        ..Default::default()
+    };
+    doc.edit(what, |scene| {
+        let lights = &mut scene.lights;
+        (lights.directional.iter_mut()).for_each(|l| l.shadows = true);
+        (lights.point.iter_mut()).for_each(|l| l.shadows = true);
+        (lights.spot.iter_mut()).for_each(|l| l.shadows = true);
+        true
+    });
 }
 
 /// The project a screenshot is re-rendered in: the one the user names, else the nearest project
@@ -247,12 +275,20 @@ fn screenshot_project(shot: &Path, explicit: Option<&Path>, hint: Option<PathBuf
     chosen.map_or_else(Project::builtin, Project::at)
 }
 
-fn find_camera<'a>(scene: &'a Scene, name: Option<&str>) -> Result<&'a Camera, HostError> {
+fn find_camera<'a>(doc: &'a Document, name: Option<&str>) -> Result<&'a Camera, HostError> {
+    let scene = doc.scene();
     scene.camera(name).ok_or_else(|| {
         let names: Vec<&str> = scene.cameras.iter().map(|c| c.name.as_str()).collect();
+        let wanted = name.unwrap_or_default();
+        // A model's orthographic camera was skipped on import: say so, not only "no camera".
+        let skipped = format!("orthographic camera `{}`", crate::text::shown(wanted));
+        let why = match doc.problems.all().iter().any(|d| d.message.contains(&skipped)) {
+            true => " (the model's orthographic camera of that name was skipped: toonbox's cameras are perspective)",
+            false => "",
+        };
         user(format!(
-            "no camera named `{}`; the scene has: {}",
-            name.unwrap_or_default(),
+            "no camera named `{}`{why}; the scene has: {}",
+            crate::text::shown(wanted),
             names.join(", ")
         ))
     })

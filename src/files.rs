@@ -7,7 +7,8 @@
 //!   so a kill leaves nothing behind), fsync, then a rename over the target and an fsync of the
 //!   folder. A kill at any moment leaves the old file or the new one; a full disk or an I/O error
 //!   leaves the old file and is an error naming the path. Only a device or pipe the user names as
-//!   an output (`-o /dev/stdout`) is written in place, with every error checked.
+//!   an output (`-o /dev/null`, `-o /dev/stdout`) is written in place, with every error checked;
+//!   a symbolic link at an output is replaced, never written through.
 //! - **Outputs never replace inputs**: [`refuse_overwriting_inputs`] compares the output with every
 //!   file the work read, by identity (device and inode), so symlinks and hard links are caught.
 
@@ -252,28 +253,53 @@ pub fn write_png_atomically(path: &Path, image: &image::RgbaImage) -> Result<(),
     write_atomically(path, &png_bytes(image)?).map_err(|e| e.to_string())
 }
 
-/// Writes an output the user named: atomically, unless it is a device or a pipe that already
-/// exists (`/dev/stdout`, a FIFO), which is written in place with every error checked.
+/// The names the system gives this process's own streams (`/dev/stdout`, `/dev/fd/1`,
+/// `/proc/self/fd/1`): links by nature, written through as the user means them.
+fn is_own_stream(path: &Path) -> bool {
+    let text = path.to_string_lossy();
+    matches!(text.as_ref(), "/dev/stdout" | "/dev/stderr")
+        || (["/dev/fd/", "/proc/self/fd/"].iter()).any(|dir| {
+            text.strip_prefix(dir)
+                .is_some_and(|n| n.parse::<u32>().is_ok())
+        })
+}
+
+/// Whether an output at `path` is written in place rather than replaced: a device or pipe named
+/// directly (`/dev/null`, a FIFO), or one of the process's own streams (`/dev/stdout`). Such an
+/// output has no extension to go by: it gets PNG.
+pub fn written_in_place(path: &Path) -> bool {
+    match std::fs::symlink_metadata(path) {
+        Ok(meta) if meta.is_symlink() => is_own_stream(path),
+        Ok(meta) => !meta.is_file() && !meta.is_dir(),
+        Err(_) => false,
+    }
+}
+
+/// Writes an output the user named: atomically, unless it is a device or a pipe named directly
+/// (`/dev/null`, a FIFO) or one of the process's own streams (`/dev/stdout`), which is written in
+/// place with every error checked. A symbolic link at `path` is replaced by the new file, never
+/// written through, whatever it points at (a FIFO would hang the render, a device would swallow
+/// it).
 pub fn write_output(path: &Path, bytes: &[u8]) -> Result<(), FileError> {
     if path.as_os_str().is_empty() {
         return Err(FileError::EmptyPath);
     }
-    match std::fs::metadata(path) {
-        Ok(meta) if meta.is_dir() => Err(FileError::NotRegular {
+    if std::fs::symlink_metadata(path).is_ok_and(|m| m.is_dir()) {
+        return Err(FileError::NotRegular {
             path: path.display().to_string(),
             what: "a folder",
-        }),
-        Ok(meta) if !meta.is_file() => {
-            let mut file = std::fs::OpenOptions::new()
-                .write(true)
-                .open(path)
-                .map_err(|e| io_error(path, &e))?;
-            file.write_all(bytes)
-                .and_then(|()| file.flush())
-                .map_err(|e| io_error(path, &e))
-        }
-        _ => write_atomically(path, bytes),
+        });
     }
+    if !written_in_place(path) {
+        return write_atomically(path, bytes);
+    }
+    let mut file = std::fs::OpenOptions::new()
+        .write(true)
+        .open(path)
+        .map_err(|e| io_error(path, &e))?;
+    file.write_all(bytes)
+        .and_then(|()| file.flush())
+        .map_err(|e| io_error(path, &e))
 }
 
 /// A file written to a temporary in its folder, not yet in place: [`Staged::commit`] renames it
@@ -288,6 +314,8 @@ pub fn stage(path: &Path, bytes: &[u8]) -> Result<Staged, FileError> {
     if path.as_os_str().is_empty() {
         return Err(FileError::EmptyPath);
     }
+    let placed = placed(path);
+    let path = placed.as_path();
     // A regular file or a symlink is replaced; a folder, device or pipe never is.
     if let Ok(meta) = std::fs::symlink_metadata(path)
         && !meta.is_file()
@@ -312,6 +340,37 @@ pub fn stage(path: &Path, bytes: &[u8]) -> Result<Staged, FileError> {
     })
 }
 
+/// Where a write to `path` lands: its folder as [`folder_to_create`] resolves it.
+fn placed(path: &Path) -> PathBuf {
+    match (path.parent(), path.file_name()) {
+        (Some(dir), Some(name)) if !dir.as_os_str().is_empty() => folder_to_create(dir).join(name),
+        _ => path.to_path_buf(),
+    }
+}
+
+/// The folder `dir` names, with its `..` taken lexically in the part that does not exist yet:
+/// `a/b/../../out` (no `a` here) is `out`, so writing there leaves no `a/b` behind. The part
+/// that exists is left to the system, which follows its links as any program would.
+fn folder_to_create(dir: &Path) -> PathBuf {
+    use std::path::Component;
+    let mut existing = PathBuf::new();
+    let mut missing: Vec<std::ffi::OsString> = Vec::new();
+    for component in dir.components() {
+        match component {
+            Component::ParentDir if !missing.is_empty() => {
+                missing.pop();
+            }
+            Component::CurDir if !missing.is_empty() => {}
+            c if missing.is_empty() && std::fs::symlink_metadata(existing.join(c)).is_ok() => {
+                existing.push(c)
+            }
+            Component::ParentDir => existing.push(".."),
+            c => missing.push(c.as_os_str().to_owned()),
+        }
+    }
+    missing.iter().fold(existing, |p, c| p.join(c))
+}
+
 impl Staged {
     /// fsyncs the file, renames it over its target and fsyncs the folder.
     pub fn commit(self) -> Result<(), FileError> {
@@ -326,7 +385,7 @@ pub fn refuse_overwriting_inputs<'a>(
     output: &Path,
     inputs: impl IntoIterator<Item = &'a Path>,
 ) -> Result<(), String> {
-    let Ok(out) = std::fs::metadata(output) else {
+    let Ok(out) = std::fs::metadata(placed(output)) else {
         // Nothing there yet, so it cannot be an input.
         return Ok(());
     };

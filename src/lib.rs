@@ -38,3 +38,4 @@ pub mod report;
 pub mod scene;
 pub mod screenshot;
 pub mod shader;
+pub mod text;

@@ -75,7 +75,7 @@ enum Command {
             allow_hyphen_values = true
         )]
         orbit: f32,
-        /// Write raw RGBA8 frames (rows top to bottom, no header) instead of PNG.
+        /// Write raw RGBA8 frames (rows top to bottom, no header) instead of PNG (with `-o -`).
         #[arg(long)]
         raw: bool,
         /// Supersample: render K times larger and average each KxK block (line widths stay in
@@ -112,8 +112,9 @@ enum Command {
         /// Switch normal mapping on or off globally.
         #[arg(long, default_value = "on", value_parser = ["on", "off"])]
         normal_maps: String,
-        /// Cast shadows from the lights that ask for them (`shadows: true`), or none at all.
-        #[arg(long, default_value = "on", value_parser = ["on", "off"])]
+        /// scene: shadows from the lights that ask for them (`shadows: true`); on: every light
+        /// casts shadows; off: none at all.
+        #[arg(long, default_value = "scene", value_parser = ["scene", "on", "off"])]
         shadows: String,
         /// sky, transparent (PNG with alpha) or #RRGGBB.
         #[arg(long, value_parser = cli::parse_background)]
@@ -186,6 +187,12 @@ enum Command {
         /// (goals: GLB <= 1.5x OBJ, under 1 s); --frames loads of each.
         #[arg(long, conflicts_with_all = ["reload", "silhouettes", "editor", "lines", "sequence"])]
         load: bool,
+        /// Soak the editor instead: SAVES shader saves (default 1,000) through the watcher, ten
+        /// parameter edits per save and a ramp stroke every second one, on a fresh project; peak
+        /// RSS and GPU objects alive at the start, middle and end (--size is the window's).
+        #[arg(long, value_name = "SAVES", num_args = 0..=1, default_missing_value = "1000",
+              conflicts_with_all = ["reload", "silhouettes", "editor", "lines", "sequence", "load"])]
+        soak: Option<usize>,
     },
     /// Write the built-in project (scene, shaders, assets) into DIR for editing.
     Init {
@@ -261,11 +268,12 @@ fn run(cli: Cli) -> Result<(), HostError> {
             camera,
             settings: RenderSettings {
                 normal_maps: normal_maps == "on",
-                shadows: shadows == "on",
+                shadows: shadows != "off",
                 background,
                 ..RenderSettings::default()
             },
             from_png,
+            every_light_casts_shadows: shadows == "on",
         }),
         Some(Command::Inspect {
             scene,
@@ -319,6 +327,14 @@ fn run(cli: Cli) -> Result<(), HostError> {
             ..
         }) => {
             println!("{}", toonbox::bench::run_lines(size, frames)?);
+            Ok(())
+        }
+        Some(Command::Bench {
+            soak: Some(saves),
+            size,
+            ..
+        }) => {
+            println!("{}", toonbox::bench::run_soak(size, saves)?);
             Ok(())
         }
         Some(Command::Bench {
@@ -406,7 +422,14 @@ fn main() -> ExitCode {
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => {
-            let _ = e.print();
+            // Clap quotes the arguments it refuses: shown through the same escape as every
+            // other message (an argument can hold control characters).
+            let text = e.render().to_string();
+            let text = toonbox::text::terminal_safe(&text);
+            match e.use_stderr() {
+                true => eprint!("{text}"),
+                false => print!("{text}"),
+            }
             return ExitCode::from(if e.use_stderr() { 1 } else { 0 });
         }
     };
@@ -414,7 +437,7 @@ fn main() -> ExitCode {
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("toonbox: {e}");
+            eprintln!("toonbox: {}", toonbox::text::terminal_safe(&e.to_string()));
             ExitCode::from(e.exit_code())
         }
     }

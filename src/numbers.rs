@@ -17,7 +17,9 @@ pub const MAX_SCALAR: f32 = 1.0e6;
 /// Colour components (sRGB; above 1 over-brightens).
 pub const MAX_COLOR: f32 = 100.0;
 
-fn in_range<E: Error>(x: f32, lo: f32, hi: f32, open: bool, what: &str) -> Result<f32, E> {
+/// `x` when it is finite and in [lo, hi] (with `open`: in (lo, hi)), else what was expected of
+/// `what` and what was found. Also the check of the numbers a glTF file gives (`scene::gltf`).
+pub fn checked(x: f32, lo: f32, hi: f32, open: bool, what: &str) -> Result<f32, String> {
     let ok = x.is_finite()
         && if open {
             x > lo && x < hi
@@ -27,15 +29,20 @@ fn in_range<E: Error>(x: f32, lo: f32, hi: f32, open: bool, what: &str) -> Resul
     if ok {
         Ok(x)
     } else if !x.is_finite() {
-        Err(E::custom(format!(
-            "expected a finite number for {what}, found {x} (RON reads numbers beyond ±3.4e38 as infinite)"
-        )))
+        Err(format!("expected a finite number for {what}, found {x}"))
     } else {
         let (l, r) = if open { ("(", ")") } else { ("[", "]") };
-        Err(E::custom(format!(
-            "{what} must be in {l}{lo}, {hi}{r}, found {x}"
-        )))
+        Err(format!("{what} must be in {l}{lo}, {hi}{r}, found {x}"))
     }
+}
+
+fn in_range<E: Error>(x: f32, lo: f32, hi: f32, open: bool, what: &str) -> Result<f32, E> {
+    checked(x, lo, hi, open, what).map_err(|e| match x.is_finite() {
+        true => E::custom(e),
+        false => E::custom(format!(
+            "{e} (RON reads numbers beyond ±3.4e38 as infinite)"
+        )),
+    })
 }
 
 /// Any finite number (post parameters; their `@range` is applied later).

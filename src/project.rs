@@ -249,6 +249,21 @@ impl Project {
             })
     }
 
+    /// Whether a read of `path` gives toonbox's built-in copy although this project is a project
+    /// folder on disk (one with `shaders/` or `assets/` of its own, as `toonbox init` makes) that
+    /// lacks the file: deleted, or `assets/` pointing elsewhere. A scene that names such a file
+    /// gets a warning saying so (`scene::assets`), never a silent substitute. A lone scene file
+    /// in a folder of neither draws the built-in assets as its library, without a word.
+    pub fn falls_back_to_builtin(&self, path: &str) -> bool {
+        let Some(root) = &self.root else {
+            return false;
+        };
+        let own_folders = ["shaders", "assets"].iter().any(|d| root.join(d).exists());
+        own_folders
+            && builtin(path).is_some()
+            && matches!(self.resolve(path), Ok(Some(full)) if std::fs::symlink_metadata(&full).is_err())
+    }
+
     /// The files on disk this project (and its clones) has read so far.
     pub fn files_read(&self) -> Vec<PathBuf> {
         self.reads

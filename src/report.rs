@@ -38,7 +38,10 @@ pub fn diagnostic_as(d: &Diagnostic, shown: &str) {
     if d.severity != Severity::Error && QUIET.load(Ordering::Relaxed) {
         return;
     }
-    eprintln!("{}", painted(&d.render_as(shown)));
+    eprintln!(
+        "{}",
+        painted(&crate::text::terminal_safe(&d.render_as(shown)))
+    );
 }
 
 /// Prints a diagnostic naming its file by its project path.
@@ -49,6 +52,9 @@ pub fn diagnostic(d: &Diagnostic) {
 /// Prints `warning: message` (unless quiet).
 pub fn warning(message: &str) {
     if !QUIET.load(Ordering::Relaxed) {
-        eprintln!("{}", painted(&format!("warning: {message}")));
+        eprintln!(
+            "{}",
+            painted(&format!("warning: {}", crate::text::terminal_safe(message)))
+        );
     }
 }

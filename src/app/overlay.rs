@@ -5,6 +5,7 @@
 use eframe::egui;
 
 use crate::diagnostic::Diagnostic;
+use crate::text::terminal_safe;
 
 /// Shows the overlay; returns the entry clicked (path and line), to open in the code editor.
 pub fn show(
@@ -40,8 +41,12 @@ pub fn show(
                             ui.separator();
                             let entry = ui.add(
                                 egui::Button::new(
-                                    egui::RichText::new(format!("{}  {}", d.location(), d.message))
-                                        .color(egui::Color32::from_rgb(255, 150, 120)),
+                                    egui::RichText::new(terminal_safe(&format!(
+                                        "{}  {}",
+                                        d.location(),
+                                        d.message
+                                    )))
+                                    .color(egui::Color32::from_rgb(255, 150, 120)),
                                 )
                                 .frame(false),
                             );
@@ -49,7 +54,7 @@ pub fn show(
                                 clicked = Some((d.path.clone(), d.line.max(1)));
                             }
                             ui.label(
-                                egui::RichText::new(d.render())
+                                egui::RichText::new(terminal_safe(&d.render()))
                                     .monospace()
                                     .size(11.0)
                                     .color(egui::Color32::from_gray(220)),

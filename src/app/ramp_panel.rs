@@ -160,7 +160,11 @@ impl RampEditor {
             .selected_text(name.as_str())
             .show_ui(ui, |ui| {
                 for n in scene.ramps.keys() {
-                    ui.selectable_value(&mut name, n.clone(), n);
+                    ui.selectable_value(
+                        &mut name,
+                        n.clone(),
+                        crate::text::terminal_safe(n).as_ref(),
+                    );
                 }
             });
         self.selected = Some(name.clone());

@@ -4,6 +4,7 @@
 //! group, the selected one's transform), the geometry silhouettes. The panel edits the scene in
 //! place through `Document::edit`; the shadows switch and what touches files are actions.
 
+use crate::text::terminal_safe;
 use eframe::egui;
 use glam::Vec3;
 
@@ -189,14 +190,19 @@ fn materials(ui: &mut egui::Ui, scene: &mut Scene) -> bool {
     let ramps: Vec<String> = scene.ramps.keys().cloned().collect();
     let mut changed = false;
     for (name, m) in scene.materials.iter_mut() {
-        egui::CollapsingHeader::new(name.as_str())
+        egui::CollapsingHeader::new(terminal_safe(name).as_ref())
             .id_salt(("material", name.as_str()))
             .show(ui, |ui| {
-                egui::ComboBox::from_label(format!("ramp of {name}"))
-                    .selected_text(m.ramp.as_str())
+                egui::ComboBox::from_label(format!("ramp of {}", terminal_safe(name)))
+                    .selected_text(terminal_safe(&m.ramp).as_ref())
                     .show_ui(ui, |ui| {
                         for r in &ramps {
-                            changed |= ui.selectable_value(&mut m.ramp, r.clone(), r).changed();
+                            changed |= (ui.selectable_value(
+                                &mut m.ramp,
+                                r.clone(),
+                                terminal_safe(r).as_ref(),
+                            ))
+                            .changed();
                         }
                     });
                 changed |= ui
@@ -238,13 +244,17 @@ fn rim(ui: &mut egui::Ui, material: &str, rim: &mut Option<Rim>, ramps: &[String
     changed |= number(ui, "rim power", &mut r.power, 0.0..=16.0)
         | number(ui, "rim width", &mut r.width, 0.0..=1.0);
     let shown = r.ramp.clone().unwrap_or_else(|| "none".into());
-    egui::ComboBox::from_label(format!("rim ramp of {material}"))
+    egui::ComboBox::from_label(format!("rim ramp of {}", terminal_safe(material)))
         .selected_text(shown)
         .show_ui(ui, |ui| {
             changed |= ui.selectable_value(&mut r.ramp, None, "none").changed();
             for name in ramps {
                 changed |= ui
-                    .selectable_value(&mut r.ramp, Some(name.clone()), name)
+                    .selectable_value(
+                        &mut r.ramp,
+                        Some(name.clone()),
+                        terminal_safe(name).as_ref(),
+                    )
                     .changed();
             }
         });
@@ -304,7 +314,7 @@ fn objects(
         ui.push_id(("object", i), |ui| {
             ui.horizontal(|ui| {
                 changed |= ui
-                    .checkbox(&mut o.visible, o.name.as_str())
+                    .checkbox(&mut o.visible, terminal_safe(&o.name).as_ref())
                     .on_hover_text("visible")
                     .changed();
                 let is_selected = *selected == Some(i);

@@ -309,7 +309,7 @@ pub fn run_editor(size: (u32, u32), frames: usize) -> Result<String, HostError> 
 
 /// One ramp-painter stroke: the first ramp's first stop takes `red` (what the brush does to the
 /// scene, without the UI).
-fn paint_stroke(doc: &mut crate::document::Document, red: f32) {
+pub(super) fn paint_stroke(doc: &mut crate::document::Document, red: f32) {
     let what = Changes {
         ramps: true,
         ..Default::default()

@@ -15,6 +15,7 @@ mod memory;
 mod post;
 mod reload;
 mod sequence;
+mod soak;
 
 pub use editor::run_editor;
 pub use lines::run_lines;
@@ -22,6 +23,7 @@ pub use load::run_load;
 pub use memory::report as memory_report;
 pub use reload::run_reload;
 pub use sequence::run_sequence;
+pub use soak::{Alive, run_soak};
 
 use crate::document::{Document, SceneSource};
 use crate::error::HostError;

@@ -108,16 +108,37 @@ pub fn mtoon_ramp(m: &MToon) -> (Ramp, f32) {
     (ramp, feather)
 }
 
-/// A name not yet in `taken` (then taken): `name`, else `name 2`, `name 3`, …
-pub(super) fn unique(name: &str, taken: &mut std::collections::BTreeSet<String>) -> String {
-    let mut candidate = name.to_string();
-    let mut n = 2;
-    while taken.contains(&candidate) {
-        candidate = format!("{name} {n}");
-        n += 1;
+/// Names made unique in linear time: `take("a")` gives `a`, then `a 2`, `a 3`, … Each base name
+/// remembers the next suffix to try, so 65,536 nodes of one name cost 65,536 steps, not 65,536².
+#[derive(Default)]
+pub(super) struct UniqueNames {
+    taken: std::collections::HashSet<String>,
+    next_suffix: std::collections::HashMap<String, u64>,
+}
+
+impl UniqueNames {
+    /// Names already in use (a scene's objects, say): `take` never returns one of them.
+    pub fn with_taken(names: impl IntoIterator<Item = String>) -> UniqueNames {
+        UniqueNames {
+            taken: names.into_iter().collect(),
+            next_suffix: Default::default(),
+        }
     }
-    taken.insert(candidate.clone());
-    candidate
+
+    /// `name` if it is free, else `name N` for the smallest N ≥ 2 not tried before; now taken.
+    pub fn take(&mut self, name: &str) -> String {
+        if self.taken.insert(name.to_string()) {
+            return name.to_string();
+        }
+        let next = self.next_suffix.entry(name.to_string()).or_insert(2);
+        loop {
+            let candidate = format!("{name} {next}");
+            *next += 1;
+            if self.taken.insert(candidate.clone()) {
+                return candidate;
+            }
+        }
+    }
 }
 
 /// What a model adds to a scene: its materials (with their MToon ramps) and one object per placed
@@ -137,10 +158,10 @@ pub(super) fn model_parts(file: &str, model: &GltfModel, base: &Material) -> Mod
         materials: BTreeMap::new(),
         objects: Vec::new(),
     };
-    let mut names = std::collections::BTreeSet::from(["model".to_string()]);
+    let mut names = UniqueNames::with_taken(["model".to_string()]);
     let mut material_keys = Vec::new();
     for m in &model.materials {
-        let key = unique(&m.name, &mut names);
+        let key = names.take(&m.name);
         let ramp_name = format!("{key} (MToon)");
         let (material, ramp) = material_for(file, m, base, &ramp_name);
         if let Some(ramp) = ramp {
@@ -149,7 +170,7 @@ pub(super) fn model_parts(file: &str, model: &GltfModel, base: &Material) -> Mod
         parts.materials.insert(key.clone(), material);
         material_keys.push(key);
     }
-    let mut object_names = std::collections::BTreeSet::new();
+    let mut object_names = UniqueNames::default();
     for instance in &model.instances {
         let (scale, rotation, position) = instance.world.to_scale_rotation_translation();
         let (y, x, z) = rotation.to_euler(EulerRot::YXZ);
@@ -157,7 +178,7 @@ pub(super) fn model_parts(file: &str, model: &GltfModel, base: &Material) -> Mod
             .and_then(|i| material_keys.get(i).cloned())
             .unwrap_or_else(|| "model".to_string());
         parts.objects.push(Object {
-            name: unique(&instance.name, &mut object_names),
+            name: object_names.take(&instance.name),
             mesh: gltf::part_key(file, &instance.mesh),
             material,
             position,
@@ -201,12 +222,11 @@ pub(super) fn scene_for_model(file: &str, model: &GltfModel) -> Scene {
     }
     let reach = (max - min).length().max(1.0);
     let centre = (min + max) * 0.5;
-    let mut camera_names: std::collections::BTreeSet<String> =
-        scene.cameras.iter().map(|c| c.name.clone()).collect();
+    let mut camera_names = UniqueNames::with_taken(scene.cameras.iter().map(|c| c.name.clone()));
     for c in &model.cameras {
         let distance = (centre - c.eye).dot(c.forward).max(reach * 0.1);
         scene.cameras.push(Camera {
-            name: unique(&c.name, &mut camera_names),
+            name: camera_names.take(&c.name),
             eye: c.eye,
             target: c.eye + c.forward * distance,
             fov_y_deg: c.fov_y_deg,

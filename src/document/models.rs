@@ -7,7 +7,7 @@ use std::collections::BTreeSet;
 use std::path::{Component, Path, PathBuf};
 
 use super::Document;
-use super::model_scene::{ModelParts, model_parts as model_parts_of, unique};
+use super::model_scene::{ModelParts, UniqueNames, model_parts as model_parts_of};
 use super::source::{model_look, model_object};
 use crate::changes::Changes;
 use crate::scene::model::{ModelFormat, unknown_format};
@@ -171,32 +171,31 @@ impl Document {
                 ..Default::default()
             },
             |scene| {
-                let mut ramp_names: BTreeSet<String> = scene.ramps.keys().cloned().collect();
+                let mut ramp_names = UniqueNames::with_taken(scene.ramps.keys().cloned());
                 let mut ramp_renamed = std::collections::BTreeMap::new();
                 for (name, ramp) in parts.ramps {
                     let new = if scene.ramps.get(&name) == Some(&ramp) {
                         name.clone()
                     } else {
-                        unique(&name, &mut ramp_names)
+                        ramp_names.take(&name)
                     };
                     ramp_renamed.insert(name, new.clone());
                     scene.ramps.insert(new, ramp);
                 }
                 let rename_ramp = |r: &String| ramp_renamed.get(r).cloned().unwrap_or(r.clone());
-                let mut material_names: BTreeSet<String> =
-                    scene.materials.keys().cloned().collect();
+                let mut material_names = UniqueNames::with_taken(scene.materials.keys().cloned());
                 let mut material_renamed = std::collections::BTreeMap::new();
                 for (name, mut material) in parts.materials {
                     material.ramp = rename_ramp(&material.ramp);
                     material.specular_ramp = material.specular_ramp.as_ref().map(rename_ramp);
-                    let new = unique(&name, &mut material_names);
+                    let new = material_names.take(&name);
                     material_renamed.insert(name, new.clone());
                     scene.materials.insert(new, material);
                 }
-                let mut object_names: BTreeSet<String> =
-                    scene.objects.iter().map(|o| o.name.clone()).collect();
+                let mut object_names =
+                    UniqueNames::with_taken(scene.objects.iter().map(|o| o.name.clone()));
                 for mut object in parts.objects {
-                    object.name = unique(&object.name, &mut object_names);
+                    object.name = object_names.take(&object.name);
                     object.material = material_renamed
                         .get(&object.material)
                         .cloned()
@@ -226,13 +225,12 @@ impl Document {
             let Some(original) = scene.objects.get(index).cloned() else {
                 return false;
             };
-            let mut names: BTreeSet<String> =
-                scene.objects.iter().map(|o| o.name.clone()).collect();
+            let mut names = UniqueNames::with_taken(scene.objects.iter().map(|o| o.name.clone()));
             let size = self_size(&original);
             scene.objects.insert(
                 index + 1,
                 Object {
-                    name: unique(&original.name, &mut names),
+                    name: names.take(&original.name),
                     position: original.position + glam::Vec3::X * size,
                     ..original
                 },

@@ -151,13 +151,13 @@ pub const FRAMED_SHARE: f32 = 0.72;
 /// Opens what `source` names (see `Document::open`).
 pub(super) fn open(source: &SceneSource) -> Result<Document, OpenError> {
     if let Some(mesh) = &source.mesh {
-        return open_mesh(mesh);
+        return open_mesh(mesh, source.allow_outside);
     }
     if let Some(path) = &source.scene {
         // A model named where a scene is expected opens as `--mesh` does; another extension is
         // refused by name rather than parsed as RON.
         if ModelFormat::is_model(path) {
-            return open_mesh(path);
+            return open_mesh(path, source.allow_outside);
         }
         let ext = path
             .extension()
@@ -180,8 +180,10 @@ pub(super) fn open(source: &SceneSource) -> Result<Document, OpenError> {
     Ok(doc)
 }
 
-/// The scene `--mesh` renders: the OBJ alone, toon-shaded, framed, with a default light rig.
-fn open_mesh(mesh: &Path) -> Result<Document, OpenError> {
+/// The scene `--mesh` renders: the OBJ alone, toon-shaded, framed, with a default light rig. The
+/// model's folder is its project; `allow_outside` lets it (and what it names) lead out of it, a
+/// link included.
+fn open_mesh(mesh: &Path, allow_outside: bool) -> Result<Document, OpenError> {
     let format = ModelFormat::of(mesh).ok_or_else(|| OpenError::Mesh(unknown_format(mesh)))?;
     let dir = mesh
         .parent()
@@ -191,7 +193,7 @@ fn open_mesh(mesh: &Path) -> Result<Document, OpenError> {
         .file_name()
         .map(|n| n.to_string_lossy().to_string())
         .ok_or_else(|| OpenError::Mesh(format!("{}: not a file", mesh.display())))?;
-    let project = Project::at(dir);
+    let project = Project::at(dir).allow_outside(allow_outside);
     let failed =
         |d: crate::diagnostic::Diagnostic| OpenError::Mesh(d.location() + ": " + &d.message);
     match format {

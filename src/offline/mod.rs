@@ -3,6 +3,7 @@
 //! final,edges`), and images piped to standard output (`-o -`, `--raw`). One renderer draws every
 //! frame and view; a writer thread encodes while the next frame renders (`sink`).
 
+pub mod fits;
 pub mod pattern;
 pub mod progress;
 pub mod sink;
@@ -94,23 +95,55 @@ impl Plan {
         Ok(out)
     }
 
-    /// How the images are encoded: EXR for `.exr` names, 16-bit PNG with `depth16`, raw RGBA8
-    /// with `raw`, else PNG.
+    /// How the images are encoded, by the output's extension: `.png` (16 bits with `depth16`),
+    /// `.exr`, `.jpg`/`.jpeg` (opaque only); raw RGBA8 with `raw`, which only standard output
+    /// takes. Any other extension is refused, naming the supported ones.
     fn format(&self) -> Result<Format, String> {
-        let exr = match &self.destination {
-            Destination::Files(p) => {
-                (p.path(0, "final").extension()).is_some_and(|e| e.eq_ignore_ascii_case("exr"))
+        let transparent = self.settings.effective_background() == Background::Transparent;
+        let name = match &self.destination {
+            Destination::Files(p) => p.path(0, "final"),
+            Destination::Stdout => {
+                return match (self.raw, self.depth16) {
+                    (true, true) => {
+                        Err("--raw writes RGBA8 frames: it cannot be 16 bits deep".into())
+                    }
+                    (true, false) => Ok(Format::Raw),
+                    (false, true) => Ok(Format::Png16),
+                    (false, false) => Ok(Format::Png8),
+                };
             }
-            Destination::Stdout => false,
         };
-        match (exr, self.depth16, self.raw) {
-            (true, _, true) | (_, true, true) => {
-                Err("--raw writes RGBA8 frames: it cannot be an EXR or 16 bits deep".into())
-            }
-            (true, _, _) => Ok(Format::Exr),
-            (false, true, _) => Ok(Format::Png16),
-            (false, false, true) => Ok(Format::Raw),
-            (false, false, false) => Ok(Format::Png8),
+        if self.raw {
+            return Err(format!(
+                "--raw writes headerless RGBA8 frames to standard output only (-o -), not to {}",
+                crate::text::shown_path(&name)
+            ));
+        }
+        // A device or pipe named directly (`-o /dev/stdout`) has no extension: PNG.
+        let extension = match files::written_in_place(&name) {
+            true => "png".to_string(),
+            false => (name.extension().and_then(|e| e.to_str()))
+                .map(str::to_ascii_lowercase)
+                .unwrap_or_default(),
+        };
+        match (extension.as_str(), self.depth16) {
+            ("png", false) => Ok(Format::Png8),
+            ("png", true) => Ok(Format::Png16),
+            ("exr", false) => Ok(Format::Exr),
+            ("jpg" | "jpeg", false) if transparent => Err(format!(
+                "{}: JPEG has no alpha; --background transparent needs .png or .exr",
+                crate::text::shown_path(&name)
+            )),
+            ("jpg" | "jpeg", false) => Ok(Format::Jpeg),
+            ("exr" | "jpg" | "jpeg", true) => Err(format!(
+                "{}: --depth 16 is for PNG (.exr is already float, JPEG is 8 bits)",
+                crate::text::shown_path(&name)
+            )),
+            _ => Err(format!(
+                "{}: refused, toonbox writes .png, .exr, .jpg or .jpeg (chosen by the output's \
+                 extension), or - for standard output",
+                crate::text::shown_path(&name)
+            )),
         }
     }
 
@@ -211,8 +244,24 @@ pub fn render(plan: Plan) -> Result<Ran, HostError> {
         return Err(user("--orbit must be a number of degrees".into()));
     }
     let outputs = plan.outputs().map_err(user)?;
-    let format = plan.format().map_err(user)?;
     plan.refuse_inputs(&outputs)?;
+    let format = plan.format().map_err(user)?;
+    let (color, readback) = match format.high_precision() {
+        true => (crate::render::targets::HDR_FORMAT, 16),
+        false => (crate::render::targets::COLOR_FORMAT, 4),
+    };
+    let need = fits::frame_need(plan.size, plan.ssaa, color, readback);
+    let what = match plan.ssaa {
+        1 => format!("a {}x{} render", plan.size.0, plan.size.1),
+        k => format!(
+            "a {}x{} render at --ssaa {k} ({}x{} drawn)",
+            plan.size.0,
+            plan.size.1,
+            plan.size.0 as u64 * k as u64,
+            plan.size.1 as u64 * k as u64
+        ),
+    };
+    fits::check(need, &what).map_err(user)?;
     // 16-bit PNG and EXR are rendered in half floats: linear light beyond 1, no 8-bit steps.
     let gpu = match format.high_precision() {
         true => Gpu::headless()?.with_color_format(crate::render::targets::HDR_FORMAT),

@@ -17,6 +17,8 @@ pub enum Format {
     Png16,
     /// OpenEXR, linear 32-bit float RGBA (values above 1 kept).
     Exr,
+    /// JPEG, 8 bits sRGB, opaque (quality 90).
+    Jpeg,
     /// Tightly packed RGBA8 rows, no header (for `ffmpeg -f rawvideo -pix_fmt rgba`).
     Raw,
 }
@@ -128,6 +130,14 @@ pub fn encode(image: &Pixels, format: Format) -> Result<Vec<u8>, String> {
                 .write_to(&mut bytes, image::ImageFormat::OpenExr)
                 .map_err(|e| format!("cannot encode the EXR: {e}"))?;
             Ok(bytes.into_inner())
+        }
+        (Format::Jpeg, _) => {
+            let rgb = image::DynamicImage::ImageRgba8(image.to_srgb8()).into_rgb8();
+            let mut bytes = Vec::new();
+            image::codecs::jpeg::JpegEncoder::new_with_quality(&mut bytes, 90)
+                .encode_image(&rgb)
+                .map_err(|e| format!("cannot encode the JPEG: {e}"))?;
+            Ok(bytes)
         }
         (Format::Png16 | Format::Exr, Pixels::Srgb8(_)) => {
             Err("a 16-bit PNG or an EXR needs a high-precision frame".into())

@@ -56,30 +56,27 @@ impl GpuMaterial {
             wgpu::TextureFormat::Rgba8Unorm,
             false,
         );
-        let mut views: BTreeMap<(String, bool), wgpu::TextureView> = BTreeMap::new();
+        // One texture per decoded image and colour space: paths naming the same content share
+        // one `Arc<Image>` (`scene::decoded`), so they share the upload too.
+        let checker = std::sync::Arc::new(Image::checker());
+        let mut views: BTreeMap<(*const Image, bool), wgpu::TextureView> = BTreeMap::new();
         let mut view_of = |path: &str, srgb: bool| -> wgpu::TextureView {
-            let key = (path.to_string(), srgb);
+            let image = assets.images.get(path).unwrap_or(&checker);
+            let key = (std::sync::Arc::as_ptr(image), srgb);
             if let Some(v) = views.get(&key) {
                 return v.clone();
             }
-            let image = assets
-                .images
-                .get(path)
-                .cloned()
-                .unwrap_or_else(Image::checker);
-            let image = match image.fit_within(max_side) {
-                Some(smaller) => {
-                    warnings.push(over_limit(path, &image, &smaller, max_side));
-                    smaller
-                }
-                None => image,
-            };
+            let fitted = image.fit_within(max_side);
+            if let Some(smaller) = &fitted {
+                warnings.push(over_limit(path, image, smaller, max_side));
+            }
+            let image = fitted.as_ref().unwrap_or(image);
             let format = if srgb {
                 wgpu::TextureFormat::Rgba8UnormSrgb
             } else {
                 wgpu::TextureFormat::Rgba8Unorm
             };
-            let v = upload_image(gpu, "GpuScene::texture", &image, format, true);
+            let v = upload_image(gpu, "GpuScene::texture", image, format, true);
             views.insert(key, v.clone());
             v
         };

@@ -176,7 +176,9 @@ fn build_silhouettes(
 ) -> Option<SilhouettePass> {
     let meshes: Vec<&crate::scene::mesh::MeshData> = inputs.assets.meshes.values().collect();
     let settings = inputs.scene.silhouettes.clone();
-    let texture = (settings.texture.as_ref()).and_then(|p| inputs.assets.images.get(p));
+    let texture = (settings.texture.as_ref())
+        .and_then(|p| inputs.assets.images.get(p))
+        .map(|image| &**image);
     match SilhouettePass::new(gpu, gpu_scene, &meshes, settings.clone(), texture) {
         Ok(pass) => Some(pass),
         Err(e) => {

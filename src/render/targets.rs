@@ -13,6 +13,19 @@ pub fn format_at(location: u32) -> wgpu::TextureFormat {
     }
 }
 
+/// About how many bytes a frame of one pixel takes on the GPU with colour target `color`: the
+/// scene's four targets (colour, normal, id, depth), the post chain's two ping-pong outputs and
+/// the final view's, and the jump-flood field's two. What a render checks against the machine's
+/// memory before any GPU work (`offline::fits`); `info --memory` shows the measured figures.
+pub fn frame_bytes_per_pixel(color: wgpu::TextureFormat) -> u64 {
+    let texel = |f: wgpu::TextureFormat| f.block_copy_size(None).unwrap_or(16) as u64;
+    let depth = texel(wgpu::TextureFormat::R32Float);
+    let scene = texel(color) + texel(NORMAL_FORMAT) + texel(ID_FORMAT) + depth;
+    let post = 3 * texel(color);
+    let flood = 2 * texel(wgpu::TextureFormat::R32Uint);
+    scene + post + flood
+}
+
 pub struct Targets {
     /// Different for every `Targets` made (what bind groups holding its views are cached by).
     pub generation: u64,

@@ -5,7 +5,9 @@
 //! naming the path and the reason. Paths outside the project are refused by `Project`.
 
 use std::collections::BTreeMap;
+use std::sync::Arc;
 
+use super::decoded::SceneImages;
 use super::gltf::{self, GltfModel};
 pub use super::image::{Image, ImageBudget, cube_faces_from_equirect};
 use super::mesh::{MeshData, MeshError, MeshOptions};
@@ -20,8 +22,9 @@ use crate::project::{AssetError, Project};
 pub struct SceneAssets {
     /// Meshes by the path the scene names them with.
     pub meshes: BTreeMap<String, MeshData>,
-    /// Images by path (albedo textures are sRGB, normal maps linear: the renderer decides).
-    pub images: BTreeMap<String, Image>,
+    /// Images by path (albedo textures are sRGB, normal maps linear: the renderer decides); paths
+    /// naming the same content share one decoded image (the renderer uploads it once).
+    pub images: BTreeMap<String, Arc<Image>>,
     /// Six square faces, or none when the scene has no sky.
     pub sky: Option<[Image; 6]>,
     /// The ramp atlas: `RAMP_WIDTH`-texel rows, each ramp's rows together, in the order of
@@ -65,7 +68,7 @@ impl SceneAssets {
         self.ramp_atlas.clear();
         for (name, ramp) in &scene.ramps {
             let from_image = ramp.image.as_ref().and_then(|p| self.images.get(p));
-            let mut rows = from_image.map_or_else(|| ramp.bake_rows(), image_rows);
+            let mut rows = from_image.map_or_else(|| ramp.bake_rows(), |image| image_rows(image));
             rows.truncate(super::ramp::MAX_RAMP_ROWS);
             for row in rows {
                 self.ramp_rows.push(name.clone());
@@ -168,6 +171,15 @@ fn read_obj(
 /// Reads a glTF, GLB or VRM model through the project: the files its URIs name resolve beside it,
 /// inside the project (the path guard applies to them as to the model).
 pub fn load_model(project: &Project, path: &str) -> Result<GltfModel, Diagnostic> {
+    load_model_within(project, path, &mut SceneImages::default())
+}
+
+/// Like [`load_model`], its images decoded through a scene load's `images`.
+fn load_model_within(
+    project: &Project,
+    path: &str,
+    images: &mut SceneImages,
+) -> Result<GltfModel, Diagnostic> {
     let bytes = project
         .read(path)
         .map_err(|e| Diagnostic::file(path, Severity::Error, e.reason(), vec![]))?;
@@ -183,14 +195,18 @@ pub fn load_model(project: &Project, path: &str) -> Result<GltfModel, Diagnostic
         };
         project.read(&joined).map_err(|e: AssetError| e.to_string())
     };
-    gltf::load(&bytes, &read_beside)
+    gltf::load_within(&bytes, &read_beside, images)
         .map_err(|e| Diagnostic::file(path, Severity::Error, e.to_string(), vec![]))
 }
 
-/// The glTF models a scene's part keys (`file.glb#meshes[0].primitives[0]`) name, each read once
-/// per load; a model that failed to load is remembered with its error.
+/// What one load reads once: the glTF models a scene's part keys
+/// (`file.glb#meshes[0].primitives[0]`) name (a model that failed to load is remembered with its
+/// error), and every decoded image, once per content, under the scene's one budget.
 #[derive(Default)]
-struct Models(BTreeMap<String, Result<std::rc::Rc<GltfModel>, Diagnostic>>);
+struct Models {
+    models: BTreeMap<String, Result<std::rc::Rc<GltfModel>, Diagnostic>>,
+    images: SceneImages,
+}
 
 impl Models {
     /// The model `file`, reading it (and reporting its warnings into `warnings`) the first time.
@@ -200,15 +216,15 @@ impl Models {
         file: &str,
         warnings: &mut Vec<Diagnostic>,
     ) -> Result<std::rc::Rc<GltfModel>, Diagnostic> {
-        if !self.0.contains_key(file) {
-            match load_model(project, file) {
+        if !self.models.contains_key(file) {
+            match load_model_within(project, file, &mut self.images) {
                 Ok(model) => self.insert(file, model, warnings),
                 Err(why) => {
-                    self.0.insert(file.to_string(), Err(why));
+                    self.models.insert(file.to_string(), Err(why));
                 }
             }
         }
-        self.0[file].clone()
+        self.models[file].clone()
     }
 
     /// Model `file`, already read; its warnings go into `warnings`.
@@ -217,7 +233,12 @@ impl Models {
             (model.warnings.iter())
                 .map(|w| Diagnostic::file(file, Severity::Warning, w.clone(), vec![])),
         );
-        self.0.insert(file.to_string(), Ok(std::rc::Rc::new(model)));
+        // A model read before this load (to frame its camera): its images count here too.
+        for (key, image) in &model.images {
+            let _ = (self.images).hold(&gltf::part_key(file, key), image.rgba.len() as u64);
+        }
+        self.models
+            .insert(file.to_string(), Ok(std::rc::Rc::new(model)));
     }
 }
 
@@ -315,7 +336,7 @@ fn load_from(
         };
         assets.meshes.insert(object.mesh.clone(), mesh);
     }
-    let mut load_image = |assets: &mut SceneAssets, path: &str| -> Image {
+    let mut load_image = |assets: &mut SceneAssets, path: &str| -> Arc<Image> {
         let decoded = match gltf::split_part_key(path) {
             Some((file, part)) => models
                 .get(project, file, &mut assets.warnings)
@@ -328,7 +349,7 @@ fn load_from(
                 })
                 .map_err(|d| format!("{path}: {}", d.message)),
             None => project.read(path).map_err(|e| e.reason()).and_then(|b| {
-                Image::decode_file(&b, path)
+                (models.images.decode(&b, path))
                     .map_err(|e| format!("{path}: not a readable image: {e}"))
             }),
         };
@@ -345,7 +366,7 @@ fn load_from(
                     message,
                     vec!["showing a checker instead".into()],
                 ));
-                Image::checker()
+                Arc::new(Image::checker())
             }
         }
     };
@@ -366,11 +387,24 @@ fn load_from(
             assets.images.insert(path.clone(), img);
         }
     }
-    if let Some(Sky {
-        equirect: Some(path),
-        ..
-    }) = &scene.sky
+    if let Some(
+        sky @ Sky {
+            equirect: Some(path),
+            ..
+        },
+    ) = &scene.sky
     {
+        if sky.faces().iter().any(|f| !f.is_empty()) {
+            assets.warnings.push(Diagnostic::file(
+                "sky",
+                Severity::Warning,
+                format!(
+                    "the sky gives both six faces and an equirect image: the equirect image \
+                     {path} is drawn, the faces are not read"
+                ),
+                vec![],
+            ));
+        }
         let image = load_image(&mut assets, path);
         let faces = cube_faces_from_equirect(&image);
         let mut it = faces.into_iter();
@@ -390,7 +424,7 @@ fn load_from(
         let mut faces: Vec<Image> = sky
             .faces()
             .iter()
-            .map(|p| load_image(&mut assets, p))
+            .map(|p| Image::clone(&load_image(&mut assets, p)))
             .collect();
         // A cube map's faces are square and of one size: anything else is an error, shown as a
         // checker sky (never resized: a 16385×2 face would otherwise inflate all six).
@@ -418,8 +452,39 @@ fn load_from(
             it.next().unwrap_or_else(Image::checker)
         }));
     }
+    warn_of_builtin_fallbacks(scene, project, &mut assets);
     assets.bake_ramps(scene);
     assets
+}
+
+/// A warning for each file the scene names that the project folder lacks, where the built-in copy
+/// is drawn instead (a deleted `assets/meshes/castle.obj` draws the built-in castle).
+fn warn_of_builtin_fallbacks(scene: &Scene, project: &Project, assets: &mut SceneAssets) {
+    let meshes = (scene.objects.iter())
+        .map(|o| gltf::split_part_key(&o.mesh).map_or(o.mesh.as_str(), |(file, _)| file));
+    let images = (assets.images.keys())
+        .map(|p| gltf::split_part_key(p).map_or(p.as_str(), |(file, _)| file));
+    let sky = scene.sky.iter().flat_map(|s| {
+        let faces = s.faces().map(str::to_string);
+        s.equirect.iter().cloned().chain(faces)
+    });
+    let named: std::collections::BTreeSet<String> = (meshes.chain(images).map(str::to_string))
+        .chain(sky)
+        .filter(|p| !p.is_empty())
+        .collect();
+    for path in named {
+        if project.falls_back_to_builtin(&path) {
+            assets.warnings.push(Diagnostic::file(
+                &path,
+                Severity::Warning,
+                format!(
+                    "not in the project folder ({}): drawing toonbox's built-in {path} instead",
+                    project.output_root().display()
+                ),
+                vec![],
+            ));
+        }
+    }
 }
 
 #[cfg(test)]
@@ -447,11 +512,11 @@ mod tests {
         let mut assets = SceneAssets::default();
         assets.images.insert(
             "assets/ramps/b.png".into(),
-            Image {
+            Arc::new(Image {
                 width: 2,
                 height: 3,
                 rgba,
-            },
+            }),
         );
         assets.bake_ramps(&scene);
         assert_eq!(assets.ramp_rows, ["a", "b", "b", "b"]);

@@ -52,6 +52,13 @@ impl Image {
         Image::decode_within(bytes, ImageBudget::DEFAULT, Some(name))
     }
 
+    /// An image's width and height, from its header alone.
+    pub fn dimensions(bytes: &[u8], name: Option<&str>) -> Result<(u32, u32), String> {
+        reader(bytes, name)?
+            .into_dimensions()
+            .map_err(|e| e.to_string())
+    }
+
     /// Decodes an image, refusing from its header alone one whose size is over `budget` (a tiny
     /// file can claim gigapixels).
     pub fn decode_within(
@@ -59,19 +66,8 @@ impl Image {
         budget: ImageBudget,
         name: Option<&str>,
     ) -> Result<Image, String> {
-        let reader = || {
-            let mut reader = image::ImageReader::new(std::io::Cursor::new(bytes))
-                .with_guessed_format()
-                .map_err(|e| e.to_string())?;
-            // TGA has no signature to guess from: its name says what it is.
-            if reader.format().is_none()
-                && let Some(format) = name.and_then(|n| image::ImageFormat::from_path(n).ok())
-            {
-                reader.set_format(format);
-            }
-            Ok::<_, String>(reader)
-        };
-        let (w, h) = reader()?.into_dimensions().map_err(|e| e.to_string())?;
+        let reader = || reader(bytes, name);
+        let (w, h) = Image::dimensions(bytes, name)?;
         if w > budget.max_side || h > budget.max_side || w as u64 * h as u64 > budget.max_pixels {
             return Err(format!(
                 "{w}×{h} is larger than toonbox decodes ({0}×{0} at most, {1} Mpixel)",
@@ -118,6 +114,23 @@ impl Image {
             rgba: out.into_raw(),
         })
     }
+}
+
+/// A reader of `bytes` in the format they show (or, for TGA, which has no signature to guess
+/// from, the one `name`'s extension says).
+fn reader<'a>(
+    bytes: &'a [u8],
+    name: Option<&str>,
+) -> Result<image::ImageReader<std::io::Cursor<&'a [u8]>>, String> {
+    let mut reader = image::ImageReader::new(std::io::Cursor::new(bytes))
+        .with_guessed_format()
+        .map_err(|e| e.to_string())?;
+    if reader.format().is_none()
+        && let Some(format) = name.and_then(|n| image::ImageFormat::from_path(n).ok())
+    {
+        reader.set_format(format);
+    }
+    Ok(reader)
 }
 
 /// An image as the sRGB RGBA8 toonbox's textures hold. Float images (HDR, EXR) hold linear light:

@@ -8,6 +8,7 @@
 //! is `assets`' job; this module only parses and checks the description.
 
 pub mod assets;
+pub mod decoded;
 pub mod edges;
 pub mod generate;
 pub mod gltf;
@@ -386,6 +387,20 @@ impl Scene {
         if self.cameras.is_empty() {
             return Err(invalid(
                 "the scene has no camera: add one to `cameras`".into(),
+            ));
+        }
+        // `--camera NAME` and the editor pick cameras by name: two of one name, and one of them
+        // could never be picked.
+        let mut camera_names = std::collections::HashSet::new();
+        if let Some(twice) = (self.cameras.iter()).find(|c| !camera_names.insert(c.name.as_str())) {
+            return Err(located(
+                text,
+                &format!("\"{}\"", twice.name),
+                path,
+                format!(
+                    "two cameras are named \"{}\": camera names must be unique (--camera picks one by name)",
+                    crate::text::shown(&twice.name)
+                ),
             ));
         }
         let ramp_exists = |r: &str, who: String| {

@@ -81,6 +81,8 @@ fn parse_with_materials(
         ignore_lines: true,
     };
     let mtl_errors = std::cell::RefCell::new(Vec::new());
+    let mtl_warnings = std::cell::RefCell::new(Vec::new());
+    let refused_kd = std::cell::RefCell::new(std::collections::HashSet::new());
     // The library's folder: its `map_Kd` paths are relative to it.
     let mtl_dir = std::cell::RefCell::new(String::new());
     let (models, materials) =
@@ -90,7 +92,12 @@ fn parse_with_materials(
                 *mtl_dir.borrow_mut() = dir.to_string_lossy().to_string();
             }
             match read_mtl(&name) {
-                Ok(mtl) => tobj::load_mtl_buf(&mut BufReader::new(mtl.as_bytes())),
+                Ok(mtl) => {
+                    let checked = check_mtl(&name, &mtl);
+                    mtl_warnings.borrow_mut().extend(checked.warnings);
+                    refused_kd.borrow_mut().extend(checked.refused_kd);
+                    tobj::load_mtl_buf(&mut BufReader::new(mtl.as_bytes()))
+                }
                 Err(why) => {
                     mtl_errors.borrow_mut().push(format!("{name}: {why}"));
                     Err(tobj::LoadError::OpenFileFailed)
@@ -107,13 +114,19 @@ fn parse_with_materials(
             "{path}: material library {e}; using the default material"
         ));
     }
+    loaded.warnings.extend(mtl_warnings.into_inner());
+    let refused_kd = refused_kd.into_inner();
     match materials {
         Ok(mats) => {
-            loaded.diffuse = mats.first().and_then(|m| m.diffuse);
+            let diffuse = |m: &tobj::Material| m.diffuse.filter(|_| !refused_kd.contains(&m.name));
+            loaded.diffuse = mats.first().and_then(diffuse);
+            let names: std::collections::HashSet<&str> =
+                mats.iter().map(|m| m.name.as_str()).collect();
+            loaded.warnings.extend(unknown_usemtl(text, path, &names));
             loaded.materials = (mats.iter())
                 .map(|m| ObjMaterial {
                     name: m.name.clone(),
-                    diffuse: m.diffuse,
+                    diffuse: diffuse(m),
                     diffuse_texture: (m.diffuse_texture.as_deref())
                         .map(str::trim)
                         .filter(|t| !t.is_empty())
@@ -135,6 +148,73 @@ fn parse_with_materials(
         Err(_) => {}
     }
     Ok(models)
+}
+
+/// What [`check_mtl`] found in one material library.
+struct CheckedMtl {
+    warnings: Vec<String>,
+    /// Materials whose `Kd` was refused: they keep the default colour.
+    refused_kd: Vec<String>,
+}
+
+/// Checks an MTL library's `Kd` colours as a scene's colours are checked (finite, within
+/// 0..=`MAX_COLOR`): each bad one is a warning with its line, and its material keeps the
+/// default colour (tobj would pass NaN or −5 on to the shader).
+fn check_mtl(library: &str, text: &str) -> CheckedMtl {
+    let mut checked = CheckedMtl {
+        warnings: Vec::new(),
+        refused_kd: Vec::new(),
+    };
+    let mut material = String::new();
+    for (i, line) in text.lines().enumerate() {
+        let mut words = line.split_whitespace();
+        match words.next() {
+            // Names as tobj reads them: the rest of the line, trimmed.
+            Some("newmtl") => material = line.trim_start()[6..].trim().to_string(),
+            Some("Kd") => {
+                let values: Vec<&str> = words.collect();
+                let good = values.len() == 3
+                    && (values.iter()).all(|v| {
+                        v.parse::<f32>().is_ok_and(|x| {
+                            x.is_finite() && (0.0..=crate::numbers::MAX_COLOR).contains(&x)
+                        })
+                    });
+                if !good {
+                    checked.warnings.push(format!(
+                        "{}:{}: `Kd {}` of material `{}`: expected three finite numbers in 0..{}; the material keeps the default colour",
+                        crate::text::shown(library),
+                        i + 1,
+                        crate::text::shown(&values.join(" ")),
+                        crate::text::shown(&material),
+                        crate::numbers::MAX_COLOR
+                    ));
+                    checked.refused_kd.push(material.clone());
+                }
+            }
+            _ => {}
+        }
+    }
+    checked
+}
+
+/// A warning for each `usemtl` line of the OBJ naming a material its libraries lack.
+fn unknown_usemtl(text: &str, path: &str, names: &std::collections::HashSet<&str>) -> Vec<String> {
+    let mut warnings = Vec::new();
+    for (i, line) in text.lines().enumerate() {
+        let line = line.trim();
+        if line.split_whitespace().next() == Some("usemtl") {
+            let name = line.split_once(' ').unwrap_or_default().1.trim();
+            if !name.is_empty() && !names.contains(name) {
+                warnings.push(format!(
+                    "{}:{}: `usemtl {}`: no material of that name in the material library; its faces use the default material",
+                    crate::text::shown(path),
+                    i + 1,
+                    crate::text::shown(name)
+                ));
+            }
+        }
+    }
+    warnings
 }
 
 /// The mesh of tobj's `models`: triangles, normals, tangents, colours, welded.

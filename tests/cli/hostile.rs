@@ -16,16 +16,16 @@ use toonbox::render::View;
 use toonbox::scene::{Camera, Scene};
 use toonbox::screenshot::Shot;
 
-fn toonbox() -> Command {
+pub(crate) fn toonbox() -> Command {
     common::toonbox("warn")
 }
 
-fn temp(name: &str) -> PathBuf {
+pub(crate) fn temp(name: &str) -> PathBuf {
     common::temp("hostile", name)
 }
 
 /// Runs `cmd` to completion within `limit`; a child still running then is killed and the test fails.
-fn run_within(cmd: &mut Command, limit: Duration) -> Output {
+pub(crate) fn run_within(cmd: &mut Command, limit: Duration) -> Output {
     let child = cmd
         .stdin(Stdio::null())
         .stdout(Stdio::piped())
@@ -35,7 +35,7 @@ fn run_within(cmd: &mut Command, limit: Duration) -> Output {
     wait_within(child, limit)
 }
 
-fn wait_within(mut child: Child, limit: Duration) -> Output {
+pub(crate) fn wait_within(mut child: Child, limit: Duration) -> Output {
     let start = Instant::now();
     loop {
         if child.try_wait().unwrap().is_some() {
@@ -53,13 +53,13 @@ fn wait_within(mut child: Child, limit: Duration) -> Output {
     }
 }
 
-const LIMIT: Duration = Duration::from_secs(120);
+pub(crate) const LIMIT: Duration = Duration::from_secs(120);
 
-fn stderr(out: &Output) -> String {
+pub(crate) fn stderr(out: &Output) -> String {
     String::from_utf8_lossy(&out.stderr).to_string()
 }
 
-fn render(args: &[&str], dir: &Path) -> Output {
+pub(crate) fn render(args: &[&str], dir: &Path) -> Output {
     run_within(
         toonbox()
             .current_dir(dir)
@@ -70,7 +70,7 @@ fn render(args: &[&str], dir: &Path) -> Output {
 }
 
 /// A small scene: one sphere with `albedo`, ambient light only (so the albedo shows as it is).
-fn scene_text(albedo: &str) -> String {
+pub(crate) fn scene_text(albedo: &str) -> String {
     format!(
         r#"Scene(
   cameras: [Camera(name: "main", eye: (0.0, 0.0, 3.0), target: (0.0, 0.0, 0.0), fov_y_deg: 50.0)],

@@ -9,4 +9,5 @@ mod editor;
 mod editor_inspector;
 mod editor_models;
 mod editor_shortcuts;
+mod soak;
 mod undo;

@@ -79,7 +79,7 @@ fn jpeg_tga_bmp_hdr_and_exr_textures_load_and_a_broken_jpeg_is_the_checker() {
             "{path}: linear 0.5 is sRGB 188, got {r}, {g}, {b}"
         );
     }
-    assert!(loaded.images["t/broken.jpg"] == Image::checker());
+    assert!(*loaded.images["t/broken.jpg"] == Image::checker());
     let warned: Vec<String> = loaded.warnings.iter().map(|w| w.to_string()).collect();
     assert!(
         warned.len() == 1 && warned[0].contains("t/broken.jpg") && warned[0].contains("checker"),

@@ -104,15 +104,26 @@ pub(super) fn accessors(document: &gltf::Document, buffers: &[Cow<[u8]>]) -> Res
             }
             let indices = sparse.indices();
             let size = indices.index_type().size();
+            let view = indices.view();
+            if view.stride().is_some() {
+                return Err(GltfError::at(
+                    format!("bufferViews[{}].byteStride", view.index()),
+                    format!(
+                        "the view holds {path}'s sparse indices, and a sparse index view has no \
+                         byteStride (its indices are tightly packed)"
+                    ),
+                ));
+            }
             check_range(
                 &format!("{path}.sparse.indices"),
-                &indices.view(),
+                &view,
                 buffers,
                 indices.offset(),
                 n,
                 size,
                 size,
             )?;
+            sparse_indices_in_range(&path, &view, buffers, indices.offset(), n, size, count)?;
             let values = sparse.values();
             check_range(
                 &format!("{path}.sparse.values"),
@@ -123,6 +134,42 @@ pub(super) fn accessors(document: &gltf::Document, buffers: &[Cow<[u8]>]) -> Res
                 element,
                 element,
             )?;
+        }
+    }
+    Ok(())
+}
+
+/// Each of the `n` sparse indices (of `size` bytes, from byte `offset` of `view`) below `count`,
+/// the accessor's element count: the `gltf` crate's reader would write past its output
+/// otherwise. The range was checked by [`check_range`].
+fn sparse_indices_in_range(
+    path: &str,
+    view: &gltf::buffer::View,
+    buffers: &[Cow<[u8]>],
+    offset: usize,
+    n: usize,
+    size: usize,
+    count: usize,
+) -> Result<(), GltfError> {
+    let start = view.offset() + offset;
+    let Some(bytes) =
+        (buffers.get(view.buffer().index())).and_then(|b| b.get(start..start + n * size))
+    else {
+        return Err(GltfError::at(
+            format!("{path}.sparse.indices"),
+            "cannot be read",
+        ));
+    };
+    for (k, index) in bytes.chunks_exact(size).enumerate() {
+        let value = index
+            .iter()
+            .rev()
+            .fold(0usize, |v, &b| (v << 8) | b as usize);
+        if value >= count {
+            return Err(GltfError::at(
+                format!("{path}.sparse.indices"),
+                format!("index {k} is {value}, past the accessor's {count} elements"),
+            ));
         }
     }
     Ok(())

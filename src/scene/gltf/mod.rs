@@ -16,15 +16,19 @@ mod checks;
 mod mtoon;
 mod primitive;
 mod resources;
+mod values;
 
 use std::collections::BTreeMap;
+use std::sync::Arc;
 
 use glam::{Mat4, Quat, Vec3};
 
+use super::decoded::SceneImages;
 use super::image::Image;
 use super::mesh::MeshData;
 pub use mtoon::{MToon, OutlineMode};
 pub use resources::glb;
+pub use values::{MAX_PLACED_TRIANGLES, MAX_VERTICES};
 
 /// A glTF problem: the JSON path of the offending part (empty for the whole file) and what was
 /// expected.
@@ -130,7 +134,7 @@ pub struct GltfModel {
     pub meshes: BTreeMap<String, MeshData>,
     /// Decoded textures by part key (`images[k]`, or `materials[m].baseColorTexture` for a texture
     /// with its material's factor multiplied in).
-    pub images: BTreeMap<String, Image>,
+    pub images: BTreeMap<String, Arc<Image>>,
     pub materials: Vec<ModelMaterial>,
     pub instances: Vec<Instance>,
     pub lights: Vec<ModelLight>,
@@ -138,6 +142,9 @@ pub struct GltfModel {
     /// The meshes (part keys) with UVs but no tangents in the file: `mesh_for` makes MikkTSpace
     /// tangents for them when a normal map needs them.
     pub tangents_wanted: std::collections::BTreeSet<String>,
+    /// The orthographic cameras' names: skipped (toonbox's cameras are perspective), kept so that
+    /// `--camera NAME` can say why there is no such camera.
+    pub skipped_cameras: Vec<String>,
     /// Whether the file is VRM (0.x or 1.0).
     pub vrm: bool,
     /// What was skipped or approximated, each naming its JSON path.
@@ -168,7 +175,8 @@ fn primitive_key(mesh: &gltf::Mesh, primitive: &gltf::Primitive) -> String {
 
 /// The model file and the part of a part key, when `name` is one (`x.glb#meshes[0]...`).
 pub fn split_part_key(name: &str) -> Option<(&str, &str)> {
-    let (file, part) = name.split_once('#')?;
+    // A part's JSON path never holds `#`; a file name may (`x#y.gltf`).
+    let (file, part) = name.rsplit_once('#')?;
     let ext = file.rsplit_once('.')?.1.to_ascii_lowercase();
     matches!(ext.as_str(), "gltf" | "glb" | "vrm").then_some((file, part))
 }
@@ -208,6 +216,16 @@ pub fn load(
     bytes: &[u8],
     read_beside: &dyn Fn(&str) -> Result<Vec<u8>, String>,
 ) -> Result<GltfModel, GltfError> {
+    load_within(bytes, read_beside, &mut SceneImages::default())
+}
+
+/// Like [`load`], its images decoded through a scene's `decoded` images (once per content, within
+/// the scene's one budget).
+pub fn load_within(
+    bytes: &[u8],
+    read_beside: &dyn Fn(&str) -> Result<Vec<u8>, String>,
+    decoded: &mut SceneImages,
+) -> Result<GltfModel, GltfError> {
     let mut model = GltfModel::default();
     let gltf = resources::parse(bytes)?;
     let document = &gltf.document;
@@ -241,6 +259,8 @@ pub fn load(
 
     let buffers = resources::buffers(document, gltf.blob.as_deref(), read_beside)?;
     checks::accessors(document, &buffers)?;
+    // Each accessor is within its cap and its buffer; now the model's totals, before any read.
+    values::check_counts(document)?;
 
     let vrm0 = mtoon::vrm0_materials(document);
     for material in document.materials() {
@@ -248,8 +268,11 @@ pub fn load(
             document,
             &material,
             &vrm0,
-            &buffers,
-            read_beside,
+            Sources {
+                buffers: &buffers,
+                read_beside,
+                decoded: &mut *decoded,
+            },
             &mut model,
         );
         model.materials.push(m);
@@ -286,6 +309,13 @@ pub fn load(
             .meshes()
             .flat_map(|m| m.primitives())
             .any(|p| p.morph_targets().len() > 0);
+    if model.instances.is_empty() {
+        model.warnings.push(format!(
+            "the file places no triangle mesh ({} mesh(es), {} read): nothing of it is drawn",
+            document.meshes().len(),
+            model.meshes.len()
+        ));
+    }
     if animated {
         model.warnings.push(
             "skins, morph targets and animations are not played: the model shows in its bind pose"
@@ -295,17 +325,29 @@ pub fn load(
     Ok(model)
 }
 
+/// Where a material's images come from: the file's buffers, the files beside it, and the scene's
+/// decoded images (once per content, within one budget).
+struct Sources<'a, 'b> {
+    buffers: &'a [std::borrow::Cow<'b, [u8]>],
+    read_beside: &'a dyn Fn(&str) -> Result<Vec<u8>, String>,
+    decoded: &'a mut SceneImages,
+}
+
 /// A material's colours and textures (decoding the images it uses).
 fn material_of(
     document: &gltf::Document,
     material: &gltf::Material,
     vrm0: &BTreeMap<usize, MToon>,
-    buffers: &[std::borrow::Cow<[u8]>],
-    read_beside: &dyn Fn(&str) -> Result<Vec<u8>, String>,
+    sources: Sources,
     model: &mut GltfModel,
 ) -> ModelMaterial {
     let index = material.index().unwrap_or(0);
     let path = format!("materials[{index}]");
+    let Sources {
+        buffers,
+        read_beside,
+        decoded,
+    } = sources;
     let pbr = material.pbr_metallic_roughness();
     let base_color = pbr.base_color_factor();
     let mut texture_of = |info_index: usize, tex_coord: u32, what: &str| -> String {
@@ -316,12 +358,12 @@ fn material_of(
         }
         let key = format!("images[{info_index}]");
         if !model.images.contains_key(&key) {
-            let image = resources::image(document, buffers, read_beside, info_index)
+            let image = resources::image(document, buffers, read_beside, info_index, decoded)
                 .unwrap_or_else(|e| {
                     model
                         .warnings
                         .push(format!("{e} (showing a checker instead)"));
-                    Image::checker()
+                    Arc::new(Image::checker())
                 });
             model.images.insert(key.clone(), image);
         }
@@ -346,14 +388,23 @@ fn material_of(
         }
         let baked = format!("{path}.baseColorTexture");
         if let Some(image) = model.images.get(&key) {
-            let mut tinted = image.clone();
+            // The tinted copy is a decoded image of its own: it counts against the budget.
+            let bytes = image.rgba.len() as u64;
+            if let Err(why) = decoded.hold(&baked, bytes) {
+                model.warnings.push(format!(
+                    "{baked}: the texture tinted by baseColorFactor is not made ({why}); the \
+                     untinted texture is used"
+                ));
+                return key;
+            }
+            let mut tinted = Image::clone(image);
             for px in tinted.rgba.chunks_exact_mut(4) {
                 for c in 0..3 {
                     let linear = crate::color::srgb_to_linear(px[c] as f32 / 255.0) * base_color[c];
                     px[c] = (crate::color::linear_to_srgb(linear) * 255.0).round() as u8;
                 }
             }
-            model.images.insert(baked.clone(), tinted);
+            model.images.insert(baked.clone(), Arc::new(tinted));
         }
         baked
     });
@@ -392,6 +443,7 @@ fn place_nodes(document: &gltf::Document, model: &mut GltfModel) -> Result<(), G
         }
     };
     let mut visited = vec![false; document.nodes().len()];
+    let mut placed_triangles = 0usize;
     let mut stack: Vec<(gltf::Node, Mat4)> = roots
         .into_iter()
         .rev()
@@ -409,6 +461,9 @@ fn place_nodes(document: &gltf::Document, model: &mut GltfModel) -> Result<(), G
         let world = parent * local;
         if !world.is_finite() {
             return Err(GltfError::at(path, "the transform is not finite"));
+        }
+        for (axis, x) in ["x", "y", "z"].iter().zip(world.w_axis.to_array()) {
+            values::coordinate(&path, &format!("translation (world {axis})"), x)?;
         }
         let name = node
             .name()
@@ -438,6 +493,16 @@ fn place_nodes(document: &gltf::Document, model: &mut GltfModel) -> Result<(), G
                 } else {
                     String::new()
                 };
+                placed_triangles += model.meshes[&key].indices.len() / 3;
+                if placed_triangles > MAX_PLACED_TRIANGLES {
+                    return Err(GltfError::at(
+                        path,
+                        format!(
+                            "the placed meshes draw over {MAX_PLACED_TRIANGLES} triangles in all \
+                             (instances × their triangles)"
+                        ),
+                    ));
+                }
                 model.instances.push(Instance {
                     name: format!("{name}{suffix}"),
                     mesh: key,
@@ -447,10 +512,10 @@ fn place_nodes(document: &gltf::Document, model: &mut GltfModel) -> Result<(), G
             }
         }
         if let Some(camera) = node.camera() {
-            place_camera(&camera, &name, world, &path, model);
+            place_camera(&camera, &name, world, &path, model)?;
         }
         if let Some(light) = node.light() {
-            place_light(&light, world, model);
+            place_light(&light, world, model)?;
         }
         for child in node.children() {
             stack.push((child, world));
@@ -467,28 +532,50 @@ fn has_shear(world: Mat4) -> bool {
     (0..3).any(|c| (world.col(c) - again.col(c)).truncate().length() > 1e-3 * size)
 }
 
-fn place_camera(camera: &gltf::Camera, name: &str, world: Mat4, path: &str, model: &mut GltfModel) {
+fn place_camera(
+    camera: &gltf::Camera,
+    name: &str,
+    world: Mat4,
+    path: &str,
+    model: &mut GltfModel,
+) -> Result<(), GltfError> {
+    let camera_path = format!("cameras[{}]", camera.index());
+    let name = camera.name().unwrap_or(name).to_string();
     match camera.projection() {
         gltf::camera::Projection::Perspective(p) => {
+            let (yfov, near, far) = values::perspective(&camera_path, &p)?;
             let (_, rotation, eye) = world.to_scale_rotation_translation();
-            let near = p.znear().max(1e-4);
+            let near = near.max(1e-4);
             model.cameras.push(ModelCamera {
-                name: camera.name().unwrap_or(name).to_string(),
+                name,
                 eye,
                 forward: (rotation * Vec3::NEG_Z).normalize_or(Vec3::NEG_Z),
-                fov_y_deg: p.yfov().to_degrees().clamp(1.0, 170.0),
+                fov_y_deg: yfov.to_degrees().clamp(1.0, 170.0),
                 near,
-                far: p.zfar().unwrap_or(near * 10_000.0).max(near * 2.0),
+                far: far.unwrap_or(near * 10_000.0).max(near * 2.0),
             });
         }
-        gltf::camera::Projection::Orthographic(_) => model.warnings.push(format!(
-            "{path}: an orthographic camera is skipped (toonbox's cameras are perspective)"
-        )),
+        gltf::camera::Projection::Orthographic(_) => {
+            model.warnings.push(format!(
+                "{path}: the orthographic camera `{}` is skipped (toonbox's cameras are perspective)",
+                crate::text::shown(&name)
+            ));
+            model.skipped_cameras.push(name);
+        }
     }
+    Ok(())
 }
 
-fn place_light(light: &gltf::khr_lights_punctual::Light, world: Mat4, model: &mut GltfModel) {
+fn place_light(
+    light: &gltf::khr_lights_punctual::Light,
+    world: Mat4,
+    model: &mut GltfModel,
+) -> Result<(), GltfError> {
     use gltf::khr_lights_punctual::Kind;
+    values::light(
+        &format!("extensions.KHR_lights_punctual.lights[{}]", light.index()),
+        light,
+    )?;
     let (_, rotation, position): (Vec3, Quat, Vec3) = world.to_scale_rotation_translation();
     let direction = (rotation * Vec3::NEG_Z).normalize_or(Vec3::NEG_Y);
     let color = light.color();
@@ -516,4 +603,5 @@ fn place_light(light: &gltf::khr_lights_punctual::Light, world: Mat4, model: &mu
             outer_cone_deg: outer_cone_angle.to_degrees(),
         },
     });
+    Ok(())
 }

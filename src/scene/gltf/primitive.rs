@@ -131,13 +131,15 @@ pub(super) fn read(
         .read_positions()
         .ok_or_else(|| missing("POSITION (a primitive needs positions)"))?
         .collect();
-    if let Some(bad) = positions
-        .iter()
-        .position(|p| !p.iter().all(|c| c.is_finite()))
-    {
+    let in_range = |c: &f32| c.is_finite() && c.abs() <= crate::numbers::MAX_COORD;
+    if let Some(bad) = positions.iter().position(|p| !p.iter().all(in_range)) {
         return Err(GltfError::at(
             format!("{key}.attributes.POSITION"),
-            format!("vertex {bad} is not finite"),
+            format!(
+                "vertex {bad} is {:?}: expected finite coordinates within ±{}",
+                positions[bad],
+                crate::numbers::MAX_COORD
+            ),
         ));
     }
     let n = positions.len();

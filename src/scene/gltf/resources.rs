@@ -6,7 +6,10 @@ use std::borrow::Cow;
 
 use base64::Engine;
 
+use std::sync::Arc;
+
 use super::GltfError;
+use crate::scene::decoded::SceneImages;
 use crate::scene::image::Image;
 
 const GLB_MAGIC: &[u8; 4] = b"glTF";
@@ -104,7 +107,17 @@ pub(super) struct Parsed<'a> {
 /// references checked, then validated by the `gltf` crate.
 pub(super) fn parse(bytes: &[u8]) -> Result<Parsed<'_>, GltfError> {
     let deserialize = |json: &[u8]| -> Result<gltf::json::Root, GltfError> {
-        serde_json::from_slice(json).map_err(|e| gltf_error(gltf::Error::Deserialize(e)))
+        let root: gltf::json::Root = serde_json::from_slice(json).map_err(|e| {
+            // A glTF 1.0 file does not fit 2.0's layout: name its version, not the mismatch.
+            match super::values::stated_version(json) {
+                Some(v) => super::values::check_version(&v)
+                    .err()
+                    .unwrap_or_else(|| gltf_error(gltf::Error::Deserialize(e))),
+                None => gltf_error(gltf::Error::Deserialize(e)),
+            }
+        })?;
+        super::values::check_version(&root.asset.version)?;
+        Ok(root)
     };
     let (root, blob) = if bytes.starts_with(GLB_MAGIC) {
         check_glb(bytes)?;
@@ -262,13 +275,14 @@ pub(super) fn buffers<'a>(
     Ok(out)
 }
 
-/// Image `index`, decoded.
+/// Image `index`, decoded (once per content, within the scene's budget: `decoded`).
 pub(super) fn image(
     document: &gltf::Document,
     buffers: &[Cow<[u8]>],
     read_beside: &dyn Fn(&str) -> Result<Vec<u8>, String>,
     index: usize,
-) -> Result<Image, GltfError> {
+    decoded: &mut SceneImages,
+) -> Result<Arc<Image>, GltfError> {
     let path = format!("images[{index}]");
     let image = document
         .images()
@@ -305,6 +319,7 @@ pub(super) fn image(
             }
         },
     };
-    Image::decode_file(&bytes, &name)
+    decoded
+        .decode(&bytes, &name)
         .map_err(|e| GltfError::at(path, format!("not a readable image: {e}")))
 }
