@@ -317,7 +317,8 @@ pub fn stage(path: &Path, bytes: &[u8]) -> Result<Staged, FileError> {
     let placed = placed(path);
     let path = placed.as_path();
     // A regular file or a symlink is replaced; a folder, device or pipe never is.
-    if let Ok(meta) = std::fs::symlink_metadata(path)
+    let existing = std::fs::symlink_metadata(path).ok();
+    if let Some(meta) = &existing
         && !meta.is_file()
         && !meta.is_symlink()
     {
@@ -329,8 +330,15 @@ pub fn stage(path: &Path, bytes: &[u8]) -> Result<Staged, FileError> {
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(|e| io_error(dir, &e))?;
     }
-    let mut file =
-        atomic_write_file::AtomicWriteFile::open(path).map_err(|e| io_error(path, &e))?;
+    let mut options = atomic_write_file::OpenOptions::new();
+    // A file that replaces a link gets the default mode and owner, not the link's 0777 or what
+    // it pointed at (a device's, say); a file that replaces a file keeps its mode.
+    #[cfg(unix)]
+    if existing.as_ref().is_some_and(|m| m.is_symlink()) {
+        use atomic_write_file::unix::OpenOptionsExt;
+        options.preserve_mode(false).preserve_owner(false);
+    }
+    let mut file = options.open(path).map_err(|e| io_error(path, &e))?;
     file.write_all(bytes)
         .and_then(|()| file.flush())
         .map_err(|e| io_error(path, &e))?;

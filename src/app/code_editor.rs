@@ -263,11 +263,12 @@ impl Panel for CodeEditor {
             let shown = self.path.clone().unwrap_or_else(|| "open a shader…".into());
             let mut chosen = None;
             egui::ComboBox::from_label("file")
-                .selected_text(shown)
+                .selected_text(crate::text::terminal_safe(&shown).as_ref())
                 .show_ui(ui, |ui| {
                     for f in &files() {
+                        let name = crate::text::terminal_safe(f);
                         if ui
-                            .selectable_label(self.path.as_deref() == Some(f), f)
+                            .selectable_label(self.path.as_deref() == Some(f), name.as_ref())
                             .clicked()
                         {
                             chosen = Some(f.clone());

@@ -175,6 +175,7 @@ pub(super) fn open(source: &SceneSource) -> Result<Document, OpenError> {
     let (scene, text) = Scene::load_with_text(path).map_err(|e| OpenError::Scene(e.to_string()))?;
     let project = Project::for_file(path).allow_outside(source.allow_outside);
     let assets = assets::load(&scene, &project);
+    assets::check_placed(&path.display().to_string(), &scene, &assets).map_err(OpenError::Scene)?;
     let mut doc = Document::new(scene, project, assets);
     doc.set_file(path, crate::files::content_hash(text.as_bytes()))?;
     Ok(doc)

@@ -457,6 +457,29 @@ fn load_from(
     assets
 }
 
+/// The triangles the scene's objects draw in all (each object × its mesh's triangles).
+pub fn placed_triangles(scene: &Scene, assets: &SceneAssets) -> usize {
+    (scene.objects.iter())
+        .filter_map(|o| assets.meshes.get(&o.mesh))
+        .map(|m| m.indices.len() / 3)
+        .fold(0usize, usize::saturating_add)
+}
+
+/// Refuses a scene whose objects place more than `gltf::MAX_PLACED_TRIANGLES` triangles in all
+/// (a few objects naming a large mesh each: minutes a frame on a software GPU), naming the count.
+pub fn check_placed(path: &str, scene: &Scene, assets: &SceneAssets) -> Result<(), String> {
+    let placed = placed_triangles(scene, assets);
+    match placed > gltf::MAX_PLACED_TRIANGLES {
+        true => Err(format!(
+            "{path}: its {} objects place {placed} triangles in all, over toonbox's cap of {} \
+             (objects × their meshes' triangles)",
+            scene.objects.len(),
+            gltf::MAX_PLACED_TRIANGLES
+        )),
+        false => Ok(()),
+    }
+}
+
 /// A warning for each file the scene names that the project folder lacks, where the built-in copy
 /// is drawn instead (a deleted `assets/meshes/castle.obj` draws the built-in castle).
 fn warn_of_builtin_fallbacks(scene: &Scene, project: &Project, assets: &mut SceneAssets) {

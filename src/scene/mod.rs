@@ -389,6 +389,13 @@ impl Scene {
                 "the scene has no camera: add one to `cameras`".into(),
             ));
         }
+        if self.objects.len() > crate::scene::gltf::MAX_INSTANCES {
+            return Err(invalid(format!(
+                "the scene has {} objects, over toonbox's cap of {}",
+                self.objects.len(),
+                crate::scene::gltf::MAX_INSTANCES
+            )));
+        }
         // `--camera NAME` and the editor pick cameras by name: two of one name, and one of them
         // could never be picked.
         let mut camera_names = std::collections::HashSet::new();

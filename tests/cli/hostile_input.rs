@@ -147,6 +147,27 @@ fn images_are_decoded_once_per_content_and_frames_are_sized_before_work() {
     assert!(e.contains("vertices") && e.contains("cap"), "{e}");
     assert!(started.elapsed() < TEN_SECONDS);
 
+    // A scene whose objects place more triangles than the cap (objects × triangles).
+    let mut placed = assets::SceneAssets::default();
+    let big = toonbox::scene::mesh::MeshData {
+        indices: vec![0; 3 << 20],
+        ..Default::default()
+    };
+    placed.meshes.insert("big.obj".into(), big);
+    let objects: Vec<String> = (0..65)
+        .map(|i| format!(r#"Object(name: "o{i}", mesh: "big.obj", material: "m")"#))
+        .collect();
+    let many = scene_text("Color((1.0, 1.0, 1.0))").replace(
+        r#"objects: [Object(name: "ball", mesh: "assets/meshes/sphere.obj", material: "m")]"#,
+        &format!("objects: [{}]", objects.join(", ")),
+    );
+    let many = Scene::parse(&many, "many.ron").unwrap();
+    let e = assets::check_placed("many.ron", &many, &placed).unwrap_err();
+    assert!(
+        e.contains("many.ron") && e.contains("68157440 triangles"),
+        "{e}"
+    );
+
     // Frames too large for the machine: refused with the estimate, before any GPU work.
     for args in [
         vec![
@@ -503,6 +524,12 @@ fn links_at_outputs_are_replaced_and_patterns_leave_no_folders() {
         assert!(started.elapsed() < Duration::from_secs(60), "{link}: hung");
         let meta = std::fs::symlink_metadata(dir.join(link)).unwrap();
         assert!(meta.is_file(), "{link}: the link is replaced by the image");
+        use std::os::unix::fs::PermissionsExt;
+        assert_eq!(
+            meta.permissions().mode() & 0o111,
+            0,
+            "{link}: not executable, as the link was"
+        );
         assert!(
             std::fs::read(dir.join(link))
                 .unwrap()
