@@ -69,6 +69,24 @@ fn phase(
     }
 }
 
+/// The real editor on `doc` in a headless `size` window (points), started and three frames in.
+/// `doc` is the built-in scene or a fresh copy of the built-in project: it has cameras, and the
+/// harness has a wgpu renderer, which is all `ToonApp::new` needs (it is not user input).
+pub(super) fn headless_editor(doc: Document, size: (u32, u32)) -> Harness<'static, ToonApp> {
+    let mut h = Harness::builder()
+        .with_size(egui::Vec2::new(size.0 as f32, size.1 as f32))
+        .wgpu_setup(crate::app::wgpu_setup())
+        .build_eframe(|cc| {
+            ToonApp::new(cc, doc)
+                .unwrap_or_else(|e| panic!("the editor did not start on the built-in scene: {e}"))
+        });
+    h.run();
+    for _ in 0..3 {
+        h.step();
+    }
+    h
+}
+
 /// `toonbox bench --editor`: see the module documentation. `size`: the window, in points.
 pub fn run_editor(size: (u32, u32), frames: usize) -> Result<String, HostError> {
     let frames = frames.max(3);
@@ -78,19 +96,7 @@ pub fn run_editor(size: (u32, u32), frames: usize) -> Result<String, HostError> 
     let adapter = format!("{} ({:?})", probe.info.name, probe.info.backend);
     drop(probe);
     let doc = Document::open(&SceneSource::default())?;
-    let mut h = Harness::builder()
-        .with_size(egui::Vec2::new(size.0 as f32, size.1 as f32))
-        .wgpu_setup(crate::app::wgpu_setup())
-        .build_eframe(|cc| {
-            // The built-in scene has cameras and the harness has a wgpu renderer: what
-            // `ToonApp::new` needs (it is not user input).
-            ToonApp::new(cc, doc)
-                .unwrap_or_else(|e| panic!("the editor did not start on the built-in scene: {e}"))
-        });
-    h.run();
-    for _ in 0..3 {
-        h.step();
-    }
+    let mut h = headless_editor(doc, size);
     let viewport = h.state().viewport_rect;
     let pixels = {
         let t = &h.state().renderer.targets;

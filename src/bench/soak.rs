@@ -9,7 +9,6 @@
 use std::fmt::Write;
 use std::time::{Duration, Instant};
 
-use eframe::egui;
 use egui_kittest::Harness;
 
 use super::{patch_toon, peak_rss_mb};
@@ -123,17 +122,7 @@ pub fn run_soak(size: (u32, u32), saves: usize) -> Result<String, HostError> {
         scene: Some(dir.join("scenes/islands.ron")),
         ..Default::default()
     })?;
-    let mut h = Harness::builder()
-        .with_size(egui::Vec2::new(size.0 as f32, size.1 as f32))
-        .wgpu_setup(crate::app::wgpu_setup())
-        .build_eframe(|cc| {
-            ToonApp::new(cc, doc)
-                .unwrap_or_else(|e| panic!("the editor did not start on the built-in project: {e}"))
-        });
-    h.run();
-    for _ in 0..3 {
-        h.step();
-    }
+    let mut h = super::editor::headless_editor(doc, size);
     let node = (h.state().doc.scene().post.iter())
         .position(|p| p.shader.ends_with("color_adjust.wgsl"))
         .ok_or_else(|| user("the default chain has no color_adjust".into()))?;
