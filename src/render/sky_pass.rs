@@ -1,6 +1,8 @@
 //! The sky pass (`shaders/scene/sky.wgsl`): the cube map drawn with a full-screen triangle at depth
 //! 1 after the opaque geometry (LessEqual, no depth write), so only uncovered pixels pay for it.
 
+use std::sync::Arc;
+
 use super::context::Gpu;
 use super::gpu_scene::GpuScene;
 use super::gpu_util::{bind_group_layouts, shader_module};
@@ -35,7 +37,7 @@ impl SkyPass {
         gpu: &Gpu,
         shader: &Compiled,
         scene: &GpuScene,
-        faces: Option<&[Image; 6]>,
+        faces: Option<&[Arc<Image>; 6]>,
     ) -> Result<SkyPass, PassError> {
         let device = &gpu.device;
         let has_faces = faces.is_some();
@@ -49,7 +51,7 @@ impl SkyPass {
         let faces = match faces {
             Some(f) => f,
             None => {
-                fallback = std::array::from_fn(|_| Image::checker());
+                fallback = std::array::from_fn(|_| Arc::new(Image::checker()));
                 &fallback
             }
         };
@@ -73,7 +75,7 @@ impl SkyPass {
             .collect();
         let faces: Vec<&Image> = match &fitted {
             Some(f) => f.iter().collect(),
-            None => faces.iter().collect(),
+            None => faces.iter().map(|f| &**f).collect(),
         };
         let size = faces[0].width;
         let cube = gpu.create_texture(&wgpu::TextureDescriptor {

@@ -25,8 +25,8 @@ pub struct SceneAssets {
     /// Images by path (albedo textures are sRGB, normal maps linear: the renderer decides); paths
     /// naming the same content share one decoded image (the renderer uploads it once).
     pub images: BTreeMap<String, Arc<Image>>,
-    /// Six square faces, or none when the scene has no sky.
-    pub sky: Option<[Image; 6]>,
+    /// Six square faces, or none when the scene has no sky; faces of one content share one image.
+    pub sky: Option<[Arc<Image>; 6]>,
     /// The ramp atlas: `RAMP_WIDTH`-texel rows, each ramp's rows together, in the order of
     /// `ramp_rows`.
     pub ramp_atlas: Vec<[u8; 4]>,
@@ -407,9 +407,10 @@ fn load_from(
         }
         let image = load_image(&mut assets, path);
         let faces = cube_faces_from_equirect(&image);
-        let mut it = faces.into_iter();
+        let mut it = faces.into_iter().map(Arc::new);
+        let checker = Arc::new(Image::checker());
         assets.sky = Some(std::array::from_fn(|_| {
-            it.next().unwrap_or_else(Image::checker)
+            it.next().unwrap_or_else(|| checker.clone())
         }));
     } else if let Some(sky) = &scene.sky {
         if let Some(missing) = sky.faces().iter().position(|f| f.is_empty()) {
@@ -421,10 +422,9 @@ fn load_from(
                 vec!["showing a checker sky instead".into()],
             ));
         }
-        let mut faces: Vec<Image> = sky
-            .faces()
-            .iter()
-            .map(|p| Image::clone(&load_image(&mut assets, p)))
+        // Faces of one content (a sky's sides are often one picture) share one decoded image.
+        let mut faces: Vec<Arc<Image>> = (sky.faces().iter())
+            .map(|p| load_image(&mut assets, p))
             .collect();
         // A cube map's faces are square and of one size: anything else is an error, shown as a
         // checker sky (never resized: a 16385×2 face would otherwise inflate all six).
@@ -445,11 +445,14 @@ fn load_from(
                 ),
                 vec!["showing a checker sky instead".into()],
             ));
-            faces = (0..6).map(|_| Image::checker()).collect();
+            // One checker for all six: the same content, one image.
+            let checker = Arc::new(Image::checker());
+            faces = (0..6).map(|_| checker.clone()).collect();
         }
+        let checker = Arc::new(Image::checker());
         let mut it = faces.into_iter();
         assets.sky = Some(std::array::from_fn(|_| {
-            it.next().unwrap_or_else(Image::checker)
+            it.next().unwrap_or_else(|| checker.clone())
         }));
     }
     warn_of_builtin_fallbacks(scene, project, &mut assets);
