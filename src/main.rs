@@ -50,14 +50,15 @@ struct EditorArgs {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Render a scene (or one model) to a PNG file.
+    /// Render a scene (or one model) to an image file (PNG, EXR or JPEG) or a sequence.
     Render {
         /// Scene file, or a model (.obj, .gltf, .glb, .vrm) as with --mesh (default: the built-in
         /// islands scene).
         #[arg(value_parser = cli::parse_path)]
         scene: Option<PathBuf>,
-        /// The PNG to write (atomically; never over a file the render reads); with --frames or
-        /// several views a pattern: `out/frame-{frame:04}.png`, `out/{view}.png`; `-`: standard
+        /// The image to write, by its extension: .png, .exr or .jpg/.jpeg (atomically; never over
+        /// a file the render reads; a link there is replaced, not written through); with --frames
+        /// or several views a pattern: `out/frame-{frame:04}.png`, `out/{view}.png`; `-`: standard
         /// output (PNGs one after another, or raw RGBA8 frames with --raw).
         #[arg(short, long, value_parser = cli::parse_output)]
         output: String,
