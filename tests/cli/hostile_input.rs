@@ -2,7 +2,8 @@
 //! budget and memory decided before work, linear-time names, glTF held to the checks scenes get,
 //! MTL values, terminal-safe messages, outputs by their extension, links at outputs, and no
 //! silent fallbacks. Every case must end in an error or a warning naming the file and the value,
-//! exit 1 where it refuses, within 10 s.
+//! exit 1 where it refuses, within 10 s; the command-line cases run under a 2 GiB address-space
+//! limit (`ulimit -v`), so one that needs more fails here.
 
 use std::path::Path;
 use std::process::Output;
@@ -15,9 +16,20 @@ use toonbox::document::{Document, SceneSource};
 use toonbox::project::Project;
 use toonbox::scene::{Scene, assets, gltf, obj};
 
-use super::hostile::{LIMIT, render, run_within, scene_text, stderr, temp, toonbox};
+use super::hostile::{LIMIT, run_within, scene_text, stderr, temp, toonbox};
 
 const TEN_SECONDS: Duration = Duration::from_secs(10);
+/// The bound on what any of these cases may take: 2 GiB of address space (`ulimit -v`).
+const TWO_GIB_IN_KIB: u64 = 2 << 20;
+
+/// `toonbox render --size 64x48 ARGS` in `dir`, under the 2 GiB bound.
+fn render(args: &[&str], dir: &Path) -> Output {
+    limited(
+        TWO_GIB_IN_KIB,
+        &[&["render", "--size", "64x48"], args].concat(),
+        dir,
+    )
+}
 
 /// A one-triangle glTF: `positions` in a data-URI buffer, one node placing the mesh.
 fn triangle(positions: [[f32; 3]; 3]) -> Value {
@@ -183,11 +195,12 @@ fn images_are_decoded_once_per_content_and_frames_are_sized_before_work() {
         vec!["inspect", "--size", "8192x8192", "--pixel", "1,1"],
     ] {
         let started = Instant::now();
-        let out = limited(3 << 20, &args, &dir);
+        let out = limited(TWO_GIB_IN_KIB, &args, &dir);
         assert_eq!(out.status.code(), Some(1), "{args:?}: {}", stderr(&out));
         let err = stderr(&out);
+        // The estimate, and the limit it was held against (so the 2 GiB bound is in force).
         assert!(
-            err.contains("needs about") && err.contains("GiB"),
+            err.contains("needs about") && err.contains("GiB") && err.contains("ulimit -v"),
             "{args:?}: {err}"
         );
         assert!(started.elapsed() < TEN_SECONDS, "{args:?}");
@@ -448,7 +461,7 @@ fn text_from_files_and_arguments_reaches_the_terminal_escaped() {
         vec!["render", "-o", "\u{1b}[2J.bmp"],
     ];
     for args in cases {
-        let out = run_within(toonbox().current_dir(&dir).args(&args), LIMIT);
+        let out = limited(TWO_GIB_IN_KIB, &args, &dir);
         assert!(
             !has_escape(&out),
             "{args:?} printed a raw ESC: {:?}",
