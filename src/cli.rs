@@ -281,8 +281,7 @@ fn find_camera<'a>(doc: &'a Document, name: Option<&str>) -> Result<&'a Camera, 
         let names: Vec<&str> = scene.cameras.iter().map(|c| c.name.as_str()).collect();
         let wanted = name.unwrap_or_default();
         // A model's orthographic camera was skipped on import: say so, not only "no camera".
-        let skipped = format!("orthographic camera `{}`", crate::text::shown(wanted));
-        let why = match doc.problems.all().iter().any(|d| d.message.contains(&skipped)) {
+        let why = match doc.skipped_cameras().iter().any(|c| c == wanted) {
             true => " (the model's orthographic camera of that name was skipped: toonbox's cameras are perspective)",
             false => "",
         };

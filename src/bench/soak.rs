@@ -17,67 +17,48 @@ use crate::document::{ChainEdit, Document, SceneSource};
 use crate::error::HostError;
 use crate::param::ParamValue;
 
-/// GPU objects alive, by kind (wgpu-hal's counters).
+/// What `Alive` counts, in its order: six kinds of object, then the bytes buffers and textures
+/// hold (tracked by the Vulkan backend; 0 on GL).
+const KINDS: [&str; 8] = [
+    "buffers",
+    "textures",
+    "views",
+    "bind groups",
+    "pipelines",
+    "shader modules",
+    "buffer bytes",
+    "texture bytes",
+];
+
+/// GPU objects alive, by kind (wgpu-hal's counters), in `KINDS`' order.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub struct Alive {
-    pub buffers: isize,
-    pub textures: isize,
-    pub views: isize,
-    pub bind_groups: isize,
-    pub pipelines: isize,
-    pub shader_modules: isize,
-    /// Bytes of GPU memory held by buffers and by textures (tracked by the Vulkan backend; 0 on GL).
-    pub buffer_bytes: isize,
-    pub texture_bytes: isize,
-}
+pub struct Alive(pub [isize; 8]);
 
 impl Alive {
     pub fn of(device: &wgpu::Device) -> Alive {
         let hal = device.get_internal_counters().hal;
-        Alive {
-            buffers: hal.buffers.read(),
-            textures: hal.textures.read(),
-            views: hal.texture_views.read(),
-            bind_groups: hal.bind_groups.read(),
-            pipelines: hal.render_pipelines.read() + hal.compute_pipelines.read(),
-            shader_modules: hal.shader_modules.read(),
-            buffer_bytes: hal.buffer_memory.read(),
-            texture_bytes: hal.texture_memory.read(),
-        }
-    }
-
-    fn kinds(&self) -> [(&'static str, isize); 8] {
-        [
-            ("buffers", self.buffers),
-            ("textures", self.textures),
-            ("views", self.views),
-            ("bind groups", self.bind_groups),
-            ("pipelines", self.pipelines),
-            ("shader modules", self.shader_modules),
-            ("buffer bytes", self.buffer_bytes),
-            ("texture bytes", self.texture_bytes),
-        ]
+        Alive([
+            hal.buffers.read(),
+            hal.textures.read(),
+            hal.texture_views.read(),
+            hal.bind_groups.read(),
+            hal.render_pipelines.read() + hal.compute_pipelines.read(),
+            hal.shader_modules.read(),
+            hal.buffer_memory.read(),
+            hal.texture_memory.read(),
+        ])
     }
 
     /// Each kind's largest count of `self` and `other`.
     fn max(self, other: Alive) -> Alive {
-        Alive {
-            buffers: self.buffers.max(other.buffers),
-            textures: self.textures.max(other.textures),
-            views: self.views.max(other.views),
-            bind_groups: self.bind_groups.max(other.bind_groups),
-            pipelines: self.pipelines.max(other.pipelines),
-            shader_modules: self.shader_modules.max(other.shader_modules),
-            buffer_bytes: self.buffer_bytes.max(other.buffer_bytes),
-            texture_bytes: self.texture_bytes.max(other.texture_bytes),
-        }
+        Alive(std::array::from_fn(|k| self.0[k].max(other.0[k])))
     }
 
     /// The kinds of which `self` holds more than `reference`.
     fn beyond(&self, reference: &Alive) -> Vec<String> {
-        (self.kinds().iter().zip(reference.kinds()))
-            .filter(|((_, n), (_, r))| n > r)
-            .map(|((kind, n), (_, r))| format!("{kind} {n} > {r}"))
+        (KINDS.iter().zip(self.0).zip(reference.0))
+            .filter(|((_, n), r)| n > r)
+            .map(|((kind, n), r)| format!("{kind} {n} > {r}"))
             .collect()
     }
 }
@@ -215,20 +196,16 @@ pub fn run_soak(size: (u32, u32), saves: usize) -> Result<String, HostError> {
     let _ = writeln!(out, "|---|---:|---|---|");
     let mb = |b: isize| b as f64 / (1024.0 * 1024.0);
     for m in &marks {
-        let a = m.alive;
+        let [counts @ .., buffer_bytes, texture_bytes] = m.alive.0;
+        let counts: Vec<String> = counts.iter().map(isize::to_string).collect();
         let _ = writeln!(
             out,
-            "| {} | {:.0} | {}, {}, {}, {}, {}, {} | {:.1}, {:.1} |",
+            "| {} | {:.0} | {} | {:.1}, {:.1} |",
             m.at,
             m.rss_mb,
-            a.buffers,
-            a.textures,
-            a.views,
-            a.bind_groups,
-            a.pipelines,
-            a.shader_modules,
-            mb(a.buffer_bytes),
-            mb(a.texture_bytes)
+            counts.join(", "),
+            mb(buffer_bytes),
+            mb(texture_bytes)
         );
     }
     let _ = writeln!(

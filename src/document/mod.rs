@@ -106,6 +106,9 @@ pub struct Document {
     history: history::History,
     /// Every current problem, by where it comes from.
     pub problems: Problems,
+    /// The cameras of the model this document was opened from that the import skipped
+    /// (orthographic ones): what `--camera NAME` says when it names one.
+    skipped_cameras: Vec<String>,
 }
 
 /// Reads a file that an editor may be in the middle of replacing: retries briefly while missing.
@@ -166,7 +169,13 @@ impl Document {
             last_autosave: Instant::now(),
             restore_offer: None,
             problems,
+            skipped_cameras: Vec::new(),
         }
+    }
+
+    /// The names of the cameras the model's import skipped (see `skipped_cameras`).
+    pub fn skipped_cameras(&self) -> &[String] {
+        &self.skipped_cameras
     }
 
     /// Makes `path` the scene file this document saves to and watches; offers an autosave newer

@@ -206,8 +206,11 @@ fn open_mesh(mesh: &Path, allow_outside: bool) -> Result<Document, OpenError> {
         ModelFormat::Gltf | ModelFormat::Vrm => {
             let model = assets::load_model(&project, &name).map_err(failed)?;
             let scene = super::model_scene::scene_for_model(&name, &model);
+            let skipped_cameras = model.skipped_cameras.clone();
             let assets = assets::load_with_model(&scene, &project, &name, model);
-            Ok(Document::new(scene, project, assets))
+            let mut doc = Document::new(scene, project, assets);
+            doc.skipped_cameras = skipped_cameras;
+            Ok(doc)
         }
     }
 }

@@ -233,12 +233,20 @@ impl Models {
             (model.warnings.iter())
                 .map(|w| Diagnostic::file(file, Severity::Warning, w.clone(), vec![])),
         );
-        // A model read before this load (to frame its camera): its images count here too.
-        for (key, image) in &model.images {
-            let _ = (self.images).hold(&gltf::part_key(file, key), image.rgba.len() as u64);
-        }
         self.models
             .insert(file.to_string(), Ok(std::rc::Rc::new(model)));
+    }
+
+    /// Model `file`, read before this load (to frame its camera): its decoded images count
+    /// against this load's budget too, each shared image once.
+    fn adopt(&mut self, file: &str, model: GltfModel, warnings: &mut Vec<Diagnostic>) {
+        let mut seen = std::collections::HashSet::new();
+        for (key, image) in &model.images {
+            if seen.insert(Arc::as_ptr(image)) {
+                let _ = (self.images).hold(&gltf::part_key(file, key), image.rgba.len() as u64);
+            }
+        }
+        self.insert(file, model, warnings);
     }
 }
 
@@ -279,7 +287,7 @@ pub fn load_with_model(
 ) -> SceneAssets {
     let mut assets = SceneAssets::default();
     let mut models = Models::default();
-    models.insert(file, model, &mut assets.warnings);
+    models.adopt(file, model, &mut assets.warnings);
     load_from(scene, project, assets, models)
 }
 
@@ -426,6 +434,7 @@ fn load_from(
         let mut faces: Vec<Arc<Image>> = (sky.faces().iter())
             .map(|p| load_image(&mut assets, p))
             .collect();
+        let checker = Arc::new(Image::checker());
         // A cube map's faces are square and of one size: anything else is an error, shown as a
         // checker sky (never resized: a 16385×2 face would otherwise inflate all six).
         let first = (faces[0].width, faces[0].height);
@@ -446,10 +455,8 @@ fn load_from(
                 vec!["showing a checker sky instead".into()],
             ));
             // One checker for all six: the same content, one image.
-            let checker = Arc::new(Image::checker());
             faces = (0..6).map(|_| checker.clone()).collect();
         }
-        let checker = Arc::new(Image::checker());
         let mut it = faces.into_iter();
         assets.sky = Some(std::array::from_fn(|_| {
             it.next().unwrap_or_else(|| checker.clone())
@@ -461,7 +468,7 @@ fn load_from(
 }
 
 /// The triangles the scene's objects draw in all (each object × its mesh's triangles).
-pub fn placed_triangles(scene: &Scene, assets: &SceneAssets) -> usize {
+fn placed_triangles(scene: &Scene, assets: &SceneAssets) -> usize {
     (scene.objects.iter())
         .filter_map(|o| assets.meshes.get(&o.mesh))
         .map(|m| m.indices.len() / 3)

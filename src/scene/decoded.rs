@@ -18,6 +18,8 @@ pub struct SceneImages {
     decoded: HashMap<(u64, usize), Arc<Image>>,
     /// What each decoded image holds (name as first named, bytes), largest first when reported.
     held: Vec<(String, u64)>,
+    /// The sum of `held`'s bytes, kept as they are added (a file of thousands of images).
+    total: u64,
     budget: u64,
 }
 
@@ -39,25 +41,31 @@ impl SceneImages {
         SceneImages {
             decoded: HashMap::new(),
             held: Vec::new(),
+            total: 0,
             budget,
         }
     }
 
     /// The bytes the decoded images hold in all.
     pub fn total(&self) -> u64 {
-        self.held.iter().map(|(_, b)| b).sum()
+        self.total
     }
 
     /// Counts an image made from decoded ones (a tinted copy, an image read before this load)
     /// against the budget: refused, naming what is held, when it would pass it.
     pub fn hold(&mut self, name: &str, need: u64) -> Result<(), String> {
         self.fits(need)?;
-        self.held.push((name.to_string(), need));
+        self.add(name, need);
         Ok(())
     }
 
+    fn add(&mut self, name: &str, need: u64) {
+        self.held.push((name.to_string(), need));
+        self.total += need;
+    }
+
     fn fits(&self, need: u64) -> Result<(), String> {
-        if self.total() + need <= self.budget {
+        if self.total + need <= self.budget {
             return Ok(());
         }
         let mut held = self.held.clone();
@@ -87,7 +95,7 @@ impl SceneImages {
         let need = w as u64 * h as u64 * 4;
         self.fits(need).map_err(|e| format!("{w}×{h}: {e}"))?;
         let image = Arc::new(Image::decode_file(bytes, name)?);
-        self.held.push((name.to_string(), need));
+        self.add(name, need);
         self.decoded.insert(key, image.clone());
         Ok(image)
     }
