@@ -1,11 +1,22 @@
 //! `toonbox bench --soak`'s goals as a regression test, on a short session: the editor through
 //! shader saves, parameter edits and ramp strokes keeps its peak RSS and its GPU objects alive
-//! where they were once the first hundred edits had run.
+//! where they were once the first hundred edits had run. It runs as its own process: the peak
+//! RSS it reads is the process's, and this test binary's other tests share theirs.
+
+use crate::common;
 
 #[test]
 fn a_short_soak_keeps_memory_and_gpu_objects_flat() {
-    let report = toonbox::bench::run_soak((640, 400), 24)
-        .unwrap_or_else(|e| panic!("the soak did not run: {e}"));
+    let out = common::toonbox("off")
+        .args(["bench", "--soak", "24", "--size", "640x400"])
+        .output()
+        .unwrap_or_else(|e| panic!("toonbox did not start: {e}"));
+    let report = String::from_utf8_lossy(&out.stdout).to_string();
+    assert!(
+        out.status.success(),
+        "the soak did not run: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     eprintln!("{report}");
     for goal in [
         "goal peak RSS at the end <= 1.1x the middle",
