@@ -48,11 +48,13 @@ pub fn run_reload(size: (u32, u32), samples: usize) -> Result<String, HostError>
     session.renderer.render(&camera);
     gpu.wait();
     let mut scene_row = Row::default();
+    let nonce = Nonce::new();
     for i in 0..samples.max(1) {
         let level = (i % 2) as f32;
         let line = format!(
-            "out.color = vec4<f32>({level:.1}, {:.1}, 1.0, 1.0);",
-            1.0 - level
+            "out.color = vec4<f32>({level:.1}, {:.1}, 1.0 + {}, 1.0);",
+            1.0 - level,
+            nonce.zero_term("in.clip.x", i)
         );
         let shader = patch_toon(&original, &line)
             .ok_or_else(|| user(format!("{}: no `{TOON_COLOR_LINE}`", toon.display())))?;
@@ -78,7 +80,7 @@ pub fn run_reload(size: (u32, u32), samples: usize) -> Result<String, HostError>
     let mut last_frame = None;
     for i in 0..samples.max(1) {
         let level = if i % 2 == 0 { 0.5 } else { 1.0 };
-        let shader = edges_original.replacen(EDGES_LINE, &edges_line(level), 1);
+        let shader = edges_original.replacen(EDGES_LINE, &edges_line(level, &nonce, i), 1);
         if !edges_original.contains(EDGES_LINE) {
             return Err(user(format!("{}: no `{EDGES_LINE}`", edges.display())));
         }
@@ -185,8 +187,33 @@ pub fn run_reload(size: (u32, u32), samples: usize) -> Result<String, HostError>
 const EDGES: &str = "shaders/post/edges.wgsl";
 const EDGES_LINE: &str = "return vec4<f32>(mix(color.rgb, line_color, e), max(color.a, e));";
 
-fn edges_line(level: f32) -> String {
-    format!("return vec4<f32>(mix(color.rgb, line_color * {level:.1}, e), max(color.a, e));")
+fn edges_line(level: f32, nonce: &Nonce, i: usize) -> String {
+    format!(
+        "return vec4<f32>(mix(color.rgb, line_color * ({level:.1} + {}), e), max(color.a, e));",
+        nonce.zero_term("in.clip.x", i)
+    )
+}
+
+/// What makes each saved shader one no cache has seen: Mesa keeps compiled shaders on disk, keyed
+/// by the code its compiler optimised, so a bench that saved the same two texts in turn would
+/// time cache hits from its third save on (and from its first in a second run), where a user's
+/// every save is new code. Each save adds `min(x, 0.0) * run * (i + 1)`: `x` is a fragment's
+/// position (never negative, so the term is zero and the image unchanged, but known only at run
+/// time, so no compiler folds it away), `run` this run's own number and `i` the save's, both
+/// exact in f32.
+struct Nonce(u32);
+
+impl Nonce {
+    fn new() -> Self {
+        let since = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH);
+        // Below 2^24, so the literal is exact in f32; a run a second later gets another.
+        Self(since.map_or(1, |d| (d.as_secs() % 16_000_000) as u32 + 1))
+    }
+
+    /// The WGSL term for save `i`, zero for any `x` >= 0.
+    fn zero_term(&self, x: &str, i: usize) -> String {
+        format!("min({x}, 0.0) * {}.0 * {}.0", self.0, i + 1)
+    }
 }
 
 /// The times of one row's samples.
