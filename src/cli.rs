@@ -90,6 +90,97 @@ pub fn inspect(
     serde_json::to_string_pretty(&report).map_err(|e| user(e.to_string()))
 }
 
+/// `toonbox debug`: the trace of one pass at one pixel, as JSON (schema in the README). `pass` is
+/// a post shader's path (`#k` for its k-th use in the chain) or a stage name.
+pub fn debug(
+    source: &SceneSource,
+    pass: &str,
+    pixel: (u32, u32),
+    size: (u32, u32),
+    camera: Option<&str>,
+) -> Result<String, HostError> {
+    let doc = Document::open(source)?;
+    let framed = (source.mesh.is_some() && camera.is_none())
+        .then(|| doc.framed_camera(size.0 as f32 / size.1 as f32))
+        .flatten();
+    let camera = match framed {
+        Some(c) => c,
+        None => find_camera(&doc, camera)?.clone(),
+    };
+    if pixel.0 >= size.0 || pixel.1 >= size.1 {
+        return Err(user(format!(
+            "pixel {},{} is outside the {}x{} frame",
+            pixel.0, pixel.1, size.0, size.1
+        )));
+    }
+    let need = crate::offline::fits::frame_need(size, 1, crate::render::targets::COLOR_FORMAT, 4);
+    crate::offline::fits::check(need, &format!("debugging a {}x{} frame", size.0, size.1))
+        .map_err(user)?;
+    let gpu = Gpu::headless()?;
+    let mut renderer = crate::offline::renderer(&gpu, &doc, size)?;
+    let traced = traced_pass(&renderer, pass)?;
+    let library = &doc.inputs().library;
+    let trace = (renderer.trace(&camera, library, &traced, [pixel.0, pixel.1])).map_err(user)?;
+    if let Some(summary) = gpu.error_summary() {
+        return Err(user(summary));
+    }
+    serde_json::to_string_pretty(&trace).map_err(|e| user(e.to_string()))
+}
+
+/// The pass `name` names in the renderer's frame: a post shader's path, with `#k` for its k-th
+/// use when the chain uses it more than once.
+fn traced_pass(
+    renderer: &crate::render::Renderer,
+    name: &str,
+) -> Result<crate::render::trace::TracedPass, HostError> {
+    use crate::render::trace::TracedPass;
+    if matches!(name, "scene" | "sky" | "hull") {
+        return Err(user(format!(
+            "tracing the `{name}` stage is not built yet: trace a post pass (a shader of shaders/post/)"
+        )));
+    }
+    let (path, k) = match name.rsplit_once('#') {
+        Some((path, k)) => {
+            let k: usize = k.parse().map_err(|_| {
+                user(format!(
+                    "`{name}`: after `#` comes a number (the use in the chain, from 0)"
+                ))
+            })?;
+            (path, Some(k))
+        }
+        None => (name, None),
+    };
+    let uses: Vec<usize> = (renderer.post.nodes().iter().enumerate())
+        .filter(|(_, n)| n.shader == path)
+        .map(|(i, _)| i)
+        .collect();
+    let listed = || {
+        let names: Vec<&str> = renderer
+            .post
+            .nodes()
+            .iter()
+            .map(|n| n.shader.as_str())
+            .collect();
+        format!("the chain runs: {}", names.join(", "))
+    };
+    match (uses.len(), k) {
+        (0, _) => Err(user(format!(
+            "`{path}` is not in the scene's post chain ({})",
+            listed()
+        ))),
+        (1, None | Some(0)) => Ok(TracedPass::Post(uses[0])),
+        (n, None) => Err(user(format!(
+            "`{path}` is used {n} times in the chain: say which with `{path}#0` to `{path}#{}`",
+            n - 1
+        ))),
+        (n, Some(k)) => uses.get(k).map(|&i| TracedPass::Post(i)).ok_or_else(|| {
+            user(format!(
+                "`{path}` is used {n} times in the chain: #{k} is not one of them"
+            ))
+        }),
+    }
+}
+
 pub struct RenderArgs {
     pub source: SceneSource,
     /// A file name, a pattern with `{frame}` / `{view}`, or `-` (standard output).

@@ -24,6 +24,7 @@ pub mod changes;
 pub mod cli;
 pub mod clock;
 pub mod color;
+pub mod debug;
 pub mod diagnostic;
 pub mod document;
 pub mod error;

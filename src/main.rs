@@ -158,6 +158,30 @@ enum Command {
         #[arg(long)]
         allow_outside: bool,
     },
+    /// Trace one pass at one pixel: every value its shader computes there, in execution order, with
+    /// file, line and column, as JSON (schema in the README).
+    Debug {
+        /// Scene file (default: the built-in islands scene).
+        #[arg(value_parser = cli::parse_path)]
+        scene: Option<PathBuf>,
+        /// The pixel, X,Y from the top left.
+        #[arg(long, value_parser = cli::parse_pixel)]
+        pixel: (u32, u32),
+        /// The pass: a post shader's path (`shaders/post/edges.wgsl`; `#k` for its k-th use in the chain).
+        #[arg(long)]
+        pass: String,
+        #[arg(long, default_value = "1280x720", value_parser = cli::parse_size)]
+        size: (u32, u32),
+        /// A camera of the scene by name (default: its first).
+        #[arg(long)]
+        camera: Option<String>,
+        /// Debug this model (OBJ, glTF, GLB or VRM) toon-shaded, framed, as `render --mesh` shows it.
+        #[arg(long, value_name = "MODEL", conflicts_with = "scene", value_parser = cli::parse_path)]
+        mesh: Option<PathBuf>,
+        /// Let the scene read files outside its project folder.
+        #[arg(long)]
+        allow_outside: bool,
+    },
     /// Per-stage timings beside measured floors.
     Bench {
         scene: Option<PathBuf>,
@@ -290,6 +314,24 @@ fn run(cli: Cli) -> Result<(), HostError> {
                 allow_outside,
             };
             println!("{}", cli::inspect(&source, pixel, size, camera.as_deref())?);
+            Ok(())
+        }
+        Some(Command::Debug {
+            scene,
+            pixel,
+            pass,
+            size,
+            camera,
+            mesh,
+            allow_outside,
+        }) => {
+            let source = SceneSource {
+                scene,
+                mesh,
+                allow_outside,
+            };
+            let trace = cli::debug(&source, &pass, pixel, size, camera.as_deref())?;
+            println!("{trace}");
             Ok(())
         }
         Some(Command::Check { paths, no_gpu }) => {

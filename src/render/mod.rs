@@ -34,6 +34,7 @@ pub mod silhouette_pass;
 pub mod sky_pass;
 pub mod targets;
 pub mod timestamps;
+pub mod trace;
 pub mod uniforms;
 pub mod variant;
 pub mod view;

@@ -244,7 +244,7 @@ fn visit(
 }
 
 /// naga_oil encodes a module's spans in 21 bits.
-const NAGA_OIL_MAX_SOURCE: usize = 1 << 21;
+pub(crate) const NAGA_OIL_MAX_SOURCE: usize = 1 << 21;
 
 fn validator() -> naga::valid::Validator {
     naga::valid::Validator::new(

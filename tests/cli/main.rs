@@ -6,6 +6,7 @@
 mod common;
 
 mod cli;
+mod debugger;
 mod hostile;
 mod hostile_input;
 mod offline;

@@ -17,6 +17,7 @@
 mod nodes;
 mod pipelines;
 mod record;
+mod trace;
 
 use std::collections::{BTreeMap, BTreeSet, HashMap};
 
@@ -43,6 +44,8 @@ struct Built {
     params: Option<ParamsLayout>,
     reads: BTreeSet<FrameBuffer>,
     shader: Compiled,
+    /// Which build of the chain made it (the debugger's pipeline of a shader follows its build).
+    generation: usize,
 }
 
 /// One entry of the chain as it runs.
@@ -80,6 +83,9 @@ pub struct PostChain {
     /// One output per enabled pass, at the frame's size (each pass's result stays for an
     /// incremental frame to start from).
     outputs: Vec<(wgpu::Texture, wgpu::TextureView)>,
+    /// The debugger's instrumented pipelines, by shader path, and its trace buffer.
+    traced: HashMap<String, trace::Traced>,
+    trace_buffers: Option<trace::TraceBuffers>,
     built: HashMap<String, Built>,
     nodes: Vec<Node>,
     /// Group 0 for each input (and whether it binds the flood's field), for the targets and
@@ -167,6 +173,8 @@ impl PostChain {
             sampler,
             white,
             outputs: vec![],
+            traced: HashMap::new(),
+            trace_buffers: None,
             built: HashMap::new(),
             nodes: vec![],
             frame_groups: HashMap::new(),

@@ -35,6 +35,7 @@ impl PostChain {
             params,
             reads,
             shader,
+            generation: 0,
         })
     }
 
@@ -46,8 +47,9 @@ impl PostChain {
         path: &str,
         compiled: Compiled,
     ) -> Result<(), Vec<Diagnostic>> {
-        let built = self.build(gpu, compiled)?;
+        let mut built = self.build(gpu, compiled)?;
         self.builds += 1;
+        built.generation = self.builds;
         self.built.insert(path.to_string(), built);
         Ok(())
     }
