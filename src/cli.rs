@@ -134,9 +134,14 @@ fn traced_pass(
     name: &str,
 ) -> Result<crate::render::trace::TracedPass, HostError> {
     use crate::render::trace::TracedPass;
-    if matches!(name, "scene" | "sky" | "hull") {
+    if name == "scene" || name == passes::PassId::Scene.shader() {
+        return Ok(TracedPass::Scene);
+    }
+    let stage_shader = format!("shaders/scene/{name}.wgsl");
+    if let Some(pass) = (PASSES.iter()).find(|p| p.shader == name || p.shader == stage_shader) {
         return Err(user(format!(
-            "tracing the `{name}` stage is not built yet: trace a post pass (a shader of shaders/post/)"
+            "tracing {} is not built yet: trace `scene` or a post pass (a shader of shaders/post/)",
+            pass.shader
         )));
     }
     let (path, k) = match name.rsplit_once('#') {

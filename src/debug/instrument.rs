@@ -53,6 +53,8 @@ pub struct Event {
 /// A module with one entry point instrumented.
 pub struct Instrumented {
     pub module: Module,
+    /// The instrumented module, validated.
+    pub info: naga::valid::ModuleInfo,
     pub events: Vec<Event>,
     /// Where the trace buffer is bound.
     pub binding: ResourceBinding,
@@ -73,12 +75,15 @@ pub enum InstrumentError {
 
 /// Instruments entry point `entry` of `module` (validated: `info`); `file_of` says which file a
 /// function (by name) is from. The trace buffer takes the first bind group the entry point does
-/// not use, which must be below `max_groups`.
+/// not use, which must be below `max_groups`. With `depth`, a depth texture of the frame is bound
+/// after the buffer, and only the fragment at the depth it holds at the pixel records (the scene
+/// pass: the fragment the frame kept).
 pub fn instrument(
     module: &Module,
     info: &naga::valid::ModuleInfo,
     entry: &str,
     max_groups: u32,
+    depth: bool,
     file_of: &dyn Fn(Option<&str>) -> usize,
 ) -> Result<Instrumented, InstrumentError> {
     let index = (module.entry_points.iter())
@@ -96,16 +101,22 @@ pub fn instrument(
             allowed: max_groups,
         });
     }
+    // After every binding the module declares in that group (another entry point's, unused
+    // here, may be there: the toon shader's probe is in group 3).
     let binding = ResourceBinding {
         group: used,
-        binding: 0,
+        binding: (module.global_variables.iter())
+            .filter_map(|(_, g)| g.binding.as_ref())
+            .filter(|b| b.group == used)
+            .map(|b| b.binding + 1)
+            .max()
+            .unwrap_or(0),
     };
     let mut out = module.clone();
-    out.entry_points.retain(|e| e.name == entry);
     // Events are numbered as the walk finds them; the buffer's layout needs their count, so the
     // recording functions are built first with room for the most events a shader may have, and
     // the count is checked after.
-    let trace = ir::add(&mut out, binding, MAX_EVENTS);
+    let trace = ir::add(&mut out, binding, MAX_EVENTS, depth);
     let mut walk = Walk {
         types: out.types.clone(),
         trace,
@@ -118,11 +129,23 @@ pub fn instrument(
         .map(|(h, _)| h)
         .zip(out.functions.iter().map(|(h, _)| h).skip(2))
         .collect();
-    for (old, new) in pairs {
-        walk.function(&mut out.functions[new], &info[old]);
+    // The traced entry point calls instrumented copies; the others (the vertex stage drawn with
+    // it, another fragment entry point) keep calling the functions as they were. A function's
+    // copy comes after its callees' copies, as the originals do.
+    let mut copies: std::collections::HashMap<Handle<Function>, Handle<Function>> =
+        Default::default();
+    for (old, original) in pairs {
+        let mut f = out.functions[original].clone();
+        walk.function(&mut f, &info[old]);
+        ir::remap_calls(&mut f, &|h| copies.get(&h).copied().unwrap_or(h));
+        let copy = out.functions.append(f, Span::UNDEFINED);
+        copies.insert(original, copy);
     }
-    let ep = &mut out.entry_points[0];
+    let Some(ep) = out.entry_points.iter_mut().find(|e| e.name == entry) else {
+        return Err(InstrumentError::NoEntryPoint(entry.into()));
+    };
     walk.entry(&mut ep.function, entry_info)?;
+    ir::remap_calls(&mut ep.function, &|h| copies.get(&h).copied().unwrap_or(h));
     if walk.events.len() as u32 > MAX_EVENTS {
         return Err(InstrumentError::Invalid(format!(
             "{} recording sites, the most is {MAX_EVENTS}",
@@ -130,8 +153,11 @@ pub fn instrument(
         )));
     }
     out.types = walk.types.clone();
+    let info = (crate::shader::compile::validator().validate(&out))
+        .map_err(|e| InstrumentError::Invalid(e.as_inner().to_string()))?;
     Ok(Instrumented {
         module: out,
+        info,
         events: walk.events,
         binding,
     })

@@ -11,9 +11,9 @@
 //! (derivatives and uniformity are unchanged).
 
 use naga::{
-    AddressSpace, AtomicFunction, BinaryOperator, Block, Expression, Function, FunctionArgument,
-    FunctionResult, GlobalVariable, Handle, Literal, Module, ResourceBinding, Scalar, Span,
-    Statement, StorageAccess, Type, TypeInner, UnaryOperator,
+    AddressSpace, BinaryOperator, Block, Expression, Function, FunctionArgument, FunctionResult,
+    GlobalVariable, Handle, Literal, Module, ResourceBinding, Scalar, Span, Statement,
+    StorageAccess, Type, TypeInner, UnaryOperator,
 };
 
 /// Where the parts of the trace buffer are, in words.
@@ -22,12 +22,9 @@ pub struct Layout;
 impl Layout {
     pub const PIXEL_X: u32 = 0;
     pub const PIXEL_Y: u32 = 1;
-    /// The depth the traced fragment must have (f32 bits; `ANY_DEPTH`: any).
-    pub const DEPTH: u32 = 2;
     pub const CURSOR: u32 = 3;
     pub const OVERFLOW: u32 = 4;
     pub const COUNTS: u32 = 8;
-    pub const ANY_DEPTH: u32 = u32::MAX;
     /// Records kept per event (its count goes on).
     pub const CAP: u32 = 256;
     /// Room for records, in words.
@@ -51,6 +48,8 @@ pub const NONE: u32 = u32::MAX;
 pub struct Trace {
     pub buffer: Handle<GlobalVariable>,
     pub on: Handle<GlobalVariable>,
+    /// The frame's depth, bound after the buffer (the scene pass: which fragment the frame kept).
+    pub depth: Option<Handle<GlobalVariable>>,
     pub begin: Handle<naga::Function>,
     pub put: Handle<naga::Function>,
 }
@@ -125,8 +124,9 @@ impl<'f> Builder<'f> {
     }
 }
 
-/// Adds the trace buffer (at `binding`), the pixel flag and the two recording functions.
-pub fn add(module: &mut Module, binding: ResourceBinding, events: u32) -> Trace {
+/// Adds the trace buffer (at `binding`), the frame's depth after it (with `depth`), the pixel flag
+/// and the two recording functions.
+pub fn add(module: &mut Module, binding: ResourceBinding, events: u32, depth: bool) -> Trace {
     let u32_ty = scalar_type(module, Scalar::U32);
     let bool_ty = scalar_type(module, Scalar::BOOL);
     let atomic = module.types.insert(
@@ -160,6 +160,36 @@ pub fn add(module: &mut Module, binding: ResourceBinding, events: u32) -> Trace 
         },
         Span::UNDEFINED,
     );
+    let depth = depth.then(|| {
+        let ty = module.types.insert(
+            Type {
+                name: None,
+                inner: TypeInner::Image {
+                    dim: naga::ImageDimension::D2,
+                    arrayed: false,
+                    class: naga::ImageClass::Sampled {
+                        kind: naga::ScalarKind::Float,
+                        multi: false,
+                    },
+                },
+            },
+            Span::UNDEFINED,
+        );
+        module.global_variables.append(
+            GlobalVariable {
+                name: Some("toonbox_trace_depth".into()),
+                space: AddressSpace::Handle,
+                binding: Some(ResourceBinding {
+                    group: binding.group,
+                    binding: binding.binding + 1,
+                }),
+                ty,
+                init: None,
+                memory_decorations: naga::MemoryDecorations::empty(),
+            },
+            Span::UNDEFINED,
+        )
+    });
     let on = module.global_variables.append(
         GlobalVariable {
             name: Some("toonbox_trace_on".into()),
@@ -184,25 +214,15 @@ pub fn add(module: &mut Module, binding: ResourceBinding, events: u32) -> Trace 
     let remap = |h: Handle<Function>| moved.get(h.index()).copied().unwrap_or(h);
     let functions = (module.functions.iter_mut().map(|(_, f)| f))
         .chain(module.entry_points.iter_mut().map(|e| &mut e.function));
-    for f in functions.filter(|f| {
-        f.name
-            .as_deref()
-            .is_none_or(|n| !n.starts_with("toonbox_trace"))
-    }) {
-        for (_, e) in f.expressions.iter_mut() {
-            if let Expression::CallResult(callee) = e {
-                *callee = remap(*callee);
-            }
-        }
-        each_statement(&mut f.body, &mut |s| {
-            if let Statement::Call { function, .. } = s {
-                *function = remap(*function);
-            }
-        });
+    for f in
+        functions.filter(|f| (f.name.as_deref()).is_none_or(|n| !n.starts_with("toonbox_trace")))
+    {
+        remap_calls(f, &remap);
     }
     Trace {
         buffer,
         on,
+        depth,
         begin,
         put,
     }
@@ -224,6 +244,27 @@ fn word(
 ) -> Handle<Expression> {
     let base = b.constant(Expression::GlobalVariable(buffer));
     b.expr(Expression::Access { base, index })
+}
+
+/// `atomicAdd(pointer, value)`, returning the old value. (Plain loads and stores would do, as
+/// only the traced invocation writes, but llvmpipe compiles them into more code.)
+fn fetch_add(
+    b: &mut Builder,
+    u32_ty: Handle<Type>,
+    pointer: Handle<Expression>,
+    value: Handle<Expression>,
+) -> Handle<Expression> {
+    let old = b.constant(Expression::AtomicResult {
+        ty: u32_ty,
+        comparison: false,
+    });
+    b.statement(Statement::Atomic {
+        pointer,
+        fun: naga::AtomicFunction::Add,
+        value,
+        result: Some(old),
+    });
+    old
 }
 
 fn returning(value: Handle<Expression>) -> Block {
@@ -271,16 +312,7 @@ fn begin_function(
         right: counts,
     });
     let count_ptr = word(&mut b, buffer, slot);
-    let count = b.constant(Expression::AtomicResult {
-        ty: u32_ty,
-        comparison: false,
-    });
-    b.statement(Statement::Atomic {
-        pointer: count_ptr,
-        fun: AtomicFunction::Add,
-        value: one,
-        result: Some(count),
-    });
+    let count = fetch_add(&mut b, u32_ty, count_ptr, one);
     let cap = b.u32(Layout::CAP);
     let capped = b.expr(Expression::Binary {
         op: BinaryOperator::GreaterEqual,
@@ -300,16 +332,7 @@ fn begin_function(
         left: words,
         right: one,
     });
-    let at = b.constant(Expression::AtomicResult {
-        ty: u32_ty,
-        comparison: false,
-    });
-    b.statement(Statement::Atomic {
-        pointer: cursor_ptr,
-        fun: AtomicFunction::Add,
-        value: length,
-        result: Some(at),
-    });
+    let at = fetch_add(&mut b, u32_ty, cursor_ptr, length);
     let end = b.expr(Expression::Binary {
         op: BinaryOperator::Add,
         left: at,
@@ -326,16 +349,7 @@ fn begin_function(
     let overflow_at = lost.u32(Layout::OVERFLOW);
     let overflow_ptr = word(&mut lost, buffer, overflow_at);
     let one_more = lost.u32(1);
-    let lost_result = lost.constant(Expression::AtomicResult {
-        ty: u32_ty,
-        comparison: false,
-    });
-    lost.statement(Statement::Atomic {
-        pointer: overflow_ptr,
-        fun: AtomicFunction::Add,
-        value: one_more,
-        result: Some(lost_result),
-    });
+    fetch_add(&mut lost, u32_ty, overflow_ptr, one_more);
     let none_again = lost.u32(NONE);
     lost.statement(Statement::Return {
         value: Some(none_again),
@@ -409,6 +423,20 @@ fn put_function(buffer: Handle<GlobalVariable>, u32_ty: Handle<Type>) -> Functio
     let body = b.finish();
     f.body = body;
     f
+}
+
+/// Points every call of `f` (its statements and their result expressions) at `remap(callee)`.
+pub fn remap_calls(f: &mut Function, remap: &dyn Fn(Handle<Function>) -> Handle<Function>) {
+    for (_, e) in f.expressions.iter_mut() {
+        if let Expression::CallResult(callee) = e {
+            *callee = remap(*callee);
+        }
+    }
+    each_statement(&mut f.body, &mut |s| {
+        if let Statement::Call { function, .. } = s {
+            *function = remap(*function);
+        }
+    });
 }
 
 /// Runs `visit` on every statement of `block` and of the blocks inside it.

@@ -21,6 +21,37 @@ pub use instrument::{Event, EventKind, InstrumentError, Instrumented, MAX_EVENTS
 pub use ir::Layout;
 pub use spans::{Location, SourceMap};
 
+/// Entry point `entry` of `module` alone, with its overrides set to `constants` (the others at
+/// their defaults) and everything it does not reach removed: what the instrumented shader is made
+/// from, so that no later step (wgpu's own specialisation) rearranges the recordings.
+pub fn specialize(
+    module: &naga::Module,
+    info: &naga::valid::ModuleInfo,
+    entry: &str,
+    constants: &[(&str, f64)],
+) -> Result<(naga::Module, naga::valid::ModuleInfo), String> {
+    let constants: naga::back::PipelineConstants =
+        constants.iter().map(|(k, v)| (k.to_string(), *v)).collect();
+    let stage = naga::ShaderStage::Fragment;
+    let (module, info) = naga::back::pipeline_constants::process_overrides(
+        module,
+        info,
+        Some((stage, entry)),
+        &constants,
+    )
+    .map_err(|e| format!("setting the shader's overrides: {e}"))?;
+    let mut module = module.into_owned();
+    let before = module.entry_points.len();
+    module.entry_points.retain(|e| e.name == entry);
+    let info = if module.entry_points.len() == before {
+        info.into_owned()
+    } else {
+        (crate::shader::compile::validator().validate(&module))
+            .map_err(|e| format!("the specialised shader: {}", e.as_inner()))?
+    };
+    Ok((module, info))
+}
+
 /// One recorded step.
 #[derive(Debug, Clone, Serialize)]
 pub struct Step {

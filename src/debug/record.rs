@@ -8,7 +8,8 @@ use naga::{
 use super::ir::{Builder, Layout, Trace};
 use super::shape::{Kind, Shape};
 
-/// `on = all(vec2<u32>(position.xy) == pixel) && (depth == ANY || |position.z - depth| <= 1e-6)`.
+/// `on = all(vec2<u32>(position.xy) == pixel) && |position.z - depth[pixel]| <= 1e-6` (the depth
+/// test only with a depth texture bound).
 pub(super) fn pixel_flag(
     f: &mut Function,
     types: &mut UniqueArena<Type>,
@@ -35,8 +36,6 @@ pub(super) fn pixel_flag(
     let buffer = trace.buffer;
     let x = word(&mut b, Layout::PIXEL_X, buffer);
     let y = word(&mut b, Layout::PIXEL_Y, buffer);
-    let depth = word(&mut b, Layout::DEPTH, buffer);
-    let any = b.u32(Layout::ANY_DEPTH);
     let tolerance = b.constant(Expression::Literal(naga::Literal::F32(1e-6)));
     let u2 = types.insert(
         Type {
@@ -76,42 +75,47 @@ pub(super) fn pixel_flag(
         fun: naga::RelationalFunction::All,
         argument: same,
     });
-    let any_depth = b.expr(Expression::Binary {
-        op: naga::BinaryOperator::Equal,
-        left: depth,
-        right: any,
-    });
-    let kept = b.expr(Expression::As {
-        expr: depth,
-        kind: naga::ScalarKind::Float,
-        convert: None,
-    });
-    let z = b.expr(Expression::AccessIndex {
-        base: pos,
-        index: 2,
-    });
-    let dz = b.expr(Expression::Binary {
-        op: naga::BinaryOperator::Subtract,
-        left: z,
-        right: kept,
-    });
-    let dz = b.expr(Expression::Math {
-        fun: naga::MathFunction::Abs,
-        arg: dz,
-        arg1: None,
-        arg2: None,
-        arg3: None,
-    });
-    let close = b.expr(Expression::Binary {
-        op: naga::BinaryOperator::LessEqual,
-        left: dz,
-        right: tolerance,
-    });
-    let depth_ok = b.expr(Expression::Binary {
-        op: naga::BinaryOperator::LogicalOr,
-        left: any_depth,
-        right: close,
-    });
+    // The scene pass: only the fragment at the depth the frame kept there (to a rounding: GL
+    // reads depth back through another path than its depth test).
+    let depth_ok = match trace.depth {
+        None => b.constant(Expression::Literal(naga::Literal::Bool(true))),
+        Some(depth) => {
+            let image = b.constant(Expression::GlobalVariable(depth));
+            let level = b.constant(Expression::Literal(naga::Literal::I32(0)));
+            let texel = b.expr(Expression::ImageLoad {
+                image,
+                coordinate: pixel,
+                array_index: None,
+                sample: None,
+                level: Some(level),
+            });
+            let kept = b.expr(Expression::AccessIndex {
+                base: texel,
+                index: 0,
+            });
+            let z = b.expr(Expression::AccessIndex {
+                base: pos,
+                index: 2,
+            });
+            let dz = b.expr(Expression::Binary {
+                op: naga::BinaryOperator::Subtract,
+                left: z,
+                right: kept,
+            });
+            let dz = b.expr(Expression::Math {
+                fun: naga::MathFunction::Abs,
+                arg: dz,
+                arg1: None,
+                arg2: None,
+                arg3: None,
+            });
+            b.expr(Expression::Binary {
+                op: naga::BinaryOperator::LessEqual,
+                left: dz,
+                right: tolerance,
+            })
+        }
+    };
     let on = b.expr(Expression::Binary {
         op: naga::BinaryOperator::LogicalAnd,
         left: here,

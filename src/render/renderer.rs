@@ -68,6 +68,8 @@ pub struct Renderer {
     /// The pixel inspector's buffers and its own targets (made on the first probe).
     pub(crate) probe: Option<ProbeBuffers>,
     pub(crate) probe_targets: Option<Targets>,
+    /// The debugger's trace buffer (made on the first trace).
+    pub(crate) trace_buffers: Option<super::trace::TraceBuffers>,
     /// The shaders of the fixed passes now drawing.
     pub(crate) shaders: BTreeMap<PassId, Compiled>,
     pub post: PostChain,
@@ -317,6 +319,7 @@ impl Renderer {
             layouts,
             probe: None,
             probe_targets: None,
+            trace_buffers: None,
             edits: 0,
             shaders: [(PassId::Scene, toon), (PassId::Sky, sky)].into(),
             post: PostChain::new(gpu),

@@ -20,6 +20,8 @@ use super::variant::Variant;
 use crate::shader::Compiled;
 use crate::shader::passes::PassId;
 
+mod trace;
+
 pub struct ScenePass {
     /// The scene contract's layouts (the renderer's, shared).
     layouts: SceneLayouts,
@@ -42,6 +44,17 @@ pub struct Draw {
     pub shadows: bool,
 }
 
+/// What a pipeline of the toon shader is for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Purpose {
+    /// The frame's: `fs_main` with the depth test.
+    Frame,
+    /// The inspector's probe: `fs_probe`, no depth attachment.
+    Probe,
+    /// The debugger's: the instrumented `fs_main`, no depth attachment, no colour writes.
+    Trace,
+}
+
 /// Built together from one shader; replaced together only when all built cleanly.
 struct Pipelines {
     /// Shades each pixel once: depth was laid down by `depth_only`, this pass tests Equal.
@@ -50,6 +63,8 @@ struct Pipelines {
     /// The inspector's probe pipelines (`fs_probe`, group 3 the probe buffer), built on the first
     /// probe of each variant and dropped with the rest when the shader changes.
     probe: BTreeMap<Variant, wgpu::RenderPipeline>,
+    /// The debugger's instrumented pipelines (`trace.rs`), built on the first trace.
+    traced: Option<trace::Traced>,
 }
 
 impl ScenePass {
@@ -143,6 +158,7 @@ impl ScenePass {
             shade,
             depth_only,
             probe: BTreeMap::new(),
+            traced: None,
         })
     }
 
@@ -200,7 +216,7 @@ impl ScenePass {
         shader: &Compiled,
         variant: Option<Variant>,
     ) -> wgpu::RenderPipeline {
-        Self::create_pipeline_for(gpu, layout, shader, variant, "fs_main")
+        Self::create_pipeline_for(gpu, layout, shader, variant, Purpose::Frame, None)
     }
 
     /// Builds the probe pipelines of `variants` not built yet (entry point `fs_probe`, group 3 the
@@ -234,8 +250,14 @@ impl ScenePass {
             .scoped(|_| {
                 (missing.iter())
                     .map(|v| {
-                        let p =
-                            Self::create_pipeline_for(gpu, &layout, shader, Some(*v), "fs_probe");
+                        let p = Self::create_pipeline_for(
+                            gpu,
+                            &layout,
+                            shader,
+                            Some(*v),
+                            Purpose::Probe,
+                            None,
+                        );
                         (*v, p)
                     })
                     .collect::<Vec<_>>()
@@ -256,8 +278,18 @@ impl ScenePass {
         layout: &wgpu::PipelineLayout,
         shader: &Compiled,
         variant: Option<Variant>,
-        fragment_entry: &str,
+        purpose: Purpose,
+        traced_fragment: Option<&Compiled>,
     ) -> wgpu::RenderPipeline {
+        let fragment_entry = match purpose {
+            Purpose::Probe => "fs_probe",
+            Purpose::Frame | Purpose::Trace => "fs_main",
+        };
+        // The trace writes only its buffer: the frame it draws over stays as it was.
+        let writes = match purpose {
+            Purpose::Trace => wgpu::ColorWrites::empty(),
+            _ => wgpu::ColorWrites::ALL,
+        };
         let module = shader_module(&gpu.device, "ScenePass::module", shader);
         let vertex_layout = mesh_vertex_layout();
         let constants = variant.unwrap_or_default().constants(shader);
@@ -265,11 +297,22 @@ impl ScenePass {
             constants: &constants,
             ..Default::default()
         };
+        // The debugger's fragment stage: its own module, specialised already (no constants).
+        let traced = traced_fragment.map(|t| shader_module(&gpu.device, "ScenePass::traced", t));
+        let fragment_options = match traced {
+            Some(_) => wgpu::PipelineCompilationOptions::default(),
+            None => options.clone(),
+        };
         let make = |label, color: bool, compare, write| {
+            let target = |format| wgpu::ColorTargetState {
+                format,
+                blend: None,
+                write_mask: writes,
+            };
             let targets = [
-                Some(wgpu::ColorTargetState::from(gpu.color_format)),
-                Some(wgpu::ColorTargetState::from(NORMAL_FORMAT)),
-                Some(wgpu::ColorTargetState::from(ID_FORMAT)),
+                Some(target(gpu.color_format)),
+                Some(target(NORMAL_FORMAT)),
+                Some(target(ID_FORMAT)),
             ];
             gpu.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some(label),
@@ -283,8 +326,9 @@ impl ScenePass {
                 // No culling: open meshes (a teapot's rim, suzanne's eyes) show their insides,
                 // lit with the flipped normal.
                 primitive: wgpu::PrimitiveState::default(),
-                // The probe draws without depth: its shader compares with the frame's depth itself.
-                depth_stencil: (fragment_entry != "fs_probe").then(|| wgpu::DepthStencilState {
+                // The probe and the trace draw without depth: their shaders compare with the
+                // frame's depth themselves.
+                depth_stencil: (purpose == Purpose::Frame).then(|| wgpu::DepthStencilState {
                     format: DEPTH_FORMAT,
                     depth_write_enabled: Some(write),
                     depth_compare: Some(compare),
@@ -293,9 +337,9 @@ impl ScenePass {
                 }),
                 multisample: Default::default(),
                 fragment: color.then(|| wgpu::FragmentState {
-                    module: &module,
+                    module: traced.as_ref().unwrap_or(&module),
                     entry_point: Some(fragment_entry),
-                    compilation_options: options.clone(),
+                    compilation_options: fragment_options.clone(),
                     targets: &targets,
                 }),
                 multiview_mask: None,

@@ -246,7 +246,7 @@ fn visit(
 /// naga_oil encodes a module's spans in 21 bits.
 pub(crate) const NAGA_OIL_MAX_SOURCE: usize = 1 << 21;
 
-fn validator() -> naga::valid::Validator {
+pub(crate) fn validator() -> naga::valid::Validator {
     naga::valid::Validator::new(
         naga::valid::ValidationFlags::all(),
         naga::valid::Capabilities::default(),

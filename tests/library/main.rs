@@ -7,6 +7,7 @@ mod common;
 
 mod architecture;
 mod builtin;
+mod debugger;
 mod document;
 mod formats;
 mod gizmos;

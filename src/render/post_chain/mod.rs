@@ -83,9 +83,8 @@ pub struct PostChain {
     /// One output per enabled pass, at the frame's size (each pass's result stays for an
     /// incremental frame to start from).
     outputs: Vec<(wgpu::Texture, wgpu::TextureView)>,
-    /// The debugger's instrumented pipelines, by shader path, and its trace buffer.
+    /// The debugger's instrumented pipelines, by shader path.
     traced: HashMap<String, trace::Traced>,
-    trace_buffers: Option<trace::TraceBuffers>,
     built: HashMap<String, Built>,
     nodes: Vec<Node>,
     /// Group 0 for each input (and whether it binds the flood's field), for the targets and
@@ -174,7 +173,6 @@ impl PostChain {
             white,
             outputs: vec![],
             traced: HashMap::new(),
-            trace_buffers: None,
             built: HashMap::new(),
             nodes: vec![],
             frame_groups: HashMap::new(),
