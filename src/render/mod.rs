@@ -35,6 +35,7 @@ pub mod sky_pass;
 pub mod targets;
 pub mod timestamps;
 pub mod trace;
+pub mod trace_buffers;
 pub mod uniforms;
 pub mod variant;
 pub mod view;

@@ -69,7 +69,7 @@ pub struct Renderer {
     pub(crate) probe: Option<ProbeBuffers>,
     pub(crate) probe_targets: Option<Targets>,
     /// The debugger's trace buffer (made on the first trace).
-    pub(crate) trace_buffers: Option<super::trace::TraceBuffers>,
+    pub(crate) trace_buffers: Option<super::trace_buffers::TraceBuffers>,
     /// The shaders of the fixed passes now drawing.
     pub(crate) shaders: BTreeMap<PassId, Compiled>,
     pub post: PostChain,

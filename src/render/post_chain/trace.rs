@@ -5,7 +5,7 @@
 
 use super::*;
 use crate::debug::{self, Instrumented, SourceMap};
-use crate::render::trace::{TraceBuffers, read_texel};
+use crate::render::trace_buffers::{TraceBuffers, read_texel};
 
 /// A node's instrumented pipeline, for the build of its shader it was made from.
 pub(super) struct Traced {

@@ -7,7 +7,7 @@
 
 use super::*;
 use crate::debug::{self, Instrumented, SourceMap};
-use crate::render::trace::TraceBuffers;
+use crate::render::trace_buffers::TraceBuffers;
 use crate::shader::Library;
 
 /// The instrumented shader by variant, with its pipeline, and the source map they share.
