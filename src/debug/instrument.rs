@@ -116,18 +116,21 @@ pub fn instrument(
     // Events are numbered as the walk finds them; the buffer's layout needs their count, so the
     // recording functions are built first with room for the most events a shader may have, and
     // the count is checked after.
-    let trace = ir::add(&mut out, binding, MAX_EVENTS, depth);
+    let trace = ir::add(&mut out, binding, depth);
     let mut walk = Walk {
         types: out.types.clone(),
+        globals: std::mem::take(&mut out.global_variables),
+        constants: std::mem::take(&mut out.global_expressions),
         trace,
         events: Vec::new(),
         file_of,
         inits: Vec::new(),
+        in_entry: false,
     };
-    // The module's functions follow the two recording functions, in their old order.
+    // The module's functions, as they were and as they are in the copy.
     let pairs: Vec<(Handle<Function>, Handle<Function>)> = (module.functions.iter())
         .map(|(h, _)| h)
-        .zip(out.functions.iter().map(|(h, _)| h).skip(2))
+        .zip(out.functions.iter().map(|(h, _)| h))
         .collect();
     // The traced entry point calls instrumented copies; the others (the vertex stage drawn with
     // it, another fragment entry point) keep calling the functions as they were. A function's
@@ -152,7 +155,9 @@ pub fn instrument(
             walk.events.len()
         )));
     }
-    out.types = walk.types.clone();
+    out.types = walk.types;
+    out.global_variables = walk.globals;
+    out.global_expressions = walk.constants;
     let info = (crate::shader::compile::validator().validate(&out))
         .map_err(|e| InstrumentError::Invalid(e.as_inner().to_string()))?;
     Ok(Instrumented {
@@ -168,12 +173,17 @@ pub const MAX_EVENTS: u32 = 1 << 16;
 
 struct Walk<'a> {
     types: naga::UniqueArena<Type>,
+    /// The module's global variables and constants, while the walk adds the sites' counters.
+    globals: naga::Arena<naga::GlobalVariable>,
+    constants: naga::Arena<Expression>,
     trace: Trace,
     events: Vec<Event>,
     file_of: &'a dyn Fn(Option<&str>) -> usize,
     /// The function's `var`s with an initial value not recorded yet, by where they are declared
     /// (last first): each is recorded before the first statement after its declaration.
     inits: Vec<(usize, Handle<naga::LocalVariable>)>,
+    /// The walk is in the entry point.
+    in_entry: bool,
 }
 
 impl Walk<'_> {
@@ -181,10 +191,13 @@ impl Walk<'_> {
         let body = std::mem::take(&mut f.body);
         let name = super::spans::plain_name(f.name.as_deref().unwrap_or("?"));
         let file = (self.file_of)(f.name.as_deref());
+        let quiet = self.quiet_slot(f, "toonbox_quiet");
         let ctx = Context {
             function: name,
             file,
             result: f.result.as_ref().map(|r| r.ty),
+            quiet,
+            entry: self.in_entry,
         };
         self.inits = (f.local_variables.iter())
             .filter(|(_, v)| v.init.is_some())
@@ -208,14 +221,9 @@ impl Walk<'_> {
         head.extend_block(rest.finish());
         if ctx.result.is_none() && !ends_in_return(&head) {
             let mut end = Builder::new(f);
-            self.record(
-                &mut end,
-                &ctx,
-                EventKind::Return,
-                ctx.function.clone(),
-                None,
-                Span::UNDEFINED,
-            );
+            let (kind, name) = (EventKind::Return, ctx.function.clone());
+            self.record(&mut end, &ctx, kind, name, None, Span::UNDEFINED);
+            self.leaving(&mut end, &ctx);
             head.extend_block(end.finish());
         }
         f.body = head;
@@ -250,7 +258,9 @@ impl Walk<'_> {
             }
         };
         let flag = super::record::pixel_flag(f, &mut self.types, &self.trace, position);
+        self.in_entry = true;
         self.function(f, finfo);
+        self.in_entry = false;
         let mut body = flag;
         body.extend_block(std::mem::take(&mut f.body));
         f.body = body;
@@ -261,7 +271,9 @@ impl Walk<'_> {
     /// they are recorded where the function starts).
     fn prologue(&mut self, b: &mut Builder, finfo: &naga::valid::FunctionInfo, ctx: &Context) {
         let span = Span::UNDEFINED;
-        self.record(b, ctx, EventKind::Enter, ctx.function.clone(), None, span);
+        super::record::save_quiet(b, &self.trace, ctx.quiet);
+        let (kind, name) = (EventKind::Enter, ctx.function.clone());
+        self.record_counted(b, ctx, (kind, name), span, ctx.quiet);
         let arguments: Vec<(u32, String, Handle<Type>)> = (b.f.arguments.iter().enumerate())
             .filter(|(_, a)| a.name.as_deref() != Some("toonbox_position"))
             .map(|(i, a)| {
@@ -393,8 +405,15 @@ impl Walk<'_> {
                     continuing,
                     break_if,
                 } => {
+                    // The quiet level where the loop starts, back when it ends: iterations
+                    // past the cap record nothing.
+                    let saved = self.quiet_slot(f, "toonbox_loop_quiet");
                     let mut b = Builder::new(f);
-                    self.record(&mut b, ctx, EventKind::Iteration, "loop".into(), None, span);
+                    super::record::save_quiet(&mut b, &self.trace, saved);
+                    out.extend_block(b.finish());
+                    let mut b = Builder::new(f);
+                    let iteration = (EventKind::Iteration, "loop".to_string());
+                    self.record_counted(&mut b, ctx, iteration, span, saved);
                     let mut head = b.finish();
                     head.extend_block(self.block(f, finfo, ctx, body));
                     let continuing = self.block(f, finfo, ctx, continuing);
@@ -406,6 +425,9 @@ impl Walk<'_> {
                         },
                         span,
                     );
+                    let mut b = Builder::new(f);
+                    super::record::restore_quiet(&mut b, &self.trace, saved);
+                    out.extend_block(b.finish());
                 }
                 Statement::Block(inner) => {
                     out.push(Statement::Block(self.block(f, finfo, ctx, inner)), span);
@@ -421,6 +443,7 @@ impl Walk<'_> {
                         recorded,
                         span,
                     );
+                    self.leaving(&mut b, ctx);
                     out.extend_block(b.finish());
                     out.push(Statement::Return { value }, span);
                 }
@@ -497,6 +520,50 @@ impl Walk<'_> {
 
     /// A new event and the calls that record it: `at = begin(event, words)`, then one `put` per
     /// word of the value.
+    /// A local variable holding a quiet level, and the pointer to it.
+    fn quiet_slot(&mut self, f: &mut Function, name: &str) -> Handle<Expression> {
+        let local = f.local_variables.append(
+            naga::LocalVariable {
+                name: Some(name.into()),
+                ty: self.trace.u32_ty,
+                init: None,
+            },
+            Span::UNDEFINED,
+        );
+        f.expressions
+            .append(Expression::LocalVariable(local), Span::UNDEFINED)
+    }
+
+    /// Where a function returns: the quiet level it was called at; the entry point writes its
+    /// cursor.
+    fn leaving(&mut self, b: &mut Builder, ctx: &Context) {
+        super::record::restore_quiet(b, &self.trace, ctx.quiet);
+        if ctx.entry {
+            super::record::store_cursor(b, &self.trace);
+        }
+    }
+
+    /// A repeating site (a function's entry, a loop's iteration): counted, and quiet past the cap
+    /// until the level in `saved` is restored; then recorded as any site.
+    fn record_counted(
+        &mut self,
+        b: &mut Builder,
+        ctx: &Context,
+        (kind, name): (EventKind, String),
+        span: Span,
+        saved: Handle<Expression>,
+    ) {
+        let event = self.events.len() as u32;
+        let counter = ir::private(
+            (&mut self.globals, &mut self.constants),
+            &format!("toonbox_trace_count{event}"),
+            self.trace.u32_ty,
+            naga::Literal::U32(0),
+        );
+        super::record::count(b, &self.trace, (counter, event), saved);
+        self.record(b, ctx, kind, name, None, span);
+    }
+
     fn record(
         &mut self,
         b: &mut Builder,
@@ -536,7 +603,7 @@ impl Walk<'_> {
             unrecorded,
         });
         let recorded = value.as_ref().map(|(h, _)| *h).zip(shape.as_ref());
-        super::record::calls(b, &self.trace, event, recorded);
+        super::record::site(b, &self.trace, event, recorded);
     }
 }
 
@@ -544,6 +611,10 @@ struct Context {
     function: String,
     file: usize,
     result: Option<Handle<Type>>,
+    /// The local variable holding the quiet level the function was called at.
+    quiet: Handle<Expression>,
+    /// The function is the entry point.
+    entry: bool,
 }
 
 /// The name of what a store writes: a `var` (or a private variable) and the path into it

@@ -77,7 +77,8 @@ pub struct Step {
     pub iteration: Option<u32>,
 }
 
-/// A recording site that ran more often than the trace keeps.
+/// A repeating site (a function's entry, a loop's iteration) that ran more often than the trace
+/// keeps: after its first `recorded` runs, nothing inside it records.
 #[derive(Debug, Clone, Serialize)]
 pub struct Truncated {
     pub kind: &'static str,
@@ -98,7 +99,7 @@ pub struct Trace {
     pub steps: Vec<Step>,
     /// Sites that ran more often than `Layout::CAP` (each site keeps its first runs).
     pub truncated: Vec<Truncated>,
-    /// Records lost for want of room in the trace buffer.
+    /// Words of records lost for want of room in the trace buffer.
     pub lost: u32,
     /// The entry point's return value: what the pass computed at the pixel.
     pub output: Option<Value>,
@@ -129,18 +130,20 @@ pub fn decode(
     let events = &instrumented.events;
     let locate = |e: &Event| map.locate(e.file, e.span);
     let word = |i: u32| words.get(i as usize).copied().unwrap_or(0);
+    // The records: each `event + 1` and its value's words, up to a 0 (or the end of the room).
     let data_start = Layout::data(MAX_EVENTS) as usize;
-    let used = (word(Layout::CURSOR).min(Layout::DATA_WORDS)) as usize;
-    let data = words
-        .get(data_start..(data_start + used).min(words.len()))
-        .unwrap_or(&[]);
+    let wanted = word(Layout::CURSOR) as usize;
+    let data = words.get(data_start..).unwrap_or(&[]);
+    let data = &data[..data.len().min(Layout::DATA_WORDS as usize - 1)];
     let mut steps = Vec::new();
     let mut depth = 0u32;
     let mut iterations = vec![0u32; events.len()];
     let mut output = None;
     let mut at = 0;
     while at < data.len() {
-        let id = data[at] as usize;
+        let Some(id) = (data[at] as usize).checked_sub(1) else {
+            break;
+        };
         let Some(event) = events.get(id) else { break };
         let n = event.value.as_ref().map_or(0, |(_, s)| s.words()) as usize;
         let Some(value_words) = data.get(at + 1..at + 1 + n) else {
@@ -173,7 +176,9 @@ pub fn decode(
             depth = depth.saturating_sub(1);
         }
     }
+    // Only repeating sites (a function's entry, a loop's iteration) count their runs.
     let truncated = (events.iter().enumerate())
+        .filter(|(_, e)| matches!(e.kind, EventKind::Enter | EventKind::Iteration))
         .filter_map(|(i, e)| {
             let count = word(Layout::COUNTS + i as u32);
             (count > Layout::CAP).then(|| Truncated {
@@ -190,7 +195,7 @@ pub fn decode(
         pixel,
         steps,
         truncated,
-        lost: word(Layout::OVERFLOW),
+        lost: wanted.saturating_sub(data.len()) as u32,
         output,
         rendered: None,
     }

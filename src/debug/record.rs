@@ -1,8 +1,10 @@
-//! One recording site in the IR: the calls that record an event and its value's words, and
-//! the entry point's "this is the traced pixel" flag (see `ir` for the two functions they call).
+//! One recording site in the IR: the stores that record an event and its value's words, the
+//! counts and quiet levels of repeating sites, and the entry point's "this is the traced pixel"
+//! flag (see `ir` for the state they use).
 
 use naga::{
-    Binding, BuiltIn, Expression, Function, Handle, Span, Statement, Type, TypeInner, UniqueArena,
+    BinaryOperator, Binding, BuiltIn, Expression, Function, GlobalVariable, Handle, Span,
+    Statement, Type, TypeInner, UniqueArena,
 };
 
 use super::ir::{Builder, Layout, Trace};
@@ -129,53 +131,165 @@ pub(super) fn pixel_flag(
     b.finish()
 }
 
-/// The calls that record event `event` and its value (`h`, of `shape`): `at = begin(event,
-/// words)`, then one `put` per word.
-pub(super) fn calls(
+/// Loads private (or any) variable `v`.
+fn load(b: &mut Builder, v: Handle<GlobalVariable>) -> Handle<Expression> {
+    let pointer = b.constant(Expression::GlobalVariable(v));
+    b.expr(Expression::Load { pointer })
+}
+
+fn store(b: &mut Builder, v: Handle<GlobalVariable>, value: Handle<Expression>) {
+    let pointer = b.constant(Expression::GlobalVariable(v));
+    b.statement(Statement::Store { pointer, value });
+}
+
+/// `buffer[index] = value`.
+fn put(b: &mut Builder, trace: &Trace, index: Handle<Expression>, value: Handle<Expression>) {
+    let base = b.constant(Expression::GlobalVariable(trace.buffer));
+    let pointer = b.expr(Expression::Access { base, index });
+    b.statement(Statement::Store { pointer, value });
+}
+
+fn add(b: &mut Builder, left: Handle<Expression>, right: Handle<Expression>) -> Handle<Expression> {
+    b.expr(Expression::Binary {
+        op: BinaryOperator::Add,
+        left,
+        right,
+    })
+}
+
+/// Records event `event` and its value (`h`, of `shape`):
+/// `if on && quiet == 0 { at = cursor; cursor += words + 1; data[at] = event + 1; data[at + 1 + k] = word k }`.
+/// The value's words are taken apart inside the `if`, where only the traced invocation goes.
+pub(super) fn site(
     b: &mut Builder,
     trace: &Trace,
     event: u32,
     value: Option<(Handle<Expression>, &Shape)>,
 ) {
     let words = value.map_or(0, |(_, s)| s.words());
-    let event_lit = b.u32(event);
-    let words_lit = b.u32(words);
-    let one = b.u32(1);
+    let on = load(b, trace.on);
+    let quiet = load(b, trace.quiet);
     let zero = b.u32(0);
+    let loud = b.expr(Expression::Binary {
+        op: BinaryOperator::Equal,
+        left: quiet,
+        right: zero,
+    });
+    let want = b.expr(Expression::Binary {
+        op: BinaryOperator::LogicalAnd,
+        left: on,
+        right: loud,
+    });
+    let mut r = b.nested();
+    let at = load(&mut r, trace.cursor);
+    let length = r.u32(words + 1);
+    let next = add(&mut r, at, length);
+    store(&mut r, trace.cursor, next);
+    let data = r.u32(Layout::data(super::MAX_EVENTS));
+    let first = add(&mut r, at, data);
+    let id = r.u32(event + 1);
+    put(&mut r, trace, first, id);
     let mut leaves = Vec::new();
     if let Some((h, shape)) = value {
-        leaves_of(b, h, shape, &mut leaves);
+        leaves_of(&mut r, h, shape, &mut leaves);
     }
-    let converted: Vec<Handle<Expression>> = leaves
-        .into_iter()
-        .map(|(leaf, kind)| match kind {
+    let (one, zero) = (r.u32(1), r.u32(0));
+    for (k, (leaf, kind)) in leaves.into_iter().enumerate() {
+        let word = match kind {
             Kind::U32 => leaf,
-            Kind::F32 | Kind::I32 => b.expr(Expression::As {
+            Kind::F32 | Kind::I32 => r.expr(Expression::As {
                 expr: leaf,
                 kind: naga::ScalarKind::Uint,
                 convert: None,
             }),
-            Kind::Bool => b.expr(Expression::Select {
+            Kind::Bool => r.expr(Expression::Select {
                 condition: leaf,
                 accept: one,
                 reject: zero,
             }),
-        })
-        .collect();
-    let ks: Vec<Handle<Expression>> = (0..converted.len() as u32).map(|k| b.u32(k)).collect();
-    let at = b.constant(Expression::CallResult(trace.begin));
-    b.statement(Statement::Call {
-        function: trace.begin,
-        arguments: vec![event_lit, words_lit],
-        result: Some(at),
-    });
-    for (k, w) in ks.into_iter().zip(converted) {
-        b.statement(Statement::Call {
-            function: trace.put,
-            arguments: vec![at, k, w],
-            result: None,
-        });
+        };
+        let offset = r.u32(k as u32 + 1);
+        let index = add(&mut r, first, offset);
+        put(&mut r, trace, index, word);
     }
+    let accept = r.finish();
+    b.statement(Statement::If {
+        condition: want,
+        accept,
+        reject: naga::Block::new(),
+    });
+}
+
+/// A repeating site's count (a loop's iterations, a function's calls): `count += 1`, written to
+/// the buffer on the traced pixel; past the cap, quiet until `saved` (the quiet level where the
+/// loop or call began) is restored.
+pub(super) fn count(
+    b: &mut Builder,
+    trace: &Trace,
+    (counter, event): (Handle<GlobalVariable>, u32),
+    saved: Handle<Expression>,
+) {
+    let before = load(b, counter);
+    let one = b.u32(1);
+    let now = add(b, before, one);
+    store(b, counter, now);
+    let on = load(b, trace.on);
+    let mut w = b.nested();
+    let slot = w.u32(Layout::COUNTS + event);
+    put(&mut w, trace, slot, now);
+    let written = w.finish();
+    b.statement(Statement::If {
+        condition: on,
+        accept: written,
+        reject: naga::Block::new(),
+    });
+    let cap = b.u32(Layout::CAP);
+    let past = b.expr(Expression::Binary {
+        op: BinaryOperator::Greater,
+        left: now,
+        right: cap,
+    });
+    let mut q = b.nested();
+    let level = q.expr(Expression::Load { pointer: saved });
+    let one = q.u32(1);
+    let raised = add(&mut q, level, one);
+    store(&mut q, trace.quiet, raised);
+    let quieted = q.finish();
+    b.statement(Statement::If {
+        condition: past,
+        accept: quieted,
+        reject: naga::Block::new(),
+    });
+}
+
+/// `*local = quiet` (where a loop or a call begins).
+pub(super) fn save_quiet(b: &mut Builder, trace: &Trace, local: Handle<Expression>) {
+    let level = load(b, trace.quiet);
+    b.statement(Statement::Store {
+        pointer: local,
+        value: level,
+    });
+}
+
+/// `quiet = *local` (where it ends).
+pub(super) fn restore_quiet(b: &mut Builder, trace: &Trace, local: Handle<Expression>) {
+    let level = b.expr(Expression::Load { pointer: local });
+    store(b, trace.quiet, level);
+}
+
+/// On the traced pixel, the cursor into the buffer's header (where the entry point returns).
+pub(super) fn store_cursor(b: &mut Builder, trace: &Trace) {
+    let on = load(b, trace.on);
+    let mut w = b.nested();
+    let cursor = load(&mut w, trace.cursor);
+    let slot = w.u32(Layout::CURSOR);
+    put(&mut w, trace, slot, cursor);
+    let written = w.finish();
+    b.statement(Statement::If {
+        condition: on,
+        accept: written,
+        reject: naga::Block::new(),
+    });
 }
 
 /// Where the fragment position is among an entry point's arguments: an argument, or a member of
