@@ -518,8 +518,6 @@ impl Walk<'_> {
         head
     }
 
-    /// A new event and the calls that record it: `at = begin(event, words)`, then one `put` per
-    /// word of the value.
     /// A local variable holding a quiet level, and the pointer to it.
     fn quiet_slot(&mut self, f: &mut Function, name: &str) -> Handle<Expression> {
         let local = f.local_variables.append(
@@ -564,6 +562,7 @@ impl Walk<'_> {
         self.record(b, ctx, kind, name, None, span);
     }
 
+    /// A new event, and the site that records it (`record::site`).
     fn record(
         &mut self,
         b: &mut Builder,
