@@ -218,6 +218,10 @@ enum Command {
         #[arg(long, value_name = "SAVES", num_args = 0..=1, default_missing_value = "1000",
               conflicts_with_all = ["reload", "silhouettes", "editor", "lines", "sequence", "load"])]
         soak: Option<usize>,
+        /// Measure the debugger instead: a click's and a save's trace of the scene pass and of a
+        /// post pass, beside a full frame (goal: <= 1.5x); --frames clicks a pass.
+        #[arg(long, conflicts_with_all = ["reload", "silhouettes", "editor", "lines", "sequence", "load", "soak"])]
+        debug: bool,
     },
     /// Write the built-in project (scene, shaders, assets) into DIR for editing.
     Init {
@@ -370,6 +374,15 @@ fn run(cli: Cli) -> Result<(), HostError> {
             ..
         }) => {
             println!("{}", toonbox::bench::run_lines(size, frames)?);
+            Ok(())
+        }
+        Some(Command::Bench {
+            debug: true,
+            size,
+            frames,
+            ..
+        }) => {
+            println!("{}", toonbox::bench::run_debug(size, frames.min(10))?);
             Ok(())
         }
         Some(Command::Bench {

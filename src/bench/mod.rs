@@ -8,6 +8,7 @@
 use std::fmt::Write;
 use std::time::{Duration, Instant};
 
+mod debug;
 mod editor;
 mod lines;
 mod load;
@@ -17,6 +18,7 @@ mod reload;
 mod sequence;
 mod soak;
 
+pub use debug::run_debug;
 pub use editor::run_editor;
 pub use lines::run_lines;
 pub use load::run_load;

@@ -357,3 +357,37 @@ fn leaves_of(
         }
     }
 }
+
+/// The name of what a store writes: a `var` (or a private variable) and the path into it
+/// (`out.color`, `v[2]`, `a[?]` for a dynamic index). None for what is not a variable.
+pub(super) fn pointer_name(
+    f: &Function,
+    finfo: &naga::valid::FunctionInfo,
+    types: &naga::UniqueArena<Type>,
+    pointer: Handle<Expression>,
+) -> Option<String> {
+    match &f.expressions[pointer] {
+        Expression::LocalVariable(v) => f.local_variables[*v].name.clone(),
+        Expression::AccessIndex { base, index } => {
+            let base_name = pointer_name(f, finfo, types, *base)?;
+            let pointee = match finfo[*base].ty.inner_with(types) {
+                TypeInner::Pointer { base, .. } => Some(&types[*base].inner),
+                _ => None,
+            };
+            Some(match pointee {
+                Some(TypeInner::Struct { members, .. }) => {
+                    let member = members.get(*index as usize).and_then(|m| m.name.clone());
+                    format!(
+                        "{base_name}.{}",
+                        member.unwrap_or_else(|| index.to_string())
+                    )
+                }
+                _ => format!("{base_name}[{index}]"),
+            })
+        }
+        Expression::Access { base, .. } => {
+            Some(format!("{}[?]", pointer_name(f, finfo, types, *base)?))
+        }
+        _ => None,
+    }
+}
