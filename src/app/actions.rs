@@ -68,6 +68,8 @@ pub enum Action {
     FrameSelected,
     /// Ask for an empty folder and write the scene opened from a model there as a project.
     SaveAsProject,
+    /// Trace a pass at a pinned probe (by its index) in the debugger, its file in the code editor.
+    Debug(crate::render::trace::TracedPass, usize),
 }
 
 impl ToonApp {
@@ -92,6 +94,12 @@ impl ToonApp {
                 self.doc.edit_chain(edit);
             }
             Action::Solo(solo) => self.renderer.solo = solo,
+            Action::Debug(pass, pin) => {
+                self.panels.debugger.start(pass, pin);
+                if let Some(path) = self.panels.debugger.file(&self.renderer) {
+                    self.handle_one(Action::OpenCode { path, line: None });
+                }
+            }
             Action::Open(path) => {
                 if let Err(e) = self.open_scene(&path) {
                     self.status = Status::failed(e);

@@ -31,6 +31,8 @@ pub struct CodeEditor {
     pub cursor_line_shown: Option<u32>,
     /// The text had keyboard focus in the last frame (Ctrl+S then saves the code).
     pub focused: bool,
+    /// The debugger's values for this file, shown after their lines (set before each `ui`).
+    pub annotations: Option<super::debugger::Annotations>,
 }
 
 const KEYWORDS: &[&str] = &[
@@ -340,6 +342,9 @@ impl Panel for CodeEditor {
                         .desired_rows(20)
                         .layouter(&mut layouter);
                     let output = editor.show(ui);
+                    if let Some(a) = &self.annotations {
+                        annotate(ui, &output, a, &font);
+                    }
                     self.focused = output.response.has_focus();
                     let _ = egui::Response::clone(&output.response).labelled_by(gutter.id);
                     if let Some(line) = self.cursor_line.take() {
@@ -370,5 +375,63 @@ impl Panel for CodeEditor {
                 });
             });
         actions
+    }
+}
+
+/// The debugger's marks over the code: each line's values after it (a colour swatch before an
+/// RGB value), the current step's line highlighted, lines that did not run greyed (the whole
+/// trace greyed when it is from before the shader broke).
+fn annotate(
+    ui: &mut egui::Ui,
+    output: &egui::text_edit::TextEditOutput,
+    a: &super::debugger::Annotations,
+    font: &egui::FontId,
+) {
+    let mut line = 1u32;
+    let rows = &output.galley.rows;
+    for (i, row) in rows.iter().enumerate() {
+        let rect = row.rect().translate(output.galley_pos.to_vec2());
+        let full = egui::Rect::from_min_max(
+            egui::pos2(output.galley_pos.x, rect.top()),
+            egui::pos2(output.response.rect.right(), rect.bottom()),
+        );
+        let painter = ui.painter_at(output.response.rect);
+        if a.current == Some(line) {
+            painter.rect_filled(
+                full,
+                0.0,
+                egui::Color32::from_rgba_unmultiplied(255, 220, 80, 40),
+            );
+            if a.scroll {
+                ui.scroll_to_rect(full, Some(egui::Align::Center));
+            }
+        } else if a.stale || !a.ran.contains(&line) {
+            painter.rect_filled(full, 0.0, egui::Color32::from_black_alpha(110));
+        }
+        let last_of_line = row.ends_with_newline || i + 1 == rows.len();
+        if last_of_line && let Some((text, swatch)) = a.values.get(&line) {
+            let mut at = egui::pos2(rect.right() + 24.0, rect.top());
+            if let Some(color) = swatch {
+                let square =
+                    egui::Rect::from_min_size(at + egui::vec2(0.0, 2.0), egui::vec2(10.0, 10.0));
+                painter.rect_filled(square, 2.0, *color);
+                at.x += 14.0;
+            }
+            let color = match a.stale {
+                true => egui::Color32::from_gray(110),
+                false => egui::Color32::from_rgb(150, 200, 255),
+            };
+            let label = egui::Label::new(egui::RichText::new(text).font(font.clone()).color(color));
+            // As wide as the text, from the end of the line.
+            let width = ui.fonts_mut(|f| {
+                let galley = f.layout_no_wrap(text.clone(), font.clone(), color);
+                galley.size().x
+            });
+            let room = egui::Rect::from_min_size(at, egui::vec2(width + 4.0, rect.height()));
+            ui.put(room, label);
+        }
+        if row.ends_with_newline {
+            line += 1;
+        }
     }
 }

@@ -56,7 +56,7 @@ pub struct BandMask {
 
 /// Whether an update last made at `last` must wait for `throttle` to pass (then a repaint is
 /// asked for when it has).
-fn throttled(last: Option<Instant>, throttle: Duration, ctx: &egui::Context) -> bool {
+pub(super) fn throttled(last: Option<Instant>, throttle: Duration, ctx: &egui::Context) -> bool {
     let wait = last.map(|t| throttle.saturating_sub(t.elapsed()));
     match wait.filter(|w| !w.is_zero()) {
         Some(wait) => {
@@ -96,8 +96,8 @@ impl Panel for Inspector {
     fn ui(&mut self, ui: &mut egui::Ui, _editor: &mut Editor<'_>) -> Vec<Action> {
         egui::ScrollArea::horizontal()
             .id_salt("inspector")
-            .show(ui, |ui| self.show(ui));
-        vec![]
+            .show(ui, |ui| self.show(ui))
+            .inner
     }
 }
 
@@ -113,6 +113,12 @@ impl Inspector {
         }
         let alt = ui.input(|i| i.modifiers.alt);
         self.hover = response.hover_pos().filter(|_| alt).map(at);
+    }
+
+    /// Pin `pin`'s pixel in a `size` frame.
+    pub fn pin_pixel(&self, pin: usize, size: (u32, u32)) -> Option<[u32; 2]> {
+        let (x, y) = pixel_at(*self.pins.get(pin)?, size);
+        Some([x, y])
     }
 
     /// The frame pixels probed, in report order.
@@ -258,7 +264,8 @@ impl Inspector {
     }
 
     /// The inspector panel: each probe's breakdown.
-    fn show(&mut self, ui: &mut egui::Ui) {
+    fn show(&mut self, ui: &mut egui::Ui) -> Vec<Action> {
+        let mut actions = Vec::new();
         // Long vectors wrap rather than widen the side panel.
         ui.style_mut().wrap_mode = Some(egui::TextWrapMode::Wrap);
         ui.label("click the viewport to pin a probe; hold Alt to probe under the cursor");
@@ -266,7 +273,7 @@ impl Inspector {
             ui.colored_label(ui.visuals().warn_fg_color, problem);
         }
         if self.pins.is_empty() && self.hover.is_none() {
-            return;
+            return actions;
         }
         // The lights the probes see: the one chosen is marked on the ramp strip and masked.
         let lights: Vec<LightRef> = (self.reports.first())
@@ -303,13 +310,38 @@ impl Inspector {
                     if label != "H" && ui.small_button("remove probe").clicked() {
                         remove = Some(pinned - 1);
                     }
+                    // The WGSL debugger at this probe, for the scene pass or a post pass.
+                    if label != "H" {
+                        debug_buttons(ui, report, pinned - 1, &mut actions);
+                    }
                     breakdown(ui, report, label);
                 });
         }
         if let Some(i) = remove.filter(|i| *i < self.pins.len()) {
             self.pins.remove(i);
         }
+        actions
     }
+}
+
+/// "debug" buttons for the passes that drew on probe `pin` (its `report`).
+fn debug_buttons(ui: &mut egui::Ui, report: &Value, pin: usize, actions: &mut Vec<Action>) {
+    use crate::render::trace::TracedPass;
+    ui.horizontal_wrapped(|ui| {
+        if report["hit"] == true && ui.small_button("debug the scene pass").clicked() {
+            actions.push(Action::Debug(TracedPass::Scene, pin));
+        }
+        for step in report["post"].as_array().into_iter().flatten() {
+            let (Some(node), Some(shader)) = (step["node"].as_u64(), step["shader"].as_str())
+            else {
+                continue;
+            };
+            let name = shader.rsplit('/').next().unwrap_or(shader);
+            if ui.small_button(format!("debug {name}")).clicked() {
+                actions.push(Action::Debug(TracedPass::Post(node as usize), pin));
+            }
+        }
+    });
 }
 
 /// The report's light `light`.

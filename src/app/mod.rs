@@ -13,6 +13,7 @@
 mod actions;
 mod chain_panel;
 pub mod code_editor;
+pub mod debugger;
 pub mod dialogs;
 mod export;
 pub mod frame_panel;
@@ -339,7 +340,17 @@ impl ToonApp {
         egui::Panel::bottom("code")
             .resizable(true)
             .default_size(220.0)
-            .show(ui, |ui| actions.extend(panels.code.ui(ui, &mut editor)));
+            .show(ui, |ui| {
+                if panels.debugger.target.is_some() {
+                    egui::CollapsingHeader::new("Debugger")
+                        .default_open(true)
+                        .show(ui, |ui| actions.extend(panels.debugger.ui(ui, &mut editor)));
+                }
+                // The trace's values after the lines of the file open, if it is the pass's.
+                panels.code.annotations = (panels.code.path.as_deref())
+                    .and_then(|path| panels.debugger.annotations(path));
+                actions.extend(panels.code.ui(ui, &mut editor))
+            });
         actions
     }
 }

@@ -15,6 +15,7 @@ use eframe::egui;
 use super::actions::Action;
 use super::chain_panel::ChainPanel;
 use super::code_editor::CodeEditor;
+use super::debugger::Debugger;
 use super::export::SequencePanel;
 use super::frame_panel::FramePanel;
 use super::frame_plot::FrameHistory;
@@ -61,6 +62,7 @@ pub struct Panels {
     pub inspector: Inspector,
     pub chain: ChainPanel,
     pub code: CodeEditor,
+    pub debugger: Debugger,
 }
 
 /// What the window measured of its frames, for the frame panel and the bench.

@@ -84,8 +84,15 @@ impl Renderer {
         let object = id as usize - 1;
         let shadows = self.shadows_on();
         let variant = self.scene.variant(object, shadows);
+        // Every variant the scene draws, at the first trace: a click on another object builds
+        // nothing.
+        let variants: std::collections::BTreeSet<_> = (0..self.scene.objects.len())
+            .map(|i| self.scene.variant(i, shadows))
+            .collect();
         let buffers = (self.trace_buffers).get_or_insert_with(|| TraceBuffers::new(&self.gpu));
-        (self.scene_pass).ensure_traced(&self.gpu, buffers, library, variant)?;
+        for v in variants {
+            (self.scene_pass).ensure_traced(&self.gpu, buffers, library, v)?;
+        }
         let (visible, _) = self.prepare(camera);
         let draw = super::scene_pass::Draw {
             clear: self.clear_color(),

@@ -6,6 +6,7 @@
 mod common;
 
 mod editor;
+mod editor_debugger;
 mod editor_inspector;
 mod editor_models;
 mod editor_shortcuts;
