@@ -224,6 +224,20 @@ impl Debugger {
             let text = egui::RichText::new(text).monospace();
             ui.label(if self.stale { text.weak() } else { text });
         }
+        // Loops and calls past the cap: how many runs were not recorded.
+        for t in self.trace.iter().flat_map(|t| &t.truncated) {
+            let place = (t.location.as_ref())
+                .map_or_else(String::new, |l| format!(" at {}:{}", l.file, l.line));
+            let what = if t.kind == "iteration" {
+                "iterations"
+            } else {
+                "calls"
+            };
+            ui.label(format!(
+                "{}{place}: the first {} {what} recorded, and {} more",
+                t.name, t.recorded, t.more
+            ));
+        }
         ui.horizontal(|ui| {
             let input = ui.add(
                 egui::TextEdit::singleline(&mut self.watch_input)

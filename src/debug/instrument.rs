@@ -66,7 +66,7 @@ pub enum InstrumentError {
     #[error("the shader has no fragment entry point `{0}`")]
     NoEntryPoint(String),
     #[error(
-        "the pipeline already uses bind groups 0..{used} and the adapter allows {allowed}: the debugger needs one more for its trace buffer"
+        "the pass binds {used} bind groups (0 to {last}) and the adapter allows {allowed}: the debugger needs one more for its trace buffer", last = used.saturating_sub(1)
     )]
     NoFreeGroup { used: u32, allowed: u32 },
     #[error("the instrumented shader did not validate ({0}); this is a toonbox bug")]

@@ -41,6 +41,25 @@ impl Renderer {
         self.settings.view = View::Final;
         self.render(camera);
         self.gpu.wait();
+        // A pass whose shader does not compile: its diagnostic (a post pass without a build
+        // drew nothing; one with a last good build, and the scene pass, trace what draws).
+        let failing = |path: &str| {
+            (self.problems().into_iter())
+                .filter(|(source, _)| *source == crate::changes::Source::File(path.into()))
+                .flat_map(|(_, found)| found)
+                .find(|d| d.severity == crate::diagnostic::Severity::Error)
+                .map(|d| format!("{}: {}", d.location(), d.message))
+        };
+        if let TracedPass::Post(node) = pass
+            && let Some(entry) = self.post.nodes().get(*node)
+            && !self.post.runnable(false).contains(node)
+            && let Some(error) = failing(&entry.shader)
+        {
+            return Err(format!(
+                "{} does not compile, so it drew nothing: {error}",
+                entry.shader
+            ));
+        }
         let traced = match pass {
             TracedPass::Post(node) => {
                 let buffers = self

@@ -197,5 +197,16 @@ fn debug_refuses_what_it_cannot_trace_with_a_reason() {
         assert_eq!(out.status.code(), Some(1), "{pass}: {stderr}");
         assert!(stderr.contains(expected), "{pass}: {stderr}");
     }
+    // A pass whose shader does not compile: its diagnostic, naming the file and line.
+    let shader = dir.join(SHADER);
+    let text = std::fs::read_to_string(&shader).unwrap();
+    let broken = text.clone() + "fn oops() -> f32 { return undefined_name; }\n";
+    std::fs::write(&shader, &broken).unwrap();
+    let line = broken.lines().count();
+    let out = debug(&dir, SHADER, "1,1");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    let wanted = format!("does not compile, so it drew nothing: {SHADER}:{line}:");
+    assert!(stderr.contains(&wanted), "{stderr}");
     std::fs::remove_dir_all(&dir).ok();
 }
