@@ -137,10 +137,13 @@ fn traced_pass(
     if name == "scene" || name == passes::PassId::Scene.shader() {
         return Ok(TracedPass::Scene);
     }
+    if name == "sky" || name == passes::PassId::Sky.shader() {
+        return Ok(TracedPass::Sky);
+    }
     let stage_shader = format!("shaders/scene/{name}.wgsl");
     if let Some(pass) = (PASSES.iter()).find(|p| p.shader == name || p.shader == stage_shader) {
         return Err(user(format!(
-            "tracing {} is not built yet: trace `scene` or a post pass (a shader of shaders/post/)",
+            "tracing {} is not built yet: trace `scene`, `sky` or a post pass (a shader of shaders/post/)",
             pass.shader
         )));
     }

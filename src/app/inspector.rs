@@ -331,6 +331,9 @@ fn debug_buttons(ui: &mut egui::Ui, report: &Value, pin: usize, actions: &mut Ve
         if report["hit"] == true && ui.small_button("debug the scene pass").clicked() {
             actions.push(Action::Debug(TracedPass::Scene, pin));
         }
+        if report["hit"] == false && ui.small_button("debug the sky").clicked() {
+            actions.push(Action::Debug(TracedPass::Sky, pin));
+        }
         for step in report["post"].as_array().into_iter().flatten() {
             let (Some(node), Some(shader)) = (step["node"].as_u64(), step["shader"].as_str())
             else {

@@ -15,9 +15,13 @@ use crate::shader::Compiled;
 use crate::shader::contract;
 use crate::shader::passes::PassId;
 
+mod trace;
+
 pub struct SkyPass {
     pipeline: wgpu::RenderPipeline,
     pipeline_layout: wgpu::PipelineLayout,
+    /// Group 0's layout (the debugger's pipeline binds it too).
+    layout: wgpu::BindGroupLayout,
     bind_group: wgpu::BindGroup,
     /// What the device's limits changed (faces downscaled).
     pub warnings: Vec<Diagnostic>,
@@ -25,6 +29,8 @@ pub struct SkyPass {
     has_faces: bool,
     /// The cube the bind group holds (what the memory table counts).
     cube: wgpu::TextureView,
+    /// The debugger's instrumented pipeline (`trace.rs`), dropped when the shader changes.
+    traced: Option<trace::Traced>,
 }
 
 impl SkyPass {
@@ -164,7 +170,9 @@ impl SkyPass {
             warnings,
             pipeline,
             pipeline_layout,
+            layout,
             bind_group,
+            traced: None,
         })
     }
 
@@ -190,6 +198,7 @@ impl Pass for SkyPass {
         self.pipeline = gpu
             .scoped(|_| Self::create_pipeline(gpu, &self.pipeline_layout, shader))
             .map_err(PassError::Refused)?;
+        self.traced = None;
         Ok(())
     }
 

@@ -16,6 +16,8 @@ use crate::shader::Library;
 pub enum TracedPass {
     /// The scene pass: the toon shader's fragment of the object the frame shows at the pixel.
     Scene,
+    /// The sky, where no object is.
+    Sky,
     /// A node of the post chain, by its index in the chain.
     Post(usize),
 }
@@ -73,6 +75,7 @@ impl Renderer {
                 self.post.trace(drawing, buffers, library, *node, pixel)
             }
             TracedPass::Scene => self.trace_scene(camera, library, pixel),
+            TracedPass::Sky => self.trace_sky(library, pixel),
         };
         self.settings.view = view;
         self.solo = solo;
@@ -147,6 +150,45 @@ impl Renderer {
             ));
         }
         trace.rendered = Some(rendered);
+        Ok(trace)
+    }
+
+    /// The sky at `pixel`, over the frame just drawn.
+    fn trace_sky(&mut self, library: &Library, pixel: [u32; 2]) -> Result<Trace, String> {
+        let path = crate::shader::passes::PassId::Sky.shader();
+        let background = self.settings.effective_background();
+        if !self.sky_pass.draws(background) {
+            return Err(format!(
+                "the sky is not drawn: the background is {background:?}, or the scene has no sky"
+            ));
+        }
+        let id = read_texel(&self.gpu, &self.targets.id, pixel)?[0];
+        if id != 0.0 {
+            return Err(format!(
+                "the sky drew nothing at {},{}: an object (id {id}) is there",
+                pixel[0], pixel[1]
+            ));
+        }
+        let Some(shader) = self.shaders.get(&crate::shader::passes::PassId::Sky) else {
+            return Err(format!("{path} has no working build"));
+        };
+        let buffers = (self.trace_buffers).get_or_insert_with(|| TraceBuffers::new(&self.gpu));
+        (self.sky_pass).ensure_traced(&self.gpu, buffers, library, shader)?;
+        let Some((instrumented, _)) = self.sky_pass.traced() else {
+            return Err("the trace pipeline was not built".into());
+        };
+        let gpu = &self.gpu;
+        buffers.reset(gpu, pixel);
+        let group = buffers.group(gpu, instrumented.binding.binding, None);
+        let mut encoder = (gpu.device).create_command_encoder(&Default::default());
+        let at = (pixel[0], pixel[1]);
+        (self.sky_pass).record_trace(&mut encoder, &self.targets.color_view, &group, at);
+        let words = buffers.read(gpu, encoder)?;
+        let Some((instrumented, map)) = self.sky_pass.traced() else {
+            return Err("the trace pipeline was not built".into());
+        };
+        let mut trace = debug::decode(instrumented, map, &words, path, pixel);
+        trace.rendered = Some(read_texel(gpu, &self.targets.color, pixel)?);
         Ok(trace)
     }
 }

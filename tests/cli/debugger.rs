@@ -210,3 +210,42 @@ fn debug_refuses_what_it_cannot_trace_with_a_reason() {
     assert!(stderr.contains(&wanted), "{stderr}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn the_sky_traced_where_no_object_is_ends_in_the_pixel_drawn() {
+    let dir = project("sky");
+    let out = debug(&dir, "sky", "5,5");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let trace: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(trace["pass"], "shaders/scene/sky.wgsl");
+    let direction = one(&trace, "let", "direction");
+    let length: f64 = (0..3).map(|c| f(&direction[c]).powi(2)).sum::<f64>().sqrt();
+    assert!((length - 1.0).abs() < 1e-4, "{direction}");
+    let output: Vec<f64> = trace["output"].as_array().unwrap().iter().map(f).collect();
+    let rendered: Vec<f64> = trace["rendered"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(f)
+        .collect();
+    let encode = |v: f64| toonbox::color::linear_to_srgb(v as f32) as f64;
+    for c in 0..3 {
+        assert!(
+            (encode(output[c]) - encode(rendered[c])).abs() <= 1.0 / 255.0 + 1e-6,
+            "{output:?} vs {rendered:?}"
+        );
+    }
+    // Where an object is, the sky drew nothing.
+    let out = debug(&dir, "sky", "160,100");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("the sky drew nothing at 160,100"),
+        "{stderr}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
