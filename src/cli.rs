@@ -140,10 +140,13 @@ fn traced_pass(
     if name == "sky" || name == passes::PassId::Sky.shader() {
         return Ok(TracedPass::Sky);
     }
+    if name == "hull" || name == passes::PassId::Hull.shader() {
+        return Ok(TracedPass::Hull);
+    }
     let stage_shader = format!("shaders/scene/{name}.wgsl");
     if let Some(pass) = (PASSES.iter()).find(|p| p.shader == name || p.shader == stage_shader) {
         return Err(user(format!(
-            "tracing {} is not built yet: trace `scene`, `sky` or a post pass (a shader of shaders/post/)",
+            "tracing {} is not built yet: trace `scene`, `sky`, `hull` or a post pass (a shader of shaders/post/)",
             pass.shader
         )));
     }

@@ -167,7 +167,7 @@ enum Command {
         /// The pixel, X,Y from the top left.
         #[arg(long, value_parser = cli::parse_pixel)]
         pixel: (u32, u32),
-        /// The pass: `scene`, `sky`, or a post shader's path (`shaders/post/edges.wgsl`; `#k` for its k-th use in the chain).
+        /// The pass: `scene`, `sky`, `hull`, or a post shader's path (`shaders/post/edges.wgsl`; `#k` for its k-th use in the chain).
         #[arg(long)]
         pass: String,
         #[arg(long, default_value = "1280x720", value_parser = cli::parse_size)]

@@ -89,6 +89,7 @@ impl Debugger {
         match self.target.as_ref()?.0 {
             TracedPass::Scene => Some(crate::shader::passes::PassId::Scene.shader().to_string()),
             TracedPass::Sky => Some(crate::shader::passes::PassId::Sky.shader().to_string()),
+            TracedPass::Hull => Some(crate::shader::passes::PassId::Hull.shader().to_string()),
             TracedPass::Post(node) => Some(renderer.post.nodes().get(node)?.shader.clone()),
         }
     }

@@ -334,6 +334,11 @@ fn debug_buttons(ui: &mut egui::Ui, report: &Value, pin: usize, actions: &mut Ve
         if report["hit"] == false && ui.small_button("debug the sky").clicked() {
             actions.push(Action::Debug(TracedPass::Sky, pin));
         }
+        let hull =
+            (report["outlines"].as_array()).is_some_and(|o| o.iter().any(|x| x == "inverted hull"));
+        if hull && ui.small_button("debug the inverted hull").clicked() {
+            actions.push(Action::Debug(TracedPass::Hull, pin));
+        }
         for step in report["post"].as_array().into_iter().flatten() {
             let (Some(node), Some(shader)) = (step["node"].as_u64(), step["shader"].as_str())
             else {

@@ -74,15 +74,15 @@ pub enum InstrumentError {
 }
 
 /// Instruments entry point `entry` of `module` (validated: `info`); `file_of` says which file a
-/// function (by name) is from. The trace buffer takes the first bind group the entry point does
-/// not use, which must be below `max_groups`. With `depth`, a depth texture of the frame is bound
+/// function (by name) is from. The trace buffer takes the first bind group neither the entry point
+/// nor the pass's pipeline layout (its `layout` groups) uses, which must be below `max_groups`. With `depth`, a depth texture of the frame is bound
 /// after the buffer, and only the fragment at the depth it holds at the pixel records (the scene
 /// pass: the fragment the frame kept).
 pub fn instrument(
     module: &Module,
     info: &naga::valid::ModuleInfo,
     entry: &str,
-    max_groups: u32,
+    (layout, max_groups): (u32, u32),
     depth: bool,
     file_of: &dyn Fn(Option<&str>) -> usize,
 ) -> Result<Instrumented, InstrumentError> {
@@ -94,7 +94,8 @@ pub fn instrument(
         .filter(|(h, _)| !entry_info[*h].is_empty())
         .filter_map(|(_, g)| g.binding.as_ref().map(|b| b.group + 1))
         .max()
-        .unwrap_or(0);
+        .unwrap_or(0)
+        .max(layout);
     if used >= max_groups {
         return Err(InstrumentError::NoFreeGroup {
             used,

@@ -13,17 +13,23 @@ use super::targets::{DEPTH_FORMAT, Targets};
 use super::uniforms::OBJECT_STRIDE;
 use super::view::View;
 use crate::shader::passes::PassId;
-use crate::shader::{Library, compile};
+use crate::shader::{Compiled, Library, compile};
 
 /// `GpuMesh::hull`: smooth normal (location 4) and vertex colour (location 5).
 const HULL_ATTRIBUTES: [wgpu::VertexAttribute; 2] =
     wgpu::vertex_attr_array![4 => Float32x4, 5 => Float32x4];
+
+mod trace;
 
 pub struct HullPass {
     /// Draws the outline colour.
     outline: wgpu::RenderPipeline,
     /// The `hull` view: false colour by the width's scale.
     heat: wgpu::RenderPipeline,
+    /// The shader both are built from (the debugger instruments it).
+    shader: Compiled,
+    /// The debugger's instrumented pipeline (`trace.rs`), built on the first trace.
+    traced: Option<trace::Traced>,
 }
 
 impl HullPass {
@@ -96,6 +102,8 @@ impl HullPass {
         Ok(HullPass {
             outline: pipeline("HullPass::outline", false),
             heat: pipeline("HullPass::heat", true),
+            shader,
+            traced: None,
         })
     }
 

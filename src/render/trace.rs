@@ -18,6 +18,8 @@ pub enum TracedPass {
     Scene,
     /// The sky, where no object is.
     Sky,
+    /// The inverted hull the frame shows at the pixel (an outline).
+    Hull,
     /// A node of the post chain, by its index in the chain.
     Post(usize),
 }
@@ -76,6 +78,7 @@ impl Renderer {
             }
             TracedPass::Scene => self.trace_scene(camera, library, pixel),
             TracedPass::Sky => self.trace_sky(library, pixel),
+            TracedPass::Hull => self.trace_hull(camera, pixel),
         };
         self.settings.view = view;
         self.solo = solo;
@@ -188,6 +191,45 @@ impl Renderer {
             return Err("the trace pipeline was not built".into());
         };
         let mut trace = debug::decode(instrumented, map, &words, path, pixel);
+        trace.rendered = Some(read_texel(gpu, &self.targets.color, pixel)?);
+        Ok(trace)
+    }
+
+    /// The inverted hull at `pixel`: every outlined object's hull, of which only the fragment at
+    /// the depth the frame kept records.
+    fn trace_hull(&mut self, camera: &Camera, pixel: [u32; 2]) -> Result<Trace, String> {
+        let path = crate::shader::passes::PassId::Hull.shader();
+        let buffers = (self.trace_buffers).get_or_insert_with(|| TraceBuffers::new(&self.gpu));
+        let Some(hulls) = self.hull_pass.as_mut() else {
+            return Err("the inverted hulls are off on this adapter".into());
+        };
+        hulls.ensure_traced(&self.gpu, buffers, &self.layouts)?;
+        let (visible, _) = self.prepare(camera);
+        let (Some(hulls), Some(buffers)) = (&self.hull_pass, &mut self.trace_buffers) else {
+            unreachable!("made above")
+        };
+        let Some((instrumented, _)) = hulls.traced() else {
+            return Err("the trace pipeline was not built".into());
+        };
+        let gpu = &self.gpu;
+        buffers.reset(gpu, pixel);
+        let depth = Some((&self.targets.depth_view, self.targets.generation));
+        let group = buffers.group(gpu, instrumented.binding.binding, depth);
+        let mut encoder = (gpu.device).create_command_encoder(&Default::default());
+        let at = (&mut encoder, &self.targets, &self.scene, visible.as_slice());
+        hulls.record_trace(at, &group, (pixel[0], pixel[1]));
+        let words = buffers.read(gpu, encoder)?;
+        let Some((instrumented, map)) = hulls.traced() else {
+            return Err("the trace pipeline was not built".into());
+        };
+        let mut trace = debug::decode(instrumented, map, &words, path, pixel);
+        if trace.steps.is_empty() {
+            return Err(format!(
+                "no inverted hull is what the frame shows at {},{} (an outline is drawn where an \
+                 outlined object's pushed-out back faces show past it)",
+                pixel[0], pixel[1]
+            ));
+        }
         trace.rendered = Some(read_texel(gpu, &self.targets.color, pixel)?);
         Ok(trace)
     }

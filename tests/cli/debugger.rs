@@ -249,3 +249,56 @@ fn the_sky_traced_where_no_object_is_ends_in_the_pixel_drawn() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn an_inverted_hull_traced_where_it_is_the_outline_returns_its_colour() {
+    let run = |pixel: &str| {
+        toonbox("error")
+            .current_dir(root())
+            .args([
+                "debug",
+                "scenes/outline_lab.ron",
+                "--size",
+                "320x192",
+                "--pass",
+                "hull",
+            ])
+            .args(["--pixel", pixel])
+            .output()
+            .unwrap()
+    };
+    // The first castle's screen-space hull, as `toonbox inspect` lists it there.
+    let out = run("30,90");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let trace: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(trace["pass"], "shaders/scene/hull.wgsl");
+    // Not the `hull` view: the outline colour's branch ran, the heat one did not.
+    assert_eq!(values(&trace, "branch", "else").len(), 1);
+    let output: Vec<f64> = trace["output"].as_array().unwrap().iter().map(f).collect();
+    let rendered: Vec<f64> = trace["rendered"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(f)
+        .collect();
+    let encode = |v: f64| toonbox::color::linear_to_srgb(v as f32) as f64;
+    // The material's outline colour, (0.1, 0.12, 0.3) in sRGB, and the pixel drawn.
+    for (c, want) in [0.1, 0.12, 0.3].into_iter().enumerate() {
+        assert!((encode(output[c]) - want).abs() < 2e-3, "{output:?}");
+        assert!(
+            (encode(output[c]) - encode(rendered[c])).abs() <= 1.0 / 255.0 + 1e-6,
+            "{output:?} vs {rendered:?}"
+        );
+    }
+    let out = run("300,110");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("no inverted hull is what the frame shows at 300,110"),
+        "{stderr}"
+    );
+}

@@ -126,9 +126,10 @@ fn a_pass_using_every_bind_group_the_adapter_allows_is_refused_with_a_reason() {
     let library = toonbox::shader::Library::new(toonbox::project::Project::builtin());
     let edges = toonbox::shader::compile(&library, "shaders/post/edges.wgsl", None).unwrap();
     // The post contract's groups 0 and 1: the trace needs a third.
-    let e = toonbox::debug::instrument(&edges.module, &edges.info, "fs_main", 2, false, &|_| 0)
-        .err()
-        .expect("instrumented with no group free");
+    let e =
+        toonbox::debug::instrument(&edges.module, &edges.info, "fs_main", (2, 2), false, &|_| 0)
+            .err()
+            .expect("instrumented with no group free");
     let message = e.to_string();
     assert!(
         message.contains("binds 2 bind groups (0 to 1)")
@@ -136,6 +137,7 @@ fn a_pass_using_every_bind_group_the_adapter_allows_is_refused_with_a_reason() {
         "{message}"
     );
     assert!(
-        toonbox::debug::instrument(&edges.module, &edges.info, "fs_main", 3, false, &|_| 0).is_ok()
+        toonbox::debug::instrument(&edges.module, &edges.info, "fs_main", (2, 3), false, &|_| 0)
+            .is_ok()
     );
 }

@@ -117,7 +117,7 @@ impl PostChain {
             .map_err(|e| format!("{path}: {e}"))?;
         let file_of = |name: Option<&str>| map.file_of(name);
         let instrumented =
-            debug::instrument(&module, &info, "fs_main", max_groups, false, &file_of)
+            debug::instrument(&module, &info, "fs_main", (2, max_groups), false, &file_of)
                 .map_err(|e| format!("{path}: {e}"))?;
         let group = instrumented.binding.group as usize;
         let empty = (gpu.device).create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {

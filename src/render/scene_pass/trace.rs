@@ -41,8 +41,9 @@ impl ScenePass {
         let max_groups = gpu.device.limits().max_bind_groups;
         let map = &traced.map;
         let file_of = |name: Option<&str>| map.file_of(name);
-        let instrumented = debug::instrument(&module, &info, "fs_main", max_groups, true, &file_of)
-            .map_err(|e| failed(e.to_string()))?;
+        let instrumented =
+            debug::instrument(&module, &info, "fs_main", (3, max_groups), true, &file_of)
+                .map_err(|e| failed(e.to_string()))?;
         let binding = instrumented.binding;
         if binding.group != 3 {
             return Err(failed(format!(

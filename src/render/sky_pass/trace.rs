@@ -38,7 +38,7 @@ impl SkyPass {
         let max_groups = gpu.device.limits().max_bind_groups;
         let file_of = |name: Option<&str>| map.file_of(name);
         let instrumented =
-            debug::instrument(&module, &info, "fs_main", max_groups, false, &file_of)
+            debug::instrument(&module, &info, "fs_main", (1, max_groups), false, &file_of)
                 .map_err(|e| format!("{path}: {e}"))?;
         let trace_layout = buffers.layout(gpu, instrumented.binding.binding, false);
         let layout = (gpu.device).create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {

@@ -1,0 +1,158 @@
+//! The debugger's draw of the inverted hulls (`crate::debug`): the hull shader's `fs_main`,
+//! instrumented, over every outlined object's hull at one pixel (a scissor). Like the scene pass's
+//! trace it draws without a depth attachment and records only the fragment at the depth the frame
+//! kept there, which is a hull's only where a hull is what the frame shows. Its pipeline writes no
+//! colour.
+
+use super::*;
+use crate::debug::{self, Instrumented, SourceMap};
+use crate::render::trace_buffers::TraceBuffers;
+
+pub(super) struct Traced {
+    instrumented: Instrumented,
+    map: SourceMap,
+    pipeline: wgpu::RenderPipeline,
+}
+
+impl HullPass {
+    /// The instrumented pipeline (the outline colour, not the `hull` view's), built on the first
+    /// trace; the trace group's layout at group 3.
+    pub(crate) fn ensure_traced(
+        &mut self,
+        gpu: &Gpu,
+        buffers: &mut TraceBuffers,
+        layouts: &SceneLayouts,
+    ) -> Result<(), String> {
+        if self.traced.is_some() {
+            return Ok(());
+        }
+        let shader = &self.shader;
+        let path = &shader.path;
+        let map = SourceMap::new(shader, &Library::default(), &shader.module);
+        let constants = [("HEAT", 0.0)];
+        let (module, info) = debug::specialize(&shader.module, &shader.info, "fs_main", &constants)
+            .map_err(|e| format!("{path}: {e}"))?;
+        let max_groups = gpu.device.limits().max_bind_groups;
+        let file_of = |name: Option<&str>| map.file_of(name);
+        let instrumented =
+            debug::instrument(&module, &info, "fs_main", (3, max_groups), true, &file_of)
+                .map_err(|e| format!("{path}: {e}"))?;
+        if instrumented.binding.group != 3 {
+            return Err(format!("{path}: the trace buffer would not be in group 3"));
+        }
+        let trace_layout = buffers.layout(gpu, instrumented.binding.binding, true);
+        let layout = (gpu.device).create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("HullPass::trace_layout"),
+            bind_group_layouts: &[
+                Some(&layouts.frame),
+                Some(&layouts.material),
+                Some(&layouts.object),
+                Some(trace_layout),
+            ],
+            immediate_size: 0,
+        });
+        let hull_layout = wgpu::VertexBufferLayout {
+            array_stride: 32,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &HULL_ATTRIBUTES,
+        };
+        let fragment = instrumented.module.clone();
+        let pipeline = gpu
+            .scoped(|device| {
+                let vertex = shader_module(device, "HullPass::module", shader);
+                let fragment = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                    label: Some("HullPass::traced"),
+                    source: wgpu::ShaderSource::Naga(std::borrow::Cow::Owned(fragment)),
+                });
+                let constants = [("HEAT", 0.0)];
+                gpu.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                    label: Some("HullPass::trace"),
+                    layout: Some(&layout),
+                    vertex: wgpu::VertexState {
+                        module: &vertex,
+                        entry_point: Some("vs_main"),
+                        compilation_options: wgpu::PipelineCompilationOptions {
+                            constants: &constants,
+                            ..Default::default()
+                        },
+                        buffers: &[Some(mesh_vertex_layout()), Some(hull_layout)],
+                    },
+                    primitive: wgpu::PrimitiveState {
+                        cull_mode: Some(wgpu::Face::Front),
+                        ..Default::default()
+                    },
+                    depth_stencil: None,
+                    multisample: Default::default(),
+                    fragment: Some(wgpu::FragmentState {
+                        module: &fragment,
+                        entry_point: Some("fs_main"),
+                        compilation_options: Default::default(),
+                        targets: &[Some(wgpu::ColorTargetState {
+                            format: gpu.color_format,
+                            blend: None,
+                            write_mask: wgpu::ColorWrites::empty(),
+                        })],
+                    }),
+                    multiview_mask: None,
+                    cache: None,
+                })
+            })
+            .map_err(|e| format!("{path}: the GPU refused the instrumented shader: {e}"))?;
+        self.traced = Some(Traced {
+            instrumented,
+            map,
+            pipeline,
+        });
+        Ok(())
+    }
+
+    /// The instrumented shader and its source map (after `ensure_traced`).
+    pub(crate) fn traced(&self) -> Option<(&Instrumented, &SourceMap)> {
+        (self.traced.as_ref()).map(|t| (&t.instrumented, &t.map))
+    }
+
+    /// Draws the visible outlined objects' hulls at pixel (x, y) with the trace pipeline over
+    /// `targets` (nothing is written to them).
+    pub(crate) fn record_trace(
+        &self,
+        (encoder, targets, scene, visible): (
+            &mut wgpu::CommandEncoder,
+            &Targets,
+            &GpuScene,
+            &[bool],
+        ),
+        trace_group: &wgpu::BindGroup,
+        (x, y): (u32, u32),
+    ) {
+        let Some(traced) = &self.traced else { return };
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("HullPass::trace"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: &targets.color_view,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Load,
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            depth_stencil_attachment: None,
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_scissor_rect(x, y, 1, 1);
+        pass.set_pipeline(&traced.pipeline);
+        pass.set_bind_group(0, &scene.frame_bind_group, &[]);
+        pass.set_bind_group(3, trace_group, &[]);
+        for i in outlined(scene, visible) {
+            let object = &scene.objects[i];
+            let mesh = &scene.meshes[object.mesh];
+            pass.set_bind_group(1, &scene.materials[object.material].bind_group, &[]);
+            let offset = (i as u64 * OBJECT_STRIDE) as u32;
+            pass.set_bind_group(2, &scene.object_bind_group, &[offset]);
+            pass.set_vertex_buffer(1, mesh.hull.slice(..));
+            mesh.draw(&mut pass);
+        }
+    }
+}
