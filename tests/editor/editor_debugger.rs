@@ -101,5 +101,31 @@ fn debugging_the_scene_pass_at_a_probe_shows_values_steps_and_follows_a_save() {
             "{before} -> {after}"
         );
     }
+    // A save that does not compile: the last trace stays, greyed, and the error shows.
+    std::fs::write(&toon, text.replace(line, "let kd = albedo *;")).unwrap();
+    let start = Instant::now();
+    while !h.state().panels.debugger.stale {
+        h.step();
+        assert!(
+            start.elapsed() < Duration::from_secs(30),
+            "the trace was not greyed after a broken save"
+        );
+        std::thread::sleep(Duration::from_millis(30));
+    }
+    // The code editor shows it from the next frame.
+    h.step();
+    let app = h.state();
+    assert!(
+        app.panels.debugger.trace.is_some(),
+        "the last trace was dropped"
+    );
+    assert!(
+        app.panels
+            .code
+            .annotations
+            .as_ref()
+            .is_some_and(|a| a.stale)
+    );
+    assert_eq!(label_with(&h, "kd = (").as_deref(), Some(after.as_str()));
     let _ = std::fs::remove_dir_all(&dir);
 }
