@@ -40,6 +40,8 @@ pub struct Debugger {
     pub trace: Option<Trace>,
     /// The trace is from before the pass's shader failed to compile.
     pub stale: bool,
+    /// The shader's error while it does not compile.
+    pub broken: Option<String>,
     pub error: Option<String>,
     /// The step shown (an index into the trace's steps).
     pub step: usize,
@@ -61,6 +63,7 @@ impl Default for Debugger {
             target: None,
             trace: None,
             stale: false,
+            broken: None,
             error: None,
             step: 0,
             watches: vec![],
@@ -96,19 +99,20 @@ impl Debugger {
 
     /// Takes the trace again if the frame or the pixel changed since the last one (a changed
     /// frame after `throttle`). `pixel`: the pin's pixel now; `failing`: the pass's shader does
-    /// not compile now (the last trace stays, greyed).
+    /// not compile now, and why (the last trace stays, greyed, under it).
     pub fn update(
         &mut self,
         renderer: &mut Renderer,
         (camera, library): (&Camera, &Library),
         pixel: Option<[u32; 2]>,
-        failing: bool,
+        failing: Option<String>,
         ctx: &egui::Context,
     ) {
         let (Some((pass, _)), Some(pixel)) = (self.target.clone(), pixel) else {
             return;
         };
-        self.stale = failing && self.trace.is_some();
+        self.stale = failing.is_some() && self.trace.is_some();
+        self.broken = failing;
         let inputs = renderer.frame_inputs(camera);
         let (same_frame, same_pixel) =
             (self.traced.as_ref()).map_or((false, false), |(f, p)| (*f == inputs, *p == pixel));
@@ -187,6 +191,12 @@ impl Debugger {
         }
         if let Some(e) = &self.error {
             ui.colored_label(egui::Color32::from_rgb(255, 120, 120), e);
+        }
+        if let Some(e) = &self.broken {
+            ui.colored_label(
+                egui::Color32::from_rgb(255, 120, 120),
+                format!("{e}; the trace below is from its last good build"),
+            );
         }
         let count = self.trace.as_ref().map_or(0, |t| t.steps.len());
         ui.horizontal(|ui| {

@@ -181,9 +181,11 @@ impl ToonApp {
         let pixel = (debugger.target.as_ref())
             .and_then(|(_, pin)| self.panels.inspector.pin_pixel(*pin, size));
         let file = debugger.file(&self.renderer);
-        let failing = (self.doc.problems.all().into_iter()).any(|d| {
-            Some(&d.path) == file.as_ref() && d.severity == crate::diagnostic::Severity::Error
-        });
+        let failing = (self.doc.problems.all().into_iter())
+            .find(|d| {
+                Some(&d.path) == file.as_ref() && d.severity == crate::diagnostic::Severity::Error
+            })
+            .map(|d| format!("{}: {}", d.location(), d.message));
         let at = (&camera, self.doc.library());
         debugger.update(&mut self.renderer, at, pixel, failing, ui.ctx());
         let measured = if self.panels.frame.profile && !self.renderer.has_timestamps() {

@@ -119,6 +119,7 @@ fn debugging_the_scene_pass_at_a_probe_shows_values_steps_and_follows_a_save() {
         app.panels.debugger.trace.is_some(),
         "the last trace was dropped"
     );
+    h.get_by_label_contains("the trace below is from its last good build");
     assert!(
         app.panels
             .code
