@@ -320,7 +320,9 @@ impl Panel for CodeEditor {
         let marks = squiggles(&self.text, &mine);
         let font = egui::FontId::monospace(12.0);
         let line_count = self.text.lines().count().max(1);
-        egui::ScrollArea::vertical()
+        // Lines are not wrapped (a wrapped line would put the gutter's numbers beside the wrong
+        // lines, and the debugger's values after the wrong text): long lines scroll sideways.
+        egui::ScrollArea::both()
             .id_salt("code_scroll")
             .show(ui, |ui| {
                 ui.horizontal_top(|ui| {
@@ -330,9 +332,9 @@ impl Panel for CodeEditor {
                             .font(font.clone())
                             .color(egui::Color32::from_gray(110)),
                     );
-                    let mut layouter = |ui: &egui::Ui, text: &dyn egui::TextBuffer, wrap: f32| {
+                    let mut layouter = |ui: &egui::Ui, text: &dyn egui::TextBuffer, _wrap: f32| {
                         let mut job = highlight(text.as_str(), &marks, font.clone());
-                        job.wrap.max_width = wrap;
+                        job.wrap.max_width = f32::INFINITY;
                         ui.fonts_mut(|f| f.layout_job(job))
                     };
                     let editor = egui::TextEdit::multiline(&mut self.text)
@@ -403,7 +405,9 @@ fn annotate(
                 egui::Color32::from_rgba_unmultiplied(255, 220, 80, 40),
             );
             if a.scroll {
-                ui.scroll_to_rect(full, Some(egui::Align::Center));
+                // Down to the line, not sideways: the line's start is kept in view.
+                let start = egui::Rect::from_min_size(full.min, egui::vec2(1.0, full.height()));
+                ui.scroll_to_rect(start, Some(egui::Align::Center));
             }
         } else if a.stale || !a.ran.contains(&line) {
             painter.rect_filled(full, 0.0, egui::Color32::from_black_alpha(110));
