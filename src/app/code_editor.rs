@@ -1,4 +1,5 @@
-//! The built-in WGSL code editor: syntax highlighting, line numbers, red squiggles under the spans of
+//! The built-in WGSL code editor: syntax highlighting, line numbers (lines are not wrapped, so the
+//! numbers stay beside their lines), the debugger's values after their lines, red squiggles under the spans of
 //! the file's diagnostics (their messages on hover), Ctrl+S writes the file atomically (live reload
 //! takes it from there, exactly as for an external editor), and an external change to the open file
 //! reloads it — unless there are unsaved edits, then it asks.
