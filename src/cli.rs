@@ -58,13 +58,13 @@ pub fn parse_pixel(s: &str) -> Result<(u32, u32), String> {
     ))
 }
 
-/// `toonbox inspect`: one pixel's breakdown, as pretty JSON.
-pub fn inspect(
+/// The scene `source` names, and the camera to look with: `camera` by name, or (a model opened
+/// without one) the model framed at `size`'s aspect.
+fn open_with_camera(
     source: &SceneSource,
-    pixel: (u32, u32),
-    size: (u32, u32),
     camera: Option<&str>,
-) -> Result<String, HostError> {
+    size: (u32, u32),
+) -> Result<(Document, Camera), HostError> {
     let doc = Document::open(source)?;
     let framed = (source.mesh.is_some() && camera.is_none())
         .then(|| doc.framed_camera(size.0 as f32 / size.1 as f32))
@@ -73,6 +73,17 @@ pub fn inspect(
         Some(c) => c,
         None => find_camera(&doc, camera)?.clone(),
     };
+    Ok((doc, camera))
+}
+
+/// `toonbox inspect`: one pixel's breakdown, as pretty JSON.
+pub fn inspect(
+    source: &SceneSource,
+    pixel: (u32, u32),
+    size: (u32, u32),
+    camera: Option<&str>,
+) -> Result<String, HostError> {
+    let (doc, camera) = open_with_camera(source, camera, size)?;
     // The frame and the probe's own targets of the same size, checked before any GPU work, as a
     // render's are; then the device's size limit and, after the probe, its errors.
     let need =
@@ -99,14 +110,7 @@ pub fn debug(
     size: (u32, u32),
     camera: Option<&str>,
 ) -> Result<String, HostError> {
-    let doc = Document::open(source)?;
-    let framed = (source.mesh.is_some() && camera.is_none())
-        .then(|| doc.framed_camera(size.0 as f32 / size.1 as f32))
-        .flatten();
-    let camera = match framed {
-        Some(c) => c,
-        None => find_camera(&doc, camera)?.clone(),
-    };
+    let (doc, camera) = open_with_camera(source, camera, size)?;
     if pixel.0 >= size.0 || pixel.1 >= size.1 {
         return Err(user(format!(
             "pixel {},{} is outside the {}x{} frame",

@@ -218,3 +218,82 @@ fn texel_floats(format: wgpu::TextureFormat, bytes: &[u8]) -> [f32; 4] {
     }
     out
 }
+
+/// The vertex stage a trace pipeline draws with (the pass's own) and its primitive state.
+pub struct TraceVertex<'a> {
+    pub module: &'a wgpu::ShaderModule,
+    pub constants: &'a [(&'a str, f64)],
+    pub buffers: &'a [Option<wgpu::VertexBufferLayout<'a>>],
+    pub primitive: wgpu::PrimitiveState,
+}
+
+/// A pipeline drawing `fragment` (an instrumented, specialised module: no constants) after
+/// `vertex`, into one target of the frame's colour format with an empty write mask (the trace
+/// writes only its buffer), without depth (the trace compares depth itself where it must).
+pub fn trace_pipeline(
+    gpu: &Gpu,
+    label: &str,
+    layout: &wgpu::PipelineLayout,
+    vertex: TraceVertex<'_>,
+    fragment: naga::Module,
+) -> wgpu::RenderPipeline {
+    let fragment = (gpu.device).create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some(label),
+        source: wgpu::ShaderSource::Naga(std::borrow::Cow::Owned(fragment)),
+    });
+    gpu.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some(label),
+        layout: Some(layout),
+        vertex: wgpu::VertexState {
+            module: vertex.module,
+            entry_point: Some("vs_main"),
+            compilation_options: wgpu::PipelineCompilationOptions {
+                constants: vertex.constants,
+                ..Default::default()
+            },
+            buffers: vertex.buffers,
+        },
+        primitive: vertex.primitive,
+        depth_stencil: None,
+        multisample: Default::default(),
+        fragment: Some(wgpu::FragmentState {
+            module: &fragment,
+            entry_point: Some("fs_main"),
+            compilation_options: Default::default(),
+            targets: &[Some(wgpu::ColorTargetState {
+                format: gpu.color_format,
+                blend: None,
+                write_mask: wgpu::ColorWrites::empty(),
+            })],
+        }),
+        multiview_mask: None,
+        cache: None,
+    })
+}
+
+/// A render pass over `view` (kept as it is, no depth) drawing only at `pixel`.
+pub fn trace_pass<'e>(
+    encoder: &'e mut wgpu::CommandEncoder,
+    label: &str,
+    view: &wgpu::TextureView,
+    pixel: [u32; 2],
+) -> wgpu::RenderPass<'e> {
+    let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some(label),
+        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+            view,
+            depth_slice: None,
+            resolve_target: None,
+            ops: wgpu::Operations {
+                load: wgpu::LoadOp::Load,
+                store: wgpu::StoreOp::Store,
+            },
+        })],
+        depth_stencil_attachment: None,
+        timestamp_writes: None,
+        occlusion_query_set: None,
+        multiview_mask: None,
+    });
+    pass.set_scissor_rect(pixel[0], pixel[1], 1, 1);
+    pass
+}

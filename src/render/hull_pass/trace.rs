@@ -6,7 +6,7 @@
 
 use super::*;
 use crate::debug::{self, Instrumented, SourceMap};
-use crate::render::trace_buffers::TraceBuffers;
+use crate::render::trace_buffers::{TraceBuffers, TraceVertex, trace_pass, trace_pipeline};
 
 pub(super) struct Traced {
     instrumented: Instrumented,
@@ -60,42 +60,18 @@ impl HullPass {
         let pipeline = gpu
             .scoped(|device| {
                 let vertex = shader_module(device, "HullPass::module", shader);
-                let fragment = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-                    label: Some("HullPass::traced"),
-                    source: wgpu::ShaderSource::Naga(std::borrow::Cow::Owned(fragment)),
-                });
                 let constants = [("HEAT", 0.0)];
-                gpu.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                    label: Some("HullPass::trace"),
-                    layout: Some(&layout),
-                    vertex: wgpu::VertexState {
-                        module: &vertex,
-                        entry_point: Some("vs_main"),
-                        compilation_options: wgpu::PipelineCompilationOptions {
-                            constants: &constants,
-                            ..Default::default()
-                        },
-                        buffers: &[Some(mesh_vertex_layout()), Some(hull_layout)],
-                    },
+                let vertex = TraceVertex {
+                    module: &vertex,
+                    constants: &constants,
+                    buffers: &[Some(mesh_vertex_layout()), Some(hull_layout)],
+                    // Meshes wind counter-clockwise seen from outside: the back faces, as drawn.
                     primitive: wgpu::PrimitiveState {
                         cull_mode: Some(wgpu::Face::Front),
                         ..Default::default()
                     },
-                    depth_stencil: None,
-                    multisample: Default::default(),
-                    fragment: Some(wgpu::FragmentState {
-                        module: &fragment,
-                        entry_point: Some("fs_main"),
-                        compilation_options: Default::default(),
-                        targets: &[Some(wgpu::ColorTargetState {
-                            format: gpu.color_format,
-                            blend: None,
-                            write_mask: wgpu::ColorWrites::empty(),
-                        })],
-                    }),
-                    multiview_mask: None,
-                    cache: None,
-                })
+                };
+                trace_pipeline(gpu, "HullPass::trace", &layout, vertex, fragment)
             })
             .map_err(|e| format!("{path}: the GPU refused the instrumented shader: {e}"))?;
         self.traced = Some(Traced {
@@ -125,23 +101,7 @@ impl HullPass {
         (x, y): (u32, u32),
     ) {
         let Some(traced) = &self.traced else { return };
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("HullPass::trace"),
-            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: &targets.color_view,
-                depth_slice: None,
-                resolve_target: None,
-                ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Load,
-                    store: wgpu::StoreOp::Store,
-                },
-            })],
-            depth_stencil_attachment: None,
-            timestamp_writes: None,
-            occlusion_query_set: None,
-            multiview_mask: None,
-        });
-        pass.set_scissor_rect(x, y, 1, 1);
+        let mut pass = trace_pass(encoder, "HullPass::trace", &targets.color_view, [x, y]);
         pass.set_pipeline(&traced.pipeline);
         pass.set_bind_group(0, &scene.frame_bind_group, &[]);
         pass.set_bind_group(3, trace_group, &[]);

@@ -5,7 +5,9 @@
 
 use super::*;
 use crate::debug::{self, Instrumented, SourceMap};
-use crate::render::trace_buffers::{TraceBuffers, read_texel};
+use crate::render::trace_buffers::{
+    TraceBuffers, TraceVertex, read_texel, trace_pass, trace_pipeline,
+};
 
 /// A node's instrumented pipeline, for the build of its shader it was made from.
 pub(super) struct Traced {
@@ -53,23 +55,7 @@ impl PostChain {
         let mut encoder = (at.gpu.device).create_command_encoder(&Default::default());
         {
             let into = &self.outputs[position].1;
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("PostChain::trace"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: into,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Load,
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                depth_stencil_attachment: None,
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
-            pass.set_scissor_rect(pixel[0], pixel[1], 1, 1);
+            let mut pass = trace_pass(&mut encoder, "PostChain::trace", into, pixel);
             pass.set_pipeline(&traced.pipeline);
             pass.set_bind_group(0, &frame_group, &[]);
             pass.set_bind_group(1, &self.nodes[node].params_group, &[]);
@@ -141,36 +127,13 @@ impl PostChain {
                     bind_group_layouts: &layouts,
                     immediate_size: 0,
                 });
-                let fragment = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-                    label: Some("PostChain::trace_module"),
-                    source: wgpu::ShaderSource::Naga(std::borrow::Cow::Owned(module)),
-                });
-                gpu.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                    label: Some("PostChain::trace_pipeline"),
-                    layout: Some(&layout),
-                    vertex: wgpu::VertexState {
-                        module: vertex,
-                        entry_point: Some("vs_main"),
-                        compilation_options: Default::default(),
-                        buffers: &[],
-                    },
+                let vertex = TraceVertex {
+                    module: vertex,
+                    constants: &[],
+                    buffers: &[],
                     primitive: Default::default(),
-                    depth_stencil: None,
-                    multisample: Default::default(),
-                    fragment: Some(wgpu::FragmentState {
-                        module: &fragment,
-                        entry_point: Some("fs_main"),
-                        compilation_options: Default::default(),
-                        // The frame stays as drawn: the trace writes only its buffer.
-                        targets: &[Some(wgpu::ColorTargetState {
-                            format: gpu.color_format,
-                            blend: None,
-                            write_mask: wgpu::ColorWrites::empty(),
-                        })],
-                    }),
-                    multiview_mask: None,
-                    cache: None,
-                })
+                };
+                trace_pipeline(gpu, "PostChain::trace", &layout, vertex, module)
             })
             .map_err(|e| format!("{path}: the GPU refused the instrumented shader: {e}"))?;
         let generation = built.generation;

@@ -5,7 +5,7 @@
 
 use super::*;
 use crate::debug::{self, Instrumented, SourceMap};
-use crate::render::trace_buffers::TraceBuffers;
+use crate::render::trace_buffers::{TraceBuffers, TraceVertex, trace_pass, trace_pipeline};
 use crate::shader::Library;
 
 pub(super) struct Traced {
@@ -50,35 +50,13 @@ impl SkyPass {
         let pipeline = gpu
             .scoped(|device| {
                 let vertex = shader_module(device, "SkyPass::module", shader);
-                let fragment = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-                    label: Some("SkyPass::traced"),
-                    source: wgpu::ShaderSource::Naga(std::borrow::Cow::Owned(fragment)),
-                });
-                gpu.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                    label: Some("SkyPass::trace"),
-                    layout: Some(&layout),
-                    vertex: wgpu::VertexState {
-                        module: &vertex,
-                        entry_point: Some("vs_main"),
-                        compilation_options: Default::default(),
-                        buffers: &[],
-                    },
+                let vertex = TraceVertex {
+                    module: &vertex,
+                    constants: &[],
+                    buffers: &[],
                     primitive: Default::default(),
-                    depth_stencil: None,
-                    multisample: Default::default(),
-                    fragment: Some(wgpu::FragmentState {
-                        module: &fragment,
-                        entry_point: Some("fs_main"),
-                        compilation_options: Default::default(),
-                        targets: &[Some(wgpu::ColorTargetState {
-                            format: gpu.color_format,
-                            blend: None,
-                            write_mask: wgpu::ColorWrites::empty(),
-                        })],
-                    }),
-                    multiview_mask: None,
-                    cache: None,
-                })
+                };
+                trace_pipeline(gpu, "SkyPass::trace", &layout, vertex, fragment)
             })
             .map_err(|e| format!("{path}: the GPU refused the instrumented shader: {e}"))?;
         self.traced = Some(Traced {
@@ -103,23 +81,7 @@ impl SkyPass {
         (x, y): (u32, u32),
     ) {
         let Some(traced) = &self.traced else { return };
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("SkyPass::trace"),
-            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: color,
-                depth_slice: None,
-                resolve_target: None,
-                ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Load,
-                    store: wgpu::StoreOp::Store,
-                },
-            })],
-            depth_stencil_attachment: None,
-            timestamp_writes: None,
-            occlusion_query_set: None,
-            multiview_mask: None,
-        });
-        pass.set_scissor_rect(x, y, 1, 1);
+        let mut pass = trace_pass(encoder, "SkyPass::trace", color, [x, y]);
         pass.set_pipeline(&traced.pipeline);
         pass.set_bind_group(0, &self.bind_group, &[]);
         pass.set_bind_group(traced.instrumented.binding.group, trace_group, &[]);
