@@ -137,16 +137,21 @@ impl HullPass {
             multiview_mask: None,
         });
         pass.set_pipeline(if heat { &self.heat } else { &self.outline });
-        pass.set_bind_group(0, &scene.frame_bind_group, &[]);
-        for i in outlined(scene, visible) {
-            let object = &scene.objects[i];
-            let mesh = &scene.meshes[object.mesh];
-            pass.set_bind_group(1, &scene.materials[object.material].bind_group, &[]);
-            let offset = (i as u64 * OBJECT_STRIDE) as u32;
-            pass.set_bind_group(2, &scene.object_bind_group, &[offset]);
-            pass.set_vertex_buffer(1, mesh.hull.slice(..));
-            mesh.draw(&mut pass);
-        }
+        draw_hulls(&mut pass, scene, visible);
+    }
+}
+
+/// Each visible outlined object's hull, with groups 0 to 2 (the pipeline is set).
+fn draw_hulls(pass: &mut wgpu::RenderPass<'_>, scene: &GpuScene, visible: &[bool]) {
+    pass.set_bind_group(0, &scene.frame_bind_group, &[]);
+    for i in outlined(scene, visible) {
+        let object = &scene.objects[i];
+        let mesh = &scene.meshes[object.mesh];
+        pass.set_bind_group(1, &scene.materials[object.material].bind_group, &[]);
+        let offset = (i as u64 * OBJECT_STRIDE) as u32;
+        pass.set_bind_group(2, &scene.object_bind_group, &[offset]);
+        pass.set_vertex_buffer(1, mesh.hull.slice(..));
+        mesh.draw(pass);
     }
 }
 

@@ -60,6 +60,32 @@ fn f(v: &Value) -> f64 {
     v.as_f64().unwrap_or_else(|| panic!("not a number: {v}"))
 }
 
+/// The pass's output at the pixel (`output`, or its `color` member) equals the pixel the frame has
+/// (`rendered`, an 8-bit sRGB target) within 1/255.
+fn assert_output_is_rendered(trace: &Value) -> Vec<f64> {
+    let output = &trace["output"];
+    let output = if output.is_object() {
+        &output["color"]
+    } else {
+        output
+    };
+    let output: Vec<f64> = output.as_array().unwrap().iter().map(f).collect();
+    let rendered: Vec<f64> = trace["rendered"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(f)
+        .collect();
+    let encode = |v: f64| toonbox::color::linear_to_srgb(v as f32) as f64;
+    for c in 0..3 {
+        assert!(
+            (encode(output[c]) - encode(rendered[c])).abs() <= 1.0 / 255.0 + 1e-6,
+            "{output:?} vs {rendered:?}"
+        );
+    }
+    output
+}
+
 /// The 1-based line of `text` in the test shader.
 fn line_of(text: &str) -> u64 {
     let source = std::fs::read_to_string(root().join("tests/shaders/traced.wgsl")).unwrap();
@@ -162,19 +188,7 @@ fn a_post_pass_traced_at_a_pixel_records_every_value_it_computes() {
     for (o, w) in output.iter().zip(want) {
         assert!((o - w).abs() < 1e-5, "{output:?} vs {want:?}");
     }
-    let rendered: Vec<f64> = trace["rendered"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(f)
-        .collect();
-    let encode = |v: f64| toonbox::color::linear_to_srgb(v as f32) as f64;
-    for c in 0..3 {
-        assert!(
-            (encode(output[c]) - encode(rendered[c])).abs() <= 1.0 / 255.0 + 1e-6,
-            "{output:?} vs {rendered:?}"
-        );
-    }
+    assert_output_is_rendered(&trace);
     std::fs::remove_dir_all(&dir).ok();
 }
 
@@ -225,20 +239,7 @@ fn the_sky_traced_where_no_object_is_ends_in_the_pixel_drawn() {
     let direction = one(&trace, "let", "direction");
     let length: f64 = (0..3).map(|c| f(&direction[c]).powi(2)).sum::<f64>().sqrt();
     assert!((length - 1.0).abs() < 1e-4, "{direction}");
-    let output: Vec<f64> = trace["output"].as_array().unwrap().iter().map(f).collect();
-    let rendered: Vec<f64> = trace["rendered"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(f)
-        .collect();
-    let encode = |v: f64| toonbox::color::linear_to_srgb(v as f32) as f64;
-    for c in 0..3 {
-        assert!(
-            (encode(output[c]) - encode(rendered[c])).abs() <= 1.0 / 255.0 + 1e-6,
-            "{output:?} vs {rendered:?}"
-        );
-    }
+    assert_output_is_rendered(&trace);
     // Where an object is, the sky drew nothing.
     let out = debug(&dir, "sky", "160,100");
     let stderr = String::from_utf8_lossy(&out.stderr);
@@ -278,21 +279,11 @@ fn an_inverted_hull_traced_where_it_is_the_outline_returns_its_colour() {
     assert_eq!(trace["pass"], "shaders/scene/hull.wgsl");
     // Not the `hull` view: the outline colour's branch ran, the heat one did not.
     assert_eq!(values(&trace, "branch", "else").len(), 1);
-    let output: Vec<f64> = trace["output"].as_array().unwrap().iter().map(f).collect();
-    let rendered: Vec<f64> = trace["rendered"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(f)
-        .collect();
+    let output = assert_output_is_rendered(&trace);
     let encode = |v: f64| toonbox::color::linear_to_srgb(v as f32) as f64;
-    // The material's outline colour, (0.1, 0.12, 0.3) in sRGB, and the pixel drawn.
+    // The material's outline colour, (0.1, 0.12, 0.3) in sRGB.
     for (c, want) in [0.1, 0.12, 0.3].into_iter().enumerate() {
         assert!((encode(output[c]) - want).abs() < 2e-3, "{output:?}");
-        assert!(
-            (encode(output[c]) - encode(rendered[c])).abs() <= 1.0 / 255.0 + 1e-6,
-            "{output:?} vs {rendered:?}"
-        );
     }
     let out = run("300,110");
     let stderr = String::from_utf8_lossy(&out.stderr);

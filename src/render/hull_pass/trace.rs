@@ -103,16 +103,7 @@ impl HullPass {
         let Some(traced) = &self.traced else { return };
         let mut pass = trace_pass(encoder, "HullPass::trace", &targets.color_view, [x, y]);
         pass.set_pipeline(&traced.pipeline);
-        pass.set_bind_group(0, &scene.frame_bind_group, &[]);
         pass.set_bind_group(3, trace_group, &[]);
-        for i in outlined(scene, visible) {
-            let object = &scene.objects[i];
-            let mesh = &scene.meshes[object.mesh];
-            pass.set_bind_group(1, &scene.materials[object.material].bind_group, &[]);
-            let offset = (i as u64 * OBJECT_STRIDE) as u32;
-            pass.set_bind_group(2, &scene.object_bind_group, &[offset]);
-            pass.set_vertex_buffer(1, mesh.hull.slice(..));
-            mesh.draw(&mut pass);
-        }
+        draw_hulls(&mut pass, scene, visible);
     }
 }
