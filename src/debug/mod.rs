@@ -52,6 +52,24 @@ pub fn specialize(
     Ok((module, info))
 }
 
+/// Entry point `fs_main` of a pass's `shader`, specialised with `constants` and instrumented for a
+/// pipeline layout that binds `layout` groups of the adapter's `max_groups` (see `instrument`;
+/// `map` places its steps); an error names the shader.
+pub fn instrument_pass(
+    shader: &crate::shader::Compiled,
+    map: &SourceMap,
+    constants: &[(&str, f64)],
+    groups: (u32, u32),
+    depth: bool,
+) -> Result<Instrumented, String> {
+    let path = &shader.path;
+    let (module, info) = specialize(&shader.module, &shader.info, "fs_main", constants)
+        .map_err(|e| format!("{path}: {e}"))?;
+    let file_of = |name: Option<&str>| map.file_of(name);
+    instrument(&module, &info, "fs_main", groups, depth, &file_of)
+        .map_err(|e| format!("{path}: {e}"))
+}
+
 /// One recorded step.
 #[derive(Debug, Clone, Serialize)]
 pub struct Step {

@@ -29,14 +29,8 @@ impl HullPass {
         let shader = &self.shader;
         let path = &shader.path;
         let map = SourceMap::new(shader, &Library::default(), &shader.module);
-        let constants = [("HEAT", 0.0)];
-        let (module, info) = debug::specialize(&shader.module, &shader.info, "fs_main", &constants)
-            .map_err(|e| format!("{path}: {e}"))?;
-        let max_groups = gpu.device.limits().max_bind_groups;
-        let file_of = |name: Option<&str>| map.file_of(name);
-        let instrumented =
-            debug::instrument(&module, &info, "fs_main", (3, max_groups), true, &file_of)
-                .map_err(|e| format!("{path}: {e}"))?;
+        let groups = (3, gpu.device.limits().max_bind_groups);
+        let instrumented = debug::instrument_pass(shader, &map, &[("HEAT", 0.0)], groups, true)?;
         if instrumented.binding.group != 3 {
             return Err(format!("{path}: the trace buffer would not be in group 3"));
         }

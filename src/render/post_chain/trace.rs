@@ -99,12 +99,8 @@ impl PostChain {
         let shader = &built.shader;
         let max_groups = gpu.device.limits().max_bind_groups;
         let map = SourceMap::new(shader, library, &shader.module);
-        let (module, info) = debug::specialize(&shader.module, &shader.info, "fs_main", &[])
-            .map_err(|e| format!("{path}: {e}"))?;
-        let file_of = |name: Option<&str>| map.file_of(name);
-        let instrumented =
-            debug::instrument(&module, &info, "fs_main", (2, max_groups), false, &file_of)
-                .map_err(|e| format!("{path}: {e}"))?;
+        let groups = (2, max_groups);
+        let instrumented = debug::instrument_pass(shader, &map, &[], groups, false)?;
         let group = instrumented.binding.group as usize;
         let empty = (gpu.device).create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("PostChain::trace_empty"),

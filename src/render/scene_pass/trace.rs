@@ -36,14 +36,8 @@ impl ScenePass {
         }
         let failed = |e: String| format!("{path}: {e}");
         let constants = variant.constants(shader);
-        let (module, info) = debug::specialize(&shader.module, &shader.info, "fs_main", &constants)
-            .map_err(failed)?;
-        let max_groups = gpu.device.limits().max_bind_groups;
-        let map = &traced.map;
-        let file_of = |name: Option<&str>| map.file_of(name);
-        let instrumented =
-            debug::instrument(&module, &info, "fs_main", (3, max_groups), true, &file_of)
-                .map_err(|e| failed(e.to_string()))?;
+        let groups = (3, gpu.device.limits().max_bind_groups);
+        let instrumented = debug::instrument_pass(shader, &traced.map, &constants, groups, true)?;
         let binding = instrumented.binding;
         if binding.group != 3 {
             return Err(failed(format!(

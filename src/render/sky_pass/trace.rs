@@ -33,13 +33,8 @@ impl SkyPass {
         }
         let path = &shader.path;
         let map = SourceMap::new(shader, library, &shader.module);
-        let (module, info) = debug::specialize(&shader.module, &shader.info, "fs_main", &[])
-            .map_err(|e| format!("{path}: {e}"))?;
-        let max_groups = gpu.device.limits().max_bind_groups;
-        let file_of = |name: Option<&str>| map.file_of(name);
-        let instrumented =
-            debug::instrument(&module, &info, "fs_main", (1, max_groups), false, &file_of)
-                .map_err(|e| format!("{path}: {e}"))?;
+        let groups = (1, gpu.device.limits().max_bind_groups);
+        let instrumented = debug::instrument_pass(shader, &map, &[], groups, false)?;
         let trace_layout = buffers.layout(gpu, instrumented.binding.binding, false);
         let layout = (gpu.device).create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("SkyPass::trace_layout"),
