@@ -1,7 +1,7 @@
 //! The debugger on the built-in toon shader: at a pixel on each material of the default scene, the
 //! N·L its trace records for each light equals the pixel inspector's, its output is the pixel the
-//! scene pass drew, the frame is the same with the debugger as without, and a second trace of the
-//! same variant builds no pipeline.
+//! scene pass drew, the frame is the same with the debugger as without (a post pass traced too),
+//! and a second trace of the same variant builds no pipeline.
 
 use crate::common;
 
@@ -97,7 +97,15 @@ fn the_toon_shaders_trace_agrees_with_the_inspector_on_every_material() {
         pipelines,
         "a second trace built pipelines"
     );
-    // The frame is the frame without the debugger.
+    // A post pass traced too (edges.wgsl, over the chain's own output)...
+    let edges = (renderer.post.nodes().iter())
+        .position(|n| n.shader == "shaders/post/edges.wgsl")
+        .unwrap();
+    let trace = renderer
+        .trace(&camera, library, &TracedPass::Post(edges), pixel)
+        .unwrap();
+    assert!(!trace.steps.is_empty());
+    // ...and the frame is the frame without the debugger.
     assert!(
         renderer.render_rgba(&camera).unwrap() == before,
         "tracing changed the frame"
