@@ -211,8 +211,10 @@ pub struct RenderArgs {
     pub settings: RenderSettings,
     /// Reproduce this toonbox screenshot: its scene, chain, camera and view.
     pub from_png: Option<PathBuf>,
-    /// A sequence: this many frames, `fps` apart, the camera turning `orbit_deg` over it.
-    pub frames: u32,
+    /// A sequence: these frames, `fps` apart, the camera turning `orbit_deg` over it; `chunk`: the
+    /// part of them this run renders.
+    pub frames: crate::offline::frames::FrameSet,
+    pub chunk: Option<crate::offline::frames::Chunk>,
     pub fps: f32,
     pub orbit_deg: f32,
     /// Raw RGBA8 frames instead of PNG.
@@ -316,13 +318,14 @@ pub fn render(args: RenderArgs) -> Result<(), HostError> {
             crate::offline::pattern::Pattern::parse(name).map_err(user)?,
         ),
     };
-    crate::offline::render(crate::offline::Plan {
+    let plan = crate::offline::Plan {
         doc,
         camera,
         settings: args.settings,
         views,
         size,
-        frames: args.frames.max(1),
+        frames: args.frames,
+        chunk: args.chunk,
         fps: args.fps,
         orbit_deg: args.orbit_deg,
         destination,
@@ -331,8 +334,20 @@ pub fn render(args: RenderArgs) -> Result<(), HostError> {
         depth16: args.depth16,
         linear: args.linear,
         inputs,
-    })
-    .map(|_| ())
+    };
+    // A part with no frames (more parts than frames) is not an error: there is nothing to do.
+    if let Some(chunk) = plan.chunk
+        && plan.rendered().is_empty()
+    {
+        eprintln!(
+            "chunk {}/{} of the {}-frame set has no frames: nothing to render",
+            chunk.index,
+            chunk.count,
+            plan.frames.len()
+        );
+        return Ok(());
+    }
+    crate::offline::render(plan).map(|_| ())
 }
 
 /// `--shadows on`: every light of the scene casts shadows (its `shadows: false` overridden).

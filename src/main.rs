@@ -48,6 +48,8 @@ struct EditorArgs {
     exit_after_frames: Option<u64>,
 }
 
+// Parsed once per run: the render variant's size is no cost worth boxing its fields for.
+#[allow(clippy::large_enum_variant)]
 #[derive(Subcommand)]
 enum Command {
     /// Render a scene (or one model) to an image file (PNG, EXR or JPEG) or a sequence.
@@ -62,9 +64,14 @@ enum Command {
         /// output (PNGs one after another, or raw RGBA8 frames with --raw).
         #[arg(short, long, value_parser = cli::parse_output)]
         output: String,
-        /// Render a sequence of N frames (frame i at i / FPS seconds).
-        #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
-        frames: u32,
+        /// The frames to render: N (frames 0 to N-1), or ranges and lists like 0-239 or
+        /// 1-3,5,7-20:2 (every 2nd); frame f is at f / FPS seconds and written under its own number.
+        #[arg(long, value_name = "SET", default_value = "1", allow_hyphen_values = true, value_parser = toonbox::offline::frames::FrameSet::parse)]
+        frames: toonbox::offline::frames::FrameSet,
+        /// Render part I (0-based) of the frame set cut into N contiguous parts (an array job's
+        /// task index and count).
+        #[arg(long, value_name = "I/N", allow_hyphen_values = true, value_parser = toonbox::offline::frames::Chunk::parse)]
+        chunk: Option<toonbox::offline::frames::Chunk>,
         /// Frames per second of a sequence.
         #[arg(long, value_name = "F", default_value_t = 24.0)]
         fps: f32,
@@ -271,6 +278,7 @@ fn run(cli: Cli) -> Result<(), HostError> {
             from_png,
             project,
             frames,
+            chunk,
             fps,
             orbit,
             raw,
@@ -286,6 +294,7 @@ fn run(cli: Cli) -> Result<(), HostError> {
             output,
             views: view,
             frames,
+            chunk,
             fps,
             orbit_deg: orbit,
             raw,

@@ -4,6 +4,7 @@
 //! frame and view; a writer thread encodes while the next frame renders (`sink`).
 
 pub mod fits;
+pub mod frames;
 pub mod pattern;
 pub mod progress;
 pub mod sink;
@@ -29,8 +30,9 @@ pub struct Plan {
     pub settings: RenderSettings,
     pub views: Vec<View>,
     pub size: (u32, u32),
-    /// 1: a single image.
-    pub frames: u32,
+    /// The sequence's frames (one frame: a single image), and the part of them this run renders.
+    pub frames: frames::FrameSet,
+    pub chunk: Option<frames::Chunk>,
     pub fps: f32,
     /// Degrees the camera turns about its target (around +Y) over the sequence.
     pub orbit_deg: f32,
@@ -48,7 +50,8 @@ pub struct Plan {
     pub inputs: Vec<PathBuf>,
 }
 
-/// Frame `i`'s camera: `camera` turned by `orbit_deg · i / frames` about its target.
+/// Frame `i`'s camera: `camera` turned by `orbit_deg · i / frames` about its target (`frames`: the
+/// sequence's end, so the turn does not depend on which part of it a process renders).
 pub fn orbit_camera(camera: &Camera, orbit_deg: f32, i: u32, frames: u32) -> Camera {
     let angle = (orbit_deg * i as f32 / frames.max(1) as f32).to_radians();
     let offset = Quat::from_axis_angle(Vec3::Y, angle) * (camera.eye - camera.target);
@@ -64,14 +67,23 @@ pub fn frame_time(i: u32, fps: f32) -> f32 {
 }
 
 impl Plan {
+    /// The frames this run renders: its chunk of the set, or all of it.
+    pub fn rendered(&self) -> frames::FrameSet {
+        match self.chunk {
+            Some(chunk) => self.frames.chunk(chunk),
+            None => self.frames.clone(),
+        }
+    }
+
     /// Every image of the run: (frame, view, where it goes), in the order they are made.
     fn outputs(&self) -> Result<Vec<(u32, View, Target)>, String> {
         let mut out = Vec::new();
         if let Destination::Files(p) = &self.destination {
-            if self.frames > 1 && !p.has_frame() {
+            // The whole set, not this chunk: another process's frames must not land there too.
+            if self.frames.len() > 1 && !p.has_frame() {
                 return Err(format!(
                     "{} frames would all go to {}: put {{frame}} or {{frame:04}} in the name",
-                    self.frames,
+                    self.frames.len(),
                     p.path(0, "").display()
                 ));
             }
@@ -83,7 +95,7 @@ impl Plan {
                 ));
             }
         }
-        for frame in 0..self.frames {
+        for &frame in self.rendered().frames() {
             for &view in &self.views {
                 let target = match &self.destination {
                     Destination::Files(p) => Target::File(p.path(frame, view.name())),
@@ -288,8 +300,8 @@ pub fn render(plan: Plan) -> Result<Ran, HostError> {
     // The shaders are read now: check again before anything is written.
     plan.refuse_inputs(&outputs)?;
     let total = outputs.len() as u64;
-    let progress = progress::Progress::new(plan.frames as u64);
-    if plan.frames > 1 {
+    let progress = progress::Progress::new(plan.rendered().len() as u64);
+    if plan.frames.len() > 1 {
         progress::catch_interrupts();
     }
     let mut sink = Sink::spawn(2);
@@ -300,7 +312,7 @@ pub fn render(plan: Plan) -> Result<Ran, HostError> {
         if progress::interrupted() {
             break;
         }
-        let camera = orbit_camera(&plan.camera, plan.orbit_deg, frame, plan.frames);
+        let camera = orbit_camera(&plan.camera, plan.orbit_deg, frame, plan.frames.end());
         renderer.settings = RenderSettings {
             view,
             ..plan.settings

@@ -498,3 +498,102 @@ fn exr_and_16_bit_png_carry_more_than_8_bits_and_alpha_stays_transparent() {
     corner_alpha(raw.stdout[3] as f32, "raw");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The bytes of every file in `dir`, by name.
+fn files_in(dir: &Path) -> std::collections::BTreeMap<String, Vec<u8>> {
+    (std::fs::read_dir(dir).unwrap())
+        .map(|e| e.unwrap().path())
+        .map(|p| {
+            let name = p.file_name().unwrap().to_string_lossy().into_owned();
+            (name, std::fs::read(&p).unwrap())
+        })
+        .collect()
+}
+
+#[test]
+fn frame_sets_and_chunks_write_each_frame_under_its_own_number_with_the_same_bytes() {
+    let dir = common::temp("offline", "chunks");
+    let scene = timed_project(&dir.join("project"));
+    let render = |set: &str, chunk: Option<&str>, out: &Path| {
+        let mut cmd = toonbox();
+        cmd.arg("render").arg(&scene).args([
+            "--size", "96x64", "--frames", set, "--fps", "4", "--orbit", "90", "-o",
+        ]);
+        cmd.arg(out.join("f-{frame:04}.png"));
+        if let Some(chunk) = chunk {
+            cmd.args(["--chunk", chunk]);
+        }
+        run(&mut cmd)
+    };
+    // One process, all five frames; then the same set in two chunks, in two other processes.
+    let (one, two) = (dir.join("one"), dir.join("two"));
+    render("5", None, &one);
+    render("5", Some("0/2"), &two);
+    let first: Vec<String> = files_in(&two).into_keys().collect();
+    assert_eq!(first, ["f-0000.png", "f-0001.png"], "chunk 0/2 of 5 frames");
+    render("5", Some("1/2"), &two);
+    assert_eq!(
+        files_in(&one),
+        files_in(&two),
+        "the chunks' frames differ from one process's"
+    );
+    // A set with ranges, lists and steps: only its frames, under their own numbers, and each the
+    // bytes the single process wrote for that frame.
+    let listed = dir.join("listed");
+    render("1-3:2,4", None, &listed);
+    let got = files_in(&listed);
+    assert_eq!(
+        got.keys().cloned().collect::<Vec<_>>(),
+        ["f-0001.png", "f-0003.png", "f-0004.png"]
+    );
+    for (name, bytes) in &got {
+        assert!(
+            files_in(&one)[name] == *bytes,
+            "{name} differs from the single process's"
+        );
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn bad_frame_sets_and_chunks_are_refused_before_any_work_and_an_empty_chunk_is_not_an_error() {
+    let dir = common::temp("offline", "bad-sets");
+    for (args, expected) in [
+        (vec!["--frames", "5-1"], "ends before it starts"),
+        (vec!["--frames", "1-"], "has no end"),
+        (vec!["--frames", "1-3:0"], "step of 0"),
+        (vec!["--frames", "a-b"], "is not a frame number"),
+        (vec!["--frames", ""], "empty"),
+        (vec!["--frames", "0-20000000"], "more than 10000000 frames"),
+        (vec!["--frames", "4", "--chunk", "4/4"], "does not exist"),
+        (vec!["--frames", "4", "--chunk", "0/0"], "0 parts"),
+        (
+            vec!["--frames", "4", "--chunk", "-1/2"],
+            "not a whole number",
+        ),
+    ] {
+        let out = toonbox()
+            .args(["render", "--size", "32x24"])
+            .args(&args)
+            .arg("-o")
+            .arg(dir.join("f-{frame}.png"))
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{args:?} was accepted");
+        assert!(stderr.contains(expected), "{args:?}: {stderr}");
+    }
+    assert!(
+        std::fs::read_dir(&dir).unwrap().next().is_none(),
+        "a refused run wrote a file"
+    );
+    // More parts than frames: the empty part says so and succeeds.
+    let out = run(toonbox()
+        .args([
+            "render", "--size", "32x24", "--frames", "2", "--chunk", "0/3", "-o",
+        ])
+        .arg(dir.join("f-{frame}.png")));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("has no frames: nothing to render"));
+    assert!(std::fs::read_dir(&dir).unwrap().next().is_none());
+    std::fs::remove_dir_all(&dir).ok();
+}
