@@ -215,6 +215,8 @@ pub struct RenderArgs {
     /// part of them this run renders.
     pub frames: crate::offline::frames::FrameSet,
     pub chunk: Option<crate::offline::frames::Chunk>,
+    /// `--progress json`: progress as JSON lines on standard error.
+    pub progress_json: bool,
     pub fps: f32,
     pub orbit_deg: f32,
     /// Raw RGBA8 frames instead of PNG.
@@ -334,6 +336,7 @@ pub fn render(args: RenderArgs) -> Result<(), HostError> {
         depth16: args.depth16,
         linear: args.linear,
         inputs,
+        progress_json: args.progress_json,
     };
     // A part with no frames (more parts than frames) is not an error: there is nothing to do.
     if let Some(chunk) = plan.chunk

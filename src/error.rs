@@ -13,6 +13,12 @@ pub enum HostError {
     User(String),
     #[error("{0}")]
     NoGpu(String),
+    /// Stopped by Ctrl+C or SIGTERM between frames: every frame written is complete.
+    #[error("{0}")]
+    Interrupted(String),
+    /// The GPU was lost or ran out of memory: the job may succeed on another machine.
+    #[error("{0}")]
+    Device(String),
 }
 
 impl HostError {
@@ -26,6 +32,8 @@ impl HostError {
         match self {
             HostError::User(_) => 1,
             HostError::NoGpu(_) => 2,
+            HostError::Interrupted(_) => 3,
+            HostError::Device(_) => 4,
         }
     }
 }

@@ -72,6 +72,10 @@ enum Command {
         /// task index and count).
         #[arg(long, value_name = "I/N", allow_hyphen_values = true, value_parser = toonbox::offline::frames::Chunk::parse)]
         chunk: Option<toonbox::offline::frames::Chunk>,
+        /// How a sequence's progress shows on standard error: auto (a bar on a terminal, a line a
+        /// frame elsewhere) or json (a JSON object a line per image written, and one at the end).
+        #[arg(long, default_value = "auto", value_parser = ["auto", "json"])]
+        progress: String,
         /// Frames per second of a sequence.
         #[arg(long, value_name = "F", default_value_t = 24.0)]
         fps: f32,
@@ -279,6 +283,7 @@ fn run(cli: Cli) -> Result<(), HostError> {
             project,
             frames,
             chunk,
+            progress,
             fps,
             orbit,
             raw,
@@ -295,6 +300,7 @@ fn run(cli: Cli) -> Result<(), HostError> {
             views: view,
             frames,
             chunk,
+            progress_json: progress == "json",
             fps,
             orbit_deg: orbit,
             raw,

@@ -65,6 +65,7 @@ pub fn run_sequence(size: (u32, u32), frames: usize) -> Result<String, HostError
         depth16: false,
         linear: false,
         inputs: vec![],
+        progress_json: false,
     };
     let t = Instant::now();
     let ran = offline::render(plan);

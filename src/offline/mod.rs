@@ -48,6 +48,9 @@ pub struct Plan {
     pub linear: bool,
     /// Files the render reads besides the project's (scene file, mesh, screenshot): never written.
     pub inputs: Vec<PathBuf>,
+    /// `--progress json`: a JSON line on standard error per image written and one at the end,
+    /// instead of the bar or the plain lines.
+    pub progress_json: bool,
 }
 
 /// Frame `i`'s camera: `camera` turned by `orbit_deg · i / frames` about its target (`frames`: the
@@ -300,7 +303,11 @@ pub fn render(plan: Plan) -> Result<Ran, HostError> {
     // The shaders are read now: check again before anything is written.
     plan.refuse_inputs(&outputs)?;
     let total = outputs.len() as u64;
-    let progress = progress::Progress::new(plan.rendered().len() as u64);
+    let progress = match plan.progress_json {
+        true => progress::Progress::Silent,
+        false => progress::Progress::new(plan.rendered().len() as u64),
+    };
+    let started = std::time::Instant::now();
     if plan.frames.len() > 1 {
         progress::catch_interrupts();
     }
@@ -318,15 +325,30 @@ pub fn render(plan: Plan) -> Result<Ran, HostError> {
             ..plan.settings
         };
         renderer.time = frame_time(frame, plan.fps);
+        let frame_started = std::time::Instant::now();
         renderer.render(&camera);
         let mut image = read_frame(&gpu, &renderer, plan.linear, k, plan.size).map_err(user)?;
         if let Some(summary) = gpu.error_summary() {
-            return Err(user(summary));
+            return Err(match gpu.device_failed() {
+                true => HostError::Device(summary),
+                false => user(summary),
+            });
         }
         if renderer.settings.effective_background() != Background::Transparent {
             image.make_opaque();
         }
-        sink.send(target, image, format).map_err(user)?;
+        let report = plan.progress_json.then(|| {
+            let path = match &target {
+                Target::File(p) => p.to_string_lossy().into_owned(),
+                Target::Stdout => "-".into(),
+            };
+            serde_json::json!({
+                "event": "frame", "frame": frame, "view": view.name(), "index": sent,
+                "total": total, "ms": frame_started.elapsed().as_secs_f64() * 1000.0, "path": path,
+            })
+            .to_string()
+        });
+        sink.send((target, image, format), report).map_err(user)?;
         sent += 1;
         after_first.get_or_insert_with(|| renderer.created());
         first_sent.get_or_insert_with(std::time::Instant::now);
@@ -339,8 +361,19 @@ pub fn render(plan: Plan) -> Result<Ran, HostError> {
         t.elapsed().as_secs_f64() * 1000.0 / (written.max(2) - 1) as f64
     });
     progress.finish();
+    if plan.progress_json {
+        let event = if progress::interrupted() {
+            "interrupted"
+        } else {
+            "done"
+        };
+        let ms = started.elapsed().as_secs_f64() * 1000.0;
+        let line =
+            serde_json::json!({"event": event, "written": written, "total": total, "ms": ms});
+        eprintln!("{line}");
+    }
     if progress::interrupted() {
-        return Err(user(format!(
+        return Err(HostError::Interrupted(format!(
             "interrupted: {written} of {total} images written, each complete"
         )));
     }

@@ -73,6 +73,8 @@ struct Job {
     target: Target,
     image: Pixels,
     format: Format,
+    /// A line for standard error once the image is written (`--progress json`).
+    report: Option<String>,
 }
 
 /// The writer thread and its queue.
@@ -163,9 +165,13 @@ impl Sink {
         let (queue, jobs) = mpsc::sync_channel::<Job>(queued);
         let thread = std::thread::spawn(move || {
             let mut written = 0;
-            for job in jobs {
+            for mut job in jobs {
+                let report = job.report.take();
                 write(job)?;
                 written += 1;
+                if let Some(line) = report {
+                    eprintln!("{line}");
+                }
             }
             Ok(written)
         });
@@ -175,12 +181,18 @@ impl Sink {
         }
     }
 
-    /// Queues an image (waits while the queue is full). An error is the writer's: it stopped.
-    pub fn send(&mut self, target: Target, image: Pixels, format: Format) -> Result<(), String> {
+    /// Queues an image (waits while the queue is full), and `report` to print on standard error
+    /// once it is written. An error is the writer's: it stopped.
+    pub fn send(
+        &mut self,
+        (target, image, format): (Target, Pixels, Format),
+        report: Option<String>,
+    ) -> Result<(), String> {
         let job = Job {
             target,
             image,
             format,
+            report,
         };
         let sent = self.queue.as_ref().is_some_and(|q| q.send(job).is_ok());
         if sent {

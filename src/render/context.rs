@@ -139,6 +139,13 @@ impl Gpu {
     pub fn from_parts(device: wgpu::Device, queue: wgpu::Queue, info: wgpu::AdapterInfo) -> Gpu {
         let errors: Arc<Mutex<Vec<String>>> = Arc::default();
         let sink = errors.clone();
+        // A lost device says so among the errors (a render then exits "retry elsewhere").
+        let lost = errors.clone();
+        device.set_device_lost_callback(move |reason, message| {
+            if let Ok(mut list) = lost.lock() {
+                list.push(format!("{DEVICE_LOST}: {reason:?}: {message}"));
+            }
+        });
         device.on_uncaptured_error(Arc::new(move |error: wgpu::Error| {
             let text = error.to_string();
             if let Ok(mut list) = sink.lock()
@@ -248,6 +255,13 @@ impl Gpu {
     }
 
     /// "the GPU reported N error(s); the first: …" when the error handler caught any (one line).
+    /// Whether the device was lost or ran out of memory (not an error of toonbox's input).
+    pub fn device_failed(&self) -> bool {
+        let errors = self.errors.lock().map(|e| e.clone()).unwrap_or_default();
+        (errors.iter())
+            .any(|e| e.starts_with(DEVICE_LOST) || e.to_lowercase().contains("out of memory"))
+    }
+
     pub fn error_summary(&self) -> Option<String> {
         summarize_errors(&self.errors.lock().map(|e| e.clone()).unwrap_or_default())
     }
@@ -279,6 +293,9 @@ impl Gpu {
             || self.info.name.contains("lavapipe")
     }
 }
+
+/// How a lost device's error begins.
+const DEVICE_LOST: &str = "the GPU device was lost";
 
 /// The one-line summary of caught GPU errors (see [`Gpu::error_summary`]).
 pub fn summarize_errors(errors: &[String]) -> Option<String> {

@@ -202,9 +202,10 @@ fn ctrl_c_leaves_complete_frames_only() {
     // SAFETY: sending a signal to our own child process.
     unsafe { libc::kill(child.id() as i32, libc::SIGINT) };
     let out = child.wait_with_output().unwrap();
+    // Exit status 3: interrupted, with complete frames left (a farm manager can resume).
     assert_eq!(
         out.status.code(),
-        Some(1),
+        Some(3),
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
@@ -595,5 +596,42 @@ fn bad_frame_sets_and_chunks_are_refused_before_any_work_and_an_empty_chunk_is_n
         .arg(dir.join("f-{frame}.png")));
     assert!(String::from_utf8_lossy(&out.stderr).contains("has no frames: nothing to render"));
     assert!(std::fs::read_dir(&dir).unwrap().next().is_none());
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn progress_json_is_a_line_per_frame_written_and_one_at_the_end() {
+    let dir = common::temp("offline", "progress-json");
+    let out = run(toonbox()
+        .args([
+            "render",
+            "--size",
+            "48x32",
+            "--frames",
+            "2-4",
+            "--progress",
+            "json",
+            "-o",
+        ])
+        .arg(dir.join("f-{frame}.png")));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    let lines: Vec<serde_json::Value> = (stderr.lines())
+        .map(|l| serde_json::from_str(l).unwrap_or_else(|e| panic!("not JSON ({e}): {l}")))
+        .collect();
+    assert_eq!(lines.len(), 4, "{stderr}");
+    for (i, line) in lines[..3].iter().enumerate() {
+        assert_eq!(line["event"], "frame");
+        assert_eq!(line["frame"], 2 + i as u64);
+        assert_eq!(line["index"], i as u64);
+        assert_eq!(line["total"], 3);
+        assert!(line["ms"].as_f64().unwrap() > 0.0);
+        // Reported once written.
+        assert!(
+            Path::new(line["path"].as_str().unwrap()).is_file(),
+            "{line}"
+        );
+    }
+    assert_eq!(lines[3]["event"], "done");
+    assert_eq!(lines[3]["written"], 3);
     std::fs::remove_dir_all(&dir).ok();
 }
