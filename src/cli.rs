@@ -217,6 +217,8 @@ pub struct RenderArgs {
     pub chunk: Option<crate::offline::frames::Chunk>,
     /// `--progress json`: progress as JSON lines on standard error.
     pub progress_json: bool,
+    /// `--resume`: keep frames already written, complete, from the same inputs.
+    pub resume: bool,
     pub fps: f32,
     pub orbit_deg: f32,
     /// Raw RGBA8 frames instead of PNG.
@@ -337,6 +339,7 @@ pub fn render(args: RenderArgs) -> Result<(), HostError> {
         linear: args.linear,
         inputs,
         progress_json: args.progress_json,
+        resume: args.resume,
     };
     // A part with no frames (more parts than frames) is not an error: there is nothing to do.
     if let Some(chunk) = plan.chunk

@@ -76,6 +76,11 @@ enum Command {
         /// frame elsewhere) or json (a JSON object a line per image written, and one at the end).
         #[arg(long, default_value = "auto", value_parser = ["auto", "json"])]
         progress: String,
+        /// Keep each frame whose file exists, decodes completely and was made from the same
+        /// inputs (the scene, its assets and shaders, the options: a stamp in the PNG); render
+        /// the others, a truncated or stale one again.
+        #[arg(long)]
+        resume: bool,
         /// Frames per second of a sequence.
         #[arg(long, value_name = "F", default_value_t = 24.0)]
         fps: f32,
@@ -284,6 +289,7 @@ fn run(cli: Cli) -> Result<(), HostError> {
             frames,
             chunk,
             progress,
+            resume,
             fps,
             orbit,
             raw,
@@ -301,6 +307,7 @@ fn run(cli: Cli) -> Result<(), HostError> {
             frames,
             chunk,
             progress_json: progress == "json",
+            resume,
             fps,
             orbit_deg: orbit,
             raw,

@@ -66,6 +66,7 @@ pub fn run_sequence(size: (u32, u32), frames: usize) -> Result<String, HostError
         linear: false,
         inputs: vec![],
         progress_json: false,
+        resume: false,
     };
     let t = Instant::now();
     let ran = offline::render(plan);

@@ -7,6 +7,7 @@ pub mod fits;
 pub mod frames;
 pub mod pattern;
 pub mod progress;
+pub mod resume;
 pub mod sink;
 pub mod ssaa;
 
@@ -51,6 +52,8 @@ pub struct Plan {
     /// `--progress json`: a JSON line on standard error per image written and one at the end,
     /// instead of the bar or the plain lines.
     pub progress_json: bool,
+    /// `--resume`: keep each frame whose file is complete and stamped with these inputs.
+    pub resume: bool,
 }
 
 /// Frame `i`'s camera: `camera` turned by `orbit_deg · i / frames` about its target (`frames`: the
@@ -302,6 +305,26 @@ pub fn render(plan: Plan) -> Result<Ran, HostError> {
     }
     // The shaders are read now: check again before anything is written.
     plan.refuse_inputs(&outputs)?;
+    let stamp = resume::stamp(&plan);
+    if plan.resume {
+        if !matches!(format, Format::Png8 | Format::Png16)
+            || plan.destination == Destination::Stdout
+        {
+            return Err(user(
+                "--resume keeps PNG frames written to files (they carry the stamp of their inputs); \
+                 EXR, JPEG and standard output do not"
+                    .into(),
+            ));
+        }
+        if let Some((_, _, Target::File(folder))) =
+            (outputs.iter()).find(|(_, _, t)| matches!(t, Target::File(p) if p.is_dir()))
+        {
+            return Err(user(format!(
+                "--resume: {} is a folder, not a frame",
+                crate::text::shown_path(folder)
+            )));
+        }
+    }
     let total = outputs.len() as u64;
     let progress = match plan.progress_json {
         true => progress::Progress::Silent,
@@ -311,13 +334,28 @@ pub fn render(plan: Plan) -> Result<Ran, HostError> {
     if plan.frames.len() > 1 {
         progress::catch_interrupts();
     }
-    let mut sink = Sink::spawn(2);
+    let mut sink = Sink::spawn(2, Some(stamp.clone()));
     let mut sent = 0u64;
+    let mut kept = 0u64;
     let mut after_first = None;
     let mut first_sent = None;
     for (frame, view, target) in outputs {
         if progress::interrupted() {
             break;
+        }
+        if plan.resume
+            && let Target::File(path) = &target
+            && resume::done(path, &stamp)
+        {
+            if plan.progress_json {
+                let line = serde_json::json!({
+                    "event": "kept", "frame": frame, "view": view.name(),
+                    "path": path.to_string_lossy(),
+                });
+                eprintln!("{line}");
+            }
+            kept += 1;
+            continue;
         }
         let camera = orbit_camera(&plan.camera, plan.orbit_deg, frame, plan.frames.end());
         renderer.settings = RenderSettings {
@@ -368,8 +406,9 @@ pub fn render(plan: Plan) -> Result<Ran, HostError> {
             "done"
         };
         let ms = started.elapsed().as_secs_f64() * 1000.0;
-        let line =
-            serde_json::json!({"event": event, "written": written, "total": total, "ms": ms});
+        let line = serde_json::json!({
+            "event": event, "written": written, "kept": kept, "total": total, "ms": ms,
+        });
         eprintln!("{line}");
     }
     if progress::interrupted() {

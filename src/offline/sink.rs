@@ -83,10 +83,19 @@ pub struct Sink {
     thread: Option<JoinHandle<Result<u32, String>>>,
 }
 
-fn png(width: u32, height: u32, depth: png::BitDepth, data: &[u8]) -> Result<Vec<u8>, String> {
+fn png(
+    (width, height): (u32, u32),
+    depth: png::BitDepth,
+    data: &[u8],
+    stamp: Option<&str>,
+) -> Result<Vec<u8>, String> {
     let mut bytes = Vec::new();
     let mut encoder = png::Encoder::new(&mut bytes, width, height);
     encoder.set_color(png::ColorType::Rgba);
+    if let Some(stamp) = stamp {
+        (encoder.add_text_chunk(super::resume::KEY.into(), stamp.into()))
+            .map_err(|e| e.to_string())?;
+    }
     encoder.set_depth(depth);
     // Fast: a sequence's frames are many and large; the size grows by a few percent.
     encoder.set_compression(png::Compression::Fast);
@@ -98,16 +107,17 @@ fn png(width: u32, height: u32, depth: png::BitDepth, data: &[u8]) -> Result<Vec
 
 /// Encodes `image` as `format`.
 pub fn encode(image: &Pixels, format: Format) -> Result<Vec<u8>, String> {
+    encode_stamped(image, format, None)
+}
+
+/// Encodes `image` as `format`, a PNG with `stamp` in its text chunk (see `resume`).
+fn encode_stamped(image: &Pixels, format: Format, stamp: Option<&str>) -> Result<Vec<u8>, String> {
     match (format, image) {
         (Format::Raw, _) => Ok(image.to_srgb8().into_raw()),
         (Format::Png8, _) => {
             let image = image.to_srgb8();
-            png(
-                image.width(),
-                image.height(),
-                png::BitDepth::Eight,
-                image.as_raw(),
-            )
+            let size = (image.width(), image.height());
+            png(size, png::BitDepth::Eight, image.as_raw(), stamp)
         }
         (Format::Png16, Pixels::Linear(l)) => {
             // PNG stores 16-bit samples big-endian.
@@ -124,7 +134,12 @@ pub fn encode(image: &Pixels, format: Format) -> Result<Vec<u8>, String> {
                 })
                 .flat_map(|v| ((v * 65535.0).round() as u16).to_be_bytes())
                 .collect();
-            png(l.width(), l.height(), png::BitDepth::Sixteen, &data)
+            png(
+                (l.width(), l.height()),
+                png::BitDepth::Sixteen,
+                &data,
+                stamp,
+            )
         }
         (Format::Exr, Pixels::Linear(l)) => {
             let mut bytes = std::io::Cursor::new(Vec::new());
@@ -147,8 +162,8 @@ pub fn encode(image: &Pixels, format: Format) -> Result<Vec<u8>, String> {
     }
 }
 
-fn write(job: Job) -> Result<(), String> {
-    let bytes = encode(&job.image, job.format)?;
+fn write(job: Job, stamp: Option<&str>) -> Result<(), String> {
+    let bytes = encode_stamped(&job.image, job.format, stamp)?;
     match job.target {
         Target::File(path) => crate::files::write_output(&path, &bytes).map_err(|e| e.to_string()),
         Target::Stdout => {
@@ -160,14 +175,15 @@ fn write(job: Job) -> Result<(), String> {
 }
 
 impl Sink {
-    /// A writer with room for `queued` images waiting (each waits as a full frame in memory).
-    pub fn spawn(queued: usize) -> Sink {
+    /// A writer with room for `queued` images waiting (each waits as a full frame in memory),
+    /// stamping each PNG with `stamp` (the render's inputs, for `--resume`).
+    pub fn spawn(queued: usize, stamp: Option<String>) -> Sink {
         let (queue, jobs) = mpsc::sync_channel::<Job>(queued);
         let thread = std::thread::spawn(move || {
             let mut written = 0;
             for mut job in jobs {
                 let report = job.report.take();
-                write(job)?;
+                write(job, stamp.as_deref())?;
                 written += 1;
                 if let Some(line) = report {
                     eprintln!("{line}");

@@ -635,3 +635,84 @@ fn progress_json_is_a_line_per_frame_written_and_one_at_the_end() {
     assert_eq!(lines[3]["written"], 3);
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn resume_keeps_complete_frames_of_the_same_inputs_and_renders_the_rest_again() {
+    let dir = common::temp("offline", "resume");
+    let scene = timed_project(&dir.join("project"));
+    let out = dir.join("out");
+    let render = |extra: &[&str]| {
+        let mut cmd = toonbox();
+        cmd.arg("render").arg(&scene);
+        cmd.args([
+            "--size",
+            "48x32",
+            "--frames",
+            "4",
+            "--fps",
+            "4",
+            "--progress",
+            "json",
+        ]);
+        cmd.args(extra).arg("-o").arg(out.join("f-{frame}.png"));
+        cmd.output().unwrap()
+    };
+    let events = |out: &std::process::Output, kind: &str| -> Vec<u64> {
+        (String::from_utf8_lossy(&out.stderr).lines())
+            .filter_map(|l| serde_json::from_str::<serde_json::Value>(l).ok())
+            .filter(|v| v["event"] == kind)
+            .filter_map(|v| v["frame"].as_u64())
+            .collect()
+    };
+    assert!(render(&[]).status.success());
+    let first = files_in(&out);
+    // A frame cut short (as by a killed task), one missing: those two are made again, the others
+    // kept as they were.
+    let one = out.join("f-1.png");
+    let bytes = std::fs::read(&one).unwrap();
+    std::fs::write(&one, &bytes[..bytes.len() / 2]).unwrap();
+    std::fs::remove_file(out.join("f-2.png")).unwrap();
+    let resumed = render(&["--resume"]);
+    assert!(
+        resumed.status.success(),
+        "{}",
+        String::from_utf8_lossy(&resumed.stderr)
+    );
+    assert_eq!(events(&resumed, "kept"), [0, 3]);
+    assert_eq!(events(&resumed, "frame"), [1, 2]);
+    assert_eq!(files_in(&out), first, "the resumed frames differ");
+    // Other inputs (a changed shader): nothing is kept.
+    let toon = dir.join("project/shaders/scene/toon.wgsl");
+    let text = std::fs::read_to_string(&toon).unwrap();
+    std::fs::write(
+        &toon,
+        text.replace(
+            "(1.0 - 0.5 * frame.depth_range.z)",
+            "(1.0 - 0.25 * frame.depth_range.z)",
+        ),
+    )
+    .unwrap();
+    let stale = render(&["--resume"]);
+    assert!(stale.status.success());
+    assert!(
+        events(&stale, "kept").is_empty(),
+        "frames of another shader were kept"
+    );
+    assert_eq!(events(&stale, "frame"), [0, 1, 2, 3]);
+    // A folder where a frame goes, or a format without the stamp: refused before any work.
+    std::fs::remove_file(out.join("f-3.png")).unwrap();
+    std::fs::create_dir(out.join("f-3.png")).unwrap();
+    let folder = render(&["--resume"]);
+    assert_eq!(folder.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&folder.stderr).contains("is a folder, not a frame"));
+    let exr = toonbox()
+        .args([
+            "render", "--size", "32x24", "--frames", "2", "--resume", "-o",
+        ])
+        .arg(dir.join("e-{frame}.exr"))
+        .output()
+        .unwrap();
+    assert_eq!(exr.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&exr.stderr).contains("--resume keeps PNG frames"));
+    std::fs::remove_dir_all(&dir).ok();
+}
