@@ -175,19 +175,21 @@ impl ToonApp {
         // due it is this frame, and the render below has nothing left to do.
         let scene = self.doc.scene();
         (self.panels.inspector).update(&mut self.renderer, &camera, scene, ui.ctx());
-        // The debugger follows its probe and the frame the same way.
+        // The debugger (when open) follows its probe and the frame the same way.
         let size = (self.renderer.targets.width, self.renderer.targets.height);
         let debugger = &mut self.panels.debugger;
-        let pixel = (debugger.target.as_ref())
-            .and_then(|(_, pin)| self.panels.inspector.pin_pixel(*pin, size));
-        let file = debugger.file(&self.renderer);
-        let failing = (self.doc.problems.all().into_iter())
-            .find(|d| {
-                Some(&d.path) == file.as_ref() && d.severity == crate::diagnostic::Severity::Error
-            })
-            .map(|d| format!("{}: {}", d.location(), d.message));
-        let at = (&camera, self.doc.library());
-        debugger.update(&mut self.renderer, at, pixel, failing, ui.ctx());
+        if let Some((_, pin)) = &debugger.target {
+            let pixel = self.panels.inspector.pin_pixel(*pin, size);
+            let file = debugger.file(&self.renderer);
+            let failing = (self.doc.problems.all().into_iter())
+                .find(|d| {
+                    Some(&d.path) == file.as_ref()
+                        && d.severity == crate::diagnostic::Severity::Error
+                })
+                .map(|d| format!("{}: {}", d.location(), d.message));
+            let at = (&camera, self.doc.library());
+            debugger.update(&mut self.renderer, at, pixel, failing, ui.ctx());
+        }
         let measured = if self.panels.frame.profile && !self.renderer.has_timestamps() {
             let (stats, times) = self.renderer.render_timed(&camera);
             self.times.stats = stats;
