@@ -234,6 +234,11 @@ enum Command {
         #[arg(long, value_name = "SAVES", num_args = 0..=1, default_missing_value = "1000",
               conflicts_with_all = ["reload", "silhouettes", "editor", "lines", "sequence", "load"])]
         soak: Option<usize>,
+        /// With --sequence: the same sequence also as K `toonbox render` processes side by side
+        /// (`--chunk i/K`) beside one process and a one-frame process: start-up and per-frame
+        /// cost, and the chunk size that keeps start-up under a tenth of a task.
+        #[arg(long, value_name = "K", requires = "sequence")]
+        chunks: Option<u32>,
         /// Measure the debugger instead: a click's and a save's trace of the scene pass and of a
         /// post pass, beside a full frame (goal: <= 1.5x); --frames clicks a pass.
         #[arg(long, conflicts_with_all = ["reload", "silhouettes", "editor", "lines", "sequence", "load", "soak"])]
@@ -378,6 +383,16 @@ fn run(cli: Cli) -> Result<(), HostError> {
             load: true, frames, ..
         }) => {
             println!("{}", toonbox::bench::run_load(frames)?);
+            Ok(())
+        }
+        Some(Command::Bench {
+            sequence: true,
+            chunks: Some(k),
+            size,
+            frames,
+            ..
+        }) => {
+            println!("{}", toonbox::bench::run_chunks(size, frames, k)?);
             Ok(())
         }
         Some(Command::Bench {

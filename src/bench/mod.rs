@@ -8,6 +8,7 @@
 use std::fmt::Write;
 use std::time::{Duration, Instant};
 
+mod chunks;
 mod debug;
 mod editor;
 mod lines;
@@ -18,6 +19,7 @@ mod reload;
 mod sequence;
 mod soak;
 
+pub use chunks::run_chunks;
 pub use debug::run_debug;
 pub use editor::run_editor;
 pub use lines::run_lines;
