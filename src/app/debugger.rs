@@ -142,6 +142,8 @@ impl Debugger {
             scroll: self.scrolled.replace(Some(self.step)) != Some(self.step),
             ..Default::default()
         };
+        // By line: the latest value of each name, the last assigned last.
+        let mut lines: BTreeMap<u32, Vec<(&str, String)>> = BTreeMap::new();
         for (i, step) in trace.steps.iter().enumerate() {
             let Some(at) = step.location.as_ref().filter(|l| l.file == path) else {
                 continue;
@@ -154,14 +156,17 @@ impl Debugger {
                 continue;
             }
             if let Some(value) = &step.value {
-                let shown = format!("{} = {}", step.name, short(value));
+                let names = lines.entry(at.line).or_default();
+                names.retain(|(name, _)| *name != step.name);
+                names.push((&step.name, format!("{} = {}", step.name, short(value))));
                 let entry = a.values.entry(at.line).or_insert((String::new(), None));
-                // The line's latest values, one per name.
-                let mut parts: Vec<String> = entry.0.split("   ").map(str::to_string).collect();
-                parts.retain(|p| !p.is_empty() && !p.starts_with(&format!("{} = ", step.name)));
-                parts.push(shown);
-                entry.0 = parts.join("   ");
                 entry.1 = swatch(value).or(entry.1);
+            }
+        }
+        for (line, names) in lines {
+            let shown: Vec<String> = names.into_iter().map(|(_, shown)| shown).collect();
+            if let Some(entry) = a.values.get_mut(&line) {
+                entry.0 = shown.join("   ");
             }
         }
         Some(a)

@@ -8,7 +8,6 @@ use std::fmt::Write;
 use std::time::{Duration, Instant};
 
 use super::{TOON_COLOR_LINE, median, patch_toon};
-use crate::document::{Document, SceneSource};
 use crate::error::HostError;
 use crate::render::trace::TracedPass;
 use crate::render::{Gpu, Renderer};
@@ -19,17 +18,10 @@ const EDGES: &str = "shaders/post/edges.wgsl";
 /// saves, at `size`, on a fresh project written to a temp folder.
 pub fn run_debug(size: (u32, u32), clicks: usize) -> Result<String, HostError> {
     let user = |e: String| HostError::User(e);
-    let dir = std::env::temp_dir().join(format!("toonbox-bench-debug-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    crate::document::scaffold::init(&dir, false)?;
+    let (dir, mut doc) = super::watched_project("debug")?;
     let toon = dir.join("shaders/scene/toon.wgsl");
     let original = std::fs::read_to_string(&toon).map_err(|e| user(e.to_string()))?;
     let gpu = Gpu::headless()?;
-    let mut doc = Document::open(&SceneSource {
-        scene: Some(dir.join("scenes/islands.ron")),
-        ..Default::default()
-    })?;
-    doc.watch(|| {})?;
     let mut renderer = Renderer::new(&gpu, doc.inputs(), size.0, size.1);
     let camera = (doc.scene().camera(Some("castle")).cloned())
         .ok_or_else(|| user("no castle camera".into()))?;

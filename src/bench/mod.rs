@@ -40,6 +40,20 @@ fn median(mut samples: Vec<Duration>) -> f64 {
         .map_or(0.0, |d| d.as_secs_f64() * 1000.0)
 }
 
+/// A fresh project (the built-in one, written to a temp folder named after `name` and this
+/// process) with its islands scene open and watched, as a bench that saves shaders needs it.
+fn watched_project(name: &str) -> Result<(std::path::PathBuf, Document), HostError> {
+    let dir = std::env::temp_dir().join(format!("toonbox-bench-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    crate::document::scaffold::init(&dir, false)?;
+    let mut doc = Document::open(&SceneSource {
+        scene: Some(dir.join("scenes/islands.ron")),
+        ..Default::default()
+    })?;
+    doc.watch(|| {})?;
+    Ok((dir, doc))
+}
+
 /// Peak resident memory of this process in MB (Linux: VmHWM), if the platform tells.
 fn peak_rss_mb() -> Option<f64> {
     let status = std::fs::read_to_string("/proc/self/status").ok()?;

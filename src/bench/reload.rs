@@ -8,7 +8,7 @@ use std::path::Path;
 use std::time::{Duration, Instant};
 
 use super::{TOON_COLOR_LINE, patch_toon, percentile, sorted_ms};
-use crate::document::{Document, SceneSource};
+use crate::document::Document;
 use crate::error::HostError;
 use crate::render::{Gpu, Renderer};
 use crate::shader::passes::PassId;
@@ -19,19 +19,12 @@ use crate::shader::passes::PassId;
 /// changes the edge lines' strength and checks the frame changed and equals one from scratch.
 pub fn run_reload(size: (u32, u32), samples: usize) -> Result<String, HostError> {
     let user = |e: String| HostError::User(e);
-    let dir = std::env::temp_dir().join(format!("toonbox-bench-reload-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    crate::document::scaffold::init(&dir, false)?;
+    let (dir, mut doc) = super::watched_project("reload")?;
     let toon = dir.join("shaders/scene/toon.wgsl");
     let original = std::fs::read_to_string(&toon).map_err(|e| user(e.to_string()))?;
     let edges = dir.join(EDGES);
     let edges_original = std::fs::read_to_string(&edges).map_err(|e| user(e.to_string()))?;
     let gpu = Gpu::headless()?;
-    let mut doc = Document::open(&SceneSource {
-        scene: Some(dir.join("scenes/islands.ron")),
-        ..Default::default()
-    })?;
-    doc.watch(|| {})?;
     let mut renderer = Renderer::new(&gpu, doc.inputs(), size.0, size.1);
     let camera = doc
         .scene()

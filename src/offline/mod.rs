@@ -328,7 +328,7 @@ pub fn render(plan: Plan) -> Result<Ran, HostError> {
     let total = outputs.len() as u64;
     let progress = match plan.progress_json {
         true => progress::Progress::Silent,
-        false => progress::Progress::new(plan.rendered().len() as u64),
+        false => progress::Progress::new((outputs.len() / plan.views.len().max(1)) as u64),
     };
     let started = std::time::Instant::now();
     if plan.frames.len() > 1 {
