@@ -198,7 +198,8 @@ fn traced_pass(
 
 pub struct RenderArgs {
     pub source: SceneSource,
-    /// A file name, a pattern with `{frame}` / `{view}`, or `-` (standard output).
+    /// A file name, a pattern with `{frame}` / `{view}`, a video (`.mp4`, `.webm`, `.gif`) or `-`
+    /// (standard output).
     pub output: String,
     /// None: `final` (or a screenshot's own view with `from_png`). Several: each of them.
     pub views: Option<Vec<View>>,
@@ -316,12 +317,7 @@ pub fn render(args: RenderArgs) -> Result<(), HostError> {
     if args.every_light_casts_shadows {
         cast_every_shadow(&mut doc);
     }
-    let destination = match args.output.as_str() {
-        "-" => crate::offline::pattern::Destination::Stdout,
-        name => crate::offline::pattern::Destination::Files(
-            crate::offline::pattern::Pattern::parse(name).map_err(user)?,
-        ),
-    };
+    let destination = crate::offline::pattern::Destination::parse(&args.output).map_err(user)?;
     let plan = crate::offline::Plan {
         doc,
         camera,

@@ -52,7 +52,7 @@ struct EditorArgs {
 #[allow(clippy::large_enum_variant)]
 #[derive(Subcommand)]
 enum Command {
-    /// Render a scene (or one model) to an image file (PNG, EXR or JPEG) or a sequence.
+    /// Render a scene (or one model) to an image file (PNG, EXR or JPEG), a sequence or a video.
     Render {
         /// Scene file, or a model (.obj, .gltf, .glb, .vrm) as with --mesh (default: the built-in
         /// islands scene).
@@ -61,7 +61,8 @@ enum Command {
         /// The image to write, by its extension: .png, .exr or .jpg/.jpeg (atomically; never over
         /// a file the render reads; a link there is replaced, not written through); with --frames
         /// or several views a pattern: `out/frame-{frame:04}.png`, `out/{view}.png`; `-`: standard
-        /// output (PNGs one after another, or raw RGBA8 frames with --raw).
+        /// output (PNGs one after another, or raw RGBA8 frames with --raw); .mp4, .webm or .gif:
+        /// the whole sequence as one video at --fps, encoded by ffmpeg.
         #[arg(short, long, value_parser = cli::parse_output)]
         output: String,
         /// The frames to render: N (frames 0 to N-1), or ranges and lists like 0-239 or

@@ -1,7 +1,8 @@
 //! `toonbox render` beyond one PNG: image sequences at exact time steps (`--frames`, `--fps`,
 //! `--orbit` for turntables), several views of each frame from one scene upload (`--view
-//! final,edges`), and images piped to standard output (`-o -`, `--raw`). One renderer draws every
-//! frame and view; a writer thread encodes while the next frame renders (`sink`).
+//! final,edges`), images piped to standard output (`-o -`, `--raw`), and videos (`-o spin.mp4`,
+//! through ffmpeg: `video`). One renderer draws every frame and view; a writer thread encodes
+//! while the next frame renders (`sink`).
 
 pub mod fits;
 pub mod frames;
@@ -10,6 +11,7 @@ pub mod progress;
 pub mod resume;
 pub mod sink;
 pub mod ssaa;
+pub mod video;
 
 use std::path::PathBuf;
 
@@ -101,11 +103,28 @@ impl Plan {
                 ));
             }
         }
+        if let Destination::Video(path, _) = &self.destination {
+            if self.views.len() > 1 {
+                return Err(format!(
+                    "{}: a video shows one view, not {}: render each view to its own video",
+                    crate::text::shown_path(path),
+                    self.views.len()
+                ));
+            }
+            if self.chunk.is_some() {
+                return Err(format!(
+                    "{}: a video is one file, made by one process: render the chunks as PNG \
+                     frames (-o 'frame-{{frame:04}}.png') and encode them once they are all there",
+                    crate::text::shown_path(path)
+                ));
+            }
+        }
         for &frame in self.rendered().frames() {
             for &view in &self.views {
                 let target = match &self.destination {
                     Destination::Files(p) => Target::File(p.path(frame, view.name())),
                     Destination::Stdout => Target::Stdout,
+                    Destination::Video(..) => Target::Video,
                 };
                 out.push((frame, view, target));
             }
@@ -120,6 +139,20 @@ impl Plan {
         let transparent = self.settings.effective_background() == Background::Transparent;
         let name = match &self.destination {
             Destination::Files(p) => p.path(0, "final"),
+            Destination::Video(path, container) => {
+                let shown = crate::text::shown_path(path);
+                return match (self.raw, self.depth16) {
+                    (true, _) => Err(format!(
+                        "--raw writes to standard output only (-o -), not to the video {shown}"
+                    )),
+                    (_, true) => Err(format!(
+                        "{shown}: a video is 8 bits deep: --depth 16 is for PNG"
+                    )),
+                    _ => container
+                        .refuse(path, self.size, transparent)
+                        .map(|()| Format::Raw),
+                };
+            }
             Destination::Stdout => {
                 return match (self.raw, self.depth16) {
                     (true, true) => {
@@ -171,11 +204,17 @@ impl Plan {
         let inputs: Vec<&std::path::Path> = (self.inputs.iter().chain(read.iter()))
             .map(PathBuf::as_path)
             .collect();
-        for (_, _, target) in outputs {
-            if let Target::File(path) = target {
-                files::refuse_overwriting_inputs(path, inputs.iter().copied())
-                    .map_err(|e| HostError::User(e.to_string()))?;
-            }
+        let video = match &self.destination {
+            Destination::Video(path, _) => Some(path),
+            _ => None,
+        };
+        let files = outputs.iter().filter_map(|(_, _, target)| match target {
+            Target::File(path) => Some(path),
+            _ => None,
+        });
+        for path in files.chain(video) {
+            files::refuse_overwriting_inputs(path, inputs.iter().copied())
+                .map_err(|e| HostError::User(e.to_string()))?;
         }
         Ok(())
     }
@@ -280,6 +319,18 @@ pub fn render(plan: Plan) -> Result<Ran, HostError> {
         ),
     };
     fits::check(need, &what).map_err(user)?;
+    // ffmpeg is started before the GPU: a machine without it learns so before any frame.
+    let video = match &plan.destination {
+        Destination::Video(path, container) => {
+            let transparent = plan.settings.effective_background() == Background::Transparent;
+            Some(
+                video::Encoder::start(path, *container, plan.size, plan.fps, transparent)
+                    .map_err(user)?,
+            )
+        }
+        _ => None,
+    };
+    let is_video = video.is_some();
     // 16-bit PNG and EXR are rendered in half floats: linear light beyond 1, no 8-bit steps.
     let gpu = match format.high_precision() {
         true => Gpu::headless()?.with_color_format(crate::render::targets::HDR_FORMAT),
@@ -312,7 +363,7 @@ pub fn render(plan: Plan) -> Result<Ran, HostError> {
         {
             return Err(user(
                 "--resume keeps PNG frames written to files (they carry the stamp of their inputs); \
-                 EXR, JPEG and standard output do not"
+                 EXR, JPEG, videos and standard output do not"
                     .into(),
             ));
         }
@@ -334,7 +385,7 @@ pub fn render(plan: Plan) -> Result<Ran, HostError> {
     if plan.frames.len() > 1 {
         progress::catch_interrupts();
     }
-    let mut sink = Sink::spawn(2, Some(stamp.clone()));
+    let mut sink = Sink::spawn(2, Some(stamp.clone()), video);
     let mut sent = 0u64;
     let mut kept = 0u64;
     let mut after_first = None;
@@ -379,6 +430,10 @@ pub fn render(plan: Plan) -> Result<Ran, HostError> {
             let path = match &target {
                 Target::File(p) => p.to_string_lossy().into_owned(),
                 Target::Stdout => "-".into(),
+                Target::Video => match &plan.destination {
+                    Destination::Video(path, _) => path.to_string_lossy().into_owned(),
+                    _ => String::new(),
+                },
             };
             serde_json::json!({
                 "event": "frame", "frame": frame, "view": view.name(), "index": sent,
@@ -394,7 +449,12 @@ pub fn render(plan: Plan) -> Result<Ran, HostError> {
             progress.set(sent / plan.views.len() as u64);
         }
     }
-    let written = sink.finish().map_err(user)?;
+    // An interrupted video is discarded: a video cut short is not the sequence.
+    let written = match is_video && progress::interrupted() {
+        true => sink.abandon(),
+        false => sink.finish(),
+    }
+    .map_err(user)?;
     let steady_ms = first_sent.map_or(0.0, |t| {
         t.elapsed().as_secs_f64() * 1000.0 / (written.max(2) - 1) as f64
     });
@@ -410,6 +470,11 @@ pub fn render(plan: Plan) -> Result<Ran, HostError> {
             "event": event, "written": written, "kept": kept, "total": total, "ms": ms,
         });
         eprintln!("{line}");
+    }
+    if progress::interrupted() && is_video {
+        return Err(HostError::Interrupted(
+            "interrupted: no video written (a video cut short is not kept)".into(),
+        ));
     }
     if progress::interrupted() {
         return Err(HostError::Interrupted(format!(

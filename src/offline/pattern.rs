@@ -1,6 +1,6 @@
 //! Output names of an offline render: `out/frame-{frame:04}.png`, `out/{view}.png`. `{frame}` is
 //! the frame number (from 0; `{frame:04}` pads it with zeros to 4 digits), `{view}` the view's
-//! name. `-` is standard output.
+//! name. `-` is standard output; a name ending in `.mp4`, `.webm` or `.gif` is one video file.
 
 use std::path::PathBuf;
 
@@ -11,6 +11,26 @@ pub enum Destination {
     Files(Pattern),
     /// Standard output, one image after another.
     Stdout,
+    /// One video file, every frame in it (see `video`).
+    Video(PathBuf, super::video::Container),
+}
+
+impl Destination {
+    /// What `-o text` names.
+    pub fn parse(text: &str) -> Result<Destination, String> {
+        if text == "-" {
+            return Ok(Destination::Stdout);
+        }
+        let pattern = Pattern::parse(text)?;
+        let path = PathBuf::from(text);
+        match super::video::Container::of(&path) {
+            Some(_) if pattern.has_frame() || pattern.has_view() => Err(format!(
+                "`{text}`: a video is one file, so its name has no {{frame}} or {{view}}"
+            )),
+            Some(container) => Ok(Destination::Video(path, container)),
+            None => Ok(Destination::Files(pattern)),
+        }
+    }
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -112,5 +132,14 @@ mod tests {
                 .contains("without")
         );
         assert!(Pattern::parse("x-{frame:4x}.png").is_err());
+        assert!(matches!(
+            Destination::parse("spin.MP4"),
+            Ok(Destination::Video(_, super::super::video::Container::Mp4))
+        ));
+        assert!(Destination::parse("spin-{frame}.gif").is_err());
+        assert!(matches!(
+            Destination::parse("a.png"),
+            Ok(Destination::Files(_))
+        ));
     }
 }

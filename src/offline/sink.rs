@@ -1,12 +1,16 @@
 //! Where an offline render's images are encoded and written: a thread beside the render loop, so
 //! the GPU draws frame i + 1 while frame i is compressed. Files are written atomically (a killed
 //! run leaves complete frames only); standard output gets PNGs or raw RGBA8 frames one after
-//! another, and nothing else.
+//! another, and nothing else; a video's frames go to its ffmpeg (`video`), which is finished only
+//! when the render is, and otherwise leaves nothing.
 
 use std::io::Write;
 use std::path::PathBuf;
-use std::sync::mpsc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, mpsc};
 use std::thread::JoinHandle;
+
+use super::video::Encoder;
 
 /// How an image is encoded.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -67,6 +71,8 @@ impl Pixels {
 pub enum Target {
     File(PathBuf),
     Stdout,
+    /// The next frame of the video the sink was spawned with.
+    Video,
 }
 
 struct Job {
@@ -81,6 +87,9 @@ struct Job {
 pub struct Sink {
     queue: Option<mpsc::SyncSender<Job>>,
     thread: Option<JoinHandle<Result<u32, String>>>,
+    /// Set by [`Sink::finish`]: the video is put in place. A sink dropped or abandoned without it
+    /// (the render failed or was interrupted) leaves no video.
+    complete: Arc<AtomicBool>,
 }
 
 fn png(
@@ -162,9 +171,14 @@ fn encode_stamped(image: &Pixels, format: Format, stamp: Option<&str>) -> Result
     }
 }
 
-fn write(job: Job, stamp: Option<&str>) -> Result<(), String> {
+fn write(job: Job, stamp: Option<&str>, video: Option<&mut Encoder>) -> Result<(), String> {
+    if let Target::Video = job.target {
+        let video = video.ok_or("a video frame without a video")?;
+        return video.push(job.image.to_srgb8().as_raw());
+    }
     let bytes = encode_stamped(&job.image, job.format, stamp)?;
     match job.target {
+        Target::Video => unreachable!("handled above"),
         Target::File(path) => crate::files::write_output(&path, &bytes).map_err(|e| e.to_string()),
         Target::Stdout => {
             let mut out = std::io::stdout().lock();
@@ -176,24 +190,35 @@ fn write(job: Job, stamp: Option<&str>) -> Result<(), String> {
 
 impl Sink {
     /// A writer with room for `queued` images waiting (each waits as a full frame in memory),
-    /// stamping each PNG with `stamp` (the render's inputs, for `--resume`).
-    pub fn spawn(queued: usize, stamp: Option<String>) -> Sink {
+    /// stamping each PNG with `stamp` (the render's inputs, for `--resume`), and encoding
+    /// [`Target::Video`] frames with `video`.
+    pub fn spawn(queued: usize, stamp: Option<String>, video: Option<Encoder>) -> Sink {
         let (queue, jobs) = mpsc::sync_channel::<Job>(queued);
+        let complete = Arc::new(AtomicBool::new(false));
+        let done = complete.clone();
         let thread = std::thread::spawn(move || {
+            let mut video = video;
             let mut written = 0;
             for mut job in jobs {
                 let report = job.report.take();
-                write(job, stamp.as_deref())?;
+                write(job, stamp.as_deref(), video.as_mut())?;
                 written += 1;
                 if let Some(line) = report {
                     eprintln!("{line}");
                 }
+            }
+            // The queue closed: by `finish` (put the video in place) or by a drop (discard it).
+            match (video, done.load(Ordering::SeqCst)) {
+                (Some(video), true) => video.finish()?,
+                (Some(video), false) => drop(video),
+                (None, _) => {}
             }
             Ok(written)
         });
         Sink {
             queue: Some(queue),
             thread: Some(thread),
+            complete,
         }
     }
 
@@ -216,14 +241,25 @@ impl Sink {
         } else {
             // The writer hung up: its error says why.
             Err(self
-                .finish()
+                .close()
                 .err()
                 .unwrap_or_else(|| "the writer stopped".into()))
         }
     }
 
-    /// Waits for every queued image to be written; how many were, or the first error.
+    /// Waits for every queued image to be written (and the video, if any, to be put in place);
+    /// how many were, or the first error.
     pub fn finish(&mut self) -> Result<u32, String> {
+        self.complete.store(true, Ordering::SeqCst);
+        self.close()
+    }
+
+    /// Waits for the queued images, and discards the video, if any.
+    pub fn abandon(&mut self) -> Result<u32, String> {
+        self.close()
+    }
+
+    fn close(&mut self) -> Result<u32, String> {
         drop(self.queue.take());
         match self.thread.take().map(JoinHandle::join) {
             Some(Ok(result)) => result,
@@ -235,6 +271,6 @@ impl Sink {
 
 impl Drop for Sink {
     fn drop(&mut self) {
-        let _ = self.finish();
+        let _ = self.close();
     }
 }

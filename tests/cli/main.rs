@@ -1,4 +1,4 @@
-//! Tests that run the `toonbox` binary: its subcommands, messages and exit codes, hostile files and outputs, offline sequences.
+//! Tests that run the `toonbox` binary: its subcommands, messages and exit codes, hostile files and outputs, offline sequences and videos.
 //!
 //! One binary per area keeps the build to a few links (see `.ci/run`); each file is a module.
 
@@ -10,3 +10,4 @@ mod debugger;
 mod hostile;
 mod hostile_input;
 mod offline;
+mod video;
