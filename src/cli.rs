@@ -222,6 +222,8 @@ pub struct RenderArgs {
     pub resume: bool,
     pub fps: f32,
     pub orbit_deg: f32,
+    /// `--orbit-frames`: the frames the turn is spread over (default: the set's end).
+    pub orbit_frames: Option<u32>,
     /// Raw RGBA8 frames instead of PNG.
     pub raw: bool,
     /// Supersampling factor (1: none).
@@ -328,6 +330,7 @@ pub fn render(args: RenderArgs) -> Result<(), HostError> {
         chunk: args.chunk,
         fps: args.fps,
         orbit_deg: args.orbit_deg,
+        orbit_frames: args.orbit_frames,
         destination,
         raw: args.raw,
         ssaa: args.ssaa,

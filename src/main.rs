@@ -93,6 +93,11 @@ enum Command {
             allow_hyphen_values = true
         )]
         orbit: f32,
+        /// The number of frames --orbit's turn is spread over (default: the set's last frame + 1).
+        /// A farm manager that hands each task its own frame list passes the whole sequence's
+        /// count here, so every task turns the camera alike.
+        #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
+        orbit_frames: Option<u32>,
         /// Write raw RGBA8 frames (rows top to bottom, no header) instead of PNG (with `-o -`).
         #[arg(long)]
         raw: bool,
@@ -298,6 +303,7 @@ fn run(cli: Cli) -> Result<(), HostError> {
             resume,
             fps,
             orbit,
+            orbit_frames,
             raw,
             ssaa,
             depth,
@@ -316,6 +322,7 @@ fn run(cli: Cli) -> Result<(), HostError> {
             resume,
             fps,
             orbit_deg: orbit,
+            orbit_frames,
             raw,
             ssaa,
             depth16: depth == "16",

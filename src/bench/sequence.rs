@@ -59,6 +59,7 @@ pub fn run_sequence(size: (u32, u32), frames: usize) -> Result<String, HostError
         chunk: None,
         fps: 24.0,
         orbit_deg: 0.0,
+        orbit_frames: None,
         destination: Destination::Files(Pattern::parse(&pattern.to_string_lossy()).map_err(user)?),
         raw: false,
         ssaa: 1,

@@ -39,6 +39,8 @@ pub struct Plan {
     pub fps: f32,
     /// Degrees the camera turns about its target (around +Y) over the sequence.
     pub orbit_deg: f32,
+    /// The frames the turn is spread over (`--orbit-frames`; default: the set's end).
+    pub orbit_frames: Option<u32>,
     pub destination: Destination,
     /// Raw RGBA8 instead of PNG.
     pub raw: bool,
@@ -75,6 +77,12 @@ pub fn frame_time(i: u32, fps: f32) -> f32 {
 }
 
 impl Plan {
+    /// The number of frames the orbit's turn is spread over: `--orbit-frames`, else the set's end
+    /// (so it does not depend on which part of the set a process renders).
+    pub fn orbit_period(&self) -> u32 {
+        self.orbit_frames.unwrap_or_else(|| self.frames.end())
+    }
+
     /// The frames this run renders: its chunk of the set, or all of it.
     pub fn rendered(&self) -> frames::FrameSet {
         match self.chunk {
@@ -408,7 +416,7 @@ pub fn render(plan: Plan) -> Result<Ran, HostError> {
             kept += 1;
             continue;
         }
-        let camera = orbit_camera(&plan.camera, plan.orbit_deg, frame, plan.frames.end());
+        let camera = orbit_camera(&plan.camera, plan.orbit_deg, frame, plan.orbit_period());
         renderer.settings = RenderSettings {
             view,
             ..plan.settings

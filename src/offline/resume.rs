@@ -32,7 +32,7 @@ pub fn stamp(plan: &super::Plan) -> String {
         plan.size.1,
         plan.fps,
         plan.orbit_deg,
-        plan.frames.end(),
+        plan.orbit_period(),
         plan.ssaa,
         (plan.depth16, plan.linear)
     );

@@ -1,4 +1,4 @@
-//! Tests that run the `toonbox` binary: its subcommands, messages and exit codes, hostile files and outputs, offline sequences and videos.
+//! Tests that run the `toonbox` binary: its subcommands, messages and exit codes, hostile files and outputs, offline sequences and videos, the farm job definitions on real engines.
 //!
 //! One binary per area keeps the build to a few links (see `.ci/run`); each file is a module.
 
@@ -7,6 +7,7 @@ mod common;
 
 mod cli;
 mod debugger;
+mod farm;
 mod hostile;
 mod hostile_input;
 mod offline;
