@@ -366,12 +366,12 @@ pub fn render(plan: Plan) -> Result<Ran, HostError> {
     plan.refuse_inputs(&outputs)?;
     let stamp = resume::stamp(&plan);
     if plan.resume {
-        if !matches!(format, Format::Png8 | Format::Png16)
+        if !matches!(format, Format::Png8 | Format::Png16 | Format::Exr)
             || plan.destination == Destination::Stdout
         {
             return Err(user(
-                "--resume keeps PNG frames written to files (they carry the stamp of their inputs); \
-                 EXR, JPEG, videos and standard output do not"
+                "--resume keeps PNG and EXR frames written to files (they carry the stamp of their \
+                 inputs); JPEG, videos and standard output do not"
                     .into(),
             ));
         }

@@ -1,6 +1,6 @@
 //! `--resume`: a frame is rendered again unless its file exists, decodes completely and was made
-//! from the same inputs. Every PNG a render writes carries a stamp of those inputs in a text chunk
-//! (`toonbox:inputs`): the content hash of every file the render read (the scene, its assets, the
+//! from the same inputs. Every PNG and EXR a render writes carries a stamp of those inputs (a PNG
+//! text chunk, an EXR header attribute, both named `toonbox:inputs`): the content hash of every file the render read (the scene, its assets, the
 //! shaders) and the options that shape the image (size, camera, views, time step, turntable,
 //! supersampling, depth, settings). A truncated frame, or one from another scene or shader, has no
 //! matching stamp and is made again, so a task a farm manager re-runs is safe to run twice.
@@ -43,8 +43,34 @@ pub fn stamp(plan: &super::Plan) -> String {
     )
 }
 
-/// Whether `path` holds a complete PNG carrying `stamp`.
+/// Whether `path` holds a complete PNG or EXR carrying `stamp`.
 pub fn done(path: &Path, stamp: &str) -> bool {
+    let exr_magic = [0x76, 0x2f, 0x31, 0x01];
+    let mut magic = [0u8; 4];
+    let opened = std::fs::File::open(path);
+    if opened.is_ok_and(|mut f| std::io::Read::read_exact(&mut f, &mut magic).is_ok())
+        && magic == exr_magic
+    {
+        return exr_done(path, stamp);
+    }
+    png_done(path, stamp)
+}
+
+/// Whether the EXR at `path` carries `stamp` and decodes to its last pixel.
+fn exr_done(path: &Path, stamp: &str) -> bool {
+    let Ok(meta) = exr::meta::MetaData::read_from_file(path, false) else {
+        return false;
+    };
+    let stamped = (meta.headers.first()).is_some_and(|h| {
+        let key = exr::prelude::Text::new_or_none(KEY);
+        let value = key.and_then(|k| h.own_attributes.other.get(&k).cloned());
+        matches!(value, Some(exr::meta::attribute::AttributeValue::Text(t)) if t.to_string() == stamp)
+    });
+    stamped && image::open(path).is_ok()
+}
+
+/// Whether the PNG at `path` carries `stamp` and decodes to its last row.
+fn png_done(path: &Path, stamp: &str) -> bool {
     let Ok(file) = std::fs::File::open(path) else {
         return false;
     };

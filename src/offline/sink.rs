@@ -114,6 +114,26 @@ fn png(
     Ok(bytes)
 }
 
+/// An RGBA float EXR (lossless, fast compression), `stamp` in its header's `toonbox:inputs`
+/// text attribute.
+fn exr(l: &image::Rgba32FImage, stamp: Option<&str>) -> Result<Vec<u8>, String> {
+    use exr::prelude::{AttributeValue, Image, SpecificChannels, Text, Vec2, WritableImage};
+    let channels = SpecificChannels::rgba(|Vec2(x, y)| {
+        let p = l.get_pixel(x as u32, y as u32).0;
+        (p[0], p[1], p[2], p[3])
+    });
+    let mut image = Image::from_channels((l.width() as usize, l.height() as usize), channels);
+    if let Some(stamp) = stamp {
+        let text = Text::new_or_none(stamp).ok_or("the stamp is not EXR text")?;
+        let key = Text::new_or_none(super::resume::KEY).ok_or("the stamp's key")?;
+        (image.layer_data.attributes.other).insert(key, AttributeValue::Text(text));
+    }
+    let mut bytes = std::io::Cursor::new(Vec::new());
+    (image.write().non_parallel().to_buffered(&mut bytes))
+        .map_err(|e| format!("cannot encode the EXR: {e}"))?;
+    Ok(bytes.into_inner())
+}
+
 /// Encodes `image` as `format`.
 pub fn encode(image: &Pixels, format: Format) -> Result<Vec<u8>, String> {
     encode_stamped(image, format, None)
@@ -150,13 +170,7 @@ fn encode_stamped(image: &Pixels, format: Format, stamp: Option<&str>) -> Result
                 stamp,
             )
         }
-        (Format::Exr, Pixels::Linear(l)) => {
-            let mut bytes = std::io::Cursor::new(Vec::new());
-            (image::DynamicImage::ImageRgba32F(l.clone()))
-                .write_to(&mut bytes, image::ImageFormat::OpenExr)
-                .map_err(|e| format!("cannot encode the EXR: {e}"))?;
-            Ok(bytes.into_inner())
-        }
+        (Format::Exr, Pixels::Linear(l)) => exr(l, stamp),
         (Format::Jpeg, _) => {
             let rgb = image::DynamicImage::ImageRgba8(image.to_srgb8()).into_rgb8();
             let mut bytes = Vec::new();

@@ -705,14 +705,38 @@ fn resume_keeps_complete_frames_of_the_same_inputs_and_renders_the_rest_again() 
     let folder = render(&["--resume"]);
     assert_eq!(folder.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&folder.stderr).contains("is a folder, not a frame"));
-    let exr = toonbox()
+    // EXR frames carry the stamp as a header attribute: a truncated one is made again, the
+    // others kept, with the same bytes.
+    let exr_out = dir.join("exr");
+    let exr = |extra: &[&str]| {
+        let mut cmd = toonbox();
+        cmd.arg("render").arg(&scene);
+        cmd.args(["--size", "32x24", "--frames", "3", "--progress", "json"]);
+        cmd.args(extra).arg("-o").arg(exr_out.join("e-{frame}.exr"));
+        cmd.output().unwrap()
+    };
+    assert!(exr(&[]).status.success());
+    let first = files_in(&exr_out);
+    let one = exr_out.join("e-1.exr");
+    let bytes = std::fs::read(&one).unwrap();
+    std::fs::write(&one, &bytes[..bytes.len() * 2 / 3]).unwrap();
+    let resumed = exr(&["--resume"]);
+    assert!(
+        resumed.status.success(),
+        "{}",
+        String::from_utf8_lossy(&resumed.stderr)
+    );
+    assert_eq!(events(&resumed, "kept"), [0, 2]);
+    assert_eq!(events(&resumed, "frame"), [1]);
+    assert_eq!(files_in(&exr_out), first, "the resumed EXR frames differ");
+    let jpeg = toonbox()
         .args([
             "render", "--size", "32x24", "--frames", "2", "--resume", "-o",
         ])
-        .arg(dir.join("e-{frame}.exr"))
+        .arg(dir.join("j-{frame}.jpg"))
         .output()
         .unwrap();
-    assert_eq!(exr.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&exr.stderr).contains("--resume keeps PNG frames"));
+    assert_eq!(jpeg.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&jpeg.stderr).contains("--resume keeps PNG and EXR frames"));
     std::fs::remove_dir_all(&dir).ok();
 }
