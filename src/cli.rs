@@ -344,12 +344,23 @@ pub fn render(args: RenderArgs) -> Result<(), HostError> {
     if let Some(chunk) = plan.chunk
         && plan.rendered().is_empty()
     {
-        eprintln!(
+        let said = format!(
             "chunk {}/{} of the {}-frame set has no frames: nothing to render",
             chunk.index,
             chunk.count,
             plan.frames.len()
         );
+        match plan.progress_json {
+            // A manager reading JSON lines gets its end line, as after any run.
+            true => eprintln!(
+                "{}",
+                serde_json::json!({
+                    "event": "done", "written": 0, "kept": 0, "total": 0, "ms": 0.0,
+                    "message": said,
+                })
+            ),
+            false => eprintln!("{said}"),
+        }
         return Ok(());
     }
     crate::offline::render(plan).map(|_| ())

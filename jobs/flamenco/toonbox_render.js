@@ -16,7 +16,7 @@ const JOB_TYPE = {
     { key: "toonbox", type: "string", default: "toonbox", description: "The toonbox binary on the workers" },
     { key: "scene", type: "string", subtype: "file_path", required: true, description: "Scene file (or a model)" },
     { key: "frames", type: "string", required: true, default: "0-239", description: "Frame set: 0-239, 1-3,5,7-20:2" },
-    { key: "chunk_size", type: "int32", default: 32, description: "Frames per task (32 or more keeps a process's start-up under a tenth of its task)" },
+    { key: "chunk_size", type: "int32", default: 34, description: "Frames per task (34 or more keeps a process's start-up under a tenth of its task)" },
     { key: "output", type: "string", subtype: "file_path", required: true, description: "Output pattern with {frame} or {frame:04}" },
     { key: "size", type: "string", default: "1280x720" },
     { key: "fps", type: "float", default: 24.0 },

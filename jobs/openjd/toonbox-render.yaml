@@ -35,8 +35,8 @@ parameterDefinitions:
     type: INT
     description: >-
       Frames in one task. A task starts a process (about half a second on the software GPU, see
-      the README's "Rendering on a farm"): 32 or more keeps that under a tenth of the task.
-    default: 32
+      the README's "Rendering on a farm"): 34 or more keeps that under a tenth of the task.
+    default: 34
     minValue: 1
   - name: OutputDir
     type: PATH

@@ -596,6 +596,27 @@ fn bad_frame_sets_and_chunks_are_refused_before_any_work_and_an_empty_chunk_is_n
         .arg(dir.join("f-{frame}.png")));
     assert!(String::from_utf8_lossy(&out.stderr).contains("has no frames: nothing to render"));
     assert!(std::fs::read_dir(&dir).unwrap().next().is_none());
+    // With --progress json, a manager gets its JSON end line (and nothing else) there too.
+    let out = run(toonbox()
+        .args([
+            "render",
+            "--size",
+            "32x24",
+            "--frames",
+            "2",
+            "--chunk",
+            "0/3",
+            "--progress",
+            "json",
+            "-o",
+        ])
+        .arg(dir.join("f-{frame}.png")));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    let line: serde_json::Value = serde_json::from_str(stderr.trim()).unwrap();
+    assert_eq!(
+        (line["event"].as_str(), line["written"].as_u64()),
+        (Some("done"), Some(0))
+    );
     std::fs::remove_dir_all(&dir).ok();
 }
 
