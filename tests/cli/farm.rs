@@ -15,9 +15,14 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::time::{Duration, Instant};
 
-/// The sequence every test renders: 48 frames, the camera turning, large enough that a chunk
-/// takes a few seconds (so a task can be killed in the middle of one).
-const SEQUENCE: [&str; 6] = ["--size", "640x384", "--orbit", "90", "--fps", "24"];
+/// The sequence every test renders: 48 frames, the camera turning, at 24 fps.
+const SEQUENCE: [&str; 4] = ["--orbit", "90", "--fps", "24"];
+
+/// The Slurm test's frame size: large enough that a chunk takes a second or two (so a task can be
+/// killed in the middle of one).
+const SLURM_SIZE: &str = "480x288";
+/// The other engines' frame size.
+const SIZE: &str = "320x192";
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -56,15 +61,15 @@ fn files_in(dir: &Path) -> BTreeMap<String, Vec<u8>> {
         .collect()
 }
 
-/// The 48 frames rendered by one process, the reference for every engine.
-fn single_process(dir: &Path) -> BTreeMap<String, Vec<u8>> {
+/// The 48 frames rendered by one process at `size`, the reference for every engine.
+fn single_process(dir: &Path, size: &str) -> BTreeMap<String, Vec<u8>> {
     let out = dir.join("single");
     run(
         common::toonbox("error")
             .arg("render")
             .arg(scene())
             .args(SEQUENCE)
-            .args(["--frames", "48", "-o"])
+            .args(["--size", size, "--frames", "48", "-o"])
             .arg(out.join("frame-{frame:04}.png")),
         "toonbox render (one process)",
     );
@@ -134,7 +139,8 @@ impl Cluster {
                 .arg(scene())
                 .arg("48")
                 .arg(out.join("frame-{frame:04}.png"))
-                .args(SEQUENCE),
+                .args(SEQUENCE)
+                .args(["--size", SLURM_SIZE]),
             "sbatch",
         );
         let id = String::from_utf8_lossy(&submitted.stdout)
@@ -173,7 +179,7 @@ impl Drop for Cluster {
 #[test]
 fn a_slurm_array_gives_the_single_process_frames_and_a_killed_task_resumes() {
     let dir = common::temp("farm", "slurm");
-    let want = single_process(&dir);
+    let want = single_process(&dir, SLURM_SIZE);
     let cluster = Cluster::start(&dir.join("cluster"));
     let (logs, out) = (dir.join("logs"), dir.join("out"));
     std::fs::create_dir_all(&logs).unwrap();
@@ -230,7 +236,7 @@ fn a_slurm_array_gives_the_single_process_frames_and_a_killed_task_resumes() {
 #[test]
 fn the_open_job_description_job_and_the_flamenco_tasks_give_the_single_process_frames() {
     let dir = common::temp("farm", "openjd");
-    let want = single_process(&dir);
+    let want = single_process(&dir, SIZE);
     let out = dir.join("out");
     let param = |k: &str, v: &str| ["-p".to_string(), format!("{k}={v}")];
     let mut openjd = Command::new("openjd");
@@ -244,9 +250,9 @@ fn the_open_job_description_job_and_the_flamenco_tasks_give_the_single_process_f
         .args(param("FrameCount", "48"))
         .args(param("FramesPerTask", "12"))
         .args(param("OutputDir", &out.to_string_lossy()))
-        .args(param("Size", SEQUENCE[1]))
-        .args(param("Orbit", SEQUENCE[3]))
-        .args(param("Fps", SEQUENCE[5]));
+        .args(param("Size", SIZE))
+        .args(param("Orbit", SEQUENCE[1]))
+        .args(param("Fps", SEQUENCE[3]));
     let ran = run(&mut openjd, "openjd run (PyPI's openjd-cli)");
     let log = String::from_utf8_lossy(&ran.stdout);
     assert_eq!(
@@ -260,8 +266,8 @@ fn the_open_job_description_job_and_the_flamenco_tasks_give_the_single_process_f
     let flamenco = dir.join("flamenco");
     let settings = serde_json::json!({
         "toonbox": toonbox_bin(), "scene": scene(), "frames": "0-47", "chunk_size": 12,
-        "output": flamenco.join("frame-{frame:04}.png"), "size": SEQUENCE[1],
-        "fps": SEQUENCE[5].parse::<f32>().unwrap(), "orbit": SEQUENCE[3].parse::<f32>().unwrap(),
+        "output": flamenco.join("frame-{frame:04}.png"), "size": SIZE,
+        "fps": SEQUENCE[3].parse::<f32>().unwrap(), "orbit": SEQUENCE[1].parse::<f32>().unwrap(),
     });
     let settings_file = dir.join("flamenco-settings.json");
     std::fs::write(&settings_file, settings.to_string()).unwrap();
