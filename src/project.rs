@@ -33,6 +33,7 @@ pub const BUILTIN_FILES: &[(&str, &[u8])] = builtin_files![
     "scenes/tests/depth_ramp.ron",
     "scenes/tests/tone_steps.ron",
     "scenes/tests/hull_sphere.ron",
+    "scenes/tests/light_color.ron",
     "scenes/tests/light_gizmos.ron",
     "scenes/tests/line_colours.ron",
     "scenes/tests/hatched_sphere.ron",

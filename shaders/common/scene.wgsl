@@ -28,6 +28,12 @@ struct Material {
     // ink; x of hatch_space: 0 screen, 1 object
     hatching: vec4<f32>,
     hatch_space: vec4<f32>,
+    // Whether the light's colour tints the base (diffuse outside the ramp's first band), the
+    // shade (inside it), the highlight and the rim: 1 or 0
+    light_tint: vec4<f32>,
+    // MatCap: linear colour, strength; x of matcap_blend: 0 none, 1 add, 2 multiply, 3 mix
+    matcap: vec4<f32>,
+    matcap_blend: vec4<f32>,
 };
 
 struct Object {

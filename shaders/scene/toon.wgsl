@@ -41,6 +41,9 @@ struct Shadows {
 @group(1) @binding(0) var<uniform> material: Material;
 @group(1) @binding(1) var albedo_map: texture_2d<f32>;
 @group(1) @binding(2) var normal_map: texture_2d<f32>;
+// The material's MatCap and its mask (white when it has none).
+@group(1) @binding(3) var matcap_map: texture_2d<f32>;
+@group(1) @binding(4) var matcap_mask: texture_2d<f32>;
 @group(2) @binding(0) var<uniform> object: Object;
 
 // The pixel inspector (fs_probe only): the probed pixel in, its terms out. Per light:
@@ -81,8 +84,8 @@ struct Probe {
 // SHADOWS: shadows are on and some light casts them; PCF: some light filters its map;
 // POINT_SHADOWS / SPOT_SHADOWS: a shadowed point / spot light reaches this object (beyond a light's
 // range its ramp gives nothing, shadowed or not, so the lookups are left out);
-// FEATHER / RIM / HATCHING: this draw's material feathers its band edges / has a rim light /
-// hatches.
+// FEATHER / RIM / HATCHING / MATCAP: this draw's material feathers its band edges / has a rim
+// light / hatches / has a MatCap.
 override SHADOWS: bool = true;
 override PCF: bool = true;
 override POINT_SHADOWS: bool = true;
@@ -90,6 +93,7 @@ override SPOT_SHADOWS: bool = true;
 override FEATHER: bool = true;
 override RIM: bool = true;
 override HATCHING: bool = true;
+override MATCAP: bool = true;
 
 const NO_RAMP: u32 = 0xffffffffu;
 const MODE_ALL: u32 = 0u;
@@ -129,7 +133,7 @@ struct VertexInput {
 // z/w: point and spot light counts (the directional count rides in the mode's high bits).
 // `shadowing`: which lights' shadows this object receives (x: directional bits, y: point, z: spot)
 // and, in w, which of all of them filter (PCF) packed 8 | 12 | 12. `shading`: the material's
-// feather, rim on, rim mask.
+// feather, rim on, rim mask, and 1 where the light's colour tints the base and the shade apart.
 struct VertexOutput {
     // Invariant: the depth pre-pass and the shading pass must compute bit-identical depth.
     @builtin(position) @invariant clip: vec4<f32>,
@@ -170,7 +174,8 @@ fn vs_main(in: VertexInput) -> VertexOutput {
     let receives = select(0u, 0xffffffffu, (object.flags.z != 0u) & (frame.counts.w != 0u));
     let pcf = (shadows.pcf.x & 0xffu) | ((shadows.pcf.y & 0xfffu) << 8u) | ((shadows.pcf.z & 0xfffu) << 20u);
     out.shadowing = vec4<u32>(shadows.enabled.xyz & vec3<u32>(receives), pcf);
-    out.shading = vec4<f32>(material.shading.z, material.shading.w, material.rim_shape.y, 0.0);
+    let split_tint = material.light_tint.x != material.light_tint.y;
+    out.shading = vec4<f32>(material.shading.z, material.shading.w, material.rim_shape.y, f32(split_tint));
     return out;
 }
 
@@ -227,25 +232,45 @@ fn ramp_row(first: u32, axis: vec4<f32>, dist: f32, facing: f32) -> u32 {
     return select(first + k, first, first == NO_RAMP);
 }
 
+// The light's colour where `on` is 1, white where 0 (a term the material's `light_color` keeps
+// out of the light's colour: its authored colour comes out as authored).
+fn tinted(color: vec3<f32>, on: f32) -> vec3<f32> {
+    return select(vec3<f32>(1.0), color, on > 0.5);
+}
+
 // One light's Phong terms through the ramps, its shadow term s inside the coordinates:
-// ramp(s·clamp(N·L + shift))·Kd·Ic + ramp(s·clamp((R·V)^n + shift))·Ks·Ic. A shadowed pixel (s = 0)
-// takes each ramp's first band.
-// `rows`: the diffuse and specular ramps' rows at this pixel (see `ramp_row`).
+// ramp(s·clamp(N·L + shift))·Kd·Ic + ramp(s·clamp((R·V)^n + shift))·Ks·Ic, where Ic is the light's
+// intensity shape (1, or its attenuation ramp's value) times its colour where the material lets
+// the colour tint the term. A shadowed pixel (s = 0) takes each ramp's first band.
+// `rows`: the diffuse and specular ramps' rows at this pixel (see `ramp_row`); `split`: the base
+// and the shade take the light's colour differently (the first band is then looked up).
 // One light's diffuse and specular terms (what `shade` sums; the probe reports them apart).
-fn shade_terms(n: vec3<f32>, l: vec3<f32>, v: vec3<f32>, ic: vec3<f32>, kd: vec3<f32>, s: f32, feather: f32, rows: vec2<u32>) -> array<vec3<f32>, 2> {
+fn shade_terms(n: vec3<f32>, l: vec3<f32>, v: vec3<f32>, shape: vec3<f32>, color: vec3<f32>, kd: vec3<f32>, s: f32, feather: f32, split: bool, rows: vec2<u32>) -> array<vec3<f32>, 2> {
     let nl = dot(n, l);
     let u = clamp(nl + material.shading.x, 0.0, 1.0) * s;
-    let diffuse = ramp_feathered(rows.x, u, feather) * kd * ic;
+    var base_on = material.light_tint.x;
+    if split {
+        let first_band = all(ramp(rows.x, u) == ramp(rows.x, 0.0));
+        base_on = select(material.light_tint.x, material.light_tint.y, first_band);
+    }
+    let diffuse = ramp_feathered(rows.x, u, feather) * kd * (shape * tinted(color, base_on));
     let r = reflect(-l, n);
     let rv = pow(max(dot(r, v), 0.0), material.coeffs.w);
     let us = clamp(rv + material.shading.y, 0.0, 1.0) * s;
-    let specular = select(vec3<f32>(0.0), ramp_feathered(rows.y, us, feather) * material.coeffs.z * ic, nl > 0.0);
+    let highlight = shape * tinted(color, material.light_tint.z);
+    let specular = select(vec3<f32>(0.0), ramp_feathered(rows.y, us, feather) * material.coeffs.z * highlight, nl > 0.0);
     return array<vec3<f32>, 2>(diffuse, specular);
 }
 
-fn shade(n: vec3<f32>, l: vec3<f32>, v: vec3<f32>, ic: vec3<f32>, kd: vec3<f32>, s: f32, feather: f32, rows: vec2<u32>) -> vec3<f32> {
-    let terms = shade_terms(n, l, v, ic, kd, s, feather, rows);
+fn shade(n: vec3<f32>, l: vec3<f32>, v: vec3<f32>, shape: vec3<f32>, color: vec3<f32>, kd: vec3<f32>, s: f32, feather: f32, split: bool, rows: vec2<u32>) -> vec3<f32> {
+    let terms = shade_terms(n, l, v, shape, color, kd, s, feather, split, rows);
     return terms[0] + terms[1];
+}
+
+// The rim's tint: the first directional light's colour where the material lets it tint the rim.
+fn rim_tint(directional_count: u32) -> vec3<f32> {
+    let color = select(vec3<f32>(1.0), lights.directional[0].color.rgb, directional_count > 0u);
+    return tinted(color, material.light_tint.w);
 }
 
 // The diffuse ramp coordinate of a light from `l`, before shadow: clamp(N·L + shift).
@@ -444,6 +469,31 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front: bool) -> FragmentOutp
     return shade_fragment(in, surface_of(in, front, albedo_texel, normal_texel));
 }
 
+// Where the view-space normal `vn` looks up a MatCap: its centre faces the camera, its top is up.
+fn matcap_uv(vn: vec3<f32>) -> vec2<f32> {
+    return vec2<f32>(vn.x * 0.5 + 0.5, 0.5 - vn.y * 0.5);
+}
+
+// The MatCap term at a pixel of view-space normal `vn`: its texel (level 0: the lookup is not in
+// uniform control flow) times its colour.
+fn matcap_term(vn: vec3<f32>) -> vec3<f32> {
+    return textureSampleLevel(matcap_map, material_sampler, matcap_uv(vn), 0.0).rgb * material.matcap.rgb;
+}
+
+// `color` with the material's MatCap blended in, by its strength and the mask's red channel at
+// `uv`: added, multiplied (toward the term) or mixed (toward the term).
+fn with_matcap(color: vec3<f32>, vn: vec3<f32>, uv: vec2<f32>) -> vec3<f32> {
+    let term = matcap_term(vn);
+    let amount = material.matcap.w * textureSampleLevel(matcap_mask, material_sampler, uv, 0.0).r;
+    let blend = material.matcap_blend.x;
+    let a = clamp(amount, 0.0, 1.0);
+    // Straight-line (no branch on a uniform: lavapipe re-specialises shaders on those).
+    let added = color + term * amount;
+    let multiplied = color * mix(vec3<f32>(1.0), term, a);
+    let mixed = mix(color, term, a);
+    return select(select(select(color, mixed, blend == 3.0), multiplied, blend == 2.0), added, blend == 1.0);
+}
+
 // The id target's four channels (FragmentOutput::id): `depth` is the 0..1 depth buffer value,
 // stored linear (what `linear_depth` in toonbox::post computes from it); `line` is already packed
 // (ObjectUniform's flags.w).
@@ -461,6 +511,7 @@ fn shade_fragment(in: VertexOutput, sf: Surface) -> FragmentOutput {
     let mode = in.control.x & 0xffu;
     let kd = albedo * material.coeffs.y;
     let feather = in.shading.x;
+    let split = in.shading.w > 0.5;
     let bits = in.shadowing;
     let directional_count = in.control.x >> 8u;
     // Each light type's shadow terms, multiplied (the `shadows` view).
@@ -483,7 +534,7 @@ fn shade_fragment(in: VertexOutput, sf: Surface) -> FragmentOutput {
             let s = directional_shadow(i, bits, in.world, surface);
             shadowed.x *= s;
             tone = max(tone, s * lit_coordinate(n, normalize(-light.direction.xyz)));
-            color += shade(n, normalize(-light.direction.xyz), v, light.color.rgb, kd, s, feather, rows);
+            color += shade(n, normalize(-light.direction.xyz), v, vec3<f32>(1.0), light.color.rgb, kd, s, feather, split, rows);
         }
     }
     if mode == MODE_ALL || mode == MODE_POINT || mode == MODE_SHADOWS {
@@ -496,9 +547,9 @@ fn shade_fragment(in: VertexOutput, sf: Surface) -> FragmentOutput {
             let a = clamp(attenuation(light.atten, d), 0.0, 1.0);
             // The shadows view: only where the light reaches at all.
             shadowed.y *= select(1.0, s, a >= shadows.reach.x);
-            let ic = ramp(frame.mode.z, a * s) * light.color.rgb;
+            let shape = ramp(frame.mode.z, a * s);
             tone = max(tone, a * s * lit_coordinate(n, to_light / max(d, 1e-6)));
-            color += shade(n, to_light / max(d, 1e-6), v, ic, kd, s, feather, rows);
+            color += shade(n, to_light / max(d, 1e-6), v, shape, light.color.rgb, kd, s, feather, split, rows);
         }
     }
     if mode == MODE_ALL || mode == MODE_SPOT || mode == MODE_SHADOWS {
@@ -511,16 +562,20 @@ fn shade_fragment(in: VertexOutput, sf: Surface) -> FragmentOutput {
             let s = spot_shadow(i, bits, in.world, surface);
             // The shadows view: only where the spot gives light at all (inside its cone, in reach).
             shadowed.z *= select(1.0, s, inside && a >= shadows.reach.x);
-            let ic = ramp(frame.mode.z, a * s) * light.color.rgb;
+            let shape = ramp(frame.mode.z, a * s);
             tone = max(tone, a * s * lit_coordinate(n, l));
-            color += shade(n, l, v, ic, kd, s, feather, rows);
+            color += shade(n, l, v, shape, light.color.rgb, kd, s, feather, split, rows);
         }
     }
     var rim = vec3<f32>(0.0);
     if RIM && in.shading.y > 0.0 && (mode == MODE_ALL || mode == MODE_RIM) {
         let u = rim_coordinate(n, v, in.shading.z, directional_count);
-        rim = ramp(ramp_row(material.ramps.z, material.axes[2], dist, facing), u) * material.rim.rgb;
+        rim = ramp(ramp_row(material.ramps.z, material.axes[2], dist, facing), u) * material.rim.rgb * rim_tint(directional_count);
         color += rim;
+    }
+    let view_normal = normalize((frame.view * vec4<f32>(n, 0.0)).xyz);
+    if MATCAP && (mode == MODE_ALL) {
+        color = with_matcap(color, view_normal, in.uv);
     }
     // Hatching, in uniform control flow (its strokes are anti-aliased with derivatives): only the
     // finished views take ink.
@@ -529,7 +584,6 @@ fn shade_fragment(in: VertexOutput, sf: Surface) -> FragmentOutput {
         let finished = (mode == MODE_ALL) & (material.hatching.x > 0.0);
         color = select(color, mix(color, color * material.hatching.w, ink), finished);
     }
-    let view_normal = normalize((frame.view * vec4<f32>(n, 0.0)).xyz);
     if mode == MODE_SHADOWS {
         // Each light type's shadow term (1 lit, 0 shadowed), multiplied over its lights (in the
         // loops above; point and spot lights only where they reach): red directional, green
@@ -600,9 +654,10 @@ fn fs_probe(in: VertexOutput, @builtin(front_facing) front: bool) -> FragmentOut
     return out;
 }
 
-fn probe_light(sf: Surface, l: vec3<f32>, ic: vec3<f32>, s: f32, a: f32, spot: f32) -> ProbeLight {
+fn probe_light(sf: Surface, l: vec3<f32>, shape: vec3<f32>, color: vec3<f32>, s: f32, a: f32, spot: f32) -> ProbeLight {
     let kd = sf.albedo * material.coeffs.y;
-    let terms = shade_terms(sf.n, l, sf.v, ic, kd, s, material.shading.z, sf.rows);
+    let split = material.light_tint.x != material.light_tint.y;
+    let terms = shade_terms(sf.n, l, sf.v, shape, color, kd, s, material.shading.z, split, sf.rows);
     let nl = dot(sf.n, l);
     let rv = pow(max(dot(reflect(-l, sf.n), sf.v), 0.0), material.coeffs.w);
     let u = clamp(nl + material.shading.x, 0.0, 1.0) * s;
@@ -627,7 +682,7 @@ fn write_probe(in: VertexOutput, sf: Surface, out: FragmentOutput, here: bool) {
     if slot < min(directional_count, 8u) {
         let light = lights.directional[slot];
         let s = directional_shadow(slot, bits, in.world, sf.geometric);
-        t = probe_light(sf, normalize(-light.direction.xyz), light.color.rgb, s, 1.0, 1.0);
+        t = probe_light(sf, normalize(-light.direction.xyz), vec3<f32>(1.0), light.color.rgb, s, 1.0, 1.0);
     } else if (slot >= 8u) & (slot < 8u + point_count) {
         let i = slot - 8u;
         let light = lights.point[i];
@@ -635,20 +690,18 @@ fn write_probe(in: VertexOutput, sf: Surface, out: FragmentOutput, here: bool) {
         let d = length(to_light);
         let s = point_shadow(i, bits, in.world, sf.geometric, light.position.xyz);
         let a = clamp(attenuation(light.atten, d), 0.0, 1.0);
-        let ic = ramp(frame.mode.z, a * s) * light.color.rgb;
-        t = probe_light(sf, to_light / max(d, 1e-6), ic, s, a, 1.0);
+        t = probe_light(sf, to_light / max(d, 1e-6), ramp(frame.mode.z, a * s), light.color.rgb, s, a, 1.0);
     } else if (slot >= 24u) & (slot < 24u + spot_count) {
         let i = slot - 24u;
         let light = lights.spot[i];
         let at = spot_at(light, in.world);
         let s = spot_shadow(i, bits, in.world, sf.geometric);
-        let ic = ramp(frame.mode.z, at.a * s) * light.color.rgb;
-        t = probe_light(sf, at.l, ic, s, at.a, at.spot);
+        t = probe_light(sf, at.l, ramp(frame.mode.z, at.a * s), light.color.rgb, s, at.a, at.spot);
     }
     var rim = vec3<f32>(0.0);
     if RIM && in.shading.y > 0.0 {
         let u = rim_coordinate(sf.n, sf.v, in.shading.z, directional_count);
-        rim = ramp(ramp_row(material.ramps.z, material.axes[2], sf.dist, sf.facing), u) * material.rim.rgb;
+        rim = ramp(ramp_row(material.ramps.z, material.axes[2], sf.dist, sf.facing), u) * material.rim.rgb * rim_tint(directional_count);
     }
     if here {
         probe.pixel.z = 1u;

@@ -193,6 +193,12 @@ pub fn decode(
         if event.kind == EventKind::Return {
             depth = depth.saturating_sub(1);
         }
+        // The entry point's return ends the trace. Two fragments at the frame's depth (faces
+        // that meet at the pixel, coplanar ones) both record, from the same start: a longer
+        // one's tail can follow the shorter one's output, and is not this trace.
+        if output.is_some() && depth == 0 {
+            break;
+        }
     }
     // Only repeating sites (a function's entry, a loop's iteration) count their runs.
     let truncated = (events.iter().enumerate())

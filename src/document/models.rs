@@ -314,6 +314,12 @@ impl Document {
             if let Some(n) = &material.normal_map {
                 material.normal_map = Some(relocate(n)?);
             }
+            if let Some(matcap) = &mut material.matcap {
+                matcap.texture = relocate(&matcap.texture)?;
+                if let Some(mask) = &matcap.mask {
+                    matcap.mask = Some(relocate(mask)?);
+                }
+            }
         }
         let file = dir.join(format!("scenes/{name}.ron"));
         crate::files::write_atomically(&file, scene.to_ron().as_bytes())

@@ -437,6 +437,8 @@ pub(super) fn model_look(
             outline: None,
             line: None,
             hatching: None,
+            light_color: Default::default(),
+            matcap: None,
         },
     )]
     .into();

@@ -1,6 +1,6 @@
 //! The scene's materials on the GPU: each one's uniform (colours, coefficients, ramp rows and
-//! axes, rim, outline, hatching: `MaterialUniform`, mirroring `Material` in
-//! `shaders/scene/toon.wgsl`) and its bind group with its albedo and normal map, textures
+//! axes, rim, outline, hatching, MatCap, light tint: `MaterialUniform`, mirroring `Material` in
+//! `shaders/common/scene.wgsl`) and its bind group with its albedo, normal, MatCap and mask maps, textures
 //! uploaded once each and fitted to the device's limit.
 
 use std::collections::BTreeMap;
@@ -11,7 +11,7 @@ use super::scene_layouts::SceneLayouts;
 use super::uniforms::{MaterialUniform, NO_RAMP};
 use crate::diagnostic::{Diagnostic, Severity};
 use crate::scene::assets::{Image, SceneAssets};
-use crate::scene::{Albedo, HatchSpace, OutlineSpace, RimMask, Scene, srgb_to_linear};
+use crate::scene::{Albedo, HatchSpace, MatcapBlend, OutlineSpace, RimMask, Scene, srgb_to_linear};
 
 pub struct GpuMaterial {
     pub bind_group: wgpu::BindGroup,
@@ -20,6 +20,8 @@ pub struct GpuMaterial {
     pub rim: bool,
     /// The material hatches (its pipeline variant keeps the hatching).
     pub hatching: bool,
+    /// The material has a MatCap (its pipeline variant keeps the lookup).
+    pub matcap: bool,
     /// The material has an inverted-hull outline (the hull pass draws its objects).
     pub outline: bool,
     /// The material asks for normal mapping and has a normal map.
@@ -93,6 +95,10 @@ impl GpuMaterial {
                 .normal_map
                 .as_deref()
                 .map_or(flat.clone(), |p| view_of(p, false));
+            let matcap = m.matcap.as_ref();
+            let matcap_view = matcap.map_or(white.clone(), |c| view_of(&c.texture, true));
+            let mask_view = (matcap.and_then(|c| c.mask.as_deref()))
+                .map_or(white.clone(), |p| view_of(p, false));
             let rim = m.rim.as_ref();
             let outline = m.outline.as_ref();
             // Each ramp's rows and second axis: [rows, axis kind (0 none), near, far].
@@ -162,6 +168,22 @@ impl GpuMaterial {
                 hatch_space: m.hatching.as_ref().map_or([0.0; 4], |h| {
                     [(h.space == HatchSpace::Object) as u32 as f32, 0.0, 0.0, 0.0]
                 }),
+                matcap: matcap.map_or([0.0; 4], |c| {
+                    let tint = srgb_to_linear(c.color);
+                    [tint[0], tint[1], tint[2], c.strength]
+                }),
+                matcap_blend: matcap.map_or([0.0; 4], |c| {
+                    let blend = match c.blend {
+                        MatcapBlend::Add => 1.0,
+                        MatcapBlend::Multiply => 2.0,
+                        MatcapBlend::Mix => 3.0,
+                    };
+                    [blend, 0.0, 0.0, 0.0]
+                }),
+                light_tint: {
+                    let t = m.light_color;
+                    [t.base, t.shade, t.highlight, t.rim].map(|on| on as u32 as f32)
+                },
                 outline_channel: outline.map_or([0.0; 4], |o| {
                     let mut mask = [0.0; 4];
                     if let Some(i) = o.width_channel.index() {
@@ -192,6 +214,14 @@ impl GpuMaterial {
                         binding: 2,
                         resource: wgpu::BindingResource::TextureView(&normal_view),
                     },
+                    wgpu::BindGroupEntry {
+                        binding: 3,
+                        resource: wgpu::BindingResource::TextureView(&matcap_view),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 4,
+                        resource: wgpu::BindingResource::TextureView(&mask_view),
+                    },
                 ],
             });
             materials.push(GpuMaterial {
@@ -200,6 +230,7 @@ impl GpuMaterial {
                 rim: m.rim.is_some(),
                 outline: m.outline.as_ref().is_some_and(|o| o.width > 0.0),
                 hatching: m.hatching.is_some(),
+                matcap: m.matcap.is_some(),
                 normal_mapping: m.normal_mapping && m.normal_map.is_some(),
             });
         }

@@ -107,6 +107,7 @@ impl GpuScene {
             feather: m.feather,
             rim: m.rim,
             hatching: m.hatching,
+            matcap: m.matcap,
         }
     }
 

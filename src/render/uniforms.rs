@@ -167,8 +167,14 @@ pub struct MaterialUniform {
     pub hatching: [f32; 4],
     /// Hatching: space (0 screen, 1 object)
     pub hatch_space: [f32; 4],
+    /// Whether the light's colour tints the base, the shade, the highlight, the rim (1 or 0).
+    pub light_tint: [f32; 4],
+    /// MatCap: linear colour, strength
+    pub matcap: [f32; 4],
+    /// MatCap: blend (0 none, 1 add, 2 multiply, 3 mix)
+    pub matcap_blend: [f32; 4],
 }
-const _: () = assert!(std::mem::size_of::<MaterialUniform>() == 224);
+const _: () = assert!(std::mem::size_of::<MaterialUniform>() == 272);
 const _: () = assert!(SHADOWS_UNIFORM_SIZE == 3280);
 
 /// Objects live in one buffer at this stride (the dynamic-offset alignment every adapter accepts).

@@ -1,5 +1,5 @@
 //! Which optional features of the toon shader a shade pipeline keeps (shadows, PCF, point and
-//! spot shadows, feather, rim, hatching): the key of the scene pass's pipeline variants. Its own
+//! spot shadows, feather, rim, hatching, MatCap): the key of the scene pass's pipeline variants. Its own
 //! file because both the scene pass (which compiles a pipeline per variant) and the scene on the
 //! GPU (which says which variant each object needs) use it.
 
@@ -18,6 +18,7 @@ pub struct Variant {
     pub feather: bool,
     pub rim: bool,
     pub hatching: bool,
+    pub matcap: bool,
 }
 
 impl Variant {
@@ -35,6 +36,7 @@ impl Variant {
             ("FEATHER", self.feather),
             ("RIM", self.rim),
             ("HATCHING", self.hatching),
+            ("MATCAP", self.matcap),
         ]
         .into_iter()
         .filter(|(name, _)| declared.contains(name))

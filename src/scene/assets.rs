@@ -378,14 +378,20 @@ fn load_from(
             }
         }
     };
-    // Every image the scene names once: albedo textures, normal maps, 2D ramps' rows, the
-    // strokes' line texture.
+    // Every image the scene names once: albedo textures, normal maps, MatCaps and their masks,
+    // 2D ramps' rows, the strokes' line texture.
     let textures = scene.materials.values().flat_map(|m| {
         let albedo = match &m.albedo {
             super::Albedo::Texture(p) => Some(p),
             super::Albedo::Color(_) => None,
         };
-        [albedo, m.normal_map.as_ref()]
+        let matcap = m.matcap.as_ref();
+        [
+            albedo,
+            m.normal_map.as_ref(),
+            matcap.map(|c| &c.texture),
+            matcap.and_then(|c| c.mask.as_ref()),
+        ]
     });
     let ramps = scene.ramps.values().map(|r| r.image.as_ref());
     let strokes = std::iter::once(scene.silhouettes.texture.as_ref());

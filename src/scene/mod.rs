@@ -36,7 +36,7 @@ pub use crate::project::Project;
 pub use lights::{Ambient, Attenuation, Directional, Lights, Point, Spot};
 pub use lines::{Line, Outline, OutlineSpace, WidthChannel};
 pub use ramp::{Ramp, RampAxis, RampMode, Stop};
-pub use shading::{HatchSpace, Hatching, Rim, RimMask, ShadowMap};
+pub use shading::{HatchSpace, Hatching, LightColor, Matcap, MatcapBlend, Rim, RimMask, ShadowMap};
 pub use silhouettes::{SilhouetteMethod, Silhouettes};
 
 /// An sRGB colour as written in scene files, components 0..1.
@@ -168,6 +168,12 @@ pub struct Material {
     /// Pen hatching by the lit ramp coordinate (none by default).
     #[serde(default)]
     pub hatching: Option<Hatching>,
+    /// Which terms the light's colour tints (all but the rim by default).
+    #[serde(default)]
+    pub light_color: LightColor,
+    /// A MatCap looked up by the view-space normal (none by default).
+    #[serde(default)]
+    pub matcap: Option<Matcap>,
 }
 
 fn yes() -> bool {

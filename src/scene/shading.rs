@@ -1,5 +1,5 @@
 //! The toon-shading options beyond the reference's lighting: a light's shadow map, a material's
-//! rim light and hatching. Plain data like the rest of the scene; `render::shadow_pass` and
+//! rim light, hatching, MatCap and which terms the light's colour tints. Plain data like the rest of the scene; `render::shadow_pass` and
 //! `shaders/scene/toon.wgsl` give them meaning.
 
 use serde::{Deserialize, Serialize};
@@ -148,4 +148,69 @@ impl Default for Hatching {
             space: HatchSpace::default(),
         }
     }
+}
+
+/// Which of a material's terms the light's colour tints (UTS's "scene light effectiveness",
+/// lilToon's anti-overexposure). With a term's switch off, that term takes the light's intensity
+/// shape (attenuation, spot cone, shadow, ramp) but not its colour: under a coloured light the
+/// material's authored colours come out as authored. `base`: the diffuse term outside the ramp's
+/// first band; `shade`: inside it; `highlight`: the specular term; `rim`: the rim light (by the
+/// first directional light's colour; off by default, as before this switch existed).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LightColor {
+    #[serde(default = "yes")]
+    pub base: bool,
+    #[serde(default = "yes")]
+    pub shade: bool,
+    #[serde(default = "yes")]
+    pub highlight: bool,
+    #[serde(default)]
+    pub rim: bool,
+}
+
+fn yes() -> bool {
+    true
+}
+
+impl Default for LightColor {
+    fn default() -> Self {
+        LightColor {
+            base: true,
+            shade: true,
+            highlight: true,
+            rim: false,
+        }
+    }
+}
+
+/// How a MatCap's texel meets the shading.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum MatcapBlend {
+    /// Added (a sheen, MToon's and lilToon's default).
+    #[default]
+    Add,
+    /// Multiplied (a tint that darkens).
+    Multiply,
+    /// Mixed in: at strength 1 the texel replaces the shading.
+    Mix,
+}
+
+/// A MatCap ("material capture"): a texture looked up by the view-space normal (its centre faces
+/// the camera, its top is up), blended into the shading as `blend` says, scaled by `strength`,
+/// `color` and the mask's red channel (a texture in the mesh's UV space; none: everywhere).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Matcap {
+    /// An sRGB image, path relative to the project.
+    pub texture: String,
+    #[serde(default)]
+    pub mask: Option<String>,
+    #[serde(default)]
+    pub blend: MatcapBlend,
+    #[serde(default = "one", deserialize_with = "numbers::non_negative")]
+    pub strength: f32,
+    /// Multiplies the texel (MToon's `matcapFactor`).
+    #[serde(default = "white", deserialize_with = "numbers::color")]
+    pub color: Srgb,
 }

@@ -155,7 +155,7 @@ const FRAME: Resource = uniform(336);
 const SHADOWS: u32 = 3280;
 /// `render::probe::ProbeData` (the pixel inspector's storage buffer).
 pub const PROBE: u32 = 3344;
-const MATERIAL: u32 = 224;
+const MATERIAL: u32 = 272;
 
 pub const SCENE: Contract = Contract {
     pass: "scene pass (shaders/scene/toon.wgsl)",
@@ -183,6 +183,8 @@ pub const SCENE: Contract = Contract {
         slot(1, 0, "material", uniform(MATERIAL)),
         slot(1, 1, "albedo_map", Resource::Texture2d),
         slot(1, 2, "normal_map", Resource::Texture2d),
+        slot(1, 3, "matcap_map", Resource::Texture2d),
+        slot(1, 4, "matcap_mask", Resource::Texture2d),
         slot(
             2,
             0,

@@ -73,6 +73,13 @@ fn the_toon_shaders_trace_agrees_with_the_inspector_on_every_material() {
         // The last value is the scene pass's pixel (8 bits, sRGB) within 1/255.
         let output = &trace["output"]["color"];
         let rendered = &trace["rendered"];
+        assert!(
+            output.is_array(),
+            "{material} at {pixel:?}: no output in the trace ({} steps, lost {}, truncated {})",
+            steps.len(),
+            trace["lost"],
+            trace["truncated"],
+        );
         for c in 0..3 {
             let (o, r) = (output[c].as_f64().unwrap(), rendered[c].as_f64().unwrap());
             assert!(

@@ -16,6 +16,7 @@ mod golden;
 mod incremental;
 mod inspect;
 mod lines;
+mod looks;
 mod memory;
 mod mesh;
 mod post_chain;
