@@ -13,7 +13,7 @@ use crate::color::linear_to_srgb;
 use crate::scene::gltf::{self, GltfModel, MToon, ModelLight, OutlineMode};
 use crate::scene::lines::{Outline, OutlineSpace};
 use crate::scene::ramp::{Ramp, RampMode, Stop};
-use crate::scene::shading::Rim;
+use crate::scene::shading::{Matcap, MatcapBlend, Rim};
 use crate::scene::{
     Albedo, Attenuation, Camera, Directional, Material, Object, Point, Scene, Spot,
 };
@@ -46,6 +46,15 @@ fn material_for(
     let Some(mtoon) = &m.mtoon else {
         return (material, None);
     };
+    if let Some(key) = &m.matcap_texture {
+        material.matcap = Some(Matcap {
+            texture: gltf::part_key(file, key),
+            mask: None,
+            blend: MatcapBlend::Add,
+            strength: 1.0,
+            color: srgb(mtoon.matcap_factor),
+        });
+    }
     let (ramp, feather) = mtoon_ramp(mtoon);
     material.ramp = ramp_name.to_string();
     material.feather = feather;

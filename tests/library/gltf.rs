@@ -254,11 +254,21 @@ fn a_mesh_has_tangents_when_any_object_placing_it_has_a_normal_map() {
 /// A one-box VRM 1.0 (or, with `vrm0`, 0.x) whose material is MToon with `shade` (linear) over a
 /// white lit colour.
 fn vrm_box(shade: [f32; 3], vrm0: bool) -> Vec<u8> {
+    vrm_box_with(shade, vrm0, false, 1.0)
+}
+
+/// `vrm_box` with a lit colour of `lit` grey, and with `matcap` a MatCap of `matcap.png` beside the
+/// file (VRM 1.0's `matcapTexture` with `matcapFactor` (1, 0.5, 0.25), or VRM 0.x's `_SphereAdd`).
+fn vrm_box_with(shade: [f32; 3], vrm0: bool, matcap: bool, lit: f32) -> Vec<u8> {
     let box_text = sample_text("Box.gltf");
     let text = common::gltf::edited(&box_text, |doc| {
+        if matcap {
+            doc["images"] = json!([{ "uri": "matcap.png" }]);
+            doc["textures"] = json!([{ "source": 0 }]);
+        }
         doc["materials"][0]["name"] = json!("skin");
         doc["materials"][0]["pbrMetallicRoughness"]["baseColorFactor"] =
-            json!([1.0, 1.0, 1.0, 1.0]);
+            json!([lit, lit, lit, 1.0]);
         if vrm0 {
             doc["extensionsUsed"] = json!(["VRM"]);
             let srgb = shade.map(toonbox::color::linear_to_srgb);
@@ -267,6 +277,10 @@ fn vrm_box(shade: [f32; 3], vrm0: bool) -> Vec<u8> {
                 "floatProperties": { "_ShadeShift": -0.2, "_ShadeToony": 0.95 },
                 "vectorProperties": { "_ShadeColor": [srgb[0], srgb[1], srgb[2], 1.0] },
             }]}});
+            if matcap {
+                doc["extensions"]["VRM"]["materialProperties"][0]["textureProperties"] =
+                    json!({ "_SphereAdd": 0 });
+            }
         } else {
             doc["extensionsUsed"] = json!(["VRMC_vrm", "VRMC_materials_mtoon"]);
             doc["materials"][0]["extensions"] = json!({ "VRMC_materials_mtoon": {
@@ -275,6 +289,11 @@ fn vrm_box(shade: [f32; 3], vrm0: bool) -> Vec<u8> {
                 "outlineWidthMode": "worldCoordinates", "outlineWidthFactor": 0.02,
                 "outlineColorFactor": [0.0, 0.0, 0.0],
             }});
+            if matcap {
+                let mtoon = &mut doc["materials"][0]["extensions"]["VRMC_materials_mtoon"];
+                mtoon["matcapTexture"] = json!({ "index": 0 });
+                mtoon["matcapFactor"] = json!([1.0, 0.5, 0.25]);
+            }
         }
     });
     common::gltf::to_glb(&text)
@@ -322,6 +341,53 @@ fn a_vrm_materials_mtoon_shade_colour_is_the_ramps_first_band() {
             .filter(|p| p[2] > p[0] + 60 && p[2] > p[1] + 40)
             .count();
         assert!(blue > 500, "vrm0 {vrm0}: {blue} shade-blue pixels");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_vrm_materials_mtoon_matcap_becomes_its_matcap() {
+    let dir = common::temp("gltf", "vrm-matcap");
+    let grey = image::RgbaImage::from_pixel(4, 4, image::Rgba([128, 128, 128, 255]));
+    grey.save(dir.join("matcap.png")).unwrap();
+    for vrm0 in [false, true] {
+        let name = if vrm0 { "m0" } else { "m1" };
+        let with = dir.join(format!("{name}.vrm"));
+        let without = dir.join(format!("{name}-plain.vrm"));
+        std::fs::write(&with, vrm_box_with([0.02, 0.03, 0.08], vrm0, true, 0.1)).unwrap();
+        std::fs::write(&without, vrm_box_with([0.02, 0.03, 0.08], vrm0, false, 0.1)).unwrap();
+        let doc = open(&with);
+        let scene = doc.scene();
+        let material = &scene.materials[&scene.objects[0].material];
+        let matcap = material.matcap.as_ref().expect("the MToon MatCap mapped");
+        assert!(matcap.texture.ends_with("#images[0]"), "{}", matcap.texture);
+        assert_eq!(matcap.blend, toonbox::scene::MatcapBlend::Add);
+        let factor = if vrm0 { [1.0; 3] } else { [1.0, 0.5, 0.25] };
+        let expected = factor.map(toonbox::color::linear_to_srgb);
+        for (got, want) in matcap.color.iter().zip(expected) {
+            assert!((got - want).abs() < 1e-4, "vrm0 {vrm0}: {:?}", matcap.color);
+        }
+        assert!(
+            open(&without)
+                .scene()
+                .materials
+                .values()
+                .all(|m| m.matcap.is_none())
+        );
+        // Added: the box is brighter with it, most in red for VRM 1.0's orange factor.
+        let mean = |path: &Path| {
+            let pixels = foreground(&render(path, View::Lit));
+            let n = pixels.len().max(1) as f64;
+            [0, 1, 2].map(|c| pixels.iter().map(|p| p[c] as f64).sum::<f64>() / n)
+        };
+        let (a, b) = (mean(&with), mean(&without));
+        assert!(a[0] > b[0] + 20.0, "vrm0 {vrm0}: {a:?} vs {b:?}");
+        if !vrm0 {
+            assert!(
+                a[0] - b[0] > a[2] - b[2] + 10.0,
+                "the factor tints it: {a:?} vs {b:?}"
+            );
+        }
     }
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -77,6 +77,8 @@ pub struct ModelMaterial {
     pub normal_texture: Option<String>,
     /// VRM's MToon parameters, for a VRM material.
     pub mtoon: Option<MToon>,
+    /// The MToon MatCap's key in `GltfModel::images`.
+    pub matcap_texture: Option<String>,
 }
 
 /// One primitive placed by one node.
@@ -381,6 +383,20 @@ fn material_of(
         let source = info.texture().source().index();
         texture_of(source, info.tex_coord(), "normalTexture")
     });
+    let mtoon = mtoon::vrm1_material(material)
+        .or_else(|| vrm0.get(&index).cloned())
+        .map(|m| m.with_lit(base_color));
+    let matcap_index = (mtoon.as_ref()).and_then(|m| m.matcap_texture);
+    let matcap_source =
+        matcap_index.map(|i| document.textures().nth(i).map(|t| t.source().index()));
+    let matcap_texture = matcap_source
+        .flatten()
+        .map(|source| texture_of(source, 0, "MToon matcap"));
+    if let (Some(i), Some(None)) = (matcap_index, matcap_source) {
+        model.warnings.push(format!(
+            "{path}: the MToon MatCap names texture {i}, which the file does not have; no MatCap"
+        ));
+    }
     // A texture under a non-white factor: bake the product (textures are sRGB, the factor linear).
     let base_color_texture = base_texture.map(|key| {
         if base_color[..3].iter().all(|c| (c - 1.0).abs() < 1e-4) {
@@ -408,9 +424,6 @@ fn material_of(
         }
         baked
     });
-    let mtoon = mtoon::vrm1_material(material)
-        .or_else(|| vrm0.get(&index).cloned())
-        .map(|m| m.with_lit(base_color));
     ModelMaterial {
         name: material
             .name()
@@ -420,6 +433,7 @@ fn material_of(
         base_color_texture,
         normal_texture,
         mtoon,
+        matcap_texture,
     }
 }
 

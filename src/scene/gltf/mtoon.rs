@@ -1,7 +1,7 @@
 //! VRM's MToon material parameters, from VRM 1.0's `VRMC_materials_mtoon` material extension or
 //! VRM 0.x's root `VRM.materialProperties` (matched to materials by name). Only what toonbox can
-//! show is read: lit and shade colours, shading shift and toony, the parametric rim, the outline;
-//! MatCap, UV animation and the rest are named in `ignored`.
+//! show is read: lit and shade colours, shading shift and toony, the parametric rim, the outline,
+//! the MatCap; UV animation and the rest are named in `ignored`.
 
 use std::collections::BTreeMap;
 
@@ -31,6 +31,10 @@ pub struct MToon {
     pub rim_lift: f32,
     pub outline: OutlineMode,
     pub outline_color: [f32; 3],
+    /// The MatCap's glTF texture index (VRM 1.0's `matcapTexture`, VRM 0.x's `_SphereAdd`), added.
+    pub matcap_texture: Option<usize>,
+    /// What multiplies the MatCap (linear; VRM 1.0's `matcapFactor`).
+    pub matcap_factor: [f32; 3],
     /// MToon features the material uses that toonbox does not map.
     pub ignored: Vec<&'static str>,
 }
@@ -47,6 +51,8 @@ impl Default for MToon {
             rim_lift: 0.0,
             outline: OutlineMode::None,
             outline_color: [0.0; 3],
+            matcap_texture: None,
+            matcap_factor: [1.0; 3],
             ignored: Vec::new(),
         }
     }
@@ -66,6 +72,12 @@ fn number(v: &Value, key: &str) -> Option<f32> {
         .as_f64()
         .map(|f| f as f32)
         .filter(|f| f.is_finite())
+}
+
+/// A texture-info object's texture index (`{"index": N}`).
+fn texture_index(info: Option<&Value>) -> Option<usize> {
+    let index = info?.get("index")?.as_u64()?;
+    usize::try_from(index).ok()
 }
 
 fn color3(v: &Value, key: &str) -> Option<[f32; 3]> {
@@ -112,10 +124,9 @@ pub(super) fn vrm1_material(material: &gltf::Material) -> Option<MToon> {
     if let Some(c) = color3(ext, "outlineColorFactor") {
         m.outline_color = c;
     }
-    if ext.get("matcapTexture").is_some()
-        || color3(ext, "matcapFactor").is_some_and(|c| c != [0.0; 3])
-    {
-        m.ignored.push("MatCap");
+    m.matcap_texture = texture_index(ext.get("matcapTexture"));
+    if let Some(c) = color3(ext, "matcapFactor") {
+        m.matcap_factor = c;
     }
     let scrolls = [
         "uvAnimationScrollXSpeedFactor",
@@ -191,9 +202,10 @@ pub(super) fn vrm0_materials(document: &gltf::Document) -> BTreeMap<usize, MToon
             m.outline_color = linear(c);
         }
         let textures = p.get("textureProperties");
-        if textures.and_then(|t| t.get("_SphereAdd")).is_some() {
-            m.ignored.push("MatCap");
-        }
+        // VRM 0.x's textureProperties hold a glTF texture index.
+        m.matcap_texture = (textures.and_then(|t| t.get("_SphereAdd")))
+            .and_then(Value::as_u64)
+            .and_then(|i| usize::try_from(i).ok());
         let scrolls = ["_UvAnimScrollX", "_UvAnimScrollY", "_UvAnimRotation"];
         if scrolls
             .iter()
