@@ -59,6 +59,8 @@ pub fn report(scene: &Scene, probed: &Probed, size: (u32, u32)) -> Value {
     let ramp = material.and_then(|(_, m)| scene.ramps.get(&m.ramp));
     let band = |u: f32| ramp.map(|r| band_of(&r.stops, u));
     let kinds = [("directional", 0), ("point", 8), ("spot", 24)];
+    // Which lights light the object (linking): one that does not gives it nothing.
+    let links = object.map(|o| crate::scene::linking::links(&scene.lights, o));
     let mut lights = Vec::new();
     let mut specular = [0.0f32; 3];
     for (k, (kind, first)) in kinds.iter().enumerate() {
@@ -72,6 +74,7 @@ pub fn report(scene: &Scene, probed: &Probed, size: (u32, u32)) -> Value {
             lights.push(json!({
                 "type": kind,
                 "index": i,
+                "linked": links.is_none_or(|l| l.lights(k, i)),
                 "n_dot_l": t.geometry[0],
                 "r_dot_v": t.geometry[1],
                 "attenuation": t.geometry[2],

@@ -36,6 +36,7 @@ pub const BUILTIN_FILES: &[(&str, &[u8])] = builtin_files![
     "scenes/tests/light_color.ron",
     "scenes/tests/light_gizmos.ron",
     "scenes/tests/line_colours.ron",
+    "scenes/tests/linking.ron",
     "scenes/tests/hatched_sphere.ron",
     "shaders/common/frame.wgsl",
     "shaders/common/fullscreen.wgsl",

@@ -41,6 +41,10 @@ struct Object {
     normal_matrix: mat4x4<f32>,
     // x: normal mapping on for this object, y: object id, z: receives shadows
     flags: vec4<u32>,
+    // Bit i of x, y, z: directional, point, spot light i lights this object (`lit`), and its
+    // shadow falls on it (`shadowed`): light and shadow linking
+    lit: vec4<u32>,
+    shadowed: vec4<u32>,
 };
 
 // The scene frame group's lights (binding 1).

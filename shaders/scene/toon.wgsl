@@ -147,6 +147,8 @@ struct VertexOutput {
     // The object's own coordinates (object-space hatching).
     @location(7) local: vec3<f32>,
     @location(8) albedo_tint: vec3<f32>,
+    // Bit i of x, y, z: directional, point, spot light i lights this object (light linking).
+    @location(9) @interpolate(flat) linked: vec4<u32>,
 };
 
 struct FragmentOutput {
@@ -173,7 +175,8 @@ fn vs_main(in: VertexInput) -> VertexOutput {
     out.control = vec4<u32>(frame.mode.x | (frame.counts.x << 8u), normal_mapping, frame.counts.y, frame.counts.z);
     let receives = select(0u, 0xffffffffu, (object.flags.z != 0u) & (frame.counts.w != 0u));
     let pcf = (shadows.pcf.x & 0xffu) | ((shadows.pcf.y & 0xfffu) << 8u) | ((shadows.pcf.z & 0xfffu) << 20u);
-    out.shadowing = vec4<u32>(shadows.enabled.xyz & vec3<u32>(receives), pcf);
+    out.shadowing = vec4<u32>(shadows.enabled.xyz & vec3<u32>(receives) & object.shadowed.xyz, pcf);
+    out.linked = object.lit;
     let split_tint = material.light_tint.x != material.light_tint.y;
     out.shading = vec4<f32>(material.shading.z, material.shading.w, material.rim_shape.y, f32(split_tint));
     return out;
@@ -530,41 +533,48 @@ fn shade_fragment(in: VertexOutput, sf: Surface) -> FragmentOutput {
     }
     if mode == MODE_ALL || mode == MODE_DIRECTIONAL || mode == MODE_SHADOWS {
         for (var i = 0u; i < directional_count; i++) {
-            let light = lights.directional[i];
-            let s = directional_shadow(i, bits, in.world, surface);
-            shadowed.x *= s;
-            tone = max(tone, s * lit_coordinate(n, normalize(-light.direction.xyz)));
-            color += shade(n, normalize(-light.direction.xyz), v, vec3<f32>(1.0), light.color.rgb, kd, s, feather, split, rows);
+            // A light that does not light this object gives it nothing (linking).
+            if ((in.linked.x >> i) & 1u) != 0u {
+                let light = lights.directional[i];
+                let s = directional_shadow(i, bits, in.world, surface);
+                shadowed.x *= s;
+                tone = max(tone, s * lit_coordinate(n, normalize(-light.direction.xyz)));
+                color += shade(n, normalize(-light.direction.xyz), v, vec3<f32>(1.0), light.color.rgb, kd, s, feather, split, rows);
+            }
         }
     }
     if mode == MODE_ALL || mode == MODE_POINT || mode == MODE_SHADOWS {
         for (var i = 0u; i < in.control.z; i++) {
-            let light = lights.point[i];
-            let to_light = light.position.xyz - in.world;
-            let d = length(to_light);
-            // The shadow scales the attenuation coordinate too: the light's own first band.
-            let s = point_shadow(i, bits, in.world, surface, light.position.xyz);
-            let a = clamp(attenuation(light.atten, d), 0.0, 1.0);
-            // The shadows view: only where the light reaches at all.
-            shadowed.y *= select(1.0, s, a >= shadows.reach.x);
-            let shape = ramp(frame.mode.z, a * s);
-            tone = max(tone, a * s * lit_coordinate(n, to_light / max(d, 1e-6)));
-            color += shade(n, to_light / max(d, 1e-6), v, shape, light.color.rgb, kd, s, feather, split, rows);
+            if ((in.linked.y >> i) & 1u) != 0u {
+                let light = lights.point[i];
+                let to_light = light.position.xyz - in.world;
+                let d = length(to_light);
+                // The shadow scales the attenuation coordinate too: the light's own first band.
+                let s = point_shadow(i, bits, in.world, surface, light.position.xyz);
+                let a = clamp(attenuation(light.atten, d), 0.0, 1.0);
+                // The shadows view: only where the light reaches at all.
+                shadowed.y *= select(1.0, s, a >= shadows.reach.x);
+                let shape = ramp(frame.mode.z, a * s);
+                tone = max(tone, a * s * lit_coordinate(n, to_light / max(d, 1e-6)));
+                color += shade(n, to_light / max(d, 1e-6), v, shape, light.color.rgb, kd, s, feather, split, rows);
+            }
         }
     }
     if mode == MODE_ALL || mode == MODE_SPOT || mode == MODE_SHADOWS {
         for (var i = 0u; i < in.control.w; i++) {
-            let light = lights.spot[i];
-            let at = spot_at(light, in.world);
-            let l = at.l;
-            let a = at.a;
-            let inside = at.inside;
-            let s = spot_shadow(i, bits, in.world, surface);
-            // The shadows view: only where the spot gives light at all (inside its cone, in reach).
-            shadowed.z *= select(1.0, s, inside && a >= shadows.reach.x);
-            let shape = ramp(frame.mode.z, a * s);
-            tone = max(tone, a * s * lit_coordinate(n, l));
-            color += shade(n, l, v, shape, light.color.rgb, kd, s, feather, split, rows);
+            if ((in.linked.z >> i) & 1u) != 0u {
+                let light = lights.spot[i];
+                let at = spot_at(light, in.world);
+                let l = at.l;
+                let a = at.a;
+                let inside = at.inside;
+                let s = spot_shadow(i, bits, in.world, surface);
+                // The shadows view: only where the spot gives light (inside its cone, in reach).
+                shadowed.z *= select(1.0, s, inside && a >= shadows.reach.x);
+                let shape = ramp(frame.mode.z, a * s);
+                tone = max(tone, a * s * lit_coordinate(n, l));
+                color += shade(n, l, v, shape, light.color.rgb, kd, s, feather, split, rows);
+            }
         }
     }
     var rim = vec3<f32>(0.0);
@@ -679,11 +689,15 @@ fn write_probe(in: VertexOutput, sf: Surface, out: FragmentOutput, here: bool) {
     let spot_count = min(in.control.w, 16u);
     let slot = probe.counts.w;
     var t: ProbeLight;
-    if slot < min(directional_count, 8u) {
+    // A light that does not light this object (linking) reports nothing, as it gives nothing.
+    let linked = select(select(select(false, ((in.linked.z >> (slot - 24u)) & 1u) != 0u, slot >= 24u),
+        ((in.linked.y >> (slot - 8u)) & 1u) != 0u, (slot >= 8u) & (slot < 24u)),
+        ((in.linked.x >> slot) & 1u) != 0u, slot < 8u);
+    if linked & (slot < min(directional_count, 8u)) {
         let light = lights.directional[slot];
         let s = directional_shadow(slot, bits, in.world, sf.geometric);
         t = probe_light(sf, normalize(-light.direction.xyz), vec3<f32>(1.0), light.color.rgb, s, 1.0, 1.0);
-    } else if (slot >= 8u) & (slot < 8u + point_count) {
+    } else if linked & (slot >= 8u) & (slot < 8u + point_count) {
         let i = slot - 8u;
         let light = lights.point[i];
         let to_light = light.position.xyz - in.world;
@@ -691,7 +705,7 @@ fn write_probe(in: VertexOutput, sf: Surface, out: FragmentOutput, here: bool) {
         let s = point_shadow(i, bits, in.world, sf.geometric, light.position.xyz);
         let a = clamp(attenuation(light.atten, d), 0.0, 1.0);
         t = probe_light(sf, to_light / max(d, 1e-6), ramp(frame.mode.z, a * s), light.color.rgb, s, a, 1.0);
-    } else if (slot >= 24u) & (slot < 24u + spot_count) {
+    } else if linked & (slot >= 24u) & (slot < 24u + spot_count) {
         let i = slot - 24u;
         let light = lights.spot[i];
         let at = spot_at(light, in.world);

@@ -1,5 +1,6 @@
 //! The scene panels: lights (add, remove and edit every type, their shadow maps, and the global
-//! shadows toggle), materials (ramp, normal mapping, ka/kd/ks/n, band shifts, feather, rim, and
+//! shadows toggle, linking), materials (ramp, normal mapping, ka/kd/ks/n, band shifts, feather,
+//! rim, light colour per term, MatCap, and
 //! the line options of `lines_panel`), objects (visibility, cast and receive shadows, outline
 //! group, the selected one's transform), the geometry silhouettes. The panel edits the scene in
 //! place through `Document::edit`; the shadows switch and what touches files are actions.
@@ -12,7 +13,9 @@ use super::actions::Action;
 use super::lines_panel;
 use super::panel::{Editor, Panel};
 use crate::changes::Changes;
-use crate::scene::{Attenuation, Directional, Point, Rim, RimMask, Scene, ShadowMap, Spot};
+use crate::scene::{
+    Attenuation, Directional, LightColor, MatcapBlend, Point, Rim, RimMask, Scene, ShadowMap, Spot,
+};
 
 fn vec3(ui: &mut egui::Ui, label: &str, v: &mut Vec3) -> bool {
     ui.horizontal(|ui| {
@@ -71,6 +74,30 @@ fn shadow(ui: &mut egui::Ui, on: &mut bool, map: &mut ShadowMap) -> bool {
     changed
 }
 
+/// One link list as comma-separated names (object names or groups); empty: every object.
+fn link_list(ui: &mut egui::Ui, label: &str, names: &mut Vec<String>) -> bool {
+    let mut text = names.join(", ");
+    let mut changed = false;
+    ui.horizontal(|ui| {
+        let label = ui.label(label);
+        let edit = egui::TextEdit::singleline(&mut text).hint_text("every object");
+        let response = ui.add(edit).labelled_by(label.id);
+        if (response.on_hover_text("object names or groups, comma-separated")).changed() {
+            *names = (text.split(','))
+                .map(|n| n.trim().to_string())
+                .filter(|n| !n.is_empty())
+                .collect();
+            changed = true;
+        }
+    });
+    changed
+}
+
+/// A light's linking: the objects it lights and those its shadow falls on.
+fn links(ui: &mut egui::Ui, lights_only: &mut Vec<String>, shadows_only: &mut Vec<String>) -> bool {
+    link_list(ui, "lights only", lights_only) | link_list(ui, "shadows only on", shadows_only)
+}
+
 fn lights(ui: &mut egui::Ui, scene: &mut Scene) -> bool {
     let l = &mut scene.lights;
     let mut changed = false;
@@ -92,6 +119,7 @@ fn lights(ui: &mut egui::Ui, scene: &mut Scene) -> bool {
         changed |= ui
             .push_id(("directional shadow", i), |ui| {
                 shadow(ui, &mut d.shadows, &mut d.shadow_map)
+                    | links(ui, &mut d.lights_only, &mut d.shadows_only)
             })
             .inner;
     }
@@ -110,6 +138,7 @@ fn lights(ui: &mut egui::Ui, scene: &mut Scene) -> bool {
         changed |= ui
             .push_id(("point shadow", i), |ui| {
                 shadow(ui, &mut p.shadows, &mut p.shadow_map)
+                    | links(ui, &mut p.lights_only, &mut p.shadows_only)
             })
             .inner;
     }
@@ -130,6 +159,7 @@ fn lights(ui: &mut egui::Ui, scene: &mut Scene) -> bool {
         changed |= ui
             .push_id(("spot shadow", i), |ui| {
                 shadow(ui, &mut s.shadows, &mut s.shadow_map)
+                    | links(ui, &mut s.lights_only, &mut s.shadows_only)
             })
             .inner;
     }
@@ -145,6 +175,8 @@ fn lights(ui: &mut egui::Ui, scene: &mut Scene) -> bool {
         let target = scene.cameras.first().map_or(Vec3::ZERO, |c| c.target);
         if ui.button("add directional").clicked() {
             l.directional.push(Directional {
+                lights_only: Vec::new(),
+                shadows_only: Vec::new(),
                 direction: Vec3::new(-0.5, -1.0, -0.3),
                 color: [1.0; 3],
                 intensity: 0.8,
@@ -155,6 +187,8 @@ fn lights(ui: &mut egui::Ui, scene: &mut Scene) -> bool {
         }
         if ui.button("add point").clicked() {
             l.point.push(Point {
+                lights_only: Vec::new(),
+                shadows_only: Vec::new(),
                 position: target + Vec3::Y * 2.0,
                 color: [1.0; 3],
                 intensity: 1.0,
@@ -170,6 +204,8 @@ fn lights(ui: &mut egui::Ui, scene: &mut Scene) -> bool {
         }
         if ui.button("add spot").clicked() {
             l.spot.push(Spot {
+                lights_only: Vec::new(),
+                shadows_only: Vec::new(),
                 position: target + Vec3::Y * 5.0,
                 direction: Vec3::NEG_Y,
                 color: [1.0; 3],
@@ -216,11 +252,38 @@ fn materials(ui: &mut egui::Ui, scene: &mut Scene) -> bool {
                     | number(ui, "specular shift", &mut m.specular_shift, -1.0..=1.0)
                     | number(ui, "feather", &mut m.feather, 0.0..=1.0);
                 changed |= rim(ui, name, &mut m.rim, &ramps);
+                changed |= light_color(ui, &mut m.light_color);
+                if let Some(matcap) = &mut m.matcap {
+                    changed |= number(ui, "MatCap strength", &mut matcap.strength, 0.0..=4.0);
+                    ui.horizontal(|ui| {
+                        ui.label("MatCap blend");
+                        for (blend, label) in [
+                            (MatcapBlend::Add, "add"),
+                            (MatcapBlend::Multiply, "multiply"),
+                            (MatcapBlend::Mix, "mix"),
+                        ] {
+                            changed |= ui.radio_value(&mut matcap.blend, blend, label).changed();
+                        }
+                    });
+                }
                 changed |= lines_panel::outline(ui, name, &mut m.outline);
                 changed |= lines_panel::hatching(ui, name, &mut m.hatching);
                 changed |= lines_panel::line(ui, name, &mut m.line);
             });
     }
+    changed
+}
+
+/// Which terms the light's colour tints (off: the authored colour).
+fn light_color(ui: &mut egui::Ui, t: &mut LightColor) -> bool {
+    let mut changed = false;
+    ui.horizontal(|ui| {
+        ui.label("light colour on");
+        changed |= ui.checkbox(&mut t.base, "base").changed()
+            | ui.checkbox(&mut t.shade, "shade").changed()
+            | ui.checkbox(&mut t.highlight, "highlight").changed()
+            | ui.checkbox(&mut t.rim, "rim").changed();
+    });
     changed
 }
 

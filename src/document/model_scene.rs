@@ -280,6 +280,8 @@ fn add_model_lights(scene: &mut Scene, lights: &[ModelLight]) {
                 color,
                 intensity,
             } => scene.lights.directional.push(Directional {
+                lights_only: Vec::new(),
+                shadows_only: Vec::new(),
                 direction: *direction,
                 color: srgb(*color),
                 intensity: intensity * scale,
@@ -292,6 +294,8 @@ fn add_model_lights(scene: &mut Scene, lights: &[ModelLight]) {
                 intensity,
                 range,
             } => scene.lights.point.push(Point {
+                lights_only: Vec::new(),
+                shadows_only: Vec::new(),
                 position: *position,
                 color: srgb(*color),
                 intensity: intensity * scale,
@@ -307,6 +311,8 @@ fn add_model_lights(scene: &mut Scene, lights: &[ModelLight]) {
                 range,
                 outer_cone_deg,
             } => scene.lights.spot.push(Spot {
+                lights_only: Vec::new(),
+                shadows_only: Vec::new(),
                 position: *position,
                 direction: *direction,
                 color: srgb(*color),

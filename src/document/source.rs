@@ -340,6 +340,7 @@ fn split_by_material(
 /// The default placement of a model's object (at the origin, casting and receiving shadows).
 pub(super) fn model_object() -> Object {
     Object {
+        groups: Vec::new(),
         name: String::new(),
         mesh: String::new(),
         material: "model".into(),
@@ -368,6 +369,8 @@ pub(super) fn model_rig(camera: &Camera, min: Vec3, max: Vec3, albedo: [f32; 3])
                 intensity: 0.35,
             },
             directional: vec![Directional {
+                lights_only: Vec::new(),
+                shadows_only: Vec::new(),
                 direction: Vec3::new(-0.5, -0.8, -0.6),
                 color: [1.0, 0.97, 0.9],
                 intensity: 0.9,
@@ -375,6 +378,8 @@ pub(super) fn model_rig(camera: &Camera, min: Vec3, max: Vec3, albedo: [f32; 3])
                 shadow_map: Default::default(),
             }],
             point: vec![Point {
+                lights_only: Vec::new(),
+                shadows_only: Vec::new(),
                 position: camera.eye + Vec3::new(-size, 0.2 * size, 0.0),
                 color: [0.6, 0.7, 1.0],
                 intensity: 0.3,
@@ -383,6 +388,8 @@ pub(super) fn model_rig(camera: &Camera, min: Vec3, max: Vec3, albedo: [f32; 3])
                 shadow_map: Default::default(),
             }],
             spot: vec![Spot {
+                lights_only: Vec::new(),
+                shadows_only: Vec::new(),
                 position: centre + Vec3::new(0.0, size, -size),
                 direction: Vec3::new(0.0, -1.0, 1.0),
                 color: [1.0, 0.9, 0.8],

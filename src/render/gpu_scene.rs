@@ -17,6 +17,7 @@ use super::uniforms::{FrameUniforms, LightsUniform, NO_RAMP, OBJECT_STRIDE, Obje
 use super::variant::Variant;
 use crate::diagnostic::{Diagnostic, Severity};
 use crate::scene::assets::{Image, SceneAssets};
+use crate::scene::linking::Links;
 use crate::scene::ramp::RAMP_WIDTH;
 use crate::scene::{RampAxis, Scene, srgb_to_linear};
 
@@ -39,6 +40,8 @@ pub struct GpuObject {
     pub line: [f32; 4],
     /// Which wide outline pass outlines it (see `Object::outline_group`).
     pub outline_group: u32,
+    /// Which lights light it and shadow it (`scene::linking`).
+    pub links: Links,
 }
 
 pub struct GpuScene {
@@ -195,8 +198,22 @@ impl GpuScene {
             wgpu::BufferUsages::UNIFORM | usage,
         );
         let casters: Vec<_> = (objects.iter())
-            .map(|o| ((o.world_min, o.world_max), o.cast_shadows && !o.hidden))
+            .map(|o| {
+                (
+                    (o.world_min, o.world_max),
+                    o.cast_shadows && !o.hidden,
+                    o.links,
+                )
+            })
             .collect();
+        for (kind, i, name) in crate::scene::linking::unknown_names(&scene.lights, &scene.objects) {
+            warnings.push(Diagnostic::file(
+                "scene",
+                Severity::Warning,
+                format!("{kind} light {i} links `{name}`, which is no object's name or group"),
+                vec!["the light leaves it out of its lights_only / shadows_only".into()],
+            ));
+        }
         let floor = attenuation_floor(scene, assets);
         let shadow_maps = ShadowMaps::new(gpu, &scene.lights, &casters, floor, &mut warnings);
         for o in &mut objects {
@@ -346,6 +363,7 @@ fn object_binding(
                 o.receive_shadows,
                 o.line,
             )
+            .linked(o.links)
         })
         .collect();
     let object_bytes: &[u8] = if object_data.is_empty() {
@@ -404,6 +422,7 @@ fn place_objects(
             [c[0], c[1], c[2], l.width]
         });
         objects.push(GpuObject {
+            links: crate::scene::linking::links(&scene.lights, o),
             line,
             outline_group: o.outline_group,
             mesh,

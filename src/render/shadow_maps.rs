@@ -114,14 +114,17 @@ struct Wanted {
 fn fit(
     lights: &Lights,
     casters: &[(usize, Bounds)],
+    links: &[crate::scene::linking::Links],
     floor: f32,
     uniform: &mut ShadowsUniform,
 ) -> (Vec<Wanted>, Vec<Reach>, usize) {
     let (mut wanted, mut reaches, mut dropped) = (Vec::new(), Vec::new(), 0);
     let range = |a: &crate::scene::Attenuation| shadow_fit::reach(a.kc, a.kl, a.kq, floor);
     let mut add = |kind: usize, i: usize, map: ShadowMap, reach: Option<Reach>| {
-        // A point or spot light's maps hold only the casters within its reach (its fit too).
+        // A point or spot light's maps hold only the casters within its reach (its fit too),
+        // and every light's only the objects it lights (linking).
         let near: Vec<(usize, Bounds)> = (casters.iter())
+            .filter(|(o, _)| links.get(*o).is_none_or(|l| l.lights(kind, i)))
             .filter(|(_, b)| reach.is_none_or(|r| r.holds(*b, false)))
             .copied()
             .collect();
@@ -203,17 +206,18 @@ impl ShadowMaps {
     pub fn new(
         gpu: &Gpu,
         lights: &Lights,
-        objects: &[(Bounds, bool)],
+        objects: &[(Bounds, bool, crate::scene::linking::Links)],
         floor: f32,
         warnings: &mut Vec<Diagnostic>,
     ) -> ShadowMaps {
         let casters: Vec<(usize, Bounds)> = (objects.iter().enumerate())
-            .filter(|(_, (_, casts))| *casts)
-            .map(|(i, (b, _))| (i, *b))
+            .filter(|(_, (_, casts, _))| *casts)
+            .map(|(i, (b, _, _))| (i, *b))
             .collect();
+        let links: Vec<_> = objects.iter().map(|(_, _, l)| *l).collect();
         let mut uniform = ShadowsUniform::zeroed();
         uniform.reach[0] = floor;
-        let (wanted, reaches, dropped) = fit(lights, &casters, floor, &mut uniform);
+        let (wanted, reaches, dropped) = fit(lights, &casters, &links, floor, &mut uniform);
         if dropped > 0 {
             warnings.push(Diagnostic::file(
                 "scene",

@@ -186,7 +186,10 @@ pub struct ObjectUniform {
     pub model: [[f32; 4]; 4],
     pub normal_matrix: [[f32; 4]; 4],
     pub flags: [u32; 4],
-    pub _pad: [u32; 28],
+    /// Bit i of x, y, z: directional, point, spot light i lights it (`lit`) / shadows it.
+    pub lit: [u32; 4],
+    pub shadowed: [u32; 4],
+    pub _pad: [u32; 20],
 }
 const _: () = assert!(std::mem::size_of::<ObjectUniform>() == OBJECT_STRIDE as usize);
 
@@ -209,7 +212,20 @@ impl ObjectUniform {
                 receive_shadows as u32,
                 pack_line(line),
             ],
-            _pad: [0; 28],
+            lit: [u32::MAX; 4],
+            shadowed: [u32::MAX; 4],
+            _pad: [0; 20],
+        }
+    }
+
+    /// With the lights that light and shadow it (`scene::linking`).
+    pub fn linked(self, links: crate::scene::linking::Links) -> Self {
+        let [d, p, s] = links.lit;
+        let [sd, sp, ss] = links.shadowed;
+        ObjectUniform {
+            lit: [d, p, s, 0],
+            shadowed: [sd, sp, ss, 0],
+            ..self
         }
     }
 }

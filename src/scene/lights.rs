@@ -1,5 +1,6 @@
 //! The scene's lights as its file holds them: ambient, directional, point and spot lights (the
-//! reference's four), their attenuation and the ramp it goes through, and which cast shadows.
+//! reference's four), their attenuation and the ramp it goes through, which cast shadows, and
+//! which objects each lights and shadows (`linking`).
 
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
@@ -30,6 +31,12 @@ pub struct Directional {
     pub shadows: bool,
     #[serde(default)]
     pub shadow_map: ShadowMap,
+    /// The objects (names or groups) this light lights; empty: every object (see `linking`).
+    #[serde(default)]
+    pub lights_only: Vec<String>,
+    /// The objects (names or groups) its shadow falls on; empty: every object it lights.
+    #[serde(default)]
+    pub shadows_only: Vec<String>,
 }
 
 /// Attenuation `1 / (kc + kl·d + kq·d²)`.
@@ -70,6 +77,12 @@ pub struct Point {
     pub shadows: bool,
     #[serde(default)]
     pub shadow_map: ShadowMap,
+    /// The objects (names or groups) this light lights; empty: every object (see `linking`).
+    #[serde(default)]
+    pub lights_only: Vec<String>,
+    /// The objects (names or groups) its shadow falls on; empty: every object it lights.
+    #[serde(default)]
+    pub shadows_only: Vec<String>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -97,6 +110,12 @@ pub struct Spot {
     pub shadows: bool,
     #[serde(default)]
     pub shadow_map: ShadowMap,
+    /// The objects (names or groups) this light lights; empty: every object (see `linking`).
+    #[serde(default)]
+    pub lights_only: Vec<String>,
+    /// The objects (names or groups) its shadow falls on; empty: every object it lights.
+    #[serde(default)]
+    pub shadows_only: Vec<String>,
 }
 
 fn default_cone() -> f32 {

@@ -15,6 +15,7 @@ pub mod gltf;
 pub mod image;
 pub mod lights;
 pub mod lines;
+pub mod linking;
 pub mod mesh;
 pub mod model;
 pub mod obj;
@@ -213,6 +214,9 @@ pub struct Object {
     /// `group` is 0 outlines every object, one whose group is g only objects with group g.
     #[serde(default)]
     pub outline_group: u32,
+    /// Names a light's `lights_only` / `shadows_only` may give to take this object with others.
+    #[serde(default)]
+    pub groups: Vec<String>,
 }
 
 fn unit_scale() -> Vec3 {

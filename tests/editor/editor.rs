@@ -269,6 +269,30 @@ fn the_scene_panels_hide_objects_and_remove_lights() {
 }
 
 #[test]
+fn a_lights_linking_is_edited_in_its_panel() {
+    let mut h = harness(None);
+    h.get_by_label("Frame").click();
+    h.run();
+    let before = h.state_mut().frame_image().unwrap();
+    h.get_by_label("Lights").click();
+    h.run();
+    // The first light (the sun) lights only the castle from now on.
+    let field = h.get_all_by_label("lights only").next().unwrap();
+    field.focus();
+    field.type_text("castle");
+    h.run_steps(4);
+    let sun = &h.state().scene().lights.directional[0];
+    assert_eq!(sun.lights_only, ["castle"]);
+    assert!(sun.shadows_only.is_empty());
+    let linked = h.state_mut().frame_image().unwrap();
+    assert!(
+        common::fraction_differing(&before, &linked, 0.1) > 0.05,
+        "the islands lit by the sun alone look the same"
+    );
+    assert!(h.state().doc.is_dirty());
+}
+
+#[test]
 fn painting_on_the_ramp_changes_it_live_and_undo_restores_it() {
     let mut h = harness(None);
     h.get_by_label("Ramp painter").click();

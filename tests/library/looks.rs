@@ -1,6 +1,7 @@
 //! Per-object looks: which terms a light's colour tints (the authored colours exact under a
 //! coloured light); a MatCap looked up by the view-space normal (each pixel the texel at the
-//! analytic sphere's normal).
+//! analytic sphere's normal); light and shadow linking (an unlinked object gets no light and casts
+//! no shadow, one outside `shadows_only` receives none, against the geometry).
 
 use crate::common;
 
@@ -148,4 +149,139 @@ fn a_matcap_pixel_is_the_texel_at_its_view_space_normal() {
         mean < 2.0 && worst < 8.0,
         "mean {mean:.2}, worst {worst:.2} levels"
     );
+}
+
+/// Whether the segment from `p` toward the light (straight up, far) passes through the sphere.
+fn blocked_upward(p: glam::Vec3, centre: glam::Vec3, radius: f32) -> bool {
+    centre.y > p.y && glam::Vec2::new(p.x - centre.x, p.z - centre.z).length() < radius
+}
+
+#[test]
+fn a_light_lights_and_shadows_only_what_it_links() {
+    let doc = test_scene("linking.ron");
+    let scene = doc.scene();
+    let camera = scene.cameras[0].clone();
+    let mut renderer = Renderer::new(gpu(), doc.inputs(), SIZE.0, SIZE.1);
+    assert!(
+        renderer.diagnostics().is_empty(),
+        "{:?}",
+        renderer.diagnostics()
+    );
+    renderer.settings.background = Some(Background::Color([0.0; 3]));
+    renderer.settings.view = View::Directional;
+    let directional = renderer.render_rgba(&camera).expect("render");
+    let (lit_ball, exempt, unlinked) = (
+        glam::Vec3::new(-1.6, 2.4, 0.0),
+        glam::Vec3::new(-1.6, 0.5, 0.0),
+        glam::Vec3::new(1.6, 2.4, 0.0),
+    );
+    // World points to probe: rings on the floor under each ball, the balls' upper sides.
+    let view_proj = camera.projection(SIZE.0 as f32 / SIZE.1 as f32) * camera.view();
+    let pixel_of = |p: glam::Vec3| {
+        let c = view_proj * p.extend(1.0);
+        let (x, y) = (c.x / c.w, c.y / c.w);
+        let px = ((x * 0.5 + 0.5) * SIZE.0 as f32) as u32;
+        let py = ((0.5 - y * 0.5) * SIZE.1 as f32) as u32;
+        (px.min(SIZE.0 - 1), py.min(SIZE.1 - 1))
+    };
+    let ring = |centre: glam::Vec3, radii: &[f32]| -> Vec<glam::Vec3> {
+        (radii.iter())
+            .flat_map(|&r| {
+                (0..12).map(move |k| {
+                    let a = k as f32 * std::f32::consts::TAU / 12.0;
+                    glam::Vec3::new(centre.x + r * a.cos(), 0.0, centre.z + r * a.sin())
+                })
+            })
+            .collect()
+    };
+    let upper = |centre: glam::Vec3, radius: f32| -> Vec<glam::Vec3> {
+        (0..9)
+            .map(|k| {
+                let (dx, dz) = ((k % 3) as f32 - 1.0, (k / 3) as f32 - 0.5);
+                centre + glam::Vec3::new(dx * 0.5, 1.0, dz * 0.5).normalize() * radius
+            })
+            .collect()
+    };
+    let points: Vec<glam::Vec3> = [
+        ring(lit_ball, &[0.55, 0.8]),
+        ring(unlinked, &[0.3, 0.6, 0.9]),
+        upper(exempt, 0.4),
+        upper(lit_ball, 1.0),
+        upper(unlinked, 1.0),
+    ]
+    .concat();
+    let pixels: Vec<(u32, u32)> = points.iter().map(|p| pixel_of(*p)).collect();
+    let probed = renderer.probe_pixels(&camera, &pixels).unwrap();
+    let mut counts = std::collections::BTreeMap::<&str, usize>::new();
+    for p in &probed {
+        let report = toonbox::inspect::report(scene, p, SIZE);
+        let Some(object) = report["object"].as_str() else {
+            continue;
+        };
+        let light = &report["lights"][0];
+        let shadow = light["shadow"].as_f64().unwrap();
+        let nl = light["n_dot_l"].as_f64().unwrap();
+        let at = glam::Vec3::from_array(
+            [0, 1, 2].map(|c| report["position"][c].as_f64().unwrap() as f32),
+        );
+        let (x, y) = p.pixel;
+        let shown = directional.get_pixel(x, y).0;
+        let flat = |c: glam::Vec3| glam::Vec2::new(at.x - c.x, at.z - c.z).length();
+        match object {
+            // No light from it: the inspector says so, and the directional view is black.
+            "unlinked" => {
+                assert_eq!(light["linked"], false, "{report}");
+                assert_eq!(shown[..3], [0, 0, 0], "({x}, {y}) on the unlinked ball");
+                *counts.entry("unlinked").or_default() += 1;
+            }
+            // Shadowed where the linked ball is above, never under the unlinked ball.
+            "floor" if flat(lit_ball) < 0.9 => {
+                assert_eq!(light["linked"], true);
+                assert!(
+                    shadow < 0.5,
+                    "({x}, {y}) {at}: under the linked ball, lit ({shadow})"
+                );
+                *counts.entry("floor in its shadow").or_default() += 1;
+            }
+            "floor" if flat(unlinked) < 1.0 => {
+                assert!(
+                    shadow > 0.5,
+                    "({x}, {y}) {at}: the unlinked ball cast a shadow"
+                );
+                assert!(shown[..3] != [0, 0, 0]);
+                *counts.entry("floor under the unlinked ball").or_default() += 1;
+            }
+            // Lit by the light, in the linked ball's shadow, but not a receiver of it.
+            "exempt" if nl > 0.05 => {
+                assert!(
+                    blocked_upward(at, lit_ball, 1.0),
+                    "{at} is not below the ball"
+                );
+                assert!(
+                    shadow > 0.99,
+                    "({x}, {y}): the exempt ball took the shadow ({shadow})"
+                );
+                assert!(shown[..3] != [0, 0, 0]);
+                *counts.entry("exempt, lit side").or_default() += 1;
+            }
+            "lit" if nl > 0.05 => {
+                assert!(
+                    shadow > 0.99 && shown[..3] != [0, 0, 0],
+                    "({x}, {y}) {report}"
+                );
+                *counts.entry("lit, lit side").or_default() += 1;
+            }
+            _ => {}
+        }
+    }
+    for (what, least) in [
+        ("unlinked", 6),
+        ("floor in its shadow", 6),
+        ("floor under the unlinked ball", 12),
+        ("exempt, lit side", 4),
+        ("lit, lit side", 6),
+    ] {
+        let n = counts.get(what).copied().unwrap_or(0);
+        assert!(n >= least, "{what}: {n} probed pixels ({counts:?})");
+    }
 }
