@@ -341,6 +341,7 @@ fn split_by_material(
 pub(super) fn model_object() -> Object {
     Object {
         groups: Vec::new(),
+        shading_normals: None,
         name: String::new(),
         mesh: String::new(),
         material: "model".into(),

@@ -23,6 +23,9 @@ use crate::scene::{RampAxis, Scene, srgb_to_linear};
 
 pub struct GpuObject {
     pub mesh: usize,
+    /// The mesh the scene pass draws: `mesh`, or its copy with transferred shading normals
+    /// (`scene::normal_transfer`; the hulls, silhouettes and shadow maps draw `mesh`).
+    pub shading_mesh: usize,
     pub material: usize,
     pub model: Mat4,
     pub world_min: Vec3,
@@ -158,6 +161,24 @@ impl GpuScene {
             mesh_index.insert(path.as_str(), meshes.len());
             meshes.push(GpuMesh::upload(gpu, data));
         }
+        // Objects with transferred shading normals draw a copy of their mesh in the scene pass
+        // (one per mesh and normals asked for).
+        let mut shading_meshes = BTreeMap::new();
+        let mut transferred: BTreeMap<(String, String), usize> = BTreeMap::new();
+        for (k, o) in scene.objects.iter().enumerate() {
+            let (Some(normals), Some(data)) = (&o.shading_normals, assets.meshes.get(&o.mesh))
+            else {
+                continue;
+            };
+            let key = (o.mesh.clone(), format!("{normals:?}"));
+            let index = *transferred.entry(key).or_insert_with(|| {
+                let proxy = normals.proxy_mesh().and_then(|p| assets.meshes.get(p));
+                let copy = crate::scene::normal_transfer::transferred(data, normals, proxy);
+                meshes.push(GpuMesh::upload(gpu, &copy));
+                meshes.len() - 1
+            });
+            shading_meshes.insert(k, index);
+        }
 
         let linear_repeat = device.create_sampler(&wgpu::SamplerDescriptor {
             label: Some("GpuScene::material_sampler"),
@@ -186,7 +207,8 @@ impl GpuScene {
         let (materials, material_index, textures) =
             GpuMaterial::build_all(gpu, layouts, scene, assets, &ramp_row, &mut warnings);
 
-        let mut objects = place_objects(scene, &meshes, &mesh_index, &materials, &material_index);
+        let placed = (&meshes[..], &mesh_index, &shading_meshes);
+        let mut objects = place_objects(scene, placed, &materials, &material_index);
         let objects_table = objects_table(gpu, &objects, max_side);
         let (object_buffer, object_bind_group) = object_binding(gpu, layouts, &objects);
 
@@ -394,15 +416,22 @@ fn object_binding(
 
 /// The scene's objects that name a loaded mesh and a known material, with their world bounds
 /// (the shadow reach flags are set once the shadow maps are fitted).
+/// The scene's meshes on the GPU, their index by path, and each scene object's (by index) mesh
+/// with transferred shading normals.
+type Placed<'a> = (
+    &'a [GpuMesh],
+    &'a BTreeMap<&'a str, usize>,
+    &'a BTreeMap<usize, usize>,
+);
+
 fn place_objects(
     scene: &Scene,
-    meshes: &[GpuMesh],
-    mesh_index: &BTreeMap<&str, usize>,
+    (meshes, mesh_index, shading_meshes): Placed<'_>,
     materials: &[GpuMaterial],
     material_index: &BTreeMap<&str, usize>,
 ) -> Vec<GpuObject> {
     let mut objects = Vec::new();
-    for o in &scene.objects {
+    for (k, o) in scene.objects.iter().enumerate() {
         let (Some(&mesh), Some(&material)) = (
             mesh_index.get(o.mesh.as_str()),
             material_index.get(o.material.as_str()),
@@ -426,6 +455,7 @@ fn place_objects(
             line,
             outline_group: o.outline_group,
             mesh,
+            shading_mesh: shading_meshes.get(&k).copied().unwrap_or(mesh),
             material,
             model,
             world_min,

@@ -501,7 +501,7 @@ impl ScenePass {
                 pass.set_pipeline(p);
                 bound = Some(p);
             }
-            let mesh = &scene.meshes[object.mesh];
+            let mesh = &scene.meshes[object.shading_mesh];
             pass.set_bind_group(1, &scene.materials[object.material].bind_group, &[]);
             pass.set_bind_group(
                 2,

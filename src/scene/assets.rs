@@ -297,17 +297,24 @@ fn load_from(
     mut assets: SceneAssets,
     mut models: Models,
 ) -> SceneAssets {
-    for object in &scene.objects {
-        if assets.meshes.contains_key(&object.mesh) {
+    // Every object's mesh, and the proxy meshes shading normals are transferred from.
+    let proxies = (scene.objects.iter())
+        .filter_map(|o| o.shading_normals.as_ref()?.proxy_mesh())
+        .map(str::to_string);
+    let mesh_paths: Vec<String> = (scene.objects.iter().map(|o| o.mesh.clone()))
+        .chain(proxies)
+        .collect();
+    for mesh_path in &mesh_paths {
+        if assets.meshes.contains_key(mesh_path) {
             continue;
         }
         // Tangents when any object placing this mesh has a normal map, switched on or not: the
         // editor switches it live without reloading the mesh.
         let normal_mapped = (scene.objects.iter())
-            .filter(|other| other.mesh == object.mesh)
+            .filter(|other| other.mesh == *mesh_path)
             .filter_map(|other| scene.materials.get(&other.material))
             .any(|m| m.normal_map.is_some());
-        let loaded = match gltf::split_part_key(&object.mesh) {
+        let loaded = match gltf::split_part_key(mesh_path) {
             Some((file, part)) => models
                 .get(project, file, &mut assets.warnings)
                 .and_then(|model| {
@@ -319,16 +326,13 @@ fn load_from(
                     mesh,
                     ..Default::default()
                 }),
-            None => load_mesh(project, &object.mesh, normal_mapped),
+            None => load_mesh(project, mesh_path, normal_mapped),
         };
         let mesh = match loaded {
             Ok(loaded) => {
-                assets.warnings.extend(
-                    loaded
-                        .warnings
-                        .iter()
-                        .map(|w| mesh_warning(&object.mesh, w)),
-                );
+                assets
+                    .warnings
+                    .extend(loaded.warnings.iter().map(|w| mesh_warning(mesh_path, w)));
                 loaded.mesh
             }
             Err(why) => {
@@ -342,7 +346,7 @@ fn load_from(
                 unit_cube()
             }
         };
-        assets.meshes.insert(object.mesh.clone(), mesh);
+        assets.meshes.insert(mesh_path.clone(), mesh);
     }
     let mut load_image = |assets: &mut SceneAssets, path: &str| -> Arc<Image> {
         let decoded = match gltf::split_part_key(path) {

@@ -18,6 +18,7 @@ pub mod lines;
 pub mod linking;
 pub mod mesh;
 pub mod model;
+pub mod normal_transfer;
 pub mod obj;
 pub mod ramp;
 pub mod shading;
@@ -217,6 +218,9 @@ pub struct Object {
     /// Names a light's `lights_only` / `shadows_only` may give to take this object with others.
     #[serde(default)]
     pub groups: Vec<String>,
+    /// Shading normals from a smooth proxy (the scene pass only; see `normal_transfer`).
+    #[serde(default)]
+    pub shading_normals: Option<normal_transfer::ShadingNormals>,
 }
 
 fn unit_scale() -> Vec3 {
@@ -516,6 +520,17 @@ impl Scene {
                     "object \"{}\" uses material \"{}\", which is not in `materials`",
                     o.name, o.material
                 )));
+            }
+            if let Some(normals) = &o.shading_normals {
+                normals.check().map_err(|message| {
+                    let needle = format!("\"{}\"", o.name);
+                    located(
+                        text,
+                        &needle,
+                        path,
+                        format!("object \"{}\": shading_normals: {message}", o.name),
+                    )
+                })?;
             }
         }
         for c in &self.cameras {

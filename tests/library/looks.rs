@@ -285,3 +285,162 @@ fn a_light_lights_and_shadows_only_what_it_links() {
         assert!(n >= least, "{what}: {n} probed pixels ({counts:?})");
     }
 }
+
+/// A faceted unit UV sphere as OBJ text: `segments` around, `rings` down, one normal per face.
+fn faceted_sphere(segments: u32, rings: u32) -> String {
+    let mut text = String::from("# a faceted UV sphere made by tests/library/looks.rs\n");
+    let point = |i: u32, j: u32| {
+        let (theta, phi) = (
+            i as f32 / segments as f32 * std::f32::consts::TAU,
+            j as f32 / rings as f32 * std::f32::consts::PI,
+        );
+        glam::Vec3::new(phi.sin() * theta.cos(), phi.cos(), phi.sin() * theta.sin())
+    };
+    for j in 0..=rings {
+        for i in 0..=segments {
+            let p = point(i, j);
+            text += &format!("v {} {} {}\n", p.x, p.y, p.z);
+        }
+    }
+    let index = |i: u32, j: u32| j * (segments + 1) + i + 1;
+    let mut normal = 0;
+    for j in 0..rings {
+        for i in 0..segments {
+            // Counter-clockwise seen from outside.
+            let quad = [(i, j), (i + 1, j), (i + 1, j + 1), (i, j + 1)];
+            let centre = quad.iter().map(|&(a, b)| point(a, b)).sum::<glam::Vec3>() / 4.0;
+            let n = centre.normalize();
+            text += &format!("vn {} {} {}\n", n.x, n.y, n.z);
+            normal += 1;
+            let corner = |(a, b): (u32, u32)| format!("{}//{normal}", index(a, b));
+            text += &format!(
+                "f {} {} {}\nf {} {} {}\n",
+                corner(quad[0]),
+                corner(quad[1]),
+                corner(quad[2]),
+                corner(quad[0]),
+                corner(quad[2]),
+                corner(quad[3])
+            );
+        }
+    }
+    text
+}
+
+/// The lit view of a faceted sphere under one light, its band edge at N·L = 0.5, with
+/// `shading_normals` (RON, or none).
+fn banded_sphere(name: &str, shading_normals: Option<&str>) -> image::RgbaImage {
+    let dir = common::temp("looks", name);
+    toonbox::document::scaffold::init(&dir, false).unwrap();
+    std::fs::write(dir.join("assets/meshes/faceted.obj"), faceted_sphere(16, 8)).unwrap();
+    let normals = shading_normals.map_or(String::new(), |n| format!(", shading_normals: {n}"));
+    let scene = format!(
+        r#"Scene(
+    cameras: [Camera(name: "front", eye: (0.0, 0.0, 4.0), target: (0.0, 0.0, 0.0), fov_y_deg: 45.0, near: 0.5, far: 20.0)],
+    lights: Lights(ambient: Ambient(intensity: 0.0),
+        directional: [Directional(direction: (-0.6, 0.0, -0.8))]),
+    ramps: {{"edge": Ramp(mode: Step, stops: [Stop(at: 0.0, value: (0.3, 0.3, 0.3)), Stop(at: 0.5, value: (1.0, 1.0, 1.0))])}},
+    materials: {{"white": Material(albedo: Color((1.0, 1.0, 1.0)), ramp: "edge", ka: 0.0, ks: 0.0)}},
+    objects: [Object(name: "ball", mesh: "assets/meshes/faceted.obj", material: "white"{normals})],
+)"#
+    );
+    std::fs::write(dir.join("scenes/ball.ron"), scene).unwrap();
+    let doc = toonbox::document::Document::open(&toonbox::document::SceneSource {
+        scene: Some(dir.join("scenes/ball.ron")),
+        ..Default::default()
+    })
+    .unwrap();
+    let camera = doc.scene().cameras[0].clone();
+    let mut renderer = Renderer::new(gpu(), doc.inputs(), SIZE.0, SIZE.1);
+    assert!(
+        renderer.diagnostics().is_empty(),
+        "{:?}",
+        renderer.diagnostics()
+    );
+    renderer.settings.view = View::Lit;
+    renderer.settings.background = Some(Background::Color([0.0; 3]));
+    renderer.render_rgba(&camera).expect("render")
+}
+
+/// The pixels whose band differs from the analytic unit sphere's (lit where N·L ≥ 0.5) by more
+/// than `tolerance` px: a pixel counts only if no pixel within `tolerance` of it has its band in
+/// the analytic image.
+fn band_errors(image: &image::RgbaImage, tolerance: i32) -> usize {
+    let camera = toonbox::scene::Camera {
+        name: "front".into(),
+        eye: glam::Vec3::new(0.0, 0.0, 4.0),
+        target: glam::Vec3::ZERO,
+        fov_y_deg: 45.0,
+        near: 0.5,
+        far: 20.0,
+    };
+    let inverse = (camera.projection(SIZE.0 as f32 / SIZE.1 as f32) * camera.view()).inverse();
+    let l = glam::Vec3::new(0.6, 0.0, 0.8);
+    // The analytic band at each pixel: None off the sphere.
+    let truth = |x: i32, y: i32| -> Option<bool> {
+        let ndc = glam::Vec2::new(
+            (x as f32 + 0.5) / SIZE.0 as f32 * 2.0 - 1.0,
+            1.0 - (y as f32 + 0.5) / SIZE.1 as f32 * 2.0,
+        );
+        let unproject = |z: f32| {
+            let q = inverse * glam::Vec4::new(ndc.x, ndc.y, z, 1.0);
+            q.truncate() / q.w
+        };
+        let origin = unproject(0.0);
+        let dir = (unproject(1.0) - origin).normalize();
+        let b = origin.dot(dir);
+        let disc = b * b - (origin.length_squared() - 1.0);
+        (disc >= 0.0).then(|| (origin + dir * (-b - disc.sqrt())).normalize().dot(l) >= 0.5)
+    };
+    // Well inside the silhouette: there the polygon's surface and the sphere's are far apart.
+    let inside =
+        |x: i32, y: i32| (-4..=4).all(|dy| (-4..=4).all(|dx| truth(x + dx, y + dy).is_some()));
+    let mut errors = 0;
+    for (x, y, p) in image.enumerate_pixels() {
+        let (x, y) = (x as i32, y as i32);
+        if p.0[..3] == [0, 0, 0] || !inside(x, y) {
+            continue;
+        }
+        let lit = p.0[0] > 200;
+        let near = (-tolerance..=tolerance)
+            .flat_map(|dy| (-tolerance..=tolerance).map(move |dx| (dx, dy)))
+            .any(|(dx, dy)| truth(x + dx, y + dy) == Some(lit));
+        errors += (!near) as usize;
+    }
+    errors
+}
+
+#[test]
+fn transferred_normals_shade_a_faceted_sphere_as_the_sphere() {
+    let faceted = banded_sphere("faceted", None);
+    let none = banded_sphere("amount-0", Some("Transfer(proxy: Sphere, amount: 0.0)"));
+    assert!(faceted == none, "amount 0 changed the image");
+    // The facets' flat normals put the band edge off the sphere's by more than 2 px: the test
+    // can tell them apart.
+    assert!(
+        band_errors(&faceted, 2) > 50,
+        "{} off",
+        band_errors(&faceted, 2)
+    );
+    for (name, normals, tolerance) in [
+        ("sphere", "Transfer(proxy: Sphere, amount: 1.0)", 2),
+        (
+            "ellipsoid",
+            "Transfer(proxy: Ellipsoid(center: (0.0, 0.0, 0.0), radii: (1.0, 1.0, 1.0)), amount: 1.0)",
+            2,
+        ),
+        // The nearest vertex of the built-in sphere (4,512 vertices): a few degrees coarser.
+        (
+            "mesh",
+            "Transfer(proxy: Mesh(\"assets/meshes/sphere.obj\"), amount: 1.0)",
+            3,
+        ),
+    ] {
+        let image = banded_sphere(name, Some(normals));
+        let errors = band_errors(&image, tolerance);
+        assert_eq!(
+            errors, 0,
+            "{name}: {errors} pixels beyond {tolerance} px of the sphere's band"
+        );
+    }
+}
