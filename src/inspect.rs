@@ -91,7 +91,17 @@ pub fn report(scene: &Scene, probed: &Probed, size: (u32, u32)) -> Value {
             }));
         }
     }
+    // The face shadow for the first directional light, where the material has one.
+    let face = (data.face[3] > 0.5).then(|| {
+        json!({
+            "threshold_deg": data.face[0] * 180.0,
+            "light_angle_deg": data.face[1],
+            "mirrored": data.face[2] > 0.5,
+            "lit": data.face[1] <= data.face[0] * 180.0,
+        })
+    });
     let fields = json!({
+        "face_shadow": face,
         "object": object.map(|o| o.name.clone()),
         "mesh": object.map(|o| o.mesh.clone()),
         "material": object.map(|o| o.material.clone()),

@@ -19,6 +19,7 @@
 //! `render` and `shader` never depend on egui.
 
 pub mod app;
+pub mod bake;
 pub mod bench;
 pub mod changes;
 pub mod cli;

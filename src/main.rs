@@ -160,6 +160,24 @@ enum Command {
         #[arg(long)]
         no_gpu: bool,
     },
+    /// Bake a face-shadow threshold map from masks of the face's lit area at known light angles
+    /// (0 in front, 180 behind; the light on the face's right), for a material's face_shadow.
+    BakeFaceShadow {
+        /// Black and white images of the lit area (white: lit), one per angle, all one size.
+        #[arg(required = true, value_parser = cli::parse_path)]
+        masks: Vec<PathBuf>,
+        /// The light's angle of each mask in degrees, comma-separated, in the masks' order.
+        #[arg(
+            long,
+            value_delimiter = ',',
+            required = true,
+            allow_hyphen_values = true
+        )]
+        angles: Vec<f32>,
+        /// The map to write (a greyscale PNG: the threshold × 180°).
+        #[arg(short, long, value_parser = cli::parse_path)]
+        output: PathBuf,
+    },
     /// Print one pixel's toon shading, term by term, as JSON (schema in the README).
     Inspect {
         /// Scene file (default: the built-in islands scene).
@@ -339,6 +357,23 @@ fn run(cli: Cli) -> Result<(), HostError> {
             from_png,
             every_light_casts_shadows: shadows == "on",
         }),
+        Some(Command::BakeFaceShadow {
+            masks,
+            angles,
+            output,
+        }) => {
+            let baked =
+                toonbox::bake::bake_files(&masks, &angles, &output).map_err(HostError::User)?;
+            println!(
+                "baked {} masks ({}x{}) in {:.0} ms into {}",
+                masks.len(),
+                baked.width,
+                baked.height,
+                baked.ms,
+                output.display()
+            );
+            Ok(())
+        }
         Some(Command::Inspect {
             scene,
             pixel,

@@ -71,6 +71,7 @@ pub const BUILTIN_FILES: &[(&str, &[u8])] = builtin_files![
     "assets/meshes/castle.obj",
     "assets/meshes/sphere.obj",
     "assets/meshes/cloud.obj",
+    "assets/meshes/head.obj",
     "assets/textures/brick_albedo.png",
     "assets/textures/brick_normal.png",
     "assets/textures/grass_normal.png",

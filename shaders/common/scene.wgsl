@@ -34,6 +34,10 @@ struct Material {
     // MatCap: linear colour, strength; x of matcap_blend: 0 none, 1 add, 2 multiply, 3 mix
     matcap: vec4<f32>,
     matcap_blend: vec4<f32>,
+    // Face shadow: the head's forward axis (object space) and 1 when on; its right axis and the
+    // edge's feather (threshold units)
+    face_forward: vec4<f32>,
+    face_right: vec4<f32>,
 };
 
 struct Object {

@@ -44,6 +44,8 @@ struct Shadows {
 // The material's MatCap and its mask (white when it has none).
 @group(1) @binding(3) var matcap_map: texture_2d<f32>;
 @group(1) @binding(4) var matcap_mask: texture_2d<f32>;
+// The material's face-shadow threshold map (white when it has none).
+@group(1) @binding(5) var face_shadow_map: texture_2d<f32>;
 @group(2) @binding(0) var<uniform> object: Object;
 
 // The pixel inspector (fs_probe only): the probed pixel in, its terms out. Per light:
@@ -73,6 +75,9 @@ struct Probe {
     counts: vec4<u32>,
     // Directional lights 0..8, point 8..24, spot 24..40.
     lights: array<ProbeLight, 40>,
+    // The face shadow for the first directional light: threshold (0..1 of 180°), the light's
+    // angle in degrees, 1 when the map is read mirrored, 1 when the material has one.
+    face: vec4<f32>,
 };
 @group(3) @binding(0) var<storage, read_write> probe: Probe;
 // The depth the pre-pass kept (the probe draws without a depth attachment).
@@ -84,8 +89,8 @@ struct Probe {
 // SHADOWS: shadows are on and some light casts them; PCF: some light filters its map;
 // POINT_SHADOWS / SPOT_SHADOWS: a shadowed point / spot light reaches this object (beyond a light's
 // range its ramp gives nothing, shadowed or not, so the lookups are left out);
-// FEATHER / RIM / HATCHING / MATCAP: this draw's material feathers its band edges / has a rim
-// light / hatches / has a MatCap.
+// FEATHER / RIM / HATCHING / MATCAP / FACE_SHADOW: this draw's material feathers its band edges /
+// has a rim light / hatches / has a MatCap / has a face shadow.
 override SHADOWS: bool = true;
 override PCF: bool = true;
 override POINT_SHADOWS: bool = true;
@@ -94,6 +99,7 @@ override FEATHER: bool = true;
 override RIM: bool = true;
 override HATCHING: bool = true;
 override MATCAP: bool = true;
+override FACE_SHADOW: bool = true;
 
 const NO_RAMP: u32 = 0xffffffffu;
 const MODE_ALL: u32 = 0u;
@@ -249,8 +255,14 @@ fn tinted(color: vec3<f32>, on: f32) -> vec3<f32> {
 // and the shade take the light's colour differently (the first band is then looked up).
 // One light's diffuse and specular terms (what `shade` sums; the probe reports them apart).
 fn shade_terms(n: vec3<f32>, l: vec3<f32>, v: vec3<f32>, shape: vec3<f32>, color: vec3<f32>, kd: vec3<f32>, s: f32, feather: f32, split: bool, rows: vec2<u32>) -> array<vec3<f32>, 2> {
+    return shade_terms_at(lit_coordinate(n, l), n, l, v, shape, color, kd, s, feather, split, rows);
+}
+
+// `shade_terms` with the diffuse coordinate before shadow given (`u0`: clamp(N·L + shift), or a
+// face shadow's coordinate).
+fn shade_terms_at(u0: f32, n: vec3<f32>, l: vec3<f32>, v: vec3<f32>, shape: vec3<f32>, color: vec3<f32>, kd: vec3<f32>, s: f32, feather: f32, split: bool, rows: vec2<u32>) -> array<vec3<f32>, 2> {
     let nl = dot(n, l);
-    let u = clamp(nl + material.shading.x, 0.0, 1.0) * s;
+    let u = u0 * s;
     var base_on = material.light_tint.x;
     if split {
         let first_band = all(ramp(rows.x, u) == ramp(rows.x, 0.0));
@@ -268,6 +280,34 @@ fn shade_terms(n: vec3<f32>, l: vec3<f32>, v: vec3<f32>, shape: vec3<f32>, color
 fn shade(n: vec3<f32>, l: vec3<f32>, v: vec3<f32>, shape: vec3<f32>, color: vec3<f32>, kd: vec3<f32>, s: f32, feather: f32, split: bool, rows: vec2<u32>) -> vec3<f32> {
     let terms = shade_terms(n, l, v, shape, color, kd, s, feather, split, rows);
     return terms[0] + terms[1];
+}
+
+// A face shadow at a pixel of mesh coordinates `uv` for a light in direction `l` (toward it):
+// x the light's angle around the head (0..1 of 180°: 0 in front), y the map's threshold there
+// (read mirrored for a light on the face's left), z 1 when mirrored, w the ramp coordinate
+// (0 shade, 1 lit, feathered over the material's width).
+fn face_shadow_at(uv: vec2<f32>, l: vec3<f32>) -> vec4<f32> {
+    let forward = normalize((object.model * vec4<f32>(material.face_forward.xyz, 0.0)).xyz);
+    let right = normalize((object.model * vec4<f32>(material.face_right.xyz, 0.0)).xyz);
+    let f = dot(l, forward);
+    let r = dot(l, right);
+    let angle = atan2(abs(r), f) / 3.14159265;
+    let mirrored = r < 0.0;
+    let at = vec2<f32>(select(uv.x, 1.0 - uv.x, mirrored), uv.y);
+    let threshold = textureSampleLevel(face_shadow_map, material_sampler, at, 0.0).r;
+    let w = max(material.face_right.w, 1e-4);
+    let u = smoothstep(-w, w, threshold - angle);
+    return vec4<f32>(angle, threshold, f32(mirrored), u);
+}
+
+// A directional light's diffuse coordinate before shadow: the face shadow's where the material
+// has one, else clamp(N·L + shift).
+fn directional_coordinate(n: vec3<f32>, l: vec3<f32>, uv: vec2<f32>) -> f32 {
+    var u = lit_coordinate(n, l);
+    if FACE_SHADOW && material.face_forward.w > 0.5 {
+        u = face_shadow_at(uv, l).w;
+    }
+    return u;
 }
 
 // The rim's tint: the first directional light's colour where the material lets it tint the rim.
@@ -536,10 +576,13 @@ fn shade_fragment(in: VertexOutput, sf: Surface) -> FragmentOutput {
             // A light that does not light this object gives it nothing (linking).
             if ((in.linked.x >> i) & 1u) != 0u {
                 let light = lights.directional[i];
+                let l = normalize(-light.direction.xyz);
                 let s = directional_shadow(i, bits, in.world, surface);
                 shadowed.x *= s;
-                tone = max(tone, s * lit_coordinate(n, normalize(-light.direction.xyz)));
-                color += shade(n, normalize(-light.direction.xyz), v, vec3<f32>(1.0), light.color.rgb, kd, s, feather, split, rows);
+                let u0 = directional_coordinate(n, l, in.uv);
+                tone = max(tone, s * u0);
+                let terms = shade_terms_at(u0, n, l, v, vec3<f32>(1.0), light.color.rgb, kd, s, feather, split, rows);
+                color += terms[0] + terms[1];
             }
         }
     }
@@ -618,7 +661,8 @@ fn shade_fragment(in: VertexOutput, sf: Surface) -> FragmentOutput {
         // green = point attenuation, blue = spot attenuation (as the ramps see them).
         var coords = vec3<f32>(0.0);
         if (in.control.x >> 8u) > 0u {
-            coords.x = clamp(dot(n, normalize(-lights.directional[0].direction.xyz)), 0.0, 1.0);
+            let l = normalize(-lights.directional[0].direction.xyz);
+            coords.x = select(clamp(dot(n, l), 0.0, 1.0), directional_coordinate(n, l, in.uv), FACE_SHADOW && material.face_forward.w > 0.5);
         }
         if in.control.z > 0u {
             let d = length(lights.point[0].position.xyz - in.world);
@@ -665,12 +709,17 @@ fn fs_probe(in: VertexOutput, @builtin(front_facing) front: bool) -> FragmentOut
 }
 
 fn probe_light(sf: Surface, l: vec3<f32>, shape: vec3<f32>, color: vec3<f32>, s: f32, a: f32, spot: f32) -> ProbeLight {
+    return probe_light_at(lit_coordinate(sf.n, l), sf, l, shape, color, s, a, spot);
+}
+
+// `probe_light` with the diffuse coordinate before shadow given (see `shade_terms_at`).
+fn probe_light_at(u0: f32, sf: Surface, l: vec3<f32>, shape: vec3<f32>, color: vec3<f32>, s: f32, a: f32, spot: f32) -> ProbeLight {
     let kd = sf.albedo * material.coeffs.y;
     let split = material.light_tint.x != material.light_tint.y;
-    let terms = shade_terms(sf.n, l, sf.v, shape, color, kd, s, material.shading.z, split, sf.rows);
+    let terms = shade_terms_at(u0, sf.n, l, sf.v, shape, color, kd, s, material.shading.z, split, sf.rows);
     let nl = dot(sf.n, l);
     let rv = pow(max(dot(reflect(-l, sf.n), sf.v), 0.0), material.coeffs.w);
-    let u = clamp(nl + material.shading.x, 0.0, 1.0) * s;
+    let u = u0 * s;
     let us = clamp(rv + material.shading.y, 0.0, 1.0) * s;
     let v = second_coordinate(material.axes[0], sf.dist, sf.facing);
     var light: ProbeLight;
@@ -695,8 +744,10 @@ fn write_probe(in: VertexOutput, sf: Surface, out: FragmentOutput, here: bool) {
         ((in.linked.x >> slot) & 1u) != 0u, slot < 8u);
     if linked & (slot < min(directional_count, 8u)) {
         let light = lights.directional[slot];
+        let l = normalize(-light.direction.xyz);
         let s = directional_shadow(slot, bits, in.world, sf.geometric);
-        t = probe_light(sf, normalize(-light.direction.xyz), vec3<f32>(1.0), light.color.rgb, s, 1.0, 1.0);
+        let u0 = directional_coordinate(sf.n, l, in.uv);
+        t = probe_light_at(u0, sf, l, vec3<f32>(1.0), light.color.rgb, s, 1.0, 1.0);
     } else if linked & (slot >= 8u) & (slot < 8u + point_count) {
         let i = slot - 8u;
         let light = lights.point[i];
@@ -728,6 +779,11 @@ fn write_probe(in: VertexOutput, sf: Surface, out: FragmentOutput, here: bool) {
         probe.rim = vec4<f32>(rim, 0.0);
         probe.lit = out.color;
         probe.counts = vec4<u32>(directional_count, point_count, spot_count, slot);
+        probe.face = vec4<f32>(0.0);
+        if FACE_SHADOW && material.face_forward.w > 0.5 && directional_count > 0u {
+            let face = face_shadow_at(in.uv, normalize(-lights.directional[0].direction.xyz));
+            probe.face = vec4<f32>(face.y, face.x * 180.0, face.z, 1.0);
+        }
         if slot < 40u {
             probe.lights[slot] = t;
         }

@@ -447,6 +447,7 @@ pub(super) fn model_look(
             hatching: None,
             light_color: Default::default(),
             matcap: None,
+            face_shadow: None,
         },
     )]
     .into();

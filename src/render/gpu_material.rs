@@ -22,6 +22,8 @@ pub struct GpuMaterial {
     pub hatching: bool,
     /// The material has a MatCap (its pipeline variant keeps the lookup).
     pub matcap: bool,
+    /// The material has a face shadow (its pipeline variant keeps the map's lookup).
+    pub face_shadow: bool,
     /// The material has an inverted-hull outline (the hull pass draws its objects).
     pub outline: bool,
     /// The material asks for normal mapping and has a normal map.
@@ -99,6 +101,8 @@ impl GpuMaterial {
             let matcap_view = matcap.map_or(white.clone(), |c| view_of(&c.texture, true));
             let mask_view = (matcap.and_then(|c| c.mask.as_deref()))
                 .map_or(white.clone(), |p| view_of(p, false));
+            let face = m.face_shadow.as_ref();
+            let face_view = face.map_or(white.clone(), |f| view_of(&f.map, false));
             let rim = m.rim.as_ref();
             let outline = m.outline.as_ref();
             // Each ramp's rows and second axis: [rows, axis kind (0 none), near, far].
@@ -180,6 +184,14 @@ impl GpuMaterial {
                     };
                     [blend, 0.0, 0.0, 0.0]
                 }),
+                face_forward: face.map_or([0.0; 4], |f| {
+                    let v = f.forward.normalize_or_zero();
+                    [v.x, v.y, v.z, 1.0]
+                }),
+                face_right: face.map_or([0.0; 4], |f| {
+                    let v = f.right.normalize_or_zero();
+                    [v.x, v.y, v.z, f.feather]
+                }),
                 light_tint: {
                     let t = m.light_color;
                     [t.base, t.shade, t.highlight, t.rim].map(|on| on as u32 as f32)
@@ -222,6 +234,10 @@ impl GpuMaterial {
                         binding: 4,
                         resource: wgpu::BindingResource::TextureView(&mask_view),
                     },
+                    wgpu::BindGroupEntry {
+                        binding: 5,
+                        resource: wgpu::BindingResource::TextureView(&face_view),
+                    },
                 ],
             });
             materials.push(GpuMaterial {
@@ -231,6 +247,7 @@ impl GpuMaterial {
                 outline: m.outline.as_ref().is_some_and(|o| o.width > 0.0),
                 hatching: m.hatching.is_some(),
                 matcap: m.matcap.is_some(),
+                face_shadow: m.face_shadow.is_some(),
                 normal_mapping: m.normal_mapping && m.normal_map.is_some(),
             });
         }

@@ -114,6 +114,7 @@ impl GpuScene {
             rim: m.rim,
             hatching: m.hatching,
             matcap: m.matcap,
+            face_shadow: m.face_shadow,
         }
     }
 

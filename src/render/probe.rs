@@ -53,6 +53,9 @@ pub struct ProbeData {
     /// directional, point, spot lights; w: the light slot this draw probes (in)
     pub counts: [u32; 4],
     pub lights: [ProbeLightData; 40],
+    /// Face shadow at the pixel for the first directional light: threshold (0..1 of 180°), the
+    /// light's angle in degrees, 1 when read mirrored, 1 when the material has one
+    pub face: [f32; 4],
 }
 const _: () = assert!(std::mem::size_of::<ProbeData>() == PROBE as usize);
 

@@ -173,8 +173,12 @@ pub struct MaterialUniform {
     pub matcap: [f32; 4],
     /// MatCap: blend (0 none, 1 add, 2 multiply, 3 mix)
     pub matcap_blend: [f32; 4],
+    /// Face shadow: the head's forward axis (object space), 1 when on
+    pub face_forward: [f32; 4],
+    /// Face shadow: the head's right axis (object space), the edge's feather
+    pub face_right: [f32; 4],
 }
-const _: () = assert!(std::mem::size_of::<MaterialUniform>() == 272);
+const _: () = assert!(std::mem::size_of::<MaterialUniform>() == 304);
 const _: () = assert!(SHADOWS_UNIFORM_SIZE == 3280);
 
 /// Objects live in one buffer at this stride (the dynamic-offset alignment every adapter accepts).

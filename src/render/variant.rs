@@ -1,5 +1,6 @@
 //! Which optional features of the toon shader a shade pipeline keeps (shadows, PCF, point and
-//! spot shadows, feather, rim, hatching, MatCap): the key of the scene pass's pipeline variants. Its own
+//! spot shadows, feather, rim, hatching, MatCap,
+//! face shadow): the key of the scene pass's pipeline variants. Its own
 //! file because both the scene pass (which compiles a pipeline per variant) and the scene on the
 //! GPU (which says which variant each object needs) use it.
 
@@ -19,6 +20,7 @@ pub struct Variant {
     pub rim: bool,
     pub hatching: bool,
     pub matcap: bool,
+    pub face_shadow: bool,
 }
 
 impl Variant {
@@ -37,6 +39,7 @@ impl Variant {
             ("RIM", self.rim),
             ("HATCHING", self.hatching),
             ("MATCAP", self.matcap),
+            ("FACE_SHADOW", self.face_shadow),
         ]
         .into_iter()
         .filter(|(name, _)| declared.contains(name))

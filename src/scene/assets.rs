@@ -395,6 +395,7 @@ fn load_from(
             m.normal_map.as_ref(),
             matcap.map(|c| &c.texture),
             matcap.and_then(|c| c.mask.as_ref()),
+            m.face_shadow.as_ref().map(|f| &f.map),
         ]
     });
     let ramps = scene.ramps.values().map(|r| r.image.as_ref());

@@ -10,6 +10,7 @@
 pub mod assets;
 pub mod decoded;
 pub mod edges;
+pub mod face_shadow;
 pub mod generate;
 pub mod gltf;
 pub mod image;
@@ -176,6 +177,10 @@ pub struct Material {
     /// A MatCap looked up by the view-space normal (none by default).
     #[serde(default)]
     pub matcap: Option<Matcap>,
+    /// A face shadow from a threshold map in place of N·L for directional lights (none by
+    /// default; see `face_shadow`).
+    #[serde(default)]
+    pub face_shadow: Option<face_shadow::FaceShadow>,
 }
 
 fn yes() -> bool {

@@ -154,8 +154,8 @@ const FRAME: Resource = uniform(336);
 /// `render::uniforms::ShadowsUniform` and `MaterialUniform`.
 const SHADOWS: u32 = 3280;
 /// `render::probe::ProbeData` (the pixel inspector's storage buffer).
-pub const PROBE: u32 = 3344;
-const MATERIAL: u32 = 272;
+pub const PROBE: u32 = 3360;
+const MATERIAL: u32 = 304;
 
 pub const SCENE: Contract = Contract {
     pass: "scene pass (shaders/scene/toon.wgsl)",
@@ -185,6 +185,7 @@ pub const SCENE: Contract = Contract {
         slot(1, 2, "normal_map", Resource::Texture2d),
         slot(1, 3, "matcap_map", Resource::Texture2d),
         slot(1, 4, "matcap_mask", Resource::Texture2d),
+        slot(1, 5, "face_shadow_map", Resource::Texture2d),
         slot(
             2,
             0,

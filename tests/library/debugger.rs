@@ -53,7 +53,7 @@ fn the_toon_shaders_trace_agrees_with_the_inspector_on_every_material() {
         let trace = serde_json::to_value(&trace).unwrap();
         let steps = trace["steps"].as_array().unwrap();
         let nl: Vec<f64> = (steps.iter())
-            .filter(|s| s["function"] == "shade_terms" && s["name"] == "nl")
+            .filter(|s| s["function"] == "shade_terms_at" && s["name"] == "nl")
             .map(|s| s["value"].as_f64().unwrap())
             .collect();
         let inspected: Vec<f64> = (report["lights"].as_array().unwrap().iter())

@@ -9,6 +9,7 @@ mod architecture;
 mod builtin;
 mod debugger;
 mod document;
+mod face_shadow;
 mod formats;
 mod gizmos;
 mod gltf;

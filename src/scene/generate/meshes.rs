@@ -348,6 +348,49 @@ fn sphere() -> Obj {
     obj
 }
 
+/// The face lab's head: an ellipsoid (0.75 wide, 1 tall, 0.85 deep) looking along +Z, with a nose
+/// and brow ridges, its UVs the front view (u = 0.5 + x / 1.6, v = 0.5 + y / 2.1), so a
+/// face-shadow map drawn over a front picture of the face lines up with it.
+fn head() -> Obj {
+    let (rings, segs) = (48, 64);
+    let mut obj = Obj::default();
+    let point = |r: usize, s: usize| {
+        let theta = std::f32::consts::PI * r as f32 / rings as f32;
+        let phi = TAU * (s % segs) as f32 / segs as f32;
+        let d = Vec3::new(
+            theta.sin() * phi.sin(),
+            theta.cos(),
+            theta.sin() * phi.cos(),
+        );
+        let mut p = d * Vec3::new(0.75, 1.0, 0.85);
+        if d.z > 0.0 {
+            let bump = |x: f32, y: f32| (-(x * x) - y * y).exp();
+            let nose = 0.18 * bump(d.x / 0.12, (d.y + 0.1) / 0.16);
+            let brows = 0.06 * bump((d.x.abs() - 0.3) / 0.18, (d.y - 0.28) / 0.05);
+            p.z += (nose + brows) * d.z;
+        }
+        p
+    };
+    let uv = |p: Vec3| Vec2::new(0.5 + p.x / 1.6, 0.5 + p.y / 2.1);
+    for r in 0..rings {
+        for s in 0..segs {
+            // Counter-clockwise seen from outside: down the meridian, then along the ring.
+            let corners = [(r, s), (r + 1, s), (r + 1, s + 1), (r, s + 1)];
+            let repeats_pole = |cr: usize, cs: usize| (cr == 0 || cr == rings) && cs == s + 1;
+            let ids = corners
+                .iter()
+                .filter(|&&(cr, cs)| !repeats_pole(cr, cs))
+                .map(|&(cr, cs)| {
+                    let p = point(cr, cs);
+                    obj.vertex(p, uv(p))
+                })
+                .collect();
+            obj.faces.push(ids);
+        }
+    }
+    obj
+}
+
 /// A low-poly cartoon cloud: five overlapping lumpy spheres with a flattened underside.
 fn cloud() -> Obj {
     let mut obj = Obj::default();
@@ -421,6 +464,11 @@ pub fn all() -> Vec<(&'static str, String)> {
         ("tree_crown", tree_crown().to_text("tree crown")),
         ("castle", castle().to_text("castle, UV-mapped for bricks")),
         ("sphere", sphere().to_text("UV sphere, radius 1")),
+        (
+            "head",
+            head()
+                .to_text("the face lab's head: an ellipsoid with a nose and brows, front-view UVs"),
+        ),
         (
             "cloud",
             cloud().to_text("cartoon cloud, five lumps with a flat underside"),
