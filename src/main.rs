@@ -267,6 +267,10 @@ enum Command {
         /// post pass, beside a full frame (goal: <= 1.5x); --frames clicks a pass.
         #[arg(long, conflicts_with_all = ["reload", "silhouettes", "editor", "lines", "sequence", "load", "soak"])]
         debug: bool,
+        /// Measure the face-shadow baker instead: bake-face-shadow on nine 1024² masks (goal:
+        /// under 1 s); --frames runs.
+        #[arg(long, conflicts_with_all = ["reload", "silhouettes", "editor", "lines", "sequence", "load", "soak", "debug"])]
+        bake: bool,
     },
     /// Write the built-in project (scene, shaders, assets) into DIR for editing.
     Init {
@@ -420,6 +424,12 @@ fn run(cli: Cli) -> Result<(), HostError> {
             ..
         }) => {
             println!("{}", toonbox::bench::run_silhouettes(size, frames)?);
+            Ok(())
+        }
+        Some(Command::Bench {
+            bake: true, frames, ..
+        }) => {
+            println!("{}", toonbox::bench::run_bake(frames.min(5))?);
             Ok(())
         }
         Some(Command::Bench {

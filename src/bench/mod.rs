@@ -8,6 +8,7 @@
 use std::fmt::Write;
 use std::time::{Duration, Instant};
 
+mod bake;
 mod chunks;
 mod debug;
 mod editor;
@@ -19,6 +20,7 @@ mod reload;
 mod sequence;
 mod soak;
 
+pub use bake::run_bake;
 pub use chunks::run_chunks;
 pub use debug::run_debug;
 pub use editor::run_editor;
