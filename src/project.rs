@@ -56,6 +56,7 @@ pub const BUILTIN_FILES: &[(&str, &[u8])] = builtin_files![
     "shaders/scene/shadow.wgsl",
     "shaders/scene/hull.wgsl",
     "shaders/scene/flood.wgsl",
+    "shaders/scene/hair_shadow.wgsl",
     "shaders/scene/sky.wgsl",
     "shaders/scene/present.wgsl",
     "shaders/scene/silhouette_extract.wgsl",

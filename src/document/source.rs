@@ -448,6 +448,8 @@ pub(super) fn model_look(
             light_color: Default::default(),
             matcap: None,
             face_shadow: None,
+            casts_hair_shadow: false,
+            hair_shadow: None,
         },
     )]
     .into();

@@ -13,7 +13,9 @@ use super::gpu_util::{buffer, upload_image};
 use super::memory::{MemoryKind, MemoryUse};
 use super::scene_layouts::SceneLayouts;
 use super::shadow_maps::ShadowMaps;
-use super::uniforms::{FrameUniforms, LightsUniform, NO_RAMP, OBJECT_STRIDE, ObjectUniform};
+use super::uniforms::{
+    FrameUniforms, HairObject, LightsUniform, NO_RAMP, OBJECT_STRIDE, ObjectUniform,
+};
 use super::variant::Variant;
 use crate::diagnostic::{Diagnostic, Severity};
 use crate::scene::assets::{Image, SceneAssets};
@@ -58,6 +60,9 @@ pub struct GpuScene {
     pub light_counts: [u32; 3],
     pub attenuation_row: u32,
     pub ramp_rows: u32,
+    /// Each object's hair-shadow flags (`uniforms::HairObject`), when some material casts the
+    /// hair shadow and some receives it (the hair shadow pass draws only then).
+    pub hair: Option<wgpu::Buffer>,
     /// The ramp atlas (each ramp's rows, in the scene's ramp-name order).
     ramp_atlas: wgpu::TextureView,
     /// The materials' albedo and normal maps (each once; the bind groups hold them too).
@@ -97,6 +102,9 @@ impl GpuScene {
         }
         m.view(MemoryKind::ShadowMaps, &self.shadow_maps.array_view);
         m.buffer(MemoryKind::Other, &self.object_buffer);
+        if let Some(hair) = &self.hair {
+            m.buffer(MemoryKind::Other, hair);
+        }
         m.buffer(MemoryKind::Other, &self.frame_buffer);
     }
 
@@ -211,6 +219,7 @@ impl GpuScene {
         let placed = (&meshes[..], &mesh_index, &shading_meshes);
         let mut objects = place_objects(scene, placed, &materials, &material_index);
         let objects_table = objects_table(gpu, &objects, max_side);
+        let hair = hair_objects(gpu, scene, &objects);
         let (object_buffer, object_bind_group) = object_binding(gpu, layouts, &objects);
 
         let (lights, light_counts) = LightsUniform::from_lights(&scene.lights);
@@ -320,6 +329,7 @@ impl GpuScene {
             ramp_axes: ramp_axes(scene),
             attenuation_floor: floor,
             objects_table,
+            hair,
             shadow_maps,
             triangles,
             warnings,
@@ -366,6 +376,37 @@ fn ramp_atlas(
         false,
     );
     (ramp_view, ramp_rows)
+}
+
+/// Each object's hair-shadow flags, when some material casts the shadow and some receives it.
+fn hair_objects(gpu: &Gpu, scene: &Scene, objects: &[GpuObject]) -> Option<wgpu::Buffer> {
+    let materials: Vec<&crate::scene::Material> = scene.materials.values().collect();
+    let flags: Vec<HairObject> = (objects.iter())
+        .map(|o| {
+            let m = materials.get(o.material);
+            let casts = m.is_some_and(|m| m.casts_hair_shadow);
+            let receives = m.and_then(|m| m.hair_shadow.as_ref());
+            let color = receives.map_or([1.0; 3], |h| srgb_to_linear(h.color));
+            HairObject {
+                flags: [
+                    casts as u32 as f32,
+                    receives.is_some() as u32 as f32,
+                    receives.map_or(0.0, |h| h.width),
+                    0.0,
+                ],
+                color: [color[0], color[1], color[2], 1.0],
+            }
+        })
+        .collect();
+    let any = |k: usize| flags.iter().any(|f| f.flags[k] > 0.5);
+    (any(0) && any(1)).then(|| {
+        buffer(
+            gpu,
+            "GpuScene::hair",
+            bytemuck::cast_slice(&flags),
+            wgpu::BufferUsages::STORAGE,
+        )
+    })
 }
 
 /// The per-object uniform buffer (one `ObjectUniform` per object, at `OBJECT_STRIDE`; bound at a

@@ -11,7 +11,9 @@ use super::context::Gpu;
 use super::cull::Frustum;
 use super::debug_pass::DebugPass;
 use super::frame::{FrameKey, Stale};
+use super::frame_passes::FramePasses;
 use super::gpu_scene::GpuScene;
+use super::hair_shadow_pass::HairShadowPass;
 use super::hull_pass::HullPass;
 use super::light_gizmo_pass::LightGizmoPass;
 use super::pass::{Drawing, Frame, Pass, PassError};
@@ -87,6 +89,8 @@ pub struct Renderer {
     pub(super) debug: Option<DebugPass>,
     /// Markers where the lights are (none if the GPU refused its pipeline: no gizmos).
     pub(super) light_gizmos: Option<LightGizmoPass>,
+    /// The hair shadow on faces (none if the GPU refused its pipeline).
+    pub(super) hair_shadow: Option<HairShadowPass>,
     /// What the last submitted frame was made of, and what it drew.
     pub(super) last: Option<(FrameKey, FrameStats)>,
     pub(crate) stale: Stale,
@@ -287,6 +291,8 @@ impl Renderer {
         let hull_pass = optional(hull_pass, PassId::Hull, "inverted-hull outlines", problems);
         let light_gizmos = LightGizmoPass::new(gpu, &layouts);
         let light_gizmos = optional(light_gizmos, PassId::LightGizmos, "light gizmos", problems);
+        let hair_shadow = HairShadowPass::new(gpu, &layouts);
+        let hair_shadow = optional(hair_shadow, PassId::HairShadow, "hair shadows", problems);
         let side = SceneSide::build(gpu, &layouts, &mut scene_pass, &sky, inputs);
         let (sky_pass, sky) = match side.sky {
             Ok(pass) => (pass, sky),
@@ -313,6 +319,7 @@ impl Renderer {
             shadow_pass,
             hull_pass,
             light_gizmos,
+            hair_shadow,
             shadow_maps_drawn: false,
             sky_pass,
             scene: side.scene,
@@ -528,6 +535,7 @@ impl Renderer {
         let passes = FramePasses {
             shadow: self.shadow_pass.as_mut(),
             scene: &mut self.scene_pass,
+            hair_shadow: self.hair_shadow.as_mut(),
             hull: self.hull_pass.as_mut(),
             sky: &mut self.sky_pass,
             silhouettes: self.silhouettes.as_mut(),
@@ -589,55 +597,6 @@ impl Renderer {
             {
                 pass.record(encoder, &mut frame);
             }
-        }
-    }
-}
-
-/// Every pass a renderer records, borrowed apart from what they draw with.
-struct FramePasses<'a> {
-    shadow: Option<&'a mut ShadowPass>,
-    scene: &'a mut ScenePass,
-    hull: Option<&'a mut HullPass>,
-    sky: &'a mut SkyPass,
-    silhouettes: Option<&'a mut SilhouettePass>,
-    debug: Option<&'a mut DebugPass>,
-    light_gizmos: Option<&'a mut LightGizmoPass>,
-    post: &'a mut PostChain,
-}
-
-impl<'a> FramePasses<'a> {
-    /// The pass that draws registry row `id`: none where the adapter cannot run it, and for the
-    /// rows another pass or host owns (the silhouettes' extraction is the silhouette pass's
-    /// compute half, the normal lines the debug pass's, the flood the post chain's — it runs
-    /// before each node that reads it, with that node's parameters —, present the hosts': it
-    /// copies a finished frame into a window's texture). A new row must say here which it is.
-    fn pass(self, id: PassId) -> Option<&'a mut dyn Pass> {
-        match id {
-            PassId::Shadow => self.shadow.map(|p| p as &mut dyn Pass),
-            PassId::Scene => Some(self.scene),
-            PassId::Hull => self.hull.map(|p| p as &mut dyn Pass),
-            PassId::Sky => Some(self.sky),
-            PassId::SilhouetteDraw => self.silhouettes.map(|p| p as &mut dyn Pass),
-            PassId::Wireframe => self.debug.map(|p| p as &mut dyn Pass),
-            PassId::LightGizmos => self.light_gizmos.map(|p| p as &mut dyn Pass),
-            PassId::Post => Some(self.post),
-            PassId::SilhouetteExtract | PassId::NormalLines | PassId::Flood | PassId::Present => {
-                None
-            }
-        }
-    }
-
-    /// The same passes, borrowed again for one `pass` call.
-    fn reborrow(&mut self) -> FramePasses<'_> {
-        FramePasses {
-            shadow: self.shadow.as_deref_mut(),
-            scene: self.scene,
-            hull: self.hull.as_deref_mut(),
-            sky: self.sky,
-            silhouettes: self.silhouettes.as_deref_mut(),
-            debug: self.debug.as_deref_mut(),
-            light_gizmos: self.light_gizmos.as_deref_mut(),
-            post: self.post,
         }
     }
 }

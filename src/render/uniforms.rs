@@ -281,3 +281,13 @@ pub struct ShadowsUniform {
 }
 pub const SHADOWS_UNIFORM_SIZE: usize = 48 + 16 * (2 + 4 + 4) + 96 * MAX_SHADOW_SLICES;
 const _: () = assert!(std::mem::size_of::<ShadowsUniform>() == SHADOWS_UNIFORM_SIZE);
+
+/// One object's hair-shadow flags (mirrors `HairObject` in `shaders/scene/hair_shadow.wgsl`).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable)]
+pub struct HairObject {
+    /// x: casts, y: receives, z: the receiver's width in pixels
+    pub flags: [f32; 4],
+    /// What the shadow multiplies (linear rgb).
+    pub color: [f32; 4],
+}

@@ -39,7 +39,9 @@ pub use crate::project::Project;
 pub use lights::{Ambient, Attenuation, Directional, Lights, Point, Spot};
 pub use lines::{Line, Outline, OutlineSpace, WidthChannel};
 pub use ramp::{Ramp, RampAxis, RampMode, Stop};
-pub use shading::{HatchSpace, Hatching, LightColor, Matcap, MatcapBlend, Rim, RimMask, ShadowMap};
+pub use shading::{
+    HairShadow, HatchSpace, Hatching, LightColor, Matcap, MatcapBlend, Rim, RimMask, ShadowMap,
+};
 pub use silhouettes::{SilhouetteMethod, Silhouettes};
 
 /// An sRGB colour as written in scene files, components 0..1.
@@ -181,6 +183,12 @@ pub struct Material {
     /// default; see `face_shadow`).
     #[serde(default)]
     pub face_shadow: Option<face_shadow::FaceShadow>,
+    /// This material (hair) casts the screen-space hair shadow.
+    #[serde(default)]
+    pub casts_hair_shadow: bool,
+    /// This material (a face) receives the hair shadow (none by default).
+    #[serde(default)]
+    pub hair_shadow: Option<HairShadow>,
 }
 
 fn yes() -> bool {

@@ -214,3 +214,25 @@ pub struct Matcap {
     #[serde(default = "white", deserialize_with = "numbers::color")]
     pub color: Srgb,
 }
+
+/// A hair shadow on this material (lilToon's FakeShadow): where a material that casts it
+/// (`casts_hair_shadow`) lies `width` pixels from a pixel toward the first directional light on
+/// the screen, nearer the camera, the pixel is multiplied by `color`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HairShadow {
+    #[serde(
+        default = "default_hair_width",
+        deserialize_with = "numbers::non_negative"
+    )]
+    pub width: f32,
+    #[serde(default = "default_hair_color", deserialize_with = "numbers::color")]
+    pub color: Srgb,
+}
+
+fn default_hair_width() -> f32 {
+    10.0
+}
+fn default_hair_color() -> Srgb {
+    [0.55, 0.45, 0.55]
+}

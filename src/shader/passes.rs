@@ -16,6 +16,8 @@ pub enum PassId {
     Shadow,
     /// The toon shading of every object (`shaders/scene/toon.wgsl`).
     Scene,
+    /// The screen-space hair shadow on the faces (`shaders/scene/hair_shadow.wgsl`).
+    HairShadow,
     /// Inverted-hull outlines (`shaders/scene/hull.wgsl`).
     Hull,
     Sky,
@@ -63,7 +65,7 @@ pub struct Pass {
 }
 
 /// Every fixed pass, in frame order.
-pub const PASSES: [Pass; 12] = [
+pub const PASSES: [Pass; 13] = [
     Pass {
         id: PassId::Shadow,
         shader: "shaders/scene/shadow.wgsl",
@@ -77,6 +79,13 @@ pub const PASSES: [Pass; 12] = [
         contract: Some(&contract::SCENE),
         stage: Stage::Scene,
         editable: true,
+    },
+    Pass {
+        id: PassId::HairShadow,
+        shader: "shaders/scene/hair_shadow.wgsl",
+        contract: None,
+        stage: Stage::Scene,
+        editable: false,
     },
     Pass {
         id: PassId::Hull,
@@ -164,9 +173,10 @@ pub const POST_DIR: &str = "shaders/post";
 pub const IMPORT_DIR: &str = "shaders/common";
 
 impl PassId {
-    pub const ALL: [PassId; 12] = [
+    pub const ALL: [PassId; 13] = [
         PassId::Shadow,
         PassId::Scene,
+        PassId::HairShadow,
         PassId::Hull,
         PassId::Sky,
         PassId::Present,

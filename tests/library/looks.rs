@@ -444,3 +444,94 @@ fn transferred_normals_shade_a_faceted_sphere_as_the_sphere() {
         );
     }
 }
+
+/// The face-and-fringe scene of the hair-shadow test, the face receiving it or not.
+fn fringe(name: &str, receives: bool) -> (image::RgbaImage, toonbox::scene::Camera) {
+    let dir = common::temp("looks", name);
+    toonbox::document::scaffold::init(&dir, false).unwrap();
+    let receiver = if receives {
+        ", hair_shadow: HairShadow(width: 14.0, color: (0.5, 0.5, 0.5))"
+    } else {
+        ""
+    };
+    let scene = format!(
+        r#"Scene(
+    cameras: [Camera(name: "front", eye: (0.0, 0.3, 6.0), target: (0.0, 0.2, 0.0), fov_y_deg: 30.0, near: 0.5, far: 20.0)],
+    lights: Lights(ambient: Ambient(intensity: 0.2), directional: [Directional(direction: (-0.3, -0.8, -0.5))]),
+    ramps: {{"two": Ramp(mode: Step, stops: [Stop(at: 0.0, value: (0.45, 0.45, 0.5)), Stop(at: 0.3, value: (1.0, 1.0, 1.0))])}},
+    materials: {{
+        "skin": Material(albedo: Color((1.0, 0.85, 0.75)), ramp: "two", ks: 0.0{receiver}),
+        "hair": Material(albedo: Color((0.25, 0.2, 0.45)), ramp: "two", ks: 0.0, casts_hair_shadow: true),
+    }},
+    objects: [
+        Object(name: "head", mesh: "assets/meshes/head.obj", material: "skin"),
+        Object(name: "fringe", mesh: "assets/meshes/sphere.obj", material: "hair", position: (0.0, 0.95, 0.25), scale: (0.85, 0.35, 0.75)),
+    ],
+)"#
+    );
+    std::fs::write(dir.join("scenes/fringe.ron"), scene).unwrap();
+    let doc = toonbox::document::Document::open(&toonbox::document::SceneSource {
+        scene: Some(dir.join("scenes/fringe.ron")),
+        ..Default::default()
+    })
+    .unwrap();
+    let camera = doc.scene().cameras[0].clone();
+    let mut renderer = Renderer::new(gpu(), doc.inputs(), SIZE.0, SIZE.1);
+    assert!(
+        renderer.diagnostics().is_empty(),
+        "{:?}",
+        renderer.diagnostics()
+    );
+    renderer.settings.view = View::Lit;
+    renderer.settings.background = Some(Background::Color([0.0; 3]));
+    (renderer.render_rgba(&camera).expect("render"), camera)
+}
+
+#[test]
+fn the_hair_shadow_darkens_the_face_only_beside_the_hair_toward_the_light() {
+    let (with, camera) = fringe("hair-on", true);
+    let (without, _) = fringe("hair-off", false);
+    let hair = |p: &image::Rgba<u8>| p.0[2] > p.0[0] && p.0[..3] != [0, 0, 0];
+    // The direction toward the light on the screen, as the pass finds it.
+    let view_proj = camera.projection(SIZE.0 as f32 / SIZE.1 as f32) * camera.view();
+    let toward = view_proj * glam::Vec4::new(0.3, 0.8, 0.5, 0.0);
+    let d = glam::Vec2::new(toward.x * SIZE.0 as f32, -toward.y * SIZE.1 as f32).normalize();
+    let mut darkened = 0;
+    for (x, y, p) in with.enumerate_pixels() {
+        let q = without.get_pixel(x, y);
+        if p == q {
+            continue;
+        }
+        darkened += 1;
+        // Only the face changes, multiplied by the receiver's colour (8-bit rounding).
+        assert!(
+            !hair(q) && q.0[..3] != [0, 0, 0],
+            "({x}, {y}) changed off the face"
+        );
+        for c in 0..3 {
+            // The colour is sRGB as authored: half grey is 0.214 in linear light.
+            let factor = toonbox::color::srgb_to_linear(0.5);
+            let linear = toonbox::color::srgb_to_linear(q.0[c] as f32 / 255.0) * factor;
+            let half = toonbox::color::linear_to_srgb(linear) * 255.0;
+            assert!(
+                (p.0[c] as f32 - half).abs() <= 1.5,
+                "({x}, {y}): {p:?} from {q:?}"
+            );
+        }
+        // Hair lies 14 px from it toward the light (a pixel either way for the rounding).
+        let at = glam::Vec2::new(x as f32 + 0.5, y as f32 + 0.5) + d * 14.0;
+        let near_hair = (-1..=1).any(|dy| {
+            (-1..=1).any(|dx| {
+                let (hx, hy) = (at.x as i32 + dx, at.y as i32 + dy);
+                (0..SIZE.0 as i32).contains(&hx)
+                    && (0..SIZE.1 as i32).contains(&hy)
+                    && hair(without.get_pixel(hx as u32, hy as u32))
+            })
+        });
+        assert!(
+            near_hair,
+            "({x}, {y}) darkened with no hair toward the light"
+        );
+    }
+    assert!(darkened > 100, "{darkened} pixels darkened");
+}
