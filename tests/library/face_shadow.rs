@@ -219,3 +219,32 @@ fn a_baked_face_shadow_sweeps_one_way_in_one_piece_and_matches_its_masks() {
     assert!(last_lit > 0);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The face lab (`scenes/face_lab.ron`): each head through its own camera, a golden each (looked
+/// at: the N·L blotches, the map's clean edge, the smoothed transfer, the band under the fringe,
+/// the sheen, the authored colours, the linked light's tint on its head alone).
+#[test]
+fn the_face_lab_heads() {
+    let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes/face_lab.ron");
+    let doc = Document::open(&SceneSource {
+        scene: Some(path),
+        ..Default::default()
+    })
+    .unwrap();
+    assert!(
+        doc.assets().warnings.is_empty(),
+        "{:?}",
+        doc.assets().warnings
+    );
+    let cameras: Vec<String> = (doc.scene().cameras.iter())
+        .map(|c| c.name.clone())
+        .filter(|n| n != "front")
+        .collect();
+    assert_eq!(cameras.len(), 7);
+    for (i, camera) in cameras.iter().enumerate() {
+        let image =
+            toonbox::cli::render_image(gpu(), &doc, Some(camera), (160, 160), Default::default())
+                .expect("render");
+        common::assert_golden(&format!("face_lab_{}", i + 1), &image);
+    }
+}

@@ -5,6 +5,8 @@
 //! curve at a pixel or two of softness, where 128² faces drew it as a staircase of soft steps (the
 //! "lighter rectangle" at the top of the default view). Flat bands compress to a few kilobytes.
 
+use std::f32::consts::TAU;
+
 use glam::Vec3;
 use image::{Rgba, RgbaImage};
 
@@ -173,6 +175,60 @@ fn grass_normal() -> RgbaImage {
     })
 }
 
+/// The face lab's face-shadow map, baked (as `bake-face-shadow` does) from masks of the head's
+/// lit area drawn analytically at 20°, 60°, 100° and 160°: lit right of a wavy line that moves right
+/// as the light goes round, the whole face at 20°.
+fn face_shadow() -> RgbaImage {
+    use crate::scene::face_shadow::{Mask, bake};
+    let side = 256;
+    let masks = [20.0f32, 60.0, 100.0, 160.0].map(|deg| {
+        let t = deg / 180.0;
+        let lit = (0..side * side)
+            .map(|i| {
+                let (u, v) = (
+                    (i % side) as f32 / side as f32,
+                    (i / side) as f32 / side as f32,
+                );
+                u > -0.15 + 1.2 * t + 0.06 * (TAU * v).sin() * t * (1.0 - t)
+            })
+            .collect();
+        Mask {
+            name: format!("mask {deg}"),
+            angle: deg,
+            width: side,
+            height: side,
+            lit,
+        }
+    });
+    let map = bake(masks.into()).unwrap_or_default();
+    RgbaImage::from_fn(side, side, |x, y| {
+        let t = map.get((y * side + x) as usize).copied().unwrap_or(0.0);
+        let v = (t * 255.0).round() as u8;
+        Rgba([v, v, v, 255])
+    })
+}
+
+/// A studio MatCap: a soft key light up and to the left, a rim below, as such captures look.
+fn matcap() -> RgbaImage {
+    let side = 128;
+    RgbaImage::from_fn(side, side, |x, y| {
+        let (u, v) = (
+            (x as f32 + 0.5) / side as f32 * 2.0 - 1.0,
+            1.0 - (y as f32 + 0.5) / side as f32 * 2.0,
+        );
+        let r2 = u * u + v * v;
+        let n = Vec3::new(u, v, (1.0 - r2).max(0.0).sqrt());
+        let key = n
+            .dot(Vec3::new(-0.45, 0.6, 0.66).normalize())
+            .max(0.0)
+            .powf(18.0);
+        let rim = (1.0 - n.z).powf(3.0) * (0.5 - 0.5 * v);
+        let c = (0.08 + 0.9 * key + 0.35 * rim).min(1.0);
+        let q = |k: f32| (c * k * 255.0).round() as u8;
+        Rgba([q(1.0), q(0.97), q(0.92), 255])
+    })
+}
+
 /// Every generated texture by project-relative path.
 pub fn all() -> Vec<(String, RgbaImage)> {
     let mut out = vec![
@@ -188,6 +244,8 @@ pub fn all() -> Vec<(String, RgbaImage)> {
             "assets/textures/grass_normal.png".to_string(),
             grass_normal(),
         ),
+        ("assets/textures/face_shadow.png".to_string(), face_shadow()),
+        ("assets/textures/matcap.png".to_string(), matcap()),
     ];
     for (i, name) in ["px", "nx", "py", "ny", "pz", "nz"].iter().enumerate() {
         out.push((format!("assets/sky/{name}.png"), sky_face(i)));
