@@ -139,6 +139,7 @@ fn a_baked_face_shadow_sweeps_one_way_in_one_piece_and_matches_its_masks() {
 
     let mut last_lit = 0;
     let mut checked_masks = 0;
+    let mut at_60 = None;
     for deg in (0..=170).rev() {
         let a = (deg as f32).to_radians();
         doc.edit(
@@ -182,6 +183,9 @@ fn a_baked_face_shadow_sweeps_one_way_in_one_piece_and_matches_its_masks() {
             "{deg}°: the lit area shrank, {last_lit} to {lit_count} px"
         );
         last_lit = lit_count;
+        if deg == 60 {
+            at_60 = Some(image.clone());
+        }
         if !ANGLES.contains(&(deg as f32)) {
             continue;
         }
@@ -213,9 +217,58 @@ fn a_baked_face_shadow_sweeps_one_way_in_one_piece_and_matches_its_masks() {
             wrong.len(),
             &wrong[..wrong.len().min(5)]
         );
+        // The inspector names the light's angle and the threshold at a pixel, and whether it is lit.
+        let probed = renderer
+            .probe_pixels(&camera, &[(SIZE / 2, SIZE / 2)])
+            .unwrap();
+        let report = toonbox::inspect::report(doc.scene(), &probed[0], (SIZE, SIZE));
+        let face = &report["face_shadow"];
+        let angle = face["light_angle_deg"].as_f64().unwrap();
+        assert!(
+            (angle - deg as f64).abs() < 0.1,
+            "{deg}°: the inspector says {angle}"
+        );
+        let threshold = face["threshold_deg"].as_f64().unwrap();
+        assert_eq!(face["lit"], threshold >= angle, "{report}");
+        assert_eq!(
+            face["lit"],
+            lit(SIZE / 2, SIZE / 2),
+            "{deg}°: {face} at the centre"
+        );
+        assert_eq!(face["mirrored"], false);
         checked_masks += 1;
     }
     assert_eq!(checked_masks, ANGLES.len());
+    // The light on the face's left at 60°: the map read mirrored, the 60° frame mirrored.
+    let a = 60f32.to_radians();
+    doc.edit(
+        Changes {
+            objects: true,
+            ..Default::default()
+        },
+        |s| {
+            s.lights.directional[0].direction = -glam::Vec3::new(-a.sin(), 0.0, a.cos());
+            true
+        },
+    );
+    let changes = doc.poll();
+    renderer.apply(&changes, doc.inputs());
+    let left = renderer.render_rgba(&camera).expect("render");
+    let right = at_60.expect("the 60° frame");
+    let lit_in = |im: &image::RgbaImage, x: u32, y: u32| im.get_pixel(x, y).0[0] > 200;
+    let mut differ = 0;
+    for y in 0..SIZE {
+        for x in 2..SIZE - 2 {
+            let mirrored = SIZE - 1 - x;
+            let same =
+                (mirrored - 1..=mirrored + 1).any(|m| lit_in(&right, m, y) == lit_in(&left, x, y));
+            differ += (!same && left.get_pixel(x, y).0[..3] != [0, 0, 0]) as usize;
+        }
+    }
+    assert_eq!(
+        differ, 0,
+        "the light on the left is not the mirror of the right"
+    );
     assert!(last_lit > 0);
     let _ = std::fs::remove_dir_all(&dir);
 }
