@@ -18,7 +18,7 @@ pub struct Baked {
 }
 
 /// Reads one mask: lit where its luminance is at least half.
-fn read_mask(path: &Path, angle: f32) -> Result<Mask, String> {
+pub fn read_mask(path: &Path, angle: f32) -> Result<Mask, String> {
     let shown = crate::text::shown_path(path);
     let bytes = files::read(path, FileKind::Image).map_err(|e| e.to_string())?;
     let not_image = |e: image::ImageError| format!("{shown}: not an image toonbox reads: {e}");

@@ -52,6 +52,12 @@ pub enum Action {
     },
     /// Write the selected ramp as `assets/ramps/NAME.png`.
     SaveRamp(String),
+    /// Bake these masks (one light angle each) into the face-shadow map `output` (in the project).
+    BakeFaceShadow {
+        masks: Vec<PathBuf>,
+        angles: Vec<f32>,
+        output: String,
+    },
     RestoreAutosave,
     DiscardAutosave,
     /// Undo or redo the last edit of the scene (any kind: see `document::history`).
@@ -146,6 +152,20 @@ impl ToonApp {
                 if let Some(written) = self.doc.save_ramp_png(&name) {
                     self.status = Status::from_write(written);
                 }
+            }
+            Action::BakeFaceShadow {
+                masks,
+                angles,
+                output,
+            } => {
+                let written = match self.doc.project().resolve(&output) {
+                    Ok(Some(path)) => crate::bake::bake_files(&masks, &angles, &path).map(|_| path),
+                    Ok(None) => {
+                        Err("save the scene as a project first: the map goes in its folder".into())
+                    }
+                    Err(e) => Err(e.to_string()),
+                };
+                self.status = Status::from_write(written);
             }
             Action::Undo => {
                 self.doc.undo();

@@ -16,6 +16,7 @@ pub mod code_editor;
 pub mod debugger;
 pub mod dialogs;
 mod export;
+pub mod face_panel;
 pub mod frame_panel;
 pub mod frame_plot;
 pub mod inspector;
@@ -322,6 +323,8 @@ impl ToonApp {
                     actions.extend(panels.scene.ui(ui, &mut editor));
                     egui::CollapsingHeader::new("Ramp painter")
                         .show(ui, |ui| actions.extend(panels.ramps.ui(ui, &mut editor)));
+                    egui::CollapsingHeader::new("Face shadow baker")
+                        .show(ui, |ui| actions.extend(panels.face.ui(ui, &mut editor)));
                 });
             });
         egui::Panel::right("chain")

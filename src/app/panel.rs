@@ -17,6 +17,7 @@ use super::chain_panel::ChainPanel;
 use super::code_editor::CodeEditor;
 use super::debugger::Debugger;
 use super::export::SequencePanel;
+use super::face_panel::FacePanel;
 use super::frame_panel::FramePanel;
 use super::frame_plot::FrameHistory;
 use super::inspector::Inspector;
@@ -63,6 +64,7 @@ pub struct Panels {
     pub chain: ChainPanel,
     pub code: CodeEditor,
     pub debugger: Debugger,
+    pub face: FacePanel,
 }
 
 /// What the window measured of its frames, for the frame panel and the bench.

@@ -113,3 +113,63 @@ fn ctrl_s_saves_the_scene_but_the_code_while_typing_in_it() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn the_face_shadow_baker_previews_masks_at_a_scrubbed_angle_and_bakes_them() {
+    let dir = project("face-baker");
+    // Two nested masks: lit right of x = 16 at 30°, right of x = 48 at 120°.
+    for (name, edge) in [("side", 48), ("front", 16)] {
+        let mask = image::GrayImage::from_fn(64, 64, |x, _| {
+            image::Luma([if x >= edge { 255 } else { 0 }])
+        });
+        mask.save(dir.join(format!("assets/textures/{name}.png")))
+            .unwrap();
+    }
+    let mut h = harness(Some(dir.join("scenes/islands.ron")));
+    h.get_by_label("Frame").click();
+    h.run();
+    h.get_by_label("Face shadow baker").click();
+    h.run();
+    {
+        let face = &mut h.state_mut().panels.face;
+        face.masks = vec![
+            toonbox::app::face_panel::MaskRow {
+                path: "assets/textures/front.png".into(),
+                angle: 30.0,
+            },
+            toonbox::app::face_panel::MaskRow {
+                path: "assets/textures/side.png".into(),
+                angle: 120.0,
+            },
+        ];
+    }
+    h.run();
+    h.get_by_label("preview the masks").click();
+    h.run_steps(3);
+    // The preview: three quarters lit at 30°, a quarter at 120°, about half halfway.
+    let share = |h: &mut common::editor::Editor, angle: f32| {
+        h.state_mut().panels.face.angle = angle;
+        h.run_steps(2);
+        h.state().panels.face.lit_share().expect("a preview")
+    };
+    assert!((share(&mut h, 30.0) - 0.75).abs() < 0.02);
+    assert!((share(&mut h, 120.0) - 0.25).abs() < 0.02);
+    assert!(
+        (share(&mut h, 75.0) - 0.5).abs() < 0.06,
+        "{}",
+        share(&mut h, 75.0)
+    );
+    h.get_by_label("bake the map").click();
+    h.run_steps(3);
+    let map = image::open(dir.join("assets/textures/face_shadow.png"))
+        .unwrap()
+        .to_luma8();
+    assert_eq!(map.dimensions(), (64, 64));
+    assert_eq!(
+        map.get_pixel(63, 10).0[0],
+        255,
+        "lit in every mask: up to 180°"
+    );
+    assert_eq!(map.get_pixel(0, 10).0[0], 0, "lit in none");
+    let _ = std::fs::remove_dir_all(&dir);
+}
