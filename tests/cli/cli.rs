@@ -486,3 +486,66 @@ fn render_prints_diagnostics_as_check_does_without_log_prefixes() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn bake_face_shadow_refuses_bad_masks_naming_what_is_wrong() {
+    let dir = common::temp("cli", "bake-face");
+    let mask = |name: &str, w: u32, edge: u32| {
+        let path = dir.join(name);
+        image::GrayImage::from_fn(w, 16, |x, _| image::Luma([if x >= edge { 255 } else { 0 }]))
+            .save(&path)
+            .unwrap();
+        path
+    };
+    let (front, side) = (mask("front.png", 16, 4), mask("side.png", 16, 12));
+    let (small, odd) = (mask("small.png", 8, 4), mask("odd.png", 16, 2));
+    std::fs::write(dir.join("broken.png"), b"not a png").unwrap();
+    let out = dir.join("map.png");
+    let bake = |masks: &[&std::path::Path], angles: &str| {
+        toonbox()
+            .arg("bake-face-shadow")
+            .args(masks)
+            .args(["--angles", angles, "-o"])
+            .arg(&out)
+            .output()
+            .unwrap()
+    };
+    let cases: [(&[&std::path::Path], &str, &str); 5] = [
+        (&[&front], "20", "at least two masks"),
+        (&[&front, &side], "20", "one angle per mask"),
+        (&[&front, &small], "20,60", "same size"),
+        // Lit at 60° where unlit at 20°: the first such texel and both masks named.
+        (&[&front, &odd], "20,60", "texel (2, 0) is unlit in"),
+        (&[&front, &dir.join("broken.png")], "20,60", "broken.png"),
+    ];
+    for (masks, angles, expected) in cases {
+        let run = bake(masks, angles);
+        let err = String::from_utf8_lossy(&run.stderr);
+        assert_eq!(run.status.code(), Some(1), "{expected}: {err}");
+        assert!(err.contains(expected), "expected `{expected}` in: {err}");
+        assert!(!out.exists(), "a refused bake wrote the map");
+    }
+    let run = bake(&[&side, &front], "100,20");
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let map = image::open(&out).unwrap().to_luma8();
+    // Lit in both masks: up to beyond the last mask, 180°; in neither: only from the front.
+    assert_eq!(
+        (map.get_pixel(15, 0).0[0], map.get_pixel(0, 0).0[0]),
+        (255, 0)
+    );
+    // A mask is never written over.
+    let run = toonbox()
+        .arg("bake-face-shadow")
+        .args([&front, &side])
+        .args(["--angles", "20,100", "-o"])
+        .arg(&front)
+        .output()
+        .unwrap();
+    assert_eq!(run.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&run.stderr).contains("refused"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
