@@ -302,9 +302,11 @@ fn face_shadow_at(uv: vec2<f32>, l: vec3<f32>) -> vec4<f32> {
 
 // A directional light's diffuse coordinate before shadow: the face shadow's where the material
 // has one, else clamp(N·L + shift).
+// (FACE_SHADOW is true exactly for the materials with one: no branch here reads a uniform, which
+// lavapipe would specialise the shader on per draw.)
 fn directional_coordinate(n: vec3<f32>, l: vec3<f32>, uv: vec2<f32>) -> f32 {
     var u = lit_coordinate(n, l);
-    if FACE_SHADOW && material.face_forward.w > 0.5 {
+    if FACE_SHADOW {
         u = face_shadow_at(uv, l).w;
     }
     return u;
@@ -662,7 +664,7 @@ fn shade_fragment(in: VertexOutput, sf: Surface) -> FragmentOutput {
         var coords = vec3<f32>(0.0);
         if (in.control.x >> 8u) > 0u {
             let l = normalize(-lights.directional[0].direction.xyz);
-            coords.x = select(clamp(dot(n, l), 0.0, 1.0), directional_coordinate(n, l, in.uv), FACE_SHADOW && material.face_forward.w > 0.5);
+            coords.x = directional_coordinate(n, l, in.uv);
         }
         if in.control.z > 0u {
             let d = length(lights.point[0].position.xyz - in.world);
@@ -708,14 +710,15 @@ fn fs_probe(in: VertexOutput, @builtin(front_facing) front: bool) -> FragmentOut
     return out;
 }
 
-fn probe_light(sf: Surface, l: vec3<f32>, shape: vec3<f32>, color: vec3<f32>, s: f32, a: f32, spot: f32) -> ProbeLight {
-    return probe_light_at(lit_coordinate(sf.n, l), sf, l, shape, color, s, a, spot);
+fn probe_light(sf: Surface, l: vec3<f32>, shape: vec3<f32>, color: vec3<f32>, s: f32, a: f32, spot: f32, split: bool) -> ProbeLight {
+    return probe_light_at(lit_coordinate(sf.n, l), sf, l, shape, color, s, a, spot, split);
 }
 
 // `probe_light` with the diffuse coordinate before shadow given (see `shade_terms_at`).
-fn probe_light_at(u0: f32, sf: Surface, l: vec3<f32>, shape: vec3<f32>, color: vec3<f32>, s: f32, a: f32, spot: f32) -> ProbeLight {
+// `split`: the flat varying's (a uniform steering a branch would make lavapipe specialise the
+// shader per draw).
+fn probe_light_at(u0: f32, sf: Surface, l: vec3<f32>, shape: vec3<f32>, color: vec3<f32>, s: f32, a: f32, spot: f32, split: bool) -> ProbeLight {
     let kd = sf.albedo * material.coeffs.y;
-    let split = material.light_tint.x != material.light_tint.y;
     let terms = shade_terms_at(u0, sf.n, l, sf.v, shape, color, kd, s, material.shading.z, split, sf.rows);
     let nl = dot(sf.n, l);
     let rv = pow(max(dot(reflect(-l, sf.n), sf.v), 0.0), material.coeffs.w);
@@ -737,6 +740,7 @@ fn write_probe(in: VertexOutput, sf: Surface, out: FragmentOutput, here: bool) {
     let point_count = min(in.control.z, 16u);
     let spot_count = min(in.control.w, 16u);
     let slot = probe.counts.w;
+    let split = in.shading.w > 0.5;
     var t: ProbeLight;
     // A light that does not light this object (linking) reports nothing, as it gives nothing.
     let linked = select(select(select(false, ((in.linked.z >> (slot - 24u)) & 1u) != 0u, slot >= 24u),
@@ -747,7 +751,7 @@ fn write_probe(in: VertexOutput, sf: Surface, out: FragmentOutput, here: bool) {
         let l = normalize(-light.direction.xyz);
         let s = directional_shadow(slot, bits, in.world, sf.geometric);
         let u0 = directional_coordinate(sf.n, l, in.uv);
-        t = probe_light_at(u0, sf, l, vec3<f32>(1.0), light.color.rgb, s, 1.0, 1.0);
+        t = probe_light_at(u0, sf, l, vec3<f32>(1.0), light.color.rgb, s, 1.0, 1.0, split);
     } else if linked & (slot >= 8u) & (slot < 8u + point_count) {
         let i = slot - 8u;
         let light = lights.point[i];
@@ -755,13 +759,13 @@ fn write_probe(in: VertexOutput, sf: Surface, out: FragmentOutput, here: bool) {
         let d = length(to_light);
         let s = point_shadow(i, bits, in.world, sf.geometric, light.position.xyz);
         let a = clamp(attenuation(light.atten, d), 0.0, 1.0);
-        t = probe_light(sf, to_light / max(d, 1e-6), ramp(frame.mode.z, a * s), light.color.rgb, s, a, 1.0);
+        t = probe_light(sf, to_light / max(d, 1e-6), ramp(frame.mode.z, a * s), light.color.rgb, s, a, 1.0, split);
     } else if linked & (slot >= 24u) & (slot < 24u + spot_count) {
         let i = slot - 24u;
         let light = lights.spot[i];
         let at = spot_at(light, in.world);
         let s = spot_shadow(i, bits, in.world, sf.geometric);
-        t = probe_light(sf, at.l, ramp(frame.mode.z, at.a * s), light.color.rgb, s, at.a, at.spot);
+        t = probe_light(sf, at.l, ramp(frame.mode.z, at.a * s), light.color.rgb, s, at.a, at.spot, split);
     }
     var rim = vec3<f32>(0.0);
     if RIM && in.shading.y > 0.0 {
@@ -780,7 +784,7 @@ fn write_probe(in: VertexOutput, sf: Surface, out: FragmentOutput, here: bool) {
         probe.lit = out.color;
         probe.counts = vec4<u32>(directional_count, point_count, spot_count, slot);
         probe.face = vec4<f32>(0.0);
-        if FACE_SHADOW && material.face_forward.w > 0.5 && directional_count > 0u {
+        if FACE_SHADOW && directional_count > 0u {
             let face = face_shadow_at(in.uv, normalize(-lights.directional[0].direction.xyz));
             probe.face = vec4<f32>(face.y, face.x * 180.0, face.z, 1.0);
         }
