@@ -11,7 +11,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::numbers;
+use crate::numbers;
 
 /// A material's face shadow: the threshold map and the head's axes in object space.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
