@@ -32,17 +32,7 @@ fn linear(s: f64) -> f64 {
 
 #[test]
 fn with_light_colour_off_the_authored_base_and_shade_come_out_exactly() {
-    let doc = test_scene("light_color.ron");
-    let camera = doc.scene().cameras[0].clone();
-    let mut renderer = Renderer::new(gpu(), doc.inputs(), SIZE.0, SIZE.1);
-    assert!(
-        renderer.diagnostics().is_empty(),
-        "{:?}",
-        renderer.diagnostics()
-    );
-    renderer.settings.view = View::Lit;
-    renderer.settings.background = Some(Background::Color([0.0; 3]));
-    let image = renderer.render_rgba(&camera).expect("render");
+    let (image, _) = lit_view(&test_scene("light_color.ron"));
 
     let authored = [0.8, 0.4, 0.6];
     let base: [u8; 3] = authored.map(|c: f64| (c * 255.0).round() as u8);
@@ -66,20 +56,46 @@ fn with_light_colour_off_the_authored_base_and_shade_come_out_exactly() {
     assert!(!left.contains(&base) && !left.contains(&shade), "{left:?}");
 }
 
-/// A project of its own with `scene` (RON) and a 256² MatCap whose texel (x, y) is (x, y, 64):
-/// a pixel's colour then says where it looked the MatCap up.
-fn matcap_project(name: &str, scene: &str) -> toonbox::document::Document {
+/// The lit view of `doc` through its first camera, on black, at `SIZE`.
+fn lit_view(doc: &toonbox::document::Document) -> (image::RgbaImage, toonbox::scene::Camera) {
+    let camera = doc.scene().cameras[0].clone();
+    let mut renderer = Renderer::new(gpu(), doc.inputs(), SIZE.0, SIZE.1);
+    assert!(
+        renderer.diagnostics().is_empty(),
+        "{:?}",
+        renderer.diagnostics()
+    );
+    renderer.settings.view = View::Lit;
+    renderer.settings.background = Some(Background::Color([0.0; 3]));
+    (renderer.render_rgba(&camera).expect("render"), camera)
+}
+
+/// A fresh project (the built-in one) named `name` with `scene` as `scenes/test.ron` and `files`
+/// written beside it, opened.
+fn project_with(name: &str, scene: &str, files: &[(&str, Vec<u8>)]) -> toonbox::document::Document {
     let dir = common::temp("looks", name);
     toonbox::document::scaffold::init(&dir, false).unwrap();
-    let gradient =
-        image::RgbaImage::from_fn(256, 256, |x, y| image::Rgba([x as u8, y as u8, 64, 255]));
-    gradient.save(dir.join("assets/matcap.png")).unwrap();
-    std::fs::write(dir.join("scenes/matcap.ron"), scene).unwrap();
+    for (path, bytes) in files {
+        std::fs::write(dir.join(path), bytes).unwrap();
+    }
+    std::fs::write(dir.join("scenes/test.ron"), scene).unwrap();
     toonbox::document::Document::open(&toonbox::document::SceneSource {
-        scene: Some(dir.join("scenes/matcap.ron")),
+        scene: Some(dir.join("scenes/test.ron")),
         ..Default::default()
     })
     .unwrap()
+}
+
+/// A project of its own with `scene` (RON) and a 256² MatCap whose texel (x, y) is (x, y, 64):
+/// a pixel's colour then says where it looked the MatCap up.
+fn matcap_project(name: &str, scene: &str) -> toonbox::document::Document {
+    let gradient =
+        image::RgbaImage::from_fn(256, 256, |x, y| image::Rgba([x as u8, y as u8, 64, 255]));
+    let mut png = std::io::Cursor::new(Vec::new());
+    gradient
+        .write_to(&mut png, image::ImageFormat::Png)
+        .unwrap();
+    project_with(name, scene, &[("assets/matcap.png", png.into_inner())])
 }
 
 #[test]
@@ -97,16 +113,7 @@ fn a_matcap_pixel_is_the_texel_at_its_view_space_normal() {
     objects: [Object(name: "ball", mesh: "assets/meshes/sphere.obj", material: "chrome")],
 )"#,
     );
-    let camera = doc.scene().cameras[0].clone();
-    let mut renderer = Renderer::new(gpu(), doc.inputs(), SIZE.0, SIZE.1);
-    assert!(
-        renderer.diagnostics().is_empty(),
-        "{:?}",
-        renderer.diagnostics()
-    );
-    renderer.settings.view = View::Lit;
-    renderer.settings.background = Some(Background::Color([0.0; 3]));
-    let image = renderer.render_rgba(&camera).expect("render");
+    let (image, camera) = lit_view(&doc);
 
     // Each pixel on the ball: the analytic sphere's normal there, in view space, and the texel
     // a bilinear lookup at its MatCap coordinate gives.
@@ -330,9 +337,6 @@ fn faceted_sphere(segments: u32, rings: u32) -> String {
 /// The lit view of a faceted sphere under one light, its band edge at N·L = 0.5, with
 /// `shading_normals` (RON, or none).
 fn banded_sphere(name: &str, shading_normals: Option<&str>) -> image::RgbaImage {
-    let dir = common::temp("looks", name);
-    toonbox::document::scaffold::init(&dir, false).unwrap();
-    std::fs::write(dir.join("assets/meshes/faceted.obj"), faceted_sphere(16, 8)).unwrap();
     let normals = shading_normals.map_or(String::new(), |n| format!(", shading_normals: {n}"));
     let scene = format!(
         r#"Scene(
@@ -344,22 +348,13 @@ fn banded_sphere(name: &str, shading_normals: Option<&str>) -> image::RgbaImage 
     objects: [Object(name: "ball", mesh: "assets/meshes/faceted.obj", material: "white"{normals})],
 )"#
     );
-    std::fs::write(dir.join("scenes/ball.ron"), scene).unwrap();
-    let doc = toonbox::document::Document::open(&toonbox::document::SceneSource {
-        scene: Some(dir.join("scenes/ball.ron")),
-        ..Default::default()
-    })
-    .unwrap();
-    let camera = doc.scene().cameras[0].clone();
-    let mut renderer = Renderer::new(gpu(), doc.inputs(), SIZE.0, SIZE.1);
-    assert!(
-        renderer.diagnostics().is_empty(),
-        "{:?}",
-        renderer.diagnostics()
-    );
-    renderer.settings.view = View::Lit;
-    renderer.settings.background = Some(Background::Color([0.0; 3]));
-    renderer.render_rgba(&camera).expect("render")
+    let mesh = faceted_sphere(16, 8).into_bytes();
+    lit_view(&project_with(
+        name,
+        &scene,
+        &[("assets/meshes/faceted.obj", mesh)],
+    ))
+    .0
 }
 
 /// The pixels whose band differs from the analytic unit sphere's (lit where N·L ≥ 0.5) by more
@@ -447,8 +442,6 @@ fn transferred_normals_shade_a_faceted_sphere_as_the_sphere() {
 
 /// The face-and-fringe scene of the hair-shadow test, the face receiving it or not.
 fn fringe(name: &str, receives: bool) -> (image::RgbaImage, toonbox::scene::Camera) {
-    let dir = common::temp("looks", name);
-    toonbox::document::scaffold::init(&dir, false).unwrap();
     let receiver = if receives {
         ", hair_shadow: HairShadow(width: 14.0, color: (0.5, 0.5, 0.5))"
     } else {
@@ -469,22 +462,7 @@ fn fringe(name: &str, receives: bool) -> (image::RgbaImage, toonbox::scene::Came
     ],
 )"#
     );
-    std::fs::write(dir.join("scenes/fringe.ron"), scene).unwrap();
-    let doc = toonbox::document::Document::open(&toonbox::document::SceneSource {
-        scene: Some(dir.join("scenes/fringe.ron")),
-        ..Default::default()
-    })
-    .unwrap();
-    let camera = doc.scene().cameras[0].clone();
-    let mut renderer = Renderer::new(gpu(), doc.inputs(), SIZE.0, SIZE.1);
-    assert!(
-        renderer.diagnostics().is_empty(),
-        "{:?}",
-        renderer.diagnostics()
-    );
-    renderer.settings.view = View::Lit;
-    renderer.settings.background = Some(Background::Color([0.0; 3]));
-    (renderer.render_rgba(&camera).expect("render"), camera)
+    lit_view(&project_with(name, &scene, &[]))
 }
 
 #[test]
