@@ -30,3 +30,4 @@ mod silhouette;
 mod sky;
 mod stylised;
 mod toon_shading;
+mod uniform_branches;
