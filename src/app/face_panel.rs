@@ -36,6 +36,8 @@ pub struct FacePanel {
     texture: Option<egui::TextureHandle>,
     /// The angle the texture shows.
     shown: Option<f32>,
+    /// The angle the key light was last turned to.
+    followed: Option<f32>,
 }
 
 impl Default for FacePanel {
@@ -48,6 +50,7 @@ impl Default for FacePanel {
             preview: None,
             texture: None,
             shown: None,
+            followed: None,
         }
     }
 }
@@ -181,12 +184,14 @@ impl Panel for FacePanel {
         if let Some((_, Err(why))) = &self.preview {
             ui.colored_label(egui::Color32::from_rgb(240, 120, 80), why);
         }
-        let scrubbed = ui
-            .add(egui::Slider::new(&mut self.angle, 0.0..=180.0).text("light angle"))
-            .changed();
+        ui.add(egui::Slider::new(&mut self.angle, 0.0..=180.0).text("light angle"));
         ui.checkbox(&mut self.light_follows, "the key light follows");
-        if scrubbed && self.light_follows {
+        if self.light_follows && self.followed != Some(self.angle) {
             self.follow(editor);
+            self.followed = Some(self.angle);
+        }
+        if !self.light_follows {
+            self.followed = None;
         }
         if let Some(texture) = self.preview_texture(ui.ctx()) {
             let side = 160.0;

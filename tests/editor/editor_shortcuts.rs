@@ -173,3 +173,33 @@ fn the_face_shadow_baker_previews_masks_at_a_scrubbed_angle_and_bakes_them() {
     assert_eq!(map.get_pixel(0, 10).0[0], 0, "lit in none");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn with_the_key_light_following_the_baker_turns_it_round_the_face() {
+    let scene = common::root().join("scenes/face_lab.ron");
+    let mut h = harness(Some(scene));
+    h.get_by_label("Frame").click();
+    h.run();
+    h.get_by_label("Face shadow baker").click();
+    h.run();
+    for angle in [30.0f32, 90.0, 150.0] {
+        {
+            let face = &mut h.state_mut().panels.face;
+            face.light_follows = true;
+            face.angle = angle;
+        }
+        h.run_steps(3);
+        // The face lab's heads look along +Z with their right along +X.
+        let to_light = -h.state().scene().lights.directional[0].direction;
+        let round = to_light.x.abs().atan2(to_light.z).to_degrees();
+        assert!(
+            (round - angle).abs() < 0.5,
+            "asked {angle}°, the key light is at {round}°"
+        );
+        assert!(to_light.x > 0.0, "the light is on the face's right");
+    }
+    assert!(
+        h.state().doc.is_dirty(),
+        "turning the light is an edit of the scene"
+    );
+}
