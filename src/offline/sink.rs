@@ -186,15 +186,17 @@ fn encode_stamped(image: &Pixels, format: Format, stamp: Option<&str>) -> Result
 }
 
 fn write(job: Job, stamp: Option<&str>, video: Option<&mut Encoder>) -> Result<(), String> {
-    if let Target::Video = job.target {
-        let video = video.ok_or("a video frame without a video")?;
-        return video.push(job.image.to_srgb8().as_raw());
-    }
-    let bytes = encode_stamped(&job.image, job.format, stamp)?;
     match job.target {
-        Target::Video => unreachable!("handled above"),
-        Target::File(path) => crate::files::write_output(&path, &bytes).map_err(|e| e.to_string()),
+        Target::Video => {
+            let video = video.ok_or("a video frame without a video")?;
+            video.push(job.image.to_srgb8().as_raw())
+        }
+        Target::File(path) => {
+            let bytes = encode_stamped(&job.image, job.format, stamp)?;
+            crate::files::write_output(&path, &bytes).map_err(|e| e.to_string())
+        }
         Target::Stdout => {
+            let bytes = encode_stamped(&job.image, job.format, stamp)?;
             let mut out = std::io::stdout().lock();
             (out.write_all(&bytes).and_then(|()| out.flush()))
                 .map_err(|e| format!("standard output: {e}"))
